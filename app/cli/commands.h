@@ -1,0 +1,23 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ltlens::cli {
+
+// Each command adds its subcommand and returns it with the function that runs it once parsed.
+struct Command {
+    CLI::App* app;
+    std::function<int()> run;
+};
+
+Command addSpaceCommand(CLI::App& app);
+Command addCanonCommand(CLI::App& app);
+
+// "a,b,c" -> {"a","b","c"}; InputError on an empty name.
+std::vector<std::string> splitNames(const std::string& list);
+
+} // namespace ltlens::cli

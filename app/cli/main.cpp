@@ -1,0 +1,49 @@
+// ltlens-cli: the headless front end. Exit status 0 on success, 2 on bad input (one line on
+// stderr naming the file, field, line or column), 1 on an internal error.
+#include "commands.h"
+#include "logic/parser.h"
+#include "ltlens/version.h"
+#include "util/errors.h"
+
+#include <iostream>
+#include <vector>
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"ltlens-cli: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)"};
+    app.name("ltlens-cli");
+    app.set_version_flag("--version", std::string("ltlens-cli ") + ltlens::kVersion);
+    app.require_subcommand(1);
+    const std::vector<ltlens::cli::Command> commands = {
+        ltlens::cli::addSpaceCommand(app),
+        ltlens::cli::addCanonCommand(app),
+    };
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "ltlens-cli: " << e.what() << " (see ltlens-cli --help)\n";
+        return 2;
+    }
+
+    try {
+        for (const auto& c : commands)
+            if (c.app->parsed())
+                return c.run();
+        std::cerr << "ltlens-cli: no command given (see ltlens-cli --help)\n";
+        return 2;
+    } catch (const ltlens::logic::ParseError& e) {
+        std::cerr << "ltlens-cli: formula: " << e.what() << "\n";
+        return 2;
+    } catch (const ltlens::InputError& e) {
+        std::cerr << "ltlens-cli: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "ltlens-cli: internal error: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,21 @@
+# ltlens_core: everything the method needs, without Qt. Only core/learn and core/policy
+# sources may include torch (issue 5), and never from a public header.
+add_library(ltlens_core STATIC
+    logic/predicate.cpp
+    logic/explanation.cpp
+    logic/formula.cpp
+    logic/printers.cpp
+    logic/parser.cpp
+    logic/space.cpp
+    automaton/fspa.cpp
+    automaton/reward.cpp
+    exec/seeding.cpp
+    exec/worker_pool.cpp
+    experiment/experiment.cpp
+)
+target_include_directories(ltlens_core PUBLIC
+    ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
+ltlens_set_warnings(ltlens_core)

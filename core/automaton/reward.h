@@ -1,0 +1,27 @@
+#pragma once
+
+#include <string>
+
+namespace ltlens::automaton {
+
+// The paper's product-MDP rewards, in robustness units times `scale`.
+//   sparse: stay 0; enter the trap -rho(!phi_G) = rho_G (<= 0); enter the goal
+//           rho(phi_F & phi_G) = min(rho_F, rho_G) (> 0).
+//   dense:  as sparse, but staying pays beta * rho(b(q, q*)), q* the best non-trap successor
+//           other than q itself, i.e. beta * min(rho_F, rho_G): how far the goal edge is.
+// The paper's reference code multiplies by 100; only the ratio of temperature to scale matters.
+struct RewardConfig {
+    enum class Kind { Sparse, Dense };
+    Kind kind = Kind::Sparse;
+    double scale = 1.0;
+    double beta = 0.01; // the paper's dense scaling factor, in [0, 1)
+};
+
+// Reward of one product transition from `from` to `to` (automaton states of Fspa) observed on a
+// state with part robustness rhoF and rhoG. Transitions out of goal or trap pay 0 (absorbing).
+double transitionReward(const RewardConfig& config, int from, int to, double rhoF, double rhoG);
+
+RewardConfig::Kind rewardKindFromString(const std::string& name); // "sparse" | "dense"
+std::string toString(RewardConfig::Kind kind);
+
+} // namespace ltlens::automaton

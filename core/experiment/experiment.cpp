@@ -1,0 +1,487 @@
+#include "experiment.h"
+
+#include "util/errors.h"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace ltlens {
+
+using nlohmann::json;
+
+namespace {
+
+std::string typeName(const json& v)
+{
+    if (v.is_boolean())
+        return "a boolean";
+    if (v.is_number_integer() || v.is_number_unsigned())
+        return "an integer";
+    if (v.is_number())
+        return "a number";
+    if (v.is_string())
+        return "a string";
+    if (v.is_array())
+        return "an array";
+    if (v.is_object())
+        return "an object";
+    return "null";
+}
+
+// Reads one JSON object, remembering which fields were consumed so that the rest can be
+// reported as unknown.
+class ObjectReader {
+public:
+    ObjectReader(const json& object, std::string path, std::string file)
+        : m_object(object)
+        , m_path(std::move(path))
+        , m_file(std::move(file))
+    {
+        if (!object.is_object())
+            fail("expected an object, got " + typeName(object));
+    }
+
+    [[noreturn]] void fail(const std::string& message, const std::string& field = {}) const
+    {
+        const std::string where = field.empty() ? m_path : qualified(field);
+        throw InputError(m_file + ": " + (where.empty() ? "" : where + ": ") + message);
+    }
+
+    std::string qualified(const std::string& field) const
+    {
+        return m_path.empty() ? field : m_path + "." + field;
+    }
+
+    const json* find(const std::string& field)
+    {
+        m_seen.insert(field);
+        auto it = m_object.find(field);
+        return it == m_object.end() ? nullptr : &*it;
+    }
+
+    bool has(const std::string& field) const { return m_object.contains(field); }
+
+    std::string string(const std::string& field, const std::string& fallback)
+    {
+        const json* v = find(field);
+        if (!v)
+            return fallback;
+        if (!v->is_string())
+            fail("expected a string, got " + typeName(*v), field);
+        return v->get<std::string>();
+    }
+
+    std::string requiredString(const std::string& field)
+    {
+        if (!has(field))
+            fail("missing required field", field);
+        return string(field, {});
+    }
+
+    double number(const std::string& field, double fallback)
+    {
+        const json* v = find(field);
+        if (!v)
+            return fallback;
+        if (!v->is_number())
+            fail("expected a number, got " + typeName(*v), field);
+        return v->get<double>();
+    }
+
+    std::int64_t integer(const std::string& field, std::int64_t fallback)
+    {
+        const json* v = find(field);
+        if (!v)
+            return fallback;
+        if (!v->is_number_integer() && !v->is_number_unsigned())
+            fail("expected an integer, got " + typeName(*v), field);
+        return v->get<std::int64_t>();
+    }
+
+    bool boolean(const std::string& field, bool fallback)
+    {
+        const json* v = find(field);
+        if (!v)
+            return fallback;
+        if (!v->is_boolean())
+            fail("expected true or false, got " + typeName(*v), field);
+        return v->get<bool>();
+    }
+
+    void requireRange(const std::string& field, double value, double lo, double hi,
+                      bool loOpen = false, bool hiOpen = false)
+    {
+        const bool ok = (loOpen ? value > lo : value >= lo) && (hiOpen ? value < hi : value <= hi);
+        if (!ok) {
+            std::ostringstream msg;
+            msg << "value " << value << " is outside " << (loOpen ? "(" : "[") << lo << ", " << hi
+                << (hiOpen ? ")" : "]");
+            fail(msg.str(), field);
+        }
+    }
+
+    void rejectUnknown() const
+    {
+        for (auto it = m_object.begin(); it != m_object.end(); ++it)
+            if (!m_seen.count(it.key()))
+                fail("unknown field (check the spelling; see docs/experiment.md)", it.key());
+    }
+
+    const std::string& file() const { return m_file; }
+
+private:
+    const json& m_object;
+    std::string m_path;
+    std::string m_file;
+    std::set<std::string> m_seen;
+};
+
+LearnerConfig readLearner(const json& object, const std::string& path, const std::string& file,
+                          const LearnerConfig& defaults)
+{
+    ObjectReader r(object, path, file);
+    LearnerConfig c = defaults;
+    c.type = r.string("type", c.type);
+    if (c.type != "soft-vi")
+        r.fail("unknown learner '" + c.type + "' (known: soft-vi)", "type");
+    c.gamma = r.number("gamma", c.gamma);
+    r.requireRange("gamma", c.gamma, 0.0, 1.0, false, true);
+    c.temperature = r.number("temperature", c.temperature);
+    r.requireRange("temperature", c.temperature, 0.0, 1e6, true);
+    c.tolerance = r.number("tolerance", c.tolerance);
+    r.requireRange("tolerance", c.tolerance, 0.0, 1.0, true);
+    c.maxSweeps = static_cast<int>(r.integer("max_sweeps", c.maxSweeps));
+    r.requireRange("max_sweeps", c.maxSweeps, 1, 10'000'000);
+    c.andersonMemory = static_cast<int>(r.integer("anderson_memory", c.andersonMemory));
+    r.requireRange("anderson_memory", c.andersonMemory, 0, 20);
+    r.rejectUnknown();
+    return c;
+}
+
+std::filesystem::path resolvePath(const std::filesystem::path& file, const std::string& value)
+{
+    std::filesystem::path p(value);
+    if (p.is_relative() && !file.empty())
+        p = file.parent_path() / p;
+    return p.lexically_normal();
+}
+
+void applyOverride(json& root, const std::string& setting, const std::string& file)
+{
+    const auto eq = setting.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw InputError(file + ": --set '" + setting + "': expected key.path=value");
+    const std::string path = setting.substr(0, eq);
+    const std::string text = setting.substr(eq + 1);
+    json value;
+    try {
+        value = json::parse(text);
+    } catch (const json::parse_error&) {
+        value = text; // a bare word is a string
+    }
+    json* node = &root;
+    std::string rest = path;
+    while (true) {
+        const auto dot = rest.find('.');
+        const std::string key = rest.substr(0, dot);
+        if (key.empty())
+            throw InputError(file + ": --set '" + setting + "': empty key in '" + path + "'");
+        if (!node->is_object())
+            throw InputError(file + ": --set '" + setting + "': '" + key + "' is not inside an object");
+        if (dot == std::string::npos) {
+            (*node)[key] = value;
+            return;
+        }
+        node = &(*node)[key];
+        if (node->is_null())
+            *node = json::object();
+        rest = rest.substr(dot + 1);
+    }
+}
+
+} // namespace
+
+std::string toString(KlDirection d)
+{
+    return d == KlDirection::CandidateTarget ? "candidate||target" : "target||candidate";
+}
+
+std::string toString(EvaluationStates s)
+{
+    switch (s) {
+    case EvaluationStates::All:
+        return "all";
+    case EvaluationStates::CandidateNonTrap:
+        return "candidate-non-trap";
+    case EvaluationStates::BothNonTrap:
+        return "both-non-trap";
+    }
+    return "all";
+}
+
+std::string toString(StartDistribution s)
+{
+    return s == StartDistribution::Classes ? "classes" : "bit-vectors";
+}
+
+Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
+                           const std::vector<std::string>& overrides)
+{
+    const std::string fileName = file.empty() ? std::string("<experiment>") : file.string();
+    json root;
+    try {
+        root = json::parse(text);
+    } catch (const json::parse_error& e) {
+        // nlohmann reports a byte offset; turn it into line and column.
+        const size_t offset = std::min(e.byte, text.size());
+        size_t line = 1, column = 1;
+        for (size_t k = 0; k + 1 < offset; ++k) {
+            if (text[k] == '\n') {
+                ++line;
+                column = 1;
+            } else {
+                ++column;
+            }
+        }
+        std::string what = e.what();
+        const auto pos = what.find("parse error");
+        throw InputError(fileName + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                         ": invalid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) + ")");
+    }
+    for (const auto& o : overrides)
+        applyOverride(root, o, fileName);
+
+    Experiment ex;
+    ex.file = file;
+    ObjectReader top(root, "", fileName);
+    ex.name = top.string("name", ex.name);
+
+    if (const json* env = top.find("environment")) {
+        ObjectReader r(*env, "environment", fileName);
+        ex.environment.type = r.string("type", ex.environment.type);
+        if (ex.environment.type != "ctf")
+            r.fail("unknown environment type '" + ex.environment.type + "' (known: ctf)", "type");
+        ex.environment.map = resolvePath(file, r.requiredString("map"));
+        ex.environment.maxSteps = static_cast<int>(r.integer("max_steps", ex.environment.maxSteps));
+        r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
+        ex.environment.killProbability = r.number("kill_probability", ex.environment.killProbability);
+        r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
+        ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
+        if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "fight" &&
+            ex.environment.redPolicy != "capture" && ex.environment.redPolicy != "none")
+            r.fail("unknown red policy '" + ex.environment.redPolicy +
+                       "' (known: patrol, fight, capture, none)",
+                   "red_policy");
+        r.rejectUnknown();
+    } else {
+        top.fail("missing required field", "environment");
+    }
+
+    if (const json* preds = top.find("predicates")) {
+        if (!preds->is_array())
+            top.fail("expected an array, got " + typeName(*preds), "predicates");
+        std::vector<logic::Predicate> list;
+        for (size_t k = 0; k < preds->size(); ++k) {
+            const std::string path = "predicates[" + std::to_string(k) + "]";
+            ObjectReader r((*preds)[k], path, fileName);
+            logic::Predicate p;
+            p.name = r.requiredString("name");
+            if (!logic::isValidPredicateName(p.name))
+                r.fail("'" + p.name + "' is not an identifier (letters, digits, '_'; not F, G, and, or, not)",
+                       "name");
+            for (const auto& q : list)
+                if (q.name == p.name)
+                    r.fail("predicate '" + p.name + "' is defined twice", "name");
+            p.feature = r.requiredString("feature");
+            if (!r.has("threshold"))
+                r.fail("missing required field", "threshold");
+            p.threshold = r.number("threshold", 0.0);
+            p.description = r.string("description", "");
+            r.rejectUnknown();
+            list.push_back(std::move(p));
+        }
+        if (list.size() < 2)
+            top.fail("at least 2 predicates are needed (one for each part), got " +
+                         std::to_string(list.size()),
+                     "predicates");
+        if (list.size() > static_cast<size_t>(logic::kMaxPredicates))
+            top.fail("at most " + std::to_string(logic::kMaxPredicates) + " predicates are supported, got " +
+                         std::to_string(list.size()),
+                     "predicates");
+        ex.predicates = logic::PredicateSet(std::move(list));
+    } else {
+        top.fail("missing required field", "predicates");
+    }
+
+    if (const json* l = top.find("learner"))
+        ex.learner = readLearner(*l, "learner", fileName, ex.learner);
+
+    if (const json* t = top.find("target")) {
+        ObjectReader r(*t, "target", fileName);
+        if (r.has("policy"))
+            ex.target.policy = resolvePath(file, r.string("policy", ""));
+        if (r.has("spec"))
+            ex.target.spec = r.string("spec", "");
+        if (const json* l = r.find("learner"))
+            ex.target.learner = readLearner(*l, "target.learner", fileName, ex.learner);
+        if (ex.target.policy && ex.target.spec)
+            r.fail("give either 'policy' or 'spec', not both");
+        r.rejectUnknown();
+    }
+
+    if (const json* rw = top.find("reward")) {
+        ObjectReader r(*rw, "reward", fileName);
+        const std::string kind = r.string("kind", automaton::toString(ex.reward.kind));
+        try {
+            ex.reward.kind = automaton::rewardKindFromString(kind);
+        } catch (const InputError& e) {
+            r.fail(e.what(), "kind");
+        }
+        ex.reward.scale = r.number("scale", ex.reward.scale);
+        r.requireRange("scale", ex.reward.scale, 0.0, 1e9, true);
+        ex.reward.beta = r.number("beta", ex.reward.beta);
+        r.requireRange("beta", ex.reward.beta, 0.0, 1.0, false, true);
+        r.rejectUnknown();
+    }
+
+    if (const json* ev = top.find("evaluation")) {
+        ObjectReader r(*ev, "evaluation", fileName);
+        const std::string kl = r.string("kl", toString(ex.evaluation.kl));
+        if (kl == "candidate||target")
+            ex.evaluation.kl = KlDirection::CandidateTarget;
+        else if (kl == "target||candidate")
+            ex.evaluation.kl = KlDirection::TargetCandidate;
+        else
+            r.fail("unknown KL direction '" + kl + "' (known: candidate||target, target||candidate)", "kl");
+        ex.evaluation.weighted = r.boolean("weighted", ex.evaluation.weighted);
+        const std::string states = r.string("states", toString(ex.evaluation.states));
+        if (states == "all")
+            ex.evaluation.states = EvaluationStates::All;
+        else if (states == "candidate-non-trap")
+            ex.evaluation.states = EvaluationStates::CandidateNonTrap;
+        else if (states == "both-non-trap")
+            ex.evaluation.states = EvaluationStates::BothNonTrap;
+        else
+            r.fail("unknown state set '" + states + "' (known: all, candidate-non-trap, both-non-trap)",
+                   "states");
+        ex.evaluation.episodes = static_cast<int>(r.integer("episodes", ex.evaluation.episodes));
+        r.requireRange("episodes", ex.evaluation.episodes, 1, 10'000'000);
+        ex.evaluation.returnThreshold = r.number("return_threshold", ex.evaluation.returnThreshold);
+        ex.evaluation.nearTieTolerance = r.number("near_tie_tolerance", ex.evaluation.nearTieTolerance);
+        r.requireRange("near_tie_tolerance", ex.evaluation.nearTieTolerance, 0.0, 10.0);
+        r.rejectUnknown();
+    }
+
+    if (const json* s = top.find("search")) {
+        ObjectReader r(*s, "search", fileName);
+        auto& c = ex.search;
+        c.starts = static_cast<int>(r.integer("starts", c.starts));
+        r.requireRange("starts", c.starts, 1, 100'000);
+        c.maxSteps = static_cast<int>(r.integer("max_steps", c.maxSteps));
+        r.requireRange("max_steps", c.maxSteps, 1, 100'000);
+        c.extensionSteps = static_cast<int>(r.integer("extension_steps", c.extensionSteps));
+        r.requireRange("extension_steps", c.extensionSteps, 0, 1000);
+        c.expansion = r.boolean("expansion", c.expansion);
+        c.clauses = r.boolean("clauses", c.clauses);
+        c.unusedPredicates = r.boolean("unused_predicates", c.unusedPredicates);
+        const std::int64_t seed = r.integer("seed", static_cast<std::int64_t>(c.seed));
+        r.requireRange("seed", static_cast<double>(seed), 0, 9.0e18);
+        c.seed = static_cast<std::uint64_t>(seed);
+        const std::string dist = r.string("start_distribution", toString(c.startDistribution));
+        if (dist == "bit-vectors")
+            c.startDistribution = StartDistribution::BitVectors;
+        else if (dist == "classes")
+            c.startDistribution = StartDistribution::Classes;
+        else
+            r.fail("unknown start distribution '" + dist + "' (known: bit-vectors, classes)",
+                   "start_distribution");
+        r.rejectUnknown();
+    }
+    top.rejectUnknown();
+    return ex;
+}
+
+Experiment loadExperiment(const std::filesystem::path& file, const std::vector<std::string>& overrides)
+{
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+        throw InputError(file.string() + ": cannot open the experiment file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parseExperiment(text.str(), file, overrides);
+}
+
+namespace {
+
+json learnerJson(const LearnerConfig& l)
+{
+    return {{"type", l.type},           {"gamma", l.gamma},          {"temperature", l.temperature},
+            {"tolerance", l.tolerance}, {"max_sweeps", l.maxSweeps}, {"anderson_memory", l.andersonMemory}};
+}
+
+std::string relativeTo(const std::filesystem::path& file, const std::filesystem::path& p)
+{
+    if (file.empty())
+        return p.generic_string();
+    std::error_code ec;
+    const auto base = file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
+    auto rel = p.lexically_relative(base);
+    if (rel.empty())
+        return p.generic_string();
+    return rel.generic_string();
+}
+
+} // namespace
+
+json toJson(const Experiment& e)
+{
+    json preds = json::array();
+    for (const auto& p : e.predicates.all()) {
+        json q = {{"name", p.name}, {"feature", p.feature}, {"threshold", p.threshold}};
+        if (!p.description.empty())
+            q["description"] = p.description;
+        preds.push_back(q);
+    }
+    json target = json::object();
+    if (e.target.policy)
+        target["policy"] = relativeTo(e.file, *e.target.policy);
+    if (e.target.spec)
+        target["spec"] = *e.target.spec;
+    if (e.target.learner)
+        target["learner"] = learnerJson(*e.target.learner);
+    return {
+        {"name", e.name},
+        {"environment",
+         {{"type", e.environment.type},
+          {"map", relativeTo(e.file, e.environment.map)},
+          {"max_steps", e.environment.maxSteps},
+          {"kill_probability", e.environment.killProbability},
+          {"red_policy", e.environment.redPolicy}}},
+        {"predicates", preds},
+        {"target", target},
+        {"learner", learnerJson(e.learner)},
+        {"reward",
+         {{"kind", automaton::toString(e.reward.kind)}, {"scale", e.reward.scale}, {"beta", e.reward.beta}}},
+        {"evaluation",
+         {{"kl", toString(e.evaluation.kl)},
+          {"weighted", e.evaluation.weighted},
+          {"states", toString(e.evaluation.states)},
+          {"episodes", e.evaluation.episodes},
+          {"return_threshold", e.evaluation.returnThreshold},
+          {"near_tie_tolerance", e.evaluation.nearTieTolerance}}},
+        {"search",
+         {{"starts", e.search.starts},
+          {"max_steps", e.search.maxSteps},
+          {"extension_steps", e.search.extensionSteps},
+          {"expansion", e.search.expansion},
+          {"clauses", e.search.clauses},
+          {"unused_predicates", e.search.unusedPredicates},
+          {"seed", e.search.seed},
+          {"start_distribution", toString(e.search.startDistribution)}}},
+    };
+}
+
+} // namespace ltlens

@@ -1,0 +1,99 @@
+#pragma once
+
+#include "automaton/reward.h"
+#include "logic/explanation.h"
+#include "logic/predicate.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace ltlens {
+
+struct EnvironmentConfig {
+    std::string type = "ctf";
+    // capture-the-flag
+    std::filesystem::path map;  // resolved against the experiment file's folder
+    int maxSteps = 200;
+    double killProbability = 0.75; // chance that the agent in its own territory wins a battle
+    std::string redPolicy = "patrol";
+};
+
+struct LearnerConfig {
+    std::string type = "soft-vi";
+    double gamma = 0.99;
+    double temperature = 0.003;  // in reward units (scale 1)
+    double tolerance = 1e-10;    // sup-norm change of the values, relative to the reward scale
+    int maxSweeps = 20000;
+    int andersonMemory = 5;      // 0 disables the acceleration
+};
+
+struct TargetConfig {
+    std::optional<std::filesystem::path> policy; // a TorchScript policy file
+    std::optional<std::string> spec;             // or train a target for this spec
+    std::optional<LearnerConfig> learner;        // learner for `spec`; default: the experiment's
+};
+
+enum class KlDirection { CandidateTarget, TargetCandidate };
+enum class EvaluationStates { All, CandidateNonTrap, BothNonTrap };
+
+struct EvaluationConfig {
+    KlDirection kl = KlDirection::CandidateTarget;
+    bool weighted = true;
+    EvaluationStates states = EvaluationStates::All;
+    int episodes = 200;           // Monte-Carlo episodes where no exact return exists
+    double returnThreshold = 0.05; // R_th: candidates with mean return <= R_th are filtered out
+    double nearTieTolerance = 0.01; // relative wKL band reported as near ties of the best
+};
+
+enum class StartDistribution { BitVectors, Classes };
+
+struct SearchConfig {
+    int starts = 10;
+    int maxSteps = 10;       // N_max
+    int extensionSteps = 3;  // N_ext
+    bool expansion = true;
+    bool clauses = true;
+    bool unusedPredicates = false;
+    std::uint64_t seed = 1;
+    StartDistribution startDistribution = StartDistribution::BitVectors;
+};
+
+struct Experiment {
+    std::filesystem::path file; // where it was read from (empty when built in code)
+    std::string name = "experiment";
+    EnvironmentConfig environment;
+    logic::PredicateSet predicates;
+    TargetConfig target;
+    LearnerConfig learner;
+    automaton::RewardConfig reward;
+    EvaluationConfig evaluation;
+    SearchConfig search;
+
+    logic::SpaceOptions spaceOptions() const
+    {
+        return {predicates.size(), search.clauses, search.unusedPredicates};
+    }
+};
+
+// Reads and validates an experiment. Unknown fields, wrong types and out-of-range values throw
+// InputError naming the file and the field (e.g. "exp.json: search.starts: expected an integer").
+// `overrides` are "a.b=value" settings applied before validation (value is JSON, else a string).
+Experiment loadExperiment(const std::filesystem::path& file,
+                          const std::vector<std::string>& overrides = {});
+Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
+                           const std::vector<std::string>& overrides = {});
+
+// The experiment with every default filled in, paths as given relative to the file's folder.
+nlohmann::json toJson(const Experiment& e);
+
+std::string toString(KlDirection d);
+std::string toString(EvaluationStates s);
+std::string toString(StartDistribution s);
+
+} // namespace ltlens

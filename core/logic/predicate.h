@@ -1,0 +1,45 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ltlens::logic {
+
+// An atomic predicate psi = f(s) < c over a named environment feature f.
+// Robustness is c - f(s); the predicate holds iff the robustness is > 0.
+struct Predicate {
+    std::string name;
+    std::string feature;
+    double threshold = 0.0;
+    std::string description; // optional English phrase, e.g. "the blue agent is at the red flag"
+
+    double robustness(double featureValue) const { return threshold - featureValue; }
+};
+
+// The ordered predicates of an experiment. The order fixes the bit positions of the encoding.
+class PredicateSet {
+public:
+    PredicateSet() = default;
+    // Throws InputError on an invalid or repeated name.
+    explicit PredicateSet(std::vector<Predicate> predicates);
+    // Predicates with names only (feature and threshold unknown), e.g. for `ltlens-cli space`.
+    static PredicateSet fromNames(const std::vector<std::string>& names);
+
+    int size() const { return static_cast<int>(m_predicates.size()); }
+    bool empty() const { return m_predicates.empty(); }
+    const Predicate& operator[](int i) const { return m_predicates[static_cast<size_t>(i)]; }
+    const std::vector<Predicate>& all() const { return m_predicates; }
+    std::vector<std::string> names() const;
+    std::optional<int> indexOf(std::string_view name) const;
+
+private:
+    std::vector<Predicate> m_predicates;
+};
+
+// Names are identifiers: a letter or '_' first, then letters, digits or '_'. "F" and "G" and the
+// word operators are reserved.
+bool isValidPredicateName(std::string_view name);
+
+} // namespace ltlens::logic

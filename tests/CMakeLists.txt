@@ -1,0 +1,29 @@
+# One Qt Test executable per unit, registered with CTest.
+function(ltlens_add_qtest name)
+    cmake_parse_arguments(T "GUI" "LABEL" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE Qt6::Test ${T_LIBS})
+    target_compile_definitions(${name} PRIVATE
+        LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        LTLENS_CLI_PATH="$<TARGET_FILE:ltlens-cli>")
+    set_target_properties(${name} PROPERTIES AUTOMOC ON)
+    ltlens_set_warnings(${name})
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
+    if(T_LABEL)
+        set_tests_properties(${name} PROPERTIES LABELS ${T_LABEL})
+    endif()
+endfunction()
+
+foreach(unit explanation space parser printers fspa worker_pool experiment)
+    ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
+endforeach()
+
+ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
+add_dependencies(tst_cli ltlens-cli)
+ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp
+    LIBS ltlens_widgets LABEL widgets)
+ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp
+    ${PROJECT_SOURCE_DIR}/app/gui/main_window.cpp ${PROJECT_SOURCE_DIR}/app/gui/main_window.h
+    LIBS ltlens_widgets LABEL app)
+target_include_directories(tst_main_window PRIVATE ${PROJECT_SOURCE_DIR}/app/gui)

@@ -1,0 +1,153 @@
+// Runs the real ltlens-cli binary and checks its output and exit codes.
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+
+namespace {
+
+struct Result {
+    int code;
+    QString out;
+    QString err;
+};
+
+Result run(const QStringList& args)
+{
+    QProcess p;
+    p.start(LTLENS_CLI_PATH, args);
+    if (!p.waitForFinished(120000))
+        return {-1, {}, "timeout"};
+    return {p.exitCode(), QString::fromUtf8(p.readAllStandardOutput()), QString::fromUtf8(p.readAllStandardError())};
+}
+
+QString valueOf(const QString& out, const QString& key)
+{
+    for (const auto& line : out.split('\n'))
+        if (line.startsWith(key + ": "))
+            return line.mid(key.size() + 2).trimmed();
+    return {};
+}
+
+const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
+
+} // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+private slots:
+    void helpAndVersion()
+    {
+        const auto help = run({"--help"});
+        QCOMPARE(help.code, 0);
+        QVERIFY(help.out.contains("space"));
+        QVERIFY(help.out.contains("canon"));
+        const auto version = run({"--version"});
+        QCOMPARE(version.code, 0);
+        QVERIFY(version.out.startsWith("ltlens-cli "));
+    }
+
+    void spaceCounts_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("strings");
+        QTest::addColumn<QString>("classes");
+        QTest::newRow("clauses") << QStringList{"--predicates", "a,b,c,d", "--clauses"} << "5248" << "1408";
+        QTest::newRow("clauses unused") << QStringList{"--predicates", "a,b,c,d", "--clauses", "--unused"} << "6448"
+                                        << "1840";
+        QTest::newRow("no clauses") << QStringList{"--predicates", "a,b,c,d", "--no-clauses"} << "640" << "640";
+        QTest::newRow("N=3") << QStringList{"--predicates", "a,b,c", "--no-clauses"} << "96" << "96";
+        QTest::newRow("experiment") << QStringList{kExperiment} << "5248" << "1408";
+        QTest::newRow("experiment no clauses") << QStringList{kExperiment, "--no-clauses"} << "640" << "640";
+    }
+
+    void spaceCounts()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, strings);
+        QFETCH(QString, classes);
+        const auto r = run(QStringList{"space"} + args);
+        QCOMPARE(r.code, 0);
+        QCOMPARE(valueOf(r.out, "strings"), strings);
+        QCOMPARE(valueOf(r.out, "classes"), classes);
+    }
+
+    void spaceList()
+    {
+        const auto r = run({"space", "--predicates", "a,b,c", "--clauses", "--list"});
+        QCOMPARE(r.code, 0);
+        int rows = 0;
+        for (const auto& line : r.out.split('\n'))
+            if (!line.isEmpty() && line.front().isDigit() && line.contains("F("))
+                ++rows;
+        QCOMPARE(rows, 96);
+    }
+
+    void canonAgreesAcrossSyntaxes()
+    {
+        const QStringList specs{
+            "F((psi_ba_rf)&(!psi_ra_bf)) & G(!psi_ba_ra|psi_ba_bt)",
+            "G(psi_ba_bt or not psi_ba_ra) and F(not psi_ra_bf and psi_ba_rf)",
+            QString::fromUtf8("◇(ψ_ba_rf ∧ ¬ψ_ra_bf) ∧ □(¬ψ_ba_ra ∨ ψ_ba_bt)"),
+        };
+        QString first;
+        for (const auto& s : specs) {
+            const auto r = run({"canon", s, "--predicates", "psi_ba_ra,psi_ba_rf,psi_ba_bt,psi_ra_bf"});
+            QCOMPARE(r.code, 0);
+            QCOMPARE(r.out.count('\n'), 1);
+            if (first.isEmpty())
+                first = r.out;
+            QCOMPARE(r.out, first);
+        }
+        QCOMPARE(first.trimmed(), QString("F(psi_ba_rf&!psi_ra_bf) & G(!psi_ba_ra|psi_ba_bt)"));
+    }
+
+    void canonFormats()
+    {
+        const auto r = run({"canon", "F(a) & G(!b)", "--format", "latex"});
+        QCOMPARE(r.code, 0);
+        QCOMPARE(r.out.trimmed(), QString("\\mathcal{F}(\\mathit{a}) \\wedge \\mathcal{G}(\\neg \\mathit{b})"));
+        QCOMPARE(run({"canon", "F(a) & G(!b)", "--format", "english"}).out.trimmed(),
+                 QString("Eventually, a holds. Globally, b does not hold."));
+    }
+
+    void badInputExitsTwoWithOneLine_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("fragment");
+        QTest::newRow("parse error") << QStringList{"canon", "F(a & ) & G(b)"} << "column 7";
+        QTest::newRow("unknown predicate")
+            << QStringList{"canon", "F(a) & G(z)", "--predicates", "a,b"} << "unknown predicate 'z'";
+        QTest::newRow("missing experiment") << QStringList{"space", "/nonexistent.json"} << "cannot open";
+        QTest::newRow("no source") << QStringList{"space"} << "give an experiment file or --predicates";
+        QTest::newRow("bad names") << QStringList{"space", "--predicates", "a,,b"} << "empty predicate name";
+        QTest::newRow("too few") << QStringList{"space", "--predicates", "a"} << "at least 2 predicates";
+        QTest::newRow("unknown command") << QStringList{"frobnicate"} << "ltlens-cli";
+        QTest::newRow("unknown option") << QStringList{"space", "--bogus"} << "--bogus";
+    }
+
+    void badInputExitsTwoWithOneLine()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, fragment);
+        const auto r = run(args);
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains(fragment), qPrintable(r.err));
+        QCOMPARE(r.err.trimmed().count('\n'), 0);
+    }
+
+    void badExperimentFile()
+    {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("bad.json");
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(R"({"environment": {"map": "m"}, "predicates": [], "search": {"starts": "x"}})");
+        f.close();
+        const auto r = run({"space", path});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains(path + ": predicates: at least 2 predicates"), qPrintable(r.err));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "tst_cli.moc"

@@ -1,0 +1,134 @@
+#include "experiment/experiment.h"
+#include "util/errors.h"
+
+#include <QtTest>
+
+#include <nlohmann/json.hpp>
+
+using namespace ltlens;
+
+namespace {
+const std::string kMinimal = R"({
+  "environment": {"type": "ctf", "map": "maps/board.txt"},
+  "predicates": [
+    {"name": "a", "feature": "d_ba_rf", "threshold": 1.0},
+    {"name": "b", "feature": "d_ra_bf", "threshold": 1.0}
+  ]
+})";
+
+QString errorOf(const std::string& text, const std::vector<std::string>& overrides = {})
+{
+    try {
+        parseExperiment(text, "exp.json", overrides);
+    } catch (const InputError& e) {
+        return QString::fromStdString(e.what());
+    }
+    return {};
+}
+} // namespace
+
+class TestExperiment : public QObject {
+    Q_OBJECT
+private slots:
+    void bundledPaperExperiment()
+    {
+        const Experiment e = loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json");
+        QCOMPARE(e.name, std::string("ctf-paper"));
+        QCOMPARE(e.predicates.size(), 4);
+        QCOMPARE(e.predicates[0].threshold, 1.5);
+        QVERIFY(std::filesystem::exists(e.environment.map));
+        QCOMPARE(e.search.starts, 10);
+        QVERIFY(e.search.clauses);
+        QCOMPARE(e.learner.temperature, 0.003);
+        QVERIFY(e.target.spec.has_value());
+    }
+
+    void defaults()
+    {
+        const Experiment e = parseExperiment(kMinimal, "dir/exp.json");
+        QCOMPARE(e.environment.map, std::filesystem::path("dir/maps/board.txt"));
+        QCOMPARE(e.environment.maxSteps, 200);
+        QCOMPARE(e.learner.gamma, 0.99);
+        QCOMPARE(e.evaluation.returnThreshold, 0.05);
+        QVERIFY(e.evaluation.kl == KlDirection::CandidateTarget);
+        QCOMPARE(e.search.extensionSteps, 3);
+        QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Sparse);
+    }
+
+    void toJsonRoundTrips()
+    {
+        const Experiment e = parseExperiment(kMinimal, "dir/exp.json", {"search.starts=3", "learner.temperature=0.01"});
+        const auto j = toJson(e);
+        QCOMPARE(j["environment"]["map"].get<std::string>(), std::string("maps/board.txt"));
+        const Experiment again = parseExperiment(j.dump(), "dir/exp.json");
+        QCOMPARE(again.search.starts, 3);
+        QCOMPARE(again.learner.temperature, 0.01);
+        QCOMPARE(toJson(again), j);
+    }
+
+    void overrides()
+    {
+        const Experiment e = parseExperiment(kMinimal, "exp.json",
+                                             {"search.seed=7", "evaluation.kl=target||candidate", "name=x"});
+        QCOMPARE(e.search.seed, std::uint64_t(7));
+        QVERIFY(e.evaluation.kl == KlDirection::TargetCandidate);
+        QCOMPARE(e.name, std::string("x"));
+        QVERIFY(errorOf(kMinimal, {"search.starts"}).contains("expected key.path=value"));
+        QVERIFY(errorOf(kMinimal, {"search.stars=3"}).contains("search.stars: unknown field"));
+    }
+
+    void badInputNamesFileAndField_data()
+    {
+        QTest::addColumn<QString>("text");
+        QTest::addColumn<QString>("expected");
+        auto with = [](const std::string& extra) {
+            std::string t = kMinimal;
+            t.insert(t.rfind('}'), "," + extra);
+            return QString::fromStdString(t);
+        };
+        QTest::newRow("wrong type") << with(R"("search": {"starts": "ten"})")
+                                    << "exp.json: search.starts: expected an integer, got a string";
+        QTest::newRow("unknown field") << with(R"("serch": {})") << "exp.json: serch: unknown field";
+        QTest::newRow("unknown nested") << with(R"("learner": {"temprature": 1})")
+                                        << "exp.json: learner.temprature: unknown field";
+        QTest::newRow("range") << with(R"("learner": {"gamma": 1.5})") << "learner.gamma: value 1.5 is outside [0, 1)";
+        QTest::newRow("env type") << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
+                                  << "environment.type: unknown environment type 'mars'";
+        QTest::newRow("both targets") << with(R"x("target": {"policy": "a.pt", "spec": "F(a) & G(b)"})x")
+                                      << "target: give either 'policy' or 'spec'";
+        QTest::newRow("kl") << with(R"("evaluation": {"kl": "sideways"})") << "evaluation.kl: unknown KL direction";
+        QTest::newRow("missing predicates") << R"({"environment": {"type": "ctf", "map": "m"}})"
+                                            << "exp.json: predicates: missing required field";
+        QTest::newRow("duplicate predicate")
+            << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f", "threshold": 1},
+                  {"name": "a", "feature": "g", "threshold": 1}]})"
+            << "predicates[1].name: predicate 'a' is defined twice";
+        QTest::newRow("bad predicate name")
+            << R"({"environment": {"map": "m"}, "predicates": [{"name": "F", "feature": "f", "threshold": 1},
+                  {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "predicates[0].name: 'F' is not an identifier";
+        QTest::newRow("threshold missing")
+            << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f"},
+                  {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "predicates[0].threshold: missing required field";
+        QTest::newRow("invalid json") << "{\n  \"name\": \"x\",\n  \"environment\": {,\n}" << "exp.json:3:19: invalid JSON";
+        QTest::newRow("not an object") << "[1, 2]" << "exp.json: expected an object, got an array";
+    }
+
+    void badInputNamesFileAndField()
+    {
+        QFETCH(QString, text);
+        QFETCH(QString, expected);
+        const QString message = errorOf(text.toStdString());
+        QVERIFY2(message.contains(expected), qPrintable(message));
+        QVERIFY(!message.contains('\n'));
+    }
+
+    void missingFile()
+    {
+        QVERIFY_THROWS_EXCEPTION(InputError, loadExperiment("/nonexistent/exp.json"));
+    }
+};
+
+QTEST_APPLESS_MAIN(TestExperiment)
+#include "tst_experiment.moc"
