@@ -1,0 +1,253 @@
+#include "ctf_product.h"
+
+#include "automaton/fspa.h"
+#include "logic/formula.h"
+#include "util/errors.h"
+
+#include <cmath>
+
+namespace ltlens::learn {
+
+using env::ctf::kActionCount;
+
+CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates)
+    : m_model(model)
+    , m_cells(model.cellCount())
+    , m_predicateCount(predicates.size())
+{
+    std::vector<int> featureOf;
+    for (const auto& p : predicates.all()) {
+        const auto f = model.featureIndex(p.feature);
+        if (!f) {
+            std::string known;
+            for (const auto& n : env::ctf::featureNames())
+                known += (known.empty() ? "" : ", ") + n;
+            throw InputError("predicate '" + p.name + "': unknown feature '" + p.feature +
+                             "' for capture-the-flag (known: " + known + ")");
+        }
+        featureOf.push_back(*f);
+    }
+    const int S = model.stateCount();
+    m_rho.resize(static_cast<size_t>(S * m_predicateCount));
+    for (int s = 0; s < S; ++s)
+        for (int i = 0; i < m_predicateCount; ++i)
+            m_rho[static_cast<size_t>(s * m_predicateCount + i)] =
+                predicates[i].robustness(model.feature(s, featureOf[static_cast<size_t>(i)]));
+
+    const int F = m_cells;
+    m_redStart.push_back(0);
+    for (int r = 0; r < F; ++r) {
+        for (const auto& mv : model.redMoves(r)) {
+            m_redTo.push_back(mv.to);
+            m_redP.push_back(mv.probability);
+        }
+        m_redStart.push_back(static_cast<int>(m_redTo.size()));
+    }
+    m_blueMove.resize(static_cast<size_t>(F * kActionCount));
+    for (int b = 0; b < F; ++b)
+        for (int a = 0; a < kActionCount; ++a)
+            m_blueMove[static_cast<size_t>(b * kActionCount + a)] = model.blueMove(b, a);
+    m_battle.resize(static_cast<size_t>(F * F));
+    for (int b = 0; b < F; ++b)
+        for (int r = 0; r < F; ++r)
+            m_battle[static_cast<size_t>(b * F + r)] = model.battle(b, r) ? 1 : 0;
+    m_blueWin.resize(static_cast<size_t>(F));
+    for (int b = 0; b < F; ++b)
+        m_blueWin[static_cast<size_t>(b)] = model.blueWinProbability(b);
+}
+
+ArrivalLabels CtfProduct::label(const logic::Explanation& e, const automaton::RewardConfig& reward) const
+{
+    const int S = stateCount();
+    ArrivalLabels out;
+    out.arrival.resize(static_cast<size_t>(S));
+    out.reward.resize(S);
+    for (int s = 0; s < S; ++s) {
+        const std::span<const double> rho(robustnessRow(s), static_cast<size_t>(m_predicateCount));
+        const double rhoF = logic::partRobustness(e, logic::Part::F, rho);
+        const double rhoG = logic::partRobustness(e, logic::Part::G, rho);
+        const int q = automaton::Fspa::stepFromParts(automaton::Fspa::kPending, rhoF, rhoG);
+        out.arrival[static_cast<size_t>(s)] =
+            q == automaton::Fspa::kGoal ? Arrival::Goal : (q == automaton::Fspa::kTrap ? Arrival::Trap : Arrival::Continue);
+        out.reward(s) = automaton::transitionReward(reward, automaton::Fspa::kPending, q, rhoF, rhoG);
+    }
+    return out;
+}
+
+void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                         Eigen::MatrixXd& q) const
+{
+    const int F = m_cells;
+    const int FF = F * F;
+    const int S = stateCount();
+    // g(s'): what arriving in s' is worth.
+    Eigen::VectorXd g(S);
+    for (int s = 0; s < S; ++s)
+        g(s) = labels.reward(s) +
+               (labels.arrival[static_cast<size_t>(s)] == Arrival::Continue ? gamma * v(s) : 0.0);
+    // h(b', r') for red alive after both moved: battles kill red (blue wins) or blue (worth 0).
+    Eigen::VectorXd h(FF);
+    for (int b = 0; b < F; ++b) {
+        const double win = m_blueWin[static_cast<size_t>(b)];
+        for (int r = 0; r < F; ++r) {
+            const int k = b * F + r;
+            h(k) = m_battle[static_cast<size_t>(k)] ? win * g(FF + k) : g(k);
+        }
+    }
+    // H(b', r) = sum_r' P_red(r, r') h(b', r')
+    Eigen::VectorXd H(FF);
+    for (int b = 0; b < F; ++b) {
+        const double* hb = h.data() + b * F;
+        for (int r = 0; r < F; ++r) {
+            double sum = 0.0;
+            for (int k = m_redStart[static_cast<size_t>(r)]; k < m_redStart[static_cast<size_t>(r) + 1]; ++k)
+                sum += m_redP[static_cast<size_t>(k)] * hb[m_redTo[static_cast<size_t>(k)]];
+            H(b * F + r) = sum;
+        }
+    }
+    q.resize(S, kActionCount);
+    for (int a = 0; a < kActionCount; ++a) {
+        double* qa = q.col(a).data();
+        for (int b = 0; b < F; ++b) {
+            const int nb = m_blueMove[static_cast<size_t>(b * kActionCount + a)];
+            const double* Hrow = H.data() + nb * F;
+            const double* gDead = g.data() + FF + nb * F;
+            double* alive = qa + b * F;
+            double* dead = qa + FF + b * F;
+            for (int r = 0; r < F; ++r) {
+                alive[r] = Hrow[r];
+                dead[r] = gDead[r]; // a dead red does not move and no battle is fought
+            }
+        }
+    }
+}
+
+namespace {
+
+// V = tau log mean exp(Q/tau) and log pi, vectorised over states.
+void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v, Eigen::MatrixXd* logPolicy)
+{
+    const Eigen::Index S = q.rows();
+    const Eigen::ArrayXd m = q.rowwise().maxCoeff().array();
+    Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(S);
+    for (Eigen::Index a = 0; a < q.cols(); ++a)
+        sum += ((q.col(a).array() - m) / tau).exp();
+    const Eigen::ArrayXd lse = m + tau * sum.log();
+    v = (lse - tau * std::log(static_cast<double>(q.cols()))).matrix();
+    if (logPolicy) {
+        logPolicy->resize(S, q.cols());
+        for (Eigen::Index a = 0; a < q.cols(); ++a)
+            logPolicy->col(a) = ((q.col(a).array() - lse) / tau).matrix();
+    }
+}
+
+} // namespace
+
+SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config, std::stop_token stop) const
+{
+    SoftViSolution out;
+    out.values = Eigen::VectorXd::Zero(stateCount());
+    Eigen::MatrixXd q;
+    const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
+        qValues(labels, config.gamma, v, q);
+        softBackup(q, config.temperature, tv, nullptr);
+    };
+    out.stats = solveFixedPoint(out.values, T, config.solver, stop);
+    qValues(labels, config.gamma, out.values, q);
+    Eigen::VectorXd unused;
+    softBackup(q, config.temperature, unused, &out.logPolicy);
+    return out;
+}
+
+EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy) const
+{
+    const int F = m_cells;
+    const int FF = F * F;
+    const int S = stateCount();
+    const Eigen::MatrixXd policy = logPolicy.array().exp().matrix();
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(S);
+    for (const auto& [s, p] : m_model.initialDistribution())
+        d(s) += p;
+    EpisodeStats stats;
+    Eigen::VectorXd moved(S), arrived(S);
+    const int horizon = m_model.rules().maxSteps;
+    for (int t = 0; t < horizon; ++t) {
+        const double alive = d.sum();
+        if (alive < 1e-13)
+            break;
+        stats.meanLength += alive;
+        // Blue moves (scatter); red stays put in this intermediate array.
+        moved.setZero();
+        for (int a = 0; a < kActionCount; ++a) {
+            const double* pa = policy.col(a).data();
+            for (int b = 0; b < F; ++b) {
+                const int nb = m_blueMove[static_cast<size_t>(b * kActionCount + a)];
+                for (int half = 0; half < 2; ++half) {
+                    const int from = half * FF + b * F;
+                    const int to = half * FF + nb * F;
+                    for (int r = 0; r < F; ++r)
+                        moved(to + r) += d(from + r) * pa[from + r];
+                }
+            }
+        }
+        // Red moves when alive, then battles.
+        arrived.setZero();
+        arrived.tail(FF) = moved.tail(FF);
+        for (int b = 0; b < F; ++b) {
+            for (int r = 0; r < F; ++r) {
+                const double mass = moved(b * F + r);
+                if (mass == 0.0)
+                    continue;
+                for (int k = m_redStart[static_cast<size_t>(r)]; k < m_redStart[static_cast<size_t>(r) + 1]; ++k) {
+                    const int nr = m_redTo[static_cast<size_t>(k)];
+                    const double m = mass * m_redP[static_cast<size_t>(k)];
+                    const int cell = b * F + nr;
+                    if (m_battle[static_cast<size_t>(cell)]) {
+                        const double win = m_blueWin[static_cast<size_t>(b)];
+                        arrived(FF + cell) += m * win;
+                        stats.blueDeathProbability += m * (1.0 - win);
+                    } else {
+                        arrived(cell) += m;
+                    }
+                }
+            }
+        }
+        for (int s = 0; s < S; ++s) {
+            const double m = arrived(s);
+            if (m == 0.0)
+                continue;
+            stats.expectedReturn += m * labels.reward(s);
+            const Arrival kind = labels.arrival[static_cast<size_t>(s)];
+            if (kind == Arrival::Goal)
+                stats.goalProbability += m;
+            else if (kind == Arrival::Trap)
+                stats.trapProbability += m;
+        }
+        for (int s = 0; s < S; ++s)
+            d(s) = labels.arrival[static_cast<size_t>(s)] == Arrival::Continue ? arrived(s) : 0.0;
+    }
+    return stats;
+}
+
+TabularMdp CtfProduct::toTabular(const ArrivalLabels& labels) const
+{
+    TabularMdp mdp;
+    mdp.stateCount = stateCount();
+    mdp.actionCount = kActionCount;
+    mdp.outcomes.resize(static_cast<size_t>(mdp.stateCount * kActionCount));
+    std::vector<std::pair<int, double>> succ;
+    for (int s = 0; s < mdp.stateCount; ++s)
+        for (int a = 0; a < kActionCount; ++a) {
+            m_model.successors(s, a, succ);
+            for (const auto& [next, p] : succ) {
+                if (next == env::ctf::CtfModel::kBlueDead)
+                    mdp.at(s, a).push_back({0, p, 0.0, true});
+                else
+                    mdp.at(s, a).push_back({next, p, labels.reward(next),
+                                            labels.arrival[static_cast<size_t>(next)] != Arrival::Continue});
+            }
+        }
+    return mdp;
+}
+
+} // namespace ltlens::learn

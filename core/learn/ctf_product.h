@@ -1,0 +1,81 @@
+#pragma once
+
+#include "automaton/reward.h"
+#include "env/ctf/ctf_model.h"
+#include "fixed_point.h"
+#include "logic/explanation.h"
+#include "logic/predicate.h"
+#include "soft_vi.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <stop_token>
+#include <vector>
+
+namespace ltlens::learn {
+
+// What a candidate's automaton does when the environment arrives in a state: the product MDP
+// only ever sits in the automaton's pending state, because reaching goal or trap ends the episode.
+enum class Arrival : std::uint8_t { Continue = 0, Goal = 1, Trap = 2 };
+
+struct ArrivalLabels {
+    std::vector<Arrival> arrival; // per environment state
+    Eigen::VectorXd reward;       // reward paid on arrival (sparse: 0 while continuing)
+};
+
+// Statistics of a policy's episodes over the horizon, computed exactly.
+struct EpisodeStats {
+    double expectedReturn = 0.0; // undiscounted, over at most maxSteps steps
+    double goalProbability = 0.0;
+    double trapProbability = 0.0;
+    double blueDeathProbability = 0.0;
+    double meanLength = 0.0;
+};
+
+// Capture-the-flag with a predicate set: everything a candidate does not change, built once and
+// shared read-only by all candidates (the red kernel in sparse form, blue's moves, battles,
+// predicate robustness per state).
+class CtfProduct {
+public:
+    // InputError when a predicate names a feature the environment does not have.
+    CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates);
+
+    const env::ctf::CtfModel& model() const { return m_model; }
+    int stateCount() const { return m_model.stateCount(); }
+    int cellCount() const { return m_cells; }
+    int predicateCount() const { return m_predicateCount; }
+    // Robustness of predicate i at state s (threshold - feature).
+    double robustness(int s, int i) const { return m_rho[static_cast<size_t>(s * m_predicateCount + i)]; }
+    const double* robustnessRow(int s) const { return &m_rho[static_cast<size_t>(s * m_predicateCount)]; }
+
+    ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward) const;
+
+    // One soft Bellman backup: Q (states x 5, column per action) from V.
+    void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v, Eigen::MatrixXd& q) const;
+
+    // Soft value iteration on the product; returns V and log pi.
+    SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config, std::stop_token stop = {}) const;
+
+    // Exact episode statistics of a policy (log-probabilities, states x 5) from the initial
+    // distribution, over the model's horizon. Stops early once the remaining mass is negligible.
+    EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy) const;
+
+    // The same product as an explicit TabularMdp (for tests and cross-checks; slow).
+    TabularMdp toTabular(const ArrivalLabels& labels) const;
+
+private:
+    const env::ctf::CtfModel& m_model;
+    int m_cells = 0;
+    int m_predicateCount = 0;
+    std::vector<double> m_rho;
+    // Red kernel in CSR form over cells.
+    std::vector<int> m_redStart;
+    std::vector<int> m_redTo;
+    std::vector<double> m_redP;
+    std::vector<int> m_blueMove;       // cell * 5 + a
+    std::vector<std::uint8_t> m_battle; // blueCell * F + redCell
+    std::vector<double> m_blueWin;      // per blue cell
+};
+
+} // namespace ltlens::learn

@@ -1,0 +1,54 @@
+#pragma once
+
+#include "evaluation.h"
+#include "experiment/experiment.h"
+#include "learn/ctf_product.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+
+namespace ltlens::search {
+
+// Soft value iteration on a candidate's product, then wKL against the target's action
+// distributions on the configured evaluation states (design.md, "Utility").
+class CtfEvaluator : public Evaluator {
+public:
+    // targetLogPolicy: log pi_target(a|s) for every environment state (states x 5).
+    // targetSpec: the target's explanation when known (needed for states = both-non-trap).
+    CtfEvaluator(const Experiment& experiment, std::shared_ptr<const learn::CtfProduct> product,
+                 Eigen::MatrixXd targetLogPolicy, std::optional<logic::Explanation> targetSpec);
+
+    CandidateEvaluation evaluate(const logic::Explanation& e, std::stop_token stop = {}) const override;
+    StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
+    const std::vector<std::string>& predicateNames() const override { return m_names; }
+
+    const learn::CtfProduct& product() const { return *m_product; }
+    const Eigen::MatrixXd& targetLogPolicy() const { return m_targetLogPolicy; }
+    // Normalised entropy H/H_max of the target per state.
+    const Eigen::VectorXd& targetEntropy() const { return m_targetEntropy; }
+
+private:
+    struct Solved;
+    Solved solveCandidate(const logic::Explanation& e, std::stop_token stop) const;
+    std::vector<int> evaluationStates(const logic::Explanation& e) const;
+
+    EvaluationConfig m_evaluation;
+    learn::SoftViConfig m_learner;
+    automaton::RewardConfig m_reward;
+    std::shared_ptr<const learn::CtfProduct> m_product;
+    Eigen::MatrixXd m_targetLogPolicy;
+    Eigen::VectorXd m_targetEntropy;
+    std::optional<logic::Explanation> m_targetSpec;
+    std::vector<std::string> m_names;
+};
+
+learn::SoftViConfig softViConfig(const LearnerConfig& config);
+
+// Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
+Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
+                                   const LearnerConfig& learner, const automaton::RewardConfig& reward,
+                                   learn::FixedPointStats* stats = nullptr);
+
+} // namespace ltlens::search

@@ -1,0 +1,52 @@
+#pragma once
+
+#include "logic/explanation.h"
+
+#include <stop_token>
+#include <string>
+#include <vector>
+
+namespace ltlens::search {
+
+// The numbers of one evaluated candidate.
+struct CandidateEvaluation {
+    logic::Explanation canonical;
+    logic::CanonicalKey key;
+    std::string spec; // canonical reference format
+    double wkl = 0.0;
+    double utility = 0.0;  // -wkl
+    double expectedReturn = 0.0;
+    double goalProbability = 0.0;
+    double trapProbability = 0.0;
+    double meanLength = 0.0;
+    bool passedFilter = false; // expectedReturn > R_th
+    double entropy = 0.0;      // candidate's mean normalised entropy over the evaluated states
+    int evaluatedStates = 0;
+    int sweeps = 0;            // learner iterations (soft VI: Bellman applications)
+    bool converged = true;
+    double seconds = 0.0;
+    std::string learner;
+};
+
+// Per-state numbers behind a wKL value, for the GUI and for exports.
+struct StateBreakdown {
+    std::vector<int> states; // environment state indices that were evaluated
+    std::vector<double> weight;
+    std::vector<double> kl;
+    std::vector<double> contribution; // weight * kl
+    std::vector<std::vector<double>> targetProbabilities;
+    std::vector<std::vector<double>> candidateProbabilities;
+};
+
+// Scores candidates. Implementations are immutable after construction and safe to call from
+// several threads at once.
+class Evaluator {
+public:
+    virtual ~Evaluator() = default;
+    // `e` need not be canonical; the result carries the canonical form.
+    virtual CandidateEvaluation evaluate(const logic::Explanation& e, std::stop_token stop = {}) const = 0;
+    virtual StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const = 0;
+    virtual const std::vector<std::string>& predicateNames() const = 0;
+};
+
+} // namespace ltlens::search

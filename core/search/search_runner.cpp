@@ -1,0 +1,289 @@
+#include "search_runner.h"
+
+#include "exec/seeding.h"
+#include "util/errors.h"
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+namespace ltlens::search {
+
+std::optional<CandidateEvaluation> EvaluationCache::find(const logic::CanonicalKey& key) const
+{
+    std::lock_guard lock(m_mutex);
+    auto it = m_map.find(key);
+    if (it == m_map.end())
+        return std::nullopt;
+    return it->second;
+}
+
+void EvaluationCache::insert(const CandidateEvaluation& e)
+{
+    std::lock_guard lock(m_mutex);
+    m_map.try_emplace(e.key, e);
+}
+
+int EvaluationCache::size() const
+{
+    std::lock_guard lock(m_mutex);
+    return static_cast<int>(m_map.size());
+}
+
+std::vector<CandidateEvaluation> EvaluationCache::ranked() const
+{
+    std::vector<CandidateEvaluation> out;
+    {
+        std::lock_guard lock(m_mutex);
+        out.reserve(m_map.size());
+        for (const auto& [k, v] : m_map)
+            out.push_back(v);
+    }
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+        if (a.passedFilter != b.passedFilter)
+            return a.passedFilter;
+        return betterCandidate(a, b);
+    });
+    return out;
+}
+
+SearchRunner::SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache,
+                           SearchEvents events)
+    : m_evaluator(evaluator)
+    , m_pool(pool)
+    , m_cache(cache)
+    , m_events(std::move(events))
+{
+}
+
+std::vector<CandidateEvaluation> SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch,
+                                                             int start, std::stop_token stop)
+{
+    std::vector<std::optional<CandidateEvaluation>> cached(batch.size());
+    std::vector<std::optional<exec::JobHandle<CandidateEvaluation>>> jobs(batch.size());
+    std::vector<logic::CanonicalKey> submitted;
+    for (size_t k = 0; k < batch.size(); ++k) {
+        const auto key = logic::canonicalKey(batch[k]);
+        if ((cached[k] = m_cache.find(key)))
+            continue;
+        // The same class twice in one batch is evaluated once.
+        if (std::find(submitted.begin(), submitted.end(), key) != submitted.end())
+            continue;
+        submitted.push_back(key);
+        const logic::Explanation e = batch[k];
+        jobs[k] = m_pool.submit([this, e, start, stop](const exec::JobContext& ctx) {
+            if (m_events.evaluationStarted)
+                m_events.evaluationStarted(start, e);
+            // Stop when either the run or this job is cancelled.
+            std::stop_source either;
+            std::stop_callback onRun(stop, [&] { either.request_stop(); });
+            std::stop_callback onJob(ctx.stopToken(), [&] { either.request_stop(); });
+            CandidateEvaluation r = m_evaluator.evaluate(e, either.get_token());
+            if (m_events.evaluationFinished)
+                m_events.evaluationFinished(start, r, false);
+            return r;
+        });
+    }
+    std::exception_ptr failure;
+    for (auto& job : jobs) {
+        if (!job)
+            continue;
+        try {
+            m_cache.insert(job->get());
+        } catch (...) {
+            if (!failure)
+                failure = std::current_exception();
+        }
+    }
+    if (failure)
+        std::rethrow_exception(failure);
+    std::vector<CandidateEvaluation> out;
+    out.reserve(batch.size());
+    for (size_t k = 0; k < batch.size(); ++k) {
+        if (cached[k]) {
+            // Cache hits are reported too, so observers see every candidate a step looked at.
+            if (m_events.evaluationFinished)
+                m_events.evaluationFinished(start, *cached[k], true);
+            out.push_back(*cached[k]);
+            continue;
+        }
+        auto hit = m_cache.find(logic::canonicalKey(batch[k]));
+        if (!hit)
+            throw std::logic_error("evaluation missing from the cache");
+        out.push_back(*hit);
+    }
+    return out;
+}
+
+SearchTrace SearchRunner::runStart(int index, const logic::Explanation& startNode, const LocalSearchOptions& options,
+                                   std::stop_token stop)
+{
+    const BatchEvaluator batch = [this, index](const std::vector<logic::Explanation>& b, std::stop_token st) {
+        return evaluateBatch(b, index, st);
+    };
+    SearchTrace trace = runLocalSearch(index, startNode, options, batch, m_events.stepFinished, stop);
+    if (m_events.searchFinished)
+        m_events.searchFinished(trace);
+    return trace;
+}
+
+std::vector<SearchTrace> SearchRunner::runSearches(const std::vector<logic::Explanation>& starts,
+                                                   const LocalSearchOptions& options, std::stop_token stop)
+{
+    std::vector<SearchTrace> traces;
+    for (size_t k = 0; k < starts.size(); ++k)
+        traces.push_back(runStart(static_cast<int>(k), starts[k], options, stop));
+    return traces;
+}
+
+std::vector<CandidateEvaluation> SearchRunner::exhaustive(const logic::ExplanationSpace& space, std::stop_token stop)
+{
+    std::vector<logic::Explanation> all;
+    all.reserve(space.classes().size());
+    for (const auto& c : space.classes())
+        all.push_back(c.canonical);
+    return evaluateBatch(all, -1, stop);
+}
+
+LocalSearchOptions localSearchOptions(const Experiment& experiment)
+{
+    LocalSearchOptions o;
+    o.space = experiment.spaceOptions();
+    o.maxSteps = experiment.search.maxSteps;
+    o.extensionSteps = experiment.search.extensionSteps;
+    o.expansion = experiment.search.expansion;
+    return o;
+}
+
+std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count, std::uint64_t seed,
+                                           StartDistribution distribution)
+{
+    std::mt19937_64 rng(exec::deriveSeed(seed, "search-starts"));
+    std::vector<logic::Explanation> starts;
+    if (distribution == StartDistribution::Classes) {
+        std::uniform_int_distribution<int> pick(0, space.classCount() - 1);
+        for (int k = 0; k < count; ++k)
+            starts.push_back(space.classes()[static_cast<size_t>(pick(rng))].canonical);
+        return starts;
+    }
+    std::uniform_int_distribution<std::uint64_t> pick(0, space.vectorSpace() - 1);
+    while (static_cast<int>(starts.size()) < count) {
+        const logic::Explanation e = space.vectorAt(pick(rng));
+        if (logic::isInSpace(e, space.options()))
+            starts.push_back(e);
+    }
+    return starts;
+}
+
+Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance)
+{
+    Answer answer;
+    for (const auto& e : evaluations)
+        if (e.passedFilter && (!answer.best || betterCandidate(e, *answer.best)))
+            answer.best = e;
+    if (!answer.best)
+        return answer;
+    const double limit = answer.best->wkl * (1.0 + relativeTolerance) + 1e-15;
+    for (const auto& e : evaluations)
+        if (e.passedFilter && e.wkl <= limit)
+            answer.nearTies.push_back(e);
+    std::sort(answer.nearTies.begin(), answer.nearTies.end(), betterCandidate);
+    return answer;
+}
+
+namespace {
+
+struct ReplayOutcome {
+    std::optional<logic::CanonicalKey> best;
+    int evaluated = 0;
+};
+
+ReplayOutcome replay(const logic::Explanation& start, const LocalSearchOptions& options,
+                     const std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash>& table)
+{
+    const BatchEvaluator lookup = [&](const std::vector<logic::Explanation>& batch, std::stop_token) {
+        std::vector<CandidateEvaluation> out;
+        out.reserve(batch.size());
+        for (const auto& e : batch) {
+            auto it = table.find(logic::canonicalKey(e));
+            if (it == table.end())
+                throw std::logic_error("landscape: a candidate was not evaluated");
+            out.push_back(it->second);
+        }
+        return out;
+    };
+    const SearchTrace t = runLocalSearch(0, start, options, lookup);
+    return {t.best, t.evaluated};
+}
+
+} // namespace
+
+Landscape analyseLandscape(const logic::ExplanationSpace& space, const std::vector<CandidateEvaluation>& all,
+                           const LocalSearchOptions& options, exec::WorkerPool* pool)
+{
+    std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> table;
+    for (const auto& e : all)
+        table.emplace(e.key, e);
+    if (static_cast<int>(table.size()) < space.classCount())
+        throw InputError("landscape: needs every class evaluated (" + std::to_string(table.size()) + " of " +
+                         std::to_string(space.classCount()) + ")");
+    Landscape out;
+    out.best = answerOf(all, 0.0).best;
+
+    std::vector<logic::Explanation> vectorStarts;
+    for (std::uint64_t i = 0; i < space.vectorSpace(); ++i) {
+        const auto e = space.vectorAt(i);
+        if (logic::isInSpace(e, space.options()))
+            vectorStarts.push_back(e);
+    }
+    std::vector<logic::Explanation> classStarts;
+    for (const auto& c : space.classes())
+        classStarts.push_back(c.canonical);
+
+    auto run = [&](const std::vector<logic::Explanation>& starts) {
+        if (pool)
+            return exec::parallelMap(*pool, starts, [&](const logic::Explanation& s, const exec::JobContext&) {
+                return replay(s, options, table);
+            });
+        std::vector<ReplayOutcome> r;
+        for (const auto& s : starts)
+            r.push_back(replay(s, options, table));
+        return r;
+    };
+    const auto vectorOutcomes = run(vectorStarts);
+    const auto classOutcomes = run(classStarts);
+    out.vectorStarts = static_cast<int>(vectorStarts.size());
+    out.classStarts = static_cast<int>(classStarts.size());
+
+    std::map<std::pair<std::string, logic::CanonicalKey>, LandscapeOptimum> optima;
+    auto count = [&](const std::vector<ReplayOutcome>& outcomes, bool vectors) {
+        double hits = 0.0;
+        for (const auto& o : outcomes) {
+            out.meanEvaluated += vectors ? o.evaluated : 0;
+            if (!o.best)
+                continue;
+            const auto& e = table.at(*o.best);
+            auto& opt = optima[{e.spec, e.key}];
+            opt.key = e.key;
+            opt.spec = e.spec;
+            opt.wkl = e.wkl;
+            (vectors ? opt.vectorStarts : opt.classStarts) += 1;
+            if (out.best && *o.best == out.best->key)
+                hits += 1.0;
+        }
+        return outcomes.empty() ? 0.0 : hits / static_cast<double>(outcomes.size());
+    };
+    out.successVectors = count(vectorOutcomes, true);
+    out.successClasses = count(classOutcomes, false);
+    out.meanEvaluated /= std::max<size_t>(1, vectorOutcomes.size());
+    for (auto& [k, v] : optima)
+        out.optima.push_back(v);
+    std::sort(out.optima.begin(), out.optima.end(), [](const auto& a, const auto& b) {
+        if (a.vectorStarts != b.vectorStarts)
+            return a.vectorStarts > b.vectorStarts;
+        return a.spec < b.spec;
+    });
+    return out;
+}
+
+} // namespace ltlens::search

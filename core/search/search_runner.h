@@ -1,0 +1,97 @@
+#pragma once
+
+#include "evaluation.h"
+#include "exec/worker_pool.h"
+#include "experiment/experiment.h"
+#include "local_search.h"
+#include "logic/space.h"
+
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+namespace ltlens::search {
+
+// Evaluations by canonical key, shared by all starts of a run. Thread-safe.
+class EvaluationCache {
+public:
+    std::optional<CandidateEvaluation> find(const logic::CanonicalKey& key) const;
+    void insert(const CandidateEvaluation& e);
+    int size() const;
+    // Every evaluation, best first.
+    std::vector<CandidateEvaluation> ranked() const;
+
+private:
+    mutable std::mutex m_mutex;
+    std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> m_map;
+};
+
+// Callbacks for observers (CLI progress, GUI). evaluationStarted/Finished run on worker threads
+// and must be thread-safe; the others run on the thread that drives the search.
+struct SearchEvents {
+    std::function<void(int start, const logic::Explanation&)> evaluationStarted;
+    std::function<void(int start, const CandidateEvaluation&, bool cached)> evaluationFinished;
+    std::function<void(const SearchTrace&, const StepRecord&)> stepFinished;
+    std::function<void(const SearchTrace&)> searchFinished;
+};
+
+// Runs searches and exhaustive evaluations on a worker pool. A batch's candidates run side by
+// side; results are collected in batch order, so nothing depends on the thread count.
+class SearchRunner {
+public:
+    SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache, SearchEvents events = {});
+
+    std::vector<CandidateEvaluation> evaluateBatch(const std::vector<logic::Explanation>& batch, int start,
+                                                   std::stop_token stop);
+    SearchTrace runStart(int index, const logic::Explanation& startNode, const LocalSearchOptions& options,
+                         std::stop_token stop);
+    std::vector<SearchTrace> runSearches(const std::vector<logic::Explanation>& starts,
+                                         const LocalSearchOptions& options, std::stop_token stop);
+    // Every class of the space.
+    std::vector<CandidateEvaluation> exhaustive(const logic::ExplanationSpace& space, std::stop_token stop);
+
+private:
+    const Evaluator& m_evaluator;
+    exec::WorkerPool& m_pool;
+    EvaluationCache& m_cache;
+    SearchEvents m_events;
+};
+
+LocalSearchOptions localSearchOptions(const Experiment& experiment);
+
+// Seeded random starts: uniform over the space's valid bit vectors, or over its classes.
+std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count, std::uint64_t seed,
+                                           StartDistribution distribution);
+
+// The answer of a run: the best candidate that passed the filter, and every candidate within the
+// relative tolerance of its wKL (the near-tie set, best first).
+struct Answer {
+    std::optional<CandidateEvaluation> best;
+    std::vector<CandidateEvaluation> nearTies;
+};
+Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance);
+
+// Single-start reliability: with every class evaluated, replay Algorithm 1 from every start.
+struct LandscapeOptimum {
+    logic::CanonicalKey key;
+    std::string spec;
+    double wkl = 0.0;
+    int vectorStarts = 0; // bit-vector starts whose best-so-far ends here
+    int classStarts = 0;  // class-representative starts whose best-so-far ends here
+};
+struct Landscape {
+    int vectorStarts = 0;
+    int classStarts = 0;
+    std::optional<CandidateEvaluation> best;
+    double successVectors = 0.0; // probability that one uniformly drawn bit-vector start finds best
+    double successClasses = 0.0;
+    double meanEvaluated = 0.0; // distinct candidates per start
+    std::vector<LandscapeOptimum> optima; // most frequent first
+};
+Landscape analyseLandscape(const logic::ExplanationSpace& space,
+                           const std::vector<CandidateEvaluation>& all, const LocalSearchOptions& options,
+                           exec::WorkerPool* pool = nullptr);
+
+} // namespace ltlens::search

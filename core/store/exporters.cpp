@@ -1,0 +1,346 @@
+#include "logic/printers.h"
+#include "run_result.h"
+#include "util/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+namespace ltlens::store {
+
+using nlohmann::json;
+using search::CandidateEvaluation;
+
+std::string scientific(double v, int digits)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*e", digits, v);
+    return buf;
+}
+
+std::string latexScientific(double v, int digits)
+{
+    if (v == 0.0)
+        return "$0.00$";
+    const int exponent = static_cast<int>(std::floor(std::log10(std::fabs(v))));
+    const double mantissa = v / std::pow(10.0, exponent);
+    char buf[96];
+    if (exponent == 0)
+        std::snprintf(buf, sizeof buf, "$%.*f$", digits, mantissa);
+    else
+        std::snprintf(buf, sizeof buf, "$%.*f\\times10^{%d}$", digits, mantissa, exponent);
+    return buf;
+}
+
+namespace {
+
+using Index = std::unordered_map<logic::CanonicalKey, const CandidateEvaluation*, logic::CanonicalKeyHash>;
+
+Index indexOf(const RunResult& run)
+{
+    Index index;
+    for (const auto& e : run.evaluations)
+        index.emplace(e.key, &e);
+    return index;
+}
+
+json candidateJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
+{
+    return {{"spec", e.spec},
+            {"canonical", e.key.toHex()},
+            {"unicode", logic::toUnicode(e.canonical, names)},
+            {"wkl", e.wkl},
+            {"utility", e.utility},
+            {"return", e.expectedReturn},
+            {"goal_probability", e.goalProbability},
+            {"trap_probability", e.trapProbability},
+            {"mean_length", e.meanLength},
+            {"entropy", e.entropy},
+            {"passed_filter", e.passedFilter},
+            {"evaluated_states", e.evaluatedStates},
+            {"sweeps", e.sweeps},
+            {"converged", e.converged},
+            {"learner", e.learner},
+            {"seconds", e.seconds}};
+}
+
+bool isTarget(const RunResult& run, const logic::CanonicalKey& key)
+{
+    return run.targetSpec && logic::canonicalKey(*run.targetSpec) == key;
+}
+
+double percentOf(int evaluated, int classes)
+{
+    return classes > 0 ? 100.0 * evaluated / classes : 0.0;
+}
+
+std::string csvField(const std::string& s)
+{
+    if (s.find_first_of(",\"\n") == std::string::npos)
+        return s;
+    std::string out = "\"";
+    for (char c : s)
+        out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+}
+
+std::string number(double v)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
+}
+
+struct SearchRow {
+    int start;
+    const CandidateEvaluation* best;
+    int evaluated;
+};
+
+std::vector<SearchRow> searchRows(const RunResult& run, const Index& index)
+{
+    std::vector<SearchRow> rows;
+    for (const auto& t : run.searches) {
+        const CandidateEvaluation* b = t.best ? index.at(*t.best) : nullptr;
+        rows.push_back({t.start, b, t.evaluated});
+    }
+    std::stable_sort(rows.begin(), rows.end(), [](const SearchRow& a, const SearchRow& b) {
+        if (!a.best || !b.best)
+            return a.best != nullptr && b.best == nullptr;
+        return search::betterCandidate(*a.best, *b.best);
+    });
+    return rows;
+}
+
+} // namespace
+
+json toResultsJson(const RunResult& run)
+{
+    const Index index = indexOf(run);
+    json out;
+    out["ltlens_results"] = 1;
+    out["command"] = run.command;
+    out["experiment"] = run.experiment;
+    out["predicates"] = run.predicateNames;
+    out["space"] = {{"strings", run.spaceStrings}, {"classes", run.spaceClasses}};
+    out["target"] = run.targetDescription;
+    out["target_spec"] = run.targetSpec ? json(logic::canonicalString(*run.targetSpec, run.predicateNames)) : json();
+    if (run.answer.best) {
+        out["best"] = candidateJson(*run.answer.best, run.predicateNames);
+        out["best"]["is_target"] = isTarget(run, run.answer.best->key);
+    } else {
+        out["best"] = nullptr;
+    }
+    json ties = json::array();
+    for (const auto& e : run.answer.nearTies)
+        ties.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
+    out["near_ties"] = ties;
+    json searches = json::array();
+    for (const auto& t : run.searches) {
+        json s;
+        s["start"] = t.start + 1;
+        s["start_spec"] = logic::toReference(t.startNode, run.predicateNames);
+        s["final"] = logic::canonicalString(t.final, run.predicateNames);
+        if (t.best) {
+            const auto* b = index.at(*t.best);
+            s["best"] = b->spec;
+            s["canonical"] = b->key.toHex();
+            s["utility"] = b->utility;
+            s["wkl"] = b->wkl;
+            s["is_target"] = isTarget(run, b->key);
+        } else {
+            s["best"] = nullptr;
+        }
+        s["evaluated"] = t.evaluated;
+        s["evaluated_percent"] = percentOf(t.evaluated, run.spaceClasses);
+        s["iterations"] = t.iterations;
+        json path = json::array();
+        for (const auto& p : t.path)
+            path.push_back(logic::toReference(p, run.predicateNames));
+        s["path"] = path;
+        json steps = json::array();
+        for (const auto& step : t.steps) {
+            json st;
+            st["iteration"] = step.iteration;
+            st["node"] = logic::toReference(step.node, run.predicateNames);
+            st["kind"] = search::toString(step.kind);
+            json cands = json::array();
+            for (const auto& k : step.candidates) {
+                const auto* c = index.at(k);
+                cands.push_back({{"spec", c->spec}, {"wkl", c->wkl}, {"return", c->expectedReturn},
+                                 {"passed_filter", c->passedFilter}});
+            }
+            st["candidates"] = cands;
+            steps.push_back(st);
+        }
+        s["steps"] = steps;
+        searches.push_back(s);
+    }
+    out["searches"] = searches;
+    json evals = json::array();
+    for (const auto& e : run.evaluations)
+        evals.push_back(candidateJson(e, run.predicateNames));
+    out["evaluations"] = evals;
+    if (run.landscape) {
+        const auto& l = *run.landscape;
+        json optima = json::array();
+        for (const auto& o : l.optima)
+            optima.push_back({{"spec", o.spec},
+                              {"wkl", o.wkl},
+                              {"vector_starts", o.vectorStarts},
+                              {"class_starts", o.classStarts},
+                              {"probability", l.vectorStarts ? double(o.vectorStarts) / l.vectorStarts : 0.0}});
+        out["landscape"] = {{"vector_starts", l.vectorStarts},
+                            {"class_starts", l.classStarts},
+                            {"success_probability_vectors", l.successVectors},
+                            {"success_probability_classes", l.successClasses},
+                            {"mean_evaluated_per_start", l.meanEvaluated},
+                            {"optima", optima}};
+    }
+    out["timing"] = {{"wall_seconds", run.wallSeconds}, {"threads", run.threads}};
+    return out;
+}
+
+std::string evaluationsCsv(const RunResult& run)
+{
+    std::ostringstream out;
+    out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,entropy,"
+           "passed_filter,evaluated_states,sweeps,seconds,is_target\n";
+    int rank = 0;
+    for (const auto& e : run.evaluations)
+        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << number(e.wkl) << ','
+            << number(e.utility) << ',' << number(e.expectedReturn) << ',' << number(e.goalProbability) << ','
+            << number(e.trapProbability) << ',' << number(e.meanLength) << ',' << number(e.entropy) << ','
+            << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps << ','
+            << number(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false") << '\n';
+    return out.str();
+}
+
+std::string searchesCsv(const RunResult& run)
+{
+    const Index index = indexOf(run);
+    std::ostringstream out;
+    out << "search,start_spec,best,wkl,evaluated,evaluated_percent,iterations,is_target\n";
+    for (const auto& t : run.searches) {
+        const CandidateEvaluation* b = t.best ? index.at(*t.best) : nullptr;
+        out << t.start + 1 << ',' << csvField(logic::toReference(t.startNode, run.predicateNames)) << ','
+            << csvField(b ? b->spec : "") << ',' << (b ? number(b->wkl) : "") << ',' << t.evaluated << ','
+            << number(percentOf(t.evaluated, run.spaceClasses)) << ',' << t.iterations << ','
+            << (b && isTarget(run, b->key) ? "true" : "false") << '\n';
+    }
+    return out.str();
+}
+
+std::string tableMarkdown(const RunResult& run, int topRows)
+{
+    const Index index = indexOf(run);
+    std::ostringstream out;
+    if (!run.searches.empty()) {
+        out << "| Search | Explanation | wKL div. | Searched specs [%] |\n|---:|---|---:|---:|\n";
+        int n = 0;
+        for (const auto& row : searchRows(run, index)) {
+            ++n;
+            if (!row.best) {
+                out << "| " << n << " | (no candidate passed the filter) | - | "
+                    << number(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100) << " |\n";
+                continue;
+            }
+            const bool bold = isTarget(run, row.best->key);
+            const std::string b = bold ? "**" : "";
+            char pct[32];
+            std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
+            out << "| " << b << n << b << " | " << b << logic::toUnicode(row.best->canonical, run.predicateNames) << b
+                << " | " << b << scientific(row.best->wkl) << b << " | " << b << pct << b << " |\n";
+        }
+        return out.str();
+    }
+    out << "| Rank | Explanation | wKL div. | Return | Filter |\n|---:|---|---:|---:|---|\n";
+    int rank = 0;
+    for (const auto& e : run.evaluations) {
+        if (++rank > topRows)
+            break;
+        const std::string b = isTarget(run, e.key) ? "**" : "";
+        char ret[32];
+        std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
+        out << "| " << b << rank << b << " | " << b << logic::toUnicode(e.canonical, run.predicateNames) << b << " | "
+            << b << scientific(e.wkl) << b << " | " << ret << " | " << (e.passedFilter ? "passed" : "filtered out")
+            << " |\n";
+    }
+    return out.str();
+}
+
+std::string tableLatex(const RunResult& run, int topRows)
+{
+    const Index index = indexOf(run);
+    std::ostringstream out;
+    auto bold = [](bool on, const std::string& s, bool math) {
+        if (!on)
+            return s;
+        return math ? "\\pmb{" + s + "}" : "\\textbf{" + s + "}";
+    };
+    if (!run.searches.empty()) {
+        out << "% ltlens: one row per search, sorted by wKL; the target's rows in bold\n"
+               "\\begin{tabular}{c|lcc}\n"
+               "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs [\\%] \\end{tabular} \\\\\n"
+               "\\hline\n";
+        int n = 0;
+        for (const auto& row : searchRows(run, index)) {
+            ++n;
+            if (!row.best) {
+                out << n << " & - & - & - \\\\\n";
+                continue;
+            }
+            const bool t = isTarget(run, row.best->key);
+            char pct[32];
+            std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
+            const std::string wkl = latexScientific(row.best->wkl);
+            out << bold(t, std::to_string(n), false) << " & $"
+                << bold(t, logic::toLatex(row.best->canonical, run.predicateNames), true) << "$ & "
+                << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << bold(t, pct, false)
+                << " \\\\\n";
+        }
+        out << "\\end{tabular}\n";
+        return out.str();
+    }
+    out << "% ltlens: exhaustive evaluation, best first; the target's row in bold\n"
+           "\\begin{tabular}{c|lcc}\nRank & Explanations & wKL div. [-] & Return \\\\\n\\hline\n";
+    int rank = 0;
+    for (const auto& e : run.evaluations) {
+        if (++rank > topRows)
+            break;
+        const bool t = isTarget(run, e.key);
+        char ret[32];
+        std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
+        const std::string wkl = latexScientific(e.wkl);
+        out << bold(t, std::to_string(rank), false) << " & $" << bold(t, logic::toLatex(e.canonical, run.predicateNames), true)
+            << "$ & " << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret << " \\\\\n";
+    }
+    out << "\\end{tabular}\n";
+    return out.str();
+}
+
+void writeRunFiles(const RunResult& run, const std::filesystem::path& dir)
+{
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec)
+        throw InputError(dir.string() + ": cannot create the output folder (" + ec.message() + ")");
+    auto write = [&](const std::string& name, const std::string& text) {
+        const auto path = dir / name;
+        std::ofstream out(path, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out)
+            throw InputError(path.string() + ": cannot write");
+    };
+    write("results.json", toResultsJson(run).dump(2) + "\n");
+    write("evaluations.csv", evaluationsCsv(run));
+    write("searches.csv", searchesCsv(run));
+    write("table.md", tableMarkdown(run));
+    write("table.tex", tableLatex(run));
+}
+
+} // namespace ltlens::store

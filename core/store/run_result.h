@@ -1,0 +1,50 @@
+#pragma once
+
+#include "search/evaluation.h"
+#include "search/local_search.h"
+#include "search/search_runner.h"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ltlens::store {
+
+// Everything a finished run reports; the exporters turn it into files.
+struct RunResult {
+    std::string command; // search | exhaustive | evaluate
+    nlohmann::json experiment; // resolved experiment
+    std::vector<std::string> predicateNames;
+    std::int64_t spaceStrings = 0;
+    int spaceClasses = 0;
+    std::optional<logic::Explanation> targetSpec;
+    std::string targetDescription;
+    std::vector<search::SearchTrace> searches;
+    std::vector<search::CandidateEvaluation> evaluations; // ranked, best first
+    search::Answer answer;
+    std::optional<search::Landscape> landscape;
+    double wallSeconds = 0.0;
+    int threads = 1;
+};
+
+nlohmann::json toResultsJson(const RunResult& run);
+std::string evaluationsCsv(const RunResult& run);
+std::string searchesCsv(const RunResult& run);
+// The paper's Table I layout: Search | Explanation | wKL div. | Searched specs [%], one row per
+// search sorted by wKL, the target's rows in bold when the target spec is known. For an
+// exhaustive run: the top candidates.
+std::string tableMarkdown(const RunResult& run, int topRows = 20);
+std::string tableLatex(const RunResult& run, int topRows = 20);
+
+// Writes results.json, evaluations.csv, searches.csv, table.md, table.tex into dir (created if
+// needed). InputError when the folder cannot be written.
+void writeRunFiles(const RunResult& run, const std::filesystem::path& dir);
+
+// "8.00e-08" style and "$8.00\times10^{-8}$" style numbers.
+std::string scientific(double v, int digits = 2);
+std::string latexScientific(double v, int digits = 2);
+
+} // namespace ltlens::store
