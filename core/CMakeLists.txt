@@ -12,6 +12,10 @@ add_library(ltlens_core STATIC
     exec/seeding.cpp
     exec/worker_pool.cpp
     experiment/experiment.cpp
+    env/ctf/map.cpp
+    env/ctf/ctf_model.cpp
+    env/ctf/ctf_simulator.cpp
+    env/ctf/observation.cpp
 )
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}

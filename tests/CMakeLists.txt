@@ -15,7 +15,7 @@ function(ltlens_add_qtest name)
     endif()
 endfunction()
 
-foreach(unit explanation space parser printers fspa worker_pool experiment)
+foreach(unit explanation space parser printers fspa worker_pool experiment map ctf_model)
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
 

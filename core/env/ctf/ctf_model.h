@@ -44,7 +44,10 @@ public:
     int cols() const { return m_cols; }
     const std::string& fileName() const { return m_fileName; }
     CellCode code(Cell c) const;
-    bool inside(Cell c) const { return c.row >= 0 && c.row < m_rows && c.col >= 0 && c.col < m_cols; }
+    bool inside(Cell c) const
+    {
+        return c.row >= 0 && c.row < m_rows && c.col >= 0 && c.col < m_cols;
+    }
     bool isFree(Cell c) const; // inside and not an obstacle
     bool inBlueTerritory(Cell c) const;
     bool inRedTerritory(Cell c) const;
@@ -79,10 +82,10 @@ inline constexpr int kActionCount = 5;
 
 struct Rules {
     int maxSteps = 200;
-    double killProbability = 0.75;      // P(the agent standing in its own territory wins a battle)
-    std::string redPolicy = "patrol";   // patrol | fight | capture | none
+    double killProbability = 0.75;       // P(the agent standing in its own territory wins a battle)
+    std::string redPolicy = "patrol";    // patrol | fight | capture | none
     double redOptimalProbability = 0.75; // mass on the heuristic's optimal next cells
-    double deadRedDistance = 100.0;     // d_ba_ra once red is dead (the reference uses +inf)
+    double deadRedDistance = 100.0;      // d_ba_ra once red is dead (the reference uses +inf)
 };
 
 // Features: d_ba_ra, d_ba_rf, d_ba_bf, d_ba_bt, d_ra_bf, d_ra_rt (Euclidean, in cells).
@@ -115,7 +118,10 @@ public:
     State state(int index) const;
 
     // Factored structure shared by every candidate.
-    int blueMove(int cell, int action) const { return m_blueMove[static_cast<size_t>(cell * kActionCount + action)]; }
+    int blueMove(int cell, int action) const
+    {
+        return m_blueMove[static_cast<size_t>(cell * kActionCount + action)];
+    }
     struct RedMove {
         int to;
         double probability;
@@ -127,7 +133,8 @@ public:
     // Feature values of a state, in featureNames() order.
     double feature(int stateIndex, int featureIndex) const
     {
-        return m_features[static_cast<size_t>(stateIndex) * featureNames().size() + static_cast<size_t>(featureIndex)];
+        return m_features[static_cast<size_t>(stateIndex) * featureNames().size() +
+                          static_cast<size_t>(featureIndex)];
     }
     std::optional<int> featureIndex(std::string_view name) const;
 
@@ -140,9 +147,13 @@ public:
     void successors(int stateIndex, int action, std::vector<std::pair<int, double>>& out) const;
 
 private:
+    void buildRedMoves();
+    void buildFeatures();
+
     Map m_map;
     Rules m_rules;
     std::vector<int> m_blueMove;
+    std::vector<double> m_blueWin; // per cell: P(blue wins a battle fought there)
     std::vector<std::vector<RedMove>> m_redMoves;
     std::vector<double> m_features;
     std::vector<std::pair<int, double>> m_initial;
@@ -153,8 +164,7 @@ class CtfSimulator {
 public:
     explicit CtfSimulator(const CtfModel& model)
         : m_model(model)
-    {
-    }
+    {}
     State reset(std::mt19937_64& rng) const;
     struct Step {
         State next;
