@@ -270,10 +270,9 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         ex.environment.killProbability = r.number("kill_probability", ex.environment.killProbability);
         r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
         ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
-        if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "fight" &&
-            ex.environment.redPolicy != "capture" && ex.environment.redPolicy != "none")
-            r.fail("unknown red policy '" + ex.environment.redPolicy +
-                       "' (known: patrol, fight, capture, none)",
+        if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "capture" &&
+            ex.environment.redPolicy != "none")
+            r.fail("unknown red policy '" + ex.environment.redPolicy + "' (known: patrol, capture, none)",
                    "red_policy");
         r.rejectUnknown();
     } else {
