@@ -10,6 +10,15 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(LTLENS_WERROR "Treat warnings in ltlens code as errors" ON)
 option(LTLENS_BUILD_TESTS "Build the test suite" ON)
 option(LTLENS_BUILD_BENCH "Build the benchmarks" ON)
+option(LTLENS_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+
+# Every target must agree on Eigen's vector width (it changes object alignment), so the
+# architecture flag is global, never per target.
+if(LTLENS_NATIVE)
+    add_compile_options(-march=native)
+    # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 intrinsics (Eigen).
+    add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+endif()
 
 # Qt first: QCustomPlotQt6's config refers to Qt6 targets without finding them itself.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Test Concurrent Sql PrintSupport Svg)

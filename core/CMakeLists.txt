@@ -30,10 +30,6 @@ target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
     ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch)
-# Torch headers only reach the translation units that need them.
-if(NOT LTLENS_NO_NATIVE)
-    # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 intrinsics (Eigen).
-    target_compile_options(ltlens_core PRIVATE -march=native -Wno-maybe-uninitialized)
-endif()
+
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
 ltlens_set_warnings(ltlens_core)

@@ -16,6 +16,11 @@ struct Command {
 
 Command addSpaceCommand(CLI::App& app);
 Command addCanonCommand(CLI::App& app);
+Command addEvaluateCommand(CLI::App& app);
+Command addSearchCommand(CLI::App& app);
+Command addExhaustiveCommand(CLI::App& app);
+Command addLandscapeCommand(CLI::App& app);
+Command addTrainTargetCommand(CLI::App& app);
 
 // "a,b,c" -> {"a","b","c"}; InputError on an empty name.
 std::vector<std::string> splitNames(const std::string& list);

@@ -17,6 +17,11 @@ int main(int argc, char** argv)
     const std::vector<ltlens::cli::Command> commands = {
         ltlens::cli::addSpaceCommand(app),
         ltlens::cli::addCanonCommand(app),
+        ltlens::cli::addTrainTargetCommand(app),
+        ltlens::cli::addEvaluateCommand(app),
+        ltlens::cli::addSearchCommand(app),
+        ltlens::cli::addExhaustiveCommand(app),
+        ltlens::cli::addLandscapeCommand(app),
     };
 
     try {

@@ -40,7 +40,8 @@ private slots:
         QCOMPARE(e.search.starts, 10);
         QVERIFY(e.search.clauses);
         QCOMPARE(e.learner.temperature, 0.003);
-        QVERIFY(e.target.spec.has_value());
+        QVERIFY(e.target.policy.has_value());
+        QVERIFY(std::filesystem::exists(*e.target.policy));
     }
 
     void defaults()

@@ -1,0 +1,120 @@
+#include "run_common.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include <unistd.h>
+
+namespace ltlens::cli {
+
+void addRunOptions(CLI::App* cmd, RunOptions& o)
+{
+    cmd->add_option("experiment", o.experiment, "experiment file (.json)")->required();
+    cmd->add_option("--policy", o.policy, "target policy file (.pt), instead of the experiment's target");
+    cmd->add_option("--set", o.settings, "override an experiment field, e.g. --set learner.temperature=0.01")
+        ->take_all();
+    cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+    cmd->add_flag("--quiet", o.quiet, "no progress output");
+}
+
+Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra)
+{
+    std::vector<std::string> all = o.settings;
+    all.insert(all.end(), extra.begin(), extra.end());
+    return loadExperiment(o.experiment, all);
+}
+
+std::optional<std::filesystem::path> policyOverride(const RunOptions& o)
+{
+    if (o.policy.empty())
+        return std::nullopt;
+    return std::filesystem::path(o.policy);
+}
+
+int threadCount(const RunOptions& o)
+{
+    if (o.threads > 0)
+        return o.threads;
+    return std::max(1u, std::thread::hardware_concurrency());
+}
+
+struct Progress::Impl {
+    bool quiet;
+    bool tty;
+    int total = 0;
+    int done = 0;
+    int computed = 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point lastDraw{};
+    std::mutex mutex;
+    bool drawn = false;
+};
+
+Progress::Progress(bool quiet)
+    : m_impl(std::make_unique<Impl>())
+{
+    m_impl->quiet = quiet;
+    m_impl->tty = isatty(STDERR_FILENO) != 0;
+}
+
+Progress::~Progress()
+{
+    if (m_impl->drawn && m_impl->tty)
+        std::cerr << "\n";
+}
+
+void Progress::setTotal(int total)
+{
+    std::lock_guard lock(m_impl->mutex);
+    m_impl->total = total;
+}
+
+void Progress::evaluated(const search::CandidateEvaluation& e, bool cached)
+{
+    if (m_impl->quiet)
+        return;
+    std::lock_guard lock(m_impl->mutex);
+    ++m_impl->done;
+    if (!cached)
+        ++m_impl->computed;
+    const auto now = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - m_impl->start).count();
+    if (m_impl->tty) {
+        if (now - m_impl->lastDraw < std::chrono::milliseconds(100) && m_impl->done != m_impl->total)
+            return;
+        m_impl->lastDraw = now;
+        char buf[200];
+        if (m_impl->total > 0) {
+            const int width = 30;
+            const int filled = std::min(width, m_impl->done * width / std::max(1, m_impl->total));
+            std::snprintf(buf, sizeof buf, "\r[%-*s] %d/%d evaluated, %.1f s", width,
+                          std::string(static_cast<size_t>(filled), '#').c_str(), m_impl->done, m_impl->total, elapsed);
+        } else {
+            std::snprintf(buf, sizeof buf, "\r%d candidates evaluated (%d computed), %.1f s", m_impl->done,
+                          m_impl->computed, elapsed);
+        }
+        std::cerr << buf << std::flush;
+        m_impl->drawn = true;
+    } else if (!cached) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3e", e.wkl);
+        std::cerr << "evaluated " << e.spec << " wkl " << buf << (e.passedFilter ? "" : " (filtered out)") << "\n";
+    }
+}
+
+void Progress::line(const std::string& text)
+{
+    if (m_impl->quiet)
+        return;
+    std::lock_guard lock(m_impl->mutex);
+    if (m_impl->drawn && m_impl->tty) {
+        std::cerr << "\n";
+        m_impl->drawn = false;
+    }
+    std::cerr << text << "\n";
+}
+
+} // namespace ltlens::cli

@@ -1,0 +1,44 @@
+#pragma once
+
+#include "experiment/experiment.h"
+#include "search/ctf_setup.h"
+#include "search/search_runner.h"
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ltlens::cli {
+
+// Options shared by the commands that run an experiment.
+struct RunOptions {
+    std::string experiment;
+    std::string policy;
+    std::vector<std::string> settings;
+    int threads = 0; // 0: all cores
+    bool quiet = false;
+};
+
+void addRunOptions(CLI::App* cmd, RunOptions& o);
+Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra = {});
+std::optional<std::filesystem::path> policyOverride(const RunOptions& o);
+int threadCount(const RunOptions& o);
+
+// Progress on stderr: a redrawn bar on a terminal, plain lines otherwise.
+class Progress {
+public:
+    explicit Progress(bool quiet);
+    ~Progress();
+    void setTotal(int total);
+    void evaluated(const search::CandidateEvaluation& e, bool cached);
+    void line(const std::string& text);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+} // namespace ltlens::cli
