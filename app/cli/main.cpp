@@ -22,6 +22,7 @@ int main(int argc, char** argv)
         ltlens::cli::addSearchCommand(app),
         ltlens::cli::addExhaustiveCommand(app),
         ltlens::cli::addLandscapeCommand(app),
+        ltlens::cli::addBenchCommand(app),
     };
 
     try {

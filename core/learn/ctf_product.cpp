@@ -128,7 +128,10 @@ namespace {
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v, Eigen::MatrixXd* logPolicy)
 {
     const Eigen::Index S = q.rows();
-    const Eigen::ArrayXd m = q.rowwise().maxCoeff().array();
+    // Column-wise max keeps the loop vectorised (q is column-major).
+    Eigen::ArrayXd m = q.col(0).array();
+    for (Eigen::Index a = 1; a < q.cols(); ++a)
+        m = m.max(q.col(a).array());
     Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(S);
     for (Eigen::Index a = 0; a < q.cols(); ++a)
         sum += ((q.col(a).array() - m) / tau).exp();

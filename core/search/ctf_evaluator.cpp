@@ -123,6 +123,8 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = "soft-vi";
     const Solved solved = solveCandidate(r.canonical, stop);
+    const auto solvedAt = std::chrono::steady_clock::now();
+    r.solveSeconds = std::chrono::duration<double>(solvedAt - start).count();
     r.sweeps = solved.solution.stats.iterations;
     r.converged = solved.solution.stats.converged;
     const auto episode = m_product->episodeStats(solved.labels, solved.solution.logPolicy);
@@ -131,6 +133,8 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.trapProbability = episode.trapProbability;
     r.meanLength = episode.meanLength;
     r.passedFilter = r.expectedReturn > m_evaluation.returnThreshold;
+    const auto returnAt = std::chrono::steady_clock::now();
+    r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 
     const std::vector<int> states = evaluationStates(r.canonical);
     const auto& lc = solved.solution.logPolicy;
@@ -148,7 +152,9 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.wkl = weightSum > 0.0 ? weighted / weightSum : 0.0;
     r.utility = -r.wkl;
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto end = std::chrono::steady_clock::now();
+    r.klSeconds = std::chrono::duration<double>(end - returnAt).count();
+    r.seconds = std::chrono::duration<double>(end - start).count();
     return r;
 }
 

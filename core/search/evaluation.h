@@ -24,7 +24,10 @@ struct CandidateEvaluation {
     int evaluatedStates = 0;
     int sweeps = 0;            // learner iterations (soft VI: Bellman applications)
     bool converged = true;
-    double seconds = 0.0;
+    double seconds = 0.0;       // total; the phases below add up to about this
+    double solveSeconds = 0.0;  // labels + learner
+    double returnSeconds = 0.0; // exact episode statistics
+    double klSeconds = 0.0;     // weights and KL over the evaluation states
     std::string learner;
 };
 
