@@ -10,14 +10,13 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(LTLENS_WERROR "Treat warnings in ltlens code as errors" ON)
 option(LTLENS_BUILD_TESTS "Build the test suite" ON)
 option(LTLENS_BUILD_BENCH "Build the benchmarks" ON)
-option(LTLENS_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(LTLENS_AVX2 "Use AVX2 and FMA (x86-64-v3) for Eigen's vectorised loops" ON)
 
 # Every target must agree on Eigen's vector width (it changes object alignment), so the
-# architecture flag is global, never per target.
-if(LTLENS_NATIVE)
-    add_compile_options(-march=native)
-    # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 intrinsics (Eigen).
-    add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# architecture flag is global, never per target. x86-64-v3 rather than -march=native: AVX-512
+# code would not run under valgrind and triggers false GCC 12 warnings inside Eigen.
+if(LTLENS_AVX2)
+    add_compile_options(-march=x86-64-v3)
 endif()
 
 # Qt first: QCustomPlotQt6's config refers to Qt6 targets without finding them itself.

@@ -16,6 +16,7 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_model.cpp
     env/ctf/ctf_simulator.cpp
     env/ctf/observation.cpp
+    env/ctf/ctf_scene.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
     learn/ctf_product.cpp
@@ -25,6 +26,7 @@ add_library(ltlens_core STATIC
     search/ctf_setup.cpp
     policy/torchscript_policy.cpp
     store/exporters.cpp
+    store/results_reader.cpp
 )
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}

@@ -15,15 +15,21 @@ function(ltlens_add_qtest name)
     endif()
 endfunction()
 
-foreach(unit explanation space parser printers fspa worker_pool experiment map ctf_model)
+foreach(unit explanation space parser printers fspa worker_pool experiment map ctf_model soft_vi
+        ctf_product search exporters)
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
+
+# Writes hand-made TorchScript modules, so it links torch itself.
+ltlens_add_qtest(tst_policy_file SOURCES core/tst_policy_file.cpp LIBS ltlens_core torch LABEL core)
+
+# End to end through ltlens-cli; writes a policy file with torch.
+ltlens_add_qtest(tst_ctf_search SOURCES integration/tst_ctf_search.cpp LIBS ltlens_core torch
+    LABEL integration)
+add_dependencies(tst_ctf_search ltlens-cli)
 
 ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)
 ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp
     LIBS ltlens_widgets LABEL widgets)
-ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp
-    ${PROJECT_SOURCE_DIR}/app/gui/main_window.cpp ${PROJECT_SOURCE_DIR}/app/gui/main_window.h
-    LIBS ltlens_widgets LABEL app)
-target_include_directories(tst_main_window PRIVATE ${PROJECT_SOURCE_DIR}/app/gui)
+ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)

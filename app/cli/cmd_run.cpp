@@ -19,19 +19,12 @@ double secondsSince(std::chrono::steady_clock::time_point t)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-store::RunResult baseResult(const std::string& command, const Experiment& ex, const search::CtfSetup& setup,
-                            const logic::ExplanationSpace& space, int threads)
+store::RunResult baseResult(const std::string& command, const Experiment& ex,
+                            const search::CtfSetup& setup, const logic::ExplanationSpace& space,
+                            int threads)
 {
-    store::RunResult run;
-    run.command = command;
-    run.experiment = toJson(ex);
-    run.predicateNames = ex.predicates.names();
-    run.spaceStrings = space.stringCount();
-    run.spaceClasses = space.classCount();
-    run.targetSpec = setup.targetSpec;
-    run.targetDescription = setup.targetDescription;
-    run.threads = threads;
-    return run;
+    return store::newRunResult(command, ex, setup.targetSpec, setup.targetDescription, space,
+                               threads);
 }
 
 void printAnswer(const store::RunResult& run)
@@ -48,7 +41,8 @@ void printAnswer(const store::RunResult& run)
               << "wkl: " << wkl << "  return: " << b.expectedReturn << "\n";
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)
-                  << (logic::canonicalKey(*run.targetSpec) == b.key ? "  (found)" : "  (not found)") << "\n";
+                  << (logic::canonicalKey(*run.targetSpec) == b.key ? "  (found)" : "  (not found)")
+                  << "\n";
     if (run.answer.nearTies.size() > 1) {
         std::cout << "near ties (within tolerance of the best wKL):\n";
         for (const auto& t : run.answer.nearTies) {
@@ -72,76 +66,84 @@ Command addSearchCommand(CLI::App& app)
         bool unweighted = false;
     };
     auto o = std::make_shared<Options>();
-    auto* cmd = app.add_subcommand("search", "Multi-start local search for the explanation of the target policy");
+    auto* cmd = app.add_subcommand(
+        "search", "Multi-start local search for the explanation of the target policy");
     addRunOptions(cmd, o->run);
     cmd->add_option("--out", o->out, "output folder")->required();
-    cmd->add_option("--starts", o->starts, "number of random starts (default: the experiment's)")->check(CLI::Range(1, 100000));
-    cmd->add_option("--seed", o->seed, "seed of the random starts (default: the experiment's)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--starts", o->starts, "number of random starts (default: the experiment's)")
+        ->check(CLI::Range(1, 100000));
+    cmd->add_option("--seed", o->seed, "seed of the random starts (default: the experiment's)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--no-expansion", o->noExpansion, "ablation: never evaluate the expansion set");
     cmd->add_flag("--no-extension", o->noExtension, "ablation: N_ext = 0");
     cmd->add_flag("--unweighted", o->unweighted, "ablation: w_i = 1");
     return {cmd, [o]() {
-        std::vector<std::string> extra;
-        if (o->starts > 0)
-            extra.push_back("search.starts=" + std::to_string(o->starts));
-        if (o->seed >= 0)
-            extra.push_back("search.seed=" + std::to_string(o->seed));
-        if (o->noExpansion)
-            extra.push_back("search.expansion=false");
-        if (o->noExtension)
-            extra.push_back("search.extension_steps=0");
-        if (o->unweighted)
-            extra.push_back("evaluation.weighted=false");
-        const Experiment ex = loadWithSettings(o->run, extra);
-        const auto started = std::chrono::steady_clock::now();
-        const auto setup = search::prepareCtf(ex, policyOverride(o->run));
-        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-        const int threads = threadCount(o->run);
-        exec::WorkerPool pool(threads);
-        search::EvaluationCache cache;
-        Progress progress(o->run.quiet);
-        search::SearchEvents events;
-        events.evaluationFinished = [&](int, const search::CandidateEvaluation& e, bool cached) {
-            progress.evaluated(e, cached);
-        };
-        events.searchFinished = [&](const search::SearchTrace& t) {
-            std::string line = "search " + std::to_string(t.start + 1) + ": ";
-            if (t.best) {
-                const auto e = cache.find(*t.best);
-                char wkl[32];
-                std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
-                line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) + " candidates)";
-            } else {
-                line += "no candidate passed the filter";
-            }
-            progress.line(line);
-        };
-        search::SearchRunner runner(*setup.evaluator, pool, cache, events);
-        const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed, ex.search.startDistribution);
-        store::RunResult run = baseResult("search", ex, setup, space, threads);
-        run.searches = runner.runSearches(starts, search::localSearchOptions(ex), {});
-        run.evaluations = cache.ranked();
-        // The best over all starts' best-so-far candidates is the best of everything evaluated.
-        run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
-        run.wallSeconds = secondsSince(started);
-        store::writeRunFiles(run, o->out);
-        printAnswer(run);
-        int hits = 0;
-        for (const auto& t : run.searches)
-            hits += run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
-        std::cout << "evaluated: " << cache.size() << " of " << space.classCount() << " candidates ("
-                  << 100.0 * cache.size() / space.classCount() << "%)\n";
-        if (run.targetSpec)
-            std::cout << "starts ending at the target: " << hits << " of " << run.searches.size() << "\n";
-        std::cout << "wall: " << run.wallSeconds << " s on " << threads << " threads; results in " << o->out << "\n";
-        return 0;
-    }};
+                std::vector<std::string> extra;
+                if (o->starts > 0)
+                    extra.push_back("search.starts=" + std::to_string(o->starts));
+                if (o->seed >= 0)
+                    extra.push_back("search.seed=" + std::to_string(o->seed));
+                if (o->noExpansion)
+                    extra.push_back("search.expansion=false");
+                if (o->noExtension)
+                    extra.push_back("search.extension_steps=0");
+                if (o->unweighted)
+                    extra.push_back("evaluation.weighted=false");
+                const Experiment ex = loadWithSettings(o->run, extra);
+                const auto started = std::chrono::steady_clock::now();
+                const auto setup = search::prepareCtf(ex, policyOverride(o->run));
+                const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+                const int threads = threadCount(o->run);
+                exec::WorkerPool pool(threads);
+                search::EvaluationCache cache;
+                Progress progress(o->run.quiet);
+                search::SearchEvents events;
+                events.evaluationFinished = [&](int, const search::CandidateEvaluation& e,
+                                                bool cached) { progress.evaluated(e, cached); };
+                events.searchFinished = [&](const search::SearchTrace& t) {
+                    std::string line = "search " + std::to_string(t.start + 1) + ": ";
+                    if (t.best) {
+                        const auto e = cache.find(*t.best);
+                        char wkl[32];
+                        std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
+                        line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
+                                " candidates)";
+                    } else {
+                        line += "no candidate passed the filter";
+                    }
+                    progress.line(line);
+                };
+                search::SearchRunner runner(*setup.evaluator, pool, cache, events);
+                const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
+                                                       ex.search.startDistribution);
+                store::RunResult run = baseResult("search", ex, setup, space, threads);
+                run.searches = runner.runSearches(starts, search::localSearchOptions(ex), {});
+                run.evaluations = cache.ranked();
+                // The best over all starts' best-so-far candidates is the best of everything
+                // evaluated.
+                run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
+                run.wallSeconds = secondsSince(started);
+                store::writeRunFiles(run, o->out);
+                printAnswer(run);
+                int hits = 0;
+                for (const auto& t : run.searches)
+                    hits +=
+                        run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
+                std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
+                          << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
+                if (run.targetSpec)
+                    std::cout << "starts ending at the target: " << hits << " of "
+                              << run.searches.size() << "\n";
+                std::cout << "wall: " << run.wallSeconds << " s on " << threads
+                          << " threads; results in " << o->out << "\n";
+                return 0;
+            }};
 }
 
 namespace {
 
-store::RunResult runExhaustive(const RunOptions& options, const std::string& command, bool landscape,
-                               const std::string& out)
+store::RunResult runExhaustive(const RunOptions& options, const std::string& command,
+                               bool landscape, const std::string& out)
 {
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
@@ -163,7 +165,8 @@ store::RunResult runExhaustive(const RunOptions& options, const std::string& com
     run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
     if (landscape) {
         progress.line("replaying the search from every start...");
-        run.landscape = search::analyseLandscape(space, run.evaluations, search::localSearchOptions(ex), &pool);
+        run.landscape =
+            search::analyseLandscape(space, run.evaluations, search::localSearchOptions(ex), &pool);
     }
     run.wallSeconds = secondsSince(started);
     store::writeRunFiles(run, out);
@@ -194,16 +197,18 @@ Command addExhaustiveCommand(CLI::App& app)
         std::string out;
     };
     auto o = std::make_shared<Options>();
-    auto* cmd = app.add_subcommand("exhaustive", "Evaluate every candidate of the space and rank them");
+    auto* cmd =
+        app.add_subcommand("exhaustive", "Evaluate every candidate of the space and rank them");
     addRunOptions(cmd, o->run);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-        const auto run = runExhaustive(o->run, "exhaustive", false, o->out);
-        printAnswer(run);
-        printRank(run);
-        std::cout << "wall: " << run.wallSeconds << " s on " << run.threads << " threads; results in " << o->out << "\n";
-        return 0;
-    }};
+                const auto run = runExhaustive(o->run, "exhaustive", false, o->out);
+                printAnswer(run);
+                printRank(run);
+                std::cout << "wall: " << run.wallSeconds << " s on " << run.threads
+                          << " threads; results in " << o->out << "\n";
+                return 0;
+            }};
 }
 
 Command addLandscapeCommand(CLI::App& app)
@@ -213,30 +218,34 @@ Command addLandscapeCommand(CLI::App& app)
         std::string out;
     };
     auto o = std::make_shared<Options>();
-    auto* cmd = app.add_subcommand("landscape",
-                                   "Evaluate every candidate, then replay the greedy search from every start");
+    auto* cmd = app.add_subcommand(
+        "landscape", "Evaluate every candidate, then replay the greedy search from every start");
     addRunOptions(cmd, o->run);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-        const auto run = runExhaustive(o->run, "landscape", true, o->out);
-        printAnswer(run);
-        printRank(run);
-        const auto& l = *run.landscape;
-        std::cout << "single-start success: " << l.successVectors << " (uniform bit-vector starts, " << l.vectorStarts
-                  << "), " << l.successClasses << " (uniform class starts, " << l.classStarts << ")\n"
-                  << "mean candidates per start: " << l.meanEvaluated << "\n"
-                  << "ends of single starts (most frequent first):\n";
-        int shown = 0;
-        for (const auto& opt : l.optima) {
-            if (++shown > 10)
-                break;
-            char wkl[32];
-            std::snprintf(wkl, sizeof wkl, "%.3e", opt.wkl);
-            std::cout << "  " << double(opt.vectorStarts) / l.vectorStarts << "  " << wkl << "  " << opt.spec << "\n";
-        }
-        std::cout << "wall: " << run.wallSeconds << " s on " << run.threads << " threads; results in " << o->out << "\n";
-        return 0;
-    }};
+                const auto run = runExhaustive(o->run, "landscape", true, o->out);
+                printAnswer(run);
+                printRank(run);
+                const auto& l = *run.landscape;
+                std::cout << "single-start success: " << l.successVectors
+                          << " (uniform bit-vector starts, " << l.vectorStarts << "), "
+                          << l.successClasses << " (uniform class starts, " << l.classStarts
+                          << ")\n"
+                          << "mean candidates per start: " << l.meanEvaluated << "\n"
+                          << "ends of single starts (most frequent first):\n";
+                int shown = 0;
+                for (const auto& opt : l.optima) {
+                    if (++shown > 10)
+                        break;
+                    char wkl[32];
+                    std::snprintf(wkl, sizeof wkl, "%.3e", opt.wkl);
+                    std::cout << "  " << double(opt.vectorStarts) / l.vectorStarts << "  " << wkl
+                              << "  " << opt.spec << "\n";
+                }
+                std::cout << "wall: " << run.wallSeconds << " s on " << run.threads
+                          << " threads; results in " << o->out << "\n";
+                return 0;
+            }};
 }
 
 Command addEvaluateCommand(CLI::App& app)
@@ -251,42 +260,45 @@ Command addEvaluateCommand(CLI::App& app)
     addRunOptions(cmd, o->run);
     cmd->add_option("--spec", o->spec, "the candidate formula")->required();
     cmd->add_flag("--json", o->json, "print JSON");
-    return {cmd, [o]() {
-        const Experiment ex = loadWithSettings(o->run);
-        logic::Explanation e;
-        try {
-            e = logic::parseExplanation(o->spec, ex.predicates);
-        } catch (const logic::ParseError& err) {
-            throw InputError(std::string("--spec: ") + err.what());
-        }
-        if (!logic::isInSpace(e, ex.spaceOptions()) && !(ex.search.unusedPredicates || e.isValid()))
-            throw InputError("--spec: not a valid explanation (each part needs a predicate)");
-        const auto setup = search::prepareCtf(ex, policyOverride(o->run));
-        const auto r = setup.evaluator->evaluate(e);
-        nlohmann::json j = {{"spec", r.spec},
-                            {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
-                            {"english", logic::toEnglish(r.canonical, ex.predicates)},
-                            {"wkl", r.wkl},
-                            {"utility", r.utility},
-                            {"return", r.expectedReturn},
-                            {"goal_probability", r.goalProbability},
-                            {"trap_probability", r.trapProbability},
-                            {"mean_length", r.meanLength},
-                            {"passed_filter", r.passedFilter},
-                            {"entropy", r.entropy},
-                            {"evaluated_states", r.evaluatedStates},
-                            {"sweeps", r.sweeps},
-                            {"converged", r.converged},
-                            {"seconds", r.seconds},
-                            {"target", setup.targetDescription}};
-        if (o->json) {
-            std::cout << j.dump(2) << "\n";
+    return {
+        cmd, [o]() {
+            const Experiment ex = loadWithSettings(o->run);
+            logic::Explanation e;
+            try {
+                e = logic::parseExplanation(o->spec, ex.predicates);
+            } catch (const logic::ParseError& err) {
+                throw InputError(std::string("--spec: ") + err.what());
+            }
+            if (!logic::isInSpace(e, ex.spaceOptions()) &&
+                !(ex.search.unusedPredicates || e.isValid()))
+                throw InputError("--spec: not a valid explanation (each part needs a predicate)");
+            const auto setup = search::prepareCtf(ex, policyOverride(o->run));
+            const auto r = setup.evaluator->evaluate(e);
+            nlohmann::json j = {{"spec", r.spec},
+                                {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
+                                {"english", logic::toEnglish(r.canonical, ex.predicates)},
+                                {"wkl", r.wkl},
+                                {"utility", r.utility},
+                                {"return", r.expectedReturn},
+                                {"goal_probability", r.goalProbability},
+                                {"trap_probability", r.trapProbability},
+                                {"mean_length", r.meanLength},
+                                {"passed_filter", r.passedFilter},
+                                {"entropy", r.entropy},
+                                {"evaluated_states", r.evaluatedStates},
+                                {"sweeps", r.sweeps},
+                                {"converged", r.converged},
+                                {"seconds", r.seconds},
+                                {"target", setup.targetDescription}};
+            if (o->json) {
+                std::cout << j.dump(2) << "\n";
+                return 0;
+            }
+            for (auto it = j.begin(); it != j.end(); ++it)
+                std::cout << it.key() << ": "
+                          << (it->is_string() ? it->get<std::string>() : it->dump()) << "\n";
             return 0;
-        }
-        for (auto it = j.begin(); it != j.end(); ++it)
-            std::cout << it.key() << ": " << (it->is_string() ? it->get<std::string>() : it->dump()) << "\n";
-        return 0;
-    }};
+        }};
 }
 
 } // namespace ltlens::cli

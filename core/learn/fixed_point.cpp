@@ -3,13 +3,12 @@
 #include "util/errors.h"
 
 #include <Eigen/Dense>
-
 #include <deque>
 
 namespace ltlens::learn {
 
-FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T, const FixedPointConfig& config,
-                                std::stop_token stop)
+FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
+                                const FixedPointConfig& config, std::stop_token stop)
 {
     FixedPointStats stats;
     const Eigen::Index n = x.size();
@@ -26,14 +25,17 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T, const Fix
         if (stop.stop_requested())
             throw Cancelled();
         bool accelerated = false;
-        if (memory > 0 && !dF.empty()) {
+        // An accelerated step may need a second application of T (the safeguard), so it is only
+        // tried while that still fits in maxIterations.
+        if (memory > 0 && !dF.empty() && stats.iterations + 2 <= config.maxIterations) {
             const auto m = static_cast<Eigen::Index>(dF.size());
             Eigen::MatrixXd gram(m, m);
             Eigen::VectorXd rhs(m);
             for (Eigen::Index i = 0; i < m; ++i) {
                 rhs(i) = dF[static_cast<size_t>(i)].dot(f);
                 for (Eigen::Index j = 0; j <= i; ++j)
-                    gram(i, j) = gram(j, i) = dF[static_cast<size_t>(i)].dot(dF[static_cast<size_t>(j)]);
+                    gram(i, j) = gram(j, i) =
+                        dF[static_cast<size_t>(i)].dot(dF[static_cast<size_t>(j)]);
             }
             // A little Tikhonov regularisation keeps nearly collinear histories solvable.
             gram.diagonal().array() += 1e-12 * (gram.diagonal().maxCoeff() + 1e-300);

@@ -1,12 +1,12 @@
 // The only translation unit (with core/learn's RL learners) that includes torch.
-#include <ATen/Parallel.h>
-#include <torch/script.h>
-
 #include "env/ctf/ctf_model.h"
 #include "policy_file.h"
 #include "util/errors.h"
 
 #include <fstream>
+
+#include <ATen/Parallel.h>
+#include <torch/script.h>
 
 namespace ltlens::policy {
 
@@ -22,8 +22,7 @@ struct TorchScriptPolicy::Impl {
 
 TorchScriptPolicy::TorchScriptPolicy()
     : m_impl(std::make_unique<Impl>())
-{
-}
+{}
 TorchScriptPolicy::TorchScriptPolicy(TorchScriptPolicy&&) noexcept = default;
 TorchScriptPolicy& TorchScriptPolicy::operator=(TorchScriptPolicy&&) noexcept = default;
 TorchScriptPolicy::~TorchScriptPolicy() = default;
@@ -44,7 +43,8 @@ c10::IValue attribute(const torch::jit::Module& m, const std::string& file, cons
 {
     if (!m.hasattr(name))
         fail(file, "policy file has no attribute '" + name +
-                       "' (required: ltlens_env, obs_dim, action_kind, action_dim, squash; see docs/policy-files.md)");
+                       "' (required: ltlens_env, obs_dim, action_kind, action_dim, squash; see "
+                       "docs/policy-files.md)");
     return m.attr(name);
 }
 
@@ -98,27 +98,30 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
         if (info.obsDim <= 0 || info.actionDim <= 0)
             fail(file, "obs_dim and action_dim must be positive");
     } catch (const c10::Error& e) {
-        fail(file, std::string("cannot read the policy's attributes (") + e.what_without_backtrace() + ")");
+        fail(file, std::string("cannot read the policy's attributes (") +
+                       e.what_without_backtrace() + ")");
     }
     if (!m.find_method("forward"))
         fail(file, "policy module has no forward method");
     return p;
 }
 
-void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionKind kind, int actionDim) const
+void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionKind kind,
+                                     int actionDim) const
 {
     const auto& i = m_impl->info;
     if (i.env != env)
-        fail(i.file, "policy is for environment '" + i.env + "', the experiment's is '" + env + "'");
+        fail(i.file,
+             "policy is for environment '" + i.env + "', the experiment's is '" + env + "'");
     if (i.obsDim != obsDim)
-        fail(i.file, "policy expects obs_dim " + std::to_string(i.obsDim) + ", environment '" + env +
-                         "' gives observations of size " + std::to_string(obsDim));
+        fail(i.file, "policy expects obs_dim " + std::to_string(i.obsDim) + ", environment '" +
+                         env + "' gives observations of size " + std::to_string(obsDim));
     if (i.actionKind != kind)
-        fail(i.file, "policy has " + toString(i.actionKind) + " actions, environment '" + env + "' has " +
-                         toString(kind) + " actions");
+        fail(i.file, "policy has " + toString(i.actionKind) + " actions, environment '" + env +
+                         "' has " + toString(kind) + " actions");
     if (i.actionDim != actionDim)
-        fail(i.file, "policy has action_dim " + std::to_string(i.actionDim) + ", environment '" + env +
-                         "' has " + std::to_string(actionDim));
+        fail(i.file, "policy has action_dim " + std::to_string(i.actionDim) + ", environment '" +
+                         env + "' has " + std::to_string(actionDim));
 }
 
 Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs) const
@@ -127,8 +130,8 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
     if (info.actionKind != ActionKind::Discrete)
         fail(info.file, "log-probabilities need a discrete policy");
     if (obs.cols() != info.obsDim)
-        fail(info.file, "observations have " + std::to_string(obs.cols()) + " columns, the policy expects " +
-                            std::to_string(info.obsDim));
+        fail(info.file, "observations have " + std::to_string(obs.cols()) +
+                            " columns, the policy expects " + std::to_string(info.obsDim));
     torch::NoGradGuard noGrad;
     const Eigen::Index rows = obs.rows();
     Eigen::MatrixXd out(rows, info.actionDim);
@@ -136,23 +139,34 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
     Eigen::Index nanRows = 0;
     for (Eigen::Index first = 0; first < rows; first += kChunk) {
         const Eigen::Index n = std::min(kChunk, rows - first);
-        auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()), {n, obs.cols()},
-                                      torch::kFloat32);
+        auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()),
+                                      {n, obs.cols()}, torch::kFloat32);
         torch::Tensor logits;
         try {
             auto result = m_impl->module.forward({input});
             if (!result.isTensor())
                 fail(info.file, "forward must return a tensor of logits for a discrete policy");
             logits = result.toTensor();
+        } catch (const InputError&) {
+            throw;
         } catch (const c10::Error& e) {
             std::string what = e.what_without_backtrace();
             if (auto nl = what.find('\n'); nl != std::string::npos)
                 what = what.substr(0, nl);
             fail(info.file, "forward failed (" + what + ")");
+        } catch (const std::exception& e) {
+            // Errors raised while the interpreter runs (torch::jit::JITException) carry a
+            // TorchScript traceback; the last line is the error itself.
+            std::string what = e.what();
+            while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
+                what.pop_back();
+            if (auto nl = what.rfind('\n'); nl != std::string::npos)
+                what = what.substr(nl + 1);
+            fail(info.file, "forward failed (" + what + ")");
         }
         if (logits.dim() != 2 || logits.size(0) != n || logits.size(1) != info.actionDim)
-            fail(info.file, "forward returned shape " + c10::str(logits.sizes()) + ", expected [" + std::to_string(n) +
-                                ", " + std::to_string(info.actionDim) + "]");
+            fail(info.file, "forward returned shape " + c10::str(logits.sizes()) + ", expected [" +
+                                std::to_string(n) + ", " + std::to_string(info.actionDim) + "]");
         auto lp = torch::log_softmax(logits.to(torch::kFloat64), 1).contiguous();
         const double* data = lp.data_ptr<double>();
         for (Eigen::Index r = 0; r < n; ++r) {
@@ -166,8 +180,8 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
         }
     }
     if (nanRows > 0)
-        fail(info.file, "the policy returned NaN for " + std::to_string(nanRows) + " of " + std::to_string(rows) +
-                            " observations");
+        fail(info.file, "the policy returned NaN for " + std::to_string(nanRows) + " of " +
+                            std::to_string(rows) + " observations");
     return out;
 }
 
@@ -184,16 +198,19 @@ void saveCtfTablePolicy(const std::filesystem::path& file, const env::ctf::CtfMo
     auto cellIndex = torch::empty({map.rows() * map.cols()}, torch::kInt64);
     for (int r = 0; r < map.rows(); ++r)
         for (int c = 0; c < map.cols(); ++c)
-            cellIndex[r * map.cols() + c] = static_cast<int64_t>(std::max(0, map.cellIndex({r, c})));
+            cellIndex[r * map.cols() + c] =
+                static_cast<int64_t>(std::max(0, map.cellIndex({r, c})));
     m.register_buffer("logits", logits);
     m.register_buffer("cell_index", cellIndex);
     m.register_attribute("rows", c10::IntType::get(), static_cast<int64_t>(map.rows()));
     m.register_attribute("cols", c10::IntType::get(), static_cast<int64_t>(map.cols()));
     m.register_attribute("cells", c10::IntType::get(), static_cast<int64_t>(model.cellCount()));
     m.register_attribute("ltlens_env", c10::StringType::get(), std::string("ctf"));
-    m.register_attribute("obs_dim", c10::IntType::get(), static_cast<int64_t>(env::ctf::kObservationSize));
+    m.register_attribute("obs_dim", c10::IntType::get(),
+                         static_cast<int64_t>(env::ctf::kObservationSize));
     m.register_attribute("action_kind", c10::StringType::get(), std::string("discrete"));
-    m.register_attribute("action_dim", c10::IntType::get(), static_cast<int64_t>(env::ctf::kActionCount));
+    m.register_attribute("action_dim", c10::IntType::get(),
+                         static_cast<int64_t>(env::ctf::kActionCount));
     m.register_attribute("squash", c10::BoolType::get(), false);
     m.register_attribute("spec", c10::StringType::get(), spec);
     m.define(R"(
@@ -213,16 +230,19 @@ def forward(self, obs: Tensor) -> Tensor:
     try {
         m.save(file.string());
     } catch (const c10::Error& e) {
-        throw InputError(file.string() + ": cannot write the policy file (" + e.what_without_backtrace() + ")");
+        throw InputError(file.string() + ": cannot write the policy file (" +
+                         e.what_without_backtrace() + ")");
     }
 }
 
 Eigen::MatrixXd ctfLogPolicy(const TorchScriptPolicy& policy, const env::ctf::CtfModel& model)
 {
-    policy.requireShape("ctf", env::ctf::kObservationSize, ActionKind::Discrete, env::ctf::kActionCount);
+    policy.requireShape("ctf", env::ctf::kObservationSize, ActionKind::Discrete,
+                        env::ctf::kActionCount);
     ObservationBatch obs(model.stateCount(), env::ctf::kObservationSize);
     for (int s = 0; s < model.stateCount(); ++s)
-        env::ctf::encodeObservation(model, model.state(s), std::span<float>(obs.row(s).data(), env::ctf::kObservationSize));
+        env::ctf::encodeObservation(
+            model, model.state(s), std::span<float>(obs.row(s).data(), env::ctf::kObservationSize));
     return policy.logProbabilities(obs);
 }
 

@@ -25,19 +25,23 @@ std::string latexScientific(double v, int digits)
 {
     if (v == 0.0)
         return "$0.00$";
-    const int exponent = static_cast<int>(std::floor(std::log10(std::fabs(v))));
-    const double mantissa = v / std::pow(10.0, exponent);
-    char buf[96];
+    // Mantissa and exponent as printf rounds them, so that rounding can carry into the exponent
+    // (9.999e-3 is 1.00e-02, not 10.00e-03).
+    const std::string sci = scientific(v, digits);
+    const auto e = sci.find('e');
+    if (e == std::string::npos)
+        return "$" + sci + "$"; // inf, nan
+    const int exponent = std::stoi(sci.substr(e + 1));
+    const std::string mantissa = sci.substr(0, e);
     if (exponent == 0)
-        std::snprintf(buf, sizeof buf, "$%.*f$", digits, mantissa);
-    else
-        std::snprintf(buf, sizeof buf, "$%.*f\\times10^{%d}$", digits, mantissa, exponent);
-    return buf;
+        return "$" + mantissa + "$";
+    return "$" + mantissa + "\\times10^{" + std::to_string(exponent) + "}$";
 }
 
 namespace {
 
-using Index = std::unordered_map<logic::CanonicalKey, const CandidateEvaluation*, logic::CanonicalKeyHash>;
+using Index =
+    std::unordered_map<logic::CanonicalKey, const CandidateEvaluation*, logic::CanonicalKeyHash>;
 
 Index indexOf(const RunResult& run)
 {
@@ -117,6 +121,23 @@ std::vector<SearchRow> searchRows(const RunResult& run, const Index& index)
 
 } // namespace
 
+RunResult newRunResult(const std::string& command, const Experiment& experiment,
+                       const std::optional<logic::Explanation>& targetSpec,
+                       const std::string& targetDescription, const logic::ExplanationSpace& space,
+                       int threads)
+{
+    RunResult run;
+    run.command = command;
+    run.experiment = toJson(experiment);
+    run.predicateNames = experiment.predicates.names();
+    run.spaceStrings = space.stringCount();
+    run.spaceClasses = space.classCount();
+    run.targetSpec = targetSpec;
+    run.targetDescription = targetDescription;
+    run.threads = threads;
+    return run;
+}
+
 json toResultsJson(const RunResult& run)
 {
     const Index index = indexOf(run);
@@ -127,7 +148,8 @@ json toResultsJson(const RunResult& run)
     out["predicates"] = run.predicateNames;
     out["space"] = {{"strings", run.spaceStrings}, {"classes", run.spaceClasses}};
     out["target"] = run.targetDescription;
-    out["target_spec"] = run.targetSpec ? json(logic::canonicalString(*run.targetSpec, run.predicateNames)) : json();
+    out["target_spec"] =
+        run.targetSpec ? json(logic::canonicalString(*run.targetSpec, run.predicateNames)) : json();
     if (run.answer.best) {
         out["best"] = candidateJson(*run.answer.best, run.predicateNames);
         out["best"]["is_target"] = isTarget(run, run.answer.best->key);
@@ -170,7 +192,9 @@ json toResultsJson(const RunResult& run)
             json cands = json::array();
             for (const auto& k : step.candidates) {
                 const auto* c = index.at(k);
-                cands.push_back({{"spec", c->spec}, {"wkl", c->wkl}, {"return", c->expectedReturn},
+                cands.push_back({{"spec", c->spec},
+                                 {"wkl", c->wkl},
+                                 {"return", c->expectedReturn},
                                  {"passed_filter", c->passedFilter}});
             }
             st["candidates"] = cands;
@@ -188,11 +212,12 @@ json toResultsJson(const RunResult& run)
         const auto& l = *run.landscape;
         json optima = json::array();
         for (const auto& o : l.optima)
-            optima.push_back({{"spec", o.spec},
-                              {"wkl", o.wkl},
-                              {"vector_starts", o.vectorStarts},
-                              {"class_starts", o.classStarts},
-                              {"probability", l.vectorStarts ? double(o.vectorStarts) / l.vectorStarts : 0.0}});
+            optima.push_back(
+                {{"spec", o.spec},
+                 {"wkl", o.wkl},
+                 {"vector_starts", o.vectorStarts},
+                 {"class_starts", o.classStarts},
+                 {"probability", l.vectorStarts ? double(o.vectorStarts) / l.vectorStarts : 0.0}});
         out["landscape"] = {{"vector_starts", l.vectorStarts},
                             {"class_starts", l.classStarts},
                             {"success_probability_vectors", l.successVectors},
@@ -207,15 +232,17 @@ json toResultsJson(const RunResult& run)
 std::string evaluationsCsv(const RunResult& run)
 {
     std::ostringstream out;
-    out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,entropy,"
+    out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,"
+           "entropy,"
            "passed_filter,evaluated_states,sweeps,seconds,is_target\n";
     int rank = 0;
     for (const auto& e : run.evaluations)
-        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << number(e.wkl) << ','
-            << number(e.utility) << ',' << number(e.expectedReturn) << ',' << number(e.goalProbability) << ','
-            << number(e.trapProbability) << ',' << number(e.meanLength) << ',' << number(e.entropy) << ','
-            << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps << ','
-            << number(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false") << '\n';
+        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << number(e.wkl)
+            << ',' << number(e.utility) << ',' << number(e.expectedReturn) << ','
+            << number(e.goalProbability) << ',' << number(e.trapProbability) << ','
+            << number(e.meanLength) << ',' << number(e.entropy) << ','
+            << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps
+            << ',' << number(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false") << '\n';
     return out.str();
 }
 
@@ -226,10 +253,10 @@ std::string searchesCsv(const RunResult& run)
     out << "search,start_spec,best,wkl,evaluated,evaluated_percent,iterations,is_target\n";
     for (const auto& t : run.searches) {
         const CandidateEvaluation* b = t.best ? index.at(*t.best) : nullptr;
-        out << t.start + 1 << ',' << csvField(logic::toReference(t.startNode, run.predicateNames)) << ','
-            << csvField(b ? b->spec : "") << ',' << (b ? number(b->wkl) : "") << ',' << t.evaluated << ','
-            << number(percentOf(t.evaluated, run.spaceClasses)) << ',' << t.iterations << ','
-            << (b && isTarget(run, b->key) ? "true" : "false") << '\n';
+        out << t.start + 1 << ',' << csvField(logic::toReference(t.startNode, run.predicateNames))
+            << ',' << csvField(b ? b->spec : "") << ',' << (b ? number(b->wkl) : "") << ','
+            << t.evaluated << ',' << number(percentOf(t.evaluated, run.spaceClasses)) << ','
+            << t.iterations << ',' << (b && isTarget(run, b->key) ? "true" : "false") << '\n';
     }
     return out.str();
 }
@@ -245,15 +272,17 @@ std::string tableMarkdown(const RunResult& run, int topRows)
             ++n;
             if (!row.best) {
                 out << "| " << n << " | (no candidate passed the filter) | - | "
-                    << number(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100) << " |\n";
+                    << number(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100)
+                    << " |\n";
                 continue;
             }
             const bool bold = isTarget(run, row.best->key);
             const std::string b = bold ? "**" : "";
             char pct[32];
             std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
-            out << "| " << b << n << b << " | " << b << logic::toUnicode(row.best->canonical, run.predicateNames) << b
-                << " | " << b << scientific(row.best->wkl) << b << " | " << b << pct << b << " |\n";
+            out << "| " << b << n << b << " | " << b
+                << logic::toUnicode(row.best->canonical, run.predicateNames) << b << " | " << b
+                << scientific(row.best->wkl) << b << " | " << b << pct << b << " |\n";
         }
         return out.str();
     }
@@ -265,9 +294,10 @@ std::string tableMarkdown(const RunResult& run, int topRows)
         const std::string b = isTarget(run, e.key) ? "**" : "";
         char ret[32];
         std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
-        out << "| " << b << rank << b << " | " << b << logic::toUnicode(e.canonical, run.predicateNames) << b << " | "
-            << b << scientific(e.wkl) << b << " | " << ret << " | " << (e.passedFilter ? "passed" : "filtered out")
-            << " |\n";
+        out << "| " << b << rank << b << " | " << b
+            << logic::toUnicode(e.canonical, run.predicateNames) << b << " | " << b
+            << scientific(e.wkl) << b << " | " << ret << " | "
+            << (e.passedFilter ? "passed" : "filtered out") << " |\n";
     }
     return out.str();
 }
@@ -284,7 +314,8 @@ std::string tableLatex(const RunResult& run, int topRows)
     if (!run.searches.empty()) {
         out << "% ltlens: one row per search, sorted by wKL; the target's rows in bold\n"
                "\\begin{tabular}{c|lcc}\n"
-               "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs [\\%] \\end{tabular} \\\\\n"
+               "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs "
+               "[\\%] \\end{tabular} \\\\\n"
                "\\hline\n";
         int n = 0;
         for (const auto& row : searchRows(run, index)) {
@@ -299,8 +330,8 @@ std::string tableLatex(const RunResult& run, int topRows)
             const std::string wkl = latexScientific(row.best->wkl);
             out << bold(t, std::to_string(n), false) << " & $"
                 << bold(t, logic::toLatex(row.best->canonical, run.predicateNames), true) << "$ & "
-                << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << bold(t, pct, false)
-                << " \\\\\n";
+                << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & "
+                << bold(t, pct, false) << " \\\\\n";
         }
         out << "\\end{tabular}\n";
         return out.str();
@@ -315,8 +346,10 @@ std::string tableLatex(const RunResult& run, int topRows)
         char ret[32];
         std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
         const std::string wkl = latexScientific(e.wkl);
-        out << bold(t, std::to_string(rank), false) << " & $" << bold(t, logic::toLatex(e.canonical, run.predicateNames), true)
-            << "$ & " << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret << " \\\\\n";
+        out << bold(t, std::to_string(rank), false) << " & $"
+            << bold(t, logic::toLatex(e.canonical, run.predicateNames), true) << "$ & "
+            << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret
+            << " \\\\\n";
     }
     out << "\\end{tabular}\n";
     return out.str();

@@ -1,21 +1,21 @@
 #pragma once
 
+#include "experiment/experiment.h"
 #include "search/evaluation.h"
 #include "search/local_search.h"
 #include "search/search_runner.h"
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace ltlens::store {
 
 // Everything a finished run reports; the exporters turn it into files.
 struct RunResult {
-    std::string command; // search | exhaustive | evaluate
+    std::string command;       // search | exhaustive | evaluate
     nlohmann::json experiment; // resolved experiment
     std::vector<std::string> predicateNames;
     std::int64_t spaceStrings = 0;
@@ -29,6 +29,12 @@ struct RunResult {
     double wallSeconds = 0.0;
     int threads = 1;
 };
+
+// A result with the run's context filled in; searches, evaluations and answer come later.
+RunResult newRunResult(const std::string& command, const Experiment& experiment,
+                       const std::optional<logic::Explanation>& targetSpec,
+                       const std::string& targetDescription, const logic::ExplanationSpace& space,
+                       int threads);
 
 nlohmann::json toResultsJson(const RunResult& run);
 std::string evaluationsCsv(const RunResult& run);

@@ -1,0 +1,57 @@
+// Capture-the-flag hot paths: one soft Bellman backup, one full candidate evaluation.
+#include "experiment/experiment.h"
+#include "logic/parser.h"
+#include "logic/space.h"
+#include "search/ctf_setup.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+const ltlens::search::CtfSetup& setup()
+{
+    static const auto s = [] {
+        auto ex = ltlens::loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json");
+        return ltlens::search::prepareCtf(ex);
+    }();
+    return s;
+}
+
+const ltlens::Experiment& experiment()
+{
+    static const auto ex =
+        ltlens::loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json");
+    return ex;
+}
+
+} // namespace
+
+static void BM_CtfBackup(benchmark::State& state)
+{
+    const auto& s = setup();
+    const auto e = ltlens::logic::parseExplanation(
+        "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)", experiment().predicates);
+    const auto labels = s.product->label(e, experiment().reward);
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(s.product->stateCount());
+    Eigen::MatrixXd q;
+    for (auto _ : state) {
+        s.product->qValues(labels, 0.99, v, q);
+        benchmark::DoNotOptimize(q.data());
+    }
+}
+BENCHMARK(BM_CtfBackup)->Unit(benchmark::kMicrosecond);
+
+static void BM_CtfCandidate(benchmark::State& state)
+{
+    const auto& s = setup();
+    const ltlens::logic::ExplanationSpace space(experiment().spaceOptions(),
+                                                experiment().predicates.names());
+    size_t k = 0;
+    for (auto _ : state) {
+        const auto& c = space.classes()[(k++ * 97) % space.classes().size()];
+        benchmark::DoNotOptimize(s.evaluator->evaluate(c.canonical).wkl);
+    }
+}
+BENCHMARK(BM_CtfCandidate)->Unit(benchmark::kMillisecond)->Iterations(100);
+
+BENCHMARK_MAIN();

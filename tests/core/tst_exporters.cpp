@@ -1,0 +1,360 @@
+// The run exporters on a small hand-built run: results.json, the CSV files and the tables.
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "search/search_runner.h"
+#include "store/run_result.h"
+#include "util/errors.h"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include <QDir>
+#include <QFile>
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace ltlens;
+using namespace ltlens::logic;
+using namespace ltlens::search;
+using nlohmann::json;
+
+namespace {
+
+const std::vector<std::string> kNames{"psi_a", "psi_b", "psi_c"};
+const PredicateSet kPredicates = PredicateSet::fromNames(kNames);
+
+CandidateEvaluation evaluation(const char* text, double wkl, double ret, bool passed,
+                               double seconds)
+{
+    CandidateEvaluation r;
+    r.canonical = canonicalize(parseExplanation(text, kPredicates));
+    r.key = canonicalKey(r.canonical);
+    r.spec = toReference(r.canonical, kNames);
+    r.wkl = wkl;
+    r.utility = -wkl;
+    r.expectedReturn = ret;
+    r.goalProbability = ret;
+    r.passedFilter = passed;
+    r.entropy = 0.1 + wkl;
+    r.evaluatedStates = 1000;
+    r.sweeps = 42;
+    r.seconds = seconds;
+    r.learner = "soft-vi";
+    return r;
+}
+
+struct Fixture {
+    store::RunResult run;
+    CandidateEvaluation target, other, filtered;
+};
+
+// Two searches: search 1 ends at `other` (wKL 3.1e-3), search 2 at the target (wKL 8e-8).
+Fixture makeRun()
+{
+    Fixture f;
+    f.target = evaluation("F(psi_a & !psi_b) & G(psi_c)", 8.0e-8, 0.9, true, 0.25);
+    f.other = evaluation("F(psi_c) & G(!psi_a | psi_b)", 3.1e-3, 0.5, true, 0.5);
+    f.filtered = evaluation("F(psi_b) & G(psi_a & psi_c)", 0.25, 0.01, false, 0.125);
+    f.filtered.spec = "F(psi_b) & G(psi_a, \"psi_c\")"; // to exercise CSV quoting
+
+    auto& run = f.run;
+    run.command = "search";
+    run.experiment = {{"name", "unit"}, {"search", {{"starts", 2}}}};
+    run.predicateNames = kNames;
+    run.spaceStrings = 120;
+    run.spaceClasses = 100;
+    // A non-canonical spelling of the target: the exports print its canonical form.
+    run.targetSpec = parseExplanation("G(psi_c) & F(!psi_b & psi_a)", kPredicates);
+    run.targetDescription = "trained for the target";
+
+    SearchTrace s1;
+    s1.start = 0;
+    s1.startNode = f.filtered.canonical;
+    s1.steps.push_back(
+        {1, StepKind::Neighbourhood, f.filtered.canonical, {f.filtered.key, f.other.key}});
+    s1.path = {f.filtered.canonical, f.other.canonical};
+    s1.final = f.other.canonical;
+    s1.best = f.other.key;
+    s1.bestUtility = f.other.utility;
+    s1.evaluated = 2;
+    s1.iterations = 2;
+
+    SearchTrace s2;
+    s2.start = 1;
+    s2.startNode = f.other.canonical;
+    s2.steps.push_back(
+        {1, StepKind::Neighbourhood, f.other.canonical, {f.other.key, f.target.key}});
+    s2.steps.push_back({2, StepKind::Expansion, f.target.canonical, {f.filtered.key}});
+    s2.path = {f.other.canonical, f.target.canonical};
+    s2.final = f.target.canonical;
+    s2.best = f.target.key;
+    s2.bestUtility = f.target.utility;
+    s2.evaluated = 3;
+    s2.iterations = 2;
+
+    run.searches = {s1, s2};
+    run.evaluations = {f.target, f.other, f.filtered};
+    run.answer = answerOf(run.evaluations, 0.01);
+    run.wallSeconds = 1.5;
+    run.threads = 2;
+    return f;
+}
+
+std::vector<std::string> lines(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        out.push_back(line);
+    return out;
+}
+
+std::string readFile(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return f.readAll().toStdString();
+}
+
+bool contains(const std::string& haystack, const std::string& needle)
+{
+    return haystack.find(needle) != std::string::npos;
+}
+
+void checkCandidateJson(const json& j, const CandidateEvaluation& e)
+{
+    QCOMPARE(j.at("spec").get<std::string>(), e.spec);
+    QCOMPARE(j.at("canonical").get<std::string>(), e.key.toHex());
+    QCOMPARE(j.at("wkl").get<double>(), e.wkl);
+    QCOMPARE(j.at("utility").get<double>(), e.utility);
+    QCOMPARE(j.at("return").get<double>(), e.expectedReturn);
+    QCOMPARE(j.at("entropy").get<double>(), e.entropy);
+    QCOMPARE(j.at("passed_filter").get<bool>(), e.passedFilter);
+    QCOMPARE(j.at("seconds").get<double>(), e.seconds);
+}
+
+} // namespace
+
+class TestExporters : public QObject {
+    Q_OBJECT
+private slots:
+    void resultsJson()
+    {
+        const Fixture f = makeRun();
+        const json j = store::toResultsJson(f.run);
+        QCOMPARE(j.at("command").get<std::string>(), std::string("search"));
+        QVERIFY(j.at("experiment") == f.run.experiment);
+        QCOMPARE(j.at("space").at("strings").get<int>(), 120);
+        QCOMPARE(j.at("space").at("classes").get<int>(), 100);
+        QCOMPARE(j.at("target_spec").get<std::string>(), f.target.spec);
+        QVERIFY(j.at("predicates") == json(kNames));
+
+        const json& best = j.at("best");
+        QCOMPARE(best.at("spec").get<std::string>(), f.target.spec);
+        QCOMPARE(best.at("canonical").get<std::string>(), f.target.key.toHex());
+        QCOMPARE(best.at("utility").get<double>(), -8.0e-8);
+        QCOMPARE(best.at("wkl").get<double>(), 8.0e-8);
+        QVERIFY(best.at("is_target").get<bool>());
+        QCOMPARE(int(j.at("near_ties").size()), 1);
+
+        const json& searches = j.at("searches");
+        QCOMPARE(int(searches.size()), 2);
+        const json& s1 = searches[0];
+        QCOMPARE(s1.at("start").get<int>(), 1); // 1-based
+        QCOMPARE(s1.at("best").get<std::string>(), f.other.spec);
+        QCOMPARE(s1.at("canonical").get<std::string>(), f.other.key.toHex());
+        QCOMPARE(s1.at("utility").get<double>(), f.other.utility);
+        QCOMPARE(s1.at("wkl").get<double>(), 3.1e-3);
+        QVERIFY(!s1.at("is_target").get<bool>());
+        QCOMPARE(s1.at("evaluated").get<int>(), 2);
+        QCOMPARE(s1.at("evaluated_percent").get<double>(), 2.0);
+        QCOMPARE(int(s1.at("path").size()), 2);
+        const json& step = s1.at("steps")[0];
+        QCOMPARE(step.at("node").get<std::string>(), toReference(f.filtered.canonical, kNames));
+        QCOMPARE(step.at("kind").get<std::string>(), std::string("neighbourhood"));
+        QCOMPARE(step.at("iteration").get<int>(), 1);
+        const json& cands = step.at("candidates");
+        QCOMPARE(int(cands.size()), 2);
+        QCOMPARE(cands[0].at("spec").get<std::string>(), f.filtered.spec);
+        QCOMPARE(cands[0].at("wkl").get<double>(), 0.25);
+        QCOMPARE(cands[0].at("return").get<double>(), 0.01);
+        QVERIFY(!cands[0].at("passed_filter").get<bool>());
+        QVERIFY(cands[1].at("passed_filter").get<bool>());
+        const json& s2 = searches[1];
+        QCOMPARE(s2.at("start").get<int>(), 2);
+        QCOMPARE(s2.at("best").get<std::string>(), f.target.spec);
+        QVERIFY(s2.at("is_target").get<bool>());
+        QCOMPARE(s2.at("evaluated_percent").get<double>(), 3.0);
+        QCOMPARE(s2.at("steps")[1].at("kind").get<std::string>(), std::string("expansion"));
+        QCOMPARE(s2.at("final").get<std::string>(), f.target.spec);
+
+        const json& evals = j.at("evaluations");
+        QCOMPARE(int(evals.size()), 3);
+        checkCandidateJson(evals[0], f.target);
+        checkCandidateJson(evals[1], f.other);
+        checkCandidateJson(evals[2], f.filtered);
+
+        QCOMPARE(j.at("timing").at("wall_seconds").get<double>(), 1.5);
+        QCOMPARE(j.at("timing").at("threads").get<int>(), 2);
+        QVERIFY(!j.contains("landscape"));
+
+        // No answer and no target: nulls, not missing fields.
+        store::RunResult empty = f.run;
+        empty.answer = {};
+        empty.targetSpec.reset();
+        empty.searches[0].best.reset();
+        const json e = store::toResultsJson(empty);
+        QVERIFY(e.at("best").is_null());
+        QVERIFY(e.at("target_spec").is_null());
+        QVERIFY(e.at("searches")[0].at("best").is_null());
+    }
+
+    void evaluationsCsv()
+    {
+        const Fixture f = makeRun();
+        const auto rows = lines(store::evaluationsCsv(f.run));
+        QCOMPARE(int(rows.size()), 4);
+        QCOMPARE(
+            rows[0],
+            std::string(
+                "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,"
+                "mean_length,entropy,passed_filter,evaluated_states,sweeps,seconds,is_target"));
+        QVERIFY(rows[1].rfind("1," + f.target.spec + "," + f.target.key.toHex() + ",8e-08,", 0) ==
+                0);
+        QVERIFY(contains(rows[1], ",true,1000,42,0.25,true"));
+        QVERIFY(rows[2].rfind("2," + f.other.spec + ",", 0) == 0);
+        QVERIFY(contains(rows[2], ",false") && rows[2].substr(rows[2].size() - 6) == ",false");
+        // The comma and the quotes are quoted, so the row still has 15 fields.
+        QVERIFY2(rows[3].rfind("3,\"F(psi_b) & G(psi_a, \"\"psi_c\"\")\",", 0) == 0,
+                 rows[3].c_str());
+        QVERIFY(contains(rows[3], ",false,1000,42,0.125,false"));
+
+        const auto searchRows = lines(store::searchesCsv(f.run));
+        QCOMPARE(int(searchRows.size()), 3);
+        QCOMPARE(
+            searchRows[0],
+            std::string(
+                "search,start_spec,best,wkl,evaluated,evaluated_percent,iterations,is_target"));
+        QVERIFY(searchRows[1].rfind("1,", 0) == 0 && contains(searchRows[1], f.other.spec));
+        QVERIFY(searchRows[2].rfind("2,", 0) == 0 && contains(searchRows[2], ",3,3,2,true"));
+    }
+
+    void markdownTable()
+    {
+        const Fixture f = makeRun();
+        const auto rows = lines(store::tableMarkdown(f.run));
+        QCOMPARE(int(rows.size()), 4); // header, rule, two searches
+        QVERIFY(contains(rows[0], "Search") && contains(rows[0], "wKL"));
+        // Sorted by wKL: the target's search (the second one) comes first, in bold.
+        const std::string targetUnicode = toUnicode(f.target.canonical, kNames);
+        QVERIFY2(contains(rows[2], "**" + targetUnicode + "**"), rows[2].c_str());
+        QVERIFY(contains(rows[2], "**8.00e-08**"));
+        QVERIFY(contains(rows[2], "**3.00**"));
+        QVERIFY2(contains(rows[3], toUnicode(f.other.canonical, kNames)), rows[3].c_str());
+        QVERIFY(contains(rows[3], "3.10e-03"));
+        QVERIFY(contains(rows[3], "2.00"));
+        QVERIFY(!contains(rows[3], "**"));
+
+        // Exhaustive runs rank the evaluations; the target row is bold.
+        store::RunResult exhaustive = f.run;
+        exhaustive.searches.clear();
+        const auto ranked = lines(store::tableMarkdown(exhaustive));
+        QCOMPARE(int(ranked.size()), 5);
+        QVERIFY(contains(ranked[0], "Rank"));
+        QVERIFY(contains(ranked[2], "**" + targetUnicode + "**"));
+        QVERIFY(!contains(ranked[3], "**") && contains(ranked[3], "passed"));
+        QVERIFY(contains(ranked[4], "filtered out"));
+        QCOMPARE(int(lines(store::tableMarkdown(exhaustive, 2)).size()), 4);
+    }
+
+    void latexTable()
+    {
+        const Fixture f = makeRun();
+        const std::string tex = store::tableLatex(f.run);
+        QVERIFY(contains(tex, "\\begin{tabular}") && contains(tex, "\\end{tabular}"));
+        const auto rows = lines(tex);
+        std::vector<std::string> data;
+        for (const auto& r : rows)
+            if (contains(r, " & ") && !contains(r, "Search"))
+                data.push_back(r);
+        QCOMPARE(int(data.size()), 2);
+        const std::string targetLatex = toLatex(f.target.canonical, kNames);
+        QVERIFY2(contains(data[0], "\\textbf{1}"), data[0].c_str());
+        QVERIFY(contains(data[0], "\\pmb{" + targetLatex + "}"));
+        QVERIFY(contains(data[0], "$\\mathbf{8.00\\times10^{-8}}$"));
+        QVERIFY(contains(data[0], "\\textbf{3.00}"));
+        QVERIFY(!contains(data[1], "\\textbf") && !contains(data[1], "\\pmb"));
+        QVERIFY(contains(data[1], "$3.10\\times10^{-3}$"));
+    }
+
+    void numberFormats()
+    {
+        QCOMPARE(store::latexScientific(8.0e-8), std::string("$8.00\\times10^{-8}$"));
+        QCOMPARE(store::scientific(8.0e-8), std::string("8.00e-08"));
+        QCOMPARE(store::latexScientific(0.0), std::string("$0.00$"));
+        QCOMPARE(store::latexScientific(1.5), std::string("$1.50$"));
+        QCOMPARE(store::latexScientific(12300.0), std::string("$1.23\\times10^{4}$"));
+        QCOMPARE(store::latexScientific(-2.5e-3), std::string("$-2.50\\times10^{-3}$"));
+        QCOMPARE(store::latexScientific(1.0e-8), std::string("$1.00\\times10^{-8}$"));
+        QCOMPARE(store::latexScientific(8.0e-8, 1), std::string("$8.0\\times10^{-8}$"));
+        // Rounding may carry into the exponent, as it does for scientific().
+        QCOMPARE(store::scientific(9.999e-3), std::string("1.00e-02"));
+        QCOMPARE(store::latexScientific(9.999e-3), std::string("$1.00\\times10^{-2}$"));
+        QCOMPARE(store::latexScientific(0.99999), std::string("$1.00$"));
+        // Both formats agree on mantissa and exponent.
+        for (double v : {3.14159e-12, 9.9951e-5, 0.5, 7.0, 99.999, 123456.0, 2.0e-300}) {
+            const std::string sci = store::scientific(v);
+            const auto e = sci.find('e');
+            const std::string mantissa = sci.substr(0, e);
+            const int exponent = std::stoi(sci.substr(e + 1));
+            const std::string expected =
+                exponent == 0 ? "$" + mantissa + "$"
+                              : "$" + mantissa + "\\times10^{" + std::to_string(exponent) + "}$";
+            QCOMPARE(store::latexScientific(v), expected);
+        }
+    }
+
+    void writeRunFilesWritesFiveFiles()
+    {
+        const Fixture f = makeRun();
+        QTemporaryDir tmp;
+        QVERIFY(tmp.isValid());
+        const QString dir = tmp.filePath("out/nested"); // created as needed
+        store::writeRunFiles(f.run, dir.toStdString());
+        const QStringList names{"results.json", "evaluations.csv", "searches.csv", "table.md",
+                                "table.tex"};
+        QCOMPARE(QDir(dir).entryList(QDir::Files).size(), names.size());
+        for (const auto& n : names)
+            QVERIFY2(QFile::exists(dir + "/" + n), qPrintable(n));
+        const json written = json::parse(readFile(dir + "/results.json"));
+        QVERIFY(written == store::toResultsJson(f.run));
+        QCOMPARE(readFile(dir + "/evaluations.csv"), store::evaluationsCsv(f.run));
+        QCOMPARE(readFile(dir + "/searches.csv"), store::searchesCsv(f.run));
+        QCOMPARE(readFile(dir + "/table.md"), store::tableMarkdown(f.run));
+        QCOMPARE(readFile(dir + "/table.tex"), store::tableLatex(f.run));
+        // Writing again overwrites.
+        store::writeRunFiles(f.run, dir.toStdString());
+        QVERIFY(json::parse(readFile(dir + "/results.json")) == written);
+
+        // A folder under a regular file cannot be created.
+        const QString file = tmp.filePath("plain.txt");
+        {
+            QFile plain(file);
+            QVERIFY(plain.open(QIODevice::WriteOnly));
+            plain.write("x");
+        }
+        const std::string bad = (file + "/sub").toStdString();
+        try {
+            store::writeRunFiles(f.run, bad);
+            QFAIL("no InputError");
+        } catch (const InputError& e) {
+            QVERIFY2(contains(e.what(), bad), e.what());
+        }
+    }
+};
+
+QTEST_APPLESS_MAIN(TestExporters)
+#include "tst_exporters.moc"

@@ -1,0 +1,346 @@
+// TorchScript policy files: the tabular round trip, attribute validation and bad files.
+// torch must come before Qt, whose `slots` macro breaks torch's headers.
+// clang-format off
+#include <torch/script.h>
+// clang-format on
+
+#include "env/ctf/ctf_model.h"
+#include "experiment/experiment.h"
+#include "learn/ctf_product.h"
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "policy/policy_file.h"
+#include "search/ctf_evaluator.h"
+#include "util/errors.h"
+
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <random>
+
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace ltlens;
+using namespace ltlens::env::ctf;
+using namespace ltlens::policy;
+
+namespace {
+
+const char* const kPaperBoard = LTLENS_SOURCE_DIR "/resources/maps/ctf_board_0002_obj.txt";
+const char* const kPaperExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
+const char* const kBundledTarget = LTLENS_SOURCE_DIR "/resources/policies/ctf_paper_target.pt";
+const char* const kTargetSpec = "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)";
+
+const CtfModel& paperModel()
+{
+    static const CtfModel model(Map::load(kPaperBoard), Rules{});
+    return model;
+}
+
+// Attributes of a hand-made policy module; nullopt leaves one out.
+struct Attributes {
+    std::optional<std::string> env = "ctf";
+    std::optional<std::int64_t> obsDim = kObservationSize;
+    std::optional<std::string> actionKind = "discrete";
+    std::optional<std::int64_t> actionDim = kActionCount;
+    std::optional<bool> squash = false;
+    std::optional<std::string> obsDimAsString; // obs_dim with the wrong type
+};
+
+const char* const kUniformForward = R"(
+def forward(self, obs: Tensor) -> Tensor:
+    return torch.zeros([obs.size(0), 5])
+)";
+
+// Writes a TorchScript module with the given attributes and forward method.
+void writeModule(const std::string& file, const Attributes& a,
+                 const char* forward = kUniformForward)
+{
+    torch::jit::Module m("HandMadePolicy");
+    if (a.env)
+        m.register_attribute("ltlens_env", c10::StringType::get(), *a.env);
+    if (a.obsDimAsString)
+        m.register_attribute("obs_dim", c10::StringType::get(), *a.obsDimAsString);
+    else if (a.obsDim)
+        m.register_attribute("obs_dim", c10::IntType::get(), *a.obsDim);
+    if (a.actionKind)
+        m.register_attribute("action_kind", c10::StringType::get(), *a.actionKind);
+    if (a.actionDim)
+        m.register_attribute("action_dim", c10::IntType::get(), *a.actionDim);
+    if (a.squash)
+        m.register_attribute("squash", c10::BoolType::get(), *a.squash);
+    m.define(forward);
+    m.save(file);
+}
+
+QString errorOf(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const InputError& e) {
+        return QString::fromStdString(e.what());
+    }
+    return {};
+}
+
+// A random log-policy over the paper board, with a few rows that put almost no mass on an action.
+Eigen::MatrixXd randomLogPolicy(std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> logit(-6.0, 3.0);
+    const int S = paperModel().stateCount();
+    Eigen::MatrixXd lp(S, kActionCount);
+    for (int s = 0; s < S; ++s) {
+        for (int a = 0; a < kActionCount; ++a)
+            lp(s, a) = logit(rng);
+        if (s % 1000 == 0)
+            lp(s, s % kActionCount) = -300.0;
+        const double m = lp.row(s).maxCoeff();
+        double sum = 0.0;
+        for (int a = 0; a < kActionCount; ++a)
+            sum += std::exp(lp(s, a) - m);
+        for (int a = 0; a < kActionCount; ++a)
+            lp(s, a) -= m + std::log(sum);
+    }
+    return lp;
+}
+
+} // namespace
+
+class TestPolicyFile : public QObject {
+    Q_OBJECT
+private slots:
+    void tablePolicyRoundTrip()
+    {
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const std::string file = dir.filePath("table.pt").toStdString();
+        const CtfModel& model = paperModel();
+        const Eigen::MatrixXd saved = randomLogPolicy(31);
+        saveCtfTablePolicy(file, model, saved, kTargetSpec);
+
+        const TorchScriptPolicy policy = TorchScriptPolicy::load(file);
+        const PolicyInfo& info = policy.info();
+        QCOMPARE(info.file, file);
+        QCOMPARE(info.env, std::string("ctf"));
+        QCOMPARE(info.obsDim, 5);
+        QVERIFY(info.actionKind == ActionKind::Discrete);
+        QCOMPARE(info.actionDim, 5);
+        QVERIFY(!info.squash);
+        QVERIFY(info.spec.has_value());
+        QCOMPARE(*info.spec, std::string(kTargetSpec));
+        policy.requireShape("ctf", kObservationSize, ActionKind::Discrete,
+                            kActionCount); // no throw
+
+        const Eigen::MatrixXd loaded = ctfLogPolicy(policy, model);
+        QCOMPARE(loaded.rows(), Eigen::Index(model.stateCount()));
+        QCOMPARE(loaded.cols(), Eigen::Index(kActionCount));
+        int tiny = 0;
+        for (int s = 0; s < model.stateCount(); ++s)
+            for (int a = 0; a < kActionCount; ++a) {
+                if (saved(s, a) < -80.0) {
+                    // Stored as float logits clamped at -80.
+                    QVERIFY(loaded(s, a) < -79.0 && loaded(s, a) > -81.0);
+                    ++tiny;
+                    continue;
+                }
+                if (std::abs(loaded(s, a) - saved(s, a)) >= 1e-5)
+                    QFAIL(qPrintable(QString("state %1 action %2: %3 vs %4")
+                                         .arg(s)
+                                         .arg(a)
+                                         .arg(loaded(s, a))
+                                         .arg(saved(s, a))));
+            }
+        QVERIFY(tiny > 10);
+
+        // The same file answers a batch of a few observations directly.
+        ObservationBatch obs(2, kObservationSize);
+        const int s1 = model.stateCount() - 1; // red dead
+        encodeObservation(model, model.state(7),
+                          std::span<float>(obs.row(0).data(), kObservationSize));
+        encodeObservation(model, model.state(s1),
+                          std::span<float>(obs.row(1).data(), kObservationSize));
+        const Eigen::MatrixXd two = policy.logProbabilities(obs);
+        QVERIFY((two.row(0) - saved.row(7)).cwiseAbs().maxCoeff() < 1e-5);
+        QVERIFY((two.row(1) - saved.row(s1)).cwiseAbs().maxCoeff() < 1e-5);
+        // Wrong observation width.
+        const ObservationBatch narrow(3, 4);
+        const QString err = errorOf([&] { policy.logProbabilities(narrow); });
+        QVERIFY2(err.contains("4 columns") && err.contains("expects 5"), qPrintable(err));
+    }
+
+    void requireShapeNamesWhatDiffers()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("uniform.pt");
+        writeModule(file.toStdString(), {});
+        const TorchScriptPolicy policy = TorchScriptPolicy::load(file.toStdString());
+        auto check = [&](const std::function<void()>& f, const QStringList& fragments) {
+            const QString err = errorOf(f);
+            QVERIFY2(err.startsWith(file + ": "), qPrintable(err));
+            for (const auto& fragment : fragments)
+                QVERIFY2(err.contains(fragment), qPrintable(err + " lacks " + fragment));
+        };
+        check([&] { policy.requireShape("gridworld", 5, ActionKind::Discrete, 5); },
+              {"'ctf'", "'gridworld'"});
+        check([&] { policy.requireShape("ctf", 7, ActionKind::Discrete, 5); },
+              {"obs_dim 5", "size 7"});
+        check([&] { policy.requireShape("ctf", 5, ActionKind::Discrete, 4); },
+              {"action_dim 5", "has 4"});
+        check([&] { policy.requireShape("ctf", 5, ActionKind::Gaussian, 5); },
+              {"discrete", "gaussian"});
+
+        // A file written for another observation size is refused by the capture-the-flag reader.
+        const QString wide = dir.filePath("wide.pt");
+        Attributes a;
+        a.obsDim = 7;
+        writeModule(wide.toStdString(), a);
+        const auto p7 = TorchScriptPolicy::load(wide.toStdString());
+        QCOMPARE(p7.info().obsDim, 7);
+        const QString err = errorOf([&] { ctfLogPolicy(p7, paperModel()); });
+        QVERIFY2(err.startsWith(wide + ": ") && err.contains("obs_dim 7"), qPrintable(err));
+        // ... and so is one with three actions.
+        const QString three = dir.filePath("three.pt");
+        Attributes b;
+        b.actionDim = 3;
+        writeModule(three.toStdString(), b);
+        const QString err3 = errorOf(
+            [&] { ctfLogPolicy(TorchScriptPolicy::load(three.toStdString()), paperModel()); });
+        QVERIFY2(err3.startsWith(three + ": ") && err3.contains("action_dim 3"), qPrintable(err3));
+    }
+
+    void badAttributes()
+    {
+        QTemporaryDir dir;
+        struct Case {
+            const char* name;
+            Attributes attributes;
+            const char* fragment;
+        };
+        std::vector<Case> cases;
+        Attributes noObs;
+        noObs.obsDim.reset();
+        cases.push_back({"no_obs.pt", noObs, "no attribute 'obs_dim'"});
+        Attributes noSquash;
+        noSquash.squash.reset();
+        cases.push_back({"no_squash.pt", noSquash, "no attribute 'squash'"});
+        Attributes stringObs;
+        stringObs.obsDimAsString = "5";
+        cases.push_back({"string_obs.pt", stringObs, "must be ints"});
+        Attributes kind;
+        kind.actionKind = "continuous";
+        cases.push_back({"kind.pt", kind, "'continuous'"});
+        Attributes zero;
+        zero.actionDim = 0;
+        cases.push_back({"zero.pt", zero, "must be positive"});
+        for (const auto& c : cases) {
+            const QString file = dir.filePath(c.name);
+            writeModule(file.toStdString(), c.attributes);
+            const QString err = errorOf([&] { TorchScriptPolicy::load(file.toStdString()); });
+            QVERIFY2(err.startsWith(file + ": "), qPrintable(c.name + (": " + err)));
+            QVERIFY2(err.contains(c.fragment), qPrintable(err));
+            QVERIFY(!err.contains('\n'));
+        }
+    }
+
+    void badOutputs()
+    {
+        QTemporaryDir dir;
+        const QString nanFile = dir.filePath("nan.pt");
+        writeModule(nanFile.toStdString(), {}, R"(
+def forward(self, obs: Tensor) -> Tensor:
+    z = torch.zeros([obs.size(0), 5])
+    return z / z
+)");
+        const auto nan = TorchScriptPolicy::load(nanFile.toStdString());
+        ObservationBatch obs = ObservationBatch::Constant(6, kObservationSize, 0.5f);
+        const QString nanErr = errorOf([&] { nan.logProbabilities(obs); });
+        QVERIFY2(nanErr.startsWith(nanFile + ": ") && nanErr.contains("NaN") &&
+                     nanErr.contains("6 of 6"),
+                 qPrintable(nanErr));
+
+        const QString shapeFile = dir.filePath("shape.pt");
+        writeModule(shapeFile.toStdString(), {}, R"(
+def forward(self, obs: Tensor) -> Tensor:
+    return torch.zeros([obs.size(0), 3])
+)");
+        const auto shape = TorchScriptPolicy::load(shapeFile.toStdString());
+        const QString shapeErr = errorOf([&] { shape.logProbabilities(obs); });
+        QVERIFY2(shapeErr.startsWith(shapeFile + ": ") && shapeErr.contains("[6, 3]") &&
+                     shapeErr.contains("[6, 5]"),
+                 qPrintable(shapeErr));
+
+        const QString throwsFile = dir.filePath("throws.pt");
+        writeModule(throwsFile.toStdString(), {}, R"(
+def forward(self, obs: Tensor) -> Tensor:
+    return obs[:, 0:5].mm(torch.zeros([7, 5]))
+)");
+        const auto throwing = TorchScriptPolicy::load(throwsFile.toStdString());
+        const QString throwErr = errorOf([&] { throwing.logProbabilities(obs); });
+        QVERIFY2(throwErr.startsWith(throwsFile + ": ") && throwErr.contains("forward failed"),
+                 qPrintable(throwErr));
+        QVERIFY(!throwErr.contains('\n'));
+    }
+
+    void notAPolicyFile()
+    {
+        QTemporaryDir dir;
+        const QString garbage = dir.filePath("garbage.pt");
+        {
+            std::ofstream out(garbage.toStdString(), std::ios::binary);
+            const char bytes[] = "PK\x03\x04 this is not a TorchScript archive \x00\x01\x02\xff";
+            out.write(bytes, sizeof bytes);
+        }
+        const QString err = errorOf([&] { TorchScriptPolicy::load(garbage.toStdString()); });
+        QVERIFY2(err.startsWith(garbage + ": ") && err.contains("not a TorchScript policy file"),
+                 qPrintable(err));
+        QVERIFY(!err.contains('\n'));
+
+        const QString missing = dir.filePath("missing.pt");
+        const QString err2 = errorOf([&] { TorchScriptPolicy::load(missing.toStdString()); });
+        QVERIFY2(err2.startsWith(missing + ": ") && err2.contains("cannot open"), qPrintable(err2));
+
+        // A map file is not a policy either.
+        const QString err3 = errorOf([&] { TorchScriptPolicy::load(kPaperBoard); });
+        QVERIFY2(err3.startsWith(QString(kPaperBoard) + ": "), qPrintable(err3));
+    }
+
+    void bundledTargetLoads()
+    {
+        const TorchScriptPolicy policy = TorchScriptPolicy::load(kBundledTarget);
+        QCOMPARE(policy.info().env, std::string("ctf"));
+        QCOMPARE(policy.info().obsDim, 5);
+        QCOMPARE(policy.info().actionDim, 5);
+        QVERIFY(policy.info().actionKind == ActionKind::Discrete);
+        QVERIFY(policy.info().spec.has_value());
+        const Experiment ex = loadExperiment(kPaperExperiment);
+        const logic::Explanation spec = logic::parseExplanation(*policy.info().spec, ex.predicates);
+        const logic::Explanation expected = logic::parseExplanation(kTargetSpec, ex.predicates);
+        QVERIFY(logic::canonicalKey(spec) == logic::canonicalKey(expected));
+
+        const Eigen::MatrixXd lp = ctfLogPolicy(policy, paperModel());
+        QCOMPARE(lp.rows(), Eigen::Index(paperModel().stateCount()));
+        for (Eigen::Index s = 0; s < lp.rows(); ++s) {
+            double sum = 0.0;
+            for (Eigen::Index a = 0; a < lp.cols(); ++a)
+                sum += std::exp(lp(s, a));
+            QVERIFY(std::abs(sum - 1.0) < 1e-5);
+        }
+
+        // It is the soft-optimal policy of its spec at temperature 0.01 (up to float storage).
+        const learn::CtfProduct product(paperModel(), ex.predicates);
+        LearnerConfig learner = ex.learner;
+        learner.temperature = 0.01;
+        const Eigen::MatrixXd trained =
+            search::trainTabularPolicy(product, expected, learner, ex.reward);
+        double diff = 0.0;
+        for (Eigen::Index s = 0; s < lp.rows(); ++s)
+            for (Eigen::Index a = 0; a < lp.cols(); ++a)
+                diff = std::max(diff, std::abs(std::exp(trained(s, a)) - std::exp(lp(s, a))));
+        QVERIFY2(diff < 1e-4, qPrintable(QString("max probability difference %1").arg(diff)));
+    }
+};
+
+QTEST_APPLESS_MAIN(TestPolicyFile)
+#include "tst_policy_file.moc"

@@ -1,0 +1,267 @@
+// End to end on the tiny capture-the-flag map: ltlens-cli search, exhaustive and train-target
+// find the target, and bad inputs exit with status 2 and one line naming the culprit.
+// torch must come before Qt, whose `slots` macro breaks torch's headers.
+// clang-format off
+#include <torch/script.h>
+// clang-format on
+
+#include "experiment/experiment.h"
+#include "logic/parser.h"
+
+#include <nlohmann/json.hpp>
+
+#include <QFile>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+
+using nlohmann::json;
+
+namespace {
+
+const char* const kTinyMap = LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt";
+const char* const kTarget =
+    "G(psi_ba_bt | !psi_ba_ra) & F(!psi_ra_bf & psi_ba_rf)"; // not canonical
+const QStringList kOutputs{"results.json", "evaluations.csv", "searches.csv", "table.md",
+                           "table.tex"};
+
+struct Result {
+    int code;
+    QString out;
+    QString err;
+};
+
+Result run(const QStringList& args)
+{
+    QProcess p;
+    p.start(LTLENS_CLI_PATH, args);
+    if (!p.waitForFinished(120000)) {
+        p.kill();
+        p.waitForFinished();
+        return {-1, {}, "timeout"};
+    }
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2,
+            QString::fromUtf8(p.readAllStandardOutput()),
+            QString::fromUtf8(p.readAllStandardError())};
+}
+
+json experimentJson()
+{
+    return {
+        {"name", "tiny"},
+        {"environment",
+         {{"type", "ctf"}, {"map", kTinyMap}, {"max_steps", 200}, {"red_policy", "patrol"}}},
+        {"predicates",
+         {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
+          {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
+          {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}},
+          {{"name", "psi_ra_bf"}, {"feature", "d_ra_bf"}, {"threshold", 1.0}}}},
+        {"target", {{"spec", kTarget}}},
+        {"learner", {{"type", "soft-vi"}, {"gamma", 0.99}, {"temperature", 0.003}}},
+        {"search", {{"starts", 4}, {"clauses", false}, {"seed", 5}}},
+    };
+}
+
+bool writeText(const QString& path, const QByteArray& text)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly))
+        return false;
+    return f.write(text) == text.size();
+}
+
+json readJson(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return json::parse(f.readAll().toStdString(), nullptr, false);
+}
+
+} // namespace
+
+class TestCtfSearch : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase()
+    {
+        QVERIFY(m_dir.isValid());
+        m_experiment = m_dir.filePath("tiny.json");
+        QVERIFY(writeText(m_experiment, QByteArray::fromStdString(experimentJson().dump(2))));
+        const auto ex = ltlens::loadExperiment(m_experiment.toStdString());
+        m_predicates = ex.predicates;
+        m_targetKey =
+            ltlens::logic::canonicalKey(ltlens::logic::parseExplanation(kTarget, m_predicates));
+    }
+
+    void searchFindsTheTarget()
+    {
+        const QString out = m_dir.filePath("search");
+        const auto r = run({"search", m_experiment, "--out", out, "--threads", "2", "--quiet"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        for (const auto& name : kOutputs)
+            QVERIFY2(QFile::exists(out + "/" + name), qPrintable(name));
+        const json j = readJson(out + "/results.json");
+        QVERIFY(j.is_object());
+        QCOMPARE(j.at("command").get<std::string>(), std::string("search"));
+        QCOMPARE(int(j.at("searches").size()), 4);
+        QCOMPARE(j.at("space").at("classes").get<int>(), 640);
+        QVERIFY(keyOf(j.at("best").at("spec")) == m_targetKey);
+        QVERIFY(keyOf(j.at("target_spec")) == m_targetKey);
+        QVERIFY(j.at("best").at("is_target").get<bool>());
+        QVERIFY(j.at("best").at("wkl").get<double>() < 1e-9);
+        // A local search looks at part of the space only.
+        QVERIFY(int(j.at("evaluations").size()) < 640);
+        QVERIFY(r.out.contains("(found)"));
+        // Same command, one thread: the same answer and the same searches.
+        const QString out1 = m_dir.filePath("search1");
+        QCOMPARE(run({"search", m_experiment, "--out", out1, "--threads", "1", "--quiet"}).code, 0);
+        const json j1 = readJson(out1 + "/results.json");
+        QVERIFY(j1.at("searches") == j.at("searches"));
+        QVERIFY(j1.at("best").at("spec") == j.at("best").at("spec"));
+    }
+
+    void exhaustiveRanksTheTargetFirst()
+    {
+        const QString out = m_dir.filePath("exhaustive");
+        const auto r = run({"exhaustive", m_experiment, "--out", out, "--threads", "2", "--quiet"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        for (const auto& name : kOutputs)
+            QVERIFY2(QFile::exists(out + "/" + name), qPrintable(name));
+        const json j = readJson(out + "/results.json");
+        const json& evals = j.at("evaluations");
+        QCOMPARE(int(evals.size()), 640);
+        QVERIFY(keyOf(evals[0].at("spec")) == m_targetKey);
+        QVERIFY(evals[0].at("passed_filter").get<bool>());
+        QVERIFY(evals[1].at("wkl").get<double>() > evals[0].at("wkl").get<double>());
+        QVERIFY(r.out.contains("target rank: 1 of 640"));
+    }
+
+    void trainedPolicyGivesTheSameAnswer()
+    {
+        const QString policy = m_dir.filePath("target.pt");
+        const auto t = run({"train-target", m_experiment, "--spec", kTarget, "--out", policy});
+        QVERIFY2(t.code == 0, qPrintable(t.err));
+        QVERIFY(QFile::exists(policy));
+        const QString out = m_dir.filePath("search_policy");
+        const auto r = run({"search", m_experiment, "--policy", policy, "--out", out, "--threads",
+                            "2", "--quiet"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json j = readJson(out + "/results.json");
+        QVERIFY(QString::fromStdString(j.at("target").get<std::string>()).contains("target.pt"));
+        // The spec comes from the policy file's attribute.
+        QVERIFY(keyOf(j.at("target_spec")) == m_targetKey);
+        QVERIFY(keyOf(j.at("best").at("spec")) == m_targetKey);
+        QVERIFY(j.at("best").at("wkl").get<double>() < 1e-6); // float32 storage
+    }
+
+    void badInputsExitTwoWithOneLine_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QStringList>("fragments");
+
+        // A map with code 9 at line 2, column 5.
+        const QString badMap = m_dir.filePath("bad_map.txt");
+        QVERIFY(writeText(badMap, "1 1 4 0 0 0\n7 1 9 0 2 6\n1 1 5 0 3 0\n1 1 1 0 0 0\n"));
+        json ex = experimentJson();
+        ex["environment"]["map"] = badMap.toStdString();
+        const QString badMapExp = writeExperiment("bad_map.json", ex);
+        QTest::newRow("broken map") << QStringList{"evaluate", badMapExp, "--spec", kTarget}
+                                    << QStringList{badMap + ":2:5:", "unknown cell code 9"};
+
+        ex = experimentJson();
+        ex["predicates"].push_back({{"name", "psi_x"}, {"feature", "d_zz"}, {"threshold", 1.0}});
+        const QString featureExp = writeExperiment("feature.json", ex);
+        QTest::newRow("unknown feature")
+            << QStringList{"search", featureExp, "--out", m_dir.filePath("x1"), "--quiet"}
+            << QStringList{"'psi_x'", "unknown feature 'd_zz'"};
+
+        QTest::newRow("unknown predicate in --spec")
+            << QStringList{"evaluate", m_experiment, "--spec", "F(psi_ba_rf) & G(!psi_zz)"}
+            << QStringList{"--spec", "unknown predicate 'psi_zz'"};
+
+        const QString wide = m_dir.filePath("wide.pt");
+        writeWidePolicy(wide);
+        QTest::newRow("policy obs_dim")
+            << QStringList{"search", m_experiment,         "--policy", wide,
+                           "--out",  m_dir.filePath("x2"), "--quiet"}
+            << QStringList{wide + ":", "obs_dim 7"};
+
+        ex = experimentJson();
+        ex["search"]["starts"] = "four";
+        const QString typeExp = writeExperiment("type.json", ex);
+        QTest::newRow("wrong type")
+            << QStringList{"search", typeExp, "--out", m_dir.filePath("x3"), "--quiet"}
+            << QStringList{typeExp + ":", "search.starts", "expected an integer"};
+
+        ex = experimentJson();
+        ex["learner"]["temprature"] = 0.01;
+        const QString fieldExp = writeExperiment("field.json", ex);
+        QTest::newRow("unknown field")
+            << QStringList{"exhaustive", fieldExp, "--out", m_dir.filePath("x4"), "--quiet"}
+            << QStringList{fieldExp + ":", "learner.temprature", "unknown field"};
+
+        const QString garbage = m_dir.filePath("garbage.pt");
+        QVERIFY(writeText(garbage, QByteArray("not a policy\n\x01\x02\x03", 16)));
+        QTest::newRow("not a policy")
+            << QStringList{"search", m_experiment,         "--policy", garbage,
+                           "--out",  m_dir.filePath("x5"), "--quiet"}
+            << QStringList{garbage + ":", "not a TorchScript policy file"};
+
+        QTest::newRow("missing policy")
+            << QStringList{"evaluate", m_experiment, "--policy", m_dir.filePath("none.pt"),
+                           "--spec",   kTarget}
+            << QStringList{m_dir.filePath("none.pt") + ":", "cannot open"};
+    }
+
+    void badInputsExitTwoWithOneLine()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QStringList, fragments);
+        const auto r = run(args);
+        QVERIFY2(r.code == 2, qPrintable(QString("exit %1: %2").arg(r.code).arg(r.err)));
+        QVERIFY2(r.err.endsWith('\n') && r.err.count('\n') == 1, qPrintable(r.err));
+        QVERIFY2(r.err.startsWith("ltlens-cli: "), qPrintable(r.err));
+        for (const auto& f : fragments)
+            QVERIFY2(r.err.contains(f), qPrintable(r.err + " lacks " + f));
+        QVERIFY(r.out.isEmpty());
+    }
+
+private:
+    ltlens::logic::CanonicalKey keyOf(const json& spec) const
+    {
+        return ltlens::logic::canonicalKey(
+            ltlens::logic::parseExplanation(spec.get<std::string>(), m_predicates));
+    }
+
+    QString writeExperiment(const QString& name, const json& ex)
+    {
+        const QString path = m_dir.filePath(name);
+        writeText(path, QByteArray::fromStdString(ex.dump(2)));
+        return path;
+    }
+
+    // A well-formed capture-the-flag policy file for observations of size 7.
+    static void writeWidePolicy(const QString& path)
+    {
+        torch::jit::Module m("WidePolicy");
+        m.register_attribute("ltlens_env", c10::StringType::get(), std::string("ctf"));
+        m.register_attribute("obs_dim", c10::IntType::get(), std::int64_t(7));
+        m.register_attribute("action_kind", c10::StringType::get(), std::string("discrete"));
+        m.register_attribute("action_dim", c10::IntType::get(), std::int64_t(5));
+        m.register_attribute("squash", c10::BoolType::get(), false);
+        m.define(R"(
+def forward(self, obs: Tensor) -> Tensor:
+    return torch.zeros([obs.size(0), 5])
+)");
+        m.save(path.toStdString());
+    }
+
+    QTemporaryDir m_dir;
+    QString m_experiment;
+    ltlens::logic::PredicateSet m_predicates;
+    ltlens::logic::CanonicalKey m_targetKey;
+};
+
+QTEST_GUILESS_MAIN(TestCtfSearch)
+#include "tst_ctf_search.moc"
