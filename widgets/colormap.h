@@ -1,0 +1,74 @@
+#pragma once
+
+#include <vector>
+
+#include <QColor>
+#include <QString>
+
+class QPalette;
+
+namespace ltlens::widgets {
+
+// Viridis (perceptually uniform, readable in grey scale and by most colour-blind readers):
+// t = 0 is dark purple, t = 1 is yellow.
+QColor viridis(double t);
+
+// Whether text on `background` reads better in black than in white.
+bool prefersDarkText(const QColor& background);
+
+// Colours shared by the views, derived from the palette so light and dark themes both work.
+QColor canvasColour(const QPalette& palette);       // background of a view
+QColor canvasTextColour(const QPalette& palette);   // text and outlines on that background
+QColor notEvaluatedColour(const QPalette& palette); // grey between background and text
+QColor mixColours(const QColor& a, const QColor& b, double t); // a at t = 0, b at t = 1
+
+// A distinct colour per search start (qualitative palette, cycles after 8 starts).
+QColor startColour(int start);
+
+// Maps wKL to colour on a log10 scale. Small wKL (close to the policy) is bright yellow, large is
+// dark purple. The range is fixed (setRange) or follows the values seen so far (automatic).
+class WklColourScale {
+public:
+    struct Tick {
+        double logWkl;
+        QString label;
+    };
+
+    // Values below this floor (the target itself scores ~0) are drawn with the best colour and do
+    // not stretch an automatic range.
+    static constexpr double kFloorLog = -9.0;
+
+    void setRange(double minLogWkl, double maxLogWkl);
+    void setAutomatic();
+    bool isAutomatic() const { return m_automatic; }
+    // Automatic ranges only: widens the range to include wkl; returns whether it changed.
+    bool include(double wkl);
+    // Automatic ranges only: forgets every value seen.
+    void reset();
+
+    double minLog() const;
+    double maxLog() const;
+    // 0 at the smallest wKL of the range, 1 at the largest; clamped.
+    double position(double wkl) const;
+    QColor colour(double wkl) const;
+    // Labelled ticks for a colour bar, recomputed only when the range changes.
+    const std::vector<Tick>& ticks() const;
+    // Bumped on every range change, so views know when cached colours are stale.
+    int revision() const { return m_revision; }
+
+private:
+    void changed();
+
+    bool m_automatic = true;
+    bool m_seen = false;
+    double m_min = -3.0;
+    double m_max = 0.0;
+    int m_revision = 0;
+    mutable bool m_ticksValid = false;
+    mutable std::vector<Tick> m_ticks;
+};
+
+// "3.21e-02", the form both views print wKL in.
+QString formatWkl(double wkl);
+
+} // namespace ltlens::widgets

@@ -1,0 +1,186 @@
+#include "distribution_view.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <QVBoxLayout>
+#include <qcustomplot.h>
+
+namespace ltlens::widgets {
+
+void stylePlot(QCustomPlot* plot)
+{
+    const QPalette pal = plot->palette();
+    const QColor text = pal.color(QPalette::Text);
+    plot->setBackground(pal.base());
+    for (QCPAxis* axis : {plot->xAxis, plot->yAxis}) {
+        axis->setBasePen(QPen(text));
+        axis->setTickPen(QPen(text));
+        axis->setSubTickPen(QPen(text));
+        axis->setTickLabelColor(text);
+        axis->setLabelColor(text);
+        axis->grid()->setPen(QPen(pal.color(QPalette::Mid), 0, Qt::DotLine));
+    }
+    if (plot->legend) {
+        plot->legend->setBrush(pal.base());
+        plot->legend->setTextColor(text);
+        plot->legend->setBorderPen(QPen(pal.color(QPalette::Mid)));
+    }
+}
+
+DistributionView::DistributionView(QWidget* parent)
+    : QWidget(parent)
+    , m_plot(new QCustomPlot(this))
+{
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->addWidget(m_plot);
+    m_plot->setMinimumHeight(180);
+    m_target = new QCPBars(m_plot->xAxis, m_plot->yAxis);
+    m_candidate = new QCPBars(m_plot->xAxis, m_plot->yAxis);
+    m_target->setName(tr("target"));
+    m_candidate->setName(tr("candidate"));
+    m_target->setBrush(QColor(70, 110, 200, 200));
+    m_target->setPen(QPen(QColor(40, 70, 160)));
+    m_candidate->setBrush(QColor(235, 140, 40, 200));
+    m_candidate->setPen(QPen(QColor(170, 90, 20)));
+    auto* group = new QCPBarsGroup(m_plot);
+    m_target->setBarsGroup(group);
+    m_candidate->setBarsGroup(group);
+    m_target->setWidth(0.38);
+    m_candidate->setWidth(0.38);
+    m_plot->yAxis->setRange(0, 1.05);
+    m_plot->yAxis->setLabel(tr("probability"));
+    m_plot->legend->setVisible(true);
+    m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
+    m_plot->setInteractions(QCP::iSelectPlottables);
+    setActionNames({"stay", "left", "down", "right", "up"});
+    stylePlot(m_plot);
+}
+
+void DistributionView::setActionNames(const std::vector<std::string>& names)
+{
+    m_actions = names;
+    QSharedPointer<QCPAxisTickerText> ticker(new QCPAxisTickerText);
+    for (size_t k = 0; k < names.size(); ++k)
+        ticker->addTick(static_cast<double>(k), QString::fromStdString(names[k]));
+    m_plot->xAxis->setTicker(ticker);
+    m_plot->xAxis->setRange(-0.6, static_cast<double>(names.size()) - 0.4);
+    m_plot->replot();
+}
+
+void DistributionView::setDistributions(const std::vector<double>& target,
+                                        const std::vector<double>& candidate, const QString& title)
+{
+    QVector<double> keys, t, c;
+    for (size_t k = 0; k < target.size(); ++k) {
+        keys << static_cast<double>(k);
+        t << target[k];
+        c << (k < candidate.size() ? candidate[k] : 0.0);
+    }
+    m_target->setData(keys, t, true);
+    m_candidate->setData(keys, c, true);
+    m_plot->xAxis->setLabel(title);
+    m_plot->replot();
+}
+
+void DistributionView::clear()
+{
+    m_target->data()->clear();
+    m_candidate->data()->clear();
+    m_plot->xAxis->setLabel({});
+    m_plot->replot();
+}
+
+std::vector<double> DistributionView::targetValues() const
+{
+    std::vector<double> v;
+    for (auto it = m_target->data()->constBegin(); it != m_target->data()->constEnd(); ++it)
+        v.push_back(it->value);
+    return v;
+}
+
+std::vector<double> DistributionView::candidateValues() const
+{
+    std::vector<double> v;
+    for (auto it = m_candidate->data()->constBegin(); it != m_candidate->data()->constEnd(); ++it)
+        v.push_back(it->value);
+    return v;
+}
+
+StatePlots::StatePlots(QWidget* parent)
+    : QWidget(parent)
+    , m_weights(new QCustomPlot(this))
+    , m_contributions(new QCustomPlot(this))
+{
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->addWidget(m_weights);
+    layout->addWidget(m_contributions);
+    m_weights->addGraph();
+    m_weights->xAxis->setLabel(tr("states, by weight"));
+    m_weights->yAxis->setLabel(tr("weight w_i"));
+    m_weights->graph(0)->setPen(QPen(QColor(70, 110, 200), 1.5));
+    m_contributions->xAxis->setLabel(tr("log10 of w_i KL_i"));
+    m_contributions->yAxis->setLabel(tr("states"));
+    auto* bars = new QCPBars(m_contributions->xAxis, m_contributions->yAxis);
+    bars->setBrush(QColor(235, 140, 40, 200));
+    bars->setPen(QPen(QColor(170, 90, 20)));
+    for (auto* p : {m_weights, m_contributions}) {
+        p->setMinimumHeight(130);
+        p->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
+        stylePlot(p);
+    }
+}
+
+void StatePlots::setData(const std::vector<double>& weights,
+                         const std::vector<double>& contributions)
+{
+    std::vector<double> w = weights;
+    std::sort(w.begin(), w.end(), std::greater<>());
+    QVector<double> x, y;
+    for (size_t k = 0; k < w.size(); ++k) {
+        x << static_cast<double>(k);
+        y << w[k];
+    }
+    m_weights->graph(0)->setData(x, y, true);
+    m_weights->rescaleAxes();
+    m_weights->replot();
+
+    // Histogram of log10 contributions (zeros left out), 40 bins.
+    std::vector<double> logs;
+    for (double c : contributions)
+        if (c > 0)
+            logs.push_back(std::log10(c));
+    auto* bars = qobject_cast<QCPBars*>(m_contributions->plottable(0));
+    if (logs.empty() || !bars) {
+        if (bars)
+            bars->data()->clear();
+        m_contributions->replot();
+        return;
+    }
+    const auto [lo, hi] = std::minmax_element(logs.begin(), logs.end());
+    const double low = *lo, high = std::max(*hi, *lo + 1e-9);
+    const int bins = 40;
+    const double width = (high - low) / bins;
+    QVector<double> keys(bins), counts(bins, 0.0);
+    for (int b = 0; b < bins; ++b)
+        keys[b] = low + (b + 0.5) * width;
+    for (double l : logs)
+        counts[std::min(bins - 1, static_cast<int>((l - low) / width))] += 1;
+    bars->setWidth(width * 0.9);
+    bars->setData(keys, counts, true);
+    m_contributions->rescaleAxes();
+    m_contributions->replot();
+}
+
+void StatePlots::clear()
+{
+    m_weights->graph(0)->data()->clear();
+    if (auto* bars = qobject_cast<QCPBars*>(m_contributions->plottable(0)))
+        bars->data()->clear();
+    m_weights->replot();
+    m_contributions->replot();
+}
+
+} // namespace ltlens::widgets

@@ -1,0 +1,198 @@
+#include "results_table_model.h"
+
+#include "logic/printers.h"
+
+#include <algorithm>
+
+#include <QBrush>
+#include <QFont>
+
+namespace ltlens::widgets {
+
+ResultsTableModel::ResultsTableModel(QObject* parent)
+    : QAbstractTableModel(parent)
+{}
+
+void ResultsTableModel::setNames(std::vector<std::string> names)
+{
+    beginResetModel();
+    m_names = std::move(names);
+    endResetModel();
+}
+
+void ResultsTableModel::setTarget(std::optional<logic::CanonicalKey> target)
+{
+    m_target = target;
+    if (!m_rows.empty())
+        emit dataChanged(index(0, 0), index(rowCount() - 1, ColumnCount - 1));
+}
+
+void ResultsTableModel::upsert(const search::CandidateEvaluation& e)
+{
+    auto it = m_index.find(e.key);
+    if (it != m_index.end()) {
+        m_rows[static_cast<size_t>(it->second)] = e;
+        emit dataChanged(index(it->second, 0), index(it->second, ColumnCount - 1));
+        return;
+    }
+    const int row = rowCount();
+    beginInsertRows({}, row, row);
+    m_rows.push_back(e);
+    m_index.emplace(e.key, row);
+    endInsertRows();
+    // Ranks of the others may change.
+    emit dataChanged(index(0, Rank), index(rowCount() - 1, Rank));
+}
+
+void ResultsTableModel::clear()
+{
+    beginResetModel();
+    m_rows.clear();
+    m_index.clear();
+    endResetModel();
+}
+
+const search::CandidateEvaluation* ResultsTableModel::at(int row) const
+{
+    if (row < 0 || row >= rowCount())
+        return nullptr;
+    return &m_rows[static_cast<size_t>(row)];
+}
+
+std::optional<int> ResultsTableModel::rowOf(const logic::CanonicalKey& key) const
+{
+    auto it = m_index.find(key);
+    if (it == m_index.end())
+        return std::nullopt;
+    return it->second;
+}
+
+int ResultsTableModel::rankOf(const logic::CanonicalKey& key) const
+{
+    const auto row = rowOf(key);
+    if (!row)
+        return 0;
+    const auto& e = m_rows[static_cast<size_t>(*row)];
+    if (!e.passedFilter)
+        return 0;
+    int better = 0;
+    for (const auto& o : m_rows)
+        better += (o.passedFilter && o.utility > e.utility) ? 1 : 0;
+    return better + 1;
+}
+
+int ResultsTableModel::rowCount(const QModelIndex& parent) const
+{
+    return parent.isValid() ? 0 : static_cast<int>(m_rows.size());
+}
+
+int ResultsTableModel::columnCount(const QModelIndex& parent) const
+{
+    return parent.isValid() ? 0 : ColumnCount;
+}
+
+QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
+{
+    if (!index.isValid())
+        return {};
+    const auto& e = m_rows[static_cast<size_t>(index.row())];
+    const bool target = m_target && *m_target == e.key;
+    switch (role) {
+    case KeyRole:
+        return QVariant::fromValue(QString::fromStdString(e.key.toHex()));
+    case SortRole:
+        switch (index.column()) {
+        case Rank: {
+            const int r = rankOf(e.key);
+            return r == 0 ? 1e9 + e.wkl : static_cast<double>(r);
+        }
+        case Formula:
+            return QString::fromStdString(e.spec);
+        case Wkl:
+            return e.wkl;
+        case Return:
+            return e.expectedReturn;
+        case Goal:
+            return e.goalProbability;
+        case Filter:
+            return e.passedFilter ? 1 : 0;
+        case Entropy:
+            return e.entropy;
+        case Seconds:
+            return e.seconds;
+        default:
+            return {};
+        }
+    case Qt::DisplayRole:
+        switch (index.column()) {
+        case Rank: {
+            const int r = rankOf(e.key);
+            return r == 0 ? QStringLiteral("–") : QString::number(r);
+        }
+        case Formula:
+            return QString::fromStdString(m_names.empty() ? e.spec
+                                                          : logic::toUnicode(e.canonical, m_names));
+        case Wkl:
+            return QString::number(e.wkl, 'e', 3);
+        case Return:
+            return QString::number(e.expectedReturn, 'f', 4);
+        case Goal:
+            return QString::number(e.goalProbability, 'f', 3);
+        case Filter:
+            return e.passedFilter ? tr("passed") : tr("filtered out");
+        case Entropy:
+            return QString::number(e.entropy, 'f', 3);
+        case Seconds:
+            return QString::number(e.seconds * 1e3, 'f', 1);
+        default:
+            return {};
+        }
+    case Qt::ToolTipRole:
+        return QString::fromStdString(e.spec) +
+               (target ? tr("\n(the target's explanation)") : QString());
+    case Qt::FontRole:
+        if (target) {
+            QFont f;
+            f.setBold(true);
+            return f;
+        }
+        return {};
+    case Qt::ForegroundRole:
+        if (!e.passedFilter)
+            return QBrush(Qt::gray);
+        return {};
+    case Qt::TextAlignmentRole:
+        return index.column() == Formula ? int(Qt::AlignLeft | Qt::AlignVCenter)
+                                         : int(Qt::AlignRight | Qt::AlignVCenter);
+    default:
+        return {};
+    }
+}
+
+QVariant ResultsTableModel::headerData(int section, Qt::Orientation orientation, int role) const
+{
+    if (orientation != Qt::Horizontal || role != Qt::DisplayRole)
+        return QAbstractTableModel::headerData(section, orientation, role);
+    switch (section) {
+    case Rank:
+        return tr("Rank");
+    case Formula:
+        return tr("Explanation");
+    case Wkl:
+        return tr("wKL");
+    case Return:
+        return tr("Return");
+    case Goal:
+        return tr("P(goal)");
+    case Filter:
+        return tr("Filter");
+    case Entropy:
+        return tr("Entropy");
+    case Seconds:
+        return tr("ms");
+    default:
+        return {};
+    }
+}
+
+} // namespace ltlens::widgets

@@ -1,0 +1,43 @@
+#pragma once
+
+#include "search/evaluation.h"
+
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include <QAbstractTableModel>
+
+namespace ltlens::widgets {
+
+// Every evaluated candidate, ranked by the model's sort (the view sorts through a proxy).
+class ResultsTableModel : public QAbstractTableModel {
+    Q_OBJECT
+public:
+    enum Column { Rank, Formula, Wkl, Return, Goal, Filter, Entropy, Seconds, ColumnCount };
+    enum Role { KeyRole = Qt::UserRole + 1, SortRole };
+
+    explicit ResultsTableModel(QObject* parent = nullptr);
+    void setNames(std::vector<std::string> names);
+    void setTarget(std::optional<logic::CanonicalKey> target);
+    // Adds or updates one candidate (cheap: one row insert or change).
+    void upsert(const search::CandidateEvaluation& e);
+    void clear();
+    const search::CandidateEvaluation* at(int row) const;
+    std::optional<int> rowOf(const logic::CanonicalKey& key) const;
+    // Rank among evaluated candidates that passed the filter (1 = best); 0 when filtered out.
+    int rankOf(const logic::CanonicalKey& key) const;
+
+    int rowCount(const QModelIndex& parent = {}) const override;
+    int columnCount(const QModelIndex& parent = {}) const override;
+    QVariant data(const QModelIndex& index, int role) const override;
+    QVariant headerData(int section, Qt::Orientation orientation, int role) const override;
+
+private:
+    std::vector<search::CandidateEvaluation> m_rows;
+    std::unordered_map<logic::CanonicalKey, int, logic::CanonicalKeyHash> m_index;
+    std::vector<std::string> m_names;
+    std::optional<logic::CanonicalKey> m_target;
+};
+
+} // namespace ltlens::widgets

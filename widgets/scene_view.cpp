@@ -1,0 +1,125 @@
+#include "scene_view.h"
+
+#include <QPainter>
+
+namespace ltlens::widgets {
+
+namespace {
+
+QColor fillFor(const std::string& role, bool dark)
+{
+    if (role == "territory-blue")
+        return dark ? QColor(40, 62, 104) : QColor(206, 222, 247);
+    if (role == "territory-red")
+        return dark ? QColor(104, 44, 44) : QColor(247, 211, 206);
+    if (role == "territory-none")
+        return dark ? QColor(70, 70, 70) : QColor(230, 230, 230);
+    if (role == "obstacle" || role == "wall")
+        return dark ? QColor(20, 20, 20) : QColor(70, 70, 70);
+    if (role == "flag-blue")
+        return QColor(30, 90, 220);
+    if (role == "flag-red")
+        return QColor(210, 40, 40);
+    if (role == "agent-blue")
+        return QColor(20, 70, 200);
+    if (role == "agent-red")
+        return QColor(200, 30, 30);
+    if (role == "agent-dead")
+        return QColor(140, 140, 140);
+    if (role == "goal")
+        return QColor(40, 170, 80);
+    if (role == "hazard")
+        return QColor(150, 60, 200);
+    return dark ? QColor(200, 200, 200) : QColor(60, 60, 60);
+}
+
+} // namespace
+
+SceneView::SceneView(QWidget* parent)
+    : QWidget(parent)
+{
+    setMinimumSize(160, 160);
+}
+
+void SceneView::setScene(env::Scene scene)
+{
+    m_scene = std::move(scene);
+    update();
+}
+
+void SceneView::clear()
+{
+    m_scene = {};
+    update();
+}
+
+void SceneView::paintEvent(QPaintEvent*)
+{
+    QPainter p(this);
+    p.setRenderHint(QPainter::Antialiasing);
+    p.fillRect(rect(), palette().base());
+    if (m_scene.width <= 0 || m_scene.height <= 0) {
+        p.setPen(palette().color(QPalette::PlaceholderText));
+        p.drawText(rect(), Qt::AlignCenter, tr("Select a state"));
+        return;
+    }
+    const bool dark = palette().color(QPalette::Base).lightness() < 128;
+    const int captionHeight = fontMetrics().height() + 6;
+    const QRectF area = QRectF(rect()).adjusted(6, 6, -6, -6 - captionHeight);
+    const double scale = std::min(area.width() / m_scene.width, area.height() / m_scene.height);
+    const QPointF origin(area.left() + (area.width() - scale * m_scene.width) / 2,
+                         area.top() + (area.height() - scale * m_scene.height) / 2);
+    auto toView = [&](double x, double y) { return origin + QPointF(x * scale, y * scale); };
+    const QPen grid(dark ? QColor(90, 90, 90) : QColor(255, 255, 255), 1);
+    for (const auto& s : m_scene.shapes) {
+        const QColor fill = fillFor(s.role, dark);
+        switch (s.kind) {
+        case env::Shape::Kind::Rect: {
+            const QRectF r(toView(s.x, s.y), QSizeF(s.w * scale, s.h * scale));
+            const bool isFlag = s.role.rfind("flag", 0) == 0;
+            p.setPen(isFlag ? QPen(fill.darker(140), 1) : grid);
+            p.setBrush(fill);
+            if (isFlag) {
+                // A pennant: pole plus triangle, readable at any size.
+                const QPointF base = r.bottomLeft() + QPointF(r.width() * 0.2, 0);
+                p.drawLine(base, base - QPointF(0, r.height()));
+                QPolygonF tri;
+                tri << base - QPointF(0, r.height())
+                    << base - QPointF(-r.width() * 0.75, r.height() * 0.75)
+                    << base - QPointF(0, r.height() * 0.5);
+                p.drawPolygon(tri);
+            } else {
+                p.drawRect(r);
+            }
+            break;
+        }
+        case env::Shape::Kind::Circle: {
+            p.setPen(QPen(fill.darker(150), 1.5));
+            p.setBrush(fill);
+            p.drawEllipse(toView(s.x, s.y), s.w * scale, s.w * scale);
+            if (s.role == "agent-dead") {
+                p.setPen(QPen(Qt::white, 2));
+                const double d = s.w * scale * 0.6;
+                const QPointF c = toView(s.x, s.y);
+                p.drawLine(c + QPointF(-d, -d), c + QPointF(d, d));
+                p.drawLine(c + QPointF(-d, d), c + QPointF(d, -d));
+            }
+            break;
+        }
+        case env::Shape::Kind::Line:
+            p.setPen(QPen(fill, 1.5));
+            p.drawLine(toView(s.x, s.y), toView(s.x + s.w, s.y + s.h));
+            break;
+        case env::Shape::Kind::Text:
+            p.setPen(palette().color(QPalette::Text));
+            p.drawText(toView(s.x, s.y), QString::fromStdString(s.label));
+            break;
+        }
+    }
+    p.setPen(palette().color(QPalette::Text));
+    p.drawText(
+        QRectF(rect().left(), rect().bottom() - captionHeight, rect().width(), captionHeight),
+        Qt::AlignCenter, QString::fromStdString(m_scene.caption));
+}
+
+} // namespace ltlens::widgets

@@ -1,0 +1,112 @@
+#pragma once
+
+#include "logic/explanation.h"
+#include "search/evaluation.h"
+#include "search/local_search.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <QPainterPath>
+#include <QRectF>
+#include <QString>
+
+namespace ltlens::widgets {
+
+// One node of a search tree: a candidate as one step of one start saw it. A class that a search
+// meets again becomes another node, so a tree may repeat formulas.
+struct SearchTreeNode {
+    logic::CanonicalKey key;
+    int parent = -1;
+    int depth = 0;
+    // The step kind that made this node a child: its neighbourhood, expansion set or extension.
+    search::StepKind via = search::StepKind::Neighbourhood;
+    bool evaluated = false;
+    bool passedFilter = false;
+    double wkl = 0.0;
+    double expectedReturn = 0.0;
+    bool chosen = false; // the edge from the parent is part of the path the search took
+    bool best = false;
+    std::vector<int> children;
+    QString formula;    // Unicode
+    QString eventually; // the formula's two lines in a box: ◇(...) and ∧ □(...)
+    QString globally;
+    QString detail;         // "wKL 3.21e-02", marked when filtered out
+    double textWidth = 0.0; // set by the view, which knows the font
+    QRectF box;             // in the tree's own coordinates, set by layout()
+};
+
+// The tree of one search start, grown step by step from StepRecords.
+//
+// Each step's node becomes (or is found as) the parent of its candidates:
+//  * the first step creates the root;
+//  * an expansion step reuses the node the previous step expanded;
+//  * a neighbourhood step is the search standing on a child of the previous step's node (or a
+//    grandchild, after an extension moved it): that child becomes the parent and the edges from
+//    the previous position down to it are marked as chosen;
+//  * an extension step explores a child of the node the search stands on.
+// When none of these matches (a caller skipped steps), the most recent node of that class is
+// used, and failing that the step starts a new root.
+class SearchTree {
+public:
+    struct Metrics {
+        double boxHeight = 48.0;
+        double rowGap = 6.0;
+        double columnGap = 44.0;
+        double padding = 8.0; // inside a box, left and right of the text
+        double rootGap = 24.0;
+    };
+
+    explicit SearchTree(int start = 0)
+        : m_start(start)
+    {}
+
+    int start() const { return m_start; }
+    const std::vector<SearchTreeNode>& nodes() const { return m_nodes; }
+    std::vector<SearchTreeNode>& nodes() { return m_nodes; }
+    const std::vector<int>& roots() const { return m_roots; }
+
+    // Adds the step's candidates (all but the node itself) as children; returns the parent's
+    // index. `candidates` are the step's evaluations; the node's own one updates the parent.
+    int addStep(const search::StepRecord& step,
+                const std::vector<search::CandidateEvaluation>& candidates,
+                const std::vector<std::string>& names);
+    // Marks the edges from the newest node of `from` down to its child or grandchild `to`.
+    bool markMove(const logic::CanonicalKey& from, const logic::CanonicalKey& to);
+    // Flags every node of the class; clears the flag elsewhere.
+    void markBest(const logic::CanonicalKey& key);
+
+    // Tidy layout, left to right: depth gives the column, leaves are stacked top to bottom, and a
+    // parent shares the row of its first child, the chosen move first. So the path a search took
+    // runs along the top row of its subtree and the tree's root sits at the top left, where a
+    // fitted view starts reading. Boxes start at (0, 0).
+    void layout(const Metrics& metrics);
+    QRectF bounds() const { return m_bounds; }
+    // Edge curves from the last layout, by the kind of step that added the child and by whether
+    // the search moved along them.
+    const QPainterPath& edges(search::StepKind kind, bool chosen) const
+    {
+        return (chosen ? m_chosenEdges : m_edges)[static_cast<size_t>(kind)];
+    }
+
+private:
+    int findParent(const search::StepRecord& step, const logic::CanonicalKey& key);
+    int childWithKey(int node, const logic::CanonicalKey& key) const;
+    int newestWithKey(const logic::CanonicalKey& key) const;
+    void markPathTo(int node, int ancestor);
+    int addNode(const logic::CanonicalKey& key, int parent, search::StepKind via,
+                const QString& formula);
+    static void setEvaluation(SearchTreeNode& node, const search::CandidateEvaluation& evaluation);
+
+    int m_start = 0;
+    std::vector<SearchTreeNode> m_nodes;
+    std::vector<int> m_roots;
+    int m_lastParent = -1; // the node the previous step evaluated around
+    int m_position = -1;   // the node the search stands on (the latest neighbourhood step)
+    QRectF m_bounds;
+    std::array<QPainterPath, 3> m_edges;
+    std::array<QPainterPath, 3> m_chosenEdges;
+};
+
+} // namespace ltlens::widgets
