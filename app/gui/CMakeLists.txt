@@ -1,4 +1,13 @@
-add_executable(ltlens main.cpp main_window.cpp main_window.h)
-target_link_libraries(ltlens PRIVATE ltlens_widgets ltlens_core Qt6::Widgets)
-set_target_properties(ltlens PROPERTIES AUTOMOC ON)
+# The explorer's window and the controller that drives the core; the test links the same library.
+add_library(ltlens_gui STATIC
+    main_window.cpp main_window.h
+    search_controller.cpp search_controller.h
+    experiment_panel.cpp experiment_panel.h)
+target_include_directories(ltlens_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ltlens_gui PUBLIC ltlens_widgets ltlens_core Qt6::Widgets)
+set_target_properties(ltlens_gui PROPERTIES AUTOMOC ON)
+ltlens_set_warnings(ltlens_gui)
+
+add_executable(ltlens main.cpp)
+target_link_libraries(ltlens PRIVATE ltlens_gui)
 ltlens_set_warnings(ltlens)

@@ -1,11 +1,15 @@
+#include "logic/parser.h"
 #include "ltlens/version.h"
 #include "main_window.h"
+#include "search_controller.h"
+
+#include <cstdio>
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QFileInfo>
+#include <QSettings>
 #include <QTimer>
-
-#include <cstdio>
 
 int main(int argc, char** argv)
 {
@@ -15,30 +19,84 @@ int main(int argc, char** argv)
     QApplication::setApplicationVersion(ltlens::kVersion);
 
     QCommandLineParser parser;
-    parser.setApplicationDescription("ltlens: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)");
+    parser.setApplicationDescription(
+        "ltlens: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)");
     parser.addHelpOption();
     parser.addVersionOption();
-    parser.addPositionalArgument("experiment", "experiment file (.json) to open");
-    QCommandLineOption screenshot("screenshot", "render the window offscreen to FILE (PNG) and quit", "FILE");
-    parser.addOption(screenshot);
+    parser.addPositionalArgument("file",
+                                 "experiment (.json) or results file (results.json) to open");
+    QCommandLineOption screenshot("screenshot",
+                                  "render the window offscreen to FILE (PNG) and quit", "FILE");
+    QCommandLineOption open("open", "open a finished run (results.json)", "RESULTS");
+    QCommandLineOption policy("policy", "target policy file (.pt) for the experiment", "POLICY");
+    QCommandLineOption select("select", "select the candidate SPEC", "SPEC");
+    QCommandLineOption search("search",
+                              "run the experiment's search first (with --screenshot: wait for it)");
+    QCommandLineOption dark("dark", "use the dark palette");
+    QCommandLineOption size("size", "window size WxH (default 1500x950)", "WxH");
+    parser.addOptions({screenshot, open, policy, select, search, dark, size});
     parser.process(app);
 
-    ltlens::gui::MainWindow window;
-    const QStringList args = parser.positionalArguments();
     const bool shot = parser.isSet(screenshot);
-    if (!args.isEmpty() && !window.openExperiment(args.front(), !shot) && shot) {
-        std::fprintf(stderr, "ltlens: %s\n", qPrintable(window.lastError()));
+    if (shot) {
+        // Screenshots start from the default layout, not from this user's saved one.
+        QSettings().remove("window/state");
+        QSettings().remove("window/geometry");
+    }
+    ltlens::gui::MainWindow window;
+    if (parser.isSet(dark))
+        window.setDarkPalette(true);
+    if (parser.isSet(size)) {
+        const QStringList wh = parser.value(size).split('x');
+        if (wh.size() == 2)
+            window.resize(wh[0].toInt(), wh[1].toInt());
+    }
+    const bool interactive = !shot;
+    auto fail = [&](const QString& message) {
+        std::fprintf(stderr, "ltlens: %s\n", qPrintable(message));
         return 2;
+    };
+    const QStringList args = parser.positionalArguments();
+    window.show();
+    if (!args.isEmpty()) {
+        if (!window.openExperiment(args.front(), interactive) && shot)
+            return fail(window.lastError());
+        window.waitUntilIdle(120000);
+        if (shot && !window.lastError().isEmpty())
+            return fail(window.lastError());
+        if (parser.isSet(policy)) {
+            window.openPolicy(parser.value(policy), interactive);
+            window.waitUntilIdle(120000);
+        }
+        if (parser.isSet(search)) {
+            window.startSearch();
+            if (shot)
+                window.waitUntilIdle(600000);
+        }
+    }
+    if (parser.isSet(open) && !window.openResults(parser.value(open), interactive) && shot)
+        return fail(window.lastError());
+    if (parser.isSet(select)) {
+        try {
+            const auto& ex = window.controller()->experiment();
+            if (!ex.predicates.empty())
+                window.selectCandidate(ltlens::logic::parseExplanation(
+                    parser.value(select).toStdString(), ex.predicates));
+        } catch (const std::exception& e) {
+            if (shot)
+                return fail(QString::fromStdString(e.what()));
+        }
+        window.waitUntilIdle(5000);
     }
     if (shot) {
-        window.show();
-        QApplication::processEvents();
-        if (!window.grab().save(parser.value(screenshot))) {
-            std::fprintf(stderr, "ltlens: cannot write %s\n", qPrintable(parser.value(screenshot)));
-            return 2;
-        }
+        // Let queued breakdowns and repaints arrive.
+        QElapsedTimer t;
+        t.start();
+        while (t.elapsed() < 1500)
+            QApplication::processEvents(QEventLoop::AllEvents, 50);
+        if (!window.grab().save(parser.value(screenshot)))
+            return fail(QString("cannot write %1").arg(parser.value(screenshot)));
         return 0;
     }
-    window.show();
     return QApplication::exec();
 }

@@ -1,102 +1,957 @@
 #include "main_window.h"
 
-#include "experiment/experiment.h"
-#include "logic/space.h"
-#include "space_table_model.h"
+#include "distribution_view.h"
+#include "env/ctf/ctf_scene.h"
+#include "experiment_panel.h"
+#include "inspector_widget.h"
+#include "lattice_view.h"
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "results_table_model.h"
+#include "scene_view.h"
+#include "search_controller.h"
+#include "search_tree_view.h"
+#include "states_table_model.h"
+#include "store/results_reader.h"
 #include "util/errors.h"
 
+#include <fstream>
+
 #include <QAction>
+#include <QApplication>
+#include <QClipboard>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QFile>
 #include <QFileDialog>
+#include <QFileInfo>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QListWidget>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSettings>
 #include <QSortFilterProxyModel>
+#include <QSplitter>
 #include <QStatusBar>
+#include <QStyleFactory>
 #include <QTableView>
+#include <QTextBrowser>
+#include <QTimer>
+#include <QToolBar>
 #include <QVBoxLayout>
+#include <qcustomplot.h>
 
 namespace ltlens::gui {
 
+namespace {
+
+// Filters the results table by text and by the filter verdict.
+class ResultsFilter : public QSortFilterProxyModel {
+public:
+    using QSortFilterProxyModel::QSortFilterProxyModel;
+    int verdict = 0; // 0 all, 1 passed, 2 filtered out
+    void setVerdict(int v)
+    {
+        verdict = v;
+        invalidateFilter();
+    }
+
+protected:
+    bool filterAcceptsRow(int row, const QModelIndex& parent) const override
+    {
+        const auto* model = static_cast<const widgets::ResultsTableModel*>(sourceModel());
+        const auto* e = model->at(row);
+        if (!e)
+            return false;
+        if (verdict == 1 && !e->passedFilter)
+            return false;
+        if (verdict == 2 && e->passedFilter)
+            return false;
+        return QSortFilterProxyModel::filterAcceptsRow(row, parent);
+    }
+};
+
+QPalette darkPaletteValues()
+{
+    QPalette p;
+    p.setColor(QPalette::Window, QColor(37, 37, 38));
+    p.setColor(QPalette::WindowText, QColor(230, 230, 230));
+    p.setColor(QPalette::Base, QColor(30, 30, 30));
+    p.setColor(QPalette::AlternateBase, QColor(45, 45, 48));
+    p.setColor(QPalette::Text, QColor(230, 230, 230));
+    p.setColor(QPalette::Button, QColor(50, 50, 52));
+    p.setColor(QPalette::ButtonText, QColor(230, 230, 230));
+    p.setColor(QPalette::Highlight, QColor(38, 110, 190));
+    p.setColor(QPalette::HighlightedText, Qt::white);
+    p.setColor(QPalette::ToolTipBase, QColor(50, 50, 52));
+    p.setColor(QPalette::ToolTipText, QColor(230, 230, 230));
+    p.setColor(QPalette::PlaceholderText, QColor(150, 150, 150));
+    p.setColor(QPalette::Mid, QColor(90, 90, 90));
+    return p;
+}
+
+} // namespace
+
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent)
+    , m_controller(new SearchController(this))
 {
     setWindowTitle(tr("ltlens"));
-    auto* central = new QWidget(this);
-    auto* layout = new QVBoxLayout(central);
-    m_summary = new QLabel(tr("Open an experiment (File > Open experiment)."), central);
-    m_summary->setWordWrap(true);
-    auto* filter = new QLineEdit(central);
-    filter->setPlaceholderText(tr("Find a formula..."));
-    filter->setClearButtonEnabled(true);
-    m_model = new widgets::SpaceTableModel(this);
-    m_proxy = new QSortFilterProxyModel(this);
-    m_proxy->setSourceModel(m_model);
-    m_proxy->setFilterCaseSensitivity(Qt::CaseInsensitive);
-    m_proxy->setFilterKeyColumn(widgets::SpaceTableModel::Reference);
-    m_table = new QTableView(central);
-    m_table->setModel(m_proxy);
-    m_table->setSortingEnabled(true);
-    m_table->sortByColumn(widgets::SpaceTableModel::Index, Qt::AscendingOrder);
-    m_table->setAlternatingRowColors(true);
-    m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
-    m_table->verticalHeader()->hide();
-    m_table->horizontalHeader()->setSectionResizeMode(widgets::SpaceTableModel::Formula, QHeaderView::Stretch);
-    connect(filter, &QLineEdit::textChanged, m_proxy, &QSortFilterProxyModel::setFilterFixedString);
-    layout->addWidget(m_summary);
-    layout->addWidget(filter);
-    layout->addWidget(m_table);
-    setCentralWidget(central);
-    createMenus();
-    statusBar()->showMessage(tr("Ready"));
-    resize(1100, 720);
+    setAcceptDrops(true);
+    setDockNestingEnabled(true);
+    createDocks();
+    createActions();
+    connectController();
+    m_progress = new QProgressBar(this);
+    m_progress->setMaximumWidth(240);
+    m_progress->setTextVisible(true);
+    m_statusLabel = new QLabel(this);
+    statusBar()->addPermanentWidget(m_statusLabel);
+    statusBar()->addPermanentWidget(m_progress);
+    statusBar()->showMessage(tr("Open an experiment (Ctrl+O) or drop a file here."));
+    resize(1500, 950);
+    m_defaultState = saveState();
+    QSettings settings;
+    if (settings.contains("window/state")) {
+        restoreGeometry(settings.value("window/geometry").toByteArray());
+        restoreState(settings.value("window/state").toByteArray());
+    }
+    setDarkPalette(settings.value("view/dark", false).toBool());
+    rebuildRecentMenu();
+    auto* timer = new QTimer(this);
+    connect(timer, &QTimer::timeout, this, &MainWindow::updateStatus);
+    timer->start(250);
 }
 
 MainWindow::~MainWindow() = default;
 
-void MainWindow::createMenus()
+QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* widget,
+                                 Qt::DockWidgetArea area)
+{
+    auto* dock = new QDockWidget(title, this);
+    dock->setObjectName(name);
+    dock->setWidget(widget);
+    addDockWidget(area, dock);
+    return dock;
+}
+
+void MainWindow::createDocks()
+{
+    m_lattice = new widgets::LatticeView(this);
+    auto* latticeBox = new QWidget(this);
+    auto* lb = new QVBoxLayout(latticeBox);
+    lb->setContentsMargins(2, 2, 2, 2);
+    auto* find = new QLineEdit(latticeBox);
+    find->setPlaceholderText(tr("Find a formula in the lattice..."));
+    find->setClearButtonEnabled(true);
+    lb->addWidget(find);
+    lb->addWidget(m_lattice, 1);
+    connect(find, &QLineEdit::returnPressed, this, [this, find] {
+        if (!m_lattice->find(find->text()))
+            statusBar()->showMessage(tr("No candidate matches '%1'").arg(find->text()), 4000);
+    });
+    setCentralWidget(latticeBox);
+
+    m_tree = new widgets::SearchTreeView(this);
+    auto* treeDock = addDock(tr("Search tree"), "dock.tree", m_tree, Qt::RightDockWidgetArea);
+
+    m_inspector = new widgets::InspectorWidget(this);
+    auto* inspectorDock =
+        addDock(tr("Candidate inspector"), "dock.inspector", m_inspector, Qt::RightDockWidgetArea);
+
+    m_experimentPanel = new ExperimentPanel(this);
+    addDock(tr("Experiment"), "dock.experiment", m_experimentPanel, Qt::LeftDockWidgetArea);
+
+    // States and distributions.
+    auto* statesBox = new QSplitter(Qt::Horizontal, this);
+    m_states = new widgets::StatesTableModel(this);
+    m_statesProxy = new QSortFilterProxyModel(this);
+    m_statesProxy->setSourceModel(m_states);
+    m_statesProxy->setSortRole(widgets::StatesTableModel::SortRole);
+    m_statesTable = new QTableView(statesBox);
+    m_statesTable->setModel(m_statesProxy);
+    m_statesTable->setSortingEnabled(true);
+    m_statesTable->setSelectionBehavior(QAbstractItemView::SelectRows);
+    m_statesTable->setSelectionMode(QAbstractItemView::SingleSelection);
+    m_statesTable->verticalHeader()->hide();
+    m_statesTable->setAlternatingRowColors(true);
+    auto* right = new QWidget(statesBox);
+    auto* rl = new QVBoxLayout(right);
+    rl->setContentsMargins(0, 0, 0, 0);
+    auto* top = new QHBoxLayout;
+    m_distribution = new widgets::DistributionView(right);
+    m_scene = new widgets::SceneView(right);
+    top->addWidget(m_distribution, 3);
+    top->addWidget(m_scene, 2);
+    rl->addLayout(top, 1);
+    m_plots = new widgets::StatePlots(right);
+    rl->addWidget(m_plots, 1);
+    statesBox->addWidget(m_statesTable);
+    statesBox->addWidget(right);
+    statesBox->setStretchFactor(0, 2);
+    statesBox->setStretchFactor(1, 3);
+    auto* statesDock =
+        addDock(tr("States and distributions"), "dock.states", statesBox, Qt::BottomDockWidgetArea);
+    connect(m_statesTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
+            [this](const QModelIndex& current) {
+                if (current.isValid())
+                    showStateRow(m_statesProxy->mapToSource(current).row());
+            });
+
+    // Results.
+    auto* resultsBox = new QWidget(this);
+    auto* rb = new QVBoxLayout(resultsBox);
+    rb->setContentsMargins(2, 2, 2, 2);
+    auto* filters = new QHBoxLayout;
+    m_resultsFilter = new QLineEdit(resultsBox);
+    m_resultsFilter->setPlaceholderText(tr("Filter by formula text..."));
+    m_resultsFilter->setClearButtonEnabled(true);
+    m_verdictFilter = new QComboBox(resultsBox);
+    m_verdictFilter->addItems({tr("all candidates"), tr("passed the filter"), tr("filtered out")});
+    filters->addWidget(m_resultsFilter, 1);
+    filters->addWidget(m_verdictFilter);
+    rb->addLayout(filters);
+    m_results = new widgets::ResultsTableModel(this);
+    auto* proxy = new ResultsFilter(this);
+    m_resultsProxy = proxy;
+    proxy->setSourceModel(m_results);
+    proxy->setSortRole(widgets::ResultsTableModel::SortRole);
+    proxy->setFilterKeyColumn(widgets::ResultsTableModel::Formula);
+    proxy->setFilterRole(Qt::ToolTipRole);
+    proxy->setFilterCaseSensitivity(Qt::CaseInsensitive);
+    m_resultsTable = new QTableView(resultsBox);
+    m_resultsTable->setModel(proxy);
+    m_resultsTable->setSortingEnabled(true);
+    m_resultsTable->sortByColumn(widgets::ResultsTableModel::Rank, Qt::AscendingOrder);
+    m_resultsTable->setSelectionBehavior(QAbstractItemView::SelectRows);
+    m_resultsTable->verticalHeader()->hide();
+    m_resultsTable->setAlternatingRowColors(true);
+    m_resultsTable->horizontalHeader()->setSectionResizeMode(widgets::ResultsTableModel::Formula,
+                                                             QHeaderView::Stretch);
+    rb->addWidget(m_resultsTable, 3);
+    m_summary = new QTextBrowser(resultsBox);
+    m_summary->setMinimumHeight(80);
+    rb->addWidget(m_summary, 2);
+    auto* resultsDock =
+        addDock(tr("Results"), "dock.results", resultsBox, Qt::BottomDockWidgetArea);
+    connect(m_resultsFilter, &QLineEdit::textChanged, proxy,
+            &QSortFilterProxyModel::setFilterFixedString);
+    connect(m_verdictFilter, qOverload<int>(&QComboBox::currentIndexChanged), this,
+            [proxy](int v) { proxy->setVerdict(v); });
+    connect(m_resultsTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
+            [this](const QModelIndex& current) {
+                if (!current.isValid())
+                    return;
+                if (const auto* e = m_results->at(m_resultsProxy->mapToSource(current).row()))
+                    if (!m_selected || *m_selected != e->key)
+                        selectCandidate(e->canonical);
+            });
+
+    // Jobs.
+    auto* jobsBox = new QWidget(this);
+    auto* jb = new QVBoxLayout(jobsBox);
+    jb->setContentsMargins(2, 2, 2, 2);
+    m_jobs = new QListWidget(jobsBox);
+    auto* cancelAll = new QPushButton(tr("Cancel all"), jobsBox);
+    jb->addWidget(m_jobs, 1);
+    jb->addWidget(cancelAll);
+    auto* jobsDock = addDock(tr("Jobs"), "dock.jobs", jobsBox, Qt::LeftDockWidgetArea);
+    connect(cancelAll, &QPushButton::clicked, this, &MainWindow::cancelRun);
+
+    tabifyDockWidget(statesDock, resultsDock);
+    resultsDock->raise();
+    splitDockWidget(treeDock, inspectorDock, Qt::Vertical);
+    Q_UNUSED(jobsDock);
+
+    connect(m_lattice, &widgets::LatticeView::nodeSelected, this, &MainWindow::selectKey);
+    connect(m_tree, &widgets::SearchTreeView::nodeSelected, this, &MainWindow::selectKey);
+    connect(m_inspector, &widgets::InspectorWidget::candidateActivated, this,
+            &MainWindow::selectCandidate);
+    connect(m_inspector, &widgets::InspectorWidget::evaluateRequested, this,
+            [this](const logic::Explanation& e) {
+                if (!m_controller->isReady()) {
+                    statusBar()->showMessage(
+                        tr("Load an experiment with a target to evaluate candidates."), 4000);
+                    return;
+                }
+                m_jobs->insertItem(0, tr("queued: %1")
+                                          .arg(QString::fromStdString(logic::canonicalString(
+                                              e, m_controller->experiment().predicates.names()))));
+                m_controller->evaluateSpec(e);
+            });
+    connect(m_experimentPanel, &ExperimentPanel::applyRequested, this,
+            [this](const std::vector<std::string>& o) {
+                if (m_controller->experimentPath().isEmpty())
+                    return;
+                m_loading = true;
+                m_controller->loadExperiment(m_controller->experimentPath(), m_pendingPolicy, o);
+            });
+    connect(m_experimentPanel, &ExperimentPanel::saveRequested, this,
+            [this](const std::vector<std::string>& o) {
+                if (m_controller->experimentPath().isEmpty())
+                    return;
+                const QString file = QFileDialog::getSaveFileName(this, tr("Save experiment"), {},
+                                                                  tr("Experiments (*.json)"));
+                if (file.isEmpty())
+                    return;
+                try {
+                    Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), o);
+                    // Paths stay valid from the new file's folder.
+                    ex.file = std::filesystem::path(file.toStdString());
+                    std::ofstream out(file.toStdString());
+                    out << toJson(ex).dump(2) << "\n";
+                    if (!out)
+                        throw InputError(file.toStdString() + ": cannot write");
+                    statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
+                } catch (const std::exception& e) {
+                    m_experimentPanel->showError(QString::fromStdString(e.what()));
+                }
+            });
+}
+
+void MainWindow::createActions()
 {
     auto* file = menuBar()->addMenu(tr("&File"));
-    auto* open = file->addAction(tr("&Open experiment..."));
-    open->setShortcut(QKeySequence::Open);
-    connect(open, &QAction::triggered, this, [this] {
-        const QString path = QFileDialog::getOpenFileName(this, tr("Open experiment"), {},
-                                                          tr("Experiments (*.json)"));
-        if (!path.isEmpty())
-            openExperiment(path);
+    auto* openExp = file->addAction(tr("&Open experiment..."), this, [this] {
+        const QString p = QFileDialog::getOpenFileName(this, tr("Open experiment"), {},
+                                                       tr("Experiments (*.json)"));
+        if (!p.isEmpty())
+            openExperiment(p);
     });
+    openExp->setShortcut(QKeySequence::Open);
+    auto* openPol = file->addAction(tr("Open &policy..."), this, [this] {
+        const QString p =
+            QFileDialog::getOpenFileName(this, tr("Open policy"), {}, tr("Policies (*.pt)"));
+        if (!p.isEmpty())
+            openPolicy(p);
+    });
+    openPol->setShortcut(tr("Ctrl+Shift+P"));
+    auto* openRes = file->addAction(tr("Open &results..."), this, [this] {
+        const QString p = QFileDialog::getOpenFileName(this, tr("Open results"), {},
+                                                       tr("Results (results.json *.json)"));
+        if (!p.isEmpty())
+            openResults(p);
+    });
+    openRes->setShortcut(tr("Ctrl+Shift+O"));
+    m_recentMenu = file->addMenu(tr("Recent files"));
     file->addSeparator();
-    auto* quit = file->addAction(tr("&Quit"));
+    auto* exportMenu = file->addMenu(tr("&Export"));
+    exportMenu->addAction(tr("Results table..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(
+            this, tr("Export results"), "results.csv",
+            tr("CSV (*.csv);;Markdown (*.md);;LaTeX (*.tex);;JSON (*.json)"));
+        if (!f.isEmpty() && !exportTable(f))
+            showError(tr("Export failed"), m_lastError, true);
+    });
+    exportMenu->addAction(tr("Lattice image..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export lattice"), "lattice.svg",
+                                                       tr("SVG (*.svg);;PNG (*.png)"));
+        if (!f.isEmpty())
+            m_lattice->exportImage(f);
+    });
+    exportMenu->addAction(tr("Search tree image..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export search tree"), "tree.svg",
+                                                       tr("SVG (*.svg);;PNG (*.png)"));
+        if (!f.isEmpty())
+            m_tree->exportImage(f);
+    });
+    exportMenu->addAction(tr("Distribution plot..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export plot"), "distribution.pdf",
+                                                       tr("PDF (*.pdf);;PNG (*.png)"));
+        if (f.endsWith(".pdf"))
+            m_distribution->plot()->savePdf(f);
+        else if (!f.isEmpty())
+            m_distribution->plot()->savePng(f, 0, 0, 2.0);
+    });
+    exportMenu->addAction(tr("Weight and KL plots..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export plots"), "weights.pdf",
+                                                       tr("PDF (*.pdf);;PNG (*.png)"));
+        if (f.isEmpty())
+            return;
+        const QString base = f.left(f.lastIndexOf('.'));
+        const QString ext = f.mid(f.lastIndexOf('.'));
+        for (auto [plot, suffix] : {std::pair{m_plots->weightsPlot(), "_weights"},
+                                    {m_plots->contributionsPlot(), "_kl"}}) {
+            if (ext == ".pdf")
+                plot->savePdf(base + suffix + ext);
+            else
+                plot->savePng(base + suffix + ext, 0, 0, 2.0);
+        }
+    });
+    auto* copy = file->addAction(tr("&Copy selected rows"), this, [this] {
+        QStringList lines;
+        for (const auto& idx : m_resultsTable->selectionModel()->selectedRows()) {
+            if (const auto* e = m_results->at(m_resultsProxy->mapToSource(idx).row()))
+                lines << QString("%1\t%2\t%3")
+                             .arg(QString::fromStdString(e->spec))
+                             .arg(e->wkl, 0, 'e', 6)
+                             .arg(e->expectedReturn);
+        }
+        QApplication::clipboard()->setText(lines.join('\n'));
+    });
+    copy->setShortcut(QKeySequence::Copy);
+    file->addSeparator();
+    auto* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
-    connect(quit, &QAction::triggered, this, &QWidget::close);
+
+    auto* run = menuBar()->addMenu(tr("&Run"));
+    m_searchAction = run->addAction(tr("&Start search"), this, &MainWindow::startSearch);
+    m_searchAction->setShortcut(tr("Ctrl+R"));
+    m_exhaustiveAction =
+        run->addAction(tr("&Exhaustive evaluation"), this, &MainWindow::startExhaustive);
+    m_exhaustiveAction->setShortcut(tr("Ctrl+E"));
+    m_pauseAction = run->addAction(tr("&Pause"));
+    m_pauseAction->setCheckable(true);
+    m_pauseAction->setShortcut(tr("Ctrl+P"));
+    connect(m_pauseAction, &QAction::toggled, this,
+            [this](bool on) { m_controller->setPaused(on); });
+    m_cancelAction = run->addAction(tr("&Cancel"), this, &MainWindow::cancelRun);
+    m_cancelAction->setShortcut(Qt::Key_Escape);
+
+    auto* view = menuBar()->addMenu(tr("&View"));
+    for (auto* dock : findChildren<QDockWidget*>())
+        view->addAction(dock->toggleViewAction());
+    view->addSeparator();
+    view->addAction(tr("Reset layout"), this, &MainWindow::resetLayout);
+    m_darkAction = view->addAction(tr("Dark palette"));
+    m_darkAction->setCheckable(true);
+    connect(m_darkAction, &QAction::toggled, this, &MainWindow::setDarkPalette);
+    view->addAction(tr("Reset lattice view"), this, [this] { m_lattice->resetView(); });
+
+    auto* bar = addToolBar(tr("Main"));
+    bar->setObjectName("toolbar.main");
+    bar->addAction(openExp);
+    bar->addAction(openPol);
+    bar->addSeparator();
+    bar->addAction(m_searchAction);
+    bar->addAction(m_exhaustiveAction);
+    bar->addAction(m_pauseAction);
+    bar->addAction(m_cancelAction);
+    setRunning(false);
+}
+
+void MainWindow::connectController()
+{
+    connect(m_controller, &SearchController::experimentLoaded, this,
+            &MainWindow::onExperimentLoaded);
+    connect(m_controller, &SearchController::loadFailed, this, [this](const QString& message) {
+        m_loading = false;
+        m_experimentPanel->showError(message);
+        showError(tr("Cannot open"), message, property("interactive").toBool());
+    });
+    connect(m_controller, &SearchController::runStarted, this,
+            [this](const QString& kind, int total) {
+                m_runClock.start();
+                m_runTotal = total;
+                m_runDone = 0;
+                m_jobs->clear();
+                statusBar()->showMessage(tr("Running %1...").arg(kind));
+                setRunning(true);
+            });
+    connect(m_controller, &SearchController::evaluationStarted, this,
+            [this](int start, const QString& spec) {
+                m_jobs->insertItem(0, tr("running (start %1): %2").arg(start + 1).arg(spec));
+                while (m_jobs->count() > 400)
+                    delete m_jobs->takeItem(m_jobs->count() - 1);
+            });
+    connect(m_controller, &SearchController::evaluationFinished, this, &MainWindow::onEvaluation);
+    connect(m_controller, &SearchController::stepFinished, this, &MainWindow::onStep);
+    connect(m_controller, &SearchController::searchFinished, this,
+            [this](const search::SearchTrace& t) {
+                std::vector<logic::CanonicalKey> path;
+                for (const auto& p : t.path)
+                    path.push_back(logic::canonicalKey(p));
+                m_lattice->setSearchPath(t.start, path);
+                if (t.best)
+                    m_tree->setBest(t.start, *t.best);
+                updateSummary();
+            });
+    connect(m_controller, &SearchController::runFinished, this, &MainWindow::onRunFinished);
+    connect(m_controller, &SearchController::breakdownReady, this, &MainWindow::onBreakdown);
+    connect(m_controller, &SearchController::failed, this, [this](const QString& message) {
+        showError(tr("Error"), message, property("interactive").toBool());
+    });
 }
 
 bool MainWindow::openExperiment(const QString& path, bool interactive)
 {
+    setProperty("interactive", interactive);
+    if (!QFileInfo(path).isReadable()) {
+        showError(tr("Cannot open experiment"), tr("%1: cannot open the file").arg(path),
+                  interactive);
+        return false;
+    }
+    if (path.endsWith(".json") && store::isResultsFile(path.toStdString()))
+        return openResults(path, interactive);
+    if (m_controller->isBusy()) {
+        showError(tr("Busy"), tr("A run is in progress; cancel it first."), interactive);
+        return false;
+    }
+    m_loading = true;
+    m_pendingPolicy.clear();
+    statusBar()->showMessage(tr("Loading %1...").arg(path));
+    m_controller->loadExperiment(path);
+    addRecent(path);
+    return true;
+}
+
+bool MainWindow::openPolicy(const QString& path, bool interactive)
+{
+    setProperty("interactive", interactive);
+    if (m_controller->experimentPath().isEmpty()) {
+        showError(tr("Open an experiment first"),
+                  tr("A policy is explained within an experiment; open one first."), interactive);
+        return false;
+    }
+    if (!QFileInfo(path).isReadable()) {
+        showError(tr("Cannot open policy"), tr("%1: cannot open the file").arg(path), interactive);
+        return false;
+    }
+    m_loading = true;
+    m_pendingPolicy = path;
+    m_controller->loadExperiment(m_controller->experimentPath(), path);
+    addRecent(path);
+    return true;
+}
+
+bool MainWindow::openResults(const QString& path, bool interactive)
+{
+    setProperty("interactive", interactive);
     try {
-        const Experiment ex = loadExperiment(path.toStdString());
-        auto space = std::make_shared<logic::ExplanationSpace>(ex.spaceOptions(), ex.predicates.names());
-        m_model->setSpace(space);
-        m_table->resizeColumnsToContents();
-        m_summary->setText(tr("<b>%1</b> — %2 predicates, %3 bit vectors, %4 reference strings, "
-                              "<b>%5 canonical candidates</b>")
-                               .arg(QString::fromStdString(ex.name))
-                               .arg(ex.predicates.size())
-                               .arg(space->bitVectorCount())
-                               .arg(space->stringCount())
-                               .arg(space->classCount()));
-        setWindowTitle(tr("ltlens — %1").arg(QString::fromStdString(ex.name)));
-        statusBar()->showMessage(tr("Opened %1").arg(path));
+        store::RunResult run = store::readResultsJson(path.toStdString());
+        // Views of a finished run: lattice over its space, tree, results.
+        logic::SpaceOptions options{static_cast<int>(run.predicateNames.size()), true, false};
+        if (run.experiment.contains("search")) {
+            options.clauses = run.experiment["search"].value("clauses", true);
+            options.unusedPredicates = run.experiment["search"].value("unused_predicates", false);
+        }
+        auto space = std::make_shared<const logic::ExplanationSpace>(options, run.predicateNames);
+        m_lattice->setSpace(space);
+        m_lattice->clearEvaluations();
+        m_results->clear();
+        m_results->setNames(run.predicateNames);
+        std::optional<logic::CanonicalKey> target;
+        if (run.targetSpec)
+            target = logic::canonicalKey(*run.targetSpec);
+        m_results->setTarget(target);
+        m_lattice->setTarget(target);
+        for (const auto& e : run.evaluations) {
+            m_results->upsert(e);
+            m_lattice->setEvaluation(e);
+        }
+        m_tree->clear();
+        m_tree->setNames(run.predicateNames);
+        std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
+                           logic::CanonicalKeyHash>
+            byKey;
+        for (const auto& e : run.evaluations)
+            byKey.emplace(e.key, &e);
+        for (const auto& t : run.searches) {
+            for (const auto& step : t.steps) {
+                std::vector<search::CandidateEvaluation> cands;
+                for (const auto& k : step.candidates)
+                    if (auto it = byKey.find(k); it != byKey.end())
+                        cands.push_back(*it->second);
+                m_tree->addStep(t.start, step, cands);
+            }
+            if (t.best)
+                m_tree->setBest(t.start, *t.best);
+            std::vector<logic::CanonicalKey> visited;
+            for (const auto& p : t.path)
+                visited.push_back(logic::canonicalKey(p));
+            m_lattice->setSearchPath(t.start, visited);
+        }
+        logic::PredicateSet names = logic::PredicateSet::fromNames(run.predicateNames);
+        m_inspector->setContext(
+            names, options,
+            [this](const logic::CanonicalKey& k) -> std::optional<search::CandidateEvaluation> {
+                if (auto row = m_results->rowOf(k))
+                    return *m_results->at(*row);
+                return std::nullopt;
+            });
+        m_controller->adoptResult(run);
+        setWindowTitle(tr("ltlens — %1 (results)").arg(QFileInfo(path).absoluteFilePath()));
+        m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
+        statusBar()->showMessage(tr("Opened results %1: %2 candidates, %3 searches")
+                                     .arg(path)
+                                     .arg(run.evaluations.size())
+                                     .arg(run.searches.size()));
+        addRecent(path);
+        if (run.answer.best)
+            selectKey(run.answer.best->key);
         m_lastError.clear();
         return true;
     } catch (const std::exception& e) {
-        m_lastError = QString::fromStdString(e.what());
-        if (interactive)
-            QMessageBox::warning(this, tr("Cannot open experiment"), m_lastError);
-        statusBar()->showMessage(m_lastError);
+        showError(tr("Cannot open results"), QString::fromStdString(e.what()), interactive);
         return false;
     }
+}
+
+void MainWindow::onExperimentLoaded()
+{
+    m_loading = false;
+    const Experiment& ex = m_controller->experiment();
+    const auto space = m_controller->space();
+    const auto setup = m_controller->setup();
+    m_experimentPanel->setExperiment(ex, m_controller->experimentPath());
+    m_lattice->setSpace(space);
+    m_lattice->clearEvaluations();
+    m_lattice->clearSearchPaths();
+    std::optional<logic::CanonicalKey> target;
+    if (setup->targetSpec)
+        target = logic::canonicalKey(*setup->targetSpec);
+    m_lattice->setTarget(target);
+    m_tree->clear();
+    m_tree->setNames(ex.predicates.names());
+    m_results->clear();
+    m_results->setNames(ex.predicates.names());
+    m_results->setTarget(target);
+    m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
+        return m_controller->evaluation(k);
+    });
+    m_states->clear();
+    m_distribution->clear();
+    m_scene->clear();
+    m_plots->clear();
+    m_summary->setHtml(
+        tr("<p><b>%1</b>: %2 predicates, %3 canonical candidates (%4 reference strings).<br>"
+           "Target: %5</p><p>Start a search with <b>Run &gt; Start search</b> (Ctrl+R).</p>")
+            .arg(QString::fromStdString(ex.name))
+            .arg(ex.predicates.size())
+            .arg(space->classCount())
+            .arg(space->stringCount())
+            .arg(QString::fromStdString(setup->targetDescription).toHtmlEscaped()));
+    setWindowTitle(tr("ltlens — %1").arg(QString::fromStdString(ex.name)));
+    statusBar()->showMessage(tr("Opened %1 (set-up %2 s)")
+                                 .arg(m_controller->experimentPath())
+                                 .arg(setup->setupSeconds, 0, 'f', 2));
+    m_lastError.clear();
+    setRunning(false);
+    if (setup->targetSpec)
+        selectCandidate(*setup->targetSpec);
+}
+
+void MainWindow::startSearch()
+{
+    if (!m_controller->isReady() || m_controller->isBusy())
+        return;
+    m_tree->clear();
+    m_tree->setNames(m_controller->experiment().predicates.names());
+    m_lattice->clearSearchPaths();
+    const auto& s = m_controller->experiment().search;
+    m_controller->startSearch(s.starts, s.seed);
+}
+
+void MainWindow::startExhaustive()
+{
+    if (!m_controller->isReady() || m_controller->isBusy())
+        return;
+    m_controller->startExhaustive();
+}
+
+void MainWindow::cancelRun()
+{
+    m_controller->cancel();
+    m_pauseAction->setChecked(false);
+}
+
+void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, bool cached)
+{
+    ++m_runDone;
+    m_results->upsert(e);
+    m_lattice->setEvaluation(e);
+    if (!cached && m_jobs->count() < 2000)
+        m_jobs->insertItem(0, tr("done (%1 ms): %2  wKL %3")
+                                  .arg(e.seconds * 1e3, 0, 'f', 1)
+                                  .arg(QString::fromStdString(e.spec))
+                                  .arg(e.wkl, 0, 'e', 3));
+    Q_UNUSED(start);
+    if (m_selected && *m_selected == e.key)
+        m_inspector->refresh(m_results->rankOf(e.key));
+}
+
+void MainWindow::onStep(int start, const search::StepRecord& step,
+                        const std::vector<search::CandidateEvaluation>& c)
+{
+    m_tree->addStep(start, step, c);
+}
+
+void MainWindow::onRunFinished(bool cancelled, double seconds)
+{
+    setRunning(false);
+    m_pauseAction->setChecked(false);
+    statusBar()->showMessage(cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
+                                       : tr("Finished in %1 s").arg(seconds, 0, 'f', 1));
+    updateSummary();
+    const auto run = m_controller->result();
+    if (!cancelled && run.answer.best)
+        selectKey(run.answer.best->key);
+}
+
+void MainWindow::updateSummary()
+{
+    const auto run = m_controller->result();
+    QString html;
+    if (run.answer.best) {
+        const bool found =
+            run.targetSpec && logic::canonicalKey(*run.targetSpec) == run.answer.best->key;
+        html += tr("<p>Best: <b>%1</b> (wKL %2)%3</p>")
+                    .arg(QString::fromStdString(
+                             logic::toUnicode(run.answer.best->canonical, run.predicateNames))
+                             .toHtmlEscaped())
+                    .arg(run.answer.best->wkl, 0, 'e', 3)
+                    .arg(run.targetSpec ? (found ? tr(" — the target's explanation")
+                                                 : tr(" — not the target's"))
+                                        : QString());
+    }
+    m_summary->setHtml(html);
+    QTextCursor cursor(m_summary->document());
+    cursor.movePosition(QTextCursor::End);
+    cursor.insertMarkdown(QString::fromStdString(store::tableMarkdown(run, 10)));
+}
+
+void MainWindow::selectKey(const logic::CanonicalKey& key)
+{
+    if (auto e = m_controller->evaluation(key)) {
+        selectCandidate(e->canonical);
+        return;
+    }
+    if (const auto* space = m_lattice->space())
+        if (auto idx = space->classIndex(key))
+            selectCandidate(space->classes()[static_cast<size_t>(*idx)].canonical);
+}
+
+void MainWindow::selectCandidate(const logic::Explanation& e)
+{
+    const auto key = logic::canonicalKey(e);
+    m_selected = key;
+    m_inspector->showCandidate(e, m_results->rankOf(key));
+    m_lattice->select(key);
+    m_tree->select(key);
+    if (auto row = m_results->rowOf(key)) {
+        const QModelIndex idx = m_resultsProxy->mapFromSource(m_results->index(*row, 0));
+        if (idx.isValid()) {
+            QSignalBlocker block(m_resultsTable->selectionModel());
+            m_resultsTable->selectRow(idx.row());
+            m_resultsTable->scrollTo(idx);
+        }
+    }
+    if (m_controller->isReady())
+        m_controller->requestBreakdown(e);
+}
+
+void MainWindow::onBreakdown(const logic::CanonicalKey& key,
+                             std::shared_ptr<const search::StateBreakdown> b)
+{
+    if (!m_selected || *m_selected != key)
+        return;
+    const auto setup = m_controller->setup();
+    if (!setup)
+        return;
+    std::vector<QString> captions;
+    std::vector<std::vector<double>> rho;
+    captions.reserve(b->states.size());
+    const auto& map = setup->model->map();
+    for (int s : b->states) {
+        const auto st = setup->model->state(s);
+        const auto bc = map.freeCells()[static_cast<size_t>(st.blue)];
+        const auto rc = map.freeCells()[static_cast<size_t>(st.red)];
+        captions.push_back(QString("b(%1,%2) r(%3,%4)%5")
+                               .arg(bc.row)
+                               .arg(bc.col)
+                               .arg(rc.row)
+                               .arg(rc.col)
+                               .arg(st.redAlive ? "" : " dead"));
+        std::vector<double> row;
+        for (int i = 0; i < setup->product->predicateCount(); ++i)
+            row.push_back(setup->product->robustness(s, i));
+        rho.push_back(std::move(row));
+    }
+    m_states->setBreakdown(b, std::move(captions), std::move(rho),
+                           m_controller->experiment().predicates.names());
+    m_statesProxy->sort(3, Qt::DescendingOrder);
+    m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
+    m_statesTable->resizeColumnsToContents();
+    m_plots->setData(b->weight, b->contribution);
+    if (m_statesProxy->rowCount() > 0)
+        m_statesTable->selectRow(0);
+}
+
+void MainWindow::showStateRow(int row)
+{
+    const auto* b = m_states->breakdown();
+    const auto setup = m_controller->setup();
+    if (!b || !setup || row < 0 || row >= static_cast<int>(b->states.size()))
+        return;
+    const auto r = static_cast<size_t>(row);
+    m_distribution->setDistributions(
+        b->targetProbabilities[r], b->candidateProbabilities[r],
+        tr("weight %1, KL %2").arg(b->weight[r], 0, 'e', 2).arg(b->kl[r], 0, 'e', 2));
+    m_scene->setScene(env::ctf::sceneOf(*setup->model, setup->model->state(b->states[r])));
+}
+
+void MainWindow::updateStatus()
+{
+    if (!m_controller->isBusy()) {
+        m_progress->setRange(0, 1);
+        m_progress->setValue(m_controller->isReady() ? 1 : 0);
+        m_statusLabel->clear();
+        return;
+    }
+    const double elapsed = m_runClock.elapsed() / 1000.0;
+    if (m_runTotal > 0) {
+        m_progress->setRange(0, m_runTotal);
+        m_progress->setValue(std::min(m_runDone, m_runTotal));
+        const double eta = m_runDone > 0 ? elapsed * (m_runTotal - m_runDone) / m_runDone : 0.0;
+        m_statusLabel->setText(tr("%1 / %2 — elapsed %3 s, ETA %4 s")
+                                   .arg(m_runDone)
+                                   .arg(m_runTotal)
+                                   .arg(elapsed, 0, 'f', 1)
+                                   .arg(eta, 0, 'f', 0));
+    } else {
+        m_progress->setRange(0, 0); // busy indicator: a search's length is not known in advance
+        m_statusLabel->setText(
+            tr("%1 candidates — elapsed %2 s").arg(m_runDone).arg(elapsed, 0, 'f', 1));
+    }
+}
+
+void MainWindow::setRunning(bool running)
+{
+    const bool ready = m_controller->isReady();
+    m_searchAction->setEnabled(ready && !running);
+    m_exhaustiveAction->setEnabled(ready && !running);
+    m_pauseAction->setEnabled(running);
+    m_cancelAction->setEnabled(running);
+}
+
+bool MainWindow::exportTable(const QString& file)
+{
+    try {
+        const auto run = m_controller->result();
+        std::string text;
+        if (file.endsWith(".csv"))
+            text = store::evaluationsCsv(run);
+        else if (file.endsWith(".md"))
+            text = store::tableMarkdown(run);
+        else if (file.endsWith(".tex"))
+            text = store::tableLatex(run);
+        else if (file.endsWith(".json"))
+            text = store::toResultsJson(run).dump(2) + "\n";
+        else
+            throw InputError(file.toStdString() +
+                             ": unknown export format (use .csv, .md, .tex or .json)");
+        QFile out(file);
+        if (!out.open(QIODevice::WriteOnly) ||
+            out.write(text.data(), static_cast<qint64>(text.size())) < 0)
+            throw InputError(file.toStdString() + ": cannot write");
+        statusBar()->showMessage(tr("Exported %1").arg(file), 4000);
+        return true;
+    } catch (const std::exception& e) {
+        m_lastError = QString::fromStdString(e.what());
+        return false;
+    }
+}
+
+void MainWindow::resetLayout()
+{
+    restoreState(m_defaultState);
+    for (auto* dock : findChildren<QDockWidget*>())
+        dock->show();
+}
+
+void MainWindow::setDarkPalette(bool dark)
+{
+    m_dark = dark;
+    qApp->setStyle(QStyleFactory::create("Fusion"));
+    qApp->setPalette(dark ? darkPaletteValues() : qApp->style()->standardPalette());
+    if (m_darkAction && m_darkAction->isChecked() != dark)
+        m_darkAction->setChecked(dark);
+    for (auto* plot : findChildren<QCustomPlot*>()) {
+        plot->setPalette(qApp->palette());
+        widgets::stylePlot(plot);
+        plot->replot();
+    }
+    QSettings().setValue("view/dark", dark);
+}
+
+void MainWindow::showError(const QString& title, const QString& message, bool interactive)
+{
+    m_lastError = message;
+    statusBar()->showMessage(message);
+    if (interactive)
+        QMessageBox::warning(this, title, message);
+}
+
+void MainWindow::addRecent(const QString& path)
+{
+    QSettings settings;
+    QStringList recent = settings.value("recent").toStringList();
+    const QString abs = QFileInfo(path).absoluteFilePath();
+    recent.removeAll(abs);
+    recent.prepend(abs);
+    while (recent.size() > 8)
+        recent.removeLast();
+    settings.setValue("recent", recent);
+    rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu()
+{
+    if (!m_recentMenu)
+        return;
+    m_recentMenu->clear();
+    for (const QString& p : QSettings().value("recent").toStringList())
+        m_recentMenu->addAction(p, this, [this, p] { openAny(p); });
+    m_recentMenu->setEnabled(!m_recentMenu->isEmpty());
+}
+
+void MainWindow::openAny(const QString& path)
+{
+    if (path.endsWith(".pt"))
+        openPolicy(path);
+    else
+        openExperiment(path);
+}
+
+bool MainWindow::waitUntilIdle(int timeoutMs)
+{
+    QElapsedTimer clock;
+    clock.start();
+    while ((m_loading || m_controller->isBusy()) && clock.elapsed() < timeoutMs)
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+    QApplication::processEvents();
+    return !m_loading && !m_controller->isBusy();
+}
+
+void MainWindow::closeEvent(QCloseEvent* event)
+{
+    m_controller->cancel();
+    QSettings settings;
+    settings.setValue("window/geometry", saveGeometry());
+    settings.setValue("window/state", saveState());
+    QMainWindow::closeEvent(event);
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event)
+{
+    if (event->mimeData()->hasUrls())
+        event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event)
+{
+    for (const QUrl& url : event->mimeData()->urls())
+        if (url.isLocalFile())
+            openAny(url.toLocalFile());
+    event->acceptProposedAction();
 }
 
 } // namespace ltlens::gui

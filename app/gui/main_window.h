@@ -1,39 +1,133 @@
 #pragma once
 
-#include <QMainWindow>
+#include "logic/explanation.h"
+#include "search/evaluation.h"
+#include "store/run_result.h"
 
 #include <memory>
+#include <optional>
 
+#include <QElapsedTimer>
+#include <QMainWindow>
+
+class QAction;
+class QComboBox;
+class QDockWidget;
 class QLabel;
-class QTableView;
+class QLineEdit;
+class QListWidget;
+class QMenu;
+class QProgressBar;
 class QSortFilterProxyModel;
+class QTableView;
+class QTextBrowser;
 
 namespace ltlens::widgets {
-class SpaceTableModel;
-}
+class DistributionView;
+class InspectorWidget;
+class LatticeView;
+class ResultsTableModel;
+class SceneView;
+class SearchTreeView;
+class StatePlots;
+class StatesTableModel;
+} // namespace ltlens::widgets
 
 namespace ltlens::gui {
 
-// The explorer's window. Until the explorer issue lands it shows the experiment's explanation
-// space; the live search views are added there.
+class ExperimentPanel;
+class SearchController;
+
+// The explorer's window: docks for the experiment, lattice, search tree, inspector, states and
+// distributions, results and jobs. All work runs in the SearchController; this class only
+// routes its queued signals to the views and the user's actions to it.
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
-    // Loads an experiment; on bad input shows a message and keeps what was open. Returns success.
+    // Loads asynchronously; returns false at once only when the file cannot be read. Use
+    // waitUntilIdle() (tests, --screenshot) to block until it is done.
     bool openExperiment(const QString& path, bool interactive = true);
+    bool openPolicy(const QString& path, bool interactive = true);
+    bool openResults(const QString& path, bool interactive = true);
+    void startSearch();
+    void startExhaustive();
+    void cancelRun();
+    void selectCandidate(const logic::Explanation& e);
+    void selectKey(const logic::CanonicalKey& key);
+    // Processes events until loading and running are finished or the timeout passes.
+    bool waitUntilIdle(int timeoutMs);
     QString lastError() const { return m_lastError; }
+    SearchController* controller() const { return m_controller; }
+    void resetLayout();
+    void setDarkPalette(bool dark);
+    bool darkPalette() const { return m_dark; }
+    bool exportTable(const QString& file); // by extension: .csv .md .tex .json
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+    void dragEnterEvent(QDragEnterEvent* event) override;
+    void dropEvent(QDropEvent* event) override;
 
 private:
-    void createMenus();
+    void createDocks();
+    void createActions();
+    void connectController();
+    QDockWidget* addDock(const QString& title, const QString& name, QWidget* widget,
+                         Qt::DockWidgetArea area);
+    void onExperimentLoaded();
+    void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
+    void onStep(int start, const search::StepRecord& step,
+                const std::vector<search::CandidateEvaluation>& c);
+    void onRunFinished(bool cancelled, double seconds);
+    void onBreakdown(const logic::CanonicalKey& key,
+                     std::shared_ptr<const search::StateBreakdown> b);
+    void showStateRow(int row);
+    void updateStatus();
+    void updateSummary();
+    void showError(const QString& title, const QString& message, bool interactive);
+    void addRecent(const QString& path);
+    void rebuildRecentMenu();
+    void openAny(const QString& path);
+    void setRunning(bool running);
 
-    widgets::SpaceTableModel* m_model = nullptr;
-    QSortFilterProxyModel* m_proxy = nullptr;
-    QTableView* m_table = nullptr;
-    QLabel* m_summary = nullptr;
+    SearchController* m_controller;
+    ExperimentPanel* m_experimentPanel = nullptr;
+    widgets::LatticeView* m_lattice = nullptr;
+    widgets::SearchTreeView* m_tree = nullptr;
+    widgets::InspectorWidget* m_inspector = nullptr;
+    widgets::ResultsTableModel* m_results = nullptr;
+    QSortFilterProxyModel* m_resultsProxy = nullptr;
+    QTableView* m_resultsTable = nullptr;
+    QLineEdit* m_resultsFilter = nullptr;
+    QComboBox* m_verdictFilter = nullptr;
+    QTextBrowser* m_summary = nullptr;
+    widgets::StatesTableModel* m_states = nullptr;
+    QSortFilterProxyModel* m_statesProxy = nullptr;
+    QTableView* m_statesTable = nullptr;
+    widgets::DistributionView* m_distribution = nullptr;
+    widgets::SceneView* m_scene = nullptr;
+    widgets::StatePlots* m_plots = nullptr;
+    QListWidget* m_jobs = nullptr;
+    QProgressBar* m_progress = nullptr;
+    QLabel* m_statusLabel = nullptr;
+    QMenu* m_recentMenu = nullptr;
+    QAction* m_searchAction = nullptr;
+    QAction* m_exhaustiveAction = nullptr;
+    QAction* m_pauseAction = nullptr;
+    QAction* m_cancelAction = nullptr;
+    QAction* m_darkAction = nullptr;
+    QByteArray m_defaultState;
+    QElapsedTimer m_runClock;
+    int m_runTotal = 0;
+    int m_runDone = 0;
+    bool m_loading = false;
+    bool m_dark = false;
     QString m_lastError;
+    QString m_pendingPolicy;
+    std::optional<logic::CanonicalKey> m_selected;
 };
 
 } // namespace ltlens::gui

@@ -1,35 +1,233 @@
+// The explorer driven through its real controller and signals (offscreen).
+#include "distribution_view.h"
+#include "experiment_panel.h"
+#include "inspector_widget.h"
+#include "lattice_view.h"
+#include "logic/parser.h"
+#include "logic/printers.h"
 #include "main_window.h"
+#include "results_table_model.h"
+#include "search_controller.h"
+#include "search_tree_view.h"
+#include "states_table_model.h"
+#include "store/run_result.h"
 
+#include <QDockWidget>
+#include <QElapsedTimer>
 #include <QLabel>
+#include <QSettings>
+#include <QSignalSpy>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QtTest>
 
+using namespace ltlens;
+
+namespace {
+
+const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
+
+bool waitFor(const std::function<bool()>& condition, int timeoutMs)
+{
+    QElapsedTimer t;
+    t.start();
+    while (!condition() && t.elapsed() < timeoutMs)
+        QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    return condition();
+}
+
+QString readAll(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return QString::fromUtf8(f.readAll());
+}
+
+} // namespace
+
 class TestMainWindow : public QObject {
     Q_OBJECT
 private slots:
+    void initTestCase()
+    {
+        QCoreApplication::setOrganizationName("ltlens-tests");
+        QCoreApplication::setApplicationName("tst_main_window");
+        QSettings().clear();
+    }
+
     void opensTheBundledExperiment()
     {
-        ltlens::gui::MainWindow w;
-        QVERIFY(w.openExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", false));
-        auto* table = w.findChild<QTableView*>();
-        QVERIFY(table);
-        QCOMPARE(table->model()->rowCount(), 1408);
+        gui::MainWindow w;
+        w.show();
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
+        auto* lattice = w.findChild<widgets::LatticeView*>();
+        QVERIFY(lattice);
+        QCOMPARE(lattice->nodeCount(), 1408);
+    }
+
+    // A tiny search through the real signals: tree and lattice gain nodes, selection shows the
+    // candidate's numbers, exports match the core exporters.
+    void tinySearchSelectAndExport()
+    {
+        gui::MainWindow w;
+        w.show();
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        auto* controller = w.controller();
+        auto* tree = w.findChild<widgets::SearchTreeView*>();
+        auto* lattice = w.findChild<widgets::LatticeView*>();
+        QSignalSpy evaluations(controller, &gui::SearchController::evaluationFinished);
+        QSignalSpy steps(controller, &gui::SearchController::stepFinished);
+        QSignalSpy finished(controller, &gui::SearchController::runFinished);
+        controller->startSearch(2, 3);
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        QVERIFY(evaluations.count() > 10);
+        QVERIFY(steps.count() >= 2);
+        QVERIFY(tree->nodeCount() > 10);
+        const auto ranked = controller->rankedEvaluations();
+        QVERIFY(!ranked.empty());
+        // The lattice coloured every evaluated node.
+        int coloured = 0;
+        const auto grey = lattice->nodeColour(logic::CanonicalKey{0, 0});
+        Q_UNUSED(grey);
+        for (const auto& e : ranked)
+            coloured += lattice->nodeColour(e.key).has_value() ? 1 : 0;
+        QCOMPARE(coloured, static_cast<int>(ranked.size()));
+
+        // Select the best: the inspector shows its wKL, the distribution view its breakdown.
+        const auto best = ranked.front();
+        QSignalSpy breakdowns(controller, &gui::SearchController::breakdownReady);
+        w.selectCandidate(best.canonical);
+        QVERIFY(waitFor([&] { return breakdowns.count() >= 1; }, 30000));
+        QCoreApplication::processEvents();
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        QVERIFY(inspector->current().has_value());
+        QCOMPARE(logic::canonicalKey(*inspector->current()), best.key);
+        bool shown = false;
+        for (auto* label : inspector->findChildren<QLabel*>())
+            shown = shown || label->text().contains(QString::number(best.wkl, 'e', 3));
+        QVERIFY(shown);
+        auto* states = w.findChild<widgets::StatesTableModel*>();
+        QVERIFY(states->breakdown());
+        QCOMPARE(states->rowCount(), best.evaluatedStates);
+        auto* dist = w.findChild<widgets::DistributionView*>();
+        const auto shownTarget = dist->targetValues();
+        QCOMPARE(shownTarget.size(), size_t(5));
+        double sum = 0;
+        for (double v : dist->candidateValues())
+            sum += v;
+        QVERIFY(std::abs(sum - 1.0) < 1e-9);
+        // The shown row is the state with the largest contribution.
+        const auto* b = states->breakdown();
+        size_t top = 0;
+        for (size_t k = 0; k < b->contribution.size(); ++k)
+            if (b->contribution[k] > b->contribution[top])
+                top = k;
+        for (size_t a = 0; a < 5; ++a)
+            QCOMPARE(shownTarget[a], b->targetProbabilities[top][a]);
+
+        // Exports equal the core exporters' output.
+        QTemporaryDir dir;
+        const auto run = controller->result();
+        QVERIFY(w.exportTable(dir.filePath("t.csv")));
+        QCOMPARE(readAll(dir.filePath("t.csv")),
+                 QString::fromStdString(store::evaluationsCsv(run)));
+        QVERIFY(w.exportTable(dir.filePath("t.md")));
+        QCOMPARE(readAll(dir.filePath("t.md")), QString::fromStdString(store::tableMarkdown(run)));
+        QVERIFY(w.exportTable(dir.filePath("t.tex")));
+        QCOMPARE(readAll(dir.filePath("t.tex")), QString::fromStdString(store::tableLatex(run)));
+        QVERIFY(w.exportTable(dir.filePath("t.json")));
+        QVERIFY(readAll(dir.filePath("t.json")).contains("\"searches\""));
+        QVERIFY(!w.exportTable(dir.filePath("t.xyz")));
+
+        // The results file opens again without recomputing.
+        store::writeRunFiles(run, dir.filePath("run").toStdString());
+        gui::MainWindow other;
+        QVERIFY(other.openResults(dir.filePath("run/results.json"), false));
+        auto* results = other.findChild<widgets::ResultsTableModel*>();
+        QCOMPARE(results->rowCount(), static_cast<int>(run.evaluations.size()));
+        QCOMPARE(other.findChild<widgets::LatticeView*>()->nodeCount(), 1408);
+    }
+
+    void inspectorShowsParseErrorsInPlace()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        inspector->edit()->setText("F(psi_ba_rf & ) & G(psi_ba_ra)");
+        QVERIFY(!inspector->parseInput());
+        QVERIFY(inspector->errorText().contains("column 15"));
+        inspector->edit()->setText("F(psi_nope) & G(psi_ba_ra)");
+        QVERIFY(!inspector->parseInput());
+        QVERIFY(inspector->errorText().contains("unknown predicate"));
+        inspector->edit()->setText("F(psi_ba_rf) & G(!psi_ba_ra)");
+        QVERIFY(inspector->parseInput().has_value());
+        QVERIFY(inspector->errorText().isEmpty());
+    }
+
+    void experimentPanelValidatesNextToTheField()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        auto* panel = w.findChild<gui::ExperimentPanel*>();
+        QVERIFY(panel->overrides().empty());
+        panel->showError("exp.json: learner.gamma: value 1.5 is outside [0, 1)");
+        QCOMPARE(panel->errorFor("learner.gamma"), QString("value 1.5 is outside [0, 1)"));
+        QVERIFY(panel->errorFor("search.starts").isEmpty());
+    }
+
+    void layoutRoundTrips()
+    {
+        QByteArray saved;
+        QStringList hidden;
+        {
+            gui::MainWindow w;
+            w.show();
+            auto docks = w.findChildren<QDockWidget*>();
+            QVERIFY(docks.size() >= 5);
+            docks[1]->hide();
+            docks[2]->setFloating(true);
+            w.setDarkPalette(true);
+            w.close();
+            hidden << docks[1]->objectName();
+        }
+        gui::MainWindow again;
+        again.show();
+        QCoreApplication::processEvents();
+        QVERIFY(again.darkPalette());
+        for (auto* dock : again.findChildren<QDockWidget*>())
+            if (hidden.contains(dock->objectName()))
+                QVERIFY(dock->isHidden());
+        again.resetLayout();
+        for (auto* dock : again.findChildren<QDockWidget*>())
+            QVERIFY(!dock->isHidden());
+        again.setDarkPalette(false);
+        again.close();
     }
 
     void badFileKeepsTheSession()
     {
-        ltlens::gui::MainWindow w;
-        QVERIFY(w.openExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", false));
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
         QTemporaryDir dir;
         QFile f(dir.filePath("broken.json"));
         QVERIFY(f.open(QIODevice::WriteOnly));
         f.write("{ not json");
         f.close();
-        QVERIFY(!w.openExperiment(f.fileName(), false));
+        w.openExperiment(f.fileName(), false);
+        QVERIFY(w.waitUntilIdle(60000));
         QVERIFY(w.lastError().contains("invalid JSON"));
-        QCOMPARE(w.findChild<QTableView*>()->model()->rowCount(), 1408);
+        QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), 1408);
+        QVERIFY(w.windowTitle().contains("ctf-paper"));
+        QVERIFY(!w.openResults(f.fileName(), false));
+        QVERIFY(!w.openPolicy(dir.filePath("missing.pt"), false));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
     }
 };

@@ -1,0 +1,273 @@
+#include "experiment_panel.h"
+
+#include <sstream>
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSpinBox>
+#include <QVBoxLayout>
+
+namespace ltlens::gui {
+
+namespace {
+
+QDoubleSpinBox* doubleBox(double lo, double hi, int decimals, double step)
+{
+    auto* box = new QDoubleSpinBox;
+    box->setRange(lo, hi);
+    box->setDecimals(decimals);
+    box->setSingleStep(step);
+    return box;
+}
+
+QSpinBox* intBox(int lo, int hi)
+{
+    auto* box = new QSpinBox;
+    box->setRange(lo, hi);
+    return box;
+}
+
+std::string number(double v)
+{
+    std::ostringstream s;
+    s.precision(12);
+    s << v;
+    return s.str();
+}
+
+} // namespace
+
+ExperimentPanel::ExperimentPanel(QWidget* parent)
+    : QWidget(parent)
+    , m_file(new QLabel)
+    , m_environment(new QLabel)
+    , m_gamma(doubleBox(0.0, 0.9999, 4, 0.01))
+    , m_temperature(doubleBox(0.00001, 100.0, 5, 0.001))
+    , m_starts(intBox(1, 100000))
+    , m_seed(intBox(0, 1000000000))
+    , m_maxSteps(intBox(1, 100000))
+    , m_extension(intBox(0, 1000))
+    , m_expansion(new QCheckBox(tr("expansion at local optima")))
+    , m_clauses(new QCheckBox(tr("two-clause parts")))
+    , m_unused(new QCheckBox(tr("allow unused predicates")))
+    , m_weighted(new QCheckBox(tr("weighted KL")))
+    , m_kl(new QComboBox)
+    , m_states(new QComboBox)
+    , m_threshold(doubleBox(-1e6, 1e6, 4, 0.01))
+    , m_general(new QLabel)
+{
+    m_kl->addItems({"candidate||target", "target||candidate"});
+    m_states->addItems({"all", "candidate-non-trap", "both-non-trap"});
+    auto* inner = new QWidget;
+    auto* layout = new QVBoxLayout(inner);
+    m_file->setWordWrap(true);
+    m_environment->setWordWrap(true);
+    layout->addWidget(m_file);
+    layout->addWidget(m_environment);
+
+    auto* predicates = new QGroupBox(tr("Predicates (f(s) < threshold)"));
+    m_predicateForm = new QFormLayout(predicates);
+    layout->addWidget(predicates);
+
+    auto* learner = new QGroupBox(tr("Learner (exact soft value iteration)"));
+    auto* lf = new QFormLayout(learner);
+    addField(lf, tr("discount γ"), "learner.gamma", m_gamma);
+    addField(lf, tr("temperature τ"), "learner.temperature", m_temperature);
+    layout->addWidget(learner);
+
+    auto* evaluation = new QGroupBox(tr("Evaluation"));
+    auto* ef = new QFormLayout(evaluation);
+    addField(ef, tr("KL direction"), "evaluation.kl", m_kl);
+    addField(ef, tr("states"), "evaluation.states", m_states);
+    addField(ef, {}, "evaluation.weighted", m_weighted);
+    addField(ef, tr("return threshold"), "evaluation.return_threshold", m_threshold);
+    layout->addWidget(evaluation);
+
+    auto* search = new QGroupBox(tr("Search"));
+    auto* sf = new QFormLayout(search);
+    addField(sf, tr("starts"), "search.starts", m_starts);
+    addField(sf, tr("seed"), "search.seed", m_seed);
+    addField(sf, tr("N_max"), "search.max_steps", m_maxSteps);
+    addField(sf, tr("N_ext"), "search.extension_steps", m_extension);
+    addField(sf, {}, "search.expansion", m_expansion);
+    addField(sf, {}, "search.clauses", m_clauses);
+    addField(sf, {}, "search.unused_predicates", m_unused);
+    layout->addWidget(search);
+
+    m_general->setWordWrap(true);
+    m_general->setStyleSheet("color: #d93025");
+    m_general->hide();
+    layout->addWidget(m_general);
+    auto* buttons = new QHBoxLayout;
+    auto* apply = new QPushButton(tr("Apply"));
+    auto* save = new QPushButton(tr("Save as new experiment..."));
+    buttons->addWidget(apply);
+    buttons->addWidget(save);
+    layout->addLayout(buttons);
+    layout->addStretch(1);
+    connect(apply, &QPushButton::clicked, this, [this] { emit applyRequested(overrides()); });
+    connect(save, &QPushButton::clicked, this, [this] { emit saveRequested(overrides()); });
+
+    auto* scroll = new QScrollArea;
+    scroll->setWidget(inner);
+    scroll->setWidgetResizable(true);
+    auto* outer = new QVBoxLayout(this);
+    outer->setContentsMargins(0, 0, 0, 0);
+    outer->addWidget(scroll);
+}
+
+void ExperimentPanel::addField(QFormLayout* form, const QString& label, const std::string& field,
+                               QWidget* editor)
+{
+    auto* box = new QWidget;
+    auto* v = new QVBoxLayout(box);
+    v->setContentsMargins(0, 0, 0, 0);
+    v->setSpacing(1);
+    v->addWidget(editor);
+    auto* error = new QLabel;
+    error->setStyleSheet("color: #d93025");
+    error->setWordWrap(true);
+    error->hide();
+    v->addWidget(error);
+    m_errors[field] = error;
+    if (label.isEmpty())
+        form->addRow(box);
+    else
+        form->addRow(label, box);
+}
+
+void ExperimentPanel::setExperiment(const Experiment& experiment, const QString& path)
+{
+    m_loaded = experiment;
+    clearErrors();
+    m_file->setText(
+        tr("<b>%1</b><br>%2").arg(QString::fromStdString(experiment.name), path.toHtmlEscaped()));
+    m_environment->setText(
+        tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")
+            .arg(QString::fromStdString(experiment.environment.type),
+                 QFileInfo(QString::fromStdString(experiment.environment.map.string())).fileName())
+            .arg(experiment.environment.maxSteps)
+            .arg(experiment.environment.killProbability)
+            .arg(QString::fromStdString(experiment.environment.redPolicy)));
+    for (auto it = m_errors.begin(); it != m_errors.end();)
+        it = it->first.rfind("predicates[", 0) == 0 ? m_errors.erase(it) : std::next(it);
+    while (m_predicateForm->rowCount() > 0)
+        m_predicateForm->removeRow(0);
+    m_thresholds.clear();
+    for (int i = 0; i < experiment.predicates.size(); ++i) {
+        const auto& p = experiment.predicates[i];
+        auto* box = doubleBox(-1e6, 1e6, 3, 0.5);
+        box->setValue(p.threshold);
+        box->setToolTip(QString::fromStdString(p.description));
+        m_thresholds.push_back(box);
+        addField(m_predicateForm, QString::fromStdString(p.name + ": " + p.feature + " <"),
+                 "predicates[" + std::to_string(i) + "].threshold", box);
+    }
+    m_gamma->setValue(experiment.learner.gamma);
+    m_temperature->setValue(experiment.learner.temperature);
+    m_kl->setCurrentText(QString::fromStdString(toString(experiment.evaluation.kl)));
+    m_states->setCurrentText(QString::fromStdString(toString(experiment.evaluation.states)));
+    m_weighted->setChecked(experiment.evaluation.weighted);
+    m_threshold->setValue(experiment.evaluation.returnThreshold);
+    m_starts->setValue(experiment.search.starts);
+    m_seed->setValue(static_cast<int>(experiment.search.seed));
+    m_maxSteps->setValue(experiment.search.maxSteps);
+    m_extension->setValue(experiment.search.extensionSteps);
+    m_expansion->setChecked(experiment.search.expansion);
+    m_clauses->setChecked(experiment.search.clauses);
+    m_unused->setChecked(experiment.search.unusedPredicates);
+}
+
+std::vector<std::string> ExperimentPanel::overrides() const
+{
+    std::vector<std::string> out;
+    auto add = [&](const std::string& key, const std::string& value, bool changed) {
+        if (changed)
+            out.push_back(key + "=" + value);
+    };
+    // Predicate thresholds are array elements; rewrite the whole list when one changes.
+    bool predicatesChanged = false;
+    for (size_t i = 0; i < m_thresholds.size(); ++i)
+        predicatesChanged =
+            predicatesChanged ||
+            m_thresholds[i]->value() != m_loaded.predicates[static_cast<int>(i)].threshold;
+    if (predicatesChanged) {
+        std::string list = "[";
+        for (size_t i = 0; i < m_thresholds.size(); ++i) {
+            const auto& p = m_loaded.predicates[static_cast<int>(i)];
+            list += std::string(i ? "," : "") + "{\"name\":\"" + p.name + "\",\"feature\":\"" +
+                    p.feature + "\",\"threshold\":" + number(m_thresholds[i]->value()) +
+                    (p.description.empty() ? "" : ",\"description\":\"" + p.description + "\"") +
+                    "}";
+        }
+        out.push_back("predicates=" + list + "]");
+    }
+    add("learner.gamma", number(m_gamma->value()), m_gamma->value() != m_loaded.learner.gamma);
+    add("learner.temperature", number(m_temperature->value()),
+        m_temperature->value() != m_loaded.learner.temperature);
+    add("evaluation.kl", m_kl->currentText().toStdString(),
+        m_kl->currentText().toStdString() != toString(m_loaded.evaluation.kl));
+    add("evaluation.states", m_states->currentText().toStdString(),
+        m_states->currentText().toStdString() != toString(m_loaded.evaluation.states));
+    add("evaluation.weighted", m_weighted->isChecked() ? "true" : "false",
+        m_weighted->isChecked() != m_loaded.evaluation.weighted);
+    add("evaluation.return_threshold", number(m_threshold->value()),
+        m_threshold->value() != m_loaded.evaluation.returnThreshold);
+    add("search.starts", std::to_string(m_starts->value()),
+        m_starts->value() != m_loaded.search.starts);
+    add("search.seed", std::to_string(m_seed->value()),
+        static_cast<std::uint64_t>(m_seed->value()) != m_loaded.search.seed);
+    add("search.max_steps", std::to_string(m_maxSteps->value()),
+        m_maxSteps->value() != m_loaded.search.maxSteps);
+    add("search.extension_steps", std::to_string(m_extension->value()),
+        m_extension->value() != m_loaded.search.extensionSteps);
+    add("search.expansion", m_expansion->isChecked() ? "true" : "false",
+        m_expansion->isChecked() != m_loaded.search.expansion);
+    add("search.clauses", m_clauses->isChecked() ? "true" : "false",
+        m_clauses->isChecked() != m_loaded.search.clauses);
+    add("search.unused_predicates", m_unused->isChecked() ? "true" : "false",
+        m_unused->isChecked() != m_loaded.search.unusedPredicates);
+    return out;
+}
+
+void ExperimentPanel::clearErrors()
+{
+    for (auto& [field, label] : m_errors) {
+        label->clear();
+        label->hide();
+    }
+    m_general->hide();
+}
+
+void ExperimentPanel::showError(const QString& message)
+{
+    clearErrors();
+    // Core messages read "file: field: problem"; find the field among ours.
+    for (auto& [field, label] : m_errors) {
+        const QString needle = ": " + QString::fromStdString(field) + ":";
+        const int at = message.indexOf(needle);
+        if (at >= 0) {
+            label->setText(message.mid(at + needle.size()).trimmed());
+            label->show();
+            return;
+        }
+    }
+    m_general->setText(message);
+    m_general->show();
+}
+
+QString ExperimentPanel::errorFor(const std::string& field) const
+{
+    auto it = m_errors.find(field);
+    return it == m_errors.end() || it->second->isHidden() ? QString() : it->second->text();
+}
+
+} // namespace ltlens::gui

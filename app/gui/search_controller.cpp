@@ -1,0 +1,340 @@
+#include "search_controller.h"
+
+#include "logic/printers.h"
+#include "util/errors.h"
+
+#include <chrono>
+#include <thread>
+
+#include <QMetaObject>
+#include <QPointer>
+
+namespace ltlens::gui {
+
+// Waits while the window has paused the run; the wait ends on cancel too.
+class SearchController::PausableEvaluator : public search::Evaluator {
+public:
+    PausableEvaluator(std::shared_ptr<const search::CtfSetup> setup, std::atomic<bool>& paused)
+        : m_setup(std::move(setup))
+        , m_paused(paused)
+    {}
+    search::CandidateEvaluation evaluate(const logic::Explanation& e,
+                                         std::stop_token stop) const override
+    {
+        while (m_paused && !stop.stop_requested())
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        if (stop.stop_requested())
+            throw Cancelled();
+        return m_setup->evaluator->evaluate(e, stop);
+    }
+    search::StateBreakdown breakdown(const logic::Explanation& e,
+                                     std::stop_token stop) const override
+    {
+        return m_setup->evaluator->breakdown(e, stop);
+    }
+    const std::vector<std::string>& predicateNames() const override
+    {
+        return m_setup->evaluator->predicateNames();
+    }
+
+private:
+    std::shared_ptr<const search::CtfSetup> m_setup;
+    std::atomic<bool>& m_paused;
+};
+
+SearchController::SearchController(QObject* parent)
+    : QObject(parent)
+    , m_threads(std::max(1u, std::thread::hardware_concurrency()))
+{}
+
+SearchController::~SearchController()
+{
+    *m_alive = false;
+    cancel();
+    joinDriver();
+    if (m_loader.joinable())
+        m_loader.join();
+    m_pool.reset();
+}
+
+template <typename Fn>
+void SearchController::post(Fn&& fn)
+{
+    // Queued onto the GUI thread; dropped once the controller is gone.
+    QPointer<SearchController> self(this);
+    auto alive = m_alive;
+    QMetaObject::invokeMethod(
+        this,
+        [self, alive, fn = std::forward<Fn>(fn)]() mutable {
+            if (self && *alive)
+                fn();
+        },
+        Qt::QueuedConnection);
+}
+
+void SearchController::loadExperiment(const QString& path, const QString& policyOverride,
+                                      const std::vector<std::string>& overrides)
+{
+    if (m_loader.joinable())
+        m_loader.join();
+    const std::string file = path.toStdString();
+    const std::string policy = policyOverride.toStdString();
+    m_loader = std::jthread([this, file, policy, overrides, path](std::stop_token) {
+        try {
+            Experiment ex = ltlens::loadExperiment(file, overrides);
+            std::optional<std::filesystem::path> p;
+            if (!policy.empty())
+                p = policy;
+            auto setup = std::make_shared<const search::CtfSetup>(search::prepareCtf(ex, p));
+            auto space = std::make_shared<const logic::ExplanationSpace>(ex.spaceOptions(),
+                                                                         ex.predicates.names());
+            post([this, ex = std::move(ex), setup, space, path]() mutable {
+                if (m_busy) {
+                    emit loadFailed(
+                        tr("A run is in progress; cancel it before opening another experiment."));
+                    return;
+                }
+                m_experiment = std::move(ex);
+                m_path = path;
+                m_setup = setup;
+                m_space = space;
+                m_pausable = std::make_unique<PausableEvaluator>(setup, m_paused);
+                m_pool = std::make_unique<exec::WorkerPool>(m_threads);
+                m_cache = std::make_shared<search::EvaluationCache>();
+                {
+                    std::lock_guard lock(m_resultMutex);
+                    m_result = store::newRunResult("search", m_experiment, setup->targetSpec,
+                                                   setup->targetDescription, *space, m_threads);
+                }
+                emit experimentLoaded();
+            });
+        } catch (const std::exception& e) {
+            const QString message = QString::fromStdString(e.what());
+            post([this, message] { emit loadFailed(message); });
+        }
+    });
+}
+
+void SearchController::joinDriver()
+{
+    if (m_driver.joinable()) {
+        m_driver.request_stop();
+        m_driver.join();
+    }
+}
+
+void SearchController::runInDriver(const QString& kind, int total,
+                                   std::function<void(std::stop_token)> work)
+{
+    if (!isReady() || m_busy)
+        return;
+    joinDriver();
+    m_busy = true;
+    m_paused = false;
+    emit runStarted(kind, total);
+    m_driver = std::jthread([this, work = std::move(work)](std::stop_token stop) {
+        const auto start = std::chrono::steady_clock::now();
+        bool cancelled = false;
+        QString error;
+        try {
+            work(stop);
+        } catch (const Cancelled&) {
+            cancelled = true;
+        } catch (const std::exception& e) {
+            error = QString::fromStdString(e.what());
+        }
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        post([this, cancelled, seconds, error] {
+            m_busy = false;
+            {
+                std::lock_guard lock(m_resultMutex);
+                m_result.wallSeconds = seconds;
+            }
+            if (!error.isEmpty())
+                emit failed(error);
+            emit runFinished(cancelled || !error.isEmpty(), seconds);
+        });
+    });
+}
+
+namespace {
+
+std::vector<search::CandidateEvaluation> lookup(const search::EvaluationCache& cache,
+                                                const std::vector<logic::CanonicalKey>& keys)
+{
+    std::vector<search::CandidateEvaluation> out;
+    for (const auto& k : keys)
+        if (auto e = cache.find(k))
+            out.push_back(*e);
+    return out;
+}
+
+} // namespace
+
+void SearchController::startSearch(int starts, std::uint64_t seed)
+{
+    if (!isReady())
+        return;
+    auto space = m_space;
+    auto cache = m_cache;
+    const auto options = search::localSearchOptions(m_experiment);
+    const auto distribution = m_experiment.search.startDistribution;
+    const double tolerance = m_experiment.evaluation.nearTieTolerance;
+    {
+        std::lock_guard lock(m_resultMutex);
+        m_result.command = "search";
+        m_result.searches.clear();
+        m_result.landscape.reset();
+    }
+    runInDriver("search", 0, [=, this](std::stop_token stop) {
+        search::SearchEvents events;
+        events.evaluationStarted = [this](int start, const logic::Explanation& e) {
+            const QString spec = QString::fromStdString(
+                logic::canonicalString(e, m_setup->evaluator->predicateNames()));
+            post([this, start, spec] { emit evaluationStarted(start, spec); });
+        };
+        events.evaluationFinished = [this](int start, const search::CandidateEvaluation& e,
+                                           bool cached) {
+            post([this, start, e, cached] { emit evaluationFinished(start, e, cached); });
+        };
+        events.stepFinished = [this, cache](const search::SearchTrace& trace,
+                                            const search::StepRecord& step) {
+            auto candidates = lookup(*cache, step.candidates);
+            const int start = trace.start;
+            post([this, start, step, candidates] { emit stepFinished(start, step, candidates); });
+        };
+        events.searchFinished = [this](const search::SearchTrace& trace) {
+            {
+                std::lock_guard lock(m_resultMutex);
+                m_result.searches.push_back(trace);
+            }
+            post([this, trace] { emit searchFinished(trace); });
+        };
+        search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
+        const auto startNodes = search::drawStarts(*space, starts, seed, distribution);
+        runner.runSearches(startNodes, options, stop);
+        std::lock_guard lock(m_resultMutex);
+        m_result.evaluations = cache->ranked();
+        m_result.answer = search::answerOf(m_result.evaluations, tolerance);
+    });
+}
+
+void SearchController::startExhaustive()
+{
+    if (!isReady())
+        return;
+    auto space = m_space;
+    auto cache = m_cache;
+    const double tolerance = m_experiment.evaluation.nearTieTolerance;
+    {
+        std::lock_guard lock(m_resultMutex);
+        m_result.command = "exhaustive";
+        m_result.searches.clear();
+    }
+    runInDriver("exhaustive", space->classCount(), [=, this](std::stop_token stop) {
+        search::SearchEvents events;
+        events.evaluationFinished = [this](int start, const search::CandidateEvaluation& e,
+                                           bool cached) {
+            post([this, start, e, cached] { emit evaluationFinished(start, e, cached); });
+        };
+        search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
+        runner.exhaustive(*space, stop);
+        std::lock_guard lock(m_resultMutex);
+        m_result.evaluations = cache->ranked();
+        m_result.answer = search::answerOf(m_result.evaluations, tolerance);
+    });
+}
+
+void SearchController::setPaused(bool paused)
+{
+    m_paused = paused;
+}
+
+void SearchController::cancel()
+{
+    m_paused = false;
+    if (m_driver.joinable())
+        m_driver.request_stop();
+    if (m_pool)
+        m_pool->cancelAll();
+}
+
+void SearchController::evaluateSpec(const logic::Explanation& e)
+{
+    if (!isReady())
+        return;
+    auto setup = m_setup;
+    auto cache = m_cache;
+    m_pool->submit([this, setup, cache, e](const exec::JobContext& ctx) {
+        try {
+            const auto key = logic::canonicalKey(e);
+            auto r = cache->find(key);
+            const bool cached = r.has_value();
+            if (!r) {
+                r = setup->evaluator->evaluate(e, ctx.stopToken());
+                cache->insert(*r);
+            }
+            const auto value = *r;
+            post([this, value, cached] { emit evaluationFinished(-1, value, cached); });
+        } catch (const std::exception& ex) {
+            const QString message = QString::fromStdString(ex.what());
+            post([this, message] { emit failed(message); });
+        }
+        return 0;
+    });
+}
+
+void SearchController::requestBreakdown(const logic::Explanation& e)
+{
+    if (!isReady())
+        return;
+    auto setup = m_setup;
+    m_pool->submit([this, setup, e](const exec::JobContext& ctx) {
+        try {
+            auto b = std::make_shared<const search::StateBreakdown>(
+                setup->evaluator->breakdown(e, ctx.stopToken()));
+            const auto key = logic::canonicalKey(e);
+            post([this, key, b] { emit breakdownReady(key, b); });
+        } catch (const std::exception& ex) {
+            const QString message = QString::fromStdString(ex.what());
+            post([this, message] { emit failed(message); });
+        }
+        return 0;
+    });
+}
+
+std::optional<search::CandidateEvaluation>
+SearchController::evaluation(const logic::CanonicalKey& key) const
+{
+    if (!m_cache)
+        return std::nullopt;
+    return m_cache->find(key);
+}
+
+std::vector<search::CandidateEvaluation> SearchController::rankedEvaluations() const
+{
+    return m_cache ? m_cache->ranked() : std::vector<search::CandidateEvaluation>{};
+}
+
+store::RunResult SearchController::result() const
+{
+    std::lock_guard lock(m_resultMutex);
+    store::RunResult r = m_result;
+    if (m_cache) {
+        r.evaluations = m_cache->ranked();
+        r.answer = search::answerOf(r.evaluations, m_experiment.evaluation.nearTieTolerance);
+    }
+    return r;
+}
+
+void SearchController::adoptResult(store::RunResult run)
+{
+    if (m_cache)
+        for (const auto& e : run.evaluations)
+            m_cache->insert(e);
+    std::lock_guard lock(m_resultMutex);
+    m_result = std::move(run);
+}
+
+} // namespace ltlens::gui

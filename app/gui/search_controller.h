@@ -1,0 +1,97 @@
+#pragma once
+
+#include "experiment/experiment.h"
+#include "logic/space.h"
+#include "search/ctf_setup.h"
+#include "search/search_runner.h"
+#include "store/run_result.h"
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <QObject>
+#include <QString>
+
+namespace ltlens::gui {
+
+// Drives the core for the window. Lives in the GUI thread; every piece of work runs on its own
+// threads (a driver thread plus the worker pool), and every core event comes back as a queued
+// call, so the signals below are always emitted in the GUI thread.
+class SearchController : public QObject {
+    Q_OBJECT
+public:
+    explicit SearchController(QObject* parent = nullptr);
+    ~SearchController() override; // cancels running work and joins
+
+    // Loads on a worker thread; experimentLoaded or loadFailed follow. What is open stays open
+    // until the new experiment is ready.
+    void loadExperiment(const QString& path, const QString& policyOverride = {},
+                        const std::vector<std::string>& overrides = {});
+    bool isReady() const { return m_setup != nullptr; }
+    bool isBusy() const { return m_busy; }
+    const Experiment& experiment() const { return m_experiment; }
+    QString experimentPath() const { return m_path; }
+    std::shared_ptr<const logic::ExplanationSpace> space() const { return m_space; }
+    std::shared_ptr<const search::CtfSetup> setup() const { return m_setup; }
+    int threads() const { return m_threads; }
+
+    void startSearch(int starts, std::uint64_t seed);
+    void startExhaustive();
+    void setPaused(bool paused);
+    bool isPaused() const { return m_paused; }
+    void cancel();
+
+    // On-demand work, queued on the pool.
+    void evaluateSpec(const logic::Explanation& e);
+    void requestBreakdown(const logic::Explanation& e);
+
+    std::optional<search::CandidateEvaluation> evaluation(const logic::CanonicalKey& key) const;
+    std::vector<search::CandidateEvaluation> rankedEvaluations() const;
+    // The last finished (or running) run, for exports.
+    store::RunResult result() const;
+    // Shows a finished run from a results.json without recomputing anything.
+    void adoptResult(store::RunResult run);
+
+signals:
+    void experimentLoaded();
+    void loadFailed(const QString& message);
+    void runStarted(const QString& kind, int total);
+    void evaluationStarted(int start, const QString& spec);
+    void evaluationFinished(int start, const ltlens::search::CandidateEvaluation& e, bool cached);
+    void stepFinished(int start, const ltlens::search::StepRecord& step,
+                      const std::vector<ltlens::search::CandidateEvaluation>& candidates);
+    void searchFinished(const ltlens::search::SearchTrace& trace);
+    void runFinished(bool cancelled, double seconds);
+    void breakdownReady(const ltlens::logic::CanonicalKey& key,
+                        std::shared_ptr<const ltlens::search::StateBreakdown> breakdown);
+    void failed(const QString& message);
+
+private:
+    class PausableEvaluator;
+    void joinDriver();
+    void runInDriver(const QString& kind, int total, std::function<void(std::stop_token)> work);
+    template <typename Fn>
+    void post(Fn&& fn);
+
+    Experiment m_experiment;
+    QString m_path;
+    std::shared_ptr<const logic::ExplanationSpace> m_space;
+    std::shared_ptr<const search::CtfSetup> m_setup;
+    std::unique_ptr<PausableEvaluator> m_pausable;
+    std::unique_ptr<exec::WorkerPool> m_pool;
+    std::shared_ptr<search::EvaluationCache> m_cache;
+    mutable std::mutex m_resultMutex;
+    store::RunResult m_result;
+    std::jthread m_driver;
+    std::jthread m_loader;
+    std::atomic<bool> m_busy{false};
+    std::atomic<bool> m_paused{false};
+    std::shared_ptr<std::atomic<bool>> m_alive = std::make_shared<std::atomic<bool>>(true);
+    int m_threads = 2;
+};
+
+} // namespace ltlens::gui
