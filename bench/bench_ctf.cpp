@@ -2,6 +2,7 @@
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "logic/space.h"
+#include "search/ctf_evaluator.h"
 #include "search/ctf_setup.h"
 
 #include <benchmark/benchmark.h>
@@ -40,6 +41,34 @@ static void BM_CtfBackup(benchmark::State& state)
     }
 }
 BENCHMARK(BM_CtfBackup)->Unit(benchmark::kMicrosecond);
+
+static void BM_CtfLabel(benchmark::State& state)
+{
+    const auto& s = setup();
+    const auto e = ltlens::logic::parseExplanation(
+        "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)", experiment().predicates);
+    for (auto _ : state)
+        benchmark::DoNotOptimize(s.product->label(e, experiment().reward).reward.data());
+}
+BENCHMARK(BM_CtfLabel)->Unit(benchmark::kMicrosecond);
+
+// The paper's target solved from zero: sweeps are reported as a counter.
+static void BM_CtfSolveTarget(benchmark::State& state)
+{
+    const auto& s = setup();
+    const auto e = ltlens::logic::parseExplanation(
+        "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)", experiment().predicates);
+    const auto labels = s.product->label(e, experiment().reward);
+    const auto config = ltlens::search::softViConfig(experiment().learner);
+    int sweeps = 0;
+    for (auto _ : state)
+        sweeps = s.product->solve(labels, config).stats.iterations;
+    state.counters["sweeps"] = sweeps;
+    state.counters["us_per_sweep"] = benchmark::Counter(
+        static_cast<double>(sweeps) * static_cast<double>(state.iterations()),
+        benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_CtfSolveTarget)->Unit(benchmark::kMillisecond);
 
 static void BM_CtfCandidate(benchmark::State& state)
 {

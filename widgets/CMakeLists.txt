@@ -14,6 +14,10 @@ add_library(ltlens_widgets STATIC
     distribution_view.h
     inspector_widget.cpp
     inspector_widget.h
+    jobs_model.cpp
+    jobs_model.h
+    jobs_panel.cpp
+    jobs_panel.h
     canonical_key_metatype.h
     canvas_view.cpp
     canvas_view.h

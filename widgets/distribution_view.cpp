@@ -35,7 +35,7 @@ DistributionView::DistributionView(QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addWidget(m_plot);
-    m_plot->setMinimumHeight(180);
+    m_plot->setMinimumHeight(140);
     m_target = new QCPBars(m_plot->xAxis, m_plot->yAxis);
     m_candidate = new QCPBars(m_plot->xAxis, m_plot->yAxis);
     m_target->setName(tr("target"));
@@ -127,7 +127,7 @@ StatePlots::StatePlots(QWidget* parent)
     bars->setBrush(QColor(235, 140, 40, 200));
     bars->setPen(QPen(QColor(170, 90, 20)));
     for (auto* p : {m_weights, m_contributions}) {
-        p->setMinimumHeight(130);
+        p->setMinimumHeight(100);
         p->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
         stylePlot(p);
     }

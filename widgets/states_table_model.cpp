@@ -7,13 +7,12 @@ StatesTableModel::StatesTableModel(QObject* parent)
 {}
 
 void StatesTableModel::setBreakdown(std::shared_ptr<const search::StateBreakdown> breakdown,
-                                    std::vector<QString> captions,
-                                    std::vector<std::vector<double>> robustness,
+                                    Describe describe, Robustness robustness,
                                     std::vector<std::string> predicateNames)
 {
     beginResetModel();
     m_breakdown = std::move(breakdown);
-    m_captions = std::move(captions);
+    m_describe = std::move(describe);
     m_robustness = std::move(robustness);
     m_names = std::move(predicateNames);
     endResetModel();
@@ -23,8 +22,8 @@ void StatesTableModel::clear()
 {
     beginResetModel();
     m_breakdown.reset();
-    m_captions.clear();
-    m_robustness.clear();
+    m_describe = {};
+    m_robustness = {};
     endResetModel();
 }
 
@@ -38,38 +37,42 @@ int StatesTableModel::columnCount(const QModelIndex& parent) const
     return parent.isValid() ? 0 : kFixedColumns + static_cast<int>(m_names.size());
 }
 
+double StatesTableModel::value(int row, int column) const
+{
+    const auto r = static_cast<size_t>(row);
+    switch (column) {
+    case 0:
+        return m_breakdown->states[r];
+    case 1:
+        return m_breakdown->weight[r];
+    case 2:
+        return m_breakdown->kl[r];
+    case 3:
+        return m_breakdown->contribution[r];
+    default:
+        return m_robustness ? m_robustness(m_breakdown->states[r], column - kFixedColumns) : 0.0;
+    }
+}
+
 QVariant StatesTableModel::data(const QModelIndex& index, int role) const
 {
     if (!index.isValid() || !m_breakdown)
         return {};
-    const auto row = static_cast<size_t>(index.row());
+    const int row = index.row();
     const int col = index.column();
-    auto value = [&]() -> double {
-        switch (col) {
-        case 0:
-            return m_breakdown->states[row];
-        case 1:
-            return m_breakdown->weight[row];
-        case 2:
-            return m_breakdown->kl[row];
-        case 3:
-            return m_breakdown->contribution[row];
-        default:
-            return m_robustness[row][static_cast<size_t>(col - kFixedColumns)];
-        }
-    };
     if (role == SortRole)
-        return value();
+        return value(row, col);
     if (role == Qt::DisplayRole) {
-        if (col == 0)
-            return row < m_captions.size() ? m_captions[row]
-                                           : QString::number(m_breakdown->states[row]);
+        if (col == 0) {
+            const int state = m_breakdown->states[static_cast<size_t>(row)];
+            return m_describe ? m_describe(state) : QString::number(state);
+        }
         if (col >= kFixedColumns)
-            return QString::number(value(), 'f', 2);
-        return QString::number(value(), 'e', 3);
+            return QString::number(value(row, col), 'f', 2);
+        return QString::number(value(row, col), 'e', 3);
     }
     if (role == Qt::ToolTipRole && col >= kFixedColumns)
-        return value() > 0 ? tr("holds (robustness > 0)") : tr("does not hold");
+        return value(row, col) > 0 ? tr("holds (robustness > 0)") : tr("does not hold");
     if (role == Qt::TextAlignmentRole)
         return col == 0 ? int(Qt::AlignLeft | Qt::AlignVCenter)
                         : int(Qt::AlignRight | Qt::AlignVCenter);
@@ -92,6 +95,17 @@ QVariant StatesTableModel::headerData(int section, Qt::Orientation orientation, 
     default:
         return QString::fromStdString(m_names[static_cast<size_t>(section - kFixedColumns)]);
     }
+}
+
+bool StatesSortProxy::lessThan(const QModelIndex& left, const QModelIndex& right) const
+{
+    const auto* model = static_cast<const StatesTableModel*>(sourceModel());
+    const double a = model->value(left.row(), left.column());
+    const double b = model->value(right.row(), right.column());
+    // Ties by state index, so the order does not depend on the sort algorithm.
+    if (a != b)
+        return a < b;
+    return model->value(left.row(), 0) < model->value(right.row(), 0);
 }
 
 } // namespace ltlens::widgets

@@ -1,3 +1,4 @@
+#include "latency_probe.h"
 #include "logic/parser.h"
 #include "ltlens/version.h"
 #include "main_window.h"
@@ -7,13 +8,40 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QElapsedTimer>
 #include <QFileInfo>
 #include <QSettings>
 #include <QTimer>
 
+namespace {
+
+// With --trace-slow MS: reports every event whose handling took longer than MS, to find what
+// stalls the event loop.
+class TracingApplication : public QApplication {
+public:
+    using QApplication::QApplication;
+    double thresholdMs = 0.0;
+    bool notify(QObject* receiver, QEvent* event) override
+    {
+        if (thresholdMs <= 0.0)
+            return QApplication::notify(receiver, event);
+        QElapsedTimer t;
+        t.start();
+        const int type = event->type();
+        const bool handled = QApplication::notify(receiver, event);
+        const double ms = static_cast<double>(t.nsecsElapsed()) / 1e6;
+        if (ms > thresholdMs)
+            std::fprintf(stderr, "slow event: %.1f ms, type %d, receiver %s '%s'\n", ms, type,
+                         receiver->metaObject()->className(), qPrintable(receiver->objectName()));
+        return handled;
+    }
+};
+
+} // namespace
+
 int main(int argc, char** argv)
 {
-    QApplication app(argc, argv);
+    TracingApplication app(argc, argv);
     QApplication::setApplicationName("ltlens");
     QApplication::setOrganizationName("ltlens");
     QApplication::setApplicationVersion(ltlens::kVersion);
@@ -33,9 +61,20 @@ int main(int argc, char** argv)
     QCommandLineOption search("search",
                               "run the experiment's search first (with --screenshot: wait for it)");
     QCommandLineOption dark("dark", "use the dark palette");
+    QCommandLineOption latency(
+        "measure-latency",
+        "run the experiment's search (or --exhaustive) with the window open, print the "
+        "event loop's worst stall and quit");
+    QCommandLineOption exhaustive(
+        "exhaustive", "with --measure-latency: the exhaustive run instead of the search");
+    QCommandLineOption traceSlow("trace-slow",
+                                 "report every event that takes longer than MS to handle", "MS");
     QCommandLineOption size("size", "window size WxH (default 1500x950)", "WxH");
-    parser.addOptions({screenshot, open, policy, select, search, dark, size});
+    parser.addOptions(
+        {screenshot, open, policy, select, search, dark, size, latency, exhaustive, traceSlow});
     parser.process(app);
+    if (parser.isSet(traceSlow))
+        app.thresholdMs = parser.value(traceSlow).toDouble();
 
     const bool shot = parser.isSet(screenshot);
     if (shot) {
@@ -67,6 +106,27 @@ int main(int argc, char** argv)
         if (parser.isSet(policy)) {
             window.openPolicy(parser.value(policy), interactive);
             window.waitUntilIdle(120000);
+        }
+        if (parser.isSet(latency)) {
+            if (!window.lastError().isEmpty())
+                return fail(window.lastError());
+            ltlens::gui::LatencyProbe probe(5);
+            QElapsedTimer clock;
+            clock.start();
+            probe.start();
+            if (parser.isSet(exhaustive))
+                window.startExhaustive();
+            else
+                window.startSearch();
+            window.waitUntilIdle(3600000);
+            probe.stop();
+            std::printf(
+                "event-loop stall during the %s (%.1f s, %d worker threads, %d ticks of 5 ms): "
+                "max %.1f ms, p99 %.1f ms, median %.1f ms\n",
+                parser.isSet(exhaustive) ? "exhaustive run" : "search", clock.elapsed() / 1e3,
+                window.controller()->threads(), probe.ticks(), probe.maxStallMs(),
+                probe.quantileStallMs(0.99), probe.quantileStallMs(0.5));
+            return 0;
         }
         if (parser.isSet(search)) {
             window.startSearch();

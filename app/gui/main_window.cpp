@@ -4,6 +4,8 @@
 #include "env/ctf/ctf_scene.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
+#include "jobs_model.h"
+#include "jobs_panel.h"
 #include "lattice_view.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
@@ -107,6 +109,10 @@ MainWindow::MainWindow(QWidget* parent)
     setWindowTitle(tr("ltlens"));
     setAcceptDrops(true);
     setDockNestingEnabled(true);
+    m_flushTimer = new QTimer(this);
+    m_flushTimer->setSingleShot(true);
+    m_flushTimer->setInterval(100);
+    connect(m_flushTimer, &QTimer::timeout, this, &MainWindow::flushDeferred);
     createDocks();
     createActions();
     connectController();
@@ -168,12 +174,13 @@ void MainWindow::createDocks()
         addDock(tr("Candidate inspector"), "dock.inspector", m_inspector, Qt::RightDockWidgetArea);
 
     m_experimentPanel = new ExperimentPanel(this);
-    addDock(tr("Experiment"), "dock.experiment", m_experimentPanel, Qt::LeftDockWidgetArea);
+    auto* experimentDock =
+        addDock(tr("Experiment"), "dock.experiment", m_experimentPanel, Qt::LeftDockWidgetArea);
 
     // States and distributions.
     auto* statesBox = new QSplitter(Qt::Horizontal, this);
     m_states = new widgets::StatesTableModel(this);
-    m_statesProxy = new QSortFilterProxyModel(this);
+    m_statesProxy = new widgets::StatesSortProxy(this);
     m_statesProxy->setSourceModel(m_states);
     m_statesProxy->setSortRole(widgets::StatesTableModel::SortRole);
     m_statesTable = new QTableView(statesBox);
@@ -183,6 +190,8 @@ void MainWindow::createDocks()
     m_statesTable->setSelectionMode(QAbstractItemView::SingleSelection);
     m_statesTable->verticalHeader()->hide();
     m_statesTable->setAlternatingRowColors(true);
+    // Column widths from the rows in view: measuring all 18k rows would stall the window.
+    m_statesTable->horizontalHeader()->setResizeContentsPrecision(0);
     auto* right = new QWidget(statesBox);
     auto* rl = new QVBoxLayout(right);
     rl->setContentsMargins(0, 0, 0, 0);
@@ -256,20 +265,21 @@ void MainWindow::createDocks()
             });
 
     // Jobs.
-    auto* jobsBox = new QWidget(this);
-    auto* jb = new QVBoxLayout(jobsBox);
-    jb->setContentsMargins(2, 2, 2, 2);
-    m_jobs = new QListWidget(jobsBox);
-    auto* cancelAll = new QPushButton(tr("Cancel all"), jobsBox);
-    jb->addWidget(m_jobs, 1);
-    jb->addWidget(cancelAll);
-    auto* jobsDock = addDock(tr("Jobs"), "dock.jobs", jobsBox, Qt::LeftDockWidgetArea);
-    connect(cancelAll, &QPushButton::clicked, this, &MainWindow::cancelRun);
+    m_jobs = new widgets::JobsPanel(this);
+    auto* jobsDock = addDock(tr("Jobs"), "dock.jobs", m_jobs, Qt::BottomDockWidgetArea);
+    connect(m_jobs, &widgets::JobsPanel::cancelAllRequested, this, &MainWindow::cancelRun);
+    connect(m_jobs, &widgets::JobsPanel::cancelJobRequested, m_controller,
+            &SearchController::cancelJob);
 
-    tabifyDockWidget(statesDock, resultsDock);
+    // Lattice in the middle, the growing search tree above the inspector on the right, the
+    // tables tabbed along the bottom.
+    tabifyDockWidget(resultsDock, statesDock);
+    tabifyDockWidget(statesDock, jobsDock);
     resultsDock->raise();
     splitDockWidget(treeDock, inspectorDock, Qt::Vertical);
-    Q_UNUSED(jobsDock);
+    resizeDocks({experimentDock, treeDock}, {290, 560}, Qt::Horizontal);
+    resizeDocks({treeDock, inspectorDock}, {330, 420}, Qt::Vertical);
+    resizeDocks({resultsDock}, {300}, Qt::Vertical);
 
     connect(m_lattice, &widgets::LatticeView::nodeSelected, this, &MainWindow::selectKey);
     connect(m_tree, &widgets::SearchTreeView::nodeSelected, this, &MainWindow::selectKey);
@@ -282,10 +292,11 @@ void MainWindow::createDocks()
                         tr("Load an experiment with a target to evaluate candidates."), 4000);
                     return;
                 }
-                m_jobs->insertItem(0, tr("queued: %1")
-                                          .arg(QString::fromStdString(logic::canonicalString(
-                                              e, m_controller->experiment().predicates.names()))));
-                m_controller->evaluateSpec(e);
+                const int id = m_controller->evaluateSpec(e);
+                if (id >= 0)
+                    m_jobs->model()->addQueued(
+                        id, QString::fromStdString(logic::canonicalString(
+                                e, m_controller->experiment().predicates.names())));
             });
     connect(m_experimentPanel, &ExperimentPanel::applyRequested, this,
             [this](const std::vector<std::string>& o) {
@@ -386,6 +397,14 @@ void MainWindow::createActions()
                 plot->savePng(base + suffix + ext, 0, 0, 2.0);
         }
     });
+    exportMenu->addAction(tr("Convergence curve..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export plot"), "convergence.pdf",
+                                                       tr("PDF (*.pdf);;PNG (*.png)"));
+        if (f.endsWith(".pdf"))
+            m_jobs->curvePlot()->savePdf(f);
+        else if (!f.isEmpty())
+            m_jobs->curvePlot()->savePng(f, 0, 0, 2.0);
+    });
     auto* copy = file->addAction(tr("&Copy selected rows"), this, [this] {
         QStringList lines;
         for (const auto& idx : m_resultsTable->selectionModel()->selectedRows()) {
@@ -452,20 +471,41 @@ void MainWindow::connectController()
                 m_runClock.start();
                 m_runTotal = total;
                 m_runDone = 0;
-                m_jobs->clear();
+                m_jobs->model()->clear();
                 statusBar()->showMessage(tr("Running %1...").arg(kind));
                 setRunning(true);
             });
+    // A run reports dozens of evaluations a second; the views take them in batches at most ten
+    // times a second, so the GUI thread repaints once per batch instead of once per event.
     connect(m_controller, &SearchController::evaluationStarted, this,
             [this](int start, const QString& spec) {
-                m_jobs->insertItem(0, tr("running (start %1): %2").arg(start + 1).arg(spec));
-                while (m_jobs->count() > 400)
-                    delete m_jobs->takeItem(m_jobs->count() - 1);
+                defer([this, start, spec] { m_jobs->model()->searchStarted(start, spec); });
             });
-    connect(m_controller, &SearchController::evaluationFinished, this, &MainWindow::onEvaluation);
-    connect(m_controller, &SearchController::stepFinished, this, &MainWindow::onStep);
+    connect(m_controller, &SearchController::jobRunning, m_jobs->model(),
+            &widgets::JobsModel::markRunning);
+    connect(m_controller, &SearchController::jobFinished, this,
+            [this](int id, const search::CandidateEvaluation& e, bool cached) {
+                m_jobs->model()->finished(id, -1, e, cached);
+            });
+    connect(m_controller, &SearchController::jobFailed, this,
+            [this](int id, const QString& message, bool cancelled) {
+                if (cancelled)
+                    m_jobs->model()->cancelled(id);
+                else
+                    m_jobs->model()->failed(id, message);
+            });
+    connect(m_controller, &SearchController::evaluationFinished, this,
+            [this](int start, const search::CandidateEvaluation& e, bool cached) {
+                defer([this, start, e, cached] { onEvaluation(start, e, cached); });
+            });
+    connect(m_controller, &SearchController::stepFinished, this,
+            [this](int start, const search::StepRecord& step,
+                   const std::vector<search::CandidateEvaluation>& c) {
+                defer([this, start, step, c] { onStep(start, step, c); });
+            });
     connect(m_controller, &SearchController::searchFinished, this,
             [this](const search::SearchTrace& t) {
+                flushDeferred();
                 std::vector<logic::CanonicalKey> path;
                 for (const auto& p : t.path)
                     path.push_back(logic::canonicalKey(p));
@@ -668,12 +708,8 @@ void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, b
     ++m_runDone;
     m_results->upsert(e);
     m_lattice->setEvaluation(e);
-    if (!cached && m_jobs->count() < 2000)
-        m_jobs->insertItem(0, tr("done (%1 ms): %2  wKL %3")
-                                  .arg(e.seconds * 1e3, 0, 'f', 1)
-                                  .arg(QString::fromStdString(e.spec))
-                                  .arg(e.wkl, 0, 'e', 3));
-    Q_UNUSED(start);
+    if (start >= 0)
+        m_jobs->model()->finished(-1, start, e, cached);
     if (m_selected && *m_selected == e.key)
         m_inspector->refresh(m_results->rankOf(e.key));
 }
@@ -684,10 +720,28 @@ void MainWindow::onStep(int start, const search::StepRecord& step,
     m_tree->addStep(start, step, c);
 }
 
+void MainWindow::defer(std::function<void()> update)
+{
+    m_deferred.push_back(std::move(update));
+    if (!m_flushTimer->isActive())
+        m_flushTimer->start();
+}
+
+void MainWindow::flushDeferred()
+{
+    m_flushTimer->stop();
+    auto pending = std::move(m_deferred);
+    m_deferred.clear();
+    for (auto& update : pending)
+        update();
+}
+
 void MainWindow::onRunFinished(bool cancelled, double seconds)
 {
+    flushDeferred();
     setRunning(false);
     m_pauseAction->setChecked(false);
+    m_jobs->model()->cancelUnfinished();
     statusBar()->showMessage(cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
                                        : tr("Finished in %1 s").arg(seconds, 0, 'f', 1));
     updateSummary();
@@ -756,28 +810,21 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
     const auto setup = m_controller->setup();
     if (!setup)
         return;
-    std::vector<QString> captions;
-    std::vector<std::vector<double>> rho;
-    captions.reserve(b->states.size());
-    const auto& map = setup->model->map();
-    for (int s : b->states) {
+    // Captions and robustness are computed for the rows shown, not for all 18k states.
+    auto describe = [setup](int s) {
         const auto st = setup->model->state(s);
-        const auto bc = map.freeCells()[static_cast<size_t>(st.blue)];
-        const auto rc = map.freeCells()[static_cast<size_t>(st.red)];
-        captions.push_back(QString("b(%1,%2) r(%3,%4)%5")
-                               .arg(bc.row)
-                               .arg(bc.col)
-                               .arg(rc.row)
-                               .arg(rc.col)
-                               .arg(st.redAlive ? "" : " dead"));
-        std::vector<double> row;
-        for (int i = 0; i < setup->product->predicateCount(); ++i)
-            row.push_back(setup->product->robustness(s, i));
-        rho.push_back(std::move(row));
-    }
-    m_states->setBreakdown(b, std::move(captions), std::move(rho),
-                           m_controller->experiment().predicates.names());
-    m_statesProxy->sort(3, Qt::DescendingOrder);
+        const auto& cells = setup->model->map().freeCells();
+        const auto bc = cells[static_cast<size_t>(st.blue)];
+        const auto rc = cells[static_cast<size_t>(st.red)];
+        return QString("b(%1,%2) r(%3,%4)%5")
+            .arg(bc.row)
+            .arg(bc.col)
+            .arg(rc.row)
+            .arg(rc.col)
+            .arg(st.redAlive ? "" : " dead");
+    };
+    auto robustness = [setup](int s, int i) { return setup->product->robustness(s, i); };
+    m_states->setBreakdown(b, describe, robustness, m_controller->experiment().predicates.names());
     m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
     m_statesTable->resizeColumnsToContents();
     m_plots->setData(b->weight, b->contribution);

@@ -4,8 +4,10 @@
 #include "search/evaluation.h"
 #include "store/run_result.h"
 
+#include <functional>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <QElapsedTimer>
 #include <QMainWindow>
@@ -15,16 +17,17 @@ class QComboBox;
 class QDockWidget;
 class QLabel;
 class QLineEdit;
-class QListWidget;
 class QMenu;
 class QProgressBar;
 class QSortFilterProxyModel;
 class QTableView;
 class QTextBrowser;
+class QTimer;
 
 namespace ltlens::widgets {
 class DistributionView;
 class InspectorWidget;
+class JobsPanel;
 class LatticeView;
 class ResultsTableModel;
 class SceneView;
@@ -92,6 +95,9 @@ private:
     void rebuildRecentMenu();
     void openAny(const QString& path);
     void setRunning(bool running);
+    // Queues a view update for the next batch (see connectController).
+    void defer(std::function<void()> update);
+    void flushDeferred();
 
     SearchController* m_controller;
     ExperimentPanel* m_experimentPanel = nullptr;
@@ -110,7 +116,7 @@ private:
     widgets::DistributionView* m_distribution = nullptr;
     widgets::SceneView* m_scene = nullptr;
     widgets::StatePlots* m_plots = nullptr;
-    QListWidget* m_jobs = nullptr;
+    widgets::JobsPanel* m_jobs = nullptr;
     QProgressBar* m_progress = nullptr;
     QLabel* m_statusLabel = nullptr;
     QMenu* m_recentMenu = nullptr;
@@ -119,6 +125,8 @@ private:
     QAction* m_pauseAction = nullptr;
     QAction* m_cancelAction = nullptr;
     QAction* m_darkAction = nullptr;
+    QTimer* m_flushTimer = nullptr;
+    std::vector<std::function<void()>> m_deferred;
     QByteArray m_defaultState;
     QElapsedTimer m_runClock;
     int m_runTotal = 0;

@@ -50,7 +50,7 @@ SearchController::SearchController(QObject* parent)
 SearchController::~SearchController()
 {
     *m_alive = false;
-    cancel();
+    stopWork(); // no signals from a dying controller
     joinDriver();
     if (m_loader.joinable())
         m_loader.join();
@@ -99,7 +99,8 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
                 m_setup = setup;
                 m_space = space;
                 m_pausable = std::make_unique<PausableEvaluator>(setup, m_paused);
-                m_pool = std::make_unique<exec::WorkerPool>(m_threads);
+                m_pool = std::make_unique<exec::WorkerPool>(m_threads,
+                                                            exec::WorkerPool::Priority::Background);
                 m_cache = std::make_shared<search::EvaluationCache>();
                 {
                     std::lock_guard lock(m_resultMutex);
@@ -253,6 +254,16 @@ void SearchController::setPaused(bool paused)
 
 void SearchController::cancel()
 {
+    stopWork();
+    // Queued on-demand jobs never run once cancelled, so they are reported here.
+    auto jobs = std::move(m_jobs);
+    m_jobs.clear();
+    for (const auto& [id, handle] : jobs)
+        emit jobFailed(id, tr("cancelled"), true);
+}
+
+void SearchController::stopWork()
+{
     m_paused = false;
     if (m_driver.joinable())
         m_driver.request_stop();
@@ -260,13 +271,15 @@ void SearchController::cancel()
         m_pool->cancelAll();
 }
 
-void SearchController::evaluateSpec(const logic::Explanation& e)
+int SearchController::evaluateSpec(const logic::Explanation& e)
 {
     if (!isReady())
-        return;
+        return -1;
     auto setup = m_setup;
     auto cache = m_cache;
-    m_pool->submit([this, setup, cache, e](const exec::JobContext& ctx) {
+    const int id = m_nextJob++;
+    m_jobs[id] = m_pool->submit([this, setup, cache, e, id](const exec::JobContext& ctx) {
+        post([this, id] { emit jobRunning(id); });
         try {
             const auto key = logic::canonicalKey(e);
             auto r = cache->find(key);
@@ -276,13 +289,38 @@ void SearchController::evaluateSpec(const logic::Explanation& e)
                 cache->insert(*r);
             }
             const auto value = *r;
-            post([this, value, cached] { emit evaluationFinished(-1, value, cached); });
+            post([this, value, cached, id] {
+                m_jobs.erase(id);
+                emit jobFinished(id, value, cached);
+                emit evaluationFinished(-1, value, cached);
+            });
+        } catch (const Cancelled&) {
+            post([this, id] {
+                m_jobs.erase(id);
+                emit jobFailed(id, tr("cancelled"), true);
+            });
         } catch (const std::exception& ex) {
             const QString message = QString::fromStdString(ex.what());
-            post([this, message] { emit failed(message); });
+            post([this, message, id] {
+                m_jobs.erase(id);
+                emit jobFailed(id, message, false);
+                emit failed(message);
+            });
         }
         return 0;
     });
+    return id;
+}
+
+void SearchController::cancelJob(int id)
+{
+    const auto it = m_jobs.find(id);
+    if (it == m_jobs.end())
+        return;
+    it->second.cancel();
+    // A job cancelled before it starts never runs, so nothing else would report it.
+    m_jobs.erase(it);
+    emit jobFailed(id, tr("cancelled"), true);
 }
 
 void SearchController::requestBreakdown(const logic::Explanation& e)

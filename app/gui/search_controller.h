@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -45,8 +46,11 @@ public:
     bool isPaused() const { return m_paused; }
     void cancel();
 
-    // On-demand work, queued on the pool.
-    void evaluateSpec(const logic::Explanation& e);
+    // On-demand work, queued on the pool. evaluateSpec returns the job's id (-1 when no
+    // experiment is ready); jobRunning, then jobFinished or jobFailed follow with that id.
+    int evaluateSpec(const logic::Explanation& e);
+    // Cancels one on-demand job, queued or running.
+    void cancelJob(int id);
     void requestBreakdown(const logic::Explanation& e);
 
     std::optional<search::CandidateEvaluation> evaluation(const logic::CanonicalKey& key) const;
@@ -69,10 +73,14 @@ signals:
     void breakdownReady(const ltlens::logic::CanonicalKey& key,
                         std::shared_ptr<const ltlens::search::StateBreakdown> breakdown);
     void failed(const QString& message);
+    void jobRunning(int id);
+    void jobFinished(int id, const ltlens::search::CandidateEvaluation& e, bool cached);
+    void jobFailed(int id, const QString& message, bool cancelled);
 
 private:
     class PausableEvaluator;
     void joinDriver();
+    void stopWork();
     void runInDriver(const QString& kind, int total, std::function<void(std::stop_token)> work);
     template <typename Fn>
     void post(Fn&& fn);
@@ -92,6 +100,8 @@ private:
     std::atomic<bool> m_paused{false};
     std::shared_ptr<std::atomic<bool>> m_alive = std::make_shared<std::atomic<bool>>(true);
     int m_threads = 2;
+    int m_nextJob = 1;
+    std::map<int, exec::JobHandle<int>> m_jobs; // on-demand jobs not yet finished (GUI thread)
 };
 
 } // namespace ltlens::gui

@@ -4,6 +4,10 @@
 
 #include <algorithm>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace ltlens::exec {
 
 void JobContext::throwIfStopped() const
@@ -12,12 +16,20 @@ void JobContext::throwIfStopped() const
         throw Cancelled();
 }
 
-WorkerPool::WorkerPool(int threads)
+WorkerPool::WorkerPool(int threads, Priority priority)
 {
     const int count = std::max(1, threads);
     m_threads.reserve(static_cast<size_t>(count));
     for (int k = 0; k < count; ++k)
-        m_threads.emplace_back([this](std::stop_token st) { workerLoop(st); });
+        m_threads.emplace_back([this, priority](std::stop_token st) {
+            if (priority == Priority::Background) {
+                // Linux schedules threads as tasks, so this lowers only this worker. Failure
+                // leaves the normal priority, which is harmless.
+                [[maybe_unused]] const int ignored = setpriority(
+                    PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kBackgroundNice);
+            }
+            workerLoop(st);
+        });
 }
 
 WorkerPool::~WorkerPool()

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "util/errors.h"
+
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -12,8 +14,6 @@
 #include <type_traits>
 #include <vector>
 
-#include "util/errors.h"
-
 namespace ltlens::exec {
 
 // What a running job sees: its stop token (checked cooperatively) and a progress sink.
@@ -22,8 +22,7 @@ public:
     JobContext(std::stop_token stop, std::function<void(double)> progress)
         : m_stop(std::move(stop))
         , m_progress(std::move(progress))
-    {
-    }
+    {}
     bool stopRequested() const { return m_stop.stop_requested(); }
     const std::stop_token& stopToken() const { return m_stop; }
     // Throws ltlens::Cancelled when a stop was requested: call it at safe points.
@@ -48,8 +47,7 @@ public:
     JobHandle(std::shared_future<R> future, std::shared_ptr<std::stop_source> stop)
         : m_future(std::move(future))
         , m_stop(std::move(stop))
-    {
-    }
+    {}
     void cancel()
     {
         if (m_stop)
@@ -73,7 +71,12 @@ private:
 // start never run and report ltlens::Cancelled. The destructor cancels what is left and joins.
 class WorkerPool {
 public:
-    explicit WorkerPool(int threads);
+    // Background workers run at a lower scheduling priority (nice +10) so that an interactive
+    // thread, the GUI's, is served first on a busy machine. Results do not depend on it.
+    enum class Priority { Normal, Background };
+    static constexpr int kBackgroundNice = 10;
+
+    explicit WorkerPool(int threads, Priority priority = Priority::Normal);
     ~WorkerPool();
     WorkerPool(const WorkerPool&) = delete;
     WorkerPool& operator=(const WorkerPool&) = delete;

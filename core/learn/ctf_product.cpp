@@ -56,7 +56,8 @@ CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSe
         m_blueWin[static_cast<size_t>(b)] = model.blueWinProbability(b);
 }
 
-ArrivalLabels CtfProduct::label(const logic::Explanation& e, const automaton::RewardConfig& reward) const
+ArrivalLabels CtfProduct::label(const logic::Explanation& e,
+                                const automaton::RewardConfig& reward) const
 {
     const int S = stateCount();
     ArrivalLabels out;
@@ -68,8 +69,11 @@ ArrivalLabels CtfProduct::label(const logic::Explanation& e, const automaton::Re
         const double rhoG = logic::partRobustness(e, logic::Part::G, rho);
         const int q = automaton::Fspa::stepFromParts(automaton::Fspa::kPending, rhoF, rhoG);
         out.arrival[static_cast<size_t>(s)] =
-            q == automaton::Fspa::kGoal ? Arrival::Goal : (q == automaton::Fspa::kTrap ? Arrival::Trap : Arrival::Continue);
-        out.reward(s) = automaton::transitionReward(reward, automaton::Fspa::kPending, q, rhoF, rhoG);
+            q == automaton::Fspa::kGoal
+                ? Arrival::Goal
+                : (q == automaton::Fspa::kTrap ? Arrival::Trap : Arrival::Continue);
+        out.reward(s) =
+            automaton::transitionReward(reward, automaton::Fspa::kPending, q, rhoF, rhoG);
     }
     return out;
 }
@@ -77,16 +81,25 @@ ArrivalLabels CtfProduct::label(const logic::Explanation& e, const automaton::Re
 void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
                          Eigen::MatrixXd& q) const
 {
+    Workspace work;
+    qValues(labels, gamma, v, q, work);
+}
+
+void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                         Eigen::MatrixXd& q, Workspace& work) const
+{
     const int F = m_cells;
     const int FF = F * F;
     const int S = stateCount();
     // g(s'): what arriving in s' is worth.
-    Eigen::VectorXd g(S);
+    Eigen::VectorXd& g = work.arrivalValue;
+    g.resize(S);
     for (int s = 0; s < S; ++s)
         g(s) = labels.reward(s) +
                (labels.arrival[static_cast<size_t>(s)] == Arrival::Continue ? gamma * v(s) : 0.0);
     // h(b', r') for red alive after both moved: battles kill red (blue wins) or blue (worth 0).
-    Eigen::VectorXd h(FF);
+    Eigen::VectorXd& h = work.afterBattle;
+    h.resize(FF);
     for (int b = 0; b < F; ++b) {
         const double win = m_blueWin[static_cast<size_t>(b)];
         for (int r = 0; r < F; ++r) {
@@ -95,12 +108,14 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
         }
     }
     // H(b', r) = sum_r' P_red(r, r') h(b', r')
-    Eigen::VectorXd H(FF);
+    Eigen::VectorXd& H = work.afterRedMoves;
+    H.resize(FF);
     for (int b = 0; b < F; ++b) {
         const double* hb = h.data() + b * F;
         for (int r = 0; r < F; ++r) {
             double sum = 0.0;
-            for (int k = m_redStart[static_cast<size_t>(r)]; k < m_redStart[static_cast<size_t>(r) + 1]; ++k)
+            for (int k = m_redStart[static_cast<size_t>(r)];
+                 k < m_redStart[static_cast<size_t>(r) + 1]; ++k)
                 sum += m_redP[static_cast<size_t>(k)] * hb[m_redTo[static_cast<size_t>(k)]];
             H(b * F + r) = sum;
         }
@@ -125,44 +140,52 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
 namespace {
 
 // V = tau log mean exp(Q/tau) and log pi, vectorised over states.
-void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v, Eigen::MatrixXd* logPolicy)
+void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
+                Eigen::MatrixXd* logPolicy, CtfProduct::Workspace& work)
 {
     const Eigen::Index S = q.rows();
     // Column-wise max keeps the loop vectorised (q is column-major).
-    Eigen::ArrayXd m = q.col(0).array();
+    Eigen::ArrayXd& m = work.maxQ;
+    m = q.col(0).array();
     for (Eigen::Index a = 1; a < q.cols(); ++a)
         m = m.max(q.col(a).array());
-    Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(S);
+    Eigen::ArrayXd& sum = work.sumExp;
+    sum.setZero(S);
     for (Eigen::Index a = 0; a < q.cols(); ++a)
         sum += ((q.col(a).array() - m) / tau).exp();
-    const Eigen::ArrayXd lse = m + tau * sum.log();
-    v = (lse - tau * std::log(static_cast<double>(q.cols()))).matrix();
+    // lse = m + tau log(sum), kept in m.
+    m += tau * sum.log();
+    v.resize(S);
+    v.array() = m - tau * std::log(static_cast<double>(q.cols()));
     if (logPolicy) {
         logPolicy->resize(S, q.cols());
         for (Eigen::Index a = 0; a < q.cols(); ++a)
-            logPolicy->col(a) = ((q.col(a).array() - lse) / tau).matrix();
+            logPolicy->col(a) = ((q.col(a).array() - m) / tau).matrix();
     }
 }
 
 } // namespace
 
-SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config, std::stop_token stop) const
+SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config,
+                                 std::stop_token stop) const
 {
     SoftViSolution out;
     out.values = Eigen::VectorXd::Zero(stateCount());
     Eigen::MatrixXd q;
+    Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
-        qValues(labels, config.gamma, v, q);
-        softBackup(q, config.temperature, tv, nullptr);
+        qValues(labels, config.gamma, v, q, work);
+        softBackup(q, config.temperature, tv, nullptr, work);
     };
     out.stats = solveFixedPoint(out.values, T, config.solver, stop);
-    qValues(labels, config.gamma, out.values, q);
+    qValues(labels, config.gamma, out.values, q, work);
     Eigen::VectorXd unused;
-    softBackup(q, config.temperature, unused, &out.logPolicy);
+    softBackup(q, config.temperature, unused, &out.logPolicy, work);
     return out;
 }
 
-EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy) const
+EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels,
+                                      const Eigen::MatrixXd& logPolicy) const
 {
     const int F = m_cells;
     const int FF = F * F;
@@ -201,7 +224,8 @@ EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::
                 const double mass = moved(b * F + r);
                 if (mass == 0.0)
                     continue;
-                for (int k = m_redStart[static_cast<size_t>(r)]; k < m_redStart[static_cast<size_t>(r) + 1]; ++k) {
+                for (int k = m_redStart[static_cast<size_t>(r)];
+                     k < m_redStart[static_cast<size_t>(r) + 1]; ++k) {
                     const int nr = m_redTo[static_cast<size_t>(k)];
                     const double m = mass * m_redP[static_cast<size_t>(k)];
                     const int cell = b * F + nr;
@@ -246,8 +270,9 @@ TabularMdp CtfProduct::toTabular(const ArrivalLabels& labels) const
                 if (next == env::ctf::CtfModel::kBlueDead)
                     mdp.at(s, a).push_back({0, p, 0.0, true});
                 else
-                    mdp.at(s, a).push_back({next, p, labels.reward(next),
-                                            labels.arrival[static_cast<size_t>(next)] != Arrival::Continue});
+                    mdp.at(s, a).push_back(
+                        {next, p, labels.reward(next),
+                         labels.arrival[static_cast<size_t>(next)] != Arrival::Continue});
             }
         }
     return mdp;

@@ -8,7 +8,6 @@
 #include "soft_vi.h"
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <stop_token>
 #include <vector>
@@ -46,16 +45,35 @@ public:
     int cellCount() const { return m_cells; }
     int predicateCount() const { return m_predicateCount; }
     // Robustness of predicate i at state s (threshold - feature).
-    double robustness(int s, int i) const { return m_rho[static_cast<size_t>(s * m_predicateCount + i)]; }
-    const double* robustnessRow(int s) const { return &m_rho[static_cast<size_t>(s * m_predicateCount)]; }
+    double robustness(int s, int i) const
+    {
+        return m_rho[static_cast<size_t>(s * m_predicateCount + i)];
+    }
+    const double* robustnessRow(int s) const
+    {
+        return &m_rho[static_cast<size_t>(s * m_predicateCount)];
+    }
 
     ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward) const;
 
+    // Buffers of one solve, allocated once: vectors of this size come from mmap, and fresh
+    // pages on every sweep cost more than the sweep itself.
+    struct Workspace {
+        Eigen::VectorXd arrivalValue;  // g(s'), states
+        Eigen::VectorXd afterBattle;   // h(b', r'), cells^2
+        Eigen::VectorXd afterRedMoves; // H(b', r), cells^2
+        Eigen::ArrayXd maxQ, sumExp;   // states
+    };
+
     // One soft Bellman backup: Q (states x 5, column per action) from V.
-    void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v, Eigen::MatrixXd& q) const;
+    void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                 Eigen::MatrixXd& q) const;
+    void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                 Eigen::MatrixXd& q, Workspace& work) const;
 
     // Soft value iteration on the product; returns V and log pi.
-    SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config, std::stop_token stop = {}) const;
+    SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
+                         std::stop_token stop = {}) const;
 
     // Exact episode statistics of a policy (log-probabilities, states x 5) from the initial
     // distribution, over the model's horizon. Stops early once the remaining mass is negligible.
@@ -73,7 +91,7 @@ private:
     std::vector<int> m_redStart;
     std::vector<int> m_redTo;
     std::vector<double> m_redP;
-    std::vector<int> m_blueMove;       // cell * 5 + a
+    std::vector<int> m_blueMove;        // cell * 5 + a
     std::vector<std::uint8_t> m_battle; // blueCell * F + redCell
     std::vector<double> m_blueWin;      // per blue cell
 };

@@ -3,7 +3,7 @@
 #include "util/errors.h"
 
 #include <Eigen/Dense>
-#include <deque>
+#include <algorithm>
 
 namespace ltlens::learn {
 
@@ -17,9 +17,16 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
     ++stats.iterations;
     f = g - x;
     double residual = f.lpNorm<Eigen::Infinity>();
-    std::deque<Eigen::VectorXd> dF, dG; // differences of residuals and of images
-    Eigen::VectorXd xNext(n), gNext(n), fNext(n);
+    stats.residuals.push_back(residual);
     const int memory = std::max(0, config.andersonMemory);
+    // Differences of residuals and of images, oldest first, in ring buffers allocated once (a
+    // fresh vector per iteration would cost a page fault per 4 KiB).
+    Eigen::MatrixXd dF(n, memory), dG(n, memory);
+    int history = 0, newest = -1;
+    auto slot = [&](int i) {
+        return static_cast<Eigen::Index>((newest - history + 1 + i + memory) % memory);
+    };
+    Eigen::VectorXd xNext(n), gNext(n), fNext(n);
 
     while (residual > config.tolerance && stats.iterations < config.maxIterations) {
         if (stop.stop_requested())
@@ -27,15 +34,15 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
         bool accelerated = false;
         // An accelerated step may need a second application of T (the safeguard), so it is only
         // tried while that still fits in maxIterations.
-        if (memory > 0 && !dF.empty() && stats.iterations + 2 <= config.maxIterations) {
-            const auto m = static_cast<Eigen::Index>(dF.size());
+        if (memory > 0 && history > 0 && stats.iterations + 2 <= config.maxIterations) {
+            const auto m = static_cast<Eigen::Index>(history);
             Eigen::MatrixXd gram(m, m);
             Eigen::VectorXd rhs(m);
             for (Eigen::Index i = 0; i < m; ++i) {
-                rhs(i) = dF[static_cast<size_t>(i)].dot(f);
+                rhs(i) = dF.col(slot(static_cast<int>(i))).dot(f);
                 for (Eigen::Index j = 0; j <= i; ++j)
                     gram(i, j) = gram(j, i) =
-                        dF[static_cast<size_t>(i)].dot(dF[static_cast<size_t>(j)]);
+                        dF.col(slot(static_cast<int>(i))).dot(dF.col(slot(static_cast<int>(j))));
             }
             // A little Tikhonov regularisation keeps nearly collinear histories solvable.
             gram.diagonal().array() += 1e-12 * (gram.diagonal().maxCoeff() + 1e-300);
@@ -43,7 +50,7 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
             if (gamma.allFinite()) {
                 xNext = g;
                 for (Eigen::Index i = 0; i < m; ++i)
-                    xNext.noalias() -= gamma(i) * dG[static_cast<size_t>(i)];
+                    xNext.noalias() -= gamma(i) * dG.col(slot(static_cast<int>(i)));
                 accelerated = true;
             }
         }
@@ -53,24 +60,23 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
         ++stats.iterations;
         fNext = gNext - xNext;
         double nextResidual = fNext.lpNorm<Eigen::Infinity>();
+        stats.residuals.push_back(nextResidual);
         if (accelerated && !(nextResidual < residual)) {
             // Safeguard: fall back to the plain step from the current point.
             ++stats.restarts;
-            dF.clear();
-            dG.clear();
+            history = 0;
             xNext = g;
             T(xNext, gNext);
             ++stats.iterations;
             fNext = gNext - xNext;
             nextResidual = fNext.lpNorm<Eigen::Infinity>();
+            stats.residuals.push_back(nextResidual);
         }
         if (memory > 0) {
-            dF.push_back(fNext - f);
-            dG.push_back(gNext - g);
-            if (static_cast<int>(dF.size()) > memory) {
-                dF.pop_front();
-                dG.pop_front();
-            }
+            newest = (newest + 1) % memory;
+            dF.col(newest) = fNext - f;
+            dG.col(newest) = gNext - g;
+            history = std::min(history + 1, memory);
         }
         x.swap(xNext);
         g.swap(gNext);

@@ -1,9 +1,9 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <functional>
 #include <stop_token>
+#include <vector>
 
 namespace ltlens::learn {
 
@@ -18,6 +18,8 @@ struct FixedPointStats {
     double residual = 0; // sup-norm |T(x) - x| at the returned x
     bool converged = false;
     int restarts = 0; // safeguard restarts of the acceleration
+    // Residual after each application of T, in order: the solver's convergence curve.
+    std::vector<double> residuals;
 };
 
 using Operator = std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& tx)>;
@@ -27,7 +29,7 @@ using Operator = std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& t
 // history is cleared, so the iteration never does worse than plain iteration by more than one
 // extra application of T. On return x is the last T(x) computed. Throws ltlens::Cancelled when
 // `stop` is requested.
-FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T, const FixedPointConfig& config,
-                                std::stop_token stop = {});
+FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
+                                const FixedPointConfig& config, std::stop_token stop = {});
 
 } // namespace ltlens::learn

@@ -49,7 +49,8 @@ learn::SoftViConfig softViConfig(const LearnerConfig& config)
 }
 
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
-                                   const LearnerConfig& learner, const automaton::RewardConfig& reward,
+                                   const LearnerConfig& learner,
+                                   const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats)
 {
     const auto labels = product.label(spec, reward);
@@ -64,8 +65,10 @@ struct CtfEvaluator::Solved {
     learn::ArrivalLabels labels;
 };
 
-CtfEvaluator::CtfEvaluator(const Experiment& experiment, std::shared_ptr<const learn::CtfProduct> product,
-                           Eigen::MatrixXd targetLogPolicy, std::optional<logic::Explanation> targetSpec)
+CtfEvaluator::CtfEvaluator(const Experiment& experiment,
+                           std::shared_ptr<const learn::CtfProduct> product,
+                           Eigen::MatrixXd targetLogPolicy,
+                           std::optional<logic::Explanation> targetSpec)
     : m_evaluation(experiment.evaluation)
     , m_learner(softViConfig(experiment.learner))
     , m_reward(experiment.reward)
@@ -74,7 +77,8 @@ CtfEvaluator::CtfEvaluator(const Experiment& experiment, std::shared_ptr<const l
     , m_targetSpec(std::move(targetSpec))
     , m_names(experiment.predicates.names())
 {
-    if (m_targetLogPolicy.rows() != m_product->stateCount() || m_targetLogPolicy.cols() != env::ctf::kActionCount)
+    if (m_targetLogPolicy.rows() != m_product->stateCount() ||
+        m_targetLogPolicy.cols() != env::ctf::kActionCount)
         throw InputError("target policy: expected action distributions for " +
                          std::to_string(m_product->stateCount()) + " states x 5 actions");
     if (m_targetLogPolicy.array().isNaN().any())
@@ -106,7 +110,8 @@ std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) con
     return states;
 }
 
-CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e, std::stop_token stop) const
+CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
+                                                  std::stop_token stop) const
 {
     Solved out;
     out.labels = m_product->label(e, m_reward);
@@ -127,6 +132,8 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.solveSeconds = std::chrono::duration<double>(solvedAt - start).count();
     r.sweeps = solved.solution.stats.iterations;
     r.converged = solved.solution.stats.converged;
+    r.residuals.assign(solved.solution.stats.residuals.begin(),
+                       solved.solution.stats.residuals.end());
     const auto episode = m_product->episodeStats(solved.labels, solved.solution.logPolicy);
     r.expectedReturn = episode.expectedReturn;
     r.goalProbability = episode.goalProbability;
@@ -142,8 +149,9 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     double weightSum = 0.0, weighted = 0.0, entropy = 0.0;
     for (int s : states) {
         const double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
-        const double kl = m_evaluation.kl == KlDirection::CandidateTarget ? klOfRows(lc, m_targetLogPolicy, s)
-                                                                          : klOfRows(m_targetLogPolicy, lc, s);
+        const double kl = m_evaluation.kl == KlDirection::CandidateTarget
+                              ? klOfRows(lc, m_targetLogPolicy, s)
+                              : klOfRows(m_targetLogPolicy, lc, s);
         weightSum += w;
         weighted += w * kl;
         entropy += entropyOfRow(lc, s) / hMax;
@@ -170,8 +178,9 @@ StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_to
         const double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
         out.weight.push_back(w);
         weightSum += w;
-        out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget ? klOfRows(lc, m_targetLogPolicy, s)
-                                                                         : klOfRows(m_targetLogPolicy, lc, s));
+        out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget
+                             ? klOfRows(lc, m_targetLogPolicy, s)
+                             : klOfRows(m_targetLogPolicy, lc, s));
         std::vector<double> pt, pc;
         for (int a = 0; a < env::ctf::kActionCount; ++a) {
             pt.push_back(std::exp(m_targetLogPolicy(s, a)));

@@ -14,7 +14,7 @@ struct CandidateEvaluation {
     logic::CanonicalKey key;
     std::string spec; // canonical reference format
     double wkl = 0.0;
-    double utility = 0.0;  // -wkl
+    double utility = 0.0; // -wkl
     double expectedReturn = 0.0;
     double goalProbability = 0.0;
     double trapProbability = 0.0;
@@ -22,13 +22,16 @@ struct CandidateEvaluation {
     bool passedFilter = false; // expectedReturn > R_th
     double entropy = 0.0;      // candidate's mean normalised entropy over the evaluated states
     int evaluatedStates = 0;
-    int sweeps = 0;            // learner iterations (soft VI: Bellman applications)
+    int sweeps = 0; // learner iterations (soft VI: Bellman applications)
     bool converged = true;
     double seconds = 0.0;       // total; the phases below add up to about this
     double solveSeconds = 0.0;  // labels + learner
     double returnSeconds = 0.0; // exact episode statistics
     double klSeconds = 0.0;     // weights and KL over the evaluation states
     std::string learner;
+    // The learner's convergence curve when it reports one (soft VI: sup-norm Bellman residual
+    // after each sweep); shown by the GUI, not exported.
+    std::vector<float> residuals;
 };
 
 // Per-state numbers behind a wKL value, for the GUI and for exports.
@@ -47,8 +50,10 @@ class Evaluator {
 public:
     virtual ~Evaluator() = default;
     // `e` need not be canonical; the result carries the canonical form.
-    virtual CandidateEvaluation evaluate(const logic::Explanation& e, std::stop_token stop = {}) const = 0;
-    virtual StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const = 0;
+    virtual CandidateEvaluation evaluate(const logic::Explanation& e,
+                                         std::stop_token stop = {}) const = 0;
+    virtual StateBreakdown breakdown(const logic::Explanation& e,
+                                     std::stop_token stop = {}) const = 0;
     virtual const std::vector<std::string>& predicateNames() const = 0;
 };
 

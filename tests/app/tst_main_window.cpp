@@ -2,6 +2,9 @@
 #include "distribution_view.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
+#include "jobs_model.h"
+#include "jobs_panel.h"
+#include "latency_probe.h"
 #include "lattice_view.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
@@ -88,6 +91,16 @@ private slots:
         QVERIFY(evaluations.count() > 10);
         QVERIFY(steps.count() >= 2);
         QVERIFY(tree->nodeCount() > 10);
+        // Every computed evaluation of the run is a finished job with its convergence curve.
+        auto* jobs = w.findChild<widgets::JobsPanel*>();
+        QVERIFY(jobs);
+        const int computed = static_cast<int>(
+            std::count_if(evaluations.begin(), evaluations.end(),
+                          [](const QList<QVariant>& a) { return !a.at(2).toBool(); }));
+        QCOMPARE(jobs->model()->count(widgets::JobsModel::State::Done), computed);
+        QCOMPARE(jobs->model()->count(widgets::JobsModel::State::Running), 0);
+        QVERIFY(jobs->showCurveOf(0) ||
+                jobs->model()->at(0)->state == widgets::JobsModel::State::Cached);
         const auto ranked = controller->rankedEvaluations();
         QVERIFY(!ranked.empty());
         // The lattice coloured every evaluated node.
@@ -151,6 +164,54 @@ private slots:
         auto* results = other.findChild<widgets::ResultsTableModel*>();
         QCOMPARE(results->rowCount(), static_cast<int>(run.evaluations.size()));
         QCOMPARE(other.findChild<widgets::LatticeView*>()->nodeCount(), 1408);
+    }
+
+    // The window stays responsive while a search runs: the worst event-loop stall is printed and
+    // must stay under the 100 ms.
+    void responsiveWhileSearching()
+    {
+        gui::MainWindow w;
+        w.resize(1400, 900);
+        w.show();
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        gui::LatencyProbe probe(5);
+        probe.start();
+        w.controller()->startSearch(3, 11);
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 180000));
+        probe.stop();
+        qInfo("event-loop stall while searching: max %.1f ms, p99 %.1f ms over %d ticks",
+              probe.maxStallMs(), probe.quantileStallMs(0.99), probe.ticks());
+        QVERIFY(probe.ticks() > 50);
+        QVERIFY2(probe.maxStallMs() < 100.0,
+                 qPrintable(QString("stall of %1 ms").arg(probe.maxStallMs())));
+    }
+
+    // On-demand evaluations are jobs that can be cancelled one by one.
+    void onDemandJobsCanBeCancelled()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        auto* c = w.controller();
+        const auto& names = c->experiment().predicates;
+        QSignalSpy done(c, &gui::SearchController::jobFinished);
+        QSignalSpy failedJobs(c, &gui::SearchController::jobFailed);
+        // Three jobs on a pool of c->threads() workers: the last is still queued when cancelled.
+        std::vector<int> ids;
+        for (const char* spec : {"F(psi_ba_rf) & G(!psi_ba_ra)", "F(psi_ba_rf) & G(psi_ba_bt)",
+                                 "F(psi_ba_bt) & G(!psi_ra_bf)", "F(psi_ra_bf) & G(psi_ba_bt)"})
+            ids.push_back(c->evaluateSpec(logic::parseExplanation(spec, names)));
+        c->cancelJob(ids.back());
+        QVERIFY(waitFor([&] { return done.count() + failedJobs.count() == 4; }, 60000));
+        QCOMPARE(failedJobs.count(), 1);
+        QCOMPARE(failedJobs.front().at(0).toInt(), ids.back());
+        QVERIFY(failedJobs.front().at(2).toBool());
+        QVERIFY(!c->evaluation(
+            logic::canonicalKey(logic::parseExplanation("F(psi_ra_bf) & G(psi_ba_bt)", names))));
+        QVERIFY(c->evaluation(
+            logic::canonicalKey(logic::parseExplanation("F(psi_ba_rf) & G(psi_ba_bt)", names))));
     }
 
     void inspectorShowsParseErrorsInPlace()

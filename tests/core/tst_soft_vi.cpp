@@ -223,6 +223,10 @@ private slots:
         QVERIFY(stats.residual <= config.tolerance);
         QVERIFY(stats.iterations > 1);
         QVERIFY(stats.iterations <= config.maxIterations);
+        // The convergence curve has one residual per application of T and ends at the reported one.
+        QCOMPARE(static_cast<int>(stats.residuals.size()), stats.iterations);
+        QCOMPARE(stats.residuals.back(), stats.residual);
+        QVERIFY(stats.residuals.front() > stats.residuals.back());
         // The returned x is an image of T, so its own residual is at most gamma times the
         // reported one.
         Eigen::VectorXd tx;

@@ -2,11 +2,15 @@
 #include "exec/worker_pool.h"
 #include "util/errors.h"
 
-#include <QtTest>
-
 #include <atomic>
 #include <chrono>
 #include <random>
+
+#include <QtTest>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 using namespace ltlens::exec;
 using namespace std::chrono_literals;
@@ -48,6 +52,21 @@ private slots:
         auto b = pool.submit([](const JobContext&) { return std::string("done"); });
         QCOMPARE(a.get(), 42);
         QCOMPARE(b.get(), std::string("done"));
+    }
+
+    void backgroundWorkersRunAtLowerPriority()
+    {
+        auto niceOfThisThread = [] {
+            errno = 0;
+            return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+        };
+        const int mine = niceOfThisThread();
+        WorkerPool normal(1);
+        WorkerPool background(1, WorkerPool::Priority::Background);
+        QCOMPARE(normal.submit([&](const JobContext&) { return niceOfThisThread(); }).get(), mine);
+        QCOMPARE(background.submit([&](const JobContext&) { return niceOfThisThread(); }).get(),
+                 std::min(19, mine + WorkerPool::kBackgroundNice));
+        QCOMPARE(niceOfThisThread(), mine); // the caller's priority is untouched
     }
 
     void sameResultsForOneAndTwoThreads()
@@ -123,11 +142,12 @@ private slots:
         auto job = pool.submit([](const JobContext&) -> int { throw std::runtime_error("boom"); });
         QVERIFY_THROWS_EXCEPTION(std::runtime_error, job.get());
         std::vector<int> inputs{1, 2, 3};
-        QVERIFY_THROWS_EXCEPTION(std::runtime_error, parallelMap(pool, inputs, [](const int& v, const JobContext&) {
-            if (v == 2)
-                throw std::runtime_error("two");
-            return v;
-        }));
+        QVERIFY_THROWS_EXCEPTION(std::runtime_error,
+                                 parallelMap(pool, inputs, [](const int& v, const JobContext&) {
+                                     if (v == 2)
+                                         throw std::runtime_error("two");
+                                     return v;
+                                 }));
     }
 
     void progressIsReported()

@@ -1,0 +1,79 @@
+#pragma once
+
+#include "search/evaluation.h"
+
+#include <deque>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include <QAbstractTableModel>
+#include <QString>
+
+namespace ltlens::widgets {
+
+// The evaluations of this session as jobs: queued, running, done, cached, failed or cancelled.
+// Search jobs are identified by (start, spec); on-demand jobs by the id the controller gave them.
+// Old finished rows are dropped beyond a cap so a long exhaustive run stays cheap to show.
+class JobsModel : public QAbstractTableModel {
+    Q_OBJECT
+public:
+    enum class State { Queued, Running, Done, Cached, Failed, Cancelled };
+    enum Column { StateColumn, Kind, Start, Candidate, Milliseconds, Sweeps, ColumnCount };
+    enum Role { ProgressRole = Qt::UserRole + 1, StateRole, CancellableRole };
+
+    struct Job {
+        int id = 0;
+        bool onDemand = false; // queued by the user (cancellable one by one)
+        int start = -1;        // search start, -1 for on-demand work
+        QString spec;
+        State state = State::Queued;
+        double milliseconds = 0.0;
+        QString message; // why it failed
+        std::optional<search::CandidateEvaluation> evaluation;
+    };
+
+    explicit JobsModel(QObject* parent = nullptr);
+
+    void setMaxFinishedRows(int rows) { m_maxFinished = rows; }
+    // On-demand work the controller queued under `id`.
+    void addQueued(int id, const QString& spec);
+    void markRunning(int id);
+    // A search evaluation that began on a worker.
+    void searchStarted(int start, const QString& spec);
+    // Finishes the matching running row (search) or the on-demand row `id` (-1: none).
+    void finished(int id, int start, const search::CandidateEvaluation& e, bool cached);
+    void failed(int id, const QString& message);
+    void cancelled(int id);
+    // Every unfinished row becomes cancelled (the run was cancelled or finished).
+    void cancelUnfinished();
+    void clear();
+
+    const Job* at(int row) const;
+    int count(State state) const;
+
+    int rowCount(const QModelIndex& parent = {}) const override;
+    int columnCount(const QModelIndex& parent = {}) const override;
+    QVariant data(const QModelIndex& index, int role) const override;
+    QVariant headerData(int section, Qt::Orientation orientation, int role) const override;
+
+    static QString stateName(State state);
+
+private:
+    // The view shows the newest job first; jobs are stored oldest first so appends are cheap,
+    // and every job keeps its serial number (position since the last clear) while old rows are
+    // dropped from the front.
+    int rowOfSerial(long serial) const;
+    Job* jobOfSerial(long serial);
+    void changed(long serial);
+    long append(Job job);
+    void trim();
+
+    std::deque<Job> m_jobs;
+    long m_dropped = 0;                          // serial number of m_jobs.front()
+    std::unordered_map<int, long> m_byId;        // on-demand id -> serial
+    std::unordered_map<QString, long> m_running; // "start|spec" of running search jobs -> serial
+    int m_maxFinished = 2000;
+};
+
+} // namespace ltlens::widgets
