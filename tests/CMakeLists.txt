@@ -3,6 +3,7 @@ function(ltlens_add_qtest name)
     cmake_parse_arguments(T "GUI" "LABEL" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${T_SOURCES})
     target_link_libraries(${name} PRIVATE Qt6::Test ${T_LIBS})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE
         LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         LTLENS_CLI_PATH="$<TARGET_FILE:ltlens-cli>")
@@ -32,5 +33,8 @@ ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)
 ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp
     LIBS ltlens_widgets LABEL widgets)
+foreach(unit lattice_view search_tree)
+    ltlens_add_qtest(tst_${unit} SOURCES widgets/tst_${unit}.cpp LIBS ltlens_widgets LABEL widgets)
+endforeach()
 ltlens_add_qtest(tst_jobs_model SOURCES widgets/tst_jobs_model.cpp LIBS ltlens_widgets LABEL widgets)
 ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)

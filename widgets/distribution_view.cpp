@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <QHBoxLayout>
 #include <QVBoxLayout>
 #include <qcustomplot.h>
 
@@ -35,7 +36,7 @@ DistributionView::DistributionView(QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addWidget(m_plot);
-    m_plot->setMinimumHeight(140);
+    m_plot->setMinimumHeight(110);
     m_target = new QCPBars(m_plot->xAxis, m_plot->yAxis);
     m_candidate = new QCPBars(m_plot->xAxis, m_plot->yAxis);
     m_target->setName(tr("target"));
@@ -52,6 +53,8 @@ DistributionView::DistributionView(QWidget* parent)
     m_plot->yAxis->setRange(0, 1.05);
     m_plot->yAxis->setLabel(tr("probability"));
     m_plot->legend->setVisible(true);
+    // Top left sits over "stay" and "left", the actions least often taken on this board.
+    m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignLeft);
     m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
     m_plot->setInteractions(QCP::iSelectPlottables);
     setActionNames({"stay", "left", "down", "right", "up"});
@@ -113,7 +116,8 @@ StatePlots::StatePlots(QWidget* parent)
     , m_weights(new QCustomPlot(this))
     , m_contributions(new QCustomPlot(this))
 {
-    auto* layout = new QVBoxLayout(this);
+    // Side by side: the dock is wider than tall.
+    auto* layout = new QHBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addWidget(m_weights);
     layout->addWidget(m_contributions);
@@ -121,13 +125,14 @@ StatePlots::StatePlots(QWidget* parent)
     m_weights->xAxis->setLabel(tr("states, by weight"));
     m_weights->yAxis->setLabel(tr("weight w_i"));
     m_weights->graph(0)->setPen(QPen(QColor(70, 110, 200), 1.5));
+    m_weights->xAxis->ticker()->setTickCount(3);
     m_contributions->xAxis->setLabel(tr("log10 of w_i KL_i"));
     m_contributions->yAxis->setLabel(tr("states"));
     auto* bars = new QCPBars(m_contributions->xAxis, m_contributions->yAxis);
     bars->setBrush(QColor(235, 140, 40, 200));
     bars->setPen(QPen(QColor(170, 90, 20)));
     for (auto* p : {m_weights, m_contributions}) {
-        p->setMinimumHeight(100);
+        p->setMinimumHeight(80);
         p->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
         stylePlot(p);
     }

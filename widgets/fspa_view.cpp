@@ -33,19 +33,25 @@ void arrowHead(QPainter& p, QPointF tip, QPointF from)
 FspaView::FspaView(QWidget* parent)
     : QWidget(parent)
 {
-    setMinimumHeight(170);
+    setMinimumHeight(200);
 }
 
 void FspaView::setAutomaton(const logic::Explanation& e, std::vector<std::string> names)
 {
     m_fspa.emplace(e);
     m_names = std::move(names);
+    const auto& edges = m_fspa->edges();
+    setToolTip(tr("to goal: %1\nto trap: %2\nstay: %3")
+                   .arg(unicodeGuard(edges[0].guard, m_names),
+                        unicodeGuard(edges[1].guard, m_names),
+                        unicodeGuard(edges[2].guard, m_names)));
     update();
 }
 
 void FspaView::clear()
 {
     m_fspa.reset();
+    setToolTip({});
     update();
 }
 
@@ -60,38 +66,46 @@ void FspaView::paintEvent(QPaintEvent*)
         p.drawText(rect(), Qt::AlignCenter, tr("No candidate selected"));
         return;
     }
-    const double w = width(), h = height();
-    const double r = std::min(26.0, h / 7);
-    const QPointF pending(w * 0.18, h * 0.5), goal(w * 0.82, h * 0.25), trap(w * 0.82, h * 0.75);
+    // The diagram on top; the guards, too long to sit on the edges, listed underneath with the
+    // colour of their edge.
+    const QFontMetrics fm = p.fontMetrics();
+    const double line = fm.height() + 2;
+    const double w = width();
+    const double h = height() - 3 * line - 6;
+    const double r = std::min(24.0, h / 4.2);
+    const QPointF pending(w * 0.22, h * 0.55), goal(w * 0.78, h * 0.25), trap(w * 0.78, h * 0.8);
     const auto& edges = m_fspa->edges();
-    p.setFont(font());
-    auto edge = [&](QPointF a, QPointF b, const logic::Formula& guard, QColor colour, bool above) {
+    const QColor goalColour(40, 160, 80), trapColour(200, 60, 60);
+    auto edge = [&](QPointF a, QPointF b, QColor colour) {
         const QPointF d = b - a;
         const double len = std::hypot(d.x(), d.y());
         const QPointF u = d / len;
         const QPointF s = a + u * r, t = b - u * r;
-        p.setPen(QPen(colour, 1.6));
+        p.setPen(QPen(colour, 1.8));
         p.drawLine(s, t);
         p.setBrush(colour);
         arrowHead(p, t, s);
-        p.setPen(text);
-        const QString label = unicodeGuard(guard, m_names);
-        const QPointF mid = (s + t) / 2;
-        const QRectF box(mid.x() - w * 0.3, above ? mid.y() - 24 : mid.y() + 4, w * 0.6, 20);
-        p.drawText(box, Qt::AlignCenter,
-                   p.fontMetrics().elidedText(label, Qt::ElideRight, int(w * 0.6)));
     };
-    edge(pending, goal, edges[0].guard, QColor(40, 160, 80), true);
-    edge(pending, trap, edges[1].guard, QColor(200, 60, 60), false);
+    edge(pending, goal, goalColour);
+    edge(pending, trap, trapColour);
     // Self-loop on pending.
     p.setPen(QPen(text, 1.4));
     p.setBrush(Qt::NoBrush);
     const QRectF loop(pending.x() - r * 0.8, pending.y() - r * 2.3, r * 1.6, r * 1.6);
     p.drawArc(loop, -30 * 16, 240 * 16);
-    p.setPen(text);
-    p.drawText(QRectF(4, pending.y() - r * 2.3 - 22, w * 0.5, 20), Qt::AlignLeft | Qt::AlignVCenter,
-               p.fontMetrics().elidedText(unicodeGuard(edges[2].guard, m_names), Qt::ElideRight,
-                                          int(w * 0.5)));
+    auto guardLine = [&](int k, QColor colour, const QString& what, const logic::Formula& guard) {
+        const QRectF row(6, h + 4 + k * line, w - 12, line);
+        p.setPen(QPen(colour, 3));
+        p.drawLine(QPointF(row.left(), row.center().y()),
+                   QPointF(row.left() + 14, row.center().y()));
+        p.setPen(text);
+        const QString label = what + ": " + unicodeGuard(guard, m_names);
+        p.drawText(row.adjusted(20, 0, 0, 0), Qt::AlignLeft | Qt::AlignVCenter,
+                   fm.elidedText(label, Qt::ElideRight, int(row.width() - 20)));
+    };
+    guardLine(0, goalColour, tr("to goal"), edges[0].guard);
+    guardLine(1, trapColour, tr("to trap"), edges[1].guard);
+    guardLine(2, text, tr("stay"), edges[2].guard);
     auto state = [&](QPointF c, const QString& name, QColor fill, bool doubleRing) {
         p.setPen(QPen(text, 1.5));
         p.setBrush(fill);

@@ -75,7 +75,7 @@ JobsPanel::JobsPanel(QWidget* parent)
     m_table->setColumnWidth(JobsModel::Sweeps, 60);
     m_table->setWordWrap(false);
 
-    m_curve->setMinimumHeight(110);
+    m_curve->setMinimumSize(200, 110);
     m_curve->xAxis->setLabel(tr("sweep"));
     m_curve->yAxis->setLabel(tr("Bellman residual"));
     m_curve->yAxis->setScaleType(QCPAxis::stLogarithmic);
@@ -92,10 +92,12 @@ JobsPanel::JobsPanel(QWidget* parent)
     buttons->addWidget(m_cancelOne);
     buttons->addWidget(m_cancelAll);
 
-    auto* split = new QSplitter(Qt::Vertical, this);
+    // Side by side: the panel usually sits in the wide, low bottom dock.
+    auto* split = new QSplitter(Qt::Horizontal, this);
+    split->setObjectName("split.jobs");
     split->addWidget(m_table);
     split->addWidget(m_curve);
-    split->setStretchFactor(0, 3);
+    split->setStretchFactor(0, 2);
     split->setStretchFactor(1, 1);
 
     auto* layout = new QVBoxLayout(this);

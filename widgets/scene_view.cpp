@@ -38,7 +38,7 @@ QColor fillFor(const std::string& role, bool dark)
 SceneView::SceneView(QWidget* parent)
     : QWidget(parent)
 {
-    setMinimumSize(160, 160);
+    setMinimumSize(110, 110);
 }
 
 void SceneView::setScene(env::Scene scene)

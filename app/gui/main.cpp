@@ -8,6 +8,7 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileInfo>
 #include <QSettings>
@@ -67,20 +68,24 @@ int main(int argc, char** argv)
         "event loop's worst stall and quit");
     QCommandLineOption exhaustive(
         "exhaustive", "with --measure-latency: the exhaustive run instead of the search");
+    QCommandLineOption raise(
+        "raise", "bring a panel to the front: results, states, jobs, tree, inspector, experiment",
+        "PANEL");
     QCommandLineOption traceSlow("trace-slow",
                                  "report every event that takes longer than MS to handle", "MS");
     QCommandLineOption size("size", "window size WxH (default 1500x950)", "WxH");
-    parser.addOptions(
-        {screenshot, open, policy, select, search, dark, size, latency, exhaustive, traceSlow});
+    parser.addOptions({screenshot, open, policy, select, search, dark, size, latency, exhaustive,
+                       traceSlow, raise});
     parser.process(app);
     if (parser.isSet(traceSlow))
         app.thresholdMs = parser.value(traceSlow).toDouble();
 
     const bool shot = parser.isSet(screenshot);
-    if (shot) {
-        // Screenshots start from the default layout, not from this user's saved one.
-        QSettings().remove("window/state");
-        QSettings().remove("window/geometry");
+    if (shot || parser.isSet(latency)) {
+        // Screenshots start from the default layout and options, in settings of their own, so
+        // the user's saved layout, options and recent files stay as they are.
+        QApplication::setApplicationName("ltlens-screenshot");
+        QSettings().clear();
     }
     ltlens::gui::MainWindow window;
     if (parser.isSet(dark))
@@ -147,6 +152,13 @@ int main(int argc, char** argv)
                 return fail(QString::fromStdString(e.what()));
         }
         window.waitUntilIdle(5000);
+    }
+    if (parser.isSet(raise)) {
+        auto* dock = window.findChild<QDockWidget*>("dock." + parser.value(raise));
+        if (!dock)
+            return fail(QString("no panel '%1'").arg(parser.value(raise)));
+        dock->show();
+        dock->raise();
     }
     if (shot) {
         // Let queued breakdowns and repaints arrive.

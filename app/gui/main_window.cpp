@@ -39,6 +39,7 @@
 #include <QMimeData>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSortFilterProxyModel>
 #include <QSplitter>
@@ -97,6 +98,11 @@ QPalette darkPaletteValues()
     p.setColor(QPalette::ToolTipText, QColor(230, 230, 230));
     p.setColor(QPalette::PlaceholderText, QColor(150, 150, 150));
     p.setColor(QPalette::Mid, QColor(90, 90, 90));
+    // setColor above sets every group; disabled widgets must look disabled.
+    const QColor disabled(120, 120, 120);
+    for (auto role : {QPalette::WindowText, QPalette::Text, QPalette::ButtonText})
+        p.setColor(QPalette::Disabled, role, disabled);
+    p.setColor(QPalette::Disabled, QPalette::Highlight, QColor(70, 70, 72));
     return p;
 }
 
@@ -124,13 +130,15 @@ MainWindow::MainWindow(QWidget* parent)
     statusBar()->addPermanentWidget(m_progress);
     statusBar()->showMessage(tr("Open an experiment (Ctrl+O) or drop a file here."));
     resize(1500, 950);
-    m_defaultState = saveState();
+    m_defaultState = saveState(); // the arrangement; m_defaultSizes sets the sizes
     QSettings settings;
-    if (settings.contains("window/state")) {
+    m_restoredLayout = settings.contains("window/state");
+    if (m_restoredLayout) {
         restoreGeometry(settings.value("window/geometry").toByteArray());
         restoreState(settings.value("window/state").toByteArray());
     }
     setDarkPalette(settings.value("view/dark", false).toBool());
+    restoreViewOptions(settings);
     rebuildRecentMenu();
     auto* timer = new QTimer(this);
     connect(timer, &QTimer::timeout, this, &MainWindow::updateStatus);
@@ -169,9 +177,14 @@ void MainWindow::createDocks()
     m_tree = new widgets::SearchTreeView(this);
     auto* treeDock = addDock(tr("Search tree"), "dock.tree", m_tree, Qt::RightDockWidgetArea);
 
-    m_inspector = new widgets::InspectorWidget(this);
-    auto* inspectorDock =
-        addDock(tr("Candidate inspector"), "dock.inspector", m_inspector, Qt::RightDockWidgetArea);
+    // Scrollable, so that its content never forces the window taller than the screen.
+    auto* inspectorScroll = new QScrollArea(this);
+    inspectorScroll->setWidgetResizable(true);
+    inspectorScroll->setFrameShape(QFrame::NoFrame);
+    m_inspector = new widgets::InspectorWidget(inspectorScroll);
+    inspectorScroll->setWidget(m_inspector);
+    auto* inspectorDock = addDock(tr("Candidate inspector"), "dock.inspector", inspectorScroll,
+                                  Qt::RightDockWidgetArea);
 
     m_experimentPanel = new ExperimentPanel(this);
     auto* experimentDock =
@@ -179,6 +192,7 @@ void MainWindow::createDocks()
 
     // States and distributions.
     auto* statesBox = new QSplitter(Qt::Horizontal, this);
+    statesBox->setObjectName("split.states");
     m_states = new widgets::StatesTableModel(this);
     m_statesProxy = new widgets::StatesSortProxy(this);
     m_statesProxy->setSourceModel(m_states);
@@ -195,14 +209,16 @@ void MainWindow::createDocks()
     auto* right = new QWidget(statesBox);
     auto* rl = new QVBoxLayout(right);
     rl->setContentsMargins(0, 0, 0, 0);
-    auto* top = new QHBoxLayout;
+    // One row, each view the dock's full height: the selected state's distributions and
+    // board, then the weights and contributions over all states.
+    auto* row = new QHBoxLayout;
     m_distribution = new widgets::DistributionView(right);
     m_scene = new widgets::SceneView(right);
-    top->addWidget(m_distribution, 3);
-    top->addWidget(m_scene, 2);
-    rl->addLayout(top, 1);
     m_plots = new widgets::StatePlots(right);
-    rl->addWidget(m_plots, 1);
+    row->addWidget(m_distribution, 3);
+    row->addWidget(m_scene, 2);
+    row->addWidget(m_plots, 5);
+    rl->addLayout(row, 1);
     statesBox->addWidget(m_statesTable);
     statesBox->addWidget(right);
     statesBox->setStretchFactor(0, 2);
@@ -221,9 +237,11 @@ void MainWindow::createDocks()
     rb->setContentsMargins(2, 2, 2, 2);
     auto* filters = new QHBoxLayout;
     m_resultsFilter = new QLineEdit(resultsBox);
+    m_resultsFilter->setObjectName("filter.results");
     m_resultsFilter->setPlaceholderText(tr("Filter by formula text..."));
     m_resultsFilter->setClearButtonEnabled(true);
     m_verdictFilter = new QComboBox(resultsBox);
+    m_verdictFilter->setObjectName("filter.verdict");
     m_verdictFilter->addItems({tr("all candidates"), tr("passed the filter"), tr("filtered out")});
     filters->addWidget(m_resultsFilter, 1);
     filters->addWidget(m_verdictFilter);
@@ -277,9 +295,11 @@ void MainWindow::createDocks()
     tabifyDockWidget(statesDock, jobsDock);
     resultsDock->raise();
     splitDockWidget(treeDock, inspectorDock, Qt::Vertical);
-    resizeDocks({experimentDock, treeDock}, {290, 560}, Qt::Horizontal);
-    resizeDocks({treeDock, inspectorDock}, {330, 420}, Qt::Vertical);
-    resizeDocks({resultsDock}, {300}, Qt::Vertical);
+    m_defaultSizes = [this, experimentDock, treeDock, inspectorDock, resultsDock] {
+        resizeDocks({resultsDock}, {250}, Qt::Vertical);
+        resizeDocks({experimentDock, treeDock}, {290, 600}, Qt::Horizontal);
+        resizeDocks({treeDock, inspectorDock}, {270, 300}, Qt::Vertical);
+    };
 
     connect(m_lattice, &widgets::LatticeView::nodeSelected, this, &MainWindow::selectKey);
     connect(m_tree, &widgets::SearchTreeView::nodeSelected, this, &MainWindow::selectKey);
@@ -907,11 +927,27 @@ bool MainWindow::exportTable(const QString& file)
     }
 }
 
+void MainWindow::showEvent(QShowEvent* event)
+{
+    QMainWindow::showEvent(event);
+    if (m_shown)
+        return;
+    m_shown = true;
+    // Dock sizes only take once the window has its geometry; a saved layout keeps its own.
+    // The first layout passes after show still move the separators, so the sizes are set once
+    // the window has settled.
+    if (!m_restoredLayout)
+        QTimer::singleShot(150, this, [this] { m_defaultSizes(); });
+}
+
 void MainWindow::resetLayout()
 {
     restoreState(m_defaultState);
-    for (auto* dock : findChildren<QDockWidget*>())
+    for (auto* dock : findChildren<QDockWidget*>()) {
+        dock->setFloating(false);
         dock->show();
+    }
+    m_defaultSizes();
 }
 
 void MainWindow::setDarkPalette(bool dark)
@@ -978,12 +1014,47 @@ bool MainWindow::waitUntilIdle(int timeoutMs)
     return !m_loading && !m_controller->isBusy();
 }
 
+// View options beyond the dock layout: table filters and sort orders, splitter positions.
+void MainWindow::saveViewOptions(QSettings& settings) const
+{
+    settings.setValue("view/verdictFilter", m_verdictFilter->currentIndex());
+    settings.setValue("view/resultsFilter", m_resultsFilter->text());
+    const auto* results = m_resultsTable->horizontalHeader();
+    settings.setValue("view/resultsSort",
+                      QList<QVariant>{results->sortIndicatorSection(),
+                                      static_cast<int>(results->sortIndicatorOrder())});
+    const auto* states = m_statesTable->horizontalHeader();
+    settings.setValue("view/statesSort",
+                      QList<QVariant>{states->sortIndicatorSection(),
+                                      static_cast<int>(states->sortIndicatorOrder())});
+    for (const auto* split : findChildren<QSplitter*>())
+        if (!split->objectName().isEmpty())
+            settings.setValue("view/" + split->objectName(), split->saveState());
+}
+
+void MainWindow::restoreViewOptions(const QSettings& settings)
+{
+    m_verdictFilter->setCurrentIndex(settings.value("view/verdictFilter", 0).toInt());
+    m_resultsFilter->setText(settings.value("view/resultsFilter").toString());
+    auto sortOf = [&](const QString& key, QTableView* table) {
+        const auto v = settings.value(key).toList();
+        if (v.size() == 2)
+            table->sortByColumn(v[0].toInt(), static_cast<Qt::SortOrder>(v[1].toInt()));
+    };
+    sortOf("view/resultsSort", m_resultsTable);
+    sortOf("view/statesSort", m_statesTable);
+    for (auto* split : findChildren<QSplitter*>())
+        if (!split->objectName().isEmpty() && settings.contains("view/" + split->objectName()))
+            split->restoreState(settings.value("view/" + split->objectName()).toByteArray());
+}
+
 void MainWindow::closeEvent(QCloseEvent* event)
 {
     m_controller->cancel();
     QSettings settings;
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
+    saveViewOptions(settings);
     QMainWindow::closeEvent(event);
 }
 

@@ -19,6 +19,7 @@ class QLabel;
 class QLineEdit;
 class QMenu;
 class QProgressBar;
+class QSettings;
 class QSortFilterProxyModel;
 class QTableView;
 class QTextBrowser;
@@ -71,6 +72,7 @@ public:
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    void showEvent(QShowEvent* event) override;
     void dragEnterEvent(QDragEnterEvent* event) override;
     void dropEvent(QDropEvent* event) override;
 
@@ -95,6 +97,8 @@ private:
     void rebuildRecentMenu();
     void openAny(const QString& path);
     void setRunning(bool running);
+    void saveViewOptions(QSettings& settings) const;
+    void restoreViewOptions(const QSettings& settings);
     // Queues a view update for the next batch (see connectController).
     void defer(std::function<void()> update);
     void flushDeferred();
@@ -128,6 +132,9 @@ private:
     QTimer* m_flushTimer = nullptr;
     std::vector<std::function<void()>> m_deferred;
     QByteArray m_defaultState;
+    std::function<void()> m_defaultSizes;
+    bool m_restoredLayout = false;
+    bool m_shown = false;
     QElapsedTimer m_runClock;
     int m_runTotal = 0;
     int m_runDone = 0;

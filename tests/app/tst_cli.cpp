@@ -1,23 +1,16 @@
 // Runs the real ltlens-cli binary and checks its output and exit codes.
-#include <QProcess>
+#include "support/run_cli.h"
+
 #include <QTemporaryDir>
 #include <QtTest>
 
 namespace {
 
-struct Result {
-    int code;
-    QString out;
-    QString err;
-};
+using Result = ltlens::testing::CliResult;
 
 Result run(const QStringList& args)
 {
-    QProcess p;
-    p.start(LTLENS_CLI_PATH, args);
-    if (!p.waitForFinished(120000))
-        return {-1, {}, "timeout"};
-    return {p.exitCode(), QString::fromUtf8(p.readAllStandardOutput()), QString::fromUtf8(p.readAllStandardError())};
+    return ltlens::testing::runCli(args);
 }
 
 QString valueOf(const QString& out, const QString& key)
@@ -51,13 +44,20 @@ private slots:
         QTest::addColumn<QStringList>("args");
         QTest::addColumn<QString>("strings");
         QTest::addColumn<QString>("classes");
-        QTest::newRow("clauses") << QStringList{"--predicates", "a,b,c,d", "--clauses"} << "5248" << "1408";
-        QTest::newRow("clauses unused") << QStringList{"--predicates", "a,b,c,d", "--clauses", "--unused"} << "6448"
-                                        << "1840";
-        QTest::newRow("no clauses") << QStringList{"--predicates", "a,b,c,d", "--no-clauses"} << "640" << "640";
-        QTest::newRow("N=3") << QStringList{"--predicates", "a,b,c", "--no-clauses"} << "96" << "96";
-        QTest::newRow("experiment") << QStringList{kExperiment} << "5248" << "1408";
-        QTest::newRow("experiment no clauses") << QStringList{kExperiment, "--no-clauses"} << "640" << "640";
+        QTest::newRow("clauses") << QStringList{"--predicates", "a,b,c,d", "--clauses"} << "5248"
+                                 << "1408";
+        QTest::newRow("clauses unused")
+            << QStringList{"--predicates", "a,b,c,d", "--clauses", "--unused"} << "6448"
+            << "1840";
+        QTest::newRow("no clauses")
+            << QStringList{"--predicates", "a,b,c,d", "--no-clauses"} << "640"
+            << "640";
+        QTest::newRow("N=3") << QStringList{"--predicates", "a,b,c", "--no-clauses"} << "96"
+                             << "96";
+        QTest::newRow("experiment") << QStringList{kExperiment} << "5248"
+                                    << "1408";
+        QTest::newRow("experiment no clauses") << QStringList{kExperiment, "--no-clauses"} << "640"
+                                               << "640";
     }
 
     void spaceCounts()
@@ -91,7 +91,8 @@ private slots:
         };
         QString first;
         for (const auto& s : specs) {
-            const auto r = run({"canon", s, "--predicates", "psi_ba_ra,psi_ba_rf,psi_ba_bt,psi_ra_bf"});
+            const auto r =
+                run({"canon", s, "--predicates", "psi_ba_ra,psi_ba_rf,psi_ba_bt,psi_ra_bf"});
             QCOMPARE(r.code, 0);
             QCOMPARE(r.out.count('\n'), 1);
             if (first.isEmpty())
@@ -105,7 +106,8 @@ private slots:
     {
         const auto r = run({"canon", "F(a) & G(!b)", "--format", "latex"});
         QCOMPARE(r.code, 0);
-        QCOMPARE(r.out.trimmed(), QString("\\mathcal{F}(\\mathit{a}) \\wedge \\mathcal{G}(\\neg \\mathit{b})"));
+        QCOMPARE(r.out.trimmed(),
+                 QString("\\mathcal{F}(\\mathit{a}) \\wedge \\mathcal{G}(\\neg \\mathit{b})"));
         QCOMPARE(run({"canon", "F(a) & G(!b)", "--format", "english"}).out.trimmed(),
                  QString("Eventually, a holds. Globally, b does not hold."));
     }
@@ -116,11 +118,16 @@ private slots:
         QTest::addColumn<QString>("fragment");
         QTest::newRow("parse error") << QStringList{"canon", "F(a & ) & G(b)"} << "column 7";
         QTest::newRow("unknown predicate")
-            << QStringList{"canon", "F(a) & G(z)", "--predicates", "a,b"} << "unknown predicate 'z'";
-        QTest::newRow("missing experiment") << QStringList{"space", "/nonexistent.json"} << "cannot open";
-        QTest::newRow("no source") << QStringList{"space"} << "give an experiment file or --predicates";
-        QTest::newRow("bad names") << QStringList{"space", "--predicates", "a,,b"} << "empty predicate name";
-        QTest::newRow("too few") << QStringList{"space", "--predicates", "a"} << "at least 2 predicates";
+            << QStringList{"canon", "F(a) & G(z)", "--predicates", "a,b"}
+            << "unknown predicate 'z'";
+        QTest::newRow("missing experiment")
+            << QStringList{"space", "/nonexistent.json"} << "cannot open";
+        QTest::newRow("no source")
+            << QStringList{"space"} << "give an experiment file or --predicates";
+        QTest::newRow("bad names")
+            << QStringList{"space", "--predicates", "a,,b"} << "empty predicate name";
+        QTest::newRow("too few") << QStringList{"space", "--predicates", "a"}
+                                 << "at least 2 predicates";
         QTest::newRow("unknown command") << QStringList{"frobnicate"} << "ltlens-cli";
         QTest::newRow("unknown option") << QStringList{"space", "--bogus"} << "--bogus";
     }

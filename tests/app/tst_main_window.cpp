@@ -15,11 +15,15 @@
 #include "states_table_model.h"
 #include "store/run_result.h"
 
+#include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QHeaderView>
 #include <QLabel>
+#include <QLineEdit>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QSplitter>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -245,16 +249,29 @@ private slots:
 
     void layoutRoundTrips()
     {
-        QByteArray saved;
         QStringList hidden;
+        QString floating;
+        QByteArray statesSplit;
         {
             gui::MainWindow w;
             w.show();
             auto docks = w.findChildren<QDockWidget*>();
-            QVERIFY(docks.size() >= 5);
+            QCOMPARE(docks.size(), 6);
             docks[1]->hide();
             docks[2]->setFloating(true);
+            floating = docks[2]->objectName();
             w.setDarkPalette(true);
+            // View options: filters, sort orders, splitters.
+            w.findChild<QComboBox*>("filter.verdict")->setCurrentIndex(2);
+            w.findChild<QLineEdit*>("filter.results")->setText("psi_ba_rf");
+            auto tables = w.findChildren<QTableView*>();
+            for (auto* t : tables)
+                if (t->isSortingEnabled())
+                    t->sortByColumn(2, Qt::DescendingOrder);
+            auto* split = w.findChild<QSplitter*>("split.states");
+            QVERIFY(split);
+            split->setSizes({100, 700});
+            statesSplit = split->saveState();
             w.close();
             hidden << docks[1]->objectName();
         }
@@ -262,6 +279,15 @@ private slots:
         again.show();
         QCoreApplication::processEvents();
         QVERIFY(again.darkPalette());
+        QVERIFY(again.findChild<QDockWidget*>(floating)->isFloating());
+        QCOMPARE(again.findChild<QComboBox*>("filter.verdict")->currentIndex(), 2);
+        QCOMPARE(again.findChild<QLineEdit*>("filter.results")->text(), QString("psi_ba_rf"));
+        for (auto* t : again.findChildren<QTableView*>())
+            if (t->isSortingEnabled()) {
+                QCOMPARE(t->horizontalHeader()->sortIndicatorSection(), 2);
+                QCOMPARE(t->horizontalHeader()->sortIndicatorOrder(), Qt::DescendingOrder);
+            }
+        QCOMPARE(again.findChild<QSplitter*>("split.states")->saveState(), statesSplit);
         for (auto* dock : again.findChildren<QDockWidget*>())
             if (hidden.contains(dock->objectName()))
                 QVERIFY(dock->isHidden());
@@ -269,6 +295,8 @@ private slots:
         for (auto* dock : again.findChildren<QDockWidget*>())
             QVERIFY(!dock->isHidden());
         again.setDarkPalette(false);
+        again.findChild<QComboBox*>("filter.verdict")->setCurrentIndex(0);
+        again.findChild<QLineEdit*>("filter.results")->clear();
         again.close();
     }
 

@@ -7,11 +7,11 @@
 
 #include "experiment/experiment.h"
 #include "logic/parser.h"
+#include "support/run_cli.h"
 
 #include <nlohmann/json.hpp>
 
 #include <QFile>
-#include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -25,24 +25,11 @@ const char* const kTarget =
 const QStringList kOutputs{"results.json", "evaluations.csv", "searches.csv", "table.md",
                            "table.tex"};
 
-struct Result {
-    int code;
-    QString out;
-    QString err;
-};
+using Result = ltlens::testing::CliResult;
 
 Result run(const QStringList& args)
 {
-    QProcess p;
-    p.start(LTLENS_CLI_PATH, args);
-    if (!p.waitForFinished(120000)) {
-        p.kill();
-        p.waitForFinished();
-        return {-1, {}, "timeout"};
-    }
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2,
-            QString::fromUtf8(p.readAllStandardOutput()),
-            QString::fromUtf8(p.readAllStandardError())};
+    return ltlens::testing::runCli(args);
 }
 
 json experimentJson()
@@ -208,6 +195,18 @@ private slots:
                            "--out",  m_dir.filePath("x5"), "--quiet"}
             << QStringList{garbage + ":", "not a TorchScript policy file"};
 
+        const QString fourActions = m_dir.filePath("four_actions.pt");
+        writePolicy(fourActions, 5, 4, "torch.zeros([obs.size(0), 4])");
+        QTest::newRow("policy action count")
+            << QStringList{"evaluate", m_experiment, "--policy", fourActions, "--spec", kTarget}
+            << QStringList{fourActions + ":", "action_dim 4"};
+
+        const QString nan = m_dir.filePath("nan.pt");
+        writePolicy(nan, 5, 5, "torch.full([obs.size(0), 5], float('nan'))");
+        QTest::newRow("policy outputs NaN")
+            << QStringList{"evaluate", m_experiment, "--policy", nan, "--spec", kTarget}
+            << QStringList{nan + ":", "NaN"};
+
         QTest::newRow("missing policy")
             << QStringList{"evaluate", m_experiment, "--policy", m_dir.filePath("none.pt"),
                            "--spec",   kTarget}
@@ -244,16 +243,20 @@ private:
     // A well-formed capture-the-flag policy file for observations of size 7.
     static void writeWidePolicy(const QString& path)
     {
-        torch::jit::Module m("WidePolicy");
+        writePolicy(path, 7, 5, "torch.zeros([obs.size(0), 5])");
+    }
+
+    // A capture-the-flag policy file whose forward returns `logits` (TorchScript).
+    static void writePolicy(const QString& path, std::int64_t obsDim, std::int64_t actionDim,
+                            const std::string& logits)
+    {
+        torch::jit::Module m("TestPolicy");
         m.register_attribute("ltlens_env", c10::StringType::get(), std::string("ctf"));
-        m.register_attribute("obs_dim", c10::IntType::get(), std::int64_t(7));
+        m.register_attribute("obs_dim", c10::IntType::get(), obsDim);
         m.register_attribute("action_kind", c10::StringType::get(), std::string("discrete"));
-        m.register_attribute("action_dim", c10::IntType::get(), std::int64_t(5));
+        m.register_attribute("action_dim", c10::IntType::get(), actionDim);
         m.register_attribute("squash", c10::BoolType::get(), false);
-        m.define(R"(
-def forward(self, obs: Tensor) -> Tensor:
-    return torch.zeros([obs.size(0), 5])
-)");
+        m.define("def forward(self, obs: Tensor) -> Tensor:\n    return " + logits + "\n");
         m.save(path.toStdString());
     }
 
