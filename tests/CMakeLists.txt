@@ -38,3 +38,7 @@ foreach(unit lattice_view search_tree)
 endforeach()
 ltlens_add_qtest(tst_jobs_model SOURCES widgets/tst_jobs_model.cpp LIBS ltlens_widgets LABEL widgets)
 ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)
+target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FILE:ltlens>")
+add_dependencies(tst_main_window ltlens)
+# Its responsiveness check measures the event loop: no other test competes for the cores.
+set_tests_properties(tst_main_window PROPERTIES RUN_SERIAL TRUE)

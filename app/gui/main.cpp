@@ -38,10 +38,26 @@ public:
     }
 };
 
+// Screenshots and latency runs need no screen: without a display they render offscreen.
+void useOffscreenWhenHeadless(int argc, char** argv)
+{
+    if (qEnvironmentVariableIsSet("QT_QPA_PLATFORM") || qEnvironmentVariableIsSet("DISPLAY") ||
+        qEnvironmentVariableIsSet("WAYLAND_DISPLAY"))
+        return;
+    for (int k = 1; k < argc; ++k) {
+        const QByteArray arg(argv[k]);
+        if (arg.startsWith("--screenshot") || arg == "--measure-latency") {
+            qputenv("QT_QPA_PLATFORM", "offscreen");
+            return;
+        }
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv)
 {
+    useOffscreenWhenHeadless(argc, argv);
     TracingApplication app(argc, argv);
     QApplication::setApplicationName("ltlens");
     QApplication::setOrganizationName("ltlens");

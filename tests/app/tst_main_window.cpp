@@ -21,6 +21,7 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QProcess>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
@@ -298,6 +299,43 @@ private slots:
         again.findChild<QComboBox*>("filter.verdict")->setCurrentIndex(0);
         again.findChild<QLineEdit*>("filter.results")->clear();
         again.close();
+    }
+
+    // `ltlens --screenshot` renders the window to a PNG of the requested size, with the selection
+    // made; a bad selection exits 2 with one line; the user's settings are left alone.
+    void screenshotCommand()
+    {
+        QTemporaryDir dir;
+        // The GUI's own settings, in a private config folder: a screenshot must not change them.
+        const QString userSettings = dir.filePath("config/ltlens/ltlens.conf");
+        {
+            QSettings user(userSettings, QSettings::IniFormat);
+            user.setValue("view/dark", true);
+            user.setValue("view/marker", 42);
+            user.setValue("window/state", QByteArray("saved layout"));
+        }
+        QProcess p;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert("XDG_CONFIG_HOME", dir.filePath("config"));
+        env.insert("QT_QPA_PLATFORM", "offscreen");
+        p.setProcessEnvironment(env);
+        p.start(LTLENS_GUI_PATH, {kExperiment, "--select", "F(psi_ba_rf) & G(!psi_ba_ra)", "--size",
+                                  "900x600", "--screenshot", dir.filePath("shot.png")});
+        QVERIFY(p.waitForFinished(120000));
+        QCOMPARE(p.exitCode(), 0);
+        const QImage shot(dir.filePath("shot.png"));
+        QCOMPARE(shot.size(), QSize(900, 600));
+        p.start(LTLENS_GUI_PATH, {kExperiment, "--select", "F(psi_nope) & G(psi_ba_ra)",
+                                  "--screenshot", dir.filePath("bad.png")});
+        QVERIFY(p.waitForFinished(120000));
+        QCOMPARE(p.exitCode(), 2);
+        const QString err = QString::fromUtf8(p.readAllStandardError());
+        QVERIFY2(err.contains("ltlens: ") && err.contains("unknown predicate"), qPrintable(err));
+        QVERIFY(!QFile::exists(dir.filePath("bad.png")));
+        QSettings user(userSettings, QSettings::IniFormat);
+        QCOMPARE(user.value("view/marker").toInt(), 42);
+        QCOMPARE(user.value("view/dark").toBool(), true);
+        QCOMPARE(user.value("window/state").toByteArray(), QByteArray("saved layout"));
     }
 
     void badFileKeepsTheSession()
