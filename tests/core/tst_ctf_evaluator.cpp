@@ -1,0 +1,71 @@
+// The evaluator on the paper's experiment: the solver's default tolerance is tight enough that
+// no ranking moves when it is tightened by three orders of magnitude.
+#include "experiment/experiment.h"
+#include "logic/parser.h"
+#include "logic/space.h"
+#include "search/ctf_evaluator.h"
+#include "search/ctf_setup.h"
+
+#include <cmath>
+
+#include <QtTest>
+
+using namespace ltlens;
+
+namespace {
+
+const char* const kPaperExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
+const char* const kTargetSpec = "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)";
+
+} // namespace
+
+class TestCtfEvaluator : public QObject {
+    Q_OBJECT
+private slots:
+    void rankingsDoNotMoveWithATighterTolerance()
+    {
+        const Experiment loose = loadExperiment(kPaperExperiment);
+        const Experiment tight = loadExperiment(kPaperExperiment, {"learner.tolerance=1e-13"});
+        QCOMPARE(loose.learner.tolerance, 1e-10);
+        const auto a = search::prepareCtf(loose);
+        const auto b = search::prepareCtf(tight);
+        const logic::ExplanationSpace space(loose.spaceOptions(), loose.predicates.names());
+
+        // Every 32nd class and the target, near the top and far from it.
+        std::vector<logic::Explanation> sample;
+        for (size_t k = 0; k < space.classes().size(); k += 32)
+            sample.push_back(space.classes()[k].canonical);
+        sample.push_back(logic::parseExplanation(kTargetSpec, loose.predicates));
+        std::vector<double> wa, wb;
+        int looseSweeps = 0, tightSweeps = 0;
+        for (const auto& e : sample) {
+            const auto ra = a.evaluator->evaluate(e);
+            const auto rb = b.evaluator->evaluate(e);
+            QVERIFY(ra.converged && rb.converged);
+            QCOMPARE(ra.passedFilter, rb.passedFilter);
+            looseSweeps += ra.sweeps;
+            tightSweeps += rb.sweeps;
+            wa.push_back(ra.wkl);
+            wb.push_back(rb.wkl);
+            QVERIFY2(std::abs(ra.wkl - rb.wkl) <= 1e-6 * std::max(1e-12, rb.wkl),
+                     qPrintable(QString("%1: %2 vs %3")
+                                    .arg(QString::fromStdString(ra.spec))
+                                    .arg(ra.wkl)
+                                    .arg(rb.wkl)));
+        }
+        QVERIFY(tightSweeps > looseSweeps); // the tighter solve did more work
+        // Every pair that the tight solve tells apart by more than 1e-6 keeps its order.
+        for (size_t i = 0; i < wb.size(); ++i)
+            for (size_t j = i + 1; j < wb.size(); ++j)
+                if (std::abs(wb[i] - wb[j]) > 1e-6 * std::max(wb[i], wb[j]))
+                    QCOMPARE(wa[i] < wa[j], wb[i] < wb[j]);
+        // And the target is the best of the sample under both.
+        QCOMPARE(std::min_element(wa.begin(), wa.end()) - wa.begin(),
+                 static_cast<long>(wa.size() - 1));
+        QCOMPARE(std::min_element(wb.begin(), wb.end()) - wb.begin(),
+                 static_cast<long>(wb.size() - 1));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCtfEvaluator)
+#include "tst_ctf_evaluator.moc"
