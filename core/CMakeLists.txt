@@ -20,10 +20,17 @@ add_library(ltlens_core STATIC
     learn/fixed_point.cpp
     learn/soft_vi.cpp
     learn/ctf_product.cpp
+    learn/rl/gae.cpp
+    learn/rl/ctf_task.cpp
+    learn/rl/soft_vi_learner.cpp
+    learn/rl/torch_nets.cpp
+    learn/rl/ppo.cpp
+    learn/rl/sac.cpp
     search/ctf_evaluator.cpp
     search/local_search.cpp
     search/search_runner.cpp
     search/ctf_setup.cpp
+    search/ctf_training.cpp
     policy/torchscript_policy.cpp
     store/exporters.cpp
     store/results_reader.cpp

@@ -17,7 +17,7 @@ function(ltlens_add_qtest name)
 endfunction()
 
 foreach(unit explanation space parser printers fspa worker_pool experiment map ctf_model soft_vi
-        ctf_product ctf_evaluator search exporters)
+        ctf_product ctf_evaluator search exporters learners)
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
 
@@ -28,6 +28,11 @@ ltlens_add_qtest(tst_policy_file SOURCES core/tst_policy_file.cpp LIBS ltlens_co
 ltlens_add_qtest(tst_ctf_search SOURCES integration/tst_ctf_search.cpp LIBS ltlens_core torch
     LABEL integration)
 add_dependencies(tst_ctf_search ltlens-cli)
+
+# Scripts policies with Debian's python3-torch and loads them in ltlens.
+ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIBS ltlens_core
+    LABEL integration)
+add_dependencies(tst_python_policy ltlens-cli)
 
 ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)

@@ -3,12 +3,30 @@
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run_common.h"
+#include "search/ctf_training.h"
 #include "util/errors.h"
 
 #include <chrono>
+#include <fstream>
 #include <iostream>
 
 namespace ltlens::cli {
+
+namespace {
+
+void writeCurve(const std::string& file, const learn::TrainStats& stats)
+{
+    std::ofstream out(file);
+    if (!out)
+        throw InputError(file + ": cannot write the learning curve");
+    out << "steps,episodes,mean_return,mean_length,policy_loss,value_loss,entropy,extra\n";
+    for (const auto& p : stats.curve)
+        out << p.steps << ',' << p.episodes << ',' << p.meanEpisodeReturn << ','
+            << p.meanEpisodeLength << ',' << p.policyLoss << ',' << p.valueLoss << ',' << p.entropy
+            << ',' << p.extra << '\n';
+}
+
+} // namespace
 
 Command addTrainTargetCommand(CLI::App& app)
 {
@@ -16,19 +34,24 @@ Command addTrainTargetCommand(CLI::App& app)
         RunOptions run;
         std::string spec;
         std::string out;
-        std::string learner = "soft-vi";
-        long long seed = 0;
+        std::string learner;
+        std::string curve;
+        long long seed = -1;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand("train-target", "Train a target policy for a spec and write it as a policy file");
     addRunOptions(cmd, o->run);
     cmd->add_option("--spec", o->spec, "the formula the target optimises")->required();
     cmd->add_option("--out", o->out, "policy file to write (.pt)")->required();
-    cmd->add_option("--learner", o->learner, "learner (soft-vi)");
-    cmd->add_option("--seed", o->seed, "seed (soft-vi is exact and ignores it)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--learner", o->learner, "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
+    cmd->add_option("--seed", o->seed, "seed of RL learners (default: learner.seed; soft-vi is exact)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--curve", o->curve, "write the learning curve as CSV");
     return {cmd, [o]() {
-        if (o->learner != "soft-vi")
-            throw InputError("--learner: unknown learner '" + o->learner + "' (known: soft-vi)");
+        if (!o->learner.empty())
+            o->run.settings.push_back("learner.type=\"" + o->learner + "\"");
+        if (o->seed >= 0)
+            o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
         const Experiment ex = loadWithSettings(o->run);
         logic::Explanation spec;
         try {
@@ -39,18 +62,40 @@ Command addTrainTargetCommand(CLI::App& app)
         if (!spec.isValid())
             throw InputError("--spec: each part needs at least one predicate");
         const auto start = std::chrono::steady_clock::now();
-        const env::ctf::CtfModel model(env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
-        const learn::CtfProduct product(model, ex.predicates);
-        learn::FixedPointStats stats;
-        const auto logPolicy = search::trainTabularPolicy(product, spec, ex.learner, ex.reward, &stats);
-        const auto labels = product.label(spec, ex.reward);
-        const auto episode = product.episodeStats(labels, logPolicy);
+        auto model = std::make_shared<env::ctf::CtfModel>(env::ctf::Map::load(ex.environment.map),
+                                                         search::ctfRules(ex.environment));
+        auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+        const bool rl = ex.learner.type != "soft-vi";
+        learn::ProgressCallback progress;
+        if (rl && !o->run.quiet)
+            progress = [](const learn::TrainProgress& p) {
+                std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes " << p.episodes
+                          << "  mean return " << p.meanEpisodeReturn << "  length " << p.meanEpisodeLength
+                          << "  entropy " << p.entropy << std::endl;
+            };
+        const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward, ex.learner.seed, {}, progress);
+        const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
         const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
-        policy::saveCtfTablePolicy(o->out, model, logPolicy, canonical);
+        if (trained.trained.network)
+            trained.trained.network->save(o->out, canonical);
+        else
+            policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
+        if (!o->curve.empty())
+            writeCurve(o->curve, trained.trained.stats);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::cout << "trained " << canonical << " with soft-vi (gamma " << ex.learner.gamma << ", temperature "
-                  << ex.learner.temperature << "): " << stats.iterations << " sweeps, residual " << stats.residual
-                  << "\nexpected return " << episode.expectedReturn << ", P(goal) " << episode.goalProbability
+        const auto& st = trained.trained.stats;
+        std::cout << "trained " << canonical << " with " << ex.learner.type;
+        if (rl)
+            std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps << " environment steps, "
+                      << st.updates << " updates in " << st.seconds << " s ("
+                      << static_cast<long long>(st.envSteps / std::max(st.seconds, 1e-9))
+                      << " steps/s; environment " << st.envSeconds << " s, forward " << st.forwardSeconds
+                      << " s, update " << st.updateSeconds << " s)";
+        else
+            std::cout << " (gamma " << ex.learner.gamma << ", temperature " << ex.learner.temperature
+                      << "): " << st.updates << " sweeps, residual "
+                      << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
+        std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) " << episode.goalProbability
                   << ", P(trap) " << episode.trapProbability << ", mean length " << episode.meanLength << "\nwrote "
                   << o->out << " in " << seconds << " s\n";
         return 0;

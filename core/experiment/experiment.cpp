@@ -139,14 +139,109 @@ private:
     std::set<std::string> m_seen;
 };
 
+std::vector<int> readLayers(ObjectReader& r, const std::string& field, std::vector<int> fallback)
+{
+    const json* v = r.find(field);
+    if (!v)
+        return fallback;
+    if (!v->is_array() || v->empty())
+        r.fail("expected a non-empty array of layer sizes, e.g. [64, 64]", field);
+    std::vector<int> out;
+    for (const auto& x : *v) {
+        if (!x.is_number_integer() || x.get<std::int64_t>() < 1 || x.get<std::int64_t>() > 4096)
+            r.fail("layer sizes must be integers in [1, 4096]", field);
+        out.push_back(x.get<int>());
+    }
+    return out;
+}
+
+learn::PpoConfig readPpo(const json& object, const std::string& path, const std::string& file,
+                         learn::PpoConfig c)
+{
+    ObjectReader r(object, path, file);
+    c.steps = r.integer("steps", c.steps);
+    r.requireRange("steps", static_cast<double>(c.steps), 1, 1e10);
+    c.envs = static_cast<int>(r.integer("envs", c.envs));
+    r.requireRange("envs", c.envs, 1, 1024);
+    c.rolloutSteps = static_cast<int>(r.integer("rollout_steps", c.rolloutSteps));
+    r.requireRange("rollout_steps", c.rolloutSteps, 1, 100000);
+    c.minibatch = static_cast<int>(r.integer("minibatch", c.minibatch));
+    r.requireRange("minibatch", c.minibatch, 1, 10'000'000);
+    c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
+    r.requireRange("epochs", c.epochs, 1, 1000);
+    c.learningRate = r.number("learning_rate", c.learningRate);
+    r.requireRange("learning_rate", c.learningRate, 0.0, 1.0, true);
+    c.clip = r.number("clip", c.clip);
+    r.requireRange("clip", c.clip, 0.0, 1.0, true);
+    c.gaeLambda = r.number("gae_lambda", c.gaeLambda);
+    r.requireRange("gae_lambda", c.gaeLambda, 0.0, 1.0);
+    c.entropyCoef = r.number("entropy_coef", c.entropyCoef);
+    r.requireRange("entropy_coef", c.entropyCoef, 0.0, 100.0);
+    c.valueCoef = r.number("value_coef", c.valueCoef);
+    r.requireRange("value_coef", c.valueCoef, 0.0, 100.0);
+    c.maxGradNorm = r.number("max_grad_norm", c.maxGradNorm);
+    r.requireRange("max_grad_norm", c.maxGradNorm, 0.0, 1e6, true);
+    c.hidden = readLayers(r, "hidden", c.hidden);
+    c.activation = r.string("activation", c.activation);
+    if (c.activation != "tanh" && c.activation != "relu")
+        r.fail("unknown activation '" + c.activation + "' (known: tanh, relu)", "activation");
+    c.logStdInit = r.number("log_std_init", c.logStdInit);
+    r.requireRange("log_std_init", c.logStdInit, -20.0, 2.0);
+    c.stateDependentStd = r.boolean("state_dependent_std", c.stateDependentStd);
+    c.normalizeObservations = r.boolean("normalize_observations", c.normalizeObservations);
+    c.normalizeAdvantages = r.boolean("normalize_advantages", c.normalizeAdvantages);
+    c.replicates = static_cast<int>(r.integer("replicates", c.replicates));
+    r.requireRange("replicates", c.replicates, 1, 100);
+    r.rejectUnknown();
+    return c;
+}
+
+learn::SacConfig readSac(const json& object, const std::string& path, const std::string& file,
+                         learn::SacConfig c)
+{
+    ObjectReader r(object, path, file);
+    c.steps = r.integer("steps", c.steps);
+    r.requireRange("steps", static_cast<double>(c.steps), 1, 1e10);
+    c.bufferSize = r.integer("buffer_size", c.bufferSize);
+    r.requireRange("buffer_size", static_cast<double>(c.bufferSize), 1, 1e8);
+    c.batch = static_cast<int>(r.integer("batch", c.batch));
+    r.requireRange("batch", c.batch, 1, 1'000'000);
+    c.learningStarts = static_cast<int>(r.integer("learning_starts", c.learningStarts));
+    r.requireRange("learning_starts", c.learningStarts, 0, 100'000'000);
+    c.learningRate = r.number("learning_rate", c.learningRate);
+    r.requireRange("learning_rate", c.learningRate, 0.0, 1.0, true);
+    c.tau = r.number("tau", c.tau);
+    r.requireRange("tau", c.tau, 0.0, 1.0, true);
+    c.trainFrequency = static_cast<int>(r.integer("train_frequency", c.trainFrequency));
+    r.requireRange("train_frequency", c.trainFrequency, 1, 1'000'000);
+    c.gradientSteps = static_cast<int>(r.integer("gradient_steps", c.gradientSteps));
+    r.requireRange("gradient_steps", c.gradientSteps, 0, 1000);
+    c.hidden = readLayers(r, "hidden", c.hidden);
+    c.her = r.boolean("her", c.her);
+    c.herSampledGoals = static_cast<int>(r.integer("her_sampled_goals", c.herSampledGoals));
+    r.requireRange("her_sampled_goals", c.herSampledGoals, 1, 100);
+    c.initialAlpha = r.number("initial_alpha", c.initialAlpha);
+    r.requireRange("initial_alpha", c.initialAlpha, 0.0, 1e6, true);
+    c.replicates = static_cast<int>(r.integer("replicates", c.replicates));
+    r.requireRange("replicates", c.replicates, 1, 100);
+    r.rejectUnknown();
+    return c;
+}
+
 LearnerConfig readLearner(const json& object, const std::string& path, const std::string& file,
                           const LearnerConfig& defaults)
 {
     ObjectReader r(object, path, file);
     LearnerConfig c = defaults;
     c.type = r.string("type", c.type);
-    if (c.type != "soft-vi")
-        r.fail("unknown learner '" + c.type + "' (known: soft-vi)", "type");
+    if (c.type != "soft-vi" && c.type != "ppo" && c.type != "sac")
+        r.fail("unknown learner '" + c.type + "' (known: soft-vi, ppo, sac)", "type");
+    c.calibrateTemperature = r.boolean("calibrate_temperature", c.calibrateTemperature);
+    if (const json* v = r.find("ppo"))
+        c.ppo = readPpo(*v, r.qualified("ppo"), file, c.ppo);
+    if (const json* v = r.find("sac"))
+        c.sac = readSac(*v, r.qualified("sac"), file, c.sac);
+    c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(c.seed)));
     c.gamma = r.number("gamma", c.gamma);
     r.requireRange("gamma", c.gamma, 0.0, 1.0, false, true);
     c.temperature = r.number("temperature", c.temperature);
@@ -218,6 +313,8 @@ std::string toString(EvaluationStates s)
         return "candidate-non-trap";
     case EvaluationStates::BothNonTrap:
         return "both-non-trap";
+    case EvaluationStates::TargetVisits:
+        return "target-visits";
     }
     return "all";
 }
@@ -363,8 +460,11 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             ex.evaluation.states = EvaluationStates::CandidateNonTrap;
         else if (states == "both-non-trap")
             ex.evaluation.states = EvaluationStates::BothNonTrap;
+        else if (states == "target-visits")
+            ex.evaluation.states = EvaluationStates::TargetVisits;
         else
-            r.fail("unknown state set '" + states + "' (known: all, candidate-non-trap, both-non-trap)",
+            r.fail("unknown state set '" + states +
+                       "' (known: all, candidate-non-trap, both-non-trap, target-visits)",
                    "states");
         ex.evaluation.episodes = static_cast<int>(r.integer("episodes", ex.evaluation.episodes));
         r.requireRange("episodes", ex.evaluation.episodes, 1, 10'000'000);
@@ -415,10 +515,61 @@ Experiment loadExperiment(const std::filesystem::path& file, const std::vector<s
 
 namespace {
 
+json ppoJson(const learn::PpoConfig& c)
+{
+    return {{"steps", c.steps},
+            {"envs", c.envs},
+            {"rollout_steps", c.rolloutSteps},
+            {"minibatch", c.minibatch},
+            {"epochs", c.epochs},
+            {"learning_rate", c.learningRate},
+            {"clip", c.clip},
+            {"gae_lambda", c.gaeLambda},
+            {"entropy_coef", c.entropyCoef},
+            {"value_coef", c.valueCoef},
+            {"max_grad_norm", c.maxGradNorm},
+            {"hidden", c.hidden},
+            {"activation", c.activation},
+            {"log_std_init", c.logStdInit},
+            {"state_dependent_std", c.stateDependentStd},
+            {"normalize_observations", c.normalizeObservations},
+            {"normalize_advantages", c.normalizeAdvantages},
+            {"replicates", c.replicates}};
+}
+
+json sacJson(const learn::SacConfig& c)
+{
+    return {{"steps", c.steps},
+            {"buffer_size", c.bufferSize},
+            {"batch", c.batch},
+            {"learning_starts", c.learningStarts},
+            {"learning_rate", c.learningRate},
+            {"tau", c.tau},
+            {"train_frequency", c.trainFrequency},
+            {"gradient_steps", c.gradientSteps},
+            {"hidden", c.hidden},
+            {"her", c.her},
+            {"her_sampled_goals", c.herSampledGoals},
+            {"initial_alpha", c.initialAlpha},
+            {"replicates", c.replicates}};
+}
+
 json learnerJson(const LearnerConfig& l)
 {
-    return {{"type", l.type},           {"gamma", l.gamma},          {"temperature", l.temperature},
-            {"tolerance", l.tolerance}, {"max_sweeps", l.maxSweeps}, {"anderson_memory", l.andersonMemory}};
+    json out = {{"type", l.type},
+                {"gamma", l.gamma},
+                {"temperature", l.temperature},
+                {"tolerance", l.tolerance},
+                {"max_sweeps", l.maxSweeps},
+                {"anderson_memory", l.andersonMemory},
+                {"calibrate_temperature", l.calibrateTemperature},
+                {"seed", l.seed}};
+    // Only the settings of the learner in use, so that results files stay readable.
+    if (l.type == "ppo")
+        out["ppo"] = ppoJson(l.ppo);
+    if (l.type == "sac")
+        out["sac"] = sacJson(l.sac);
+    return out;
 }
 
 std::string relativeTo(const std::filesystem::path& file, const std::filesystem::path& p)

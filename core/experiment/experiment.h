@@ -1,6 +1,7 @@
 #pragma once
 
 #include "automaton/reward.h"
+#include "learn/rl/rl_config.h"
 #include "logic/explanation.h"
 #include "logic/predicate.h"
 
@@ -31,6 +32,12 @@ struct LearnerConfig {
     double tolerance = 1e-10;    // sup-norm change of the values, relative to the reward scale
     int maxSweeps = 20000;
     int andersonMemory = 5;      // 0 disables the acceleration
+    // Soft VI for candidates: pick each candidate's temperature so that its mean normalised
+    // entropy on the evaluation states matches the target's (docs/learners.md).
+    bool calibrateTemperature = false;
+    learn::PpoConfig ppo; // type "ppo"
+    learn::SacConfig sac; // type "sac"
+    std::uint64_t seed = 1; // RL learners: the seed of target training (candidates derive theirs)
 };
 
 struct TargetConfig {
@@ -40,7 +47,9 @@ struct TargetConfig {
 };
 
 enum class KlDirection { CandidateTarget, TargetCandidate };
-enum class EvaluationStates { All, CandidateNonTrap, BothNonTrap };
+// TargetVisits: the states the target visits, each weighted by its expected visits (the exact
+// counterpart of the paper's states sampled from target rollouts).
+enum class EvaluationStates { All, CandidateNonTrap, BothNonTrap, TargetVisits };
 
 struct EvaluationConfig {
     KlDirection kl = KlDirection::CandidateTarget;

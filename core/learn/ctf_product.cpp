@@ -167,10 +167,11 @@ void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
 } // namespace
 
 SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config,
-                                 std::stop_token stop) const
+                                 std::stop_token stop, const Eigen::VectorXd* initial) const
 {
     SoftViSolution out;
-    out.values = Eigen::VectorXd::Zero(stateCount());
+    out.values = initial && initial->size() == stateCount() ? *initial
+                                                              : Eigen::VectorXd::Zero(stateCount());
     Eigen::MatrixXd q;
     Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
@@ -184,8 +185,16 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
     return out;
 }
 
+ArrivalLabels CtfProduct::gameLabels() const
+{
+    ArrivalLabels out;
+    out.arrival.assign(static_cast<size_t>(stateCount()), Arrival::Continue);
+    out.reward = Eigen::VectorXd::Zero(stateCount());
+    return out;
+}
+
 EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels,
-                                      const Eigen::MatrixXd& logPolicy) const
+                                      const Eigen::MatrixXd& logPolicy, Eigen::VectorXd* visits) const
 {
     const int F = m_cells;
     const int FF = F * F;
@@ -197,10 +206,14 @@ EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels,
     EpisodeStats stats;
     Eigen::VectorXd moved(S), arrived(S);
     const int horizon = m_model.rules().maxSteps;
+    if (visits)
+        visits->setZero(S);
     for (int t = 0; t < horizon; ++t) {
         const double alive = d.sum();
         if (alive < 1e-13)
             break;
+        if (visits)
+            *visits += d;
         stats.meanLength += alive;
         // Blue moves (scatter); red stays put in this intermediate array.
         moved.setZero();

@@ -72,12 +72,17 @@ public:
                  Eigen::MatrixXd& q, Workspace& work) const;
 
     // Soft value iteration on the product; returns V and log pi.
+    // `initial` (optional) warm-starts the values.
     SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
-                         std::stop_token stop = {}) const;
+                         std::stop_token stop = {}, const Eigen::VectorXd* initial = nullptr) const;
 
     // Exact episode statistics of a policy (log-probabilities, states x 5) from the initial
     // distribution, over the model's horizon. Stops early once the remaining mass is negligible.
-    EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy) const;
+    // visits (optional): expected number of visits of each state before the episode ends.
+    EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
+                              Eigen::VectorXd* visits = nullptr) const;
+    // Labels of the bare game: no automaton, only blue's death or the horizon ends an episode.
+    ArrivalLabels gameLabels() const;
 
     // The same product as an explicit TabularMdp (for tests and cross-checks; slow).
     TabularMdp toTabular(const ArrivalLabels& labels) const;

@@ -11,6 +11,10 @@ namespace ltlens::env::ctf {
 class CtfModel;
 }
 
+namespace torch::jit {
+struct Module;
+}
+
 namespace ltlens::policy {
 
 enum class ActionKind { Discrete, Gaussian };
@@ -24,9 +28,16 @@ struct PolicyInfo {
     int actionDim = 0;   // discrete: number of actions; gaussian: dimensions
     bool squash = false;
     std::optional<std::string> spec;
+    std::string learner; // ltlens_learner when ltlens trained it ("ppo", "sac"), else empty
 };
 
 using ObservationBatch = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Gaussian policies: per observation and action dimension, before any tanh squashing.
+struct GaussianBatch {
+    Eigen::MatrixXd mean;
+    Eigen::MatrixXd logStd;
+};
 
 // A TorchScript policy (`torch.jit.save` format): forward(obs [B, obs_dim]) returns logits
 // [B, n] (discrete) or (mean, log_std) (Gaussian). Loading validates the attributes; every
@@ -46,6 +57,16 @@ public:
     // chunks with one batched forward each. InputError when the output has the wrong shape or
     // contains NaN.
     Eigen::MatrixXd logProbabilities(const ObservationBatch& obs) const;
+    // Gaussian policies: mean and log-std [B, d], in chunks like logProbabilities.
+    GaussianBatch gaussian(const ObservationBatch& obs) const;
+    // Writes the module as `torch.jit.save` would (InputError naming the file on failure).
+    void save(const std::filesystem::path& file) const;
+    // The same, with the spec attribute set to `spec` (the policy in memory is unchanged).
+    void save(const std::filesystem::path& file, const std::string& spec) const;
+
+    // A module built in memory (by a learner), validated like a loaded file; `name` stands for
+    // the file name in messages. Defined in torchscript_policy.cpp; callers include torch.
+    static TorchScriptPolicy fromModule(const torch::jit::Module& module, const std::string& name);
 
 private:
     TorchScriptPolicy();

@@ -55,17 +55,37 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
     const std::string file = path.string();
     if (!std::ifstream(path).good())
         fail(file, "cannot open the policy file");
-    TorchScriptPolicy p;
     // One intra-op thread per job: parallelism comes from jobs side by side.
     at::set_num_threads(1);
+    torch::jit::Module module;
     try {
-        p.m_impl->module = torch::jit::load(file);
+        module = torch::jit::load(file);
     } catch (const c10::Error& e) {
         std::string what = e.what_without_backtrace();
         if (auto nl = what.find('\n'); nl != std::string::npos)
             what = what.substr(0, nl);
         fail(file, "not a TorchScript policy file (" + what + ")");
     }
+    return fromModule(module, file);
+}
+
+void TorchScriptPolicy::save(const std::filesystem::path& file, const std::string& spec) const
+{
+    auto copy = m_impl->module.clone();
+    copy.setattr("spec", spec);
+    try {
+        copy.save(file.string());
+    } catch (const c10::Error& e) {
+        throw InputError(file.string() + ": cannot write the policy file (" +
+                         e.what_without_backtrace() + ")");
+    }
+}
+
+TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module,
+                                                const std::string& file)
+{
+    TorchScriptPolicy p;
+    p.m_impl->module = module;
     p.m_impl->module.eval();
     auto& info = p.m_impl->info;
     info.file = file;
@@ -95,6 +115,8 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
             fail(file, "action_kind is '" + k + "'; expected 'discrete' or 'gaussian'");
         if (m.hasattr("spec") && m.attr("spec").isString() && !m.attr("spec").toStringRef().empty())
             info.spec = m.attr("spec").toStringRef();
+        if (m.hasattr("ltlens_learner") && m.attr("ltlens_learner").isString())
+            info.learner = m.attr("ltlens_learner").toStringRef();
         if (info.obsDim <= 0 || info.actionDim <= 0)
             fail(file, "obs_dim and action_dim must be positive");
     } catch (const c10::Error& e) {
@@ -104,6 +126,16 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
     if (!m.find_method("forward"))
         fail(file, "policy module has no forward method");
     return p;
+}
+
+void TorchScriptPolicy::save(const std::filesystem::path& file) const
+{
+    try {
+        m_impl->module.save(file.string());
+    } catch (const c10::Error& e) {
+        throw InputError(file.string() + ": cannot write the policy file (" +
+                         e.what_without_backtrace() + ")");
+    }
 }
 
 void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionKind kind,
@@ -124,6 +156,61 @@ void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionK
                          env + "' has " + std::to_string(actionDim));
 }
 
+namespace {
+
+c10::IValue runForward(torch::jit::Module& module, const std::string& file,
+                       const torch::Tensor& input)
+{
+    try {
+        return module.forward({input});
+    } catch (const c10::Error& e) {
+        std::string what = e.what_without_backtrace();
+        if (auto nl = what.find('\n'); nl != std::string::npos)
+            what = what.substr(0, nl);
+        fail(file, "forward failed (" + what + ")");
+    } catch (const std::exception& e) {
+        // Errors raised while the interpreter runs (torch::jit::JITException) carry a
+        // TorchScript traceback; the last line is the error itself.
+        std::string what = e.what();
+        while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
+            what.pop_back();
+        if (auto nl = what.rfind('\n'); nl != std::string::npos)
+            what = what.substr(nl + 1);
+        fail(file, "forward failed (" + what + ")");
+    }
+}
+
+void requireShape2(const torch::Tensor& t, const std::string& file, const char* what,
+                   Eigen::Index rows, int cols)
+{
+    if (t.dim() != 2 || t.size(0) != rows || t.size(1) != cols)
+        fail(file, std::string("forward returned ") + what + " of shape " + c10::str(t.sizes()) +
+                       ", expected [" + std::to_string(rows) + ", " + std::to_string(cols) + "]");
+}
+
+// Copies a [n, d] tensor into rows first.. of `out`; returns how many rows hold NaN.
+Eigen::Index copyRows(const torch::Tensor& t, Eigen::MatrixXd& out, Eigen::Index first)
+{
+    const auto d = t.to(torch::kFloat64).contiguous();
+    const double* data = d.data_ptr<double>();
+    const Eigen::Index n = d.size(0), cols = d.size(1);
+    Eigen::Index nanRows = 0;
+    for (Eigen::Index r = 0; r < n; ++r) {
+        bool bad = false;
+        for (Eigen::Index a = 0; a < cols; ++a) {
+            const double v = data[r * cols + a];
+            bad = bad || std::isnan(v);
+            out(first + r, a) = v;
+        }
+        nanRows += bad ? 1 : 0;
+    }
+    return nanRows;
+}
+
+constexpr Eigen::Index kChunk = 4096;
+
+} // namespace
+
 Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs) const
 {
     const auto& info = m_impl->info;
@@ -132,56 +219,57 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
     if (obs.cols() != info.obsDim)
         fail(info.file, "observations have " + std::to_string(obs.cols()) +
                             " columns, the policy expects " + std::to_string(info.obsDim));
-    torch::NoGradGuard noGrad;
+    torch::InferenceMode inference;
     const Eigen::Index rows = obs.rows();
     Eigen::MatrixXd out(rows, info.actionDim);
-    constexpr Eigen::Index kChunk = 4096;
     Eigen::Index nanRows = 0;
     for (Eigen::Index first = 0; first < rows; first += kChunk) {
         const Eigen::Index n = std::min(kChunk, rows - first);
         auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()),
                                       {n, obs.cols()}, torch::kFloat32);
-        torch::Tensor logits;
-        try {
-            auto result = m_impl->module.forward({input});
-            if (!result.isTensor())
-                fail(info.file, "forward must return a tensor of logits for a discrete policy");
-            logits = result.toTensor();
-        } catch (const InputError&) {
-            throw;
-        } catch (const c10::Error& e) {
-            std::string what = e.what_without_backtrace();
-            if (auto nl = what.find('\n'); nl != std::string::npos)
-                what = what.substr(0, nl);
-            fail(info.file, "forward failed (" + what + ")");
-        } catch (const std::exception& e) {
-            // Errors raised while the interpreter runs (torch::jit::JITException) carry a
-            // TorchScript traceback; the last line is the error itself.
-            std::string what = e.what();
-            while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
-                what.pop_back();
-            if (auto nl = what.rfind('\n'); nl != std::string::npos)
-                what = what.substr(nl + 1);
-            fail(info.file, "forward failed (" + what + ")");
-        }
-        if (logits.dim() != 2 || logits.size(0) != n || logits.size(1) != info.actionDim)
-            fail(info.file, "forward returned shape " + c10::str(logits.sizes()) + ", expected [" +
-                                std::to_string(n) + ", " + std::to_string(info.actionDim) + "]");
-        auto lp = torch::log_softmax(logits.to(torch::kFloat64), 1).contiguous();
-        const double* data = lp.data_ptr<double>();
-        for (Eigen::Index r = 0; r < n; ++r) {
-            bool bad = false;
-            for (Eigen::Index a = 0; a < info.actionDim; ++a) {
-                const double v = data[r * info.actionDim + a];
-                bad = bad || std::isnan(v);
-                out(first + r, a) = v;
-            }
-            nanRows += bad ? 1 : 0;
-        }
+        const auto result = runForward(m_impl->module, info.file, input);
+        if (!result.isTensor())
+            fail(info.file, "forward must return a tensor of logits for a discrete policy");
+        const auto logits = result.toTensor();
+        requireShape2(logits, info.file, "logits", n, info.actionDim);
+        nanRows += copyRows(torch::log_softmax(logits.to(torch::kFloat64), 1), out, first);
     }
     if (nanRows > 0)
         fail(info.file, "the policy returned NaN for " + std::to_string(nanRows) + " of " +
                             std::to_string(rows) + " observations");
+    return out;
+}
+
+GaussianBatch TorchScriptPolicy::gaussian(const ObservationBatch& obs) const
+{
+    const auto& info = m_impl->info;
+    if (info.actionKind != ActionKind::Gaussian)
+        fail(info.file, "mean and log-std need a Gaussian policy");
+    if (obs.cols() != info.obsDim)
+        fail(info.file, "observations have " + std::to_string(obs.cols()) +
+                            " columns, the policy expects " + std::to_string(info.obsDim));
+    torch::InferenceMode inference;
+    const Eigen::Index rows = obs.rows();
+    GaussianBatch out{Eigen::MatrixXd(rows, info.actionDim), Eigen::MatrixXd(rows, info.actionDim)};
+    Eigen::Index nanRows = 0;
+    for (Eigen::Index first = 0; first < rows; first += kChunk) {
+        const Eigen::Index n = std::min(kChunk, rows - first);
+        auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()),
+                                      {n, obs.cols()}, torch::kFloat32);
+        const auto result = runForward(m_impl->module, info.file, input);
+        if (!result.isTuple() || result.toTupleRef().elements().size() != 2 ||
+            !result.toTupleRef().elements()[0].isTensor() ||
+            !result.toTupleRef().elements()[1].isTensor())
+            fail(info.file, "forward must return a tuple (mean, log_std) for a Gaussian policy");
+        const auto mean = result.toTupleRef().elements()[0].toTensor();
+        const auto logStd = result.toTupleRef().elements()[1].toTensor();
+        requireShape2(mean, info.file, "mean", n, info.actionDim);
+        requireShape2(logStd, info.file, "log_std", n, info.actionDim);
+        nanRows = std::max(nanRows, copyRows(mean, out.mean, first) + copyRows(logStd, out.logStd, first));
+    }
+    if (nanRows > 0)
+        fail(info.file, "the policy returned NaN for some of " + std::to_string(rows) +
+                            " observations");
     return out;
 }
 

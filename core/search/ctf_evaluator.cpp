@@ -1,5 +1,7 @@
 #include "ctf_evaluator.h"
 
+#include "ctf_training.h"
+#include "exec/seeding.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
 #include "util/errors.h"
@@ -61,8 +63,12 @@ Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic
 }
 
 struct CtfEvaluator::Solved {
-    learn::SoftViSolution solution;
+    Eigen::MatrixXd logPolicy;
     learn::ArrivalLabels labels;
+    int iterations = 0; // soft VI sweeps (all solves), RL updates
+    bool converged = true;
+    std::vector<double> residuals;
+    double temperature = 0.0;
 };
 
 CtfEvaluator::CtfEvaluator(const Experiment& experiment,
@@ -70,6 +76,7 @@ CtfEvaluator::CtfEvaluator(const Experiment& experiment,
                            Eigen::MatrixXd targetLogPolicy,
                            std::optional<logic::Explanation> targetSpec)
     : m_evaluation(experiment.evaluation)
+    , m_learnerConfig(experiment.learner)
     , m_learner(softViConfig(experiment.learner))
     , m_reward(experiment.reward)
     , m_product(std::move(product))
@@ -89,6 +96,50 @@ CtfEvaluator::CtfEvaluator(const Experiment& experiment,
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
         m_targetEntropy(s) = entropyOfRow(m_targetLogPolicy, s) / hMax;
+    if (m_evaluation.states == EvaluationStates::TargetVisits) {
+        // The target's episodes end where its own spec says (when known), else at blue's death
+        // or the horizon.
+        const auto labels = m_targetSpec ? m_product->label(*m_targetSpec, m_reward)
+                                         : m_product->gameLabels();
+        m_product->episodeStats(labels, m_targetLogPolicy, &m_targetVisits);
+        const double total = m_targetVisits.sum();
+        if (total > 0.0)
+            m_targetVisits /= total;
+    }
+}
+
+double CtfEvaluator::baseWeight(int s) const
+{
+    double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
+    if (m_evaluation.states == EvaluationStates::TargetVisits)
+        w *= m_targetVisits(s);
+    return w;
+}
+
+double CtfEvaluator::targetMeanEntropy(const std::vector<int>& states) const
+{
+    const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
+    double sum = 0.0, mass = 0.0;
+    for (int s : states) {
+        const double m = visits ? m_targetVisits(s) : 1.0;
+        sum += m * m_targetEntropy(s);
+        mass += m;
+    }
+    return mass > 0.0 ? sum / mass : 0.0;
+}
+
+double CtfEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
+                                          const std::vector<int>& states) const
+{
+    const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
+    const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
+    double sum = 0.0, mass = 0.0;
+    for (int s : states) {
+        const double m = visits ? m_targetVisits(s) : 1.0;
+        sum += m * entropyOfRow(logPolicy, s) / hMax;
+        mass += m;
+    }
+    return mass > 0.0 ? sum / mass : 0.0;
 }
 
 std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) const
@@ -100,6 +151,11 @@ std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) con
     for (int s = 0; s < S; ++s) {
         const std::span<const double> rho(m_product->robustnessRow(s), static_cast<size_t>(n));
         bool keep = true;
+        if (m_evaluation.states == EvaluationStates::TargetVisits) {
+            if (m_targetVisits(s) > 0.0)
+                states.push_back(s);
+            continue;
+        }
         if (m_evaluation.states != EvaluationStates::All)
             keep = logic::partRobustness(e, logic::Part::G, rho) > 0.0;
         if (keep && m_evaluation.states == EvaluationStates::BothNonTrap)
@@ -115,7 +171,73 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
 {
     Solved out;
     out.labels = m_product->label(e, m_reward);
-    out.solution = m_product->solve(out.labels, m_learner, stop);
+    if (m_learnerConfig.type != "soft-vi") {
+        // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy.
+        const int replicates =
+            m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates : m_learnerConfig.sac.replicates;
+        const std::vector<int> states = evaluationStates(e);
+        const std::string key = logic::toReference(e, m_names);
+        double best = -1.0;
+        for (int rep = 0; rep < replicates; ++rep) {
+            const auto seed = exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
+            auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
+            const double h = candidateMeanEntropy(trained.logPolicy, states);
+            out.iterations += trained.trained.stats.updates;
+            if (h > best) {
+                best = h;
+                out.logPolicy = std::move(trained.logPolicy);
+            }
+        }
+        return out;
+    }
+    if (!m_learnerConfig.calibrateTemperature) {
+        auto solution = m_product->solve(out.labels, m_learner, stop);
+        out.logPolicy = std::move(solution.logPolicy);
+        out.iterations = solution.stats.iterations;
+        out.converged = solution.stats.converged;
+        out.residuals = std::move(solution.stats.residuals);
+        out.temperature = m_learner.temperature;
+        return out;
+    }
+    // Temperature calibration: the candidate's mean normalised entropy on the evaluation states
+    // should match the target's. Entropy grows with the temperature, so bracket by factors of 4
+    // from the configured value, then bisect in log space; each solve starts from the last values.
+    const std::vector<int> states = evaluationStates(e);
+    const double goal = targetMeanEntropy(states);
+    learn::SoftViConfig config = m_learner;
+    Eigen::VectorXd values;
+    auto excess = [&](double tau) {
+        config.temperature = tau;
+        auto solution = m_product->solve(out.labels, config, stop, values.size() ? &values : nullptr);
+        if (stop.stop_requested())
+            throw Cancelled();
+        out.iterations += solution.stats.iterations;
+        out.converged = out.converged && solution.stats.converged;
+        values = solution.values;
+        const double h = candidateMeanEntropy(solution.logPolicy, states);
+        out.logPolicy = std::move(solution.logPolicy);
+        out.temperature = tau;
+        return h - goal;
+    };
+    double lo = m_learner.temperature, hi = lo;
+    const double first = excess(lo);
+    constexpr double kMin = 1e-5, kMax = 1e3;
+    if (first > 0.0) {
+        while (lo > kMin && excess(lo / 4.0) > 0.0)
+            lo /= 4.0;
+        hi = lo;
+        lo = std::max(lo / 4.0, kMin);
+    } else {
+        while (hi < kMax && excess(hi * 4.0) < 0.0)
+            hi *= 4.0;
+        lo = hi;
+        hi = std::min(hi * 4.0, kMax);
+    }
+    for (int k = 0; k < 8; ++k) {
+        const double mid = std::sqrt(lo * hi);
+        (excess(mid) > 0.0 ? hi : lo) = mid;
+    }
+    excess(std::sqrt(lo * hi));
     return out;
 }
 
@@ -126,15 +248,15 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.canonical = logic::canonicalize(e);
     r.key = logic::canonicalKey(r.canonical);
     r.spec = logic::toReference(r.canonical, m_names);
-    r.learner = "soft-vi";
+    r.learner = m_learnerConfig.type;
     const Solved solved = solveCandidate(r.canonical, stop);
     const auto solvedAt = std::chrono::steady_clock::now();
     r.solveSeconds = std::chrono::duration<double>(solvedAt - start).count();
-    r.sweeps = solved.solution.stats.iterations;
-    r.converged = solved.solution.stats.converged;
-    r.residuals.assign(solved.solution.stats.residuals.begin(),
-                       solved.solution.stats.residuals.end());
-    const auto episode = m_product->episodeStats(solved.labels, solved.solution.logPolicy);
+    r.sweeps = solved.iterations;
+    r.converged = solved.converged;
+    r.temperature = solved.temperature;
+    r.residuals.assign(solved.residuals.begin(), solved.residuals.end());
+    const auto episode = m_product->episodeStats(solved.labels, solved.logPolicy);
     r.expectedReturn = episode.expectedReturn;
     r.goalProbability = episode.goalProbability;
     r.trapProbability = episode.trapProbability;
@@ -144,11 +266,11 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 
     const std::vector<int> states = evaluationStates(r.canonical);
-    const auto& lc = solved.solution.logPolicy;
+    const auto& lc = solved.logPolicy;
     const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
     double weightSum = 0.0, weighted = 0.0, entropy = 0.0;
     for (int s : states) {
-        const double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
+        const double w = baseWeight(s);
         const double kl = m_evaluation.kl == KlDirection::CandidateTarget
                               ? klOfRows(lc, m_targetLogPolicy, s)
                               : klOfRows(m_targetLogPolicy, lc, s);
@@ -172,10 +294,10 @@ StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_to
     const Solved solved = solveCandidate(c, stop);
     StateBreakdown out;
     out.states = evaluationStates(c);
-    const auto& lc = solved.solution.logPolicy;
+    const auto& lc = solved.logPolicy;
     double weightSum = 0.0;
     for (int s : out.states) {
-        const double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
+        const double w = baseWeight(s);
         out.weight.push_back(w);
         weightSum += w;
         out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget

@@ -11,7 +11,9 @@
 
 namespace ltlens::search {
 
-// Soft value iteration on a candidate's product, then wKL against the target's action
+// The experiment's learner (soft value iteration by default, optionally with its temperature
+// calibrated to the target's entropy; or PPO replicates, keeping the most entropic) on a
+// candidate's product, then wKL against the target's action
 // distributions on the configured evaluation states (design.md, "Utility").
 class CtfEvaluator : public Evaluator {
 public:
@@ -28,18 +30,25 @@ public:
     const Eigen::MatrixXd& targetLogPolicy() const { return m_targetLogPolicy; }
     // Normalised entropy H/H_max of the target per state.
     const Eigen::VectorXd& targetEntropy() const { return m_targetEntropy; }
+    // Expected visits of each state under the target, summing to 1 (states = target-visits).
+    const Eigen::VectorXd& targetVisits() const { return m_targetVisits; }
 
 private:
     struct Solved;
     Solved solveCandidate(const logic::Explanation& e, std::stop_token stop) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
+    double baseWeight(int s) const; // before normalisation
+    double targetMeanEntropy(const std::vector<int>& states) const;
+    double candidateMeanEntropy(const Eigen::MatrixXd& logPolicy, const std::vector<int>& states) const;
 
     EvaluationConfig m_evaluation;
+    LearnerConfig m_learnerConfig;
     learn::SoftViConfig m_learner;
     automaton::RewardConfig m_reward;
     std::shared_ptr<const learn::CtfProduct> m_product;
     Eigen::MatrixXd m_targetLogPolicy;
     Eigen::VectorXd m_targetEntropy;
+    Eigen::VectorXd m_targetVisits; // normalised expected visits (states = target-visits only)
     std::optional<logic::Explanation> m_targetSpec;
     std::vector<std::string> m_names;
 };

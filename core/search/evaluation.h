@@ -29,6 +29,7 @@ struct CandidateEvaluation {
     double returnSeconds = 0.0; // exact episode statistics
     double klSeconds = 0.0;     // weights and KL over the evaluation states
     std::string learner;
+    double temperature = 0.0; // soft VI: the temperature used (calibrated or configured)
     // The learner's convergence curve when it reports one (soft VI: sup-norm Bellman residual
     // after each sweep); shown by the GUI, not exported.
     std::vector<float> residuals;

@@ -68,6 +68,7 @@ json candidateJson(const CandidateEvaluation& e, const std::vector<std::string>&
             {"sweeps", e.sweeps},
             {"converged", e.converged},
             {"learner", e.learner},
+            {"temperature", e.temperature},
             {"seconds", e.seconds}};
 }
 

@@ -96,6 +96,7 @@ RunResult readResultsJson(const std::filesystem::path& path)
         c.sweeps = e.value("sweeps", 0);
         c.converged = e.value("converged", true);
         c.learner = e.value("learner", std::string());
+        c.temperature = e.value("temperature", 0.0);
         c.seconds = e.value("seconds", 0.0);
         run.evaluations.push_back(std::move(c));
     }

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+
+namespace ltlens::learn {
+
+// Actions of a task: a discrete set (the action is an index) or a box [-1, 1]^size.
+struct ActionSpace {
+    enum class Kind { Discrete, Box };
+    Kind kind = Kind::Discrete;
+    int size = 0; // number of actions, or dimensions
+    bool discrete() const { return kind == Kind::Discrete; }
+};
+
+// Where the desired goal sits inside the observation of a goal-conditioned task, for hindsight
+// relabelling (HER): obs[offset .. offset + dim) is the desired goal.
+struct GoalLayout {
+    int offset = 0;
+    int dim = 0;
+};
+
+// One running episode of a task. Stepped by one learner thread; the random generator is the
+// caller's, so a seed fixes every draw.
+class RlEnv {
+public:
+    virtual ~RlEnv() = default;
+    // Starts an episode and writes its first observation.
+    virtual void reset(std::mt19937_64& rng, std::span<float> obs) = 0;
+    struct Step {
+        double reward = 0.0;
+        bool terminated = false; // the episode ended (goal, trap, death): no bootstrap
+        bool truncated = false;  // the time limit ended it: bootstrap from the last observation
+    };
+    // action: one entry (the index) for discrete tasks, `size` entries in [-1, 1] for box tasks.
+    // Writes the next observation (the last one when the episode ends).
+    virtual Step step(std::span<const float> action, std::mt19937_64& rng, std::span<float> obs) = 0;
+    // Goal-conditioned tasks: the goal the last step achieved (GoalLayout::dim values).
+    virtual void achievedGoal(std::span<float> /*out*/) const {}
+};
+
+// A product task: an environment with a candidate's automaton folded into its reward and
+// termination. Immutable and shared by every environment instance and learner thread.
+class RlTask {
+public:
+    virtual ~RlTask() = default;
+    virtual std::string envName() const = 0; // the policy file's ltlens_env
+    virtual int obsDim() const = 0;
+    virtual ActionSpace actionSpace() const = 0;
+    virtual int maxEpisodeSteps() const = 0;
+    virtual std::unique_ptr<RlEnv> makeEnv() const = 0;
+
+    // Goal-conditioned tasks (HER) override both.
+    virtual bool goalConditioned() const { return false; }
+    virtual GoalLayout goalLayout() const { return {}; }
+    // Reward and termination of reaching `achieved` when `desired` was asked for; used to
+    // relabel stored transitions with another goal.
+    virtual RlEnv::Step goalReward(std::span<const float> /*achieved*/,
+                                   std::span<const float> /*desired*/) const
+    {
+        return {};
+    }
+};
+
+} // namespace ltlens::learn

@@ -1,0 +1,30 @@
+#pragma once
+
+#include "experiment/experiment.h"
+#include "learn/ctf_product.h"
+#include "learn/rl/learner.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <stop_token>
+
+namespace ltlens::search {
+
+// The learner an experiment's learner settings describe (soft-vi, ppo or sac).
+std::unique_ptr<learn::Learner> makeLearner(const LearnerConfig& config);
+
+struct CtfTrained {
+    Eigen::MatrixXd logPolicy;    // log pi(a|s) for every environment state (states x 5)
+    learn::TrainedPolicy trained; // the network (RL learners) and the training statistics
+    learn::ArrivalLabels labels;
+};
+
+// Trains a capture-the-flag policy for `spec` with the configured learner. RL policies are then
+// evaluated on every state, so the exact statistics apply to them too. Throws Cancelled.
+CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,
+                          const logic::Explanation& spec, const LearnerConfig& learner,
+                          const automaton::RewardConfig& reward, std::uint64_t seed,
+                          std::stop_token stop = {}, const learn::ProgressCallback& progress = {});
+
+} // namespace ltlens::search
