@@ -39,67 +39,76 @@ Command addTrainTargetCommand(CLI::App& app)
         long long seed = -1;
     };
     auto o = std::make_shared<Options>();
-    auto* cmd = app.add_subcommand("train-target", "Train a target policy for a spec and write it as a policy file");
+    auto* cmd = app.add_subcommand(
+        "train-target", "Train a target policy for a spec and write it as a policy file");
     addRunOptions(cmd, o->run);
     cmd->add_option("--spec", o->spec, "the formula the target optimises")->required();
     cmd->add_option("--out", o->out, "policy file to write (.pt)")->required();
-    cmd->add_option("--learner", o->learner, "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
-    cmd->add_option("--seed", o->seed, "seed of RL learners (default: learner.seed; soft-vi is exact)")
+    cmd->add_option("--learner", o->learner,
+                    "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
+    cmd->add_option("--seed", o->seed,
+                    "seed of RL learners (default: learner.seed; soft-vi is exact)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--curve", o->curve, "write the learning curve as CSV");
     return {cmd, [o]() {
-        if (!o->learner.empty())
-            o->run.settings.push_back("learner.type=\"" + o->learner + "\"");
-        if (o->seed >= 0)
-            o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
-        const Experiment ex = loadWithSettings(o->run);
-        logic::Explanation spec;
-        try {
-            spec = logic::parseExplanation(o->spec, ex.predicates);
-        } catch (const logic::ParseError& err) {
-            throw InputError(std::string("--spec: ") + err.what());
-        }
-        if (!spec.isValid())
-            throw InputError("--spec: each part needs at least one predicate");
-        const auto start = std::chrono::steady_clock::now();
-        auto model = std::make_shared<env::ctf::CtfModel>(env::ctf::Map::load(ex.environment.map),
-                                                         search::ctfRules(ex.environment));
-        auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
-        const bool rl = ex.learner.type != "soft-vi";
-        learn::ProgressCallback progress;
-        if (rl && !o->run.quiet)
-            progress = [](const learn::TrainProgress& p) {
-                std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes " << p.episodes
-                          << "  mean return " << p.meanEpisodeReturn << "  length " << p.meanEpisodeLength
-                          << "  entropy " << p.entropy << std::endl;
-            };
-        const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward, ex.learner.seed, {}, progress);
-        const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
-        const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
-        if (trained.trained.network)
-            trained.trained.network->save(o->out, canonical);
-        else
-            policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
-        if (!o->curve.empty())
-            writeCurve(o->curve, trained.trained.stats);
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const auto& st = trained.trained.stats;
-        std::cout << "trained " << canonical << " with " << ex.learner.type;
-        if (rl)
-            std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps << " environment steps, "
-                      << st.updates << " updates in " << st.seconds << " s ("
-                      << static_cast<long long>(st.envSteps / std::max(st.seconds, 1e-9))
-                      << " steps/s; environment " << st.envSeconds << " s, forward " << st.forwardSeconds
-                      << " s, update " << st.updateSeconds << " s)";
-        else
-            std::cout << " (gamma " << ex.learner.gamma << ", temperature " << ex.learner.temperature
-                      << "): " << st.updates << " sweeps, residual "
-                      << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
-        std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) " << episode.goalProbability
-                  << ", P(trap) " << episode.trapProbability << ", mean length " << episode.meanLength << "\nwrote "
-                  << o->out << " in " << seconds << " s\n";
-        return 0;
-    }};
+                if (!o->learner.empty())
+                    o->run.settings.push_back("learner.type=\"" + o->learner + "\"");
+                if (o->seed >= 0)
+                    o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
+                const Experiment ex = loadWithSettings(o->run);
+                logic::Explanation spec;
+                try {
+                    spec = logic::parseExplanation(o->spec, ex.predicates);
+                } catch (const logic::ParseError& err) {
+                    throw InputError(std::string("--spec: ") + err.what());
+                }
+                if (!spec.isValid())
+                    throw InputError("--spec: each part needs at least one predicate");
+                const auto start = std::chrono::steady_clock::now();
+                auto model = std::make_shared<env::ctf::CtfModel>(
+                    env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
+                auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+                const bool rl = ex.learner.type != "soft-vi";
+                learn::ProgressCallback progress;
+                if (rl && !o->run.quiet)
+                    progress = [](const learn::TrainProgress& p) {
+                        std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes "
+                                  << p.episodes << "  mean return " << p.meanEpisodeReturn
+                                  << "  length " << p.meanEpisodeLength << "  entropy " << p.entropy
+                                  << std::endl;
+                    };
+                const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
+                                                            ex.learner.seed, {}, progress);
+                const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
+                const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
+                if (trained.trained.network)
+                    trained.trained.network->save(o->out, canonical);
+                else
+                    policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
+                if (!o->curve.empty())
+                    writeCurve(o->curve, trained.trained.stats);
+                const double seconds =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                const auto& st = trained.trained.stats;
+                std::cout << "trained " << canonical << " with " << ex.learner.type;
+                if (rl)
+                    std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps
+                              << " environment steps, " << st.updates << " updates in "
+                              << st.seconds << " s ("
+                              << static_cast<long long>(st.envSteps / std::max(st.seconds, 1e-9))
+                              << " steps/s; environment " << st.envSeconds << " s, forward "
+                              << st.forwardSeconds << " s, update " << st.updateSeconds << " s)";
+                else
+                    std::cout << " (gamma " << ex.learner.gamma << ", temperature "
+                              << ex.learner.temperature << "): " << st.updates
+                              << " sweeps, residual "
+                              << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
+                std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) "
+                          << episode.goalProbability << ", P(trap) " << episode.trapProbability
+                          << ", mean length " << episode.meanLength << "\nwrote " << o->out
+                          << " in " << seconds << " s\n";
+                return 0;
+            }};
 }
 
 } // namespace ltlens::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv)
         ltlens::cli::addExhaustiveCommand(app),
         ltlens::cli::addLandscapeCommand(app),
         ltlens::cli::addBenchCommand(app),
+        ltlens::cli::addBenchLearnersCommand(app),
     };
 
     try {

@@ -51,6 +51,9 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     , m_environment(new QLabel)
     , m_gamma(doubleBox(0.0, 0.9999, 4, 0.01))
     , m_temperature(doubleBox(0.00001, 100.0, 5, 0.001))
+    , m_learnerType(new QComboBox)
+    , m_calibrate(new QCheckBox(tr("calibrate τ to the target's entropy")))
+    , m_ppoSteps(intBox(1000, 100000000))
     , m_starts(intBox(1, 100000))
     , m_seed(intBox(0, 1000000000))
     , m_maxSteps(intBox(1, 100000))
@@ -65,7 +68,11 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     , m_general(new QLabel)
 {
     m_kl->addItems({"candidate||target", "target||candidate"});
-    m_states->addItems({"all", "candidate-non-trap", "both-non-trap"});
+    m_states->addItems({"all", "candidate-non-trap", "both-non-trap", "target-visits"});
+    m_learnerType->addItems({"soft-vi", "ppo"});
+    m_learnerType->setToolTip(tr("soft-vi: exact, milliseconds per candidate; ppo: the paper's "
+                                 "pipeline, seconds to minutes per candidate (docs/learners.md)"));
+    m_ppoSteps->setSingleStep(10000);
     auto* inner = new QWidget;
     auto* layout = new QVBoxLayout(inner);
     m_file->setWordWrap(true);
@@ -77,10 +84,21 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     m_predicateForm = new QFormLayout(predicates);
     layout->addWidget(predicates);
 
-    auto* learner = new QGroupBox(tr("Learner (exact soft value iteration)"));
+    auto* learner = new QGroupBox(tr("Learner for candidates"));
     auto* lf = new QFormLayout(learner);
+    addField(lf, tr("learner"), "learner.type", m_learnerType);
     addField(lf, tr("discount γ"), "learner.gamma", m_gamma);
     addField(lf, tr("temperature τ"), "learner.temperature", m_temperature);
+    addField(lf, {}, "learner.calibrate_temperature", m_calibrate);
+    addField(lf, tr("PPO steps"), "learner.ppo.steps", m_ppoSteps);
+    const auto learnerChanged = [this] {
+        const bool exact = m_learnerType->currentText() == "soft-vi";
+        m_temperature->setEnabled(exact);
+        m_calibrate->setEnabled(exact);
+        m_ppoSteps->setEnabled(!exact);
+    };
+    connect(m_learnerType, &QComboBox::currentTextChanged, this, learnerChanged);
+    learnerChanged();
     layout->addWidget(learner);
 
     auto* evaluation = new QGroupBox(tr("Evaluation"));
@@ -173,6 +191,12 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     }
     m_gamma->setValue(experiment.learner.gamma);
     m_temperature->setValue(experiment.learner.temperature);
+    if (m_learnerType->findText(QString::fromStdString(experiment.learner.type)) < 0)
+        m_learnerType->addItem(QString::fromStdString(experiment.learner.type));
+    m_learnerType->setCurrentText(QString::fromStdString(experiment.learner.type));
+    m_calibrate->setChecked(experiment.learner.calibrateTemperature);
+    m_ppoSteps->setValue(
+        static_cast<int>(std::min<std::int64_t>(experiment.learner.ppo.steps, 100000000)));
     m_kl->setCurrentText(QString::fromStdString(toString(experiment.evaluation.kl)));
     m_states->setCurrentText(QString::fromStdString(toString(experiment.evaluation.states)));
     m_weighted->setChecked(experiment.evaluation.weighted);
@@ -213,6 +237,12 @@ std::vector<std::string> ExperimentPanel::overrides() const
     add("learner.gamma", number(m_gamma->value()), m_gamma->value() != m_loaded.learner.gamma);
     add("learner.temperature", number(m_temperature->value()),
         m_temperature->value() != m_loaded.learner.temperature);
+    add("learner.type", m_learnerType->currentText().toStdString(),
+        m_learnerType->currentText().toStdString() != m_loaded.learner.type);
+    add("learner.calibrate_temperature", m_calibrate->isChecked() ? "true" : "false",
+        m_calibrate->isChecked() != m_loaded.learner.calibrateTemperature);
+    add("learner.ppo.steps", std::to_string(m_ppoSteps->value()),
+        m_ppoSteps->value() != m_loaded.learner.ppo.steps);
     add("evaluation.kl", m_kl->currentText().toStdString(),
         m_kl->currentText().toStdString() != toString(m_loaded.evaluation.kl));
     add("evaluation.states", m_states->currentText().toStdString(),

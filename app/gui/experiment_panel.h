@@ -47,6 +47,9 @@ private:
     std::vector<QDoubleSpinBox*> m_thresholds;
     QDoubleSpinBox* m_gamma;
     QDoubleSpinBox* m_temperature;
+    QComboBox* m_learnerType;
+    QCheckBox* m_calibrate;
+    QSpinBox* m_ppoSteps;
     QSpinBox* m_starts;
     QSpinBox* m_seed;
     QSpinBox* m_maxSteps;

@@ -3,10 +3,9 @@
 #include "util/errors.h"
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 namespace ltlens {
 
@@ -285,7 +284,8 @@ void applyOverride(json& root, const std::string& setting, const std::string& fi
         if (key.empty())
             throw InputError(file + ": --set '" + setting + "': empty key in '" + path + "'");
         if (!node->is_object())
-            throw InputError(file + ": --set '" + setting + "': '" + key + "' is not inside an object");
+            throw InputError(file + ": --set '" + setting + "': '" + key +
+                             "' is not inside an object");
         if (dot == std::string::npos) {
             (*node)[key] = value;
             return;
@@ -346,7 +346,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         std::string what = e.what();
         const auto pos = what.find("parse error");
         throw InputError(fileName + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                         ": invalid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) + ")");
+                         ": invalid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) +
+                         ")");
     }
     for (const auto& o : overrides)
         applyOverride(root, o, fileName);
@@ -364,12 +365,14 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         ex.environment.map = resolvePath(file, r.requiredString("map"));
         ex.environment.maxSteps = static_cast<int>(r.integer("max_steps", ex.environment.maxSteps));
         r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
-        ex.environment.killProbability = r.number("kill_probability", ex.environment.killProbability);
+        ex.environment.killProbability =
+            r.number("kill_probability", ex.environment.killProbability);
         r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
         ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
         if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "capture" &&
             ex.environment.redPolicy != "none")
-            r.fail("unknown red policy '" + ex.environment.redPolicy + "' (known: patrol, capture, none)",
+            r.fail("unknown red policy '" + ex.environment.redPolicy +
+                       "' (known: patrol, capture, none)",
                    "red_policy");
         r.rejectUnknown();
     } else {
@@ -386,7 +389,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             logic::Predicate p;
             p.name = r.requiredString("name");
             if (!logic::isValidPredicateName(p.name))
-                r.fail("'" + p.name + "' is not an identifier (letters, digits, '_'; not F, G, and, or, not)",
+                r.fail("'" + p.name +
+                           "' is not an identifier (letters, digits, '_'; not F, G, and, or, not)",
                        "name");
             for (const auto& q : list)
                 if (q.name == p.name)
@@ -404,8 +408,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
                          std::to_string(list.size()),
                      "predicates");
         if (list.size() > static_cast<size_t>(logic::kMaxPredicates))
-            top.fail("at most " + std::to_string(logic::kMaxPredicates) + " predicates are supported, got " +
-                         std::to_string(list.size()),
+            top.fail("at most " + std::to_string(logic::kMaxPredicates) +
+                         " predicates are supported, got " + std::to_string(list.size()),
                      "predicates");
         ex.predicates = logic::PredicateSet(std::move(list));
     } else {
@@ -451,7 +455,9 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         else if (kl == "target||candidate")
             ex.evaluation.kl = KlDirection::TargetCandidate;
         else
-            r.fail("unknown KL direction '" + kl + "' (known: candidate||target, target||candidate)", "kl");
+            r.fail("unknown KL direction '" + kl +
+                       "' (known: candidate||target, target||candidate)",
+                   "kl");
         ex.evaluation.weighted = r.boolean("weighted", ex.evaluation.weighted);
         const std::string states = r.string("states", toString(ex.evaluation.states));
         if (states == "all")
@@ -469,7 +475,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         ex.evaluation.episodes = static_cast<int>(r.integer("episodes", ex.evaluation.episodes));
         r.requireRange("episodes", ex.evaluation.episodes, 1, 10'000'000);
         ex.evaluation.returnThreshold = r.number("return_threshold", ex.evaluation.returnThreshold);
-        ex.evaluation.nearTieTolerance = r.number("near_tie_tolerance", ex.evaluation.nearTieTolerance);
+        ex.evaluation.nearTieTolerance =
+            r.number("near_tie_tolerance", ex.evaluation.nearTieTolerance);
         r.requireRange("near_tie_tolerance", ex.evaluation.nearTieTolerance, 0.0, 10.0);
         r.rejectUnknown();
     }
@@ -503,7 +510,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     return ex;
 }
 
-Experiment loadExperiment(const std::filesystem::path& file, const std::vector<std::string>& overrides)
+Experiment loadExperiment(const std::filesystem::path& file,
+                          const std::vector<std::string>& overrides)
 {
     std::ifstream in(file, std::ios::binary);
     if (!in)
@@ -614,7 +622,9 @@ json toJson(const Experiment& e)
         {"target", target},
         {"learner", learnerJson(e.learner)},
         {"reward",
-         {{"kind", automaton::toString(e.reward.kind)}, {"scale", e.reward.scale}, {"beta", e.reward.beta}}},
+         {{"kind", automaton::toString(e.reward.kind)},
+          {"scale", e.reward.scale},
+          {"beta", e.reward.beta}}},
         {"evaluation",
          {{"kl", toString(e.evaluation.kl)},
           {"weighted", e.evaluation.weighted},

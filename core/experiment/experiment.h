@@ -7,19 +7,18 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 namespace ltlens {
 
 struct EnvironmentConfig {
     std::string type = "ctf";
     // capture-the-flag
-    std::filesystem::path map;  // resolved against the experiment file's folder
+    std::filesystem::path map; // resolved against the experiment file's folder
     int maxSteps = 200;
     double killProbability = 0.75; // chance that the agent in its own territory wins a battle
     std::string redPolicy = "patrol";
@@ -28,15 +27,15 @@ struct EnvironmentConfig {
 struct LearnerConfig {
     std::string type = "soft-vi";
     double gamma = 0.99;
-    double temperature = 0.003;  // in reward units (scale 1)
-    double tolerance = 1e-10;    // sup-norm change of the values, relative to the reward scale
+    double temperature = 0.003; // in reward units (scale 1)
+    double tolerance = 1e-10;   // sup-norm change of the values, relative to the reward scale
     int maxSweeps = 20000;
-    int andersonMemory = 5;      // 0 disables the acceleration
+    int andersonMemory = 5; // 0 disables the acceleration
     // Soft VI for candidates: pick each candidate's temperature so that its mean normalised
     // entropy on the evaluation states matches the target's (docs/learners.md).
     bool calibrateTemperature = false;
-    learn::PpoConfig ppo; // type "ppo"
-    learn::SacConfig sac; // type "sac"
+    learn::PpoConfig ppo;   // type "ppo"
+    learn::SacConfig sac;   // type "sac"
     std::uint64_t seed = 1; // RL learners: the seed of target training (candidates derive theirs)
 };
 
@@ -55,8 +54,8 @@ struct EvaluationConfig {
     KlDirection kl = KlDirection::CandidateTarget;
     bool weighted = true;
     EvaluationStates states = EvaluationStates::All;
-    int episodes = 200;           // Monte-Carlo episodes where no exact return exists
-    double returnThreshold = 0.05; // R_th: candidates with mean return <= R_th are filtered out
+    int episodes = 200;             // Monte-Carlo episodes where no exact return exists
+    double returnThreshold = 0.05;  // R_th: candidates with mean return <= R_th are filtered out
     double nearTieTolerance = 0.01; // relative wKL band reported as near ties of the best
 };
 
@@ -64,8 +63,8 @@ enum class StartDistribution { BitVectors, Classes };
 
 struct SearchConfig {
     int starts = 10;
-    int maxSteps = 10;       // N_max
-    int extensionSteps = 3;  // N_ext
+    int maxSteps = 10;      // N_max
+    int extensionSteps = 3; // N_ext
     bool expansion = true;
     bool clauses = true;
     bool unusedPredicates = false;

@@ -170,8 +170,8 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
                                  std::stop_token stop, const Eigen::VectorXd* initial) const
 {
     SoftViSolution out;
-    out.values = initial && initial->size() == stateCount() ? *initial
-                                                              : Eigen::VectorXd::Zero(stateCount());
+    out.values =
+        initial && initial->size() == stateCount() ? *initial : Eigen::VectorXd::Zero(stateCount());
     Eigen::MatrixXd q;
     Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
@@ -193,8 +193,8 @@ ArrivalLabels CtfProduct::gameLabels() const
     return out;
 }
 
-EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels,
-                                      const Eigen::MatrixXd& logPolicy, Eigen::VectorXd* visits) const
+EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
+                                      Eigen::VectorXd* visits) const
 {
     const int F = m_cells;
     const int FF = F * F;

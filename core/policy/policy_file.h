@@ -1,7 +1,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -22,10 +21,10 @@ enum class ActionKind { Discrete, Gaussian };
 // The attributes every ltlens policy file carries (docs/policy-files.md).
 struct PolicyInfo {
     std::string file;
-    std::string env;     // ltlens_env
-    int obsDim = 0;      // obs_dim
+    std::string env; // ltlens_env
+    int obsDim = 0;  // obs_dim
     ActionKind actionKind = ActionKind::Discrete;
-    int actionDim = 0;   // discrete: number of actions; gaussian: dimensions
+    int actionDim = 0; // discrete: number of actions; gaussian: dimensions
     bool squash = false;
     std::optional<std::string> spec;
     std::string learner; // ltlens_learner when ltlens trained it ("ppo", "sac"), else empty

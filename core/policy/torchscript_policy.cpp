@@ -265,11 +265,12 @@ GaussianBatch TorchScriptPolicy::gaussian(const ObservationBatch& obs) const
         const auto logStd = result.toTupleRef().elements()[1].toTensor();
         requireShape2(mean, info.file, "mean", n, info.actionDim);
         requireShape2(logStd, info.file, "log_std", n, info.actionDim);
-        nanRows = std::max(nanRows, copyRows(mean, out.mean, first) + copyRows(logStd, out.logStd, first));
+        nanRows = std::max(nanRows,
+                           copyRows(mean, out.mean, first) + copyRows(logStd, out.logStd, first));
     }
     if (nanRows > 0)
-        fail(info.file, "the policy returned NaN for some of " + std::to_string(rows) +
-                            " observations");
+        fail(info.file,
+             "the policy returned NaN for some of " + std::to_string(rows) + " observations");
     return out;
 }
 

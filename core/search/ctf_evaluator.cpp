@@ -99,8 +99,8 @@ CtfEvaluator::CtfEvaluator(const Experiment& experiment,
     if (m_evaluation.states == EvaluationStates::TargetVisits) {
         // The target's episodes end where its own spec says (when known), else at blue's death
         // or the horizon.
-        const auto labels = m_targetSpec ? m_product->label(*m_targetSpec, m_reward)
-                                         : m_product->gameLabels();
+        const auto labels =
+            m_targetSpec ? m_product->label(*m_targetSpec, m_reward) : m_product->gameLabels();
         m_product->episodeStats(labels, m_targetLogPolicy, &m_targetVisits);
         const double total = m_targetVisits.sum();
         if (total > 0.0)
@@ -173,13 +173,14 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     out.labels = m_product->label(e, m_reward);
     if (m_learnerConfig.type != "soft-vi") {
         // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy.
-        const int replicates =
-            m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates : m_learnerConfig.sac.replicates;
+        const int replicates = m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates
+                                                             : m_learnerConfig.sac.replicates;
         const std::vector<int> states = evaluationStates(e);
         const std::string key = logic::toReference(e, m_names);
         double best = -1.0;
         for (int rep = 0; rep < replicates; ++rep) {
-            const auto seed = exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
+            const auto seed =
+                exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
             const double h = candidateMeanEntropy(trained.logPolicy, states);
             out.iterations += trained.trained.stats.updates;
@@ -208,7 +209,8 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     Eigen::VectorXd values;
     auto excess = [&](double tau) {
         config.temperature = tau;
-        auto solution = m_product->solve(out.labels, config, stop, values.size() ? &values : nullptr);
+        auto solution =
+            m_product->solve(out.labels, config, stop, values.size() ? &values : nullptr);
         if (stop.stop_requested())
             throw Cancelled();
         out.iterations += solution.stats.iterations;

@@ -5,7 +5,6 @@
 #include "learn/ctf_product.h"
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <optional>
 
@@ -22,7 +21,8 @@ public:
     CtfEvaluator(const Experiment& experiment, std::shared_ptr<const learn::CtfProduct> product,
                  Eigen::MatrixXd targetLogPolicy, std::optional<logic::Explanation> targetSpec);
 
-    CandidateEvaluation evaluate(const logic::Explanation& e, std::stop_token stop = {}) const override;
+    CandidateEvaluation evaluate(const logic::Explanation& e,
+                                 std::stop_token stop = {}) const override;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
 
@@ -39,7 +39,8 @@ private:
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double baseWeight(int s) const; // before normalisation
     double targetMeanEntropy(const std::vector<int>& states) const;
-    double candidateMeanEntropy(const Eigen::MatrixXd& logPolicy, const std::vector<int>& states) const;
+    double candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
+                                const std::vector<int>& states) const;
 
     EvaluationConfig m_evaluation;
     LearnerConfig m_learnerConfig;
@@ -57,7 +58,8 @@ learn::SoftViConfig softViConfig(const LearnerConfig& config);
 
 // Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
-                                   const LearnerConfig& learner, const automaton::RewardConfig& reward,
+                                   const LearnerConfig& learner,
+                                   const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats = nullptr);
 
 } // namespace ltlens::search

@@ -15,7 +15,8 @@ std::unique_ptr<learn::Learner> makeLearner(const LearnerConfig& config)
         return learn::makePpoLearner(config.ppo, config.gamma);
     if (config.type == "sac")
         return learn::makeSacLearner(config.sac, config.gamma);
-    throw InputError("learner.type: unknown learner '" + config.type + "' (known: soft-vi, ppo, sac)");
+    throw InputError("learner.type: unknown learner '" + config.type +
+                     "' (known: soft-vi, ppo, sac)");
 }
 
 CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,

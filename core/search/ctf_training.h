@@ -5,7 +5,6 @@
 #include "learn/rl/learner.h"
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <stop_token>
 

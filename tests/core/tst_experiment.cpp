@@ -1,9 +1,9 @@
 #include "experiment/experiment.h"
 #include "util/errors.h"
 
-#include <QtTest>
-
 #include <nlohmann/json.hpp>
+
+#include <QtTest>
 
 using namespace ltlens;
 
@@ -32,7 +32,8 @@ class TestExperiment : public QObject {
 private slots:
     void bundledPaperExperiment()
     {
-        const Experiment e = loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json");
+        const Experiment e =
+            loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json");
         QCOMPARE(e.name, std::string("ctf-paper"));
         QCOMPARE(e.predicates.size(), 4);
         QCOMPARE(e.predicates[0].threshold, 1.5);
@@ -58,7 +59,8 @@ private slots:
 
     void toJsonRoundTrips()
     {
-        const Experiment e = parseExperiment(kMinimal, "dir/exp.json", {"search.starts=3", "learner.temperature=0.01"});
+        const Experiment e = parseExperiment(kMinimal, "dir/exp.json",
+                                             {"search.starts=3", "learner.temperature=0.01"});
         const auto j = toJson(e);
         QCOMPARE(j["environment"]["map"].get<std::string>(), std::string("maps/board.txt"));
         const Experiment again = parseExperiment(j.dump(), "dir/exp.json");
@@ -67,10 +69,35 @@ private slots:
         QCOMPARE(toJson(again), j);
     }
 
+    void rlLearnerSettingsRoundTrip()
+    {
+        const Experiment e = parseExperiment(
+            kMinimal, "dir/exp.json",
+            {"learner.type=ppo", "learner.ppo.hidden=[32,16]", "learner.ppo.steps=5000",
+             "learner.ppo.normalize_observations=true", "learner.seed=9",
+             "evaluation.states=target-visits", "learner.calibrate_temperature=true"});
+        QCOMPARE(e.learner.type, std::string("ppo"));
+        QCOMPARE(e.learner.ppo.hidden, (std::vector<int>{32, 16}));
+        QCOMPARE(e.learner.ppo.steps, std::int64_t(5000));
+        QVERIFY(e.learner.ppo.normalizeObservations);
+        QCOMPARE(e.learner.seed, std::uint64_t(9));
+        QVERIFY(e.learner.calibrateTemperature);
+        QVERIFY(e.evaluation.states == EvaluationStates::TargetVisits);
+        const auto j = toJson(e);
+        QVERIFY(j["learner"].contains("ppo"));
+        QVERIFY(!j["learner"].contains("sac")); // only the learner in use
+        const Experiment again = parseExperiment(j.dump(), "dir/exp.json");
+        QCOMPARE(toJson(again), j);
+        const Experiment sac =
+            parseExperiment(kMinimal, "dir/exp.json", {"learner.type=sac", "learner.sac.her=true"});
+        QVERIFY(sac.learner.sac.her);
+        QCOMPARE(toJson(parseExperiment(toJson(sac).dump(), "dir/exp.json")), toJson(sac));
+    }
+
     void overrides()
     {
-        const Experiment e = parseExperiment(kMinimal, "exp.json",
-                                             {"search.seed=7", "evaluation.kl=target||candidate", "name=x"});
+        const Experiment e = parseExperiment(
+            kMinimal, "exp.json", {"search.seed=7", "evaluation.kl=target||candidate", "name=x"});
         QCOMPARE(e.search.seed, std::uint64_t(7));
         QVERIFY(e.evaluation.kl == KlDirection::TargetCandidate);
         QCOMPARE(e.name, std::string("x"));
@@ -89,15 +116,35 @@ private slots:
         };
         QTest::newRow("wrong type") << with(R"("search": {"starts": "ten"})")
                                     << "exp.json: search.starts: expected an integer, got a string";
-        QTest::newRow("unknown field") << with(R"("serch": {})") << "exp.json: serch: unknown field";
+        QTest::newRow("unknown field")
+            << with(R"("serch": {})") << "exp.json: serch: unknown field";
         QTest::newRow("unknown nested") << with(R"("learner": {"temprature": 1})")
                                         << "exp.json: learner.temprature: unknown field";
-        QTest::newRow("range") << with(R"("learner": {"gamma": 1.5})") << "learner.gamma: value 1.5 is outside [0, 1)";
-        QTest::newRow("env type") << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
-                                  << "environment.type: unknown environment type 'mars'";
-        QTest::newRow("both targets") << with(R"x("target": {"policy": "a.pt", "spec": "F(a) & G(b)"})x")
-                                      << "target: give either 'policy' or 'spec'";
-        QTest::newRow("kl") << with(R"("evaluation": {"kl": "sideways"})") << "evaluation.kl: unknown KL direction";
+        QTest::newRow("range") << with(R"("learner": {"gamma": 1.5})")
+                               << "learner.gamma: value 1.5 is outside [0, 1)";
+        QTest::newRow("learner type")
+            << with(R"("learner": {"type": "dqn"})")
+            << "learner.type: unknown learner 'dqn' (known: soft-vi, ppo, sac)";
+        QTest::newRow("ppo field") << with(R"("learner": {"type": "ppo", "ppo": {"epocs": 3}})")
+                                   << "exp.json: learner.ppo.epocs: unknown field";
+        QTest::newRow("ppo layers")
+            << with(R"("learner": {"ppo": {"hidden": [64, 0]}})")
+            << "learner.ppo.hidden: layer sizes must be integers in [1, 4096]";
+        QTest::newRow("ppo activation") << with(R"("learner": {"ppo": {"activation": "gelu"}})")
+                                        << "learner.ppo.activation: unknown activation 'gelu'";
+        QTest::newRow("sac range") << with(R"("learner": {"sac": {"tau": 0}})")
+                                   << "learner.sac.tau: value 0 is outside (0, 1]";
+        QTest::newRow("states") << with(R"("evaluation": {"states": "visited"})")
+                                << "unknown state set 'visited' (known: all, candidate-non-trap, "
+                                   "both-non-trap, target-visits)";
+        QTest::newRow("env type")
+            << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
+            << "environment.type: unknown environment type 'mars'";
+        QTest::newRow("both targets")
+            << with(R"x("target": {"policy": "a.pt", "spec": "F(a) & G(b)"})x")
+            << "target: give either 'policy' or 'spec'";
+        QTest::newRow("kl") << with(R"("evaluation": {"kl": "sideways"})")
+                            << "evaluation.kl: unknown KL direction";
         QTest::newRow("missing predicates") << R"({"environment": {"type": "ctf", "map": "m"}})"
                                             << "exp.json: predicates: missing required field";
         QTest::newRow("duplicate predicate")
@@ -112,8 +159,10 @@ private slots:
             << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f"},
                   {"name": "b", "feature": "g", "threshold": 1}]})"
             << "predicates[0].threshold: missing required field";
-        QTest::newRow("invalid json") << "{\n  \"name\": \"x\",\n  \"environment\": {,\n}" << "exp.json:3:19: invalid JSON";
-        QTest::newRow("not an object") << "[1, 2]" << "exp.json: expected an object, got an array";
+        QTest::newRow("invalid json") << "{\n  \"name\": \"x\",\n  \"environment\": {,\n}"
+                                      << "exp.json:3:19: invalid JSON";
+        QTest::newRow("not an object") << "[1, 2]"
+                                       << "exp.json: expected an object, got an array";
     }
 
     void badInputNamesFileAndField()

@@ -69,7 +69,7 @@ private slots:
     {
         // Two environments, three steps; environment 0 ends its episode after step 1.
         const double g = 0.9, l = 0.8;
-        const std::vector<float> r{1, 0, 0, 2, 1, 0};     // [t][e]
+        const std::vector<float> r{1, 0, 0, 2, 1, 0}; // [t][e]
         const std::vector<float> v{0.5f, 1, 0.2f, 1.5f, 0.3f, 0.4f};
         const std::vector<std::uint8_t> done{0, 0, 1, 0, 0, 0};
         const std::vector<float> next{0.7f, 0.6f};
@@ -90,7 +90,8 @@ private slots:
         QVERIFY(std::abs(adv[3] - b1) < 1e-6);
         QVERIFY(std::abs(adv[1] - b0) < 1e-6);
         for (int k = 0; k < 6; ++k)
-            QVERIFY(std::abs(ret[static_cast<size_t>(k)] - (adv[static_cast<size_t>(k)] + v[static_cast<size_t>(k)])) < 1e-6);
+            QVERIFY(std::abs(ret[static_cast<size_t>(k)] -
+                             (adv[static_cast<size_t>(k)] + v[static_cast<size_t>(k)])) < 1e-6);
         std::vector<float> shortBuf(5);
         QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
                                  computeGae(3, 2, r, v, done, next, g, l, shortBuf, ret));
@@ -112,7 +113,8 @@ private slots:
                 expectLp += -0.5 * z * z - std::log(s * std::sqrt(2.0 * M_PI));
                 expectH += 0.5 * std::log(2.0 * M_PI * M_E * s * s);
             }
-            QVERIFY2(std::abs(lp(i) - expectLp) < 1e-12, qPrintable(QString::number(lp(i) - expectLp)));
+            QVERIFY2(std::abs(lp(i) - expectLp) < 1e-12,
+                     qPrintable(QString::number(lp(i) - expectLp)));
             QVERIFY(std::abs(h(i) - expectH) < 1e-12);
         }
     }
@@ -126,8 +128,8 @@ private slots:
         logStd << std::log(0.7);
         for (double uv : {-2.0, 0.0, 0.5, 3.0}) {
             u << uv;
-            const double expect = gaussianLogProb(mean, logStd, u)(0) -
-                                  std::log(1.0 - std::tanh(uv) * std::tanh(uv));
+            const double expect =
+                gaussianLogProb(mean, logStd, u)(0) - std::log(1.0 - std::tanh(uv) * std::tanh(uv));
             QVERIFY(std::abs(squashedGaussianLogProb(mean, logStd, u)(0) - expect) < 1e-9);
         }
         u << 30.0;
@@ -210,7 +212,8 @@ private slots:
             if (++reports == 2)
                 stop.request_stop();
         };
-        QVERIFY_THROWS_EXCEPTION(Cancelled, makePpoLearner(c, 0.95)->train(task, 1, stop.get_token(), progress));
+        QVERIFY_THROWS_EXCEPTION(
+            Cancelled, makePpoLearner(c, 0.95)->train(task, 1, stop.get_token(), progress));
         QCOMPARE(reports, 2); // stopped within the next rollout
 
         SacConfig s = smallSac();
@@ -222,7 +225,8 @@ private slots:
                 sacStop.request_stop();
         };
         const testing::ReachTask reach;
-        QVERIFY_THROWS_EXCEPTION(Cancelled, makeSacLearner(s, 0.95)->train(reach, 1, sacStop.get_token(), sacProgress));
+        QVERIFY_THROWS_EXCEPTION(
+            Cancelled, makeSacLearner(s, 0.95)->train(reach, 1, sacStop.get_token(), sacProgress));
         QCOMPARE(sacReports, 1);
     }
 
@@ -286,13 +290,17 @@ private slots:
         for (int i = 0; i < 4; ++i) {
             const double toward = (obs(i, 1) - obs(i, 0)) * std::tanh(g.mean(i, 0));
             QVERIFY2(toward > 0.0 && std::abs(std::tanh(g.mean(i, 0))) > 0.3,
-                     qPrintable(QString("obs %1 %2: action %3").arg(obs(i, 0)).arg(obs(i, 1)).arg(std::tanh(g.mean(i, 0)))));
+                     qPrintable(QString("obs %1 %2: action %3")
+                                    .arg(obs(i, 0))
+                                    .arg(obs(i, 1))
+                                    .arg(std::tanh(g.mean(i, 0)))));
         }
         QVERIFY(trained.stats.curve.back().meanEpisodeReturn > -6.0);
         c.her = true;
         const testing::ReachTask plain;
         QVERIFY_THROWS_EXCEPTION(InputError, makeSacLearner(c, 0.95)->train(plain, 1));
-        QVERIFY_THROWS_EXCEPTION(InputError, makeSacLearner(c, 0.95)->train(testing::ChainTask(), 1));
+        QVERIFY_THROWS_EXCEPTION(InputError,
+                                 makeSacLearner(c, 0.95)->train(testing::ChainTask(), 1));
     }
 
     void badSettingsAreRefused()

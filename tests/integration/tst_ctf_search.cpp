@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <QFile>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -122,6 +123,100 @@ private slots:
         QVERIFY(evals[0].at("passed_filter").get<bool>());
         QVERIFY(evals[1].at("wkl").get<double>() > evals[0].at("wkl").get<double>());
         QVERIFY(r.out.contains("target rank: 1 of 640"));
+    }
+
+    void ppoTargetAndThePapersPipelineRunEndToEnd()
+    {
+        // A PPO target: a real network policy, exactly evaluated on every state.
+        const QString policy = m_dir.filePath("ppo_target.pt");
+        const QString curve = m_dir.filePath("ppo_curve.csv");
+        const auto t =
+            run({"train-target", m_experiment, "--spec", kTarget, "--learner", "ppo", "--seed", "3",
+                 "--set", "learner.ppo.steps=40000", "--curve", curve, "--out", policy, "--quiet"});
+        QVERIFY2(t.code == 0, qPrintable(t.err));
+        QVERIFY(t.out.contains("with ppo (seed 3)"));
+        QVERIFY(t.out.contains("steps/s"));
+        const QRegularExpression ret("expected return ([0-9.e-]+)");
+        const auto m = ret.match(t.out);
+        QVERIFY2(m.hasMatch(), qPrintable(t.out));
+        QVERIFY2(m.captured(1).toDouble() > 0.5, qPrintable(t.out)); // it learnt the task
+        QFile curveFile(curve);
+        QVERIFY(curveFile.open(QIODevice::ReadOnly));
+        QVERIFY(curveFile.readAll().count('\n') >= 10);
+        const auto ev =
+            run({"evaluate", m_experiment, "--policy", policy, "--spec", kTarget, "--json"});
+        QVERIFY2(ev.code == 0, qPrintable(ev.err));
+        const json e = json::parse(ev.out.toStdString());
+        QVERIFY(std::isfinite(e.at("wkl").get<double>()));
+
+        // The paper's pipeline: PPO replicates for every candidate, the most entropic kept.
+        const QString out = m_dir.filePath("paper_pipeline");
+        const auto r = run({"search",
+                            m_experiment,
+                            "--policy",
+                            policy,
+                            "--out",
+                            out,
+                            "--quiet",
+                            "--threads",
+                            "2",
+                            "--set",
+                            "learner.type=ppo",
+                            "--set",
+                            "learner.ppo.steps=2048",
+                            "--set",
+                            "learner.ppo.replicates=2",
+                            "--set",
+                            "search.starts=1",
+                            "--set",
+                            "search.max_steps=1",
+                            "--set",
+                            "search.extension_steps=0"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json j = readJson(out + "/results.json");
+        QVERIFY(j.at("evaluations").size() > 3);
+        for (const auto& c : j.at("evaluations")) {
+            QCOMPARE(c.at("learner").get<std::string>(), std::string("ppo"));
+            QVERIFY(std::isfinite(c.at("wkl").get<double>()));
+        }
+        QCOMPARE(j.at("experiment").at("learner").at("ppo").at("replicates").get<int>(), 2);
+        // Seeds come from the formula, not the thread: one thread gives the same numbers.
+        const QString out1 = m_dir.filePath("paper_pipeline_1");
+        const auto r1 = run({"search",
+                             m_experiment,
+                             "--policy",
+                             policy,
+                             "--out",
+                             out1,
+                             "--quiet",
+                             "--threads",
+                             "1",
+                             "--set",
+                             "learner.type=ppo",
+                             "--set",
+                             "learner.ppo.steps=2048",
+                             "--set",
+                             "learner.ppo.replicates=2",
+                             "--set",
+                             "search.starts=1",
+                             "--set",
+                             "search.max_steps=1",
+                             "--set",
+                             "search.extension_steps=0"});
+        QVERIFY2(r1.code == 0, qPrintable(r1.err));
+        const json j1 = readJson(out1 + "/results.json");
+        QVERIFY(j1.at("searches") == j.at("searches"));
+
+        const auto bad = run({"train-target", m_experiment, "--spec", kTarget, "--learner", "dqn",
+                              "--out", m_dir.filePath("x.pt")});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains("learner.type: unknown learner 'dqn' (known: soft-vi, ppo, sac)"),
+                 qPrintable(bad.err));
+        const auto sac = run({"train-target", m_experiment, "--spec", kTarget, "--learner", "sac",
+                              "--out", m_dir.filePath("y.pt")});
+        QCOMPARE(sac.code, 2);
+        QVERIFY2(sac.err.contains("learner sac needs continuous actions"), qPrintable(sac.err));
+        QVERIFY(!QFile::exists(m_dir.filePath("y.pt")));
     }
 
     void trainedPolicyGivesTheSameAnswer()

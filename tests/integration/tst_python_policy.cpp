@@ -84,7 +84,8 @@ Run python(const QStringList& args)
     p.setProcessChannelMode(QProcess::MergedChannels);
     p.start(kPython, args);
     p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, QString::fromUtf8(p.readAll())};
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2,
+            QString::fromUtf8(p.readAll())};
 }
 
 } // namespace
@@ -142,9 +143,9 @@ private slots:
 
     void commandLineWrapsASavedModule()
     {
-        const Run ok = python({QString(kTools) + "/export_pytorch_policy.py", "--module", path("actor.pth"),
-                               "--kind", "discrete", "--env", "ctf", "--obs-dim", "5", "--action-dim", "5",
-                               "--out", path("from_cli.pt")});
+        const Run ok = python({QString(kTools) + "/export_pytorch_policy.py", "--module",
+                               path("actor.pth"), "--kind", "discrete", "--env", "ctf", "--obs-dim",
+                               "5", "--action-dim", "5", "--out", path("from_cli.pt")});
         QVERIFY2(ok.code == 0, qPrintable(ok.out));
         QVERIFY(ok.out.contains("discrete policy for 'ctf'"));
         const auto p = TorchScriptPolicy::load(path("from_cli.pt").toStdString());
@@ -152,9 +153,9 @@ private slots:
                                           m_expected["logp"].toArray());
         QVERIFY(diff <= 1e-12);
 
-        const Run bad = python({QString(kTools) + "/export_pytorch_policy.py", "--module", path("actor.pth"),
-                                "--kind", "discrete", "--env", "ctf", "--obs-dim", "5", "--action-dim", "4",
-                                "--out", path("bad.pt")});
+        const Run bad = python({QString(kTools) + "/export_pytorch_policy.py", "--module",
+                                path("actor.pth"), "--kind", "discrete", "--env", "ctf",
+                                "--obs-dim", "5", "--action-dim", "4", "--out", path("bad.pt")});
         QVERIFY(bad.code != 0);
         QVERIFY2(bad.out.contains("expected (2, 4)"), qPrintable(bad.out));
         QVERIFY(!QFile::exists(path("bad.pt")));
@@ -171,10 +172,11 @@ private slots:
         c.normalizeObservations = true;
         const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ReachTask(), 1).network;
         trained->save(path("ltlens_ppo.pt").toStdString(), "F(a) & G(b)");
-        const Run r = python({"-c", "import torch, json; m = torch.jit.load('" + path("ltlens_ppo.pt") +
-                                        "'); mean, ls = m(torch.tensor([[0.0], [0.5], [-3.0]])); "
-                                        "print(json.dumps([m.ltlens_env, m.action_kind, m.spec, bool(m.squash), "
-                                        "mean.double().tolist(), ls.double().tolist()]))"});
+        const Run r = python(
+            {"-c", "import torch, json; m = torch.jit.load('" + path("ltlens_ppo.pt") +
+                       "'); mean, ls = m(torch.tensor([[0.0], [0.5], [-3.0]])); "
+                       "print(json.dumps([m.ltlens_env, m.action_kind, m.spec, bool(m.squash), "
+                       "mean.double().tolist(), ls.double().tolist()]))"});
         QVERIFY2(r.code == 0, qPrintable(r.out));
         const auto got = QJsonDocument::fromJson(r.out.toUtf8()).array();
         QCOMPARE(got[0].toString(), QString("reach"));
@@ -190,19 +192,20 @@ private slots:
 
     void cliAcceptsAPythonTarget()
     {
-        const auto r = testing::runCli({"evaluate", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json",
-                                        "--spec", "F(psi_ba_rf) & G(!psi_ba_ra)", "--policy",
-                                        path("discrete.pt"), "--json"});
+        const auto r = testing::runCli(
+            {"evaluate", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", "--spec",
+             "F(psi_ba_rf) & G(!psi_ba_ra)", "--policy", path("discrete.pt"), "--json"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const auto doc = QJsonDocument::fromJson(r.out.toUtf8()).object();
         QVERIFY(doc.contains("wkl"));
         QVERIFY(std::isfinite(doc["wkl"].toDouble()));
         // A policy for another environment is refused with a message naming the file.
-        const auto wrong = testing::runCli({"evaluate", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json",
-                                            "--spec", "F(psi_ba_rf) & G(!psi_ba_ra)", "--policy",
-                                            path("gaussian_const.pt")});
+        const auto wrong = testing::runCli(
+            {"evaluate", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", "--spec",
+             "F(psi_ba_rf) & G(!psi_ba_ra)", "--policy", path("gaussian_const.pt")});
         QCOMPARE(wrong.code, 2);
-        QVERIFY2(wrong.err.contains("gaussian_const.pt: policy is for environment 'toy'"), qPrintable(wrong.err));
+        QVERIFY2(wrong.err.contains("gaussian_const.pt: policy is for environment 'toy'"),
+                 qPrintable(wrong.err));
     }
 };
 

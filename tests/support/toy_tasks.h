@@ -15,7 +15,10 @@ public:
     static constexpr int kCells = 6;
     std::string envName() const override { return "chain"; }
     int obsDim() const override { return 1; }
-    learn::ActionSpace actionSpace() const override { return {learn::ActionSpace::Kind::Discrete, 3}; }
+    learn::ActionSpace actionSpace() const override
+    {
+        return {learn::ActionSpace::Kind::Discrete, 3};
+    }
     int maxEpisodeSteps() const override { return 30; }
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(); }
 
@@ -119,7 +122,8 @@ private:
         {
             x = std::clamp(x + 0.25f * std::clamp(a[0], -1.0f, 1.0f), -1.0f, 1.0f);
             ++t;
-            Step s = task.goalReward(std::span<const float>(&x, 1), std::span<const float>(&goal, 1));
+            Step s =
+                task.goalReward(std::span<const float>(&x, 1), std::span<const float>(&goal, 1));
             s.truncated = !s.terminated && t >= 20;
             obs[0] = x;
             obs[1] = goal;

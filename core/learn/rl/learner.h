@@ -4,7 +4,6 @@
 #include "rl_task.h"
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <memory>
 #include <stop_token>

@@ -1,6 +1,6 @@
 // PPO (clipped objective, GAE, value head, entropy bonus) on one CPU thread. Includes torch.
-#include "learner.h"
 #include "gae.h"
+#include "learner.h"
 #include "policy/policy_file.h"
 #include "torch_nets.h"
 #include "util/errors.h"
@@ -153,12 +153,14 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     const int actCols = discrete ? 1 : A;
     std::vector<float> rawObs(static_cast<size_t>(E * D)), obsBuf(static_cast<size_t>(N * D)),
         actBuf(static_cast<size_t>(N * actCols)), logpBuf(static_cast<size_t>(N)),
-        valBuf(static_cast<size_t>(N)), rewBuf(static_cast<size_t>(N)), advBuf(static_cast<size_t>(N)),
-        retBuf(static_cast<size_t>(N)), lastObs(static_cast<size_t>(D)), envAction(static_cast<size_t>(A));
+        valBuf(static_cast<size_t>(N)), rewBuf(static_cast<size_t>(N)),
+        advBuf(static_cast<size_t>(N)), retBuf(static_cast<size_t>(N)),
+        lastObs(static_cast<size_t>(D)), envAction(static_cast<size_t>(A));
     std::vector<std::uint8_t> doneBuf(static_cast<size_t>(N));
     for (int e = 0; e < E; ++e)
-        envs[static_cast<size_t>(e)]->reset(envRng[static_cast<size_t>(e)],
-                                            std::span<float>(rawObs.data() + e * D, static_cast<size_t>(D)));
+        envs[static_cast<size_t>(e)]->reset(
+            envRng[static_cast<size_t>(e)],
+            std::span<float>(rawObs.data() + e * D, static_cast<size_t>(D)));
     std::vector<double> episodeReturn(static_cast<size_t>(E), 0.0);
     std::vector<int> episodeLength(static_cast<size_t>(E), 0);
     std::deque<std::pair<double, int>> recent;
@@ -210,21 +212,26 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                 }
                 logp = logProbOf(a, b, sampled);
             }
-            std::memcpy(obsBuf.data() + t * E * D, x.data_ptr<float>(), sizeof(float) * static_cast<size_t>(E * D));
+            std::memcpy(obsBuf.data() + t * E * D, x.data_ptr<float>(),
+                        sizeof(float) * static_cast<size_t>(E * D));
             std::memcpy(actBuf.data() + t * E * actCols, sampled.contiguous().data_ptr<float>(),
                         sizeof(float) * static_cast<size_t>(E * actCols));
-            std::memcpy(logpBuf.data() + t * E, logp.contiguous().data_ptr<float>(), sizeof(float) * static_cast<size_t>(E));
-            std::memcpy(valBuf.data() + t * E, value.contiguous().data_ptr<float>(), sizeof(float) * static_cast<size_t>(E));
+            std::memcpy(logpBuf.data() + t * E, logp.contiguous().data_ptr<float>(),
+                        sizeof(float) * static_cast<size_t>(E));
+            std::memcpy(valBuf.data() + t * E, value.contiguous().data_ptr<float>(),
+                        sizeof(float) * static_cast<size_t>(E));
             auto e0 = Clock::now();
             stats.forwardSeconds += std::chrono::duration<double>(e0 - f0).count();
             for (int e = 0; e < E; ++e) {
                 const float* act = actBuf.data() + (t * E + e) * actCols;
                 for (int j = 0; j < actCols; ++j)
-                    envAction[static_cast<size_t>(j)] = discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
+                    envAction[static_cast<size_t>(j)] =
+                        discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
                 auto* env = envs[static_cast<size_t>(e)].get();
                 std::span<float> obs(rawObs.data() + e * D, static_cast<size_t>(D));
-                const auto step = env->step(std::span<const float>(envAction.data(), static_cast<size_t>(actCols)),
-                                            envRng[static_cast<size_t>(e)], obs);
+                const auto step = env->step(
+                    std::span<const float>(envAction.data(), static_cast<size_t>(actCols)),
+                    envRng[static_cast<size_t>(e)], obs);
                 const size_t k = static_cast<size_t>(t * E + e);
                 rewBuf[k] = static_cast<float>(step.reward);
                 doneBuf[k] = (step.terminated || step.truncated) ? 1 : 0;
@@ -238,7 +245,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                     rewBuf[k] += static_cast<float>(m_gamma * v);
                 }
                 if (doneBuf[k]) {
-                    recent.emplace_back(episodeReturn[static_cast<size_t>(e)], episodeLength[static_cast<size_t>(e)]);
+                    recent.emplace_back(episodeReturn[static_cast<size_t>(e)],
+                                        episodeLength[static_cast<size_t>(e)]);
                     if (recent.size() > 100)
                         recent.pop_front();
                     ++episodes;
@@ -258,9 +266,11 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         {
             torch::NoGradGuard noGrad;
             const auto v = critic.forward(normalised(rawObs.data(), E)).squeeze(1).contiguous();
-            std::memcpy(nextValues.data(), v.data_ptr<float>(), sizeof(float) * static_cast<size_t>(E));
+            std::memcpy(nextValues.data(), v.data_ptr<float>(),
+                        sizeof(float) * static_cast<size_t>(E));
         }
-        computeGae(T, E, rewBuf, valBuf, doneBuf, nextValues, m_gamma, m_c.gaeLambda, advBuf, retBuf);
+        computeGae(T, E, rewBuf, valBuf, doneBuf, nextValues, m_gamma, m_c.gaeLambda, advBuf,
+                   retBuf);
 
         const auto obsT = torch::from_blob(obsBuf.data(), {N, D}, torch::kFloat32);
         const auto actT = torch::from_blob(actBuf.data(), {N, actCols}, torch::kFloat32);
@@ -282,10 +292,14 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                 auto [a, b] = heads(x);
                 const auto logp = logProbOf(a, b, act);
                 const auto ratio = torch::exp(logp - logpT.index_select(0, idx));
-                const auto pg = -torch::min(ratio * adv, torch::clamp(ratio, 1.0 - m_c.clip, 1.0 + m_c.clip) * adv).mean();
+                const auto pg =
+                    -torch::min(ratio * adv,
+                                torch::clamp(ratio, 1.0 - m_c.clip, 1.0 + m_c.clip) * adv)
+                         .mean();
                 const auto v = critic.forward(x).squeeze(1);
                 const auto vl = torch::mse_loss(v, retT.index_select(0, idx));
-                const auto ent = discrete ? nets::categoricalEntropy(a).mean() : nets::gaussianEntropy(b).mean();
+                const auto ent =
+                    discrete ? nets::categoricalEntropy(a).mean() : nets::gaussianEntropy(b).mean();
                 const auto loss = pg + m_c.valueCoef * vl - m_c.entropyCoef * ent;
                 optimizer.zero_grad();
                 loss.backward();
@@ -294,7 +308,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                 pgSum += pg.item<double>();
                 vSum += vl.item<double>();
                 entSum += ent.item<double>();
-                clipSum += ((ratio - 1.0).abs() > m_c.clip).to(torch::kFloat32).mean().item<double>();
+                clipSum +=
+                    ((ratio - 1.0).abs() > m_c.clip).to(torch::kFloat32).mean().item<double>();
                 ++batches;
                 ++stats.updates;
             }

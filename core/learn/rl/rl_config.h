@@ -11,9 +11,9 @@ namespace ltlens::learn {
 // minibatches instead of Stable-Baselines3's many of 64. The paper's capture-the-flag settings
 // are available with learner.ppo = paperCtfPpo().
 struct PpoConfig {
-    std::int64_t steps = 300000;   // environment steps in total
-    int envs = 16;                 // environments stepped side by side, one batched forward
-    int rolloutSteps = 256;        // steps per environment per rollout
+    std::int64_t steps = 300000; // environment steps in total
+    int envs = 16;               // environments stepped side by side, one batched forward
+    int rolloutSteps = 256;      // steps per environment per rollout
     int minibatch = 1024;
     int epochs = 10;
     double learningRate = 3e-4;
@@ -25,7 +25,8 @@ struct PpoConfig {
     std::vector<int> hidden{64, 64};
     std::string activation = "tanh"; // tanh | relu
     double logStdInit = 0.0;         // Gaussian heads
-    bool stateDependentStd = false;  // Gaussian heads: log-std from the network instead of a parameter
+    bool stateDependentStd =
+        false; // Gaussian heads: log-std from the network instead of a parameter
     bool normalizeObservations = false;
     bool normalizeAdvantages = true;
     int replicates = 1; // the paper's N_rep when PPO optimises candidates: keep the most entropic
@@ -38,13 +39,13 @@ struct SacConfig {
     int batch = 256;
     int learningStarts = 1000;
     double learningRate = 1e-3;
-    double tau = 0.05;          // Polyak factor of the target critics
-    int trainFrequency = 1;     // environment steps between updates
-    int gradientSteps = 1;      // updates each time
+    double tau = 0.05;      // Polyak factor of the target critics
+    int trainFrequency = 1; // environment steps between updates
+    int gradientSteps = 1;  // updates each time
     std::vector<int> hidden{256, 256};
-    bool her = false;           // hindsight relabelling for goal-conditioned tasks
-    int herSampledGoals = 4;    // relabelled goals per real one ("future" strategy)
-    double initialAlpha = 1.0;  // entropy temperature, tuned towards -|A|
+    bool her = false;          // hindsight relabelling for goal-conditioned tasks
+    int herSampledGoals = 4;   // relabelled goals per real one ("future" strategy)
+    double initialAlpha = 1.0; // entropy temperature, tuned towards -|A|
     int replicates = 1;
 };
 
@@ -53,13 +54,13 @@ struct SacConfig {
 struct TrainProgress {
     std::int64_t steps = 0;
     std::int64_t totalSteps = 0;
-    int episodes = 0;                 // finished so far
-    double meanEpisodeReturn = 0.0;   // over the last 100 finished episodes
+    int episodes = 0;               // finished so far
+    double meanEpisodeReturn = 0.0; // over the last 100 finished episodes
     double meanEpisodeLength = 0.0;
     double policyLoss = 0.0;
-    double valueLoss = 0.0;           // PPO value loss, SAC critic loss
-    double entropy = 0.0;             // mean policy entropy (SAC: -log pi)
-    double extra = 0.0;               // PPO: clip fraction; SAC: alpha
+    double valueLoss = 0.0; // PPO value loss, SAC critic loss
+    double entropy = 0.0;   // mean policy entropy (SAC: -log pi)
+    double extra = 0.0;     // PPO: clip fraction; SAC: alpha
 };
 using ProgressCallback = std::function<void(const TrainProgress&)>;
 

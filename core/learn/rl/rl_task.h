@@ -37,7 +37,8 @@ public:
     };
     // action: one entry (the index) for discrete tasks, `size` entries in [-1, 1] for box tasks.
     // Writes the next observation (the last one when the episode ends).
-    virtual Step step(std::span<const float> action, std::mt19937_64& rng, std::span<float> obs) = 0;
+    virtual Step step(std::span<const float> action, std::mt19937_64& rng,
+                      std::span<float> obs) = 0;
     // Goal-conditioned tasks: the goal the last step achieved (GoalLayout::dim values).
     virtual void achievedGoal(std::span<float> /*out*/) const {}
 };

@@ -52,7 +52,8 @@ struct ReplayBuffer {
         std::copy(n, n + obsDim, next.begin() + static_cast<std::ptrdiff_t>(k * obsDim));
         std::copy(a, a + actDim, act.begin() + static_cast<std::ptrdiff_t>(k * actDim));
         if (goalDim > 0)
-            std::copy(ach, ach + goalDim, achieved.begin() + static_cast<std::ptrdiff_t>(k * goalDim));
+            std::copy(ach, ach + goalDim,
+                      achieved.begin() + static_cast<std::ptrdiff_t>(k * goalDim));
         reward[k] = static_cast<float>(r);
         terminated[k] = term ? 1 : 0;
         episodeEnd[k] = -1;
@@ -113,7 +114,8 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     nets::Mlp q1 = nets::Mlp::create(criticSizes, true, 1.0, rng);
     nets::Mlp q2 = nets::Mlp::create(criticSizes, true, 1.0, rng);
     nets::Mlp q1Target = q1.clone(), q2Target = q2.clone();
-    auto logAlpha = torch::full({1}, std::log(m_c.initialAlpha), torch::kFloat32).requires_grad_(true);
+    auto logAlpha =
+        torch::full({1}, std::log(m_c.initialAlpha), torch::kFloat32).requires_grad_(true);
     const double targetEntropy = -static_cast<double>(A);
     torch::optim::Adam actorOpt(actor.parameters(), torch::optim::AdamOptions(m_c.learningRate));
     auto criticParams = q1.parameters();
@@ -144,7 +146,8 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     double lastCritic = 0.0, lastActor = 0.0, lastEntropy = 0.0;
     const int B = m_c.batch;
     std::vector<float> bObs(static_cast<size_t>(B * D)), bNext(static_cast<size_t>(B * D)),
-        bAct(static_cast<size_t>(B * A)), bRew(static_cast<size_t>(B)), bTerm(static_cast<size_t>(B));
+        bAct(static_cast<size_t>(B * A)), bRew(static_cast<size_t>(B)),
+        bTerm(static_cast<size_t>(B));
     std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
     std::uniform_real_distribution<double> coin(0.0, 1.0);
     const double relabelShare = her ? m_c.herSampledGoals / (m_c.herSampledGoals + 1.0) : 0.0;
@@ -160,7 +163,8 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
             torch::NoGradGuard noGrad;
             const auto x = torch::from_blob(obs.data(), {1, D}, torch::kFloat32);
             const auto [mean, logStd] = heads(x);
-            const auto a = torch::tanh(mean + torch::exp(logStd) * nets::standardNormal(1, A, rng)).contiguous();
+            const auto a = torch::tanh(mean + torch::exp(logStd) * nets::standardNormal(1, A, rng))
+                               .contiguous();
             std::copy(a.data_ptr<float>(), a.data_ptr<float>() + A, action.begin());
         }
         const auto e0 = Clock::now();
@@ -193,19 +197,25 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                 for (int b = 0; b < B; ++b) {
                     const std::int64_t t = pick(rng);
                     const size_t k = buffer.slot(t);
-                    std::copy_n(buffer.obs.begin() + static_cast<std::ptrdiff_t>(k * D), D, bObs.begin() + b * D);
-                    std::copy_n(buffer.next.begin() + static_cast<std::ptrdiff_t>(k * D), D, bNext.begin() + b * D);
-                    std::copy_n(buffer.act.begin() + static_cast<std::ptrdiff_t>(k * A), A, bAct.begin() + b * A);
+                    std::copy_n(buffer.obs.begin() + static_cast<std::ptrdiff_t>(k * D), D,
+                                bObs.begin() + b * D);
+                    std::copy_n(buffer.next.begin() + static_cast<std::ptrdiff_t>(k * D), D,
+                                bNext.begin() + b * D);
+                    std::copy_n(buffer.act.begin() + static_cast<std::ptrdiff_t>(k * A), A,
+                                bAct.begin() + b * A);
                     bRew[static_cast<size_t>(b)] = buffer.reward[k];
                     bTerm[static_cast<size_t>(b)] = buffer.terminated[k];
                     if (her && coin(rng) < relabelShare) {
-                        const std::int64_t end = buffer.episodeEnd[k] >= 0 ? buffer.episodeEnd[k] : buffer.count - 1;
-                        const std::int64_t f = std::uniform_int_distribution<std::int64_t>(t, end)(rng);
+                        const std::int64_t end =
+                            buffer.episodeEnd[k] >= 0 ? buffer.episodeEnd[k] : buffer.count - 1;
+                        const std::int64_t f =
+                            std::uniform_int_distribution<std::int64_t>(t, end)(rng);
                         const float* newGoal = buffer.achieved.data() + buffer.slot(f) * G;
                         std::copy_n(newGoal, G, bObs.begin() + b * D + goal.offset);
                         std::copy_n(newGoal, G, bNext.begin() + b * D + goal.offset);
                         const auto r = task.goalReward(
-                            std::span<const float>(buffer.achieved.data() + k * G, static_cast<size_t>(G)),
+                            std::span<const float>(buffer.achieved.data() + k * G,
+                                                   static_cast<size_t>(G)),
                             std::span<const float>(newGoal, static_cast<size_t>(G)));
                         bRew[static_cast<size_t>(b)] = static_cast<float>(r.reward);
                         bTerm[static_cast<size_t>(b)] = r.terminated ? 1.0f : 0.0f;
@@ -225,7 +235,9 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                     const auto na = torch::tanh(nu);
                     const auto nlp = nets::squashedGaussianLogProb(nm, nls, nu);
                     const auto na2 = torch::cat({n, na}, 1);
-                    const auto qt = torch::min(q1Target.forward(na2), q2Target.forward(na2)).squeeze(1) - alpha * nlp;
+                    const auto qt =
+                        torch::min(q1Target.forward(na2), q2Target.forward(na2)).squeeze(1) -
+                        alpha * nlp;
                     y = r + m_gamma * (1.0 - term) * qt;
                 }
                 const auto oa = torch::cat({o, a}, 1);

@@ -1,7 +1,6 @@
 #include "torch_nets.h"
 
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <sstream>
 
@@ -133,8 +132,12 @@ torch::jit::Module exportActor(const ActorExport& a)
     torch::NoGradGuard noGrad;
     const int layers = static_cast<int>(a.actor.weights.size());
     for (int k = 0; k < layers; ++k) {
-        m.register_buffer("w" + std::to_string(k), a.actor.weights[static_cast<size_t>(k)].detach().clone().contiguous());
-        m.register_buffer("b" + std::to_string(k), a.actor.biases[static_cast<size_t>(k)].detach().clone().contiguous());
+        const auto K = static_cast<size_t>(k);
+        const std::string index = std::to_string(k);
+        m.register_buffer(std::string("w").append(index),
+                          a.actor.weights[K].detach().clone().contiguous());
+        m.register_buffer(std::string("b").append(index),
+                          a.actor.biases[K].detach().clone().contiguous());
     }
     const auto obsMean = a.obsMean.defined() ? a.obsMean : torch::zeros({a.obsDim});
     const auto obsStd = a.obsStd.defined() ? a.obsStd : torch::ones({a.obsDim});

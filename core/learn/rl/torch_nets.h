@@ -1,11 +1,11 @@
 #pragma once
 // Internal to core/learn and core/policy: includes torch. Never include from a public header.
 
-#include <torch/torch.h>
-
 #include <random>
 #include <string>
 #include <vector>
+
+#include <torch/torch.h>
 
 namespace ltlens::learn::nets {
 
@@ -51,8 +51,8 @@ struct ActorExport {
     int actionDim = 0;
     bool squash = false;
     std::string spec;
-    std::string learner; // "ppo" | "sac"
-    Mlp actor;           // outputs logits, or mean (| log-std when stateDependentStd)
+    std::string learner;  // "ppo" | "sac"
+    Mlp actor;            // outputs logits, or mean (| log-std when stateDependentStd)
     torch::Tensor logStd; // [d] when the log-std is a parameter
     bool stateDependentStd = false;
     double logStdMin = -20.0, logStdMax = 2.0; // clamp of a state-dependent log-std
