@@ -11,6 +11,7 @@ add_library(ltlens_core STATIC
     automaton/reward.cpp
     exec/seeding.cpp
     exec/worker_pool.cpp
+    exec/allocator.cpp
     experiment/experiment.cpp
     env/ctf/map.cpp
     env/ctf/ctf_model.cpp

@@ -139,7 +139,16 @@ bool JobsPanel::showCurveOf(int row)
 {
     const auto* job = m_model->at(row);
     QVector<double> x, y;
-    if (job && job->evaluation) {
+    // Soft VI reports its Bellman residual per sweep (log scale); RL learners their mean
+    // episode return against environment steps.
+    const bool rl = job && job->evaluation && !job->evaluation->curveSteps.empty();
+    if (rl) {
+        const auto& e = *job->evaluation;
+        for (size_t k = 0; k < e.curveSteps.size() && k < e.curveReturns.size(); ++k) {
+            x.push_back(static_cast<double>(e.curveSteps[k]));
+            y.push_back(static_cast<double>(e.curveReturns[k]));
+        }
+    } else if (job && job->evaluation) {
         const auto& r = job->evaluation->residuals;
         for (size_t k = 0; k < r.size(); ++k)
             if (r[k] > 0.0f && std::isfinite(r[k])) {
@@ -147,16 +156,36 @@ bool JobsPanel::showCurveOf(int row)
                 y.push_back(static_cast<double>(r[k]));
             }
     }
+    if (rl != m_curveIsReturn) {
+        m_curveIsReturn = rl;
+        m_curve->xAxis->setLabel(rl ? tr("environment steps") : tr("sweep"));
+        m_curve->yAxis->setLabel(rl ? tr("mean episode return") : tr("Bellman residual"));
+        m_curve->yAxis->setScaleType(rl ? QCPAxis::stLinear : QCPAxis::stLogarithmic);
+        if (rl) {
+            m_curve->yAxis->setTicker(QSharedPointer<QCPAxisTicker>(new QCPAxisTicker));
+            m_curve->yAxis->setNumberFormat("g");
+            m_curve->yAxis->setNumberPrecision(3);
+        } else {
+            m_curve->yAxis->setTicker(QSharedPointer<QCPAxisTickerLog>(new QCPAxisTickerLog));
+            m_curve->yAxis->setNumberFormat("eb");
+            m_curve->yAxis->setNumberPrecision(0);
+        }
+    }
     m_curve->graph(0)->setData(x, y, true);
     m_curve->graph(0)->setPen(QPen(palette().color(QPalette::Highlight), 1.5));
     if (!x.isEmpty()) {
-        m_curve->xAxis->setRange(1, x.back());
+        m_curve->xAxis->setRange(rl ? 0.0 : 1.0, x.back());
         double lo = y.front(), hi = y.front();
         for (double v : y) {
             lo = std::min(lo, v);
             hi = std::max(hi, v);
         }
-        m_curve->yAxis->setRange(lo / 2, hi * 2);
+        if (rl) {
+            const double pad = std::max(0.05, 0.1 * (hi - lo));
+            m_curve->yAxis->setRange(lo - pad, hi + pad);
+        } else {
+            m_curve->yAxis->setRange(lo / 2, hi * 2);
+        }
     }
     stylePlot(m_curve);
     m_curve->replot();

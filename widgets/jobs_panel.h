@@ -37,6 +37,7 @@ private:
     QPushButton* m_cancelOne;
     QPushButton* m_cancelAll;
     QCustomPlot* m_curve;
+    bool m_curveIsReturn = false; // RL learning curve shown (else the soft-VI residual)
 };
 
 } // namespace ltlens::widgets

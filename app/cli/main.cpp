@@ -1,6 +1,7 @@
 // ltlens-cli: the headless front end. Exit status 0 on success, 2 on bad input (one line on
 // stderr naming the file, field, line or column), 1 on an internal error.
 #include "commands.h"
+#include "exec/allocator.h"
 #include "logic/parser.h"
 #include "ltlens/version.h"
 #include "util/errors.h"
@@ -10,19 +11,16 @@
 
 int main(int argc, char** argv)
 {
+    ltlens::exec::tuneAllocator();
     CLI::App app{"ltlens-cli: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)"};
     app.name("ltlens-cli");
     app.set_version_flag("--version", std::string("ltlens-cli ") + ltlens::kVersion);
     app.require_subcommand(1);
     const std::vector<ltlens::cli::Command> commands = {
-        ltlens::cli::addSpaceCommand(app),
-        ltlens::cli::addCanonCommand(app),
-        ltlens::cli::addTrainTargetCommand(app),
-        ltlens::cli::addEvaluateCommand(app),
-        ltlens::cli::addSearchCommand(app),
-        ltlens::cli::addExhaustiveCommand(app),
-        ltlens::cli::addLandscapeCommand(app),
-        ltlens::cli::addBenchCommand(app),
+        ltlens::cli::addSpaceCommand(app),         ltlens::cli::addCanonCommand(app),
+        ltlens::cli::addTrainTargetCommand(app),   ltlens::cli::addEvaluateCommand(app),
+        ltlens::cli::addSearchCommand(app),        ltlens::cli::addExhaustiveCommand(app),
+        ltlens::cli::addLandscapeCommand(app),     ltlens::cli::addBenchCommand(app),
         ltlens::cli::addBenchLearnersCommand(app),
     };
 

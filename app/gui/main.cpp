@@ -1,3 +1,4 @@
+#include "exec/allocator.h"
 #include "latency_probe.h"
 #include "logic/parser.h"
 #include "ltlens/version.h"
@@ -57,6 +58,7 @@ void useOffscreenWhenHeadless(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
+    ltlens::exec::tuneAllocator();
     useOffscreenWhenHeadless(argc, argv);
     TracingApplication app(argc, argv);
     QApplication::setApplicationName("ltlens");

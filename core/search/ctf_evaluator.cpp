@@ -69,6 +69,7 @@ struct CtfEvaluator::Solved {
     bool converged = true;
     std::vector<double> residuals;
     double temperature = 0.0;
+    learn::TrainStats rlStats; // RL learners: the kept replicate's
 };
 
 CtfEvaluator::CtfEvaluator(const Experiment& experiment,
@@ -187,6 +188,7 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
             if (h > best) {
                 best = h;
                 out.logPolicy = std::move(trained.logPolicy);
+                out.rlStats = std::move(trained.trained.stats);
             }
         }
         return out;
@@ -258,6 +260,10 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.converged = solved.converged;
     r.temperature = solved.temperature;
     r.residuals.assign(solved.residuals.begin(), solved.residuals.end());
+    for (const auto& p : solved.rlStats.curve) {
+        r.curveSteps.push_back(static_cast<float>(p.steps));
+        r.curveReturns.push_back(static_cast<float>(p.meanEpisodeReturn));
+    }
     const auto episode = m_product->episodeStats(solved.labels, solved.logPolicy);
     r.expectedReturn = episode.expectedReturn;
     r.goalProbability = episode.goalProbability;

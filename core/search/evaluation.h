@@ -33,6 +33,10 @@ struct CandidateEvaluation {
     // The learner's convergence curve when it reports one (soft VI: sup-norm Bellman residual
     // after each sweep); shown by the GUI, not exported.
     std::vector<float> residuals;
+    // RL learners: the kept replicate's learning curve (environment steps, mean episode return
+    // over the last 100 episodes), one point per report; shown by the GUI, not exported.
+    std::vector<float> curveSteps;
+    std::vector<float> curveReturns;
 };
 
 // Per-state numbers behind a wKL value, for the GUI and for exports.

@@ -132,14 +132,15 @@ private slots:
         const QString curve = m_dir.filePath("ppo_curve.csv");
         const auto t =
             run({"train-target", m_experiment, "--spec", kTarget, "--learner", "ppo", "--seed", "3",
-                 "--set", "learner.ppo.steps=40000", "--curve", curve, "--out", policy, "--quiet"});
+                 "--set", "learner.ppo.steps=120000", "--curve", curve, "--out", policy, "--quiet"});
         QVERIFY2(t.code == 0, qPrintable(t.err));
         QVERIFY(t.out.contains("with ppo (seed 3)"));
         QVERIFY(t.out.contains("steps/s"));
         const QRegularExpression ret("expected return ([0-9.e-]+)");
         const auto m = ret.match(t.out);
         QVERIFY2(m.hasMatch(), qPrintable(t.out));
-        QVERIFY2(m.captured(1).toDouble() > 0.5, qPrintable(t.out)); // it learnt the task
+        // It learnt the task: the exact soft-optimal policy gets 0.86, a random one far less.
+        QVERIFY2(m.captured(1).toDouble() > 0.5, qPrintable(t.out));
         QFile curveFile(curve);
         QVERIFY(curveFile.open(QIODevice::ReadOnly));
         QVERIFY(curveFile.readAll().count('\n') >= 10);

@@ -153,6 +153,23 @@ private slots:
         QVERIFY(panel.showCurveOf(0));
         QVERIFY(!panel.showCurveOf(5));
         QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 0);
+
+        // An RL candidate: its learning curve, mean return against steps, on a linear axis.
+        auto rl = evaluation("F(c) & G(d)", 2.0, 0);
+        rl.learner = "ppo";
+        for (int k = 1; k <= 5; ++k) {
+            rl.curveSteps.push_back(4096.0f * k);
+            rl.curveReturns.push_back(0.1f * k);
+        }
+        m->addQueued(2, "F(c) & G(d)");
+        m->finished(2, -1, rl, false);
+        QVERIFY(panel.showCurveOf(0)); // newest first
+        QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 5);
+        QCOMPARE(panel.curvePlot()->yAxis->label(), QString("mean episode return"));
+        QVERIFY(panel.curvePlot()->yAxis->scaleType() == QCPAxis::stLinear);
+        QVERIFY(panel.showCurveOf(1)); // back to the residual, log scale
+        QCOMPARE(panel.curvePlot()->yAxis->label(), QString("Bellman residual"));
+        QVERIFY(panel.curvePlot()->yAxis->scaleType() == QCPAxis::stLogarithmic);
     }
 };
 
