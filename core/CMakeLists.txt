@@ -22,6 +22,7 @@ add_library(ltlens_core STATIC
     learn/soft_vi.cpp
     learn/ctf_product.cpp
     learn/rl/gae.cpp
+    learn/rl/gaussian_kl.cpp
     learn/rl/ctf_task.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp

@@ -3,6 +3,7 @@
 // policy files they write.
 #include "learn/rl/distributions.h"
 #include "learn/rl/gae.h"
+#include "learn/rl/gaussian_kl.h"
 #include "learn/rl/learner.h"
 #include "policy/policy_file.h"
 #include "support/toy_tasks.h"
@@ -142,6 +143,40 @@ private slots:
             integral += std::exp(squashedGaussianLogProb(mean, logStd, u)(0)) * 2.0 / n;
         }
         QVERIFY2(std::abs(integral - 1.0) < 1e-3, qPrintable(QString::number(integral)));
+    }
+
+    void gaussianKlMatchesIntegralAndIdentities()
+    {
+        using V = std::vector<double>;
+        // Identical distributions: 0. Equal stds: the squared mean gap over 2 s^2.
+        QCOMPARE(gaussianKlPerDimension(V{0.3, -1}, V{0.1, -2}, V{0.3, -1}, V{0.1, -2}), 0.0);
+        const double s = 0.5;
+        const double kl = gaussianKlPerDimension(V{1.0}, V{std::log(s)}, V{0.0}, V{std::log(s)});
+        QVERIFY(std::abs(kl - 1.0 / (2 * s * s)) < 1e-12);
+        // One dimension against a numerical integral of p log(p / q).
+        const double mp = 0.4, sp = 0.7, mq = -0.2, sq = 1.3;
+        auto pdf = [](double x, double m, double sd) {
+            return std::exp(-0.5 * (x - m) * (x - m) / (sd * sd)) / (sd * std::sqrt(2 * M_PI));
+        };
+        double integral = 0.0;
+        const double h = 1e-3;
+        for (double x = -12.0; x < 12.0; x += h) {
+            const double p = pdf(x, mp, sp);
+            integral += p * std::log(p / pdf(x, mq, sq)) * h;
+        }
+        const double closed =
+            gaussianKlPerDimension(V{mp}, V{std::log(sp)}, V{mq}, V{std::log(sq)});
+        QVERIFY2(std::abs(closed - integral) < 1e-6,
+                 qPrintable(QString::number(closed - integral)));
+        // Two dimensions: the mean of the per-dimension values; not symmetric.
+        const double other = gaussianKlPerDimension(V{0.0}, V{0.0}, V{1.0}, V{0.5});
+        const double two = gaussianKlPerDimension(V{mp, 0.0}, V{std::log(sp), 0.0}, V{mq, 1.0},
+                                                  V{std::log(sq), 0.5});
+        QVERIFY(std::abs(two - 0.5 * (closed + other)) < 1e-12);
+        QVERIFY(std::abs(gaussianKlPerDimension(V{mq}, V{std::log(sq)}, V{mp}, V{std::log(sp)}) -
+                         closed) > 1e-3);
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                                 gaussianKlPerDimension(V{0.0}, V{0.0, 1.0}, V{0.0}, V{0.0}));
     }
 
     void categoricalEntropyMatchesDefinition()
