@@ -209,6 +209,13 @@ Eigen::Index copyRows(const torch::Tensor& t, Eigen::MatrixXd& out, Eigen::Index
 
 constexpr Eigen::Index kChunk = 4096;
 
+void requireColumns(const PolicyInfo& info, const ObservationBatch& obs)
+{
+    if (obs.cols() != info.obsDim)
+        fail(info.file, "observations have " + std::to_string(obs.cols()) +
+                            " columns, the policy expects " + std::to_string(info.obsDim));
+}
+
 } // namespace
 
 Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs) const
@@ -216,9 +223,7 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
     const auto& info = m_impl->info;
     if (info.actionKind != ActionKind::Discrete)
         fail(info.file, "log-probabilities need a discrete policy");
-    if (obs.cols() != info.obsDim)
-        fail(info.file, "observations have " + std::to_string(obs.cols()) +
-                            " columns, the policy expects " + std::to_string(info.obsDim));
+    requireColumns(info, obs);
     torch::InferenceMode inference;
     const Eigen::Index rows = obs.rows();
     Eigen::MatrixXd out(rows, info.actionDim);
@@ -245,9 +250,7 @@ GaussianBatch TorchScriptPolicy::gaussian(const ObservationBatch& obs) const
     const auto& info = m_impl->info;
     if (info.actionKind != ActionKind::Gaussian)
         fail(info.file, "mean and log-std need a Gaussian policy");
-    if (obs.cols() != info.obsDim)
-        fail(info.file, "observations have " + std::to_string(obs.cols()) +
-                            " columns, the policy expects " + std::to_string(info.obsDim));
+    requireColumns(info, obs);
     torch::InferenceMode inference;
     const Eigen::Index rows = obs.rows();
     GaussianBatch out{Eigen::MatrixXd(rows, info.actionDim), Eigen::MatrixXd(rows, info.actionDim)};

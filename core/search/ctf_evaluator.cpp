@@ -168,6 +168,7 @@ std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) con
 }
 
 CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
+                                                  const std::vector<int>& states,
                                                   std::stop_token stop) const
 {
     Solved out;
@@ -176,7 +177,6 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
         // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy.
         const int replicates = m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates
                                                              : m_learnerConfig.sac.replicates;
-        const std::vector<int> states = evaluationStates(e);
         const std::string key = logic::toReference(e, m_names);
         double best = -1.0;
         for (int rep = 0; rep < replicates; ++rep) {
@@ -205,7 +205,6 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     // Temperature calibration: the candidate's mean normalised entropy on the evaluation states
     // should match the target's. Entropy grows with the temperature, so bracket by factors of 4
     // from the configured value, then bisect in log space; each solve starts from the last values.
-    const std::vector<int> states = evaluationStates(e);
     const double goal = targetMeanEntropy(states);
     learn::SoftViConfig config = m_learner;
     Eigen::VectorXd values;
@@ -253,7 +252,8 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     r.key = logic::canonicalKey(r.canonical);
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = m_learnerConfig.type;
-    const Solved solved = solveCandidate(r.canonical, stop);
+    const std::vector<int> states = evaluationStates(r.canonical);
+    const Solved solved = solveCandidate(r.canonical, states, stop);
     const auto solvedAt = std::chrono::steady_clock::now();
     r.solveSeconds = std::chrono::duration<double>(solvedAt - start).count();
     r.sweeps = solved.iterations;
@@ -273,7 +273,6 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     const auto returnAt = std::chrono::steady_clock::now();
     r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 
-    const std::vector<int> states = evaluationStates(r.canonical);
     const auto& lc = solved.logPolicy;
     const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
     double weightSum = 0.0, weighted = 0.0, entropy = 0.0;
@@ -299,9 +298,10 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
 StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
 {
     const logic::Explanation c = logic::canonicalize(e);
-    const Solved solved = solveCandidate(c, stop);
+    const std::vector<int> states = evaluationStates(c);
+    const Solved solved = solveCandidate(c, states, stop);
     StateBreakdown out;
-    out.states = evaluationStates(c);
+    out.states = states;
     const auto& lc = solved.logPolicy;
     double weightSum = 0.0;
     for (int s : out.states) {

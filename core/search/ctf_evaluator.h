@@ -35,7 +35,9 @@ public:
 
 private:
     struct Solved;
-    Solved solveCandidate(const logic::Explanation& e, std::stop_token stop) const;
+    // states: the candidate's evaluation states (RL replicates and calibration are judged on them).
+    Solved solveCandidate(const logic::Explanation& e, const std::vector<int>& states,
+                          std::stop_token stop) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double baseWeight(int s) const; // before normalisation
     double targetMeanEntropy(const std::vector<int>& states) const;

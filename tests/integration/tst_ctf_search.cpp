@@ -130,9 +130,9 @@ private slots:
         // A PPO target: a real network policy, exactly evaluated on every state.
         const QString policy = m_dir.filePath("ppo_target.pt");
         const QString curve = m_dir.filePath("ppo_curve.csv");
-        const auto t =
-            run({"train-target", m_experiment, "--spec", kTarget, "--learner", "ppo", "--seed", "3",
-                 "--set", "learner.ppo.steps=120000", "--curve", curve, "--out", policy, "--quiet"});
+        const auto t = run({"train-target", m_experiment, "--spec", kTarget, "--learner", "ppo",
+                            "--seed", "3", "--set", "learner.ppo.steps=120000", "--curve", curve,
+                            "--out", policy, "--quiet"});
         QVERIFY2(t.code == 0, qPrintable(t.err));
         QVERIFY(t.out.contains("with ppo (seed 3)"));
         QVERIFY(t.out.contains("steps/s"));
@@ -152,27 +152,24 @@ private slots:
 
         // The paper's pipeline: PPO replicates for every candidate, the most entropic kept.
         const QString out = m_dir.filePath("paper_pipeline");
-        const auto r = run({"search",
-                            m_experiment,
-                            "--policy",
-                            policy,
-                            "--out",
-                            out,
-                            "--quiet",
-                            "--threads",
-                            "2",
-                            "--set",
-                            "learner.type=ppo",
-                            "--set",
-                            "learner.ppo.steps=2048",
-                            "--set",
-                            "learner.ppo.replicates=2",
-                            "--set",
-                            "search.starts=1",
-                            "--set",
-                            "search.max_steps=1",
-                            "--set",
-                            "search.extension_steps=0"});
+        const QStringList pipeline{"search",
+                                   m_experiment,
+                                   "--policy",
+                                   policy,
+                                   "--quiet",
+                                   "--set",
+                                   "learner.type=ppo",
+                                   "--set",
+                                   "learner.ppo.steps=2048",
+                                   "--set",
+                                   "learner.ppo.replicates=2",
+                                   "--set",
+                                   "search.starts=1",
+                                   "--set",
+                                   "search.max_steps=1",
+                                   "--set",
+                                   "search.extension_steps=0"};
+        const auto r = run(pipeline + QStringList{"--out", out, "--threads", "2"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const json j = readJson(out + "/results.json");
         QVERIFY(j.at("evaluations").size() > 3);
@@ -183,27 +180,7 @@ private slots:
         QCOMPARE(j.at("experiment").at("learner").at("ppo").at("replicates").get<int>(), 2);
         // Seeds come from the formula, not the thread: one thread gives the same numbers.
         const QString out1 = m_dir.filePath("paper_pipeline_1");
-        const auto r1 = run({"search",
-                             m_experiment,
-                             "--policy",
-                             policy,
-                             "--out",
-                             out1,
-                             "--quiet",
-                             "--threads",
-                             "1",
-                             "--set",
-                             "learner.type=ppo",
-                             "--set",
-                             "learner.ppo.steps=2048",
-                             "--set",
-                             "learner.ppo.replicates=2",
-                             "--set",
-                             "search.starts=1",
-                             "--set",
-                             "search.max_steps=1",
-                             "--set",
-                             "search.extension_steps=0"});
+        const auto r1 = run(pipeline + QStringList{"--out", out1, "--threads", "1"});
         QVERIFY2(r1.code == 0, qPrintable(r1.err));
         const json j1 = readJson(out1 + "/results.json");
         QVERIFY(j1.at("searches") == j.at("searches"));

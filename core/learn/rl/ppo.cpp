@@ -69,8 +69,9 @@ struct RunningNorm {
     static torch::Tensor toTensor(const std::vector<double>& v, bool sqrtOf)
     {
         auto t = torch::empty({static_cast<int64_t>(v.size())}, torch::kFloat32);
+        float* p = t.data_ptr<float>(); // element writes through operator[] are a torch op each
         for (size_t i = 0; i < v.size(); ++i)
-            t[static_cast<int64_t>(i)] = static_cast<float>(sqrtOf ? std::sqrt(v[i] + 1e-8) : v[i]);
+            p[i] = static_cast<float>(sqrtOf ? std::sqrt(v[i] + 1e-8) : v[i]);
         return t;
     }
 };
