@@ -27,6 +27,7 @@ find_package(box2d 2.4 REQUIRED)
 find_package(Torch REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(SQLite3 3.31 REQUIRED)
 
 include(LtlensWarnings)
 

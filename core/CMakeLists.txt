@@ -36,11 +36,15 @@ add_library(ltlens_core STATIC
     policy/torchscript_policy.cpp
     store/exporters.cpp
     store/results_reader.cpp
+    store/run_json.cpp
+    store/run_store.cpp
+    store/run_recorder.cpp
+    util/sha256.cpp
 )
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
     ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch)
+target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch SQLite::SQLite3)
 
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
 ltlens_set_warnings(ltlens_core)

@@ -21,6 +21,9 @@ foreach(unit explanation space parser printers fspa worker_pool experiment map c
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
 
+ltlens_add_qtest(tst_run_store SOURCES core/tst_run_store.cpp LIBS ltlens_core SQLite::SQLite3
+    LABEL core)
+
 # Writes hand-made TorchScript modules, so it links torch itself.
 ltlens_add_qtest(tst_policy_file SOURCES core/tst_policy_file.cpp LIBS ltlens_core torch LABEL core)
 

@@ -3,6 +3,8 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "run_common.h"
+#include "stop_signals.h"
+#include "store/run_recorder.h"
 #include "store/run_result.h"
 #include "util/errors.h"
 
@@ -52,12 +54,84 @@ void printAnswer(const store::RunResult& run)
     }
 }
 
+// The store side of a run, when it has one: stored evaluations are re-used, new ones are
+// committed as they finish, and the run's status is recorded however it ends.
+class StoredRun {
+public:
+    StoredRun(const std::optional<std::filesystem::path>& file, const Experiment& ex,
+              const RunOptions& options, const store::RunResult& base,
+              search::EvaluationCache& cache, Progress& progress)
+    {
+        if (!file)
+            return;
+        auto st = std::make_shared<store::RunStore>(*file);
+        const auto context = store::evaluationContext(ex, policyOverride(options));
+        m_recorder = std::make_unique<store::RunRecorder>(
+            st, base, context, store::runHash(base.command, ex, context));
+        m_recorder->attach(cache);
+        progress.line((m_recorder->resumed() ? "resuming run " : "run ") +
+                      std::to_string(m_recorder->runId()) + " in " + file->string() + " (" +
+                      std::to_string(m_recorder->storedAtStart()) +
+                      " stored evaluations of these inputs)");
+    }
+
+    search::SearchEvents wrap(search::SearchEvents events, const search::EvaluationCache& cache)
+    {
+        return m_recorder ? m_recorder->wrap(std::move(events), cache) : events;
+    }
+
+    void finish(const search::EvaluationCache& cache, store::RunStatus status, double wall,
+                const std::optional<search::Landscape>& landscape = std::nullopt)
+    {
+        if (m_recorder)
+            m_recorder->finish(cache, status, wall, landscape);
+    }
+
+    // After a failure: records it when the store still can, without hiding the first error.
+    void failed(const search::EvaluationCache& cache, double wall) noexcept
+    {
+        try {
+            finish(cache, store::RunStatus::Failed, wall);
+        } catch (...) {
+        }
+    }
+
+    // The exit status after SIGINT/SIGTERM, with a line saying what was kept.
+    int stopped(const search::EvaluationCache& cache, double wall)
+    {
+        finish(cache, store::RunStatus::Stopped, wall);
+        std::cerr << "ltlens-cli: stopped after " << wall << " s; ";
+        if (m_recorder)
+            std::cerr << m_recorder->computed() << " new evaluations are in "
+                      << m_recorder->store().file().string()
+                      << "; the same command continues the run\n";
+        else
+            std::cerr << "nothing was kept (no run store)\n";
+        const int sig = stopSignal();
+        return sig ? 128 + sig : 130;
+    }
+
+    void printCounts(int total) const
+    {
+        if (!m_recorder)
+            return;
+        std::cout << "computed: " << m_recorder->computed()
+                  << ", from the store: " << total - m_recorder->computed() << " ("
+                  << m_recorder->store().file().string() << ", run " << m_recorder->runId()
+                  << ")\n";
+    }
+
+private:
+    std::unique_ptr<store::RunRecorder> m_recorder;
+};
+
 } // namespace
 
 Command addSearchCommand(CLI::App& app)
 {
     struct Options {
         RunOptions run;
+        StoreChoice store;
         std::string out;
         int starts = 0;
         long long seed = -1;
@@ -69,6 +143,7 @@ Command addSearchCommand(CLI::App& app)
     auto* cmd = app.add_subcommand(
         "search", "Multi-start local search for the explanation of the target policy");
     addRunOptions(cmd, o->run);
+    addStoreOptions(cmd, o->store, true);
     cmd->add_option("--out", o->out, "output folder")->required();
     cmd->add_option("--starts", o->starts, "number of random starts (default: the experiment's)")
         ->check(CLI::Range(1, 100000));
@@ -77,73 +152,89 @@ Command addSearchCommand(CLI::App& app)
     cmd->add_flag("--no-expansion", o->noExpansion, "ablation: never evaluate the expansion set");
     cmd->add_flag("--no-extension", o->noExtension, "ablation: N_ext = 0");
     cmd->add_flag("--unweighted", o->unweighted, "ablation: w_i = 1");
-    return {cmd, [o]() {
-                std::vector<std::string> extra;
-                if (o->starts > 0)
-                    extra.push_back("search.starts=" + std::to_string(o->starts));
-                if (o->seed >= 0)
-                    extra.push_back("search.seed=" + std::to_string(o->seed));
-                if (o->noExpansion)
-                    extra.push_back("search.expansion=false");
-                if (o->noExtension)
-                    extra.push_back("search.extension_steps=0");
-                if (o->unweighted)
-                    extra.push_back("evaluation.weighted=false");
-                const Experiment ex = loadWithSettings(o->run, extra);
-                const auto started = std::chrono::steady_clock::now();
-                const auto setup = search::prepareCtf(ex, policyOverride(o->run));
-                const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-                const int threads = threadCount(o->run);
-                exec::WorkerPool pool(threads);
-                search::EvaluationCache cache;
-                Progress progress(o->run.quiet);
-                search::SearchEvents events;
-                events.evaluationFinished = [&](int, const search::CandidateEvaluation& e,
-                                                bool cached) { progress.evaluated(e, cached); };
-                events.searchFinished = [&](const search::SearchTrace& t) {
-                    std::string line = "search " + std::to_string(t.start + 1) + ": ";
-                    if (t.best) {
-                        const auto e = cache.find(*t.best);
-                        char wkl[32];
-                        std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
-                        line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
-                                " candidates)";
-                    } else {
-                        line += "no candidate passed the filter";
-                    }
-                    progress.line(line);
-                };
-                search::SearchRunner runner(*setup.evaluator, pool, cache, events);
-                const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
-                                                       ex.search.startDistribution);
-                store::RunResult run = baseResult("search", ex, setup, space, threads);
-                run.searches = runner.runSearches(starts, search::localSearchOptions(ex), {});
-                run.evaluations = cache.ranked();
-                // The best over all starts' best-so-far candidates is the best of everything
-                // evaluated.
-                run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
-                run.wallSeconds = secondsSince(started);
-                store::writeRunFiles(run, o->out);
-                printAnswer(run);
-                int hits = 0;
-                for (const auto& t : run.searches)
-                    hits +=
-                        run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
-                std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
-                          << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
-                if (run.targetSpec)
-                    std::cout << "starts ending at the target: " << hits << " of "
-                              << run.searches.size() << "\n";
-                std::cout << "wall: " << run.wallSeconds << " s on " << threads
-                          << " threads; results in " << o->out << "\n";
-                return 0;
-            }};
+    return {
+        cmd, [o]() {
+            std::vector<std::string> extra;
+            if (o->starts > 0)
+                extra.push_back("search.starts=" + std::to_string(o->starts));
+            if (o->seed >= 0)
+                extra.push_back("search.seed=" + std::to_string(o->seed));
+            if (o->noExpansion)
+                extra.push_back("search.expansion=false");
+            if (o->noExtension)
+                extra.push_back("search.extension_steps=0");
+            if (o->unweighted)
+                extra.push_back("evaluation.weighted=false");
+            const Experiment ex = loadWithSettings(o->run, extra);
+            const auto started = std::chrono::steady_clock::now();
+            const auto setup = search::prepareCtf(ex, policyOverride(o->run));
+            const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+            const int threads = threadCount(o->run);
+            exec::WorkerPool pool(threads);
+            search::EvaluationCache cache;
+            Progress progress(o->run.quiet);
+            search::SearchEvents events;
+            events.evaluationFinished = [&](int, const search::CandidateEvaluation& e,
+                                            bool cached) { progress.evaluated(e, cached); };
+            events.searchFinished = [&](const search::SearchTrace& t) {
+                std::string line = "search " + std::to_string(t.start + 1) + ": ";
+                if (t.best) {
+                    const auto e = cache.find(*t.best);
+                    char wkl[32];
+                    std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
+                    line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
+                            " candidates)";
+                } else {
+                    line += "no candidate passed the filter";
+                }
+                progress.line(line);
+            };
+            store::RunResult run = baseResult("search", ex, setup, space, threads);
+            StoredRun stored(storeFile(o->store, o->out), ex, o->run, run, cache, progress);
+            search::SearchRunner runner(*setup.evaluator, pool, cache, stored.wrap(events, cache));
+            const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
+                                                   ex.search.startDistribution);
+            try {
+                run.searches =
+                    runner.runSearches(starts, search::localSearchOptions(ex), stopToken());
+            } catch (const Cancelled&) {
+                return stored.stopped(cache, secondsSince(started));
+            } catch (...) {
+                stored.failed(cache, secondsSince(started));
+                throw;
+            }
+            run.evaluations = cache.ranked();
+            // The best over all starts' best-so-far candidates is the best of everything
+            // evaluated.
+            run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
+            run.wallSeconds = secondsSince(started);
+            stored.finish(cache, store::RunStatus::Finished, run.wallSeconds);
+            store::writeRunFiles(run, o->out);
+            printAnswer(run);
+            int hits = 0;
+            for (const auto& t : run.searches)
+                hits += run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
+            std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
+                      << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
+            stored.printCounts(cache.size());
+            if (run.targetSpec)
+                std::cout << "starts ending at the target: " << hits << " of "
+                          << run.searches.size() << "\n";
+            std::cout << "wall: " << run.wallSeconds << " s on " << threads
+                      << " threads; results in " << o->out << "\n";
+            return 0;
+        }};
 }
 
 namespace {
 
-store::RunResult runExhaustive(const RunOptions& options, const std::string& command,
-                               bool landscape, const std::string& out)
+// Throws StopRequested after SIGINT/SIGTERM, once the run is recorded as stopped.
+struct StopRequested {
+    int exitStatus;
+};
+
+store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& storeChoice,
+                               const std::string& command, bool landscape, const std::string& out)
 {
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
@@ -158,9 +249,17 @@ store::RunResult runExhaustive(const RunOptions& options, const std::string& com
     events.evaluationFinished = [&](int, const search::CandidateEvaluation& e, bool cached) {
         progress.evaluated(e, cached);
     };
-    search::SearchRunner runner(*setup.evaluator, pool, cache, events);
-    runner.exhaustive(space, {});
     store::RunResult run = baseResult(command, ex, setup, space, threads);
+    StoredRun stored(storeFile(storeChoice, out), ex, options, run, cache, progress);
+    search::SearchRunner runner(*setup.evaluator, pool, cache, stored.wrap(events, cache));
+    try {
+        runner.exhaustive(space, stopToken());
+    } catch (const Cancelled&) {
+        throw StopRequested{stored.stopped(cache, secondsSince(started))};
+    } catch (...) {
+        stored.failed(cache, secondsSince(started));
+        throw;
+    }
     run.evaluations = cache.ranked();
     run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
     if (landscape) {
@@ -169,6 +268,8 @@ store::RunResult runExhaustive(const RunOptions& options, const std::string& com
             search::analyseLandscape(space, run.evaluations, search::localSearchOptions(ex), &pool);
     }
     run.wallSeconds = secondsSince(started);
+    stored.finish(cache, store::RunStatus::Finished, run.wallSeconds, run.landscape);
+    stored.printCounts(cache.size());
     store::writeRunFiles(run, out);
     return run;
 }
@@ -194,15 +295,22 @@ Command addExhaustiveCommand(CLI::App& app)
 {
     struct Options {
         RunOptions run;
+        StoreChoice store;
         std::string out;
     };
     auto o = std::make_shared<Options>();
     auto* cmd =
         app.add_subcommand("exhaustive", "Evaluate every candidate of the space and rank them");
     addRunOptions(cmd, o->run);
+    addStoreOptions(cmd, o->store, true);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-                const auto run = runExhaustive(o->run, "exhaustive", false, o->out);
+                store::RunResult run;
+                try {
+                    run = runExhaustive(o->run, o->store, "exhaustive", false, o->out);
+                } catch (const StopRequested& s) {
+                    return s.exitStatus;
+                }
                 printAnswer(run);
                 printRank(run);
                 std::cout << "wall: " << run.wallSeconds << " s on " << run.threads
@@ -215,15 +323,22 @@ Command addLandscapeCommand(CLI::App& app)
 {
     struct Options {
         RunOptions run;
+        StoreChoice store;
         std::string out;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand(
         "landscape", "Evaluate every candidate, then replay the greedy search from every start");
     addRunOptions(cmd, o->run);
+    addStoreOptions(cmd, o->store, true);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-                const auto run = runExhaustive(o->run, "landscape", true, o->out);
+                store::RunResult run;
+                try {
+                    run = runExhaustive(o->run, o->store, "landscape", true, o->out);
+                } catch (const StopRequested& s) {
+                    return s.exitStatus;
+                }
                 printAnswer(run);
                 printRank(run);
                 const auto& l = *run.landscape;
@@ -252,12 +367,14 @@ Command addEvaluateCommand(CLI::App& app)
 {
     struct Options {
         RunOptions run;
+        StoreChoice store;
         std::string spec;
         bool json = false;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand("evaluate", "Evaluate one candidate against the target policy");
     addRunOptions(cmd, o->run);
+    addStoreOptions(cmd, o->store, false);
     cmd->add_option("--spec", o->spec, "the candidate formula")->required();
     cmd->add_flag("--json", o->json, "print JSON");
     return {
@@ -273,7 +390,32 @@ Command addEvaluateCommand(CLI::App& app)
                 !(ex.search.unusedPredicates || e.isValid()))
                 throw InputError("--spec: not a valid explanation (each part needs a predicate)");
             const auto setup = search::prepareCtf(ex, policyOverride(o->run));
-            const auto r = setup.evaluator->evaluate(e);
+            search::CandidateEvaluation r;
+            bool fromStore = false;
+            if (const auto file = storeFile(o->store)) {
+                // The same record as a one-candidate run, so `runs` lists it.
+                const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+                auto base = baseResult("evaluate", ex, setup, space, 1);
+                auto st = std::make_shared<store::RunStore>(*file);
+                const auto context = store::evaluationContext(ex, policyOverride(o->run));
+                const auto stored = st->evaluations(context, base.predicateNames);
+                const auto hit = stored.find(logic::canonicalKey(e));
+                const auto run = st->beginRun(
+                    base, context,
+                    store::runHash("evaluate:" + logic::canonicalString(e, base.predicateNames), ex,
+                                   context));
+                if (hit != stored.end()) {
+                    r = hit->second;
+                    fromStore = true;
+                    st->linkEvaluations(run.id, context, {r.key});
+                } else {
+                    r = setup.evaluator->evaluate(e, stopToken());
+                    st->addEvaluation(run.id, context, r, base.predicateNames);
+                }
+                st->finishRun(run.id, store::RunStatus::Finished, r.seconds);
+            } else {
+                r = setup.evaluator->evaluate(e, stopToken());
+            }
             nlohmann::json j = {{"spec", r.spec},
                                 {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
                                 {"english", logic::toEnglish(r.canonical, ex.predicates)},
@@ -289,6 +431,7 @@ Command addEvaluateCommand(CLI::App& app)
                                 {"sweeps", r.sweeps},
                                 {"converged", r.converged},
                                 {"seconds", r.seconds},
+                                {"from_store", fromStore},
                                 {"target", setup.targetDescription}};
             if (o->json) {
                 std::cout << j.dump(2) << "\n";

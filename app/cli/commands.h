@@ -23,6 +23,7 @@ Command addLandscapeCommand(CLI::App& app);
 Command addTrainTargetCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addBenchLearnersCommand(CLI::App& app);
+Command addRunsCommand(CLI::App& app);
 
 // "a,b,c" -> {"a","b","c"}; InputError on an empty name.
 std::vector<std::string> splitNames(const std::string& list);

@@ -1,6 +1,7 @@
 // ltlens-cli: the headless front end. Exit status 0 on success, 2 on bad input (one line on
 // stderr naming the file, field, line or column), 1 on an internal error.
 #include "commands.h"
+#include "stop_signals.h"
 #include "exec/allocator.h"
 #include "logic/parser.h"
 #include "ltlens/version.h"
@@ -12,6 +13,8 @@
 int main(int argc, char** argv)
 {
     ltlens::exec::tuneAllocator();
+    // Before any thread exists, so that every thread inherits the blocked signals.
+    ltlens::cli::installStopSignals();
     CLI::App app{"ltlens-cli: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)"};
     app.name("ltlens-cli");
     app.set_version_flag("--version", std::string("ltlens-cli ") + ltlens::kVersion);
@@ -21,7 +24,7 @@ int main(int argc, char** argv)
         ltlens::cli::addTrainTargetCommand(app),   ltlens::cli::addEvaluateCommand(app),
         ltlens::cli::addSearchCommand(app),        ltlens::cli::addExhaustiveCommand(app),
         ltlens::cli::addLandscapeCommand(app),     ltlens::cli::addBenchCommand(app),
-        ltlens::cli::addBenchLearnersCommand(app),
+        ltlens::cli::addBenchLearnersCommand(app), ltlens::cli::addRunsCommand(app),
     };
 
     try {
@@ -44,6 +47,10 @@ int main(int argc, char** argv)
     } catch (const ltlens::logic::ParseError& e) {
         std::cerr << "ltlens-cli: formula: " << e.what() << "\n";
         return 2;
+    } catch (const ltlens::Cancelled&) {
+        std::cerr << "ltlens-cli: stopped\n";
+        const int sig = ltlens::cli::stopSignal();
+        return sig ? 128 + sig : 130;
     } catch (const ltlens::InputError& e) {
         std::cerr << "ltlens-cli: " << e.what() << "\n";
         return 2;

@@ -1,5 +1,7 @@
 #include "run_common.h"
 
+#include "util/errors.h"
+
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -13,11 +15,39 @@ namespace ltlens::cli {
 void addRunOptions(CLI::App* cmd, RunOptions& o)
 {
     cmd->add_option("experiment", o.experiment, "experiment file (.json)")->required();
-    cmd->add_option("--policy", o.policy, "target policy file (.pt), instead of the experiment's target");
-    cmd->add_option("--set", o.settings, "override an experiment field, e.g. --set learner.temperature=0.01")
+    cmd->add_option("--policy", o.policy,
+                    "target policy file (.pt), instead of the experiment's target");
+    cmd->add_option("--set", o.settings,
+                    "override an experiment field, e.g. --set learner.temperature=0.01")
         ->take_all();
-    cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+    cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(1, 256));
     cmd->add_flag("--quiet", o.quiet, "no progress output");
+}
+
+void addStoreOptions(CLI::App* cmd, StoreChoice& o, bool hasOut)
+{
+    auto* store = cmd->add_option(
+        "--store", o.file,
+        hasOut ? "run store (SQLite) to resume from and write to (default: DIR/store.db)"
+               : "run store (SQLite) to re-use evaluations from and write to");
+    if (hasOut)
+        cmd->add_flag("--no-store", o.none, "keep nothing in a run store")->excludes(store);
+}
+
+std::optional<std::filesystem::path> storeFile(const StoreChoice& o, const std::string& out)
+{
+    if (o.none)
+        return std::nullopt;
+    if (!o.file.empty())
+        return std::filesystem::path(o.file);
+    if (out.empty())
+        return std::nullopt;
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec)
+        throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
+    return std::filesystem::path(out) / "store.db";
 }
 
 Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra)
@@ -83,7 +113,8 @@ void Progress::evaluated(const search::CandidateEvaluation& e, bool cached)
     const auto now = std::chrono::steady_clock::now();
     const double elapsed = std::chrono::duration<double>(now - m_impl->start).count();
     if (m_impl->tty) {
-        if (now - m_impl->lastDraw < std::chrono::milliseconds(100) && m_impl->done != m_impl->total)
+        if (now - m_impl->lastDraw < std::chrono::milliseconds(100) &&
+            m_impl->done != m_impl->total)
             return;
         m_impl->lastDraw = now;
         char buf[200];
@@ -91,17 +122,19 @@ void Progress::evaluated(const search::CandidateEvaluation& e, bool cached)
             const int width = 30;
             const int filled = std::min(width, m_impl->done * width / std::max(1, m_impl->total));
             std::snprintf(buf, sizeof buf, "\r[%-*s] %d/%d evaluated, %.1f s", width,
-                          std::string(static_cast<size_t>(filled), '#').c_str(), m_impl->done, m_impl->total, elapsed);
+                          std::string(static_cast<size_t>(filled), '#').c_str(), m_impl->done,
+                          m_impl->total, elapsed);
         } else {
-            std::snprintf(buf, sizeof buf, "\r%d candidates evaluated (%d computed), %.1f s", m_impl->done,
-                          m_impl->computed, elapsed);
+            std::snprintf(buf, sizeof buf, "\r%d candidates evaluated (%d computed), %.1f s",
+                          m_impl->done, m_impl->computed, elapsed);
         }
         std::cerr << buf << std::flush;
         m_impl->drawn = true;
     } else if (!cached) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.3e", e.wkl);
-        std::cerr << "evaluated " << e.spec << " wkl " << buf << (e.passedFilter ? "" : " (filtered out)") << "\n";
+        std::cerr << "evaluated " << e.spec << " wkl " << buf
+                  << (e.passedFilter ? "" : " (filtered out)") << "\n";
     }
 }
 

@@ -5,7 +5,6 @@
 #include "search/search_runner.h"
 
 #include <CLI/CLI.hpp>
-
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +22,14 @@ struct RunOptions {
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o);
+
+// --store FILE.db / --no-store. Commands with --out default to DIR/store.db.
+struct StoreChoice {
+    std::string file;
+    bool none = false;
+};
+void addStoreOptions(CLI::App* cmd, StoreChoice& o, bool hasOut);
+std::optional<std::filesystem::path> storeFile(const StoreChoice& o, const std::string& out = {});
 Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra = {});
 std::optional<std::filesystem::path> policyOverride(const RunOptions& o);
 int threadCount(const RunOptions& o);

@@ -9,13 +9,33 @@
 
 namespace ltlens::search {
 
+void rankEvaluations(std::vector<CandidateEvaluation>& evaluations)
+{
+    std::sort(evaluations.begin(), evaluations.end(), [](const auto& a, const auto& b) {
+        if (a.passedFilter != b.passedFilter)
+            return a.passedFilter;
+        return betterCandidate(a, b);
+    });
+}
+
+void EvaluationCache::setFallback(Fallback fallback)
+{
+    std::lock_guard lock(m_mutex);
+    m_fallback = std::move(fallback);
+}
+
 std::optional<CandidateEvaluation> EvaluationCache::find(const logic::CanonicalKey& key) const
 {
     std::lock_guard lock(m_mutex);
     auto it = m_map.find(key);
-    if (it == m_map.end())
+    if (it != m_map.end())
+        return it->second;
+    if (!m_fallback)
         return std::nullopt;
-    return it->second;
+    auto stored = m_fallback(key);
+    if (stored)
+        m_map.emplace(key, *stored);
+    return stored;
 }
 
 void EvaluationCache::insert(const CandidateEvaluation& e)
@@ -39,25 +59,21 @@ std::vector<CandidateEvaluation> EvaluationCache::ranked() const
         for (const auto& [k, v] : m_map)
             out.push_back(v);
     }
-    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
-        if (a.passedFilter != b.passedFilter)
-            return a.passedFilter;
-        return betterCandidate(a, b);
-    });
+    rankEvaluations(out);
     return out;
 }
 
-SearchRunner::SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache,
-                           SearchEvents events)
+SearchRunner::SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool,
+                           EvaluationCache& cache, SearchEvents events)
     : m_evaluator(evaluator)
     , m_pool(pool)
     , m_cache(cache)
     , m_events(std::move(events))
-{
-}
+{}
 
-std::vector<CandidateEvaluation> SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch,
-                                                             int start, std::stop_token stop)
+std::vector<CandidateEvaluation>
+SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int start,
+                            std::stop_token stop)
 {
     std::vector<std::optional<CandidateEvaluation>> cached(batch.size());
     std::vector<std::optional<exec::JobHandle<CandidateEvaluation>>> jobs(batch.size());
@@ -115,20 +131,23 @@ std::vector<CandidateEvaluation> SearchRunner::evaluateBatch(const std::vector<l
     return out;
 }
 
-SearchTrace SearchRunner::runStart(int index, const logic::Explanation& startNode, const LocalSearchOptions& options,
-                                   std::stop_token stop)
+SearchTrace SearchRunner::runStart(int index, const logic::Explanation& startNode,
+                                   const LocalSearchOptions& options, std::stop_token stop)
 {
-    const BatchEvaluator batch = [this, index](const std::vector<logic::Explanation>& b, std::stop_token st) {
+    const BatchEvaluator batch = [this, index](const std::vector<logic::Explanation>& b,
+                                               std::stop_token st) {
         return evaluateBatch(b, index, st);
     };
-    SearchTrace trace = runLocalSearch(index, startNode, options, batch, m_events.stepFinished, stop);
+    SearchTrace trace =
+        runLocalSearch(index, startNode, options, batch, m_events.stepFinished, stop);
     if (m_events.searchFinished)
         m_events.searchFinished(trace);
     return trace;
 }
 
 std::vector<SearchTrace> SearchRunner::runSearches(const std::vector<logic::Explanation>& starts,
-                                                   const LocalSearchOptions& options, std::stop_token stop)
+                                                   const LocalSearchOptions& options,
+                                                   std::stop_token stop)
 {
     std::vector<SearchTrace> traces;
     for (size_t k = 0; k < starts.size(); ++k)
@@ -136,7 +155,8 @@ std::vector<SearchTrace> SearchRunner::runSearches(const std::vector<logic::Expl
     return traces;
 }
 
-std::vector<CandidateEvaluation> SearchRunner::exhaustive(const logic::ExplanationSpace& space, std::stop_token stop)
+std::vector<CandidateEvaluation> SearchRunner::exhaustive(const logic::ExplanationSpace& space,
+                                                          std::stop_token stop)
 {
     std::vector<logic::Explanation> all;
     all.reserve(space.classes().size());
@@ -155,8 +175,8 @@ LocalSearchOptions localSearchOptions(const Experiment& experiment)
     return o;
 }
 
-std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count, std::uint64_t seed,
-                                           StartDistribution distribution)
+std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count,
+                                           std::uint64_t seed, StartDistribution distribution)
 {
     std::mt19937_64 rng(exec::deriveSeed(seed, "search-starts"));
     std::vector<logic::Explanation> starts;
@@ -199,9 +219,11 @@ struct ReplayOutcome {
 };
 
 ReplayOutcome replay(const logic::Explanation& start, const LocalSearchOptions& options,
-                     const std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash>& table)
+                     const std::unordered_map<logic::CanonicalKey, CandidateEvaluation,
+                                              logic::CanonicalKeyHash>& table)
 {
-    const BatchEvaluator lookup = [&](const std::vector<logic::Explanation>& batch, std::stop_token) {
+    const BatchEvaluator lookup = [&](const std::vector<logic::Explanation>& batch,
+                                      std::stop_token) {
         std::vector<CandidateEvaluation> out;
         out.reserve(batch.size());
         for (const auto& e : batch) {
@@ -218,15 +240,16 @@ ReplayOutcome replay(const logic::Explanation& start, const LocalSearchOptions& 
 
 } // namespace
 
-Landscape analyseLandscape(const logic::ExplanationSpace& space, const std::vector<CandidateEvaluation>& all,
+Landscape analyseLandscape(const logic::ExplanationSpace& space,
+                           const std::vector<CandidateEvaluation>& all,
                            const LocalSearchOptions& options, exec::WorkerPool* pool)
 {
     std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> table;
     for (const auto& e : all)
         table.emplace(e.key, e);
     if (static_cast<int>(table.size()) < space.classCount())
-        throw InputError("landscape: needs every class evaluated (" + std::to_string(table.size()) + " of " +
-                         std::to_string(space.classCount()) + ")");
+        throw InputError("landscape: needs every class evaluated (" + std::to_string(table.size()) +
+                         " of " + std::to_string(space.classCount()) + ")");
     Landscape out;
     out.best = answerOf(all, 0.0).best;
 
@@ -242,9 +265,10 @@ Landscape analyseLandscape(const logic::ExplanationSpace& space, const std::vect
 
     auto run = [&](const std::vector<logic::Explanation>& starts) {
         if (pool)
-            return exec::parallelMap(*pool, starts, [&](const logic::Explanation& s, const exec::JobContext&) {
-                return replay(s, options, table);
-            });
+            return exec::parallelMap(*pool, starts,
+                                     [&](const logic::Explanation& s, const exec::JobContext&) {
+                                         return replay(s, options, table);
+                                     });
         std::vector<ReplayOutcome> r;
         for (const auto& s : starts)
             r.push_back(replay(s, options, table));

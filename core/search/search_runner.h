@@ -14,9 +14,18 @@
 
 namespace ltlens::search {
 
+// The order of every ranked list: candidates that passed the filter first, then by utility and
+// canonical string (betterCandidate).
+void rankEvaluations(std::vector<CandidateEvaluation>& evaluations);
+
 // Evaluations by canonical key, shared by all starts of a run. Thread-safe.
 class EvaluationCache {
 public:
+    // Consulted for a key the cache does not hold (the run store's evaluations); a hit joins
+    // the cache, so ranked() lists exactly the candidates this run looked at.
+    using Fallback = std::function<std::optional<CandidateEvaluation>(const logic::CanonicalKey&)>;
+    void setFallback(Fallback fallback);
+
     std::optional<CandidateEvaluation> find(const logic::CanonicalKey& key) const;
     void insert(const CandidateEvaluation& e);
     int size() const;
@@ -25,7 +34,9 @@ public:
 
 private:
     mutable std::mutex m_mutex;
-    std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> m_map;
+    mutable std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash>
+        m_map;
+    Fallback m_fallback;
 };
 
 // Callbacks for observers (CLI progress, GUI). evaluationStarted/Finished run on worker threads
@@ -41,16 +52,18 @@ struct SearchEvents {
 // side; results are collected in batch order, so nothing depends on the thread count.
 class SearchRunner {
 public:
-    SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache, SearchEvents events = {});
+    SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache,
+                 SearchEvents events = {});
 
-    std::vector<CandidateEvaluation> evaluateBatch(const std::vector<logic::Explanation>& batch, int start,
-                                                   std::stop_token stop);
-    SearchTrace runStart(int index, const logic::Explanation& startNode, const LocalSearchOptions& options,
-                         std::stop_token stop);
+    std::vector<CandidateEvaluation> evaluateBatch(const std::vector<logic::Explanation>& batch,
+                                                   int start, std::stop_token stop);
+    SearchTrace runStart(int index, const logic::Explanation& startNode,
+                         const LocalSearchOptions& options, std::stop_token stop);
     std::vector<SearchTrace> runSearches(const std::vector<logic::Explanation>& starts,
                                          const LocalSearchOptions& options, std::stop_token stop);
     // Every class of the space.
-    std::vector<CandidateEvaluation> exhaustive(const logic::ExplanationSpace& space, std::stop_token stop);
+    std::vector<CandidateEvaluation> exhaustive(const logic::ExplanationSpace& space,
+                                                std::stop_token stop);
 
 private:
     const Evaluator& m_evaluator;
@@ -62,8 +75,8 @@ private:
 LocalSearchOptions localSearchOptions(const Experiment& experiment);
 
 // Seeded random starts: uniform over the space's valid bit vectors, or over its classes.
-std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count, std::uint64_t seed,
-                                           StartDistribution distribution);
+std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count,
+                                           std::uint64_t seed, StartDistribution distribution);
 
 // The answer of a run: the best candidate that passed the filter, and every candidate within the
 // relative tolerance of its wKL (the near-tie set, best first).
@@ -87,11 +100,11 @@ struct Landscape {
     std::optional<CandidateEvaluation> best;
     double successVectors = 0.0; // probability that one uniformly drawn bit-vector start finds best
     double successClasses = 0.0;
-    double meanEvaluated = 0.0; // distinct candidates per start
+    double meanEvaluated = 0.0;           // distinct candidates per start
     std::vector<LandscapeOptimum> optima; // most frequent first
 };
 Landscape analyseLandscape(const logic::ExplanationSpace& space,
-                           const std::vector<CandidateEvaluation>& all, const LocalSearchOptions& options,
-                           exec::WorkerPool* pool = nullptr);
+                           const std::vector<CandidateEvaluation>& all,
+                           const LocalSearchOptions& options, exec::WorkerPool* pool = nullptr);
 
 } // namespace ltlens::search

@@ -1,4 +1,5 @@
 #include "logic/printers.h"
+#include "run_json.h"
 #include "run_result.h"
 #include "util/errors.h"
 
@@ -49,27 +50,6 @@ Index indexOf(const RunResult& run)
     for (const auto& e : run.evaluations)
         index.emplace(e.key, &e);
     return index;
-}
-
-json candidateJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
-{
-    return {{"spec", e.spec},
-            {"canonical", e.key.toHex()},
-            {"unicode", logic::toUnicode(e.canonical, names)},
-            {"wkl", e.wkl},
-            {"utility", e.utility},
-            {"return", e.expectedReturn},
-            {"goal_probability", e.goalProbability},
-            {"trap_probability", e.trapProbability},
-            {"mean_length", e.meanLength},
-            {"entropy", e.entropy},
-            {"passed_filter", e.passedFilter},
-            {"evaluated_states", e.evaluatedStates},
-            {"sweeps", e.sweeps},
-            {"converged", e.converged},
-            {"learner", e.learner},
-            {"temperature", e.temperature},
-            {"seconds", e.seconds}};
 }
 
 bool isTarget(const RunResult& run, const logic::CanonicalKey& key)
@@ -152,7 +132,7 @@ json toResultsJson(const RunResult& run)
     out["target_spec"] =
         run.targetSpec ? json(logic::canonicalString(*run.targetSpec, run.predicateNames)) : json();
     if (run.answer.best) {
-        out["best"] = candidateJson(*run.answer.best, run.predicateNames);
+        out["best"] = evaluationJson(*run.answer.best, run.predicateNames);
         out["best"]["is_target"] = isTarget(run, run.answer.best->key);
     } else {
         out["best"] = nullptr;
@@ -161,71 +141,23 @@ json toResultsJson(const RunResult& run)
     for (const auto& e : run.answer.nearTies)
         ties.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
     out["near_ties"] = ties;
+    const EvaluationLookup lookup =
+        [&](const logic::CanonicalKey& k) -> const CandidateEvaluation* {
+        const auto it = index.find(k);
+        return it == index.end() ? nullptr : it->second;
+    };
+    const std::optional<logic::CanonicalKey> target =
+        run.targetSpec ? std::optional(logic::canonicalKey(*run.targetSpec)) : std::nullopt;
     json searches = json::array();
-    for (const auto& t : run.searches) {
-        json s;
-        s["start"] = t.start + 1;
-        s["start_spec"] = logic::toReference(t.startNode, run.predicateNames);
-        s["final"] = logic::canonicalString(t.final, run.predicateNames);
-        if (t.best) {
-            const auto* b = index.at(*t.best);
-            s["best"] = b->spec;
-            s["canonical"] = b->key.toHex();
-            s["utility"] = b->utility;
-            s["wkl"] = b->wkl;
-            s["is_target"] = isTarget(run, b->key);
-        } else {
-            s["best"] = nullptr;
-        }
-        s["evaluated"] = t.evaluated;
-        s["evaluated_percent"] = percentOf(t.evaluated, run.spaceClasses);
-        s["iterations"] = t.iterations;
-        json path = json::array();
-        for (const auto& p : t.path)
-            path.push_back(logic::toReference(p, run.predicateNames));
-        s["path"] = path;
-        json steps = json::array();
-        for (const auto& step : t.steps) {
-            json st;
-            st["iteration"] = step.iteration;
-            st["node"] = logic::toReference(step.node, run.predicateNames);
-            st["kind"] = search::toString(step.kind);
-            json cands = json::array();
-            for (const auto& k : step.candidates) {
-                const auto* c = index.at(k);
-                cands.push_back({{"spec", c->spec},
-                                 {"wkl", c->wkl},
-                                 {"return", c->expectedReturn},
-                                 {"passed_filter", c->passedFilter}});
-            }
-            st["candidates"] = cands;
-            steps.push_back(st);
-        }
-        s["steps"] = steps;
-        searches.push_back(s);
-    }
+    for (const auto& t : run.searches)
+        searches.push_back(traceJson(t, lookup, run.predicateNames, run.spaceClasses, target));
     out["searches"] = searches;
     json evals = json::array();
     for (const auto& e : run.evaluations)
-        evals.push_back(candidateJson(e, run.predicateNames));
+        evals.push_back(evaluationJson(e, run.predicateNames));
     out["evaluations"] = evals;
-    if (run.landscape) {
-        const auto& l = *run.landscape;
-        json optima = json::array();
-        for (const auto& o : l.optima)
-            optima.push_back(
-                {{"spec", o.spec},
-                 {"wkl", o.wkl},
-                 {"vector_starts", o.vectorStarts},
-                 {"class_starts", o.classStarts},
-                 {"probability", l.vectorStarts ? double(o.vectorStarts) / l.vectorStarts : 0.0}});
-        out["landscape"] = {{"vector_starts", l.vectorStarts},
-                            {"class_starts", l.classStarts},
-                            {"success_probability_vectors", l.successVectors},
-                            {"success_probability_classes", l.successClasses},
-                            {"mean_evaluated_per_start", l.meanEvaluated},
-                            {"optima", optima}};
-    }
+    if (run.landscape)
+        out["landscape"] = landscapeJson(*run.landscape);
     out["timing"] = {{"wall_seconds", run.wallSeconds}, {"threads", run.threads}};
     return out;
 }

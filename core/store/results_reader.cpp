@@ -2,6 +2,7 @@
 
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "run_json.h"
 #include "util/errors.h"
 
 #include <fstream>
@@ -66,81 +67,33 @@ RunResult readResultsJson(const std::filesystem::path& path)
     run.spaceStrings = field<std::int64_t>(space, "strings", file + ": space");
     run.spaceClasses = field<int>(space, "classes", file + ": space");
     run.targetDescription = j.value("target", std::string());
-    auto parse = [&](const std::string& spec, const std::string& where) {
+    if (j.contains("target_spec") && j.at("target_spec").is_string()) {
         try {
-            return logic::parseExplanation(spec, predicates);
+            run.targetSpec =
+                logic::parseExplanation(j.at("target_spec").get<std::string>(), predicates);
         } catch (const logic::ParseError& e) {
-            throw InputError(file + ": " + where + ": " + e.what());
+            throw InputError(file + ": target_spec: " + e.what());
         }
-    };
-    if (j.contains("target_spec") && j.at("target_spec").is_string())
-        run.targetSpec = parse(j.at("target_spec").get<std::string>(), "target_spec");
+    }
+    if (!j.contains("evaluations") || !j.at("evaluations").is_array())
+        throw InputError(file + ": evaluations: missing or not a list");
     const json& evals = j.at("evaluations");
-    for (size_t k = 0; k < evals.size(); ++k) {
-        const std::string where = file + ": evaluations[" + std::to_string(k) + "]";
-        const json& e = evals[k];
-        search::CandidateEvaluation c;
-        c.canonical = logic::canonicalize(
-            parse(field<std::string>(e, "spec", where), "evaluations[" + std::to_string(k) + "]"));
-        c.key = logic::canonicalKey(c.canonical);
-        c.spec = logic::toReference(c.canonical, run.predicateNames);
-        c.wkl = field<double>(e, "wkl", where);
-        c.utility = field<double>(e, "utility", where);
-        c.expectedReturn = field<double>(e, "return", where);
-        c.goalProbability = e.value("goal_probability", 0.0);
-        c.trapProbability = e.value("trap_probability", 0.0);
-        c.meanLength = e.value("mean_length", 0.0);
-        c.entropy = e.value("entropy", 0.0);
-        c.passedFilter = field<bool>(e, "passed_filter", where);
-        c.evaluatedStates = e.value("evaluated_states", 0);
-        c.sweeps = e.value("sweeps", 0);
-        c.converged = e.value("converged", true);
-        c.learner = e.value("learner", std::string());
-        c.temperature = e.value("temperature", 0.0);
-        c.seconds = e.value("seconds", 0.0);
-        run.evaluations.push_back(std::move(c));
-    }
-    if (j.contains("searches")) {
-        const json& searches = j.at("searches");
-        for (size_t k = 0; k < searches.size(); ++k) {
-            const json& s = searches[k];
-            const std::string where = "searches[" + std::to_string(k) + "]";
-            search::SearchTrace t;
-            t.start = field<int>(s, "start", file + ": " + where) - 1;
-            t.startNode = parse(field<std::string>(s, "start_spec", file + ": " + where),
-                                where + ".start_spec");
-            t.final = parse(s.value("final", field<std::string>(s, "start_spec", where)),
-                            where + ".final");
-            if (s.contains("best") && s.at("best").is_string()) {
-                t.best =
-                    logic::canonicalKey(parse(s.at("best").get<std::string>(), where + ".best"));
-                t.bestUtility = s.value("utility", 0.0);
-            }
-            t.evaluated = s.value("evaluated", 0);
-            t.iterations = s.value("iterations", 0);
-            for (const auto& p : s.value("path", json::array()))
-                t.path.push_back(parse(p.get<std::string>(), where + ".path"));
-            for (const auto& st : s.value("steps", json::array())) {
-                search::StepRecord r;
-                r.iteration = st.value("iteration", 0);
-                r.node = parse(st.at("node").get<std::string>(), where + ".steps.node");
-                const std::string kind = st.value("kind", std::string("neighbourhood"));
-                r.kind = kind == "expansion"
-                             ? search::StepKind::Expansion
-                             : (kind == "extension" ? search::StepKind::Extension
-                                                    : search::StepKind::Neighbourhood);
-                for (const auto& c : st.value("candidates", json::array()))
-                    r.candidates.push_back(logic::canonicalKey(
-                        parse(c.at("spec").get<std::string>(), where + ".steps")));
-                t.steps.push_back(std::move(r));
-            }
-            run.searches.push_back(std::move(t));
-        }
-    }
+    for (size_t k = 0; k < evals.size(); ++k)
+        run.evaluations.push_back(evaluationFromJson(
+            evals[k], run.predicateNames, file + ": evaluations[" + std::to_string(k) + "]"));
+    const json searches = j.value("searches", json::array());
+    for (size_t k = 0; k < searches.size(); ++k)
+        run.searches.push_back(traceFromJson(searches[k], run.predicateNames,
+                                             file + ": searches[" + std::to_string(k) + "]"));
     const double tolerance = run.experiment.contains("evaluation")
                                  ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
                                  : 0.01;
     run.answer = search::answerOf(run.evaluations, tolerance);
+    if (j.contains("landscape") && j.at("landscape").is_object()) {
+        run.landscape =
+            landscapeFromJson(j.at("landscape"), run.predicateNames, file + ": landscape");
+        run.landscape->best = run.answer.best;
+    }
     if (j.contains("timing")) {
         run.wallSeconds = j["timing"].value("wall_seconds", 0.0);
         run.threads = j["timing"].value("threads", 1);

@@ -1,0 +1,16 @@
+#pragma once
+
+#include <stop_token>
+
+namespace ltlens::cli {
+
+// SIGINT and SIGTERM become a stop request instead of killing the process: the running search
+// cancels its jobs, the store stays consistent and the command exits with 128 + the signal.
+// A second signal ends the process at once. Install before any thread starts: the signals are
+// blocked in every thread and received by one watcher thread.
+void installStopSignals();
+std::stop_token stopToken();
+// The signal that asked to stop, 0 when none did.
+int stopSignal();
+
+} // namespace ltlens::cli

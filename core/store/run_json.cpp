@@ -1,0 +1,225 @@
+#include "run_json.h"
+
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "util/errors.h"
+
+namespace ltlens::store {
+
+using nlohmann::json;
+using search::CandidateEvaluation;
+
+namespace {
+
+template <typename T>
+T field(const json& j, const char* name, const std::string& where)
+{
+    if (!j.is_object() || !j.contains(name))
+        throw InputError(where + "." + name + ": missing");
+    try {
+        return j.at(name).get<T>();
+    } catch (const json::exception&) {
+        throw InputError(where + "." + name + ": wrong type");
+    }
+}
+
+logic::Explanation parseSpec(const std::string& spec, const std::vector<std::string>& names,
+                             const std::string& where)
+{
+    try {
+        return logic::parseExplanation(spec, logic::PredicateSet::fromNames(names));
+    } catch (const logic::ParseError& e) {
+        throw InputError(where + ": " + e.what());
+    }
+}
+
+double percentOf(int evaluated, int classes)
+{
+    return classes > 0 ? 100.0 * evaluated / classes : 0.0;
+}
+
+} // namespace
+
+json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
+{
+    return {{"spec", e.spec},
+            {"canonical", e.key.toHex()},
+            {"unicode", logic::toUnicode(e.canonical, names)},
+            {"wkl", e.wkl},
+            {"utility", e.utility},
+            {"return", e.expectedReturn},
+            {"goal_probability", e.goalProbability},
+            {"trap_probability", e.trapProbability},
+            {"mean_length", e.meanLength},
+            {"entropy", e.entropy},
+            {"passed_filter", e.passedFilter},
+            {"evaluated_states", e.evaluatedStates},
+            {"sweeps", e.sweeps},
+            {"converged", e.converged},
+            {"learner", e.learner},
+            {"temperature", e.temperature},
+            {"seconds", e.seconds},
+            {"solve_seconds", e.solveSeconds},
+            {"return_seconds", e.returnSeconds},
+            {"kl_seconds", e.klSeconds}};
+}
+
+CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::string>& names,
+                                       const std::string& where)
+{
+    CandidateEvaluation c;
+    c.canonical = logic::canonicalize(
+        parseSpec(field<std::string>(e, "spec", where), names, where + ".spec"));
+    c.key = logic::canonicalKey(c.canonical);
+    c.spec = logic::toReference(c.canonical, names);
+    c.wkl = field<double>(e, "wkl", where);
+    c.utility = field<double>(e, "utility", where);
+    c.expectedReturn = field<double>(e, "return", where);
+    c.passedFilter = field<bool>(e, "passed_filter", where);
+    c.goalProbability = e.value("goal_probability", 0.0);
+    c.trapProbability = e.value("trap_probability", 0.0);
+    c.meanLength = e.value("mean_length", 0.0);
+    c.entropy = e.value("entropy", 0.0);
+    c.evaluatedStates = e.value("evaluated_states", 0);
+    c.sweeps = e.value("sweeps", 0);
+    c.converged = e.value("converged", true);
+    c.learner = e.value("learner", std::string());
+    c.temperature = e.value("temperature", 0.0);
+    c.seconds = e.value("seconds", 0.0);
+    c.solveSeconds = e.value("solve_seconds", 0.0);
+    c.returnSeconds = e.value("return_seconds", 0.0);
+    c.klSeconds = e.value("kl_seconds", 0.0);
+    return c;
+}
+
+json traceJson(const search::SearchTrace& t, const EvaluationLookup& lookup,
+               const std::vector<std::string>& names, int spaceClasses,
+               const std::optional<logic::CanonicalKey>& target)
+{
+    auto known = [&](const logic::CanonicalKey& k) {
+        const CandidateEvaluation* e = lookup(k);
+        if (!e)
+            throw std::logic_error("search trace: candidate " + k.toHex() + " has no evaluation");
+        return e;
+    };
+    json s;
+    s["start"] = t.start + 1;
+    s["start_spec"] = logic::toReference(t.startNode, names);
+    s["final"] = logic::canonicalString(t.final, names);
+    if (t.best) {
+        const auto* b = known(*t.best);
+        s["best"] = b->spec;
+        s["canonical"] = b->key.toHex();
+        s["utility"] = b->utility;
+        s["wkl"] = b->wkl;
+        s["is_target"] = target && *target == b->key;
+    } else {
+        s["best"] = nullptr;
+    }
+    s["evaluated"] = t.evaluated;
+    s["evaluated_percent"] = percentOf(t.evaluated, spaceClasses);
+    s["iterations"] = t.iterations;
+    json path = json::array();
+    for (const auto& p : t.path)
+        path.push_back(logic::toReference(p, names));
+    s["path"] = path;
+    json steps = json::array();
+    for (const auto& step : t.steps) {
+        json st;
+        st["iteration"] = step.iteration;
+        st["node"] = logic::toReference(step.node, names);
+        st["kind"] = search::toString(step.kind);
+        json cands = json::array();
+        for (const auto& k : step.candidates) {
+            const auto* c = known(k);
+            cands.push_back({{"spec", c->spec},
+                             {"wkl", c->wkl},
+                             {"return", c->expectedReturn},
+                             {"passed_filter", c->passedFilter}});
+        }
+        st["candidates"] = cands;
+        steps.push_back(st);
+    }
+    s["steps"] = steps;
+    return s;
+}
+
+search::SearchTrace traceFromJson(const json& s, const std::vector<std::string>& names,
+                                  const std::string& where)
+{
+    search::SearchTrace t;
+    t.start = field<int>(s, "start", where) - 1;
+    const std::string startSpec = field<std::string>(s, "start_spec", where);
+    t.startNode = parseSpec(startSpec, names, where + ".start_spec");
+    t.final = parseSpec(s.value("final", startSpec), names, where + ".final");
+    if (s.contains("best") && s.at("best").is_string()) {
+        t.best =
+            logic::canonicalKey(parseSpec(s.at("best").get<std::string>(), names, where + ".best"));
+        t.bestUtility = s.value("utility", 0.0);
+    }
+    t.evaluated = s.value("evaluated", 0);
+    t.iterations = s.value("iterations", 0);
+    for (const auto& p : s.value("path", json::array()))
+        t.path.push_back(parseSpec(p.get<std::string>(), names, where + ".path"));
+    const json steps = s.value("steps", json::array());
+    for (size_t k = 0; k < steps.size(); ++k) {
+        const json& st = steps[k];
+        const std::string at = where + ".steps[" + std::to_string(k) + "]";
+        search::StepRecord r;
+        r.iteration = st.value("iteration", 0);
+        r.node = parseSpec(field<std::string>(st, "node", at), names, at + ".node");
+        const std::string kind = st.value("kind", std::string("neighbourhood"));
+        r.kind = kind == "expansion"   ? search::StepKind::Expansion
+                 : kind == "extension" ? search::StepKind::Extension
+                                       : search::StepKind::Neighbourhood;
+        for (const auto& c : st.value("candidates", json::array()))
+            r.candidates.push_back(logic::canonicalKey(
+                parseSpec(field<std::string>(c, "spec", at), names, at + ".candidates")));
+        t.steps.push_back(std::move(r));
+    }
+    return t;
+}
+
+json landscapeJson(const search::Landscape& l)
+{
+    json optima = json::array();
+    for (const auto& o : l.optima)
+        optima.push_back(
+            {{"spec", o.spec},
+             {"canonical", o.key.toHex()},
+             {"wkl", o.wkl},
+             {"vector_starts", o.vectorStarts},
+             {"class_starts", o.classStarts},
+             {"probability", l.vectorStarts ? double(o.vectorStarts) / l.vectorStarts : 0.0}});
+    return {{"vector_starts", l.vectorStarts},
+            {"class_starts", l.classStarts},
+            {"success_probability_vectors", l.successVectors},
+            {"success_probability_classes", l.successClasses},
+            {"mean_evaluated_per_start", l.meanEvaluated},
+            {"optima", optima}};
+}
+
+search::Landscape landscapeFromJson(const json& j, const std::vector<std::string>& names,
+                                    const std::string& where)
+{
+    search::Landscape l;
+    l.vectorStarts = field<int>(j, "vector_starts", where);
+    l.classStarts = field<int>(j, "class_starts", where);
+    l.successVectors = field<double>(j, "success_probability_vectors", where);
+    l.successClasses = field<double>(j, "success_probability_classes", where);
+    l.meanEvaluated = j.value("mean_evaluated_per_start", 0.0);
+    const json optima = j.value("optima", json::array());
+    for (size_t k = 0; k < optima.size(); ++k) {
+        const std::string at = where + ".optima[" + std::to_string(k) + "]";
+        search::LandscapeOptimum o;
+        o.spec = field<std::string>(optima[k], "spec", at);
+        o.key = logic::canonicalKey(parseSpec(o.spec, names, at + ".spec"));
+        o.wkl = field<double>(optima[k], "wkl", at);
+        o.vectorStarts = field<int>(optima[k], "vector_starts", at);
+        o.classStarts = field<int>(optima[k], "class_starts", at);
+        l.optima.push_back(std::move(o));
+    }
+    return l;
+}
+
+} // namespace ltlens::store

@@ -1,0 +1,52 @@
+#pragma once
+
+#include "run_store.h"
+#include "search/search_runner.h"
+
+#include <atomic>
+#include <memory>
+#include <optional>
+
+namespace ltlens::store {
+
+// Connects one run to a store: the run's cache is served from the stored evaluations of its
+// context, every evaluation it computes is committed the moment it finishes, and each search
+// step saves the trace so far. Used by the CLI and the GUI alike.
+class RunRecorder {
+public:
+    // `base` is the run's newRunResult(). Takes up an unfinished run with the same inputs.
+    RunRecorder(std::shared_ptr<RunStore> store, const RunResult& base,
+                const EvaluationContext& context, const std::string& runHash);
+
+    // Serves `cache` from the store. Call before the run starts.
+    void attach(search::EvaluationCache& cache);
+    // `events` with storing added in front of each callback.
+    search::SearchEvents wrap(search::SearchEvents events, const search::EvaluationCache& cache);
+    // Records every candidate in `cache` as part of the run, and its status.
+    void finish(const search::EvaluationCache& cache, RunStatus status, double wallSeconds,
+                const std::optional<search::Landscape>& landscape = std::nullopt);
+
+    std::int64_t runId() const { return m_run.id; }
+    bool resumed() const { return m_run.resumed; }
+    int storedAtStart() const { return m_storedAtStart; } // evaluations of this context
+    int computed() const { return m_computed; }           // evaluations this process added
+    const RunStore& store() const { return *m_store; }
+
+private:
+    void saveTrace(const search::SearchTrace& trace, bool finished,
+                   const search::EvaluationCache& cache);
+
+    std::shared_ptr<RunStore> m_store;
+    EvaluationContext m_context;
+    std::vector<std::string> m_names;
+    int m_spaceClasses = 0;
+    std::optional<logic::CanonicalKey> m_target;
+    RunStore::RunHandle m_run;
+    using Stored = std::unordered_map<logic::CanonicalKey, search::CandidateEvaluation,
+                                      logic::CanonicalKeyHash>;
+    std::shared_ptr<const Stored> m_stored;
+    int m_storedAtStart = 0;
+    std::atomic<int> m_computed{0};
+};
+
+} // namespace ltlens::store

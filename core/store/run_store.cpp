@@ -1,0 +1,883 @@
+#include "run_store.h"
+
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "run_json.h"
+#include "search/search_runner.h"
+#include "util/sha256.h"
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <ctime>
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+namespace ltlens::store {
+
+using nlohmann::json;
+using search::CandidateEvaluation;
+
+namespace {
+
+// Bumped when a change to the evaluator alters the numbers of an evaluation, so that a store
+// written by an older build is not re-used for them.
+constexpr int kMethodVersion = 1;
+// "LTLS": marks our files, so that another program's SQLite database is refused, not migrated.
+constexpr int kApplicationId = 0x4C544C53;
+
+// Schema steps: kMigrations[v] takes a store from version v to v + 1.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE experiments(
+    id INTEGER PRIMARY KEY,
+    hash TEXT NOT NULL UNIQUE,
+    name TEXT NOT NULL,
+    json TEXT NOT NULL);
+CREATE TABLE targets(
+    id INTEGER PRIMARY KEY,
+    hash TEXT NOT NULL UNIQUE,
+    description TEXT NOT NULL,
+    spec TEXT);
+CREATE TABLE evaluations(
+    id INTEGER PRIMARY KEY,
+    context_hash TEXT NOT NULL,
+    learner_hash TEXT NOT NULL,
+    target_hash TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    candidate TEXT NOT NULL,
+    spec TEXT NOT NULL,
+    wkl REAL NOT NULL,
+    passed_filter INTEGER NOT NULL,
+    data TEXT NOT NULL,
+    created TEXT NOT NULL,
+    UNIQUE(context_hash, learner_hash, target_hash, seed, candidate));
+CREATE TABLE learning_curves(
+    evaluation_id INTEGER PRIMARY KEY REFERENCES evaluations(id) ON DELETE CASCADE,
+    residuals BLOB,
+    steps BLOB,
+    returns BLOB);
+CREATE TABLE breakdowns(
+    evaluation_id INTEGER PRIMARY KEY REFERENCES evaluations(id) ON DELETE CASCADE,
+    data TEXT NOT NULL);
+CREATE TABLE runs(
+    id INTEGER PRIMARY KEY,
+    hash TEXT NOT NULL,
+    command TEXT NOT NULL,
+    experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+    target_id INTEGER NOT NULL REFERENCES targets(id),
+    context_hash TEXT NOT NULL,
+    learner_hash TEXT NOT NULL,
+    target_hash TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    status TEXT NOT NULL,
+    pid INTEGER NOT NULL,
+    host TEXT NOT NULL,
+    started TEXT NOT NULL,
+    updated TEXT NOT NULL,
+    wall_seconds REAL NOT NULL DEFAULT 0,
+    threads INTEGER NOT NULL,
+    space_strings INTEGER NOT NULL,
+    space_classes INTEGER NOT NULL,
+    landscape TEXT);
+CREATE INDEX runs_by_hash ON runs(hash);
+CREATE TABLE run_evaluations(
+    run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+    evaluation_id INTEGER NOT NULL REFERENCES evaluations(id),
+    PRIMARY KEY(run_id, evaluation_id)) WITHOUT ROWID;
+CREATE TABLE search_traces(
+    run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+    start INTEGER NOT NULL,
+    steps INTEGER NOT NULL,
+    finished INTEGER NOT NULL,
+    data TEXT NOT NULL,
+    PRIMARY KEY(run_id, start));
+)sql",
+};
+static_assert(std::size(kMigrations) == RunStore::kSchemaVersion);
+
+std::string nowUtc()
+{
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+std::string hostName()
+{
+    char buf[256] = {};
+    if (gethostname(buf, sizeof buf - 1) != 0)
+        return "?";
+    return buf;
+}
+
+bool processAlive(std::int64_t pid)
+{
+    if (pid <= 0)
+        return false;
+    return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+RunStatus statusFromString(const std::string& s)
+{
+    if (s == "finished")
+        return RunStatus::Finished;
+    if (s == "stopped")
+        return RunStatus::Stopped;
+    if (s == "failed")
+        return RunStatus::Failed;
+    return RunStatus::Running;
+}
+
+template <typename T>
+std::string floatsBlob(const std::vector<T>& v)
+{
+    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+std::vector<float> blobFloats(const void* data, int bytes)
+{
+    std::vector<float> out(static_cast<size_t>(bytes) / sizeof(float));
+    if (!out.empty())
+        std::memcpy(out.data(), data, out.size() * sizeof(float));
+    return out;
+}
+
+} // namespace
+
+const char* toString(RunStatus status)
+{
+    switch (status) {
+    case RunStatus::Running:
+        return "running";
+    case RunStatus::Finished:
+        return "finished";
+    case RunStatus::Stopped:
+        return "stopped";
+    case RunStatus::Failed:
+        return "failed";
+    case RunStatus::Interrupted:
+        return "interrupted";
+    }
+    return "?";
+}
+
+EvaluationContext evaluationContext(const Experiment& experiment,
+                                    const std::optional<std::filesystem::path>& policyOverride)
+{
+    const json full = toJson(experiment);
+    json environment = full.at("environment");
+    if (!experiment.environment.map.empty())
+        environment["map"] = sha256OfFile(experiment.environment.map);
+    json predicates = json::array();
+    for (const auto& p : experiment.predicates.all())
+        predicates.push_back({p.name, p.feature, p.threshold});
+    json evaluation = full.at("evaluation");
+    evaluation.erase("near_tie_tolerance"); // changes the reported ties, not any evaluation
+    const json context = {{"method", kMethodVersion},
+                          {"environment", environment},
+                          {"predicates", predicates},
+                          {"reward", full.at("reward")},
+                          {"evaluation", evaluation}};
+    json learner = full.at("learner");
+    learner.erase("seed");
+
+    EvaluationContext c;
+    c.contextHash = sha256Hex(context.dump());
+    c.learnerHash = sha256Hex(learner.dump());
+    c.seed = experiment.learner.type == "soft-vi"
+                 ? 0
+                 : static_cast<std::int64_t>(experiment.learner.seed);
+    const auto policy = policyOverride ? policyOverride : experiment.target.policy;
+    if (policy) {
+        c.targetHash = sha256Hex("policy:" + sha256OfFile(*policy));
+    } else {
+        json trainer = full.at("target").value("learner", full.at("learner"));
+        if (trainer.value("type", std::string()) == "soft-vi")
+            trainer.erase("seed");
+        const json target = {{"spec", experiment.target.spec.value_or("")}, {"learner", trainer}};
+        c.targetHash = sha256Hex("spec:" + target.dump());
+    }
+    return c;
+}
+
+std::string runHash(const std::string& command, const Experiment& experiment,
+                    const EvaluationContext& context)
+{
+    const json run = {{"command", command},
+                      {"context", context.contextHash},
+                      {"learner", context.learnerHash},
+                      {"target", context.targetHash},
+                      {"seed", context.seed},
+                      {"search", toJson(experiment).at("search")}};
+    return sha256Hex(run.dump());
+}
+
+// ---- SQLite plumbing -------------------------------------------------------------------------
+
+struct RunStore::Db {
+    sqlite3* handle = nullptr;
+    std::string file;
+    ~Db()
+    {
+        if (handle)
+            sqlite3_close_v2(handle);
+    }
+
+    [[noreturn]] void fail(int code, const std::string& doing) const
+    {
+        const int primary = code & 0xff;
+        std::string why = handle ? sqlite3_errmsg(handle) : sqlite3_errstr(code);
+        if (primary == SQLITE_FULL)
+            throw StoreError(file + ": the disk is full (" + why + ") while " + doing +
+                             "; everything stored before is intact");
+        if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT)
+            throw StoreError(file + ": not a readable ltlens run store (" + why +
+                             "); the file was left as it is");
+        if (primary == SQLITE_BUSY || primary == SQLITE_LOCKED)
+            throw StoreError(file + ": locked by another process for too long while " + doing);
+        if (primary == SQLITE_READONLY || primary == SQLITE_CANTOPEN || primary == SQLITE_PERM)
+            throw StoreError(file + ": cannot write (" + why + ") while " + doing);
+        throw StoreError(file + ": " + why + " while " + doing);
+    }
+
+    void exec(const char* sql, const std::string& doing) const
+    {
+        const int rc = sqlite3_exec(handle, sql, nullptr, nullptr, nullptr);
+        if (rc != SQLITE_OK)
+            fail(rc, doing);
+    }
+};
+
+namespace {
+
+class Statement {
+public:
+    Statement(const RunStore::Db& db, const char* sql, std::string doing)
+        : m_db(db)
+        , m_doing(std::move(doing))
+    {
+        const int rc = sqlite3_prepare_v2(db.handle, sql, -1, &m_stmt, nullptr);
+        if (rc != SQLITE_OK)
+            db.fail(rc, m_doing);
+    }
+    ~Statement() { sqlite3_finalize(m_stmt); }
+    Statement(const Statement&) = delete;
+    Statement& operator=(const Statement&) = delete;
+
+    Statement& bind(int i, const std::string& v)
+    {
+        check(sqlite3_bind_text(m_stmt, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+        return *this;
+    }
+    Statement& bind(int i, std::int64_t v)
+    {
+        check(sqlite3_bind_int64(m_stmt, i, v));
+        return *this;
+    }
+    Statement& bind(int i, int v) { return bind(i, static_cast<std::int64_t>(v)); }
+    Statement& bind(int i, double v)
+    {
+        check(sqlite3_bind_double(m_stmt, i, v));
+        return *this;
+    }
+    Statement& bindBlob(int i, const std::string& bytes)
+    {
+        check(sqlite3_bind_blob(m_stmt, i, bytes.data(), static_cast<int>(bytes.size()),
+                                SQLITE_TRANSIENT));
+        return *this;
+    }
+    Statement& bindNull(int i)
+    {
+        check(sqlite3_bind_null(m_stmt, i));
+        return *this;
+    }
+    // True while there is a row.
+    bool step()
+    {
+        const int rc = sqlite3_step(m_stmt);
+        if (rc == SQLITE_ROW)
+            return true;
+        if (rc == SQLITE_DONE)
+            return false;
+        m_db.fail(rc, m_doing);
+    }
+    void run()
+    {
+        while (step()) {
+        }
+        sqlite3_reset(m_stmt);
+    }
+    std::int64_t integer(int col) const { return sqlite3_column_int64(m_stmt, col); }
+    double real(int col) const { return sqlite3_column_double(m_stmt, col); }
+    bool isNull(int col) const { return sqlite3_column_type(m_stmt, col) == SQLITE_NULL; }
+    std::string text(int col) const
+    {
+        const auto* p = sqlite3_column_text(m_stmt, col);
+        return p ? std::string(reinterpret_cast<const char*>(p),
+                               static_cast<size_t>(sqlite3_column_bytes(m_stmt, col)))
+                 : std::string();
+    }
+    std::vector<float> floats(int col) const
+    {
+        return blobFloats(sqlite3_column_blob(m_stmt, col), sqlite3_column_bytes(m_stmt, col));
+    }
+
+private:
+    void check(int rc)
+    {
+        if (rc != SQLITE_OK)
+            m_db.fail(rc, m_doing);
+    }
+    const RunStore::Db& m_db;
+    sqlite3_stmt* m_stmt = nullptr;
+    std::string m_doing;
+};
+
+// BEGIN IMMEDIATE takes the write lock up front, so two processes never deadlock upgrading a
+// read lock; without commit() the destructor rolls back.
+class Transaction {
+public:
+    Transaction(const RunStore::Db& db, const std::string& doing)
+        : m_db(db)
+        , m_doing(doing)
+    {
+        db.exec("BEGIN IMMEDIATE", doing);
+    }
+    ~Transaction()
+    {
+        if (!m_done)
+            sqlite3_exec(m_db.handle, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+    void commit()
+    {
+        m_db.exec("COMMIT", m_doing);
+        m_done = true;
+    }
+
+private:
+    const RunStore::Db& m_db;
+    std::string m_doing;
+    bool m_done = false;
+};
+
+std::int64_t pragmaInt(const RunStore::Db& db, const char* pragma)
+{
+    Statement s(db, pragma, "reading the store header");
+    return s.step() ? s.integer(0) : 0;
+}
+
+} // namespace
+
+RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
+    : m_file(file)
+    , m_options(options)
+    , m_db(std::make_unique<Db>())
+{
+    m_db->file = file.string();
+    if (options.readOnly && !std::filesystem::exists(file))
+        throw StoreError(m_db->file + ": no such run store");
+    const int flags =
+        options.readOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    const int rc =
+        sqlite3_open_v2(m_db->file.c_str(), &m_db->handle, flags | SQLITE_OPEN_FULLMUTEX, nullptr);
+    if (rc != SQLITE_OK)
+        m_db->fail(rc, "opening it");
+    sqlite3_extended_result_codes(m_db->handle, 1);
+    sqlite3_busy_timeout(m_db->handle, options.busyTimeoutMs);
+
+    // Read before anything writes: a file that is not ours, or is damaged, must stay untouched.
+    const std::int64_t tables = pragmaInt(*m_db, "SELECT count(*) FROM sqlite_schema");
+    const std::int64_t application = pragmaInt(*m_db, "PRAGMA application_id");
+    const std::int64_t version = pragmaInt(*m_db, "PRAGMA user_version");
+    if (tables > 0 && application != kApplicationId)
+        throw StoreError(m_db->file +
+                         ": an SQLite database of another program, not an ltlens run store; "
+                         "the file was left as it is");
+    if (version > kSchemaVersion)
+        throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
+                         std::to_string(version) + "; this build reads up to " +
+                         std::to_string(kSchemaVersion) + "); the file was left as it is");
+    if (tables > 0) {
+        Statement check(*m_db, "PRAGMA quick_check", "checking the store");
+        std::string problems;
+        while (check.step()) {
+            const std::string line = check.text(0);
+            if (line != "ok" && problems.size() < 200)
+                problems += (problems.empty() ? "" : "; ") + line;
+        }
+        if (!problems.empty())
+            throw StoreError(m_db->file + ": the store is damaged (" + problems +
+                             "); the file was left as it is");
+    }
+    if (options.readOnly) {
+        if (tables == 0)
+            throw StoreError(m_db->file + ": not an ltlens run store (it is empty)");
+        return;
+    }
+
+    m_db->exec("PRAGMA journal_mode=WAL", "switching the store to WAL mode");
+    // In WAL mode NORMAL keeps every commit atomic and durable against a process crash (only an
+    // OS crash or power cut can lose the last commits), and avoids an fsync per evaluation.
+    m_db->exec("PRAGMA synchronous=NORMAL", "configuring the store");
+    m_db->exec("PRAGMA foreign_keys=ON", "configuring the store");
+    if (options.maxPageCount > 0)
+        m_db->exec(("PRAGMA max_page_count=" + std::to_string(options.maxPageCount)).c_str(),
+                   "configuring the store");
+
+    Transaction t(*m_db, "creating the store's tables");
+    // Another process may have migrated between our first look and the write lock.
+    std::int64_t current = pragmaInt(*m_db, "PRAGMA user_version");
+    if (current > kSchemaVersion)
+        throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
+                         std::to_string(current) + ")");
+    for (; current < kSchemaVersion; ++current)
+        m_db->exec(kMigrations[current], "updating the store's schema");
+    m_db->exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str(),
+               "marking the store");
+    m_db->exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str(),
+               "marking the store");
+    t.commit();
+}
+
+RunStore::~RunStore() = default;
+
+int RunStore::schemaVersion() const
+{
+    std::lock_guard lock(m_mutex);
+    return static_cast<int>(pragmaInt(*m_db, "PRAGMA user_version"));
+}
+
+RunStore::RunHandle RunStore::beginRun(const RunResult& base, const EvaluationContext& context,
+                                       const std::string& hash)
+{
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "starting a run";
+    Transaction t(*m_db, doing);
+    const std::string experimentText = base.experiment.dump();
+    const std::string experimentHash = sha256Hex(experimentText);
+    Statement(*m_db, "INSERT OR IGNORE INTO experiments(hash, name, json) VALUES(?, ?, ?)", doing)
+        .bind(1, experimentHash)
+        .bind(2, base.experiment.value("name", std::string()))
+        .bind(3, experimentText)
+        .run();
+    Statement findExperiment(*m_db, "SELECT id FROM experiments WHERE hash = ?", doing);
+    findExperiment.bind(1, experimentHash).step();
+    const std::int64_t experimentId = findExperiment.integer(0);
+
+    Statement insertTarget(
+        *m_db, "INSERT OR IGNORE INTO targets(hash, description, spec) VALUES(?, ?, ?)", doing);
+    insertTarget.bind(1, context.targetHash).bind(2, base.targetDescription);
+    if (base.targetSpec)
+        insertTarget.bind(3, logic::canonicalString(*base.targetSpec, base.predicateNames));
+    else
+        insertTarget.bindNull(3);
+    insertTarget.run();
+    Statement findTarget(*m_db, "SELECT id FROM targets WHERE hash = ?", doing);
+    findTarget.bind(1, context.targetHash).step();
+    const std::int64_t targetId = findTarget.integer(0);
+
+    const std::string now = nowUtc();
+    const std::string host = hostName();
+    const std::int64_t pid = getpid();
+    Statement unfinished(
+        *m_db,
+        "SELECT id, status, pid, host FROM runs WHERE hash = ? AND status != 'finished' "
+        "ORDER BY id DESC",
+        doing);
+    unfinished.bind(1, hash);
+    std::int64_t resume = 0;
+    while (unfinished.step()) {
+        // A run another live process is working on is not taken over.
+        const bool busyElsewhere = unfinished.text(1) == "running" && unfinished.text(3) == host &&
+                                   unfinished.integer(2) != pid &&
+                                   processAlive(unfinished.integer(2));
+        if (!busyElsewhere) {
+            resume = unfinished.integer(0);
+            break;
+        }
+    }
+    RunHandle handle;
+    if (resume) {
+        Statement(*m_db,
+                  "UPDATE runs SET status = 'running', pid = ?, host = ?, updated = ?, threads = ? "
+                  "WHERE id = ?",
+                  doing)
+            .bind(1, pid)
+            .bind(2, host)
+            .bind(3, now)
+            .bind(4, base.threads)
+            .bind(5, resume)
+            .run();
+        handle = {resume, true};
+    } else {
+        Statement(
+            *m_db,
+            "INSERT INTO runs(hash, command, experiment_id, target_id, context_hash, learner_hash, "
+            "target_hash, seed, status, pid, host, started, updated, threads, space_strings, "
+            "space_classes) "
+            "VALUES(?, ?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?)",
+            doing)
+            .bind(1, hash)
+            .bind(2, base.command)
+            .bind(3, experimentId)
+            .bind(4, targetId)
+            .bind(5, context.contextHash)
+            .bind(6, context.learnerHash)
+            .bind(7, context.targetHash)
+            .bind(8, context.seed)
+            .bind(9, pid)
+            .bind(10, host)
+            .bind(11, now)
+            .bind(12, now)
+            .bind(13, base.threads)
+            .bind(14, base.spaceStrings)
+            .bind(15, base.spaceClasses)
+            .run();
+        handle = {sqlite3_last_insert_rowid(m_db->handle), false};
+    }
+    t.commit();
+    return handle;
+}
+
+void RunStore::finishRun(std::int64_t run, RunStatus status, double wallSeconds,
+                         const std::optional<search::Landscape>& landscape)
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(
+        *m_db,
+        "UPDATE runs SET status = ?, updated = ?, wall_seconds = ?, landscape = ? WHERE id = ?",
+        "finishing the run");
+    s.bind(1, std::string(toString(status))).bind(2, nowUtc()).bind(3, wallSeconds);
+    if (landscape)
+        s.bind(4, landscapeJson(*landscape).dump());
+    else
+        s.bindNull(4);
+    s.bind(5, run).run();
+}
+
+std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash>
+RunStore::evaluations(const EvaluationContext& context, const std::vector<std::string>& names) const
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(
+        *m_db,
+        "SELECT e.id, e.data, c.residuals, c.steps, c.returns FROM evaluations e "
+        "LEFT JOIN learning_curves c ON c.evaluation_id = e.id "
+        "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND e.seed = ?",
+        "reading stored evaluations");
+    s.bind(1, context.contextHash)
+        .bind(2, context.learnerHash)
+        .bind(3, context.targetHash)
+        .bind(4, context.seed);
+    std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> out;
+    while (s.step()) {
+        const std::string where = m_db->file + ": evaluation " + std::to_string(s.integer(0));
+        json data;
+        try {
+            data = json::parse(s.text(1));
+        } catch (const json::exception&) {
+            throw StoreError(where + ": damaged data");
+        }
+        CandidateEvaluation e = evaluationFromJson(data, names, where);
+        e.residuals = s.floats(2);
+        e.curveSteps = s.floats(3);
+        e.curveReturns = s.floats(4);
+        out.emplace(e.key, std::move(e));
+    }
+    return out;
+}
+
+void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
+                             const CandidateEvaluation& e, const std::vector<std::string>& names)
+{
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "storing the evaluation of " + e.spec;
+    Transaction t(*m_db, doing);
+    // Another process may have stored the same candidate meanwhile; its numbers are the same.
+    Statement(*m_db,
+              "INSERT OR IGNORE INTO evaluations(context_hash, learner_hash, target_hash, seed, "
+              "candidate, spec, "
+              "wkl, passed_filter, data, created) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              doing)
+        .bind(1, context.contextHash)
+        .bind(2, context.learnerHash)
+        .bind(3, context.targetHash)
+        .bind(4, context.seed)
+        .bind(5, e.key.toHex())
+        .bind(6, e.spec)
+        .bind(7, e.wkl)
+        .bind(8, e.passedFilter ? 1 : 0)
+        .bind(9, evaluationJson(e, names).dump())
+        .bind(10, nowUtc())
+        .run();
+    Statement find(*m_db,
+                   "SELECT id FROM evaluations WHERE context_hash = ? AND learner_hash = ? AND "
+                   "target_hash = ? "
+                   "AND seed = ? AND candidate = ?",
+                   doing);
+    find.bind(1, context.contextHash)
+        .bind(2, context.learnerHash)
+        .bind(3, context.targetHash)
+        .bind(4, context.seed)
+        .bind(5, e.key.toHex());
+    if (!find.step())
+        throw StoreError(m_db->file + ": the evaluation of " + e.spec +
+                         " vanished while it was stored");
+    const std::int64_t id = find.integer(0);
+    if (!e.residuals.empty() || !e.curveSteps.empty())
+        Statement(*m_db,
+                  "INSERT OR IGNORE INTO learning_curves(evaluation_id, residuals, steps, returns) "
+                  "VALUES(?, ?, ?, ?)",
+                  doing)
+            .bind(1, id)
+            .bindBlob(2, floatsBlob(e.residuals))
+            .bindBlob(3, floatsBlob(e.curveSteps))
+            .bindBlob(4, floatsBlob(e.curveReturns))
+            .run();
+    Statement(*m_db, "INSERT OR IGNORE INTO run_evaluations(run_id, evaluation_id) VALUES(?, ?)",
+              doing)
+        .bind(1, run)
+        .bind(2, id)
+        .run();
+    Statement(*m_db, "UPDATE runs SET updated = ? WHERE id = ?", doing)
+        .bind(1, nowUtc())
+        .bind(2, run)
+        .run();
+    t.commit();
+}
+
+void RunStore::linkEvaluations(std::int64_t run, const EvaluationContext& context,
+                               const std::vector<logic::CanonicalKey>& keys)
+{
+    if (keys.empty())
+        return;
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "recording the run's candidates";
+    Transaction t(*m_db, doing);
+    Statement link(*m_db,
+                   "INSERT OR IGNORE INTO run_evaluations(run_id, evaluation_id) SELECT ?, id FROM "
+                   "evaluations "
+                   "WHERE context_hash = ? AND learner_hash = ? AND target_hash = ? AND seed = ? "
+                   "AND candidate = ?",
+                   doing);
+    for (const auto& k : keys)
+        link.bind(1, run)
+            .bind(2, context.contextHash)
+            .bind(3, context.learnerHash)
+            .bind(4, context.targetHash)
+            .bind(5, context.seed)
+            .bind(6, k.toHex())
+            .run();
+    t.commit();
+}
+
+void RunStore::saveTrace(std::int64_t run, int start, int steps, bool finished,
+                         const std::string& traceJson)
+{
+    std::lock_guard lock(m_mutex);
+    Statement(*m_db,
+              "INSERT OR REPLACE INTO search_traces(run_id, start, steps, finished, data) "
+              "VALUES(?, ?, ?, ?, ?)",
+              "storing search " + std::to_string(start + 1))
+        .bind(1, run)
+        .bind(2, start)
+        .bind(3, steps)
+        .bind(4, finished ? 1 : 0)
+        .bind(5, traceJson)
+        .run();
+}
+
+void RunStore::saveBreakdown(const EvaluationContext& context, const logic::CanonicalKey& key,
+                             const search::StateBreakdown& b)
+{
+    const json data = {{"states", b.states},
+                       {"weight", b.weight},
+                       {"kl", b.kl},
+                       {"contribution", b.contribution},
+                       {"target", b.targetProbabilities},
+                       {"candidate", b.candidateProbabilities}};
+    std::lock_guard lock(m_mutex);
+    Statement(
+        *m_db,
+        "INSERT OR REPLACE INTO breakdowns(evaluation_id, data) SELECT id, ? FROM evaluations "
+        "WHERE context_hash = ? AND learner_hash = ? AND target_hash = ? AND seed = ? AND "
+        "candidate = ?",
+        "storing a per-state breakdown")
+        .bind(1, data.dump())
+        .bind(2, context.contextHash)
+        .bind(3, context.learnerHash)
+        .bind(4, context.targetHash)
+        .bind(5, context.seed)
+        .bind(6, key.toHex())
+        .run();
+}
+
+std::optional<search::StateBreakdown> RunStore::breakdown(const EvaluationContext& context,
+                                                          const logic::CanonicalKey& key) const
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(
+        *m_db,
+        "SELECT b.data FROM breakdowns b JOIN evaluations e ON e.id = b.evaluation_id "
+        "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND e.seed = ? "
+        "AND e.candidate = ?",
+        "reading a per-state breakdown");
+    s.bind(1, context.contextHash)
+        .bind(2, context.learnerHash)
+        .bind(3, context.targetHash)
+        .bind(4, context.seed)
+        .bind(5, key.toHex());
+    if (!s.step())
+        return std::nullopt;
+    try {
+        const json j = json::parse(s.text(0));
+        search::StateBreakdown b;
+        b.states = j.at("states").get<std::vector<int>>();
+        b.weight = j.at("weight").get<std::vector<double>>();
+        b.kl = j.at("kl").get<std::vector<double>>();
+        b.contribution = j.at("contribution").get<std::vector<double>>();
+        b.targetProbabilities = j.at("target").get<std::vector<std::vector<double>>>();
+        b.candidateProbabilities = j.at("candidate").get<std::vector<std::vector<double>>>();
+        return b;
+    } catch (const json::exception&) {
+        throw StoreError(m_db->file + ": a stored per-state breakdown is damaged");
+    }
+}
+
+std::vector<RunSummary> RunStore::runs() const
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(
+        *m_db,
+        "SELECT r.id, r.command, x.name, r.status, r.pid, r.host, r.started, r.updated, "
+        "r.wall_seconds, "
+        "r.threads, t.spec, "
+        "(SELECT count(*) FROM run_evaluations re WHERE re.run_id = r.id), "
+        "(SELECT count(*) FROM search_traces st WHERE st.run_id = r.id), "
+        "(SELECT e.spec FROM run_evaluations re JOIN evaluations e ON e.id = re.evaluation_id "
+        " WHERE re.run_id = r.id AND e.passed_filter = 1 ORDER BY e.wkl, e.spec LIMIT 1), "
+        "(SELECT min(e.wkl) FROM run_evaluations re JOIN evaluations e ON e.id = re.evaluation_id "
+        " WHERE re.run_id = r.id AND e.passed_filter = 1) "
+        "FROM runs r JOIN experiments x ON x.id = r.experiment_id JOIN targets t ON t.id = "
+        "r.target_id "
+        "ORDER BY r.id",
+        "listing the runs");
+    std::vector<RunSummary> out;
+    const std::string host = hostName();
+    while (s.step()) {
+        RunSummary r;
+        r.id = s.integer(0);
+        r.command = s.text(1);
+        r.experimentName = s.text(2);
+        r.status = statusFromString(s.text(3));
+        if (r.status == RunStatus::Running && s.text(5) == host && !processAlive(s.integer(4)))
+            r.status = RunStatus::Interrupted;
+        r.started = s.text(6);
+        r.updated = s.text(7);
+        r.wallSeconds = s.real(8);
+        r.threads = static_cast<int>(s.integer(9));
+        r.targetSpec = s.text(10);
+        r.evaluations = static_cast<int>(s.integer(11));
+        r.searches = static_cast<int>(s.integer(12));
+        r.best = s.text(13);
+        r.bestWkl = s.real(14);
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+RunResult RunStore::loadRun(std::int64_t id) const
+{
+    std::lock_guard lock(m_mutex);
+    const std::string where = m_db->file + ": run " + std::to_string(id);
+    Statement s(
+        *m_db,
+        "SELECT r.command, x.json, t.description, t.spec, r.space_strings, r.space_classes, "
+        "r.threads, "
+        "r.wall_seconds, r.landscape FROM runs r JOIN experiments x ON x.id = r.experiment_id "
+        "JOIN targets t ON t.id = r.target_id WHERE r.id = ?",
+        "reading run " + std::to_string(id));
+    s.bind(1, id);
+    if (!s.step())
+        throw StoreError(m_db->file + ": no run " + std::to_string(id) + " (ltlens-cli runs " +
+                         m_db->file + " lists them)");
+    RunResult run;
+    run.command = s.text(0);
+    try {
+        run.experiment = json::parse(s.text(1));
+        for (const auto& p : run.experiment.at("predicates"))
+            run.predicateNames.push_back(p.at("name").get<std::string>());
+    } catch (const json::exception&) {
+        throw StoreError(where + ": the stored experiment is damaged");
+    }
+    run.targetDescription = s.text(2);
+    if (!s.isNull(3)) {
+        try {
+            run.targetSpec = logic::parseExplanation(
+                s.text(3), logic::PredicateSet::fromNames(run.predicateNames));
+        } catch (const logic::ParseError& e) {
+            throw StoreError(where + ": target spec: " + e.what());
+        }
+    }
+    run.spaceStrings = s.integer(4);
+    run.spaceClasses = static_cast<int>(s.integer(5));
+    run.threads = static_cast<int>(s.integer(6));
+    run.wallSeconds = s.real(7);
+    const std::string landscape = s.isNull(8) ? std::string() : s.text(8);
+
+    Statement e(*m_db,
+                "SELECT ev.id, ev.data, c.residuals, c.steps, c.returns FROM run_evaluations re "
+                "JOIN evaluations ev ON ev.id = re.evaluation_id "
+                "LEFT JOIN learning_curves c ON c.evaluation_id = ev.id WHERE re.run_id = ?",
+                "reading run " + std::to_string(id));
+    e.bind(1, id);
+    while (e.step()) {
+        const std::string at = where + ": evaluation " + std::to_string(e.integer(0));
+        json data;
+        try {
+            data = json::parse(e.text(1));
+        } catch (const json::exception&) {
+            throw StoreError(at + ": damaged data");
+        }
+        CandidateEvaluation c = evaluationFromJson(data, run.predicateNames, at);
+        c.residuals = e.floats(2);
+        c.curveSteps = e.floats(3);
+        c.curveReturns = e.floats(4);
+        run.evaluations.push_back(std::move(c));
+    }
+    search::rankEvaluations(run.evaluations);
+
+    Statement traces(*m_db, "SELECT start, data FROM search_traces WHERE run_id = ? ORDER BY start",
+                     "reading run " + std::to_string(id));
+    traces.bind(1, id);
+    while (traces.step()) {
+        const std::string at = where + ": search " + std::to_string(traces.integer(0) + 1);
+        try {
+            run.searches.push_back(
+                traceFromJson(json::parse(traces.text(1)), run.predicateNames, at));
+        } catch (const json::exception&) {
+            throw StoreError(at + ": damaged data");
+        }
+    }
+    const double tolerance = run.experiment.contains("evaluation")
+                                 ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
+                                 : 0.01;
+    run.answer = search::answerOf(run.evaluations, tolerance);
+    if (!landscape.empty()) {
+        try {
+            run.landscape = landscapeFromJson(json::parse(landscape), run.predicateNames,
+                                              where + ": landscape");
+        } catch (const json::exception&) {
+            throw StoreError(where + ": the stored landscape is damaged");
+        }
+        run.landscape->best = run.answer.best;
+    }
+    return run;
+}
+
+} // namespace ltlens::store

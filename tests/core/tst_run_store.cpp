@@ -1,0 +1,473 @@
+// The run store: round trips, re-use keys, resumption, and every way a store file can be bad.
+#include "experiment/experiment.h"
+#include "logic/parser.h"
+#include "logic/printers.h"
+#include "store/run_json.h"
+#include "store/run_recorder.h"
+#include "store/run_store.h"
+#include "util/sha256.h"
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <sqlite3.h>
+
+using namespace ltlens;
+using store::RunStore;
+using store::StoreError;
+
+namespace {
+
+const char* const kTinyMap = LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt";
+const std::vector<std::string> kNames = {"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf"};
+const char* const kSpecs[] = {
+    "F(psi_ba_rf) & G(!psi_ba_ra)",
+    "F(psi_ba_rf&!psi_ra_bf) & G(!psi_ba_ra|psi_ba_bt)",
+    "F(psi_ba_bt) & G(!psi_ra_bf)",
+    "F(psi_ra_bf) & G(psi_ba_ra)",
+};
+
+std::string experimentText(double threshold = 1.5, double temperature = 0.003)
+{
+    const nlohmann::json j = {
+        {"name", "tiny"},
+        {"environment", {{"type", "ctf"}, {"map", kTinyMap}}},
+        {"predicates",
+         {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", threshold}},
+          {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
+          {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}},
+          {{"name", "psi_ra_bf"}, {"feature", "d_ra_bf"}, {"threshold", 1.0}}}},
+        {"target", {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra)"}}},
+        {"learner", {{"type", "soft-vi"}, {"temperature", temperature}}},
+    };
+    return j.dump();
+}
+
+Experiment experiment(double threshold = 1.5, double temperature = 0.003)
+{
+    return parseExperiment(experimentText(threshold, temperature), "tiny.json");
+}
+
+search::CandidateEvaluation evaluation(const std::string& spec, double wkl, bool passed = true)
+{
+    search::CandidateEvaluation e;
+    e.canonical =
+        logic::canonicalize(logic::parseExplanation(spec, logic::PredicateSet::fromNames(kNames)));
+    e.key = logic::canonicalKey(e.canonical);
+    e.spec = logic::toReference(e.canonical, kNames);
+    e.wkl = wkl;
+    e.utility = -wkl;
+    e.expectedReturn = passed ? 0.9 : 0.01;
+    e.passedFilter = passed;
+    e.entropy = 0.25;
+    e.sweeps = 321;
+    e.learner = "soft-vi";
+    e.temperature = 0.003;
+    e.seconds = 0.0125;
+    e.solveSeconds = 0.01;
+    e.residuals = {1.0f, 0.1f, 0.01f};
+    return e;
+}
+
+store::RunResult baseRun(const Experiment& ex, const std::string& command = "search")
+{
+    const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+    return store::newRunResult(command, ex, std::nullopt, "spec F(psi_ba_rf) & G(!psi_ba_ra)",
+                               space, 2);
+}
+
+std::string fileBytes(const QString& path)
+{
+    std::ifstream in(path.toStdString(), std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void writeBytes(const QString& path, const std::string& bytes)
+{
+    std::ofstream out(path.toStdString(), std::ios::binary | std::ios::trunc);
+    out << bytes;
+}
+
+void rawSql(const QString& path, const char* sql)
+{
+    sqlite3* db = nullptr;
+    QCOMPARE(sqlite3_open(path.toUtf8().constData(), &db), SQLITE_OK);
+    char* error = nullptr;
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &error);
+    const QString message = error ? error : "";
+    sqlite3_free(error);
+    sqlite3_close(db);
+    QVERIFY2(rc == SQLITE_OK, qPrintable(message));
+}
+
+// The store's message, or "" when it did not throw.
+QString openError(const QString& path)
+{
+    try {
+        RunStore st(path.toStdString());
+        return {};
+    } catch (const StoreError& e) {
+        return e.what();
+    }
+}
+
+} // namespace
+
+class TstRunStore : public QObject {
+    Q_OBJECT
+private slots:
+    void sha256MatchesTheStandardVectors()
+    {
+        QCOMPARE(sha256Hex(""),
+                 std::string("e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"));
+        QCOMPARE(sha256Hex("abc"),
+                 std::string("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"));
+        QCOMPARE(sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+                 std::string("248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"));
+        QCOMPARE(sha256Hex(std::string(1000000, 'a')),
+                 std::string("cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0"));
+        QTemporaryDir dir;
+        const QString file = dir.filePath("abc.txt");
+        writeBytes(file, "abc");
+        QCOMPARE(sha256OfFile(file.toStdString()), sha256Hex("abc"));
+        QVERIFY_THROWS_EXCEPTION(InputError, sha256OfFile(dir.filePath("missing").toStdString()));
+    }
+
+    void contextChangesWithEveryInputThatMatters()
+    {
+        const auto base = store::evaluationContext(experiment());
+        QCOMPARE(store::evaluationContext(experiment()), base);
+        QVERIFY(store::evaluationContext(experiment(1.2)).contextHash != base.contextHash);
+        const auto hotter = store::evaluationContext(experiment(1.5, 0.01));
+        QVERIFY(hotter.learnerHash != base.learnerHash);
+        QCOMPARE(hotter.contextHash, base.contextHash);
+        // Soft VI has no seed: changing learner.seed keeps its evaluations.
+        auto seeded = experiment();
+        seeded.learner.seed = 7;
+        QCOMPARE(store::evaluationContext(seeded), base);
+        // A policy file is identified by its contents.
+        QTemporaryDir dir;
+        const QString policy = dir.filePath("p.pt");
+        writeBytes(policy, "one");
+        const auto a = store::evaluationContext(experiment(), policy.toStdString());
+        writeBytes(policy, "two");
+        const auto b = store::evaluationContext(experiment(), policy.toStdString());
+        QVERIFY(a.targetHash != b.targetHash);
+        QVERIFY(a.targetHash != base.targetHash);
+        // The near-tie band changes the report, not an evaluation.
+        auto ties = experiment();
+        ties.evaluation.nearTieTolerance = 0.5;
+        QCOMPARE(store::evaluationContext(ties), base);
+        QVERIFY(store::runHash("search", experiment(), base) !=
+                store::runHash("exhaustive", experiment(), base));
+        auto starts = experiment();
+        starts.search.starts = 3;
+        QVERIFY(store::runHash("search", starts, base) !=
+                store::runHash("search", experiment(), base));
+    }
+
+    void evaluationsTracesAndRunsRoundTrip()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        const auto base = baseRun(ex);
+        std::int64_t id = 0;
+        {
+            RunStore st(file.toStdString());
+            QCOMPARE(st.schemaVersion(), RunStore::kSchemaVersion);
+            const auto run = st.beginRun(base, ctx, "hash-1");
+            QVERIFY(!run.resumed);
+            id = run.id;
+            st.addEvaluation(id, ctx, evaluation(kSpecs[0], 0.5), kNames);
+            st.addEvaluation(id, ctx, evaluation(kSpecs[1], 0.1), kNames);
+            st.addEvaluation(id, ctx, evaluation(kSpecs[2], 0.05, false), kNames);
+            search::SearchTrace t;
+            t.start = 0;
+            t.startNode = evaluation(kSpecs[0], 0).canonical;
+            t.final = evaluation(kSpecs[1], 0).canonical;
+            t.best = evaluation(kSpecs[1], 0).key;
+            t.evaluated = 2;
+            t.iterations = 1;
+            search::StepRecord step;
+            step.iteration = 1;
+            step.node = t.startNode;
+            step.candidates = {evaluation(kSpecs[0], 0).key, evaluation(kSpecs[1], 0).key};
+            t.steps.push_back(step);
+            const auto e0 = evaluation(kSpecs[0], 0.5);
+            const auto e1 = evaluation(kSpecs[1], 0.1);
+            const store::EvaluationLookup lookup = [&](const logic::CanonicalKey& k) {
+                return k == e0.key ? &e0 : (k == e1.key ? &e1 : nullptr);
+            };
+            st.saveTrace(id, 0, 1, true,
+                         store::traceJson(t, lookup, kNames, 1408, std::nullopt).dump());
+            st.finishRun(id, store::RunStatus::Finished, 4.5);
+        }
+        RunStore st(file.toStdString());
+        const auto stored = st.evaluations(ctx, kNames);
+        QCOMPARE(stored.size(), size_t(3));
+        const auto& back = stored.at(evaluation(kSpecs[1], 0).key);
+        QCOMPARE(back.wkl, 0.1);
+        QCOMPARE(back.sweeps, 321);
+        QCOMPARE(back.solveSeconds, 0.01);
+        QCOMPARE(back.residuals, (std::vector<float>{1.0f, 0.1f, 0.01f}));
+        // Another context sees none of them.
+        QVERIFY(st.evaluations(store::evaluationContext(experiment(1.2)), kNames).empty());
+
+        const auto runs = st.runs();
+        QCOMPARE(runs.size(), size_t(1));
+        QCOMPARE(runs[0].status, store::RunStatus::Finished);
+        QCOMPARE(runs[0].evaluations, 3);
+        QCOMPARE(runs[0].searches, 1);
+        QCOMPARE(runs[0].best, evaluation(kSpecs[1], 0).spec); // the filtered-out 0.05 is not best
+        QCOMPARE(runs[0].wallSeconds, 4.5);
+
+        const store::RunResult run = st.loadRun(id);
+        QCOMPARE(run.command, std::string("search"));
+        QCOMPARE(run.predicateNames, kNames);
+        QCOMPARE(run.evaluations.size(), size_t(3));
+        QCOMPARE(run.evaluations.front().spec, evaluation(kSpecs[1], 0).spec);
+        QVERIFY(!run.evaluations.back().passedFilter);
+        QVERIFY(run.answer.best);
+        QCOMPARE(run.answer.best->wkl, 0.1);
+        QCOMPARE(run.searches.size(), size_t(1));
+        QCOMPARE(run.searches[0].steps.size(), size_t(1));
+        QCOMPARE(run.searches[0].steps[0].candidates.size(), size_t(2));
+        QVERIFY(run.searches[0].best == evaluation(kSpecs[1], 0).key);
+        QCOMPARE(run.spaceClasses, base.spaceClasses);
+        QVERIFY_THROWS_EXCEPTION(StoreError, st.loadRun(id + 10));
+    }
+
+    void anUnfinishedRunIsTakenUpAgain()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore st(file.toStdString());
+        const auto first = st.beginRun(baseRun(ex), ctx, "h");
+        const auto again = st.beginRun(baseRun(ex), ctx, "h");
+        QVERIFY(again.resumed);
+        QCOMPARE(again.id, first.id);
+        st.finishRun(first.id, store::RunStatus::Finished, 1.0);
+        const auto fresh = st.beginRun(baseRun(ex), ctx, "h");
+        QVERIFY(!fresh.resumed);
+        QVERIFY(fresh.id != first.id);
+        QVERIFY(st.beginRun(baseRun(ex), ctx, "other").id != fresh.id);
+    }
+
+    void theRecorderServesStoredEvaluationsAndStoresNewOnes()
+    {
+        QTemporaryDir dir;
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        auto st = std::make_shared<RunStore>(dir.filePath("s.db").toStdString());
+        {
+            store::RunRecorder rec(st, baseRun(ex), ctx, "r");
+            search::EvaluationCache cache;
+            rec.attach(cache);
+            auto events = rec.wrap({}, cache);
+            events.evaluationFinished(0, evaluation(kSpecs[0], 0.5), false);
+            cache.insert(evaluation(kSpecs[0], 0.5));
+            QCOMPARE(rec.computed(), 1);
+        } // never finished: as if the process had died
+        store::RunRecorder rec(st, baseRun(ex), ctx, "r");
+        QVERIFY(rec.resumed());
+        QCOMPARE(rec.storedAtStart(), 1);
+        search::EvaluationCache cache;
+        rec.attach(cache);
+        QCOMPARE(cache.size(), 0); // nothing is listed before the run looks at it
+        const auto hit = cache.find(evaluation(kSpecs[0], 0).key);
+        QVERIFY(hit);
+        QCOMPARE(hit->wkl, 0.5);
+        QVERIFY(!cache.find(evaluation(kSpecs[1], 0).key));
+        QCOMPARE(cache.size(), 1);
+        rec.finish(cache, store::RunStatus::Finished, 2.0);
+        QCOMPARE(st->runs().back().evaluations, 1);
+    }
+
+    void writersOnSeveralThreadsLoseNothing()
+    {
+        QTemporaryDir dir;
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore st(dir.filePath("s.db").toStdString());
+        const auto run = st.beginRun(baseRun(ex), ctx, "h");
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        std::vector<std::thread> threads;
+        for (int w = 0; w < 4; ++w)
+            threads.emplace_back([&, w] {
+                for (int k = w; k < 200; k += 4) {
+                    auto e = evaluation(kSpecs[0], 0.0);
+                    e.canonical = space.classes()[static_cast<size_t>(k)].canonical;
+                    e.key = logic::canonicalKey(e.canonical);
+                    e.spec = logic::toReference(e.canonical, kNames);
+                    e.wkl = k;
+                    st.addEvaluation(run.id, ctx, e, kNames);
+                }
+            });
+        for (auto& t : threads)
+            t.join();
+        QCOMPARE(st.evaluations(ctx, kNames).size(), size_t(200));
+        QCOMPARE(st.runs()[0].evaluations, 200);
+    }
+
+    void breakdownsRoundTrip()
+    {
+        QTemporaryDir dir;
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore st(dir.filePath("s.db").toStdString());
+        const auto run = st.beginRun(baseRun(ex), ctx, "h");
+        const auto e = evaluation(kSpecs[0], 0.5);
+        st.addEvaluation(run.id, ctx, e, kNames);
+        QVERIFY(!st.breakdown(ctx, e.key));
+        search::StateBreakdown b;
+        b.states = {3, 7};
+        b.weight = {0.5, 1.0};
+        b.kl = {0.1, 0.2};
+        b.contribution = {0.05, 0.2};
+        b.targetProbabilities = {{0.5, 0.5}, {1.0, 0.0}};
+        b.candidateProbabilities = {{0.25, 0.75}, {0.9, 0.1}};
+        st.saveBreakdown(ctx, e.key, b);
+        const auto back = st.breakdown(ctx, e.key);
+        QVERIFY(back);
+        QCOMPARE(back->states, b.states);
+        QCOMPARE(back->candidateProbabilities, b.candidateProbabilities);
+    }
+
+    void aFileThatIsNotADatabaseIsRefusedAndLeftAlone()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("notes.db");
+        const std::string text(4096, 'x');
+        writeBytes(file, text);
+        const QString message = openError(file);
+        QVERIFY2(message.contains(file) && message.contains("not a readable ltlens run store"),
+                 qPrintable(message));
+        QVERIFY(message.contains("left as it is"));
+        QCOMPARE(fileBytes(file), text);
+        QVERIFY(!QFile::exists(file + "-wal"));
+    }
+
+    void aTruncatedStoreIsRefusedAndLeftAlone()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        {
+            const auto ex = experiment();
+            const auto ctx = store::evaluationContext(ex);
+            RunStore st(file.toStdString());
+            const auto run = st.beginRun(baseRun(ex), ctx, "h");
+            const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+            for (int k = 0; k < 300; ++k) {
+                auto e = evaluation(kSpecs[0], k);
+                e.canonical = space.classes()[static_cast<size_t>(k)].canonical;
+                e.key = logic::canonicalKey(e.canonical);
+                e.spec = logic::toReference(e.canonical, kNames);
+                st.addEvaluation(run.id, ctx, e, kNames);
+            }
+        } // closing checkpoints the WAL into the file
+        QVERIFY(!QFile::exists(file + "-wal"));
+        const std::string whole = fileBytes(file);
+        QVERIFY(whole.size() > 16 * 4096);
+        const std::string half = whole.substr(0, whole.size() / 2);
+        writeBytes(file, half);
+        const QString message = openError(file);
+        QVERIFY2(message.contains(file) &&
+                     (message.contains("damaged") || message.contains("not a readable")),
+                 qPrintable(message));
+        QCOMPARE(fileBytes(file), half);
+    }
+
+    void aNewerSchemaIsRefusedAndLeftAlone()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        {
+            RunStore st(file.toStdString());
+        }
+        rawSql(file, "PRAGMA user_version = 99");
+        const std::string before = fileBytes(file);
+        const QString message = openError(file);
+        QVERIFY2(message.contains("newer ltlens") && message.contains("99"), qPrintable(message));
+        QCOMPARE(fileBytes(file), before);
+    }
+
+    void anotherProgramsDatabaseIsRefused()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("other.db");
+        rawSql(file, "CREATE TABLE photos(id INTEGER PRIMARY KEY, name TEXT); INSERT INTO "
+                     "photos(name) VALUES('a')");
+        const std::string before = fileBytes(file);
+        const QString message = openError(file);
+        QVERIFY2(message.contains("another program"), qPrintable(message));
+        QCOMPARE(fileBytes(file), before);
+    }
+
+    void anOldEmptyStoreIsMigratedFromVersionZero()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("empty.db");
+        writeBytes(file, ""); // an empty file is an SQLite database of version 0
+        RunStore st(file.toStdString());
+        QCOMPARE(st.schemaVersion(), RunStore::kSchemaVersion);
+        QVERIFY(st.runs().empty());
+    }
+
+    void aFullDiskKeepsWhatWasStored()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        int stored = 0;
+        QString message;
+        {
+            store::StoreOptions limited;
+            limited.maxPageCount = 40; // 160 kB at 4 kB pages
+            RunStore st(file.toStdString(), limited);
+            const auto run = st.beginRun(baseRun(ex), ctx, "h");
+            try {
+                for (int k = 0; k < space.classCount(); ++k) {
+                    auto e = evaluation(kSpecs[0], k);
+                    e.canonical = space.classes()[static_cast<size_t>(k)].canonical;
+                    e.key = logic::canonicalKey(e.canonical);
+                    e.spec = logic::toReference(e.canonical, kNames);
+                    st.addEvaluation(run.id, ctx, e, kNames);
+                    ++stored;
+                }
+            } catch (const StoreError& e) {
+                message = e.what();
+            }
+        }
+        QVERIFY2(message.contains("disk is full") && message.contains("intact"),
+                 qPrintable(message));
+        QVERIFY(stored > 10);
+        RunStore st(file.toStdString()); // quick_check passes
+        const auto back = st.evaluations(ctx, kNames);
+        QCOMPARE(int(back.size()), stored);
+    }
+
+    void aReadOnlyOpenNeedsAnExistingStore()
+    {
+        QTemporaryDir dir;
+        store::StoreOptions ro;
+        ro.readOnly = true;
+        const QString missing = dir.filePath("missing.db");
+        QVERIFY_THROWS_EXCEPTION(StoreError, RunStore(missing.toStdString(), ro));
+        QVERIFY(!QFile::exists(missing));
+    }
+};
+
+QTEST_GUILESS_MAIN(TstRunStore)
+#include "tst_run_store.moc"
