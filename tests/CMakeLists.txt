@@ -37,6 +37,11 @@ ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIB
     LABEL integration)
 add_dependencies(tst_python_policy ltlens-cli)
 
+# Kills, interrupts and races ltlens-cli over one run store.
+ltlens_add_qtest(tst_store_faults SOURCES integration/tst_store_faults.cpp LIBS ltlens_core
+    LABEL integration)
+add_dependencies(tst_store_faults ltlens-cli)
+
 ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)
 ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp

@@ -1,0 +1,256 @@
+// The run store through ltlens-cli: killed, interrupted and concurrent runs, bad store files.
+#include "store/run_store.h"
+#include "support/run_cli.h"
+
+#include <nlohmann/json.hpp>
+
+#include <QElapsedTimer>
+#include <QFile>
+#include <QProcess>
+#include <QRegularExpression>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <csignal>
+
+using nlohmann::json;
+using ltlens::testing::runCli;
+
+namespace {
+
+const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
+
+QStringList searchArgs(const QString& out, const QStringList& extra = {}, const QString& threads = "2")
+{
+    return QStringList{"search", kExperiment, "--starts", "3", "--threads", threads, "--out", out} + extra;
+}
+
+json readJson(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return json::parse(f.readAll().toStdString(), nullptr, false);
+}
+
+// results.json without what legitimately differs between processes: wall time and the time each
+// evaluation took in the process that computed it.
+json comparable(json j)
+{
+    j.erase("timing");
+    for (auto& e : j["evaluations"])
+        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
+            e.erase(k);
+    if (j["best"].is_object())
+        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
+            j["best"].erase(k);
+    return j;
+}
+
+// Starts a search and waits until it has computed `atLeast` evaluations (one stderr line each
+// when stderr is not a terminal).
+bool startAndWait(QProcess& p, const QStringList& args, int atLeast)
+{
+    p.start(LTLENS_CLI_PATH, args);
+    if (!p.waitForStarted())
+        return false;
+    QByteArray err;
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < 120000) {
+        p.waitForReadyRead(100);
+        err += p.readAllStandardError();
+        if (err.count("evaluated ") >= atLeast)
+            return true;
+        if (p.state() == QProcess::NotRunning)
+            return false;
+    }
+    return false;
+}
+
+int storedEvaluations(const QString& store)
+{
+    ltlens::store::StoreOptions ro;
+    ro.readOnly = true;
+    const ltlens::store::RunStore st(store.toStdString(), ro);
+    int n = 0;
+    for (const auto& r : st.runs())
+        n += r.evaluations;
+    return n;
+}
+
+std::pair<int, int> computedAndReused(const QString& out)
+{
+    const auto m = QRegularExpression("computed: (\\d+), from the store: (\\d+)").match(out);
+    if (!m.hasMatch())
+        return {-1, -1};
+    return {m.captured(1).toInt(), m.captured(2).toInt()};
+}
+
+} // namespace
+
+class TstStoreFaults : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase()
+    {
+        QVERIFY(m_dir.isValid());
+        const auto r = runCli(searchArgs(m_dir.filePath("ref"), {"--quiet"}));
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        m_reference = comparable(readJson(m_dir.filePath("ref/results.json")));
+        QVERIFY(m_reference.contains("evaluations"));
+        m_total = static_cast<int>(m_reference["evaluations"].size());
+        QVERIFY(m_total > 60);
+        QCOMPARE(computedAndReused(r.out), std::make_pair(m_total, 0));
+    }
+
+    void aKilledSearchFinishesWithTheUninterruptedResults()
+    {
+        const QString out = m_dir.filePath("killed");
+        {
+            QProcess p;
+            QVERIFY(startAndWait(p, searchArgs(out), 40));
+            p.kill(); // SIGKILL: no chance to clean up
+            QVERIFY(p.waitForFinished());
+        }
+        QVERIFY(!QFile::exists(out + "/results.json"));
+        const int stored = storedEvaluations(out + "/store.db");
+        QVERIFY2(stored >= 40 && stored < m_total, qPrintable(QString::number(stored)));
+
+        const auto r = runCli(searchArgs(out, {"--quiet"}));
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        // Only what was not stored is evaluated again.
+        QCOMPARE(computedAndReused(r.out), std::make_pair(m_total - stored, stored));
+        QCOMPARE(comparable(readJson(out + "/results.json")), m_reference);
+        ltlens::store::StoreOptions ro;
+        ro.readOnly = true;
+        const ltlens::store::RunStore st((out + "/store.db").toStdString(), ro);
+        QCOMPARE(st.runs().size(), size_t(1));
+        QCOMPARE(st.runs()[0].status, ltlens::store::RunStatus::Finished);
+    }
+
+    void sigintAndSigtermStopWithinTwoSeconds_data()
+    {
+        QTest::addColumn<int>("sig");
+        QTest::newRow("SIGINT") << int(SIGINT);
+        QTest::newRow("SIGTERM") << int(SIGTERM);
+    }
+
+    void sigintAndSigtermStopWithinTwoSeconds()
+    {
+        QFETCH(int, sig);
+        const QString out = m_dir.filePath(QString("signal-%1").arg(sig));
+        QProcess p;
+        QVERIFY(startAndWait(p, searchArgs(out), 30));
+        QElapsedTimer t;
+        t.start();
+        QCOMPARE(::kill(static_cast<pid_t>(p.processId()), sig), 0);
+        QVERIFY(p.waitForFinished(10000));
+        const qint64 ms = t.elapsed();
+        QVERIFY2(ms < 2000, qPrintable(QString("stopped after %1 ms").arg(ms)));
+        QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+        QCOMPARE(p.exitCode(), 128 + sig);
+        const QString err = QString::fromUtf8(p.readAllStandardError());
+        QVERIFY2(err.contains("stopped after") && err.contains("the same command continues"), qPrintable(err));
+        ltlens::store::StoreOptions ro;
+        ro.readOnly = true;
+        {
+            const ltlens::store::RunStore st((out + "/store.db").toStdString(), ro); // passes quick_check
+            QCOMPARE(st.runs().at(0).status, ltlens::store::RunStatus::Stopped);
+        }
+        const auto r = runCli(searchArgs(out, {"--quiet"}));
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QCOMPARE(comparable(readJson(out + "/results.json")), m_reference);
+    }
+
+    void twoProcessesShareOneStore()
+    {
+        const QString store = m_dir.filePath("shared.db");
+        QProcess a, b;
+        a.start(LTLENS_CLI_PATH, searchArgs(m_dir.filePath("a"), {"--store", store, "--quiet"}, "1"));
+        b.start(LTLENS_CLI_PATH, searchArgs(m_dir.filePath("b"), {"--store", store, "--quiet"}, "1"));
+        QVERIFY(a.waitForFinished(300000) && b.waitForFinished(300000));
+        QVERIFY2(a.exitCode() == 0, a.readAllStandardError().constData());
+        QVERIFY2(b.exitCode() == 0, b.readAllStandardError().constData());
+        QCOMPARE(comparable(readJson(m_dir.filePath("a/results.json"))), m_reference);
+        QCOMPARE(comparable(readJson(m_dir.filePath("b/results.json"))), m_reference);
+        ltlens::store::StoreOptions ro;
+        ro.readOnly = true;
+        const ltlens::store::RunStore st(store.toStdString(), ro);
+        const auto runs = st.runs();
+        QCOMPARE(runs.size(), size_t(2)); // the live run of one is not taken over by the other
+        for (const auto& r : runs) {
+            QCOMPARE(r.status, ltlens::store::RunStatus::Finished);
+            QCOMPARE(r.evaluations, m_total);
+        }
+        // Each candidate is stored once, whichever process computed it first.
+        const auto ex = ltlens::loadExperiment(kExperiment.toStdString());
+        QCOMPARE(int(st.evaluations(ltlens::store::evaluationContext(ex), ex.predicates.names()).size()), m_total);
+    }
+
+    void aChangedInputDoesNotReuseStoredResults()
+    {
+        const QString out = m_dir.filePath("ref");
+        const auto r = runCli({"search", kExperiment, "--starts", "1", "--threads", "2", "--out", out, "--quiet",
+                               "--set", "learner.temperature=0.004"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const auto [computed, reused] = computedAndReused(r.out);
+        QVERIFY(computed > 0);
+        QCOMPARE(reused, 0);
+        // The unchanged inputs are served entirely from the store.
+        const auto again = runCli(searchArgs(out, {"--quiet"}));
+        QCOMPARE(computedAndReused(again.out), std::make_pair(0, m_total));
+    }
+
+    void runsListsShowsAndExportsWithoutRecomputing()
+    {
+        const QString store = m_dir.filePath("ref/store.db");
+        const auto list = runCli({"runs", store});
+        QVERIFY2(list.code == 0, qPrintable(list.err));
+        QVERIFY(list.out.contains("finished") && list.out.contains("ctf-paper"));
+        const auto show = runCli({"runs", store, "show", "1", "--top", "3"});
+        QVERIFY2(show.code == 0, qPrintable(show.err));
+        QVERIFY(show.out.contains("search 3:") && show.out.contains("top 3:"));
+        const QString out = m_dir.filePath("exported");
+        const auto ex = runCli({"runs", store, "export", "1", "--out", out});
+        QVERIFY2(ex.code == 0, qPrintable(ex.err));
+        for (const char* f : {"results.json", "evaluations.csv", "searches.csv", "table.md", "table.tex"})
+            QVERIFY(QFile::exists(out + "/" + f));
+        json exported = readJson(out + "/results.json");
+        // The export of run 1 is the first run's file exactly (same stored seconds too).
+        exported.erase("timing");
+        QCOMPARE(comparable(exported), m_reference);
+        const auto missing = runCli({"runs", store, "show", "99"});
+        QCOMPARE(missing.code, 2);
+        QVERIFY(missing.err.contains("no run 99"));
+        const auto none = runCli({"runs", m_dir.filePath("none.db")});
+        QCOMPARE(none.code, 2);
+        QVERIFY(!QFile::exists(m_dir.filePath("none.db")));
+    }
+
+    void aBadStoreFileStopsTheCommandAndIsLeftAlone()
+    {
+        const QString store = m_dir.filePath("garbage.db");
+        QFile f(store);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        const QByteArray bytes(8192, 'z');
+        f.write(bytes);
+        f.close();
+        const QString out = m_dir.filePath("bad");
+        const auto r = runCli(searchArgs(out, {"--store", store, "--quiet"}));
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains(store) && r.err.contains("left as it is"), qPrintable(r.err));
+        QCOMPARE(r.err.count('\n'), 1);
+        QVERIFY(!QFile::exists(out + "/results.json"));
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readAll(), bytes);
+    }
+
+private:
+    QTemporaryDir m_dir;
+    json m_reference;
+    int m_total = 0;
+};
+
+QTEST_GUILESS_MAIN(TstStoreFaults)
+#include "tst_store_faults.moc"
