@@ -3,6 +3,7 @@ add_library(ltlens_gui STATIC
     main_window.cpp main_window.h
     search_controller.cpp search_controller.h
     experiment_panel.cpp experiment_panel.h
+    runs_dialog.cpp runs_dialog.h
     latency_probe.cpp latency_probe.h)
 target_include_directories(ltlens_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ltlens_gui PUBLIC ltlens_widgets ltlens_core Qt6::Widgets)

@@ -70,8 +70,8 @@ int main(int argc, char** argv)
         "ltlens: explain a reinforcement-learning policy as F(phi_F) & G(phi_G)");
     parser.addHelpOption();
     parser.addVersionOption();
-    parser.addPositionalArgument("file",
-                                 "experiment (.json) or results file (results.json) to open");
+    parser.addPositionalArgument(
+        "file", "experiment (.json), results file (results.json) or run store (.db) to open");
     QCommandLineOption screenshot("screenshot",
                                   "render the window offscreen to FILE (PNG) and quit", "FILE");
     QCommandLineOption open("open", "open a finished run (results.json)", "RESULTS");
@@ -92,8 +92,11 @@ int main(int argc, char** argv)
     QCommandLineOption traceSlow("trace-slow",
                                  "report every event that takes longer than MS to handle", "MS");
     QCommandLineOption size("size", "window size WxH (default 1500x950)", "WxH");
+    QCommandLineOption storeOption(
+        "store", "run store (.db, created when missing): runs re-use and write to it", "STORE");
+    QCommandLineOption showRun("show-run", "with --store: show run N of the store", "N");
     parser.addOptions({screenshot, open, policy, select, search, dark, size, latency, exhaustive,
-                       traceSlow, raise});
+                       traceSlow, raise, storeOption, showRun});
     parser.process(app);
     if (parser.isSet(traceSlow))
         app.thresholdMs = parser.value(traceSlow).toDouble();
@@ -120,8 +123,15 @@ int main(int argc, char** argv)
     };
     const QStringList args = parser.positionalArguments();
     window.show();
+    // Before the experiment, so that --search already writes to it; --show-run comes last.
+    if (parser.isSet(storeOption) && !window.openStore(parser.value(storeOption), false, 0, true) &&
+        shot)
+        return fail(window.lastError());
     if (!args.isEmpty()) {
-        if (!window.openExperiment(args.front(), interactive) && shot)
+        const bool opened = args.front().endsWith(".db")
+                                ? window.openStore(args.front(), interactive)
+                                : window.openExperiment(args.front(), interactive);
+        if (!opened && shot)
             return fail(window.lastError());
         window.waitUntilIdle(120000);
         if (shot && !window.lastError().isEmpty())
@@ -158,6 +168,9 @@ int main(int argc, char** argv)
         }
     }
     if (parser.isSet(open) && !window.openResults(parser.value(open), interactive) && shot)
+        return fail(window.lastError());
+    if (parser.isSet(showRun) &&
+        !window.showStoredRun(parser.value(showRun).toLongLong(), interactive) && shot)
         return fail(window.lastError());
     if (parser.isSet(select)) {
         try {

@@ -10,6 +10,7 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "results_table_model.h"
+#include "runs_dialog.h"
 #include "scene_view.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
@@ -126,6 +127,8 @@ MainWindow::MainWindow(QWidget* parent)
     m_progress->setMaximumWidth(240);
     m_progress->setTextVisible(true);
     m_statusLabel = new QLabel(this);
+    m_storeLabel = new QLabel(this);
+    statusBar()->addPermanentWidget(m_storeLabel);
     statusBar()->addPermanentWidget(m_statusLabel);
     statusBar()->addPermanentWidget(m_progress);
     statusBar()->showMessage(tr("Open an experiment (Ctrl+O) or drop a file here."));
@@ -372,6 +375,19 @@ void MainWindow::createActions()
             openResults(p);
     });
     openRes->setShortcut(tr("Ctrl+Shift+O"));
+    auto* openStoreAction = file->addAction(tr("Open run &store..."), this, [this] {
+        const QString p =
+            QFileDialog::getOpenFileName(this, tr("Open run store"), {}, tr("Run stores (*.db)"));
+        if (!p.isEmpty())
+            openStore(p);
+    });
+    openStoreAction->setShortcut(tr("Ctrl+Shift+S"));
+    file->addAction(tr("&New run store..."), this, [this] {
+        const QString p = QFileDialog::getSaveFileName(this, tr("New run store"), "runs.db",
+                                                       tr("Run stores (*.db)"));
+        if (!p.isEmpty())
+            openStore(p, false, 0, true);
+    });
     m_recentMenu = file->addMenu(tr("Recent files"));
     file->addSeparator();
     auto* exportMenu = file->addMenu(tr("&Export"));
@@ -586,73 +602,138 @@ bool MainWindow::openResults(const QString& path, bool interactive)
 {
     setProperty("interactive", interactive);
     try {
-        store::RunResult run = store::readResultsJson(path.toStdString());
-        // Views of a finished run: lattice over its space, tree, results.
-        logic::SpaceOptions options{static_cast<int>(run.predicateNames.size()), true, false};
-        if (run.experiment.contains("search")) {
-            options.clauses = run.experiment["search"].value("clauses", true);
-            options.unusedPredicates = run.experiment["search"].value("unused_predicates", false);
-        }
-        auto space = std::make_shared<const logic::ExplanationSpace>(options, run.predicateNames);
-        m_lattice->setSpace(space);
-        m_lattice->clearEvaluations();
-        m_results->clear();
-        m_results->setNames(run.predicateNames);
-        std::optional<logic::CanonicalKey> target;
-        if (run.targetSpec)
-            target = logic::canonicalKey(*run.targetSpec);
-        m_results->setTarget(target);
-        m_lattice->setTarget(target);
-        for (const auto& e : run.evaluations) {
-            m_results->upsert(e);
-            m_lattice->setEvaluation(e);
-        }
-        m_tree->clear();
-        m_tree->setNames(run.predicateNames);
-        std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
-                           logic::CanonicalKeyHash>
-            byKey;
-        for (const auto& e : run.evaluations)
-            byKey.emplace(e.key, &e);
-        for (const auto& t : run.searches) {
-            for (const auto& step : t.steps) {
-                std::vector<search::CandidateEvaluation> cands;
-                for (const auto& k : step.candidates)
-                    if (auto it = byKey.find(k); it != byKey.end())
-                        cands.push_back(*it->second);
-                m_tree->addStep(t.start, step, cands);
-            }
-            if (t.best)
-                m_tree->setBest(t.start, *t.best);
-            std::vector<logic::CanonicalKey> visited;
-            for (const auto& p : t.path)
-                visited.push_back(logic::canonicalKey(p));
-            m_lattice->setSearchPath(t.start, visited);
-        }
-        logic::PredicateSet names = logic::PredicateSet::fromNames(run.predicateNames);
-        m_inspector->setContext(
-            names, options,
-            [this](const logic::CanonicalKey& k) -> std::optional<search::CandidateEvaluation> {
-                if (auto row = m_results->rowOf(k))
-                    return *m_results->at(*row);
-                return std::nullopt;
-            });
-        m_controller->adoptResult(run);
-        setWindowTitle(tr("ltlens — %1 (results)").arg(QFileInfo(path).absoluteFilePath()));
-        m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
+        const store::RunResult run = store::readResultsJson(path.toStdString());
+        showRun(run, QFileInfo(path).absoluteFilePath() + tr(" (results)"));
         statusBar()->showMessage(tr("Opened results %1: %2 candidates, %3 searches")
                                      .arg(path)
                                      .arg(run.evaluations.size())
                                      .arg(run.searches.size()));
         addRecent(path);
-        if (run.answer.best)
-            selectKey(run.answer.best->key);
         m_lastError.clear();
         return true;
     } catch (const std::exception& e) {
         showError(tr("Cannot open results"), QString::fromStdString(e.what()), interactive);
         return false;
     }
+}
+
+bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t run, bool create)
+{
+    setProperty("interactive", interactive);
+    if (m_controller->isBusy()) {
+        showError(tr("Busy"), tr("A run is in progress; cancel it first."), interactive);
+        return false;
+    }
+    if (!create && !QFileInfo::exists(path)) {
+        showError(tr("Cannot open run store"), tr("%1: no such run store").arg(path), interactive);
+        return false;
+    }
+    std::shared_ptr<store::RunStore> opened;
+    std::vector<store::RunSummary> runs;
+    try {
+        opened = std::make_shared<store::RunStore>(path.toStdString());
+        runs = opened->runs();
+    } catch (const std::exception& e) {
+        showError(tr("Cannot open run store"), QString::fromStdString(e.what()), interactive);
+        return false;
+    }
+    m_controller->setStore(opened);
+    m_storeLabel->setText(tr("Store: %1").arg(QFileInfo(path).fileName()));
+    m_storeLabel->setToolTip(QFileInfo(path).absoluteFilePath());
+    addRecent(path);
+    m_lastError.clear();
+    statusBar()->showMessage(
+        tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
+    if (interactive && !runs.empty()) {
+        RunsDialog dialog(QFileInfo(path).fileName(), runs, this);
+        if (dialog.exec() == QDialog::Accepted && dialog.selectedRun() > 0)
+            return showStoredRun(dialog.selectedRun(), interactive);
+        return true;
+    }
+    return run > 0 ? showStoredRun(run, interactive) : true;
+}
+
+bool MainWindow::showStoredRun(std::int64_t id, bool interactive)
+{
+    setProperty("interactive", interactive);
+    const auto st = m_controller->runStore();
+    if (!st) {
+        showError(tr("No run store"), tr("Open a run store first."), interactive);
+        return false;
+    }
+    try {
+        const store::RunResult run = st->loadRun(id);
+        showRun(run, tr("%1, run %2").arg(QString::fromStdString(st->file().string())).arg(id));
+        statusBar()->showMessage(tr("Run %1 of %2: %3 candidates, %4 searches")
+                                     .arg(id)
+                                     .arg(QString::fromStdString(st->file().filename().string()))
+                                     .arg(run.evaluations.size())
+                                     .arg(run.searches.size()));
+        m_lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot show the run"), QString::fromStdString(e.what()), interactive);
+        return false;
+    }
+}
+
+void MainWindow::showRun(const store::RunResult& run, const QString& source)
+{
+    // Views of a finished run: lattice over its space, tree, results.
+    logic::SpaceOptions options{static_cast<int>(run.predicateNames.size()), true, false};
+    if (run.experiment.contains("search")) {
+        options.clauses = run.experiment["search"].value("clauses", true);
+        options.unusedPredicates = run.experiment["search"].value("unused_predicates", false);
+    }
+    auto space = std::make_shared<const logic::ExplanationSpace>(options, run.predicateNames);
+    m_lattice->setSpace(space);
+    m_lattice->clearEvaluations();
+    m_results->clear();
+    m_results->setNames(run.predicateNames);
+    std::optional<logic::CanonicalKey> target;
+    if (run.targetSpec)
+        target = logic::canonicalKey(*run.targetSpec);
+    m_results->setTarget(target);
+    m_lattice->setTarget(target);
+    for (const auto& e : run.evaluations) {
+        m_results->upsert(e);
+        m_lattice->setEvaluation(e);
+    }
+    m_tree->clear();
+    m_tree->setNames(run.predicateNames);
+    std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
+                       logic::CanonicalKeyHash>
+        byKey;
+    for (const auto& e : run.evaluations)
+        byKey.emplace(e.key, &e);
+    for (const auto& t : run.searches) {
+        for (const auto& step : t.steps) {
+            std::vector<search::CandidateEvaluation> cands;
+            for (const auto& k : step.candidates)
+                if (auto it = byKey.find(k); it != byKey.end())
+                    cands.push_back(*it->second);
+            m_tree->addStep(t.start, step, cands);
+        }
+        if (t.best)
+            m_tree->setBest(t.start, *t.best);
+        std::vector<logic::CanonicalKey> visited;
+        for (const auto& p : t.path)
+            visited.push_back(logic::canonicalKey(p));
+        m_lattice->setSearchPath(t.start, visited);
+    }
+    logic::PredicateSet names = logic::PredicateSet::fromNames(run.predicateNames);
+    m_inspector->setContext(
+        names, options,
+        [this](const logic::CanonicalKey& k) -> std::optional<search::CandidateEvaluation> {
+            if (auto row = m_results->rowOf(k))
+                return *m_results->at(*row);
+            return std::nullopt;
+        });
+    m_controller->adoptResult(run);
+    setWindowTitle(tr("ltlens — %1").arg(source));
+    m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
+    if (run.answer.best)
+        selectKey(run.answer.best->key);
 }
 
 void MainWindow::onExperimentLoaded()
@@ -998,7 +1079,9 @@ void MainWindow::rebuildRecentMenu()
 
 void MainWindow::openAny(const QString& path)
 {
-    if (path.endsWith(".pt"))
+    if (path.endsWith(".db"))
+        openStore(path);
+    else if (path.endsWith(".pt"))
         openPolicy(path);
     else
         openExperiment(path);

@@ -56,6 +56,12 @@ public:
     bool openExperiment(const QString& path, bool interactive = true);
     bool openPolicy(const QString& path, bool interactive = true);
     bool openResults(const QString& path, bool interactive = true);
+    // Opens (or, with create, makes) a run store: later runs re-use and write to it. Interactive
+    // opens show its runs to pick one; otherwise `run` (> 0) is shown, or none.
+    bool openStore(const QString& path, bool interactive = true, std::int64_t run = 0,
+                   bool create = false);
+    // Shows a run of the open store.
+    bool showStoredRun(std::int64_t run, bool interactive = true);
     void startSearch();
     void startExhaustive();
     void cancelRun();
@@ -78,6 +84,8 @@ protected:
 
 private:
     void createDocks();
+    // Puts a finished (or partial) run into every view without recomputing anything.
+    void showRun(const store::RunResult& run, const QString& source);
     void createActions();
     void connectController();
     QDockWidget* addDock(const QString& title, const QString& name, QWidget* widget,
@@ -123,6 +131,7 @@ private:
     widgets::JobsPanel* m_jobs = nullptr;
     QProgressBar* m_progress = nullptr;
     QLabel* m_statusLabel = nullptr;
+    QLabel* m_storeLabel = nullptr;
     QMenu* m_recentMenu = nullptr;
     QAction* m_searchAction = nullptr;
     QAction* m_exhaustiveAction = nullptr;

@@ -1,6 +1,7 @@
 #include "search_controller.h"
 
 #include "logic/printers.h"
+#include "store/run_recorder.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -86,9 +87,10 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
             if (!policy.empty())
                 p = policy;
             auto setup = std::make_shared<const search::CtfSetup>(search::prepareCtf(ex, p));
+            const auto context = store::evaluationContext(ex, p);
             auto space = std::make_shared<const logic::ExplanationSpace>(ex.spaceOptions(),
                                                                          ex.predicates.names());
-            post([this, ex = std::move(ex), setup, space, path]() mutable {
+            post([this, ex = std::move(ex), setup, space, path, context, p]() mutable {
                 if (m_busy) {
                     emit loadFailed(
                         tr("A run is in progress; cancel it before opening another experiment."));
@@ -102,6 +104,8 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
                 m_pool = std::make_unique<exec::WorkerPool>(m_threads,
                                                             exec::WorkerPool::Priority::Background);
                 m_cache = std::make_shared<search::EvaluationCache>();
+                m_context = context;
+                m_policy = p;
                 {
                     std::lock_guard lock(m_resultMutex);
                     m_result = store::newRunResult("search", m_experiment, setup->targetSpec,
@@ -212,9 +216,13 @@ void SearchController::startSearch(int starts, std::uint64_t seed)
             }
             post([this, trace] { emit searchFinished(trace); });
         };
+        Experiment runExperiment = m_experiment;
+        runExperiment.search.starts = starts;
+        runExperiment.search.seed = seed;
+        auto recorder = makeRecorder("search", runExperiment, events);
         search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
         const auto startNodes = search::drawStarts(*space, starts, seed, distribution);
-        runner.runSearches(startNodes, options, stop);
+        recordRun(recorder.get(), [&] { runner.runSearches(startNodes, options, stop); });
         std::lock_guard lock(m_resultMutex);
         m_result.evaluations = cache->ranked();
         m_result.answer = search::answerOf(m_result.evaluations, tolerance);
@@ -239,12 +247,68 @@ void SearchController::startExhaustive()
                                            bool cached) {
             post([this, start, e, cached] { emit evaluationFinished(start, e, cached); });
         };
+        auto recorder = makeRecorder("exhaustive", m_experiment, events);
         search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
-        runner.exhaustive(*space, stop);
+        recordRun(recorder.get(), [&] { runner.exhaustive(*space, stop); });
         std::lock_guard lock(m_resultMutex);
         m_result.evaluations = cache->ranked();
         m_result.answer = search::answerOf(m_result.evaluations, tolerance);
     });
+}
+
+void SearchController::setStore(std::shared_ptr<store::RunStore> runStore)
+{
+    if (m_busy)
+        return;
+    m_store = std::move(runStore);
+    if (!m_store && m_cache)
+        m_cache->setFallback({});
+}
+
+std::unique_ptr<store::RunRecorder> SearchController::makeRecorder(const std::string& command,
+                                                                   const Experiment& experiment,
+                                                                   search::SearchEvents& events)
+{
+    if (!m_store || !m_context)
+        return nullptr;
+    store::RunResult base;
+    {
+        std::lock_guard lock(m_resultMutex);
+        base = m_result;
+    }
+    base.command = command;
+    auto recorder = std::make_unique<store::RunRecorder>(
+        m_store, base, *m_context, store::runHash(command, experiment, *m_context));
+    recorder->attach(*m_cache);
+    events = recorder->wrap(std::move(events), *m_cache);
+    return recorder;
+}
+
+void SearchController::recordRun(store::RunRecorder* recorder, const std::function<void()>& work,
+                                 std::optional<search::Landscape> landscape)
+{
+    const auto started = std::chrono::steady_clock::now();
+    auto seconds = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    };
+    try {
+        work();
+    } catch (const Cancelled&) {
+        if (recorder)
+            recorder->finish(*m_cache, store::RunStatus::Stopped, seconds());
+        throw;
+    } catch (...) {
+        if (recorder) {
+            try {
+                recorder->finish(*m_cache, store::RunStatus::Failed, seconds());
+            } catch (...) {
+                // The first error is the one to report.
+            }
+        }
+        throw;
+    }
+    if (recorder)
+        recorder->finish(*m_cache, store::RunStatus::Finished, seconds(), landscape);
 }
 
 void SearchController::setPaused(bool paused)

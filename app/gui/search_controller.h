@@ -5,6 +5,7 @@
 #include "search/ctf_setup.h"
 #include "search/search_runner.h"
 #include "store/run_result.h"
+#include "store/run_store.h"
 
 #include <atomic>
 #include <condition_variable>
@@ -16,6 +17,10 @@
 
 #include <QObject>
 #include <QString>
+
+namespace ltlens::store {
+class RunRecorder;
+}
 
 namespace ltlens::gui {
 
@@ -60,6 +65,11 @@ public:
     // Shows a finished run from a results.json without recomputing anything.
     void adoptResult(store::RunResult run);
 
+    // With a store, searches and exhaustive runs re-use its evaluations of the open experiment's
+    // inputs and write every new one into it (nullptr: no store). Only between runs.
+    void setStore(std::shared_ptr<store::RunStore> runStore);
+    std::shared_ptr<store::RunStore> runStore() const { return m_store; }
+
 signals:
     void experimentLoaded();
     void loadFailed(const QString& message);
@@ -82,6 +92,13 @@ private:
     void joinDriver();
     void stopWork();
     void runInDriver(const QString& kind, int total, std::function<void(std::stop_token)> work);
+    // The run's store side, when a store is open: `events` gain storing; run `work` through
+    // recordRun so that the run's end is recorded however it ends.
+    std::unique_ptr<store::RunRecorder> makeRecorder(const std::string& command,
+                                                     const Experiment& experiment,
+                                                     search::SearchEvents& events);
+    void recordRun(store::RunRecorder* recorder, const std::function<void()>& work,
+                   std::optional<search::Landscape> landscape = std::nullopt);
     template <typename Fn>
     void post(Fn&& fn);
 
@@ -92,6 +109,9 @@ private:
     std::unique_ptr<PausableEvaluator> m_pausable;
     std::unique_ptr<exec::WorkerPool> m_pool;
     std::shared_ptr<search::EvaluationCache> m_cache;
+    std::shared_ptr<store::RunStore> m_store;
+    std::optional<store::EvaluationContext> m_context; // of the open experiment and target
+    std::optional<std::filesystem::path> m_policy;     // the target policy override
     mutable std::mutex m_resultMutex;
     store::RunResult m_result;
     std::jthread m_driver;

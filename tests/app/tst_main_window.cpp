@@ -14,6 +14,7 @@
 #include "search_tree_view.h"
 #include "states_table_model.h"
 #include "store/run_result.h"
+#include "store/run_store.h"
 
 #include <QComboBox>
 #include <QDockWidget>
@@ -356,6 +357,85 @@ private slots:
         QVERIFY(!w.openResults(f.fileName(), false));
         QVERIFY(!w.openPolicy(dir.filePath("missing.pt"), false));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
+        // A damaged run store is refused, left as it is, and the open experiment stays.
+        QFile bad(dir.filePath("bad.db"));
+        QVERIFY(bad.open(QIODevice::WriteOnly));
+        bad.write(QByteArray(4096, 'q'));
+        bad.close();
+        QVERIFY(!w.openStore(bad.fileName(), false));
+        QVERIFY(w.lastError().contains("not a readable ltlens run store"));
+        QVERIFY(!w.controller()->runStore());
+        QVERIFY(w.windowTitle().contains("ctf-paper"));
+        QCOMPARE(QFileInfo(bad.fileName()).size(), qint64(4096));
+    }
+
+    // A search started with a store open writes every evaluation and its trace into it; a new
+    // window browses that run, and a second search re-uses all of it.
+    void aStoreRecordsSearchesAndShowsThemAgain()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("runs.db");
+        int evaluated = 0;
+        {
+            gui::MainWindow w;
+            QVERIFY(w.openStore(file, false, 0, true));
+            QVERIFY(w.openExperiment(kExperiment, false));
+            QVERIFY(w.waitUntilIdle(60000));
+            QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+            w.controller()->startSearch(2, 3);
+            QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+            QVERIFY(!finished.front().at(0).toBool());
+            evaluated = static_cast<int>(w.controller()->rankedEvaluations().size());
+            QVERIFY(evaluated > 10);
+            const auto runs = w.controller()->runStore()->runs();
+            QCOMPARE(runs.size(), size_t(1));
+            QCOMPARE(runs[0].status, store::RunStatus::Finished);
+            QCOMPARE(runs[0].evaluations, evaluated);
+            QCOMPARE(runs[0].searches, 2);
+        }
+        gui::MainWindow w;
+        QVERIFY(w.openStore(file, false, 1));
+        QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+        QVERIFY(w.windowTitle().contains("run 1"));
+        const auto tables = w.findChildren<QTableView*>();
+        bool found = false;
+        for (auto* t : tables)
+            found = found || (t->model() && t->model()->rowCount() == evaluated);
+        QVERIFY(found);
+        QVERIFY(w.findChild<widgets::SearchTreeView*>()->nodeCount() > 10);
+        QVERIFY(!w.showStoredRun(7, false));
+        QVERIFY(w.lastError().contains("no run 7"));
+
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        QSignalSpy computed(w.controller(), &gui::SearchController::evaluationFinished);
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.controller()->startSearch(2, 3);
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        for (const auto& args : computed)
+            QVERIFY2(args.at(2).toBool(), "a stored candidate was computed again");
+        QCOMPARE(w.controller()->runStore()->runs().size(), size_t(2));
+    }
+
+    // Cancel stops every job of a running exhaustive run within two seconds.
+    void cancelStopsAllWorkWithinTwoSeconds()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(60000));
+        QSignalSpy evaluations(w.controller(), &gui::SearchController::evaluationFinished);
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.controller()->startExhaustive();
+        QVERIFY(waitFor([&] { return evaluations.count() >= 20; }, 60000));
+        QElapsedTimer t;
+        t.start();
+        w.cancelRun();
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 10000));
+        const qint64 ms = t.elapsed();
+        QVERIFY2(ms < 2000, qPrintable(QString("stopped after %1 ms").arg(ms)));
+        QVERIFY(finished.front().at(0).toBool()); // reported as cancelled
+        QVERIFY(!w.controller()->isBusy());
+        QVERIFY(evaluations.count() < 1408);
     }
 };
 

@@ -2,6 +2,7 @@
 #include "store/run_store.h"
 #include "support/run_cli.h"
 
+#include <csignal>
 #include <nlohmann/json.hpp>
 
 #include <QElapsedTimer>
@@ -11,18 +12,18 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
-#include <csignal>
-
-using nlohmann::json;
 using ltlens::testing::runCli;
+using nlohmann::json;
 
 namespace {
 
 const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
 
-QStringList searchArgs(const QString& out, const QStringList& extra = {}, const QString& threads = "2")
+QStringList searchArgs(const QString& out, const QStringList& extra = {},
+                       const QString& threads = "2")
 {
-    return QStringList{"search", kExperiment, "--starts", "3", "--threads", threads, "--out", out} + extra;
+    return QStringList{"search", kExperiment, "--starts", "3", "--threads", threads, "--out", out} +
+           extra;
 }
 
 json readJson(const QString& path)
@@ -151,11 +152,13 @@ private slots:
         QCOMPARE(p.exitStatus(), QProcess::NormalExit);
         QCOMPARE(p.exitCode(), 128 + sig);
         const QString err = QString::fromUtf8(p.readAllStandardError());
-        QVERIFY2(err.contains("stopped after") && err.contains("the same command continues"), qPrintable(err));
+        QVERIFY2(err.contains("stopped after") && err.contains("the same command continues"),
+                 qPrintable(err));
         ltlens::store::StoreOptions ro;
         ro.readOnly = true;
         {
-            const ltlens::store::RunStore st((out + "/store.db").toStdString(), ro); // passes quick_check
+            const ltlens::store::RunStore st((out + "/store.db").toStdString(),
+                                             ro); // passes quick_check
             QCOMPARE(st.runs().at(0).status, ltlens::store::RunStatus::Stopped);
         }
         const auto r = runCli(searchArgs(out, {"--quiet"}));
@@ -167,8 +170,10 @@ private slots:
     {
         const QString store = m_dir.filePath("shared.db");
         QProcess a, b;
-        a.start(LTLENS_CLI_PATH, searchArgs(m_dir.filePath("a"), {"--store", store, "--quiet"}, "1"));
-        b.start(LTLENS_CLI_PATH, searchArgs(m_dir.filePath("b"), {"--store", store, "--quiet"}, "1"));
+        a.start(LTLENS_CLI_PATH,
+                searchArgs(m_dir.filePath("a"), {"--store", store, "--quiet"}, "1"));
+        b.start(LTLENS_CLI_PATH,
+                searchArgs(m_dir.filePath("b"), {"--store", store, "--quiet"}, "1"));
         QVERIFY(a.waitForFinished(300000) && b.waitForFinished(300000));
         QVERIFY2(a.exitCode() == 0, a.readAllStandardError().constData());
         QVERIFY2(b.exitCode() == 0, b.readAllStandardError().constData());
@@ -185,14 +190,16 @@ private slots:
         }
         // Each candidate is stored once, whichever process computed it first.
         const auto ex = ltlens::loadExperiment(kExperiment.toStdString());
-        QCOMPARE(int(st.evaluations(ltlens::store::evaluationContext(ex), ex.predicates.names()).size()), m_total);
+        QCOMPARE(
+            int(st.evaluations(ltlens::store::evaluationContext(ex), ex.predicates.names()).size()),
+            m_total);
     }
 
     void aChangedInputDoesNotReuseStoredResults()
     {
         const QString out = m_dir.filePath("ref");
-        const auto r = runCli({"search", kExperiment, "--starts", "1", "--threads", "2", "--out", out, "--quiet",
-                               "--set", "learner.temperature=0.004"});
+        const auto r = runCli({"search", kExperiment, "--starts", "1", "--threads", "2", "--out",
+                               out, "--quiet", "--set", "learner.temperature=0.004"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const auto [computed, reused] = computedAndReused(r.out);
         QVERIFY(computed > 0);
@@ -214,7 +221,8 @@ private slots:
         const QString out = m_dir.filePath("exported");
         const auto ex = runCli({"runs", store, "export", "1", "--out", out});
         QVERIFY2(ex.code == 0, qPrintable(ex.err));
-        for (const char* f : {"results.json", "evaluations.csv", "searches.csv", "table.md", "table.tex"})
+        for (const char* f :
+             {"results.json", "evaluations.csv", "searches.csv", "table.md", "table.tex"})
             QVERIFY(QFile::exists(out + "/" + f));
         json exported = readJson(out + "/results.json");
         // The export of run 1 is the first run's file exactly (same stored seconds too).
