@@ -11,12 +11,28 @@ option(LTLENS_WERROR "Treat warnings in ltlens code as errors" ON)
 option(LTLENS_BUILD_TESTS "Build the test suite" ON)
 option(LTLENS_BUILD_BENCH "Build the benchmarks" ON)
 option(LTLENS_AVX2 "Use AVX2 and FMA (x86-64-v3) for Eigen's vectorised loops" ON)
+option(LTLENS_FUZZ "Build only the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 # Every target must agree on Eigen's vector width (it changes object alignment), so the
 # architecture flag is global, never per target. x86-64-v3 rather than -march=native: AVX-512
 # code would not run under valgrind and triggers false GCC 12 warnings inside Eigen.
 if(LTLENS_AVX2)
     add_compile_options(-march=x86-64-v3)
+endif()
+
+# The fuzz build needs neither Qt nor the programs: parsers, validator and their harnesses.
+if(LTLENS_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "LTLENS_FUZZ needs clang (libFuzzer); use the fuzz preset")
+    endif()
+    find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+    find_package(Torch REQUIRED)
+    find_package(nlohmann_json 3.10 REQUIRED)
+    include(LtlensWarnings)
+    configure_file(core/util/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ltlens/version.h @ONLY)
+    enable_testing()
+    add_subdirectory(tests/fuzz)
+    return()
 endif()
 
 # Qt first: QCustomPlotQt6's config refers to Qt6 targets without finding them itself.

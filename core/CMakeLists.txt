@@ -34,6 +34,8 @@ add_library(ltlens_core STATIC
     search/ctf_setup.cpp
     search/ctf_training.cpp
     policy/torchscript_policy.cpp
+    policy/ctf_table_policy.cpp
+    policy/pickle_guard.cpp
     store/exporters.cpp
     store/results_reader.cpp
     store/run_json.cpp

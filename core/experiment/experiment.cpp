@@ -275,6 +275,8 @@ void applyOverride(json& root, const std::string& setting, const std::string& fi
         value = json::parse(text);
     } catch (const json::parse_error&) {
         value = text; // a bare word is a string
+    } catch (const json::out_of_range&) {
+        throw InputError(file + ": --set '" + setting + "': the number is too large");
     }
     json* node = &root;
     std::string rest = path;
@@ -331,6 +333,9 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     json root;
     try {
         root = json::parse(text);
+    } catch (const json::out_of_range& e) {
+        // A number beyond double's range (found by tests/fuzz/fuzz_experiment).
+        throw InputError(fileName + ": invalid JSON (a number is too large: " + std::string(e.what()) + ")");
     } catch (const json::parse_error& e) {
         // nlohmann reports a byte offset; turn it into line and column.
         const size_t offset = std::min(e.byte, text.size());

@@ -1,11 +1,13 @@
-// The only translation unit (with core/learn's RL learners) that includes torch.
-#include "env/ctf/ctf_model.h"
+// Loading, validating, evaluating and saving TorchScript policies. Kept free of C++20 so that
+// the fuzz build (clang 14, whose C++20 mode cannot compile LibTorch 1.13) compiles it as C++17.
+#include "pickle_guard.h"
 #include "policy_file.h"
 #include "util/errors.h"
 
 #include <fstream>
 
 #include <ATen/Parallel.h>
+#include <caffe2/serialize/inline_container.h>
 #include <torch/script.h>
 
 namespace ltlens::policy {
@@ -59,12 +61,29 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
     at::set_num_threads(1);
     torch::jit::Module module;
     try {
+        // The pickles are checked before LibTorch reads them (see pickle_guard.h).
+        caffe2::serialize::PyTorchStreamReader archive(file);
+        for (const std::string& name : archive.getAllRecords()) {
+            if (name.size() < 4 || name.compare(name.size() - 4, 4, ".pkl") != 0)
+                continue;
+            const auto [data, size] = archive.getRecord(name);
+            const auto problem =
+                pickleLengthProblem(std::string_view(static_cast<const char*>(data.get()), size));
+            if (problem)
+                fail(file, "not a TorchScript policy file (damaged archive: " + name + ": " + *problem + ")");
+        }
         module = torch::jit::load(file);
     } catch (const c10::Error& e) {
         std::string what = e.what_without_backtrace();
         if (auto nl = what.find('\n'); nl != std::string::npos)
             what = what.substr(0, nl);
         fail(file, "not a TorchScript policy file (" + what + ")");
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        // LibTorch's unpickler lets std::out_of_range and others escape on damaged archives
+        // (found by tests/fuzz/fuzz_policy).
+        fail(file, std::string("not a TorchScript policy file (damaged archive: ") + e.what() + ")");
     }
     return fromModule(module, file);
 }
@@ -103,6 +122,15 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
         if (!squash.isBool())
             fail(file, "attribute squash must be a bool");
         info.env = env.toStringRef();
+        // Bounded before the narrowing, so that 2^32 + 5 is not read as 5 and a huge value does
+        // not size the output buffers (found by tests/fuzz/fuzz_policy).
+        constexpr std::int64_t kMaxObsDim = 1 << 20;
+        constexpr std::int64_t kMaxActionDim = 1 << 16;
+        if (obs.toInt() <= 0 || obs.toInt() > kMaxObsDim)
+            fail(file, "obs_dim is " + std::to_string(obs.toInt()) + "; expected 1 to " + std::to_string(kMaxObsDim));
+        if (dim.toInt() <= 0 || dim.toInt() > kMaxActionDim)
+            fail(file, "action_dim is " + std::to_string(dim.toInt()) + "; expected 1 to " +
+                           std::to_string(kMaxActionDim));
         info.obsDim = static_cast<int>(obs.toInt());
         info.actionDim = static_cast<int>(dim.toInt());
         info.squash = squash.toBool();
@@ -117,8 +145,6 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
             info.spec = m.attr("spec").toStringRef();
         if (m.hasattr("ltlens_learner") && m.attr("ltlens_learner").isString())
             info.learner = m.attr("ltlens_learner").toStringRef();
-        if (info.obsDim <= 0 || info.actionDim <= 0)
-            fail(file, "obs_dim and action_dim must be positive");
     } catch (const c10::Error& e) {
         fail(file, std::string("cannot read the policy's attributes (") +
                        e.what_without_backtrace() + ")");
@@ -275,67 +301,6 @@ GaussianBatch TorchScriptPolicy::gaussian(const ObservationBatch& obs) const
         fail(info.file,
              "the policy returned NaN for some of " + std::to_string(rows) + " observations");
     return out;
-}
-
-void saveCtfTablePolicy(const std::filesystem::path& file, const env::ctf::CtfModel& model,
-                        const Eigen::MatrixXd& logPolicy, const std::string& spec)
-{
-    using namespace torch::jit;
-    const auto& map = model.map();
-    Module m("LtlensCtfTablePolicy");
-    auto logits = torch::empty({logPolicy.rows(), logPolicy.cols()}, torch::kFloat32);
-    for (Eigen::Index s = 0; s < logPolicy.rows(); ++s)
-        for (Eigen::Index a = 0; a < logPolicy.cols(); ++a)
-            logits[s][a] = static_cast<float>(std::max(logPolicy(s, a), -80.0));
-    auto cellIndex = torch::empty({map.rows() * map.cols()}, torch::kInt64);
-    for (int r = 0; r < map.rows(); ++r)
-        for (int c = 0; c < map.cols(); ++c)
-            cellIndex[r * map.cols() + c] =
-                static_cast<int64_t>(std::max(0, map.cellIndex({r, c})));
-    m.register_buffer("logits", logits);
-    m.register_buffer("cell_index", cellIndex);
-    m.register_attribute("rows", c10::IntType::get(), static_cast<int64_t>(map.rows()));
-    m.register_attribute("cols", c10::IntType::get(), static_cast<int64_t>(map.cols()));
-    m.register_attribute("cells", c10::IntType::get(), static_cast<int64_t>(model.cellCount()));
-    m.register_attribute("ltlens_env", c10::StringType::get(), std::string("ctf"));
-    m.register_attribute("obs_dim", c10::IntType::get(),
-                         static_cast<int64_t>(env::ctf::kObservationSize));
-    m.register_attribute("action_kind", c10::StringType::get(), std::string("discrete"));
-    m.register_attribute("action_dim", c10::IntType::get(),
-                         static_cast<int64_t>(env::ctf::kActionCount));
-    m.register_attribute("squash", c10::BoolType::get(), false);
-    m.register_attribute("spec", c10::StringType::get(), spec);
-    m.define(R"(
-def forward(self, obs: Tensor) -> Tensor:
-    rows1 = float(self.rows - 1)
-    cols1 = float(self.cols - 1)
-    br = torch.clamp(torch.round(obs[:, 0] * rows1).long(), 0, self.rows - 1)
-    bc = torch.clamp(torch.round(obs[:, 1] * cols1).long(), 0, self.cols - 1)
-    rr = torch.clamp(torch.round(obs[:, 2] * rows1).long(), 0, self.rows - 1)
-    rc = torch.clamp(torch.round(obs[:, 3] * cols1).long(), 0, self.cols - 1)
-    bi = self.cell_index[br * self.cols + bc]
-    ri = self.cell_index[rr * self.cols + rc]
-    dead = (obs[:, 4] < 0.5).long()
-    idx = dead * (self.cells * self.cells) + bi * self.cells + ri
-    return self.logits[idx]
-)");
-    try {
-        m.save(file.string());
-    } catch (const c10::Error& e) {
-        throw InputError(file.string() + ": cannot write the policy file (" +
-                         e.what_without_backtrace() + ")");
-    }
-}
-
-Eigen::MatrixXd ctfLogPolicy(const TorchScriptPolicy& policy, const env::ctf::CtfModel& model)
-{
-    policy.requireShape("ctf", env::ctf::kObservationSize, ActionKind::Discrete,
-                        env::ctf::kActionCount);
-    ObservationBatch obs(model.stateCount(), env::ctf::kObservationSize);
-    for (int s = 0; s < model.stateCount(); ++s)
-        env::ctf::encodeObservation(
-            model, model.state(s), std::span<float>(obs.row(s).data(), env::ctf::kObservationSize));
-    return policy.logProbabilities(obs);
 }
 
 } // namespace ltlens::policy

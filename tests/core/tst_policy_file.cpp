@@ -19,6 +19,7 @@
 #include <random>
 
 #include <QTemporaryDir>
+#include <QElapsedTimer>
 #include <QtTest>
 
 using namespace ltlens;
@@ -233,7 +234,10 @@ private slots:
         cases.push_back({"kind.pt", kind, "'continuous'"});
         Attributes zero;
         zero.actionDim = 0;
-        cases.push_back({"zero.pt", zero, "must be positive"});
+        cases.push_back({"zero.pt", zero, "action_dim is 0; expected 1 to 65536"});
+        Attributes huge;
+        huge.obsDim = std::int64_t(1) << 32 | 5; // must not be read as 5
+        cases.push_back({"huge.pt", huge, "obs_dim is 4294967301"});
         for (const auto& c : cases) {
             const QString file = dir.filePath(c.name);
             writeModule(file.toStdString(), c.attributes);
@@ -242,6 +246,29 @@ private slots:
             QVERIFY2(err.contains(c.fragment), qPrintable(err));
             QVERIFY(!err.contains('\n'));
         }
+    }
+
+    // Damaged archives found by tests/fuzz: each is refused with one line naming the file, and
+    // the pickle check stops LibTorch from filling 4 GB first.
+    void damagedArchives_data()
+    {
+        QTest::addColumn<QString>("file");
+        QTest::addColumn<QString>("fragment");
+        QTest::newRow("pickle length past the end") << "huge_length.pt" << "runs past the end";
+        QTest::newRow("unpickler out_of_range") << "damaged_pickle.pt" << "not a TorchScript policy file";
+    }
+
+    void damagedArchives()
+    {
+        QFETCH(QString, file);
+        QFETCH(QString, fragment);
+        const QString path = QString(LTLENS_SOURCE_DIR "/tests/data/policy/") + file;
+        QElapsedTimer t;
+        t.start();
+        const QString err = errorOf([&] { TorchScriptPolicy::load(path.toStdString()); });
+        QVERIFY2(err.startsWith(path + ": ") && err.contains(fragment), qPrintable(err));
+        QVERIFY(!err.contains('\n'));
+        QVERIFY2(t.elapsed() < 5000, "the damaged file was read for seconds");
     }
 
     void badOutputs()

@@ -1,0 +1,71 @@
+// Exact tabular capture-the-flag policies as TorchScript, and a policy's table over the model.
+#include "env/ctf/ctf_model.h"
+#include "policy_file.h"
+#include "util/errors.h"
+
+#include <torch/script.h>
+
+namespace ltlens::policy {
+
+void saveCtfTablePolicy(const std::filesystem::path& file, const env::ctf::CtfModel& model,
+                        const Eigen::MatrixXd& logPolicy, const std::string& spec)
+{
+    using namespace torch::jit;
+    const auto& map = model.map();
+    Module m("LtlensCtfTablePolicy");
+    auto logits = torch::empty({logPolicy.rows(), logPolicy.cols()}, torch::kFloat32);
+    for (Eigen::Index s = 0; s < logPolicy.rows(); ++s)
+        for (Eigen::Index a = 0; a < logPolicy.cols(); ++a)
+            logits[s][a] = static_cast<float>(std::max(logPolicy(s, a), -80.0));
+    auto cellIndex = torch::empty({map.rows() * map.cols()}, torch::kInt64);
+    for (int r = 0; r < map.rows(); ++r)
+        for (int c = 0; c < map.cols(); ++c)
+            cellIndex[r * map.cols() + c] =
+                static_cast<int64_t>(std::max(0, map.cellIndex({r, c})));
+    m.register_buffer("logits", logits);
+    m.register_buffer("cell_index", cellIndex);
+    m.register_attribute("rows", c10::IntType::get(), static_cast<int64_t>(map.rows()));
+    m.register_attribute("cols", c10::IntType::get(), static_cast<int64_t>(map.cols()));
+    m.register_attribute("cells", c10::IntType::get(), static_cast<int64_t>(model.cellCount()));
+    m.register_attribute("ltlens_env", c10::StringType::get(), std::string("ctf"));
+    m.register_attribute("obs_dim", c10::IntType::get(),
+                         static_cast<int64_t>(env::ctf::kObservationSize));
+    m.register_attribute("action_kind", c10::StringType::get(), std::string("discrete"));
+    m.register_attribute("action_dim", c10::IntType::get(),
+                         static_cast<int64_t>(env::ctf::kActionCount));
+    m.register_attribute("squash", c10::BoolType::get(), false);
+    m.register_attribute("spec", c10::StringType::get(), spec);
+    m.define(R"(
+def forward(self, obs: Tensor) -> Tensor:
+    rows1 = float(self.rows - 1)
+    cols1 = float(self.cols - 1)
+    br = torch.clamp(torch.round(obs[:, 0] * rows1).long(), 0, self.rows - 1)
+    bc = torch.clamp(torch.round(obs[:, 1] * cols1).long(), 0, self.cols - 1)
+    rr = torch.clamp(torch.round(obs[:, 2] * rows1).long(), 0, self.rows - 1)
+    rc = torch.clamp(torch.round(obs[:, 3] * cols1).long(), 0, self.cols - 1)
+    bi = self.cell_index[br * self.cols + bc]
+    ri = self.cell_index[rr * self.cols + rc]
+    dead = (obs[:, 4] < 0.5).long()
+    idx = dead * (self.cells * self.cells) + bi * self.cells + ri
+    return self.logits[idx]
+)");
+    try {
+        m.save(file.string());
+    } catch (const c10::Error& e) {
+        throw InputError(file.string() + ": cannot write the policy file (" +
+                         e.what_without_backtrace() + ")");
+    }
+}
+
+Eigen::MatrixXd ctfLogPolicy(const TorchScriptPolicy& policy, const env::ctf::CtfModel& model)
+{
+    policy.requireShape("ctf", env::ctf::kObservationSize, ActionKind::Discrete,
+                        env::ctf::kActionCount);
+    ObservationBatch obs(model.stateCount(), env::ctf::kObservationSize);
+    for (int s = 0; s < model.stateCount(); ++s)
+        env::ctf::encodeObservation(
+            model, model.state(s), std::span<float>(obs.row(s).data(), env::ctf::kObservationSize));
+    return policy.logProbabilities(obs);
+}
+
+} // namespace ltlens::policy
