@@ -392,11 +392,21 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
     if (!isReady())
         return;
     auto setup = m_setup;
-    m_pool->submit([this, setup, e](const exec::JobContext& ctx) {
+    // With a store, a breakdown computed once (for an RL candidate: a whole training) is kept.
+    auto runStore = m_store;
+    auto context = m_context;
+    m_pool->submit([this, setup, e, runStore, context](const exec::JobContext& ctx) {
         try {
-            auto b = std::make_shared<const search::StateBreakdown>(
-                setup->evaluator->breakdown(e, ctx.stopToken()));
             const auto key = logic::canonicalKey(e);
+            std::optional<search::StateBreakdown> stored;
+            if (runStore && context)
+                stored = runStore->breakdown(*context, key);
+            if (!stored) {
+                stored = setup->evaluator->breakdown(e, ctx.stopToken());
+                if (runStore && context)
+                    runStore->saveBreakdown(*context, key, *stored);
+            }
+            auto b = std::make_shared<const search::StateBreakdown>(std::move(*stored));
             post([this, key, b] { emit breakdownReady(key, b); });
         } catch (const std::exception& ex) {
             const QString message = QString::fromStdString(ex.what());

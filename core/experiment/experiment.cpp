@@ -335,7 +335,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         root = json::parse(text);
     } catch (const json::out_of_range& e) {
         // A number beyond double's range (found by tests/fuzz/fuzz_experiment).
-        throw InputError(fileName + ": invalid JSON (a number is too large: " + std::string(e.what()) + ")");
+        throw InputError(fileName +
+                         ": invalid JSON (a number is too large: " + std::string(e.what()) + ")");
     } catch (const json::parse_error& e) {
         // nlohmann reports a byte offset; turn it into line and column.
         const size_t offset = std::min(e.byte, text.size());

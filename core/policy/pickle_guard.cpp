@@ -25,28 +25,80 @@ Layout layoutOf(unsigned char op)
 {
     switch (op) {
     // no argument
-    case '(': case '.': case '0': case '1': case '2': case 'N': case ')': case ']': case '}':
-    case 'a': case 'e': case 's': case 'u': case 't': case 'R': case 'b': case 'Q': case 'l':
-    case 'd': case 'o': case 0x81: case 0x85: case 0x86: case 0x87: case 0x88: case 0x89:
-    case 0x8f: case 0x90: case 0x91: case 0x92: case 0x93: case 0x94: case 0x97: case 0x98:
+    case '(':
+    case '.':
+    case '0':
+    case '1':
+    case '2':
+    case 'N':
+    case ')':
+    case ']':
+    case '}':
+    case 'a':
+    case 'e':
+    case 's':
+    case 'u':
+    case 't':
+    case 'R':
+    case 'b':
+    case 'Q':
+    case 'l':
+    case 'd':
+    case 'o':
+    case 0x81:
+    case 0x85:
+    case 0x86:
+    case 0x87:
+    case 0x88:
+    case 0x89:
+    case 0x8f:
+    case 0x90:
+    case 0x91:
+    case 0x92:
+    case 0x93:
+    case 0x94:
+    case 0x97:
+    case 0x98:
         return {Arg::None, 0};
-    case 0x80: case 'q': case 'h': case 'K':
+    case 0x80:
+    case 'q':
+    case 'h':
+    case 'K':
         return {Arg::Fixed, 1};
     case 'M':
         return {Arg::Fixed, 2};
-    case 'J': case 'r': case 'j':
+    case 'J':
+    case 'r':
+    case 'j':
         return {Arg::Fixed, 4};
-    case 'G': case 0x95:
+    case 'G':
+    case 0x95:
         return {Arg::Fixed, 8};
-    case 'U': case 'C': case 0x8c: case 0x8a:
+    case 'U':
+    case 'C':
+    case 0x8c:
+    case 0x8a:
         return {Arg::Counted, 1};
-    case 'T': case 'X': case 'B': case 0x8b:
+    case 'T':
+    case 'X':
+    case 'B':
+    case 0x8b:
         return {Arg::Counted, 4};
-    case 0x8d: case 0x8e: case 0x96:
+    case 0x8d:
+    case 0x8e:
+    case 0x96:
         return {Arg::Counted, 8};
-    case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': case 'p': case 'g':
+    case 'I':
+    case 'L':
+    case 'F':
+    case 'S':
+    case 'V':
+    case 'P':
+    case 'p':
+    case 'g':
         return {Arg::Line, 0};
-    case 'c': case 'i':
+    case 'c':
+    case 'i':
         return {Arg::TwoLines, 0};
     default:
         return {};

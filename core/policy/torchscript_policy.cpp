@@ -70,7 +70,8 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
             const auto problem =
                 pickleLengthProblem(std::string_view(static_cast<const char*>(data.get()), size));
             if (problem)
-                fail(file, "not a TorchScript policy file (damaged archive: " + name + ": " + *problem + ")");
+                fail(file, "not a TorchScript policy file (damaged archive: " + name + ": " +
+                               *problem + ")");
         }
         module = torch::jit::load(file);
     } catch (const c10::Error& e) {
@@ -83,7 +84,8 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
     } catch (const std::exception& e) {
         // LibTorch's unpickler lets std::out_of_range and others escape on damaged archives
         // (found by tests/fuzz/fuzz_policy).
-        fail(file, std::string("not a TorchScript policy file (damaged archive: ") + e.what() + ")");
+        fail(file,
+             std::string("not a TorchScript policy file (damaged archive: ") + e.what() + ")");
     }
     return fromModule(module, file);
 }
@@ -127,7 +129,8 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
         constexpr std::int64_t kMaxObsDim = 1 << 20;
         constexpr std::int64_t kMaxActionDim = 1 << 16;
         if (obs.toInt() <= 0 || obs.toInt() > kMaxObsDim)
-            fail(file, "obs_dim is " + std::to_string(obs.toInt()) + "; expected 1 to " + std::to_string(kMaxObsDim));
+            fail(file, "obs_dim is " + std::to_string(obs.toInt()) + "; expected 1 to " +
+                           std::to_string(kMaxObsDim));
         if (dim.toInt() <= 0 || dim.toInt() > kMaxActionDim)
             fail(file, "action_dim is " + std::to_string(dim.toInt()) + "; expected 1 to " +
                            std::to_string(kMaxActionDim));

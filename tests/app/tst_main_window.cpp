@@ -392,6 +392,15 @@ private slots:
             QCOMPARE(runs[0].status, store::RunStatus::Finished);
             QCOMPARE(runs[0].evaluations, evaluated);
             QCOMPARE(runs[0].searches, 2);
+            // A breakdown computed with a store open is kept in it.
+            QSignalSpy breakdowns(w.controller(), &gui::SearchController::breakdownReady);
+            const auto best = w.controller()->rankedEvaluations().front();
+            w.controller()->requestBreakdown(best.canonical);
+            QVERIFY(waitFor([&] { return breakdowns.count() == 1; }, 60000));
+            const auto context = store::evaluationContext(w.controller()->experiment());
+            const auto kept = w.controller()->runStore()->breakdown(context, best.key);
+            QVERIFY(kept);
+            QCOMPARE(int(kept->states.size()), best.evaluatedStates);
         }
         gui::MainWindow w;
         QVERIFY(w.openStore(file, false, 1));

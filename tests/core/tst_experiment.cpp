@@ -103,7 +103,8 @@ private slots:
         QCOMPARE(e.name, std::string("x"));
         QVERIFY(errorOf(kMinimal, {"search.starts"}).contains("expected key.path=value"));
         QVERIFY(errorOf(kMinimal, {"search.stars=3"}).contains("search.stars: unknown field"));
-        QVERIFY(errorOf(kMinimal, {"learner.temperature=1e99999"}).contains("the number is too large"));
+        QVERIFY(
+            errorOf(kMinimal, {"learner.temperature=1e99999"}).contains("the number is too large"));
     }
 
     void badInputNamesFileAndField_data()
@@ -163,8 +164,9 @@ private slots:
         QTest::newRow("invalid json") << "{\n  \"name\": \"x\",\n  \"environment\": {,\n}"
                                       << "exp.json:3:19: invalid JSON";
         // Found by tests/fuzz/fuzz_experiment: was an uncaught json::out_of_range.
-        QTest::newRow("number overflow") << R"({"name": "x", "environment": {"max_steps": 4583e8424}})"
-                                         << "exp.json: invalid JSON (a number is too large";
+        QTest::newRow("number overflow")
+            << R"({"name": "x", "environment": {"max_steps": 4583e8424}})"
+            << "exp.json: invalid JSON (a number is too large";
         QTest::newRow("not an object") << "[1, 2]"
                                        << "exp.json: expected an object, got an array";
     }

@@ -18,8 +18,8 @@
 #include <optional>
 #include <random>
 
-#include <QTemporaryDir>
 #include <QElapsedTimer>
+#include <QTemporaryDir>
 #include <QtTest>
 
 using namespace ltlens;
@@ -254,8 +254,10 @@ private slots:
     {
         QTest::addColumn<QString>("file");
         QTest::addColumn<QString>("fragment");
-        QTest::newRow("pickle length past the end") << "huge_length.pt" << "runs past the end";
-        QTest::newRow("unpickler out_of_range") << "damaged_pickle.pt" << "not a TorchScript policy file";
+        QTest::newRow("pickle length past the end") << "huge_length.pt"
+                                                    << "runs past the end";
+        QTest::newRow("unpickler out_of_range") << "damaged_pickle.pt"
+                                                << "not a TorchScript policy file";
     }
 
     void damagedArchives()

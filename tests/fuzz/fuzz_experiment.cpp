@@ -3,9 +3,8 @@
 #include "experiment/experiment.h"
 #include "util/errors.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)

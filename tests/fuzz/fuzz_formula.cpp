@@ -9,8 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
 {
-    static const auto predicates =
-        ltlens::logic::PredicateSet::fromNames({"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf", "a"});
+    static const auto predicates = ltlens::logic::PredicateSet::fromNames(
+        {"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf", "a"});
     const std::string text(reinterpret_cast<const char*>(data), size);
     ltlens::logic::Explanation e;
     try {

@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
         const auto policy = ltlens::policy::TorchScriptPolicy::load(file);
         const auto& info = policy.info();
         if (info.obsDim > 0 && info.obsDim < 4096) {
-            ltlens::policy::ObservationBatch obs = ltlens::policy::ObservationBatch::Zero(2, info.obsDim);
+            ltlens::policy::ObservationBatch obs =
+                ltlens::policy::ObservationBatch::Zero(2, info.obsDim);
             if (info.actionKind == ltlens::policy::ActionKind::Discrete)
                 (void)policy.logProbabilities(obs);
             else
