@@ -730,6 +730,17 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             return std::nullopt;
         });
     m_controller->adoptResult(run);
+    // Without an open experiment the panel would show defaults that have nothing to do with
+    // the run: it shows the run's own settings instead.
+    if (m_controller->experimentPath().isEmpty()) {
+        try {
+            const Experiment ex = parseExperiment(run.experiment.dump(), "run.json");
+            m_experimentPanel->setExperiment(
+                ex, tr("settings of %1 (open the experiment file to run it)").arg(source));
+        } catch (const std::exception&) {
+            // A run from an older file format: the panel keeps what it shows.
+        }
+    }
     setWindowTitle(tr("ltlens — %1").arg(source));
     m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
     if (run.answer.best)
