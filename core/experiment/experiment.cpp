@@ -2,6 +2,7 @@
 
 #include "util/errors.h"
 
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -97,7 +98,18 @@ public:
             return fallback;
         if (!v->is_number_integer() && !v->is_number_unsigned())
             fail("expected an integer, got " + typeName(*v), field);
+        if (v->is_number_unsigned() && v->get<std::uint64_t>() > std::uint64_t(INT64_MAX))
+            fail("the integer is too large", field);
         return v->get<std::int64_t>();
+    }
+
+    // An int-sized field, checked before the narrowing, so that 2^32 + 1 is not read as 1.
+    int smallInteger(const std::string& field, int fallback)
+    {
+        const std::int64_t v = integer(field, fallback);
+        if (v < INT32_MIN || v > INT32_MAX)
+            fail("the integer " + std::to_string(v) + " is too large", field);
+        return static_cast<int>(v);
     }
 
     bool boolean(const std::string& field, bool fallback)
@@ -160,13 +172,13 @@ learn::PpoConfig readPpo(const json& object, const std::string& path, const std:
     ObjectReader r(object, path, file);
     c.steps = r.integer("steps", c.steps);
     r.requireRange("steps", static_cast<double>(c.steps), 1, 1e10);
-    c.envs = static_cast<int>(r.integer("envs", c.envs));
+    c.envs = r.smallInteger("envs", c.envs);
     r.requireRange("envs", c.envs, 1, 1024);
-    c.rolloutSteps = static_cast<int>(r.integer("rollout_steps", c.rolloutSteps));
+    c.rolloutSteps = r.smallInteger("rollout_steps", c.rolloutSteps);
     r.requireRange("rollout_steps", c.rolloutSteps, 1, 100000);
-    c.minibatch = static_cast<int>(r.integer("minibatch", c.minibatch));
+    c.minibatch = r.smallInteger("minibatch", c.minibatch);
     r.requireRange("minibatch", c.minibatch, 1, 10'000'000);
-    c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
+    c.epochs = r.smallInteger("epochs", c.epochs);
     r.requireRange("epochs", c.epochs, 1, 1000);
     c.learningRate = r.number("learning_rate", c.learningRate);
     r.requireRange("learning_rate", c.learningRate, 0.0, 1.0, true);
@@ -189,7 +201,7 @@ learn::PpoConfig readPpo(const json& object, const std::string& path, const std:
     c.stateDependentStd = r.boolean("state_dependent_std", c.stateDependentStd);
     c.normalizeObservations = r.boolean("normalize_observations", c.normalizeObservations);
     c.normalizeAdvantages = r.boolean("normalize_advantages", c.normalizeAdvantages);
-    c.replicates = static_cast<int>(r.integer("replicates", c.replicates));
+    c.replicates = r.smallInteger("replicates", c.replicates);
     r.requireRange("replicates", c.replicates, 1, 100);
     r.rejectUnknown();
     return c;
@@ -203,25 +215,25 @@ learn::SacConfig readSac(const json& object, const std::string& path, const std:
     r.requireRange("steps", static_cast<double>(c.steps), 1, 1e10);
     c.bufferSize = r.integer("buffer_size", c.bufferSize);
     r.requireRange("buffer_size", static_cast<double>(c.bufferSize), 1, 1e8);
-    c.batch = static_cast<int>(r.integer("batch", c.batch));
+    c.batch = r.smallInteger("batch", c.batch);
     r.requireRange("batch", c.batch, 1, 1'000'000);
-    c.learningStarts = static_cast<int>(r.integer("learning_starts", c.learningStarts));
+    c.learningStarts = r.smallInteger("learning_starts", c.learningStarts);
     r.requireRange("learning_starts", c.learningStarts, 0, 100'000'000);
     c.learningRate = r.number("learning_rate", c.learningRate);
     r.requireRange("learning_rate", c.learningRate, 0.0, 1.0, true);
     c.tau = r.number("tau", c.tau);
     r.requireRange("tau", c.tau, 0.0, 1.0, true);
-    c.trainFrequency = static_cast<int>(r.integer("train_frequency", c.trainFrequency));
+    c.trainFrequency = r.smallInteger("train_frequency", c.trainFrequency);
     r.requireRange("train_frequency", c.trainFrequency, 1, 1'000'000);
-    c.gradientSteps = static_cast<int>(r.integer("gradient_steps", c.gradientSteps));
+    c.gradientSteps = r.smallInteger("gradient_steps", c.gradientSteps);
     r.requireRange("gradient_steps", c.gradientSteps, 0, 1000);
     c.hidden = readLayers(r, "hidden", c.hidden);
     c.her = r.boolean("her", c.her);
-    c.herSampledGoals = static_cast<int>(r.integer("her_sampled_goals", c.herSampledGoals));
+    c.herSampledGoals = r.smallInteger("her_sampled_goals", c.herSampledGoals);
     r.requireRange("her_sampled_goals", c.herSampledGoals, 1, 100);
     c.initialAlpha = r.number("initial_alpha", c.initialAlpha);
     r.requireRange("initial_alpha", c.initialAlpha, 0.0, 1e6, true);
-    c.replicates = static_cast<int>(r.integer("replicates", c.replicates));
+    c.replicates = r.smallInteger("replicates", c.replicates);
     r.requireRange("replicates", c.replicates, 1, 100);
     r.rejectUnknown();
     return c;
@@ -240,16 +252,18 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
         c.ppo = readPpo(*v, r.qualified("ppo"), file, c.ppo);
     if (const json* v = r.find("sac"))
         c.sac = readSac(*v, r.qualified("sac"), file, c.sac);
-    c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(c.seed)));
+    const std::int64_t seed = r.integer("seed", static_cast<std::int64_t>(c.seed));
+    r.requireRange("seed", static_cast<double>(seed), 0, 9.0e18);
+    c.seed = static_cast<std::uint64_t>(seed);
     c.gamma = r.number("gamma", c.gamma);
     r.requireRange("gamma", c.gamma, 0.0, 1.0, false, true);
     c.temperature = r.number("temperature", c.temperature);
     r.requireRange("temperature", c.temperature, 0.0, 1e6, true);
     c.tolerance = r.number("tolerance", c.tolerance);
     r.requireRange("tolerance", c.tolerance, 0.0, 1.0, true);
-    c.maxSweeps = static_cast<int>(r.integer("max_sweeps", c.maxSweeps));
+    c.maxSweeps = r.smallInteger("max_sweeps", c.maxSweeps);
     r.requireRange("max_sweeps", c.maxSweeps, 1, 10'000'000);
-    c.andersonMemory = static_cast<int>(r.integer("anderson_memory", c.andersonMemory));
+    c.andersonMemory = r.smallInteger("anderson_memory", c.andersonMemory);
     r.requireRange("anderson_memory", c.andersonMemory, 0, 20);
     r.rejectUnknown();
     return c;
@@ -369,7 +383,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         if (ex.environment.type != "ctf")
             r.fail("unknown environment type '" + ex.environment.type + "' (known: ctf)", "type");
         ex.environment.map = resolvePath(file, r.requiredString("map"));
-        ex.environment.maxSteps = static_cast<int>(r.integer("max_steps", ex.environment.maxSteps));
+        ex.environment.maxSteps = r.smallInteger("max_steps", ex.environment.maxSteps);
         r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
         ex.environment.killProbability =
             r.number("kill_probability", ex.environment.killProbability);
@@ -478,7 +492,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             r.fail("unknown state set '" + states +
                        "' (known: all, candidate-non-trap, both-non-trap, target-visits)",
                    "states");
-        ex.evaluation.episodes = static_cast<int>(r.integer("episodes", ex.evaluation.episodes));
+        ex.evaluation.episodes = r.smallInteger("episodes", ex.evaluation.episodes);
         r.requireRange("episodes", ex.evaluation.episodes, 1, 10'000'000);
         ex.evaluation.returnThreshold = r.number("return_threshold", ex.evaluation.returnThreshold);
         ex.evaluation.nearTieTolerance =
@@ -490,11 +504,11 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     if (const json* s = top.find("search")) {
         ObjectReader r(*s, "search", fileName);
         auto& c = ex.search;
-        c.starts = static_cast<int>(r.integer("starts", c.starts));
+        c.starts = r.smallInteger("starts", c.starts);
         r.requireRange("starts", c.starts, 1, 100'000);
-        c.maxSteps = static_cast<int>(r.integer("max_steps", c.maxSteps));
+        c.maxSteps = r.smallInteger("max_steps", c.maxSteps);
         r.requireRange("max_steps", c.maxSteps, 1, 100'000);
-        c.extensionSteps = static_cast<int>(r.integer("extension_steps", c.extensionSteps));
+        c.extensionSteps = r.smallInteger("extension_steps", c.extensionSteps);
         r.requireRange("extension_steps", c.extensionSteps, 0, 1000);
         c.expansion = r.boolean("expansion", c.expansion);
         c.clauses = r.boolean("clauses", c.clauses);

@@ -23,7 +23,8 @@ json readJson(const std::filesystem::path& file)
     text << in.rdbuf();
     try {
         return json::parse(text.str());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, and out_of_range for a number beyond double's range.
         throw InputError(file.string() + ": invalid JSON (" + std::string(e.what()) + ")");
     }
 }
@@ -31,12 +32,14 @@ json readJson(const std::filesystem::path& file)
 template <typename T>
 T field(const json& j, const char* name, const std::string& where)
 {
-    if (!j.contains(name))
-        throw InputError(where + "." + name + ": missing");
+    // `where` is "file: a.b" (fields are joined with a dot) or just "file:".
+    const std::string at = where.back() == ':' ? where + " " + name : where + "." + name;
+    if (!j.is_object() || !j.contains(name))
+        throw InputError(at + ": missing");
     try {
         return j.at(name).get<T>();
     } catch (const json::exception&) {
-        throw InputError(where + "." + name + ": wrong type");
+        throw InputError(at + ": wrong type");
     }
 }
 
@@ -47,7 +50,7 @@ bool isResultsFile(const std::filesystem::path& file)
     try {
         const json j = readJson(file);
         return j.is_object() && j.contains("ltlens_results");
-    } catch (const InputError&) {
+    } catch (const std::exception&) {
         return false;
     }
 }
@@ -59,10 +62,12 @@ RunResult readResultsJson(const std::filesystem::path& path)
     if (!j.is_object() || !j.contains("ltlens_results"))
         throw InputError(file + ": not an ltlens results file (no 'ltlens_results' field)");
     RunResult run;
-    run.command = field<std::string>(j, "command", file);
+    run.command = field<std::string>(j, "command", file + ":");
     run.experiment = j.value("experiment", json::object());
-    run.predicateNames = field<std::vector<std::string>>(j, "predicates", file);
+    run.predicateNames = field<std::vector<std::string>>(j, "predicates", file + ":");
     const logic::PredicateSet predicates = logic::PredicateSet::fromNames(run.predicateNames);
+    if (!j.contains("space") || !j.at("space").is_object())
+        throw InputError(file + ": space: missing");
     const json& space = j.at("space");
     run.spaceStrings = field<std::int64_t>(space, "strings", file + ": space");
     run.spaceClasses = field<int>(space, "classes", file + ": space");

@@ -118,6 +118,11 @@ private slots:
         };
         QTest::newRow("wrong type") << with(R"("search": {"starts": "ten"})")
                                     << "exp.json: search.starts: expected an integer, got a string";
+        QTest::newRow("int overflow") << with(R"("search": {"starts": 4294967297})")
+                                      << "exp.json: search.starts: the integer 4294967297 is too large";
+        QTest::newRow("int64 overflow") << with(R"("learner": {"seed": 18446744073709551615})")
+                                        << "exp.json: learner.seed: the integer is too large";
+        QTest::newRow("negative seed") << with(R"("learner": {"seed": -1})") << "exp.json: learner.seed:";
         QTest::newRow("unknown field")
             << with(R"("serch": {})") << "exp.json: serch: unknown field";
         QTest::newRow("unknown nested") << with(R"("learner": {"temprature": 1})")

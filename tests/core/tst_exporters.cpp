@@ -2,6 +2,7 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "search/search_runner.h"
+#include "store/results_reader.h"
 #include "store/run_result.h"
 #include "util/errors.h"
 
@@ -353,6 +354,57 @@ private slots:
         } catch (const InputError& e) {
             QVERIFY2(contains(e.what(), bad), e.what());
         }
+    }
+
+    // readResultsJson gives back what writeRunFiles wrote, and refuses bad files with one line.
+    void resultsJsonReadsBack()
+    {
+        Fixture f = makeRun();
+        for (auto& e : f.run.evaluations) // the fixture's CSV-quoting spec is not a formula
+            e.spec = logic::toReference(e.canonical, f.run.predicateNames);
+        QTemporaryDir tmp;
+        store::writeRunFiles(f.run, tmp.path().toStdString());
+        const QString file = tmp.filePath("results.json");
+        QVERIFY(store::isResultsFile(file.toStdString()));
+        store::RunResult back;
+        try {
+            back = store::readResultsJson(file.toStdString());
+        } catch (const std::exception& e) {
+            QFAIL(e.what());
+        }
+        const json original = store::toResultsJson(f.run);
+        const json again = store::toResultsJson(back);
+        for (const char* part : {"evaluations", "searches", "predicates", "space", "target_spec", "command"})
+            QVERIFY2(again.at(part) == original.at(part), part);
+
+        auto errorOf = [&](const std::string& text) -> QString {
+            const QString bad = tmp.filePath("bad.json");
+            std::ofstream(bad.toStdString(), std::ios::trunc) << text;
+            if (text.find("ltlens_results") == std::string::npos)
+                return "";
+            try {
+                store::readResultsJson(bad.toStdString());
+                return "no error";
+            } catch (const InputError& e) {
+                return e.what();
+            }
+        };
+        json j = store::toResultsJson(f.run);
+        json noCommand = j;
+        noCommand.erase("command");
+        QVERIFY2(errorOf(noCommand.dump()).endsWith("bad.json: command: missing"),
+                 qPrintable(errorOf(noCommand.dump())));
+        json noSpace = j;
+        noSpace.erase("space");
+        QVERIFY(errorOf(noSpace.dump()).endsWith("bad.json: space: missing"));
+        json wrongWkl = j;
+        wrongWkl["evaluations"][0]["wkl"] = "small";
+        QVERIFY2(errorOf(wrongWkl.dump()).contains("evaluations[0].wkl: wrong type"),
+                 qPrintable(errorOf(wrongWkl.dump())));
+        // A number beyond double's range (what the experiment fuzzer found) is bad input too.
+        const std::string overflow = R"({"ltlens_results": 1, "command": "search", "x": 4583e8424})";
+        QVERIFY(errorOf(overflow).contains("invalid JSON"));
+        QVERIFY(!store::isResultsFile(tmp.filePath("bad.json").toStdString()));
     }
 };
 
