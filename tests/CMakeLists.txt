@@ -1,4 +1,9 @@
-# One Qt Test executable per unit, registered with CTest.
+# One Qt Test executable per unit, registered with CTest. Sanitizer builds run far slower.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+    set(LTLENS_TEST_TIMEOUT 3600)
+else()
+    set(LTLENS_TEST_TIMEOUT 600)
+endif()
 function(ltlens_add_qtest name)
     cmake_parse_arguments(T "GUI" "LABEL" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${T_SOURCES})
@@ -10,7 +15,7 @@ function(ltlens_add_qtest name)
     set_target_properties(${name} PROPERTIES AUTOMOC ON)
     ltlens_set_warnings(${name})
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT ${LTLENS_TEST_TIMEOUT})
     if(T_LABEL)
         set_tests_properties(${name} PROPERTIES LABELS ${T_LABEL})
     endif()
@@ -41,6 +46,8 @@ add_dependencies(tst_python_policy ltlens-cli)
 ltlens_add_qtest(tst_store_faults SOURCES integration/tst_store_faults.cpp LIBS ltlens_core
     LABEL integration)
 add_dependencies(tst_store_faults ltlens-cli)
+# About 45 s in the dev build; the sanitizer builds run each search some 20 times slower.
+set_tests_properties(tst_store_faults PROPERTIES TIMEOUT 3600)
 
 ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)

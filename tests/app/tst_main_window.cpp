@@ -15,6 +15,7 @@
 #include "states_table_model.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
+#include "support/test_timing.h"
 
 #include <QComboBox>
 #include <QDockWidget>
@@ -36,8 +37,10 @@ namespace {
 
 const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json";
 
+// Timeouts stretch in sanitizer builds (support/test_timing.h).
 bool waitFor(const std::function<bool()>& condition, int timeoutMs)
 {
+    timeoutMs = ltlens::testing::scaledMs(timeoutMs);
     QElapsedTimer t;
     t.start();
     while (!condition() && t.elapsed() < timeoutMs)
@@ -70,7 +73,7 @@ private slots:
         gui::MainWindow w;
         w.show();
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
         auto* lattice = w.findChild<widgets::LatticeView*>();
@@ -85,7 +88,7 @@ private slots:
         gui::MainWindow w;
         w.show();
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         auto* controller = w.controller();
         auto* tree = w.findChild<widgets::SearchTreeView*>();
         auto* lattice = w.findChild<widgets::LatticeView*>();
@@ -176,11 +179,13 @@ private slots:
     // must stay under the 100 ms.
     void responsiveWhileSearching()
     {
+        if (ltlens::testing::slowdown() > 1)
+            QSKIP("event-loop stalls measure the sanitizer in this build, not the window");
         gui::MainWindow w;
         w.resize(1400, 900);
         w.show();
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
         gui::LatencyProbe probe(5);
         probe.start();
@@ -199,7 +204,7 @@ private slots:
     {
         gui::MainWindow w;
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         auto* c = w.controller();
         const auto& names = c->experiment().predicates;
         QSignalSpy done(c, &gui::SearchController::jobFinished);
@@ -224,7 +229,7 @@ private slots:
     {
         gui::MainWindow w;
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         auto* inspector = w.findChild<widgets::InspectorWidget*>();
         inspector->edit()->setText("F(psi_ba_rf & ) & G(psi_ba_ra)");
         QVERIFY(!inspector->parseInput());
@@ -241,7 +246,7 @@ private slots:
     {
         gui::MainWindow w;
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         auto* panel = w.findChild<gui::ExperimentPanel*>();
         QVERIFY(panel->overrides().empty());
         panel->showError("exp.json: learner.gamma: value 1.5 is outside [0, 1)");
@@ -322,13 +327,13 @@ private slots:
         p.setProcessEnvironment(env);
         p.start(LTLENS_GUI_PATH, {kExperiment, "--select", "F(psi_ba_rf) & G(!psi_ba_ra)", "--size",
                                   "900x600", "--screenshot", dir.filePath("shot.png")});
-        QVERIFY(p.waitForFinished(120000));
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(120000)));
         QCOMPARE(p.exitCode(), 0);
         const QImage shot(dir.filePath("shot.png"));
         QCOMPARE(shot.size(), QSize(900, 600));
         p.start(LTLENS_GUI_PATH, {kExperiment, "--select", "F(psi_nope) & G(psi_ba_ra)",
                                   "--screenshot", dir.filePath("bad.png")});
-        QVERIFY(p.waitForFinished(120000));
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(120000)));
         QCOMPARE(p.exitCode(), 2);
         const QString err = QString::fromUtf8(p.readAllStandardError());
         QVERIFY2(err.contains("ltlens: ") && err.contains("unknown predicate"), qPrintable(err));
@@ -343,14 +348,14 @@ private slots:
     {
         gui::MainWindow w;
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QTemporaryDir dir;
         QFile f(dir.filePath("broken.json"));
         QVERIFY(f.open(QIODevice::WriteOnly));
         f.write("{ not json");
         f.close();
         w.openExperiment(f.fileName(), false);
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QVERIFY(w.lastError().contains("invalid JSON"));
         QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), 1408);
         QVERIFY(w.windowTitle().contains("ctf-paper"));
@@ -380,7 +385,7 @@ private slots:
             gui::MainWindow w;
             QVERIFY(w.openStore(file, false, 0, true));
             QVERIFY(w.openExperiment(kExperiment, false));
-            QVERIFY(w.waitUntilIdle(60000));
+            QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
             QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
             w.controller()->startSearch(2, 3);
             QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
@@ -416,7 +421,7 @@ private slots:
         QVERIFY(w.lastError().contains("no run 7"));
 
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QSignalSpy computed(w.controller(), &gui::SearchController::evaluationFinished);
         QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
         w.controller()->startSearch(2, 3);
@@ -431,7 +436,7 @@ private slots:
     {
         gui::MainWindow w;
         QVERIFY(w.openExperiment(kExperiment, false));
-        QVERIFY(w.waitUntilIdle(60000));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         QSignalSpy evaluations(w.controller(), &gui::SearchController::evaluationFinished);
         QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
         w.controller()->startExhaustive();
@@ -441,7 +446,8 @@ private slots:
         w.cancelRun();
         QVERIFY(waitFor([&] { return finished.count() == 1; }, 10000));
         const qint64 ms = t.elapsed();
-        QVERIFY2(ms < 2000, qPrintable(QString("stopped after %1 ms").arg(ms)));
+        QVERIFY2(ms < ltlens::testing::scaledMs(2000),
+                 qPrintable(QString("stopped after %1 ms").arg(ms)));
         QVERIFY(finished.front().at(0).toBool()); // reported as cancelled
         QVERIFY(!w.controller()->isBusy());
         QVERIFY(evaluations.count() < 1408);

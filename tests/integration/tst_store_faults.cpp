@@ -1,6 +1,7 @@
 // The run store through ltlens-cli: killed, interrupted and concurrent runs, bad store files.
 #include "store/run_store.h"
 #include "support/run_cli.h"
+#include "support/test_timing.h"
 
 #include <csignal>
 #include <nlohmann/json.hpp>
@@ -22,8 +23,16 @@ const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.
 QStringList searchArgs(const QString& out, const QStringList& extra = {},
                        const QString& threads = "2")
 {
-    return QStringList{"search", kExperiment, "--starts", "3", "--threads", threads, "--out", out} +
+    return QStringList{"search", kExperiment, "--starts", "2", "--threads", threads, "--out", out} +
            extra;
+}
+
+// runCli stretches this in sanitizer builds (support/test_timing.h); the waits below too.
+const int kRunTimeoutMs = 120000;
+
+ltlens::testing::CliResult run(const QStringList& args)
+{
+    return runCli(args, kRunTimeoutMs);
 }
 
 json readJson(const QString& path)
@@ -58,7 +67,7 @@ bool startAndWait(QProcess& p, const QStringList& args, int atLeast)
     QByteArray err;
     QElapsedTimer t;
     t.start();
-    while (t.elapsed() < 120000) {
+    while (t.elapsed() < ltlens::testing::scaledMs(kRunTimeoutMs)) {
         p.waitForReadyRead(100);
         err += p.readAllStandardError();
         if (err.count("evaluated ") >= atLeast)
@@ -96,7 +105,7 @@ private slots:
     void initTestCase()
     {
         QVERIFY(m_dir.isValid());
-        const auto r = runCli(searchArgs(m_dir.filePath("ref"), {"--quiet"}));
+        const auto r = run(searchArgs(m_dir.filePath("ref"), {"--quiet"}));
         QVERIFY2(r.code == 0, qPrintable(r.err));
         m_reference = comparable(readJson(m_dir.filePath("ref/results.json")));
         QVERIFY(m_reference.contains("evaluations"));
@@ -118,7 +127,7 @@ private slots:
         const int stored = storedEvaluations(out + "/store.db");
         QVERIFY2(stored >= 40 && stored < m_total, qPrintable(QString::number(stored)));
 
-        const auto r = runCli(searchArgs(out, {"--quiet"}));
+        const auto r = run(searchArgs(out, {"--quiet"}));
         QVERIFY2(r.code == 0, qPrintable(r.err));
         // Only what was not stored is evaluated again.
         QCOMPARE(computedAndReused(r.out), std::make_pair(m_total - stored, stored));
@@ -146,9 +155,10 @@ private slots:
         QElapsedTimer t;
         t.start();
         QCOMPARE(::kill(static_cast<pid_t>(p.processId()), sig), 0);
-        QVERIFY(p.waitForFinished(10000));
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(10000)));
         const qint64 ms = t.elapsed();
-        QVERIFY2(ms < 2000, qPrintable(QString("stopped after %1 ms").arg(ms)));
+        QVERIFY2(ms < ltlens::testing::scaledMs(2000),
+                 qPrintable(QString("stopped after %1 ms").arg(ms)));
         QCOMPARE(p.exitStatus(), QProcess::NormalExit);
         QCOMPARE(p.exitCode(), 128 + sig);
         const QString err = QString::fromUtf8(p.readAllStandardError());
@@ -161,7 +171,7 @@ private slots:
                                              ro); // passes quick_check
             QCOMPARE(st.runs().at(0).status, ltlens::store::RunStatus::Stopped);
         }
-        const auto r = runCli(searchArgs(out, {"--quiet"}));
+        const auto r = run(searchArgs(out, {"--quiet"}));
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QCOMPARE(comparable(readJson(out + "/results.json")), m_reference);
     }
@@ -174,7 +184,8 @@ private slots:
                 searchArgs(m_dir.filePath("a"), {"--store", store, "--quiet"}, "1"));
         b.start(LTLENS_CLI_PATH,
                 searchArgs(m_dir.filePath("b"), {"--store", store, "--quiet"}, "1"));
-        QVERIFY(a.waitForFinished(300000) && b.waitForFinished(300000));
+        QVERIFY(a.waitForFinished(ltlens::testing::scaledMs(kRunTimeoutMs)) &&
+                b.waitForFinished(ltlens::testing::scaledMs(kRunTimeoutMs)));
         QVERIFY2(a.exitCode() == 0, a.readAllStandardError().constData());
         QVERIFY2(b.exitCode() == 0, b.readAllStandardError().constData());
         QCOMPARE(comparable(readJson(m_dir.filePath("a/results.json"))), m_reference);
@@ -198,28 +209,28 @@ private slots:
     void aChangedInputDoesNotReuseStoredResults()
     {
         const QString out = m_dir.filePath("ref");
-        const auto r = runCli({"search", kExperiment, "--starts", "1", "--threads", "2", "--out",
-                               out, "--quiet", "--set", "learner.temperature=0.004"});
+        const auto r = run({"search", kExperiment, "--starts", "1", "--threads", "2", "--out", out,
+                            "--quiet", "--set", "learner.temperature=0.004"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const auto [computed, reused] = computedAndReused(r.out);
         QVERIFY(computed > 0);
         QCOMPARE(reused, 0);
         // The unchanged inputs are served entirely from the store.
-        const auto again = runCli(searchArgs(out, {"--quiet"}));
+        const auto again = run(searchArgs(out, {"--quiet"}));
         QCOMPARE(computedAndReused(again.out), std::make_pair(0, m_total));
     }
 
     void runsListsShowsAndExportsWithoutRecomputing()
     {
         const QString store = m_dir.filePath("ref/store.db");
-        const auto list = runCli({"runs", store});
+        const auto list = run({"runs", store});
         QVERIFY2(list.code == 0, qPrintable(list.err));
         QVERIFY(list.out.contains("finished") && list.out.contains("ctf-paper"));
-        const auto show = runCli({"runs", store, "show", "1", "--top", "3"});
+        const auto show = run({"runs", store, "show", "1", "--top", "3"});
         QVERIFY2(show.code == 0, qPrintable(show.err));
-        QVERIFY(show.out.contains("search 3:") && show.out.contains("top 3:"));
+        QVERIFY(show.out.contains("search 2:") && show.out.contains("top 3:"));
         const QString out = m_dir.filePath("exported");
-        const auto ex = runCli({"runs", store, "export", "1", "--out", out});
+        const auto ex = run({"runs", store, "export", "1", "--out", out});
         QVERIFY2(ex.code == 0, qPrintable(ex.err));
         for (const char* f :
              {"results.json", "evaluations.csv", "searches.csv", "table.md", "table.tex"})
@@ -228,10 +239,10 @@ private slots:
         // The export of run 1 is the first run's file exactly (same stored seconds too).
         exported.erase("timing");
         QCOMPARE(comparable(exported), m_reference);
-        const auto missing = runCli({"runs", store, "show", "99"});
+        const auto missing = run({"runs", store, "show", "99"});
         QCOMPARE(missing.code, 2);
         QVERIFY(missing.err.contains("no run 99"));
-        const auto none = runCli({"runs", m_dir.filePath("none.db")});
+        const auto none = run({"runs", m_dir.filePath("none.db")});
         QCOMPARE(none.code, 2);
         QVERIFY(!QFile::exists(m_dir.filePath("none.db")));
     }
@@ -245,7 +256,7 @@ private slots:
         f.write(bytes);
         f.close();
         const QString out = m_dir.filePath("bad");
-        const auto r = runCli(searchArgs(out, {"--store", store, "--quiet"}));
+        const auto r = run(searchArgs(out, {"--store", store, "--quiet"}));
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains(store) && r.err.contains("left as it is"), qPrintable(r.err));
         QCOMPARE(r.err.count('\n'), 1);

@@ -1,6 +1,8 @@
 #pragma once
 // Runs the real ltlens-cli binary (LTLENS_CLI_PATH) for the tests that check its output and
 // exit codes.
+#include "test_timing.h"
+
 #include <QProcess>
 #include <QString>
 #include <QStringList>
@@ -17,7 +19,7 @@ inline CliResult runCli(const QStringList& args, int timeoutMs = 120000)
 {
     QProcess p;
     p.start(LTLENS_CLI_PATH, args);
-    if (!p.waitForFinished(timeoutMs)) {
+    if (!p.waitForFinished(scaledMs(timeoutMs))) {
         p.kill();
         p.waitForFinished();
         return {-1, {}, "timeout"};
