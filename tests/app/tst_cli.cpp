@@ -128,6 +128,18 @@ private slots:
             << QStringList{"space", "--predicates", "a,,b"} << "empty predicate name";
         QTest::newRow("too few") << QStringList{"space", "--predicates", "a"}
                                  << "at least 2 predicates";
+        QTest::newRow("name not an identifier")
+            << QStringList{"canon", "F(a) & G(b)", "--predicates", "a,F"}
+            << "'F' is not an identifier";
+        QTest::newRow("name twice") << QStringList{"canon", "F(a) & G(b)", "--predicates", "a,a"}
+                                    << "predicate 'a' is defined twice";
+        QTest::newRow("space of 7") << QStringList{"space", "--predicates", "a,b,c,d,e,f,g"}
+                                    << "at most 6 predicates, not 7";
+        QTest::newRow("key of 7") << QStringList{"canon", "F(a) & G(b)",  "--format",
+                                                 "key",   "--predicates", "a,b,c,d,e,f,g"}
+                                  << "canonical keys support at most 6 predicates, not 7";
+        QTest::newRow("bad store") << QStringList{"runs", "/nonexistent/store.db"}
+                                   << "/nonexistent/store.db: no such run store";
         QTest::newRow("unknown command") << QStringList{"frobnicate"} << "ltlens-cli";
         QTest::newRow("unknown option") << QStringList{"space", "--bogus"} << "--bogus";
     }

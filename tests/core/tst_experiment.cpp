@@ -118,11 +118,52 @@ private slots:
         };
         QTest::newRow("wrong type") << with(R"("search": {"starts": "ten"})")
                                     << "exp.json: search.starts: expected an integer, got a string";
-        QTest::newRow("int overflow") << with(R"("search": {"starts": 4294967297})")
-                                      << "exp.json: search.starts: the integer 4294967297 is too large";
+        QTest::newRow("int overflow")
+            << with(R"("search": {"starts": 4294967297})")
+            << "exp.json: search.starts: the integer 4294967297 is too large";
         QTest::newRow("int64 overflow") << with(R"("learner": {"seed": 18446744073709551615})")
                                         << "exp.json: learner.seed: the integer is too large";
-        QTest::newRow("negative seed") << with(R"("learner": {"seed": -1})") << "exp.json: learner.seed:";
+        QTest::newRow("negative seed")
+            << with(R"("learner": {"seed": -1})") << "exp.json: learner.seed:";
+        // The rest of docs/errors.md's experiment paths.
+        QTest::newRow("string of another type")
+            << with(R"("name": 3)") << "exp.json: name: expected a string, got an integer";
+        QTest::newRow("number of another type")
+            << with(R"("learner": {"gamma": "high"})")
+            << "exp.json: learner.gamma: expected a number, got a string";
+        QTest::newRow("boolean of another type")
+            << with(R"("search": {"clauses": 1})")
+            << "exp.json: search.clauses: expected true or false, got an integer";
+        QTest::newRow("map missing")
+            << R"({"environment": {"type": "ctf"}, "predicates": [{"name": "a", "feature": "f", "threshold": 1},
+                  {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "exp.json: environment.map: missing required field";
+        QTest::newRow("no environment")
+            << R"({"predicates": [{"name": "a", "feature": "f", "threshold": 1}, {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "exp.json: environment: missing required field";
+        QTest::newRow("predicates not an array")
+            << R"({"environment": {"map": "m"}, "predicates": {}})"
+            << "exp.json: predicates: expected an array, got an object";
+        QTest::newRow("seven predicates")
+            << R"({"environment": {"map": "m"}, "predicates": [
+                  {"name": "a", "feature": "f", "threshold": 1}, {"name": "b", "feature": "f", "threshold": 1},
+                  {"name": "c", "feature": "f", "threshold": 1}, {"name": "d", "feature": "f", "threshold": 1},
+                  {"name": "e", "feature": "f", "threshold": 1}, {"name": "g", "feature": "f", "threshold": 1},
+                  {"name": "h", "feature": "f", "threshold": 1}]})"
+            << "exp.json: predicates: at most 6 predicates are supported, got 7";
+        QTest::newRow("hidden not an array")
+            << with(R"("learner": {"ppo": {"hidden": 64}})")
+            << "exp.json: learner.ppo.hidden: expected a non-empty array of layer sizes";
+        QTest::newRow("red policy")
+            << R"({"environment": {"map": "m", "red_policy": "chase"}, "predicates": [
+                  {"name": "a", "feature": "f", "threshold": 1}, {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "exp.json: environment.red_policy: unknown red policy 'chase' (known: patrol, "
+               "capture, none)";
+        QTest::newRow("reward kind")
+            << with(R"("reward": {"kind": "shaped"})") << "exp.json: reward.kind:";
+        QTest::newRow("start distribution") << with(R"("search": {"start_distribution": "x"})")
+                                            << "exp.json: search.start_distribution: unknown start "
+                                               "distribution 'x' (known: bit-vectors, classes)";
         QTest::newRow("unknown field")
             << with(R"("serch": {})") << "exp.json: serch: unknown field";
         QTest::newRow("unknown nested") << with(R"("learner": {"temprature": 1})")

@@ -7,7 +7,8 @@
 using namespace ltlens::logic;
 
 namespace {
-const PredicateSet kCtf = PredicateSet::fromNames({"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf"});
+const PredicateSet kCtf =
+    PredicateSet::fromNames({"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf"});
 const PredicateSet kCtf5 =
     PredicateSet::fromNames({"psi_ba_ra", "psi_ba_rf", "psi_ba_bt", "psi_ra_bf", "psi_ba_bf"});
 const char* kTargetReference = "F((psi_ba_rf)&(!psi_ra_bf)) & G(!psi_ba_ra|psi_ba_bt)";
@@ -21,12 +22,15 @@ private slots:
         QTest::addColumn<QString>("text");
         QTest::newRow("reference") << kTargetReference;
         QTest::newRow("spaced") << "F( psi_ba_rf & !psi_ra_bf ) & G( !psi_ba_ra | psi_ba_bt )";
-        QTest::newRow("words") << "F(psi_ba_rf and not psi_ra_bf) and G(not psi_ba_ra or psi_ba_bt)";
-        QTest::newRow("unicode") << QString::fromUtf8("◇(ψ_ba_rf ∧ ¬ψ_ra_bf) ∧ □(¬ψ_ba_ra ∨ ψ_ba_bt)");
+        QTest::newRow("words")
+            << "F(psi_ba_rf and not psi_ra_bf) and G(not psi_ba_ra or psi_ba_bt)";
+        QTest::newRow("unicode") << QString::fromUtf8(
+            "◇(ψ_ba_rf ∧ ¬ψ_ra_bf) ∧ □(¬ψ_ba_ra ∨ ψ_ba_bt)");
         QTest::newRow("G first") << "G(psi_ba_bt | !psi_ba_ra) & F(!psi_ra_bf & psi_ba_rf)";
         QTest::newRow("doubled ops") << "F(psi_ba_rf && ~psi_ra_bf) && G(!psi_ba_ra || psi_ba_bt)";
         QTest::newRow("de morgan") << "F(!(!psi_ba_rf | psi_ra_bf)) & G(!(psi_ba_ra & !psi_ba_bt))";
-        QTest::newRow("parenthesised parts") << "(F(psi_ba_rf&!psi_ra_bf)) & (G((!psi_ba_ra)|(psi_ba_bt)))";
+        QTest::newRow("parenthesised parts")
+            << "(F(psi_ba_rf&!psi_ra_bf)) & (G((!psi_ba_ra)|(psi_ba_bt)))";
     }
 
     void equivalentSyntaxes()
@@ -49,11 +53,13 @@ private slots:
 
     void twoClauseForms()
     {
-        const auto cnf = parseExplanation("F(psi_ba_rf) & G((psi_ba_ra|psi_ba_bt) & !psi_ra_bf)", kCtf);
+        const auto cnf =
+            parseExplanation("F(psi_ba_rf) & G((psi_ba_ra|psi_ba_bt) & !psi_ra_bf)", kCtf);
         QVERIFY(cnf.form(Part::G) == NormalForm::Cnf);
         QCOMPARE(cnf.clause(0), 0);
         QCOMPARE(cnf.clause(3), 1);
-        const auto dnf = parseExplanation("F(psi_ba_rf) & G((psi_ba_ra&psi_ba_bt) | !psi_ra_bf)", kCtf);
+        const auto dnf =
+            parseExplanation("F(psi_ba_rf) & G((psi_ba_ra&psi_ba_bt) | !psi_ra_bf)", kCtf);
         QVERIFY(dnf.form(Part::G) == NormalForm::Dnf);
     }
 
@@ -72,17 +78,23 @@ private slots:
         QTest::addColumn<int>("column");
         QTest::addColumn<QString>("fragment");
         QTest::newRow("missing paren") << "F(psi_ba_rf & G(psi_ba_ra)" << 15 << "temporal";
-        QTest::newRow("unknown predicate") << "F(psi_x) & G(psi_ba_ra)" << 3 << "unknown predicate 'psi_x'";
+        QTest::newRow("unknown predicate")
+            << "F(psi_x) & G(psi_ba_ra)" << 3 << "unknown predicate 'psi_x'";
         QTest::newRow("twice") << "F(psi_ba_rf) & G(psi_ba_rf)" << 18 << "occurs twice";
-        QTest::newRow("bad char") << "F(psi_ba_rf) & G(psi_ba_ra $)" << 28 << "unexpected character";
+        QTest::newRow("bad char") << "F(psi_ba_rf) & G(psi_ba_ra $)" << 28
+                                  << "unexpected character";
         QTest::newRow("no G") << "F(psi_ba_rf)" << 13 << "expected '&'";
         QTest::newRow("two F") << "F(psi_ba_rf) & F(psi_ba_ra)" << 16 << "F appears twice";
-        QTest::newRow("three clauses") << "F(psi_ba_rf) & G(psi_ba_ra & psi_ba_bt & (psi_ra_bf | psi_ba_bf))" << 16
-                                       << "3 clauses";
-        QTest::newRow("nested") << "F(psi_ba_rf) & G(psi_ba_ra | (psi_ba_bt & (psi_ra_bf | !psi_ba_bf)))" << 16
-                                << "nested";
+        QTest::newRow("three clauses")
+            << "F(psi_ba_rf) & G(psi_ba_ra & psi_ba_bt & (psi_ra_bf | psi_ba_bf))" << 16
+            << "3 clauses";
+        QTest::newRow("nested")
+            << "F(psi_ba_rf) & G(psi_ba_ra | (psi_ba_bt & (psi_ra_bf | !psi_ba_bf)))" << 16
+            << "nested";
         QTest::newRow("trailing") << "F(psi_ba_rf) & G(psi_ba_ra) x" << 29 << "after the formula";
         QTest::newRow("empty part") << "F() & G(psi_ba_ra)" << 3 << "expected a predicate";
+        QTest::newRow("not temporal")
+            << "psi_ba_rf & G(psi_ba_ra)" << 1 << "expected F(...) or G(...)";
     }
 
     void errorsNameTheColumn()
