@@ -291,6 +291,14 @@ public:
                                 SQLITE_TRANSIENT));
         return *this;
     }
+    // The four key columns of an evaluation context, from parameter `first` on.
+    Statement& bindContext(int first, const EvaluationContext& c)
+    {
+        return bind(first, c.contextHash)
+            .bind(first + 1, c.learnerHash)
+            .bind(first + 2, c.targetHash)
+            .bind(first + 3, c.seed);
+    }
     Statement& bindNull(int i)
     {
         check(sqlite3_bind_null(m_stmt, i));
@@ -526,10 +534,7 @@ RunStore::RunHandle RunStore::beginRun(const RunResult& base, const EvaluationCo
             .bind(2, base.command)
             .bind(3, experimentId)
             .bind(4, targetId)
-            .bind(5, context.contextHash)
-            .bind(6, context.learnerHash)
-            .bind(7, context.targetHash)
-            .bind(8, context.seed)
+            .bindContext(5, context)
             .bind(9, pid)
             .bind(10, host)
             .bind(11, now)
@@ -570,10 +575,7 @@ RunStore::evaluations(const EvaluationContext& context, const std::vector<std::s
         "LEFT JOIN learning_curves c ON c.evaluation_id = e.id "
         "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND e.seed = ?",
         "reading stored evaluations");
-    s.bind(1, context.contextHash)
-        .bind(2, context.learnerHash)
-        .bind(3, context.targetHash)
-        .bind(4, context.seed);
+    s.bindContext(1, context);
     std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> out;
     while (s.step()) {
         const std::string where = m_db->file + ": evaluation " + std::to_string(s.integer(0));
@@ -604,10 +606,7 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
               "candidate, spec, "
               "wkl, passed_filter, data, created) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
               doing)
-        .bind(1, context.contextHash)
-        .bind(2, context.learnerHash)
-        .bind(3, context.targetHash)
-        .bind(4, context.seed)
+        .bindContext(1, context)
         .bind(5, e.key.toHex())
         .bind(6, e.spec)
         .bind(7, e.wkl)
@@ -620,11 +619,7 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
                    "target_hash = ? "
                    "AND seed = ? AND candidate = ?",
                    doing);
-    find.bind(1, context.contextHash)
-        .bind(2, context.learnerHash)
-        .bind(3, context.targetHash)
-        .bind(4, context.seed)
-        .bind(5, e.key.toHex());
+    find.bindContext(1, context).bind(5, e.key.toHex());
     if (!find.step())
         throw StoreError(m_db->file + ": the evaluation of " + e.spec +
                          " vanished while it was stored");
@@ -666,13 +661,7 @@ void RunStore::linkEvaluations(std::int64_t run, const EvaluationContext& contex
                    "AND candidate = ?",
                    doing);
     for (const auto& k : keys)
-        link.bind(1, run)
-            .bind(2, context.contextHash)
-            .bind(3, context.learnerHash)
-            .bind(4, context.targetHash)
-            .bind(5, context.seed)
-            .bind(6, k.toHex())
-            .run();
+        link.bind(1, run).bindContext(2, context).bind(6, k.toHex()).run();
     t.commit();
 }
 
@@ -709,10 +698,7 @@ void RunStore::saveBreakdown(const EvaluationContext& context, const logic::Cano
         "candidate = ?",
         "storing a per-state breakdown")
         .bind(1, data.dump())
-        .bind(2, context.contextHash)
-        .bind(3, context.learnerHash)
-        .bind(4, context.targetHash)
-        .bind(5, context.seed)
+        .bindContext(2, context)
         .bind(6, key.toHex())
         .run();
 }
@@ -727,11 +713,7 @@ std::optional<search::StateBreakdown> RunStore::breakdown(const EvaluationContex
         "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND e.seed = ? "
         "AND e.candidate = ?",
         "reading a per-state breakdown");
-    s.bind(1, context.contextHash)
-        .bind(2, context.learnerHash)
-        .bind(3, context.targetHash)
-        .bind(4, context.seed)
-        .bind(5, key.toHex());
+    s.bindContext(1, context).bind(5, key.toHex());
     if (!s.step())
         return std::nullopt;
     try {
