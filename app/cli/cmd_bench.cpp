@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "logic/parser.h"
 #include "run_common.h"
+#include "stop_signals.h"
 #include "util/errors.h"
 
 #include <algorithm>
@@ -22,7 +23,8 @@ double percentile(std::vector<double> v, double q)
     if (v.empty())
         return 0.0;
     std::sort(v.begin(), v.end());
-    const auto k = static_cast<size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size() - 1) + 0.5));
+    const auto k = static_cast<size_t>(std::min<double>(
+        static_cast<double>(v.size() - 1), q * static_cast<double>(v.size() - 1) + 0.5));
     return v[k];
 }
 
@@ -35,7 +37,8 @@ double peakRssMb()
 
 double now()
 {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 } // namespace
@@ -48,62 +51,71 @@ Command addBenchCommand(CLI::App& app)
         bool skipExhaustive = false;
     };
     auto o = std::make_shared<Options>();
-    auto* cmd = app.add_subcommand("bench", "Measure per-candidate time, search and exhaustive wall time, peak memory");
+    auto* cmd = app.add_subcommand(
+        "bench", "Measure per-candidate time, search and exhaustive wall time, peak memory");
     addRunOptions(cmd, o->run);
-    cmd->add_option("--candidates", o->candidates, "single-thread sample size")->check(CLI::Range(1, 100000));
+    cmd->add_option("--candidates", o->candidates, "single-thread sample size")
+        ->check(CLI::Range(1, 100000));
     cmd->add_flag("--skip-exhaustive", o->skipExhaustive, "do not time the exhaustive run");
-    return {cmd, [o]() {
-        const Experiment ex = loadWithSettings(o->run);
-        const double t0 = now();
-        const auto setup = search::prepareCtf(ex, policyOverride(o->run));
-        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-        std::printf("setup (model, product arrays, target on %d states): %.3f s\n", setup.product->stateCount(),
-                    now() - t0);
+    return {
+        cmd, [o]() {
+            const Experiment ex = loadWithSettings(o->run);
+            const double t0 = now();
+            const auto setup = search::prepareCtf(ex, policyOverride(o->run), stopToken());
+            const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+            std::printf("setup (model, product arrays, target on %d states): %.3f s\n",
+                        setup.product->stateCount(), now() - t0);
 
-        // One thread: a seeded sample of classes.
-        std::mt19937_64 rng(7);
-        std::vector<int> order(static_cast<size_t>(space.classCount()));
-        for (size_t k = 0; k < order.size(); ++k)
-            order[k] = static_cast<int>(k);
-        std::shuffle(order.begin(), order.end(), rng);
-        order.resize(std::min<size_t>(order.size(), static_cast<size_t>(o->candidates)));
-        std::vector<double> total, solve, ret, kl, sweeps;
-        for (int idx : order) {
-            const auto r = setup.evaluator->evaluate(space.classes()[static_cast<size_t>(idx)].canonical);
-            total.push_back(r.seconds * 1e3);
-            solve.push_back(r.solveSeconds * 1e3);
-            ret.push_back(r.returnSeconds * 1e3);
-            kl.push_back(r.klSeconds * 1e3);
-            sweeps.push_back(r.sweeps);
-        }
-        std::printf("one candidate, 1 thread, %zu classes: median %.1f ms, p95 %.1f ms, max %.1f ms\n", total.size(),
-                    percentile(total, 0.5), percentile(total, 0.95), percentile(total, 1.0));
-        std::printf("  phases (median): solve %.1f ms, exact return %.1f ms, wKL %.1f ms; sweeps median %.0f, max %.0f\n",
-                    percentile(solve, 0.5), percentile(ret, 0.5), percentile(kl, 0.5), percentile(sweeps, 0.5),
-                    percentile(sweeps, 1.0));
+            // One thread: a seeded sample of classes.
+            std::mt19937_64 rng(7);
+            std::vector<int> order(static_cast<size_t>(space.classCount()));
+            for (size_t k = 0; k < order.size(); ++k)
+                order[k] = static_cast<int>(k);
+            std::shuffle(order.begin(), order.end(), rng);
+            order.resize(std::min<size_t>(order.size(), static_cast<size_t>(o->candidates)));
+            std::vector<double> total, solve, ret, kl, sweeps;
+            for (int idx : order) {
+                const auto r =
+                    setup.evaluator->evaluate(space.classes()[static_cast<size_t>(idx)].canonical);
+                total.push_back(r.seconds * 1e3);
+                solve.push_back(r.solveSeconds * 1e3);
+                ret.push_back(r.returnSeconds * 1e3);
+                kl.push_back(r.klSeconds * 1e3);
+                sweeps.push_back(r.sweeps);
+            }
+            std::printf(
+                "one candidate, 1 thread, %zu classes: median %.1f ms, p95 %.1f ms, max %.1f ms\n",
+                total.size(), percentile(total, 0.5), percentile(total, 0.95),
+                percentile(total, 1.0));
+            std::printf("  phases (median): solve %.1f ms, exact return %.1f ms, wKL %.1f ms; "
+                        "sweeps median %.0f, max %.0f\n",
+                        percentile(solve, 0.5), percentile(ret, 0.5), percentile(kl, 0.5),
+                        percentile(sweeps, 0.5), percentile(sweeps, 1.0));
 
-        const int threads = threadCount(o->run);
-        {
-            exec::WorkerPool pool(threads);
-            search::EvaluationCache cache;
-            search::SearchRunner runner(*setup.evaluator, pool, cache);
-            const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed, ex.search.startDistribution);
-            const double s0 = now();
-            runner.runSearches(starts, search::localSearchOptions(ex), {});
-            std::printf("search, %d starts, %d threads: %.2f s wall, %d candidates evaluated\n", ex.search.starts,
-                        threads, now() - s0, cache.size());
-        }
-        if (!o->skipExhaustive) {
-            exec::WorkerPool pool(threads);
-            search::EvaluationCache cache;
-            search::SearchRunner runner(*setup.evaluator, pool, cache);
-            const double e0 = now();
-            runner.exhaustive(space, {});
-            std::printf("exhaustive, %d candidates, %d threads: %.2f s wall\n", space.classCount(), threads, now() - e0);
-        }
-        std::printf("peak memory (RSS): %.0f MB\n", peakRssMb());
-        return 0;
-    }};
+            const int threads = threadCount(o->run);
+            {
+                exec::WorkerPool pool(threads);
+                search::EvaluationCache cache;
+                search::SearchRunner runner(*setup.evaluator, pool, cache);
+                const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
+                                                       ex.search.startDistribution);
+                const double s0 = now();
+                runner.runSearches(starts, search::localSearchOptions(ex), {});
+                std::printf("search, %d starts, %d threads: %.2f s wall, %d candidates evaluated\n",
+                            ex.search.starts, threads, now() - s0, cache.size());
+            }
+            if (!o->skipExhaustive) {
+                exec::WorkerPool pool(threads);
+                search::EvaluationCache cache;
+                search::SearchRunner runner(*setup.evaluator, pool, cache);
+                const double e0 = now();
+                runner.exhaustive(space, {});
+                std::printf("exhaustive, %d candidates, %d threads: %.2f s wall\n",
+                            space.classCount(), threads, now() - e0);
+            }
+            std::printf("peak memory (RSS): %.0f MB\n", peakRssMb());
+            return 0;
+        }};
 }
 
 } // namespace ltlens::cli

@@ -6,6 +6,7 @@
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "stop_signals.h"
 #include "util/errors.h"
 
 #include <algorithm>
@@ -105,8 +106,8 @@ Command addBenchLearnersCommand(CLI::App& app)
             std::printf("PPO on capture-the-flag, 1 thread: MLP %s, %d envs x %d steps per "
                         "rollout, minibatch %d, %d epochs\n",
                         hidden.c_str(), c.envs, c.rolloutSteps, c.minibatch, c.epochs);
-            const auto trained =
-                search::trainCtfPolicy(product, spec, ex.learner, ex.reward, ex.learner.seed);
+            const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
+                                                        ex.learner.seed, stopToken());
             const auto& st = trained.trained.stats;
             const double other =
                 std::max(0.0, st.seconds - st.envSeconds - st.forwardSeconds - st.updateSeconds);

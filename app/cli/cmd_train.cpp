@@ -4,6 +4,7 @@
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "stop_signals.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -78,7 +79,7 @@ Command addTrainTargetCommand(CLI::App& app)
                                   << std::endl;
                     };
                 const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
-                                                            ex.learner.seed, {}, progress);
+                                                            ex.learner.seed, stopToken(), progress);
                 const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
                 const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
                 if (trained.trained.network)

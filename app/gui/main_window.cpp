@@ -334,20 +334,8 @@ void MainWindow::createDocks()
                     return;
                 const QString file = QFileDialog::getSaveFileName(this, tr("Save experiment"), {},
                                                                   tr("Experiments (*.json)"));
-                if (file.isEmpty())
-                    return;
-                try {
-                    Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), o);
-                    // Paths stay valid from the new file's folder.
-                    ex.file = std::filesystem::path(file.toStdString());
-                    std::ofstream out(file.toStdString());
-                    out << toJson(ex).dump(2) << "\n";
-                    if (!out)
-                        throw InputError(file.toStdString() + ": cannot write");
-                    statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
-                } catch (const std::exception& e) {
-                    m_experimentPanel->showError(QString::fromStdString(e.what()));
-                }
+                if (!file.isEmpty())
+                    saveExperimentAs(file, o);
             });
 }
 
@@ -555,6 +543,27 @@ void MainWindow::connectController()
     connect(m_controller, &SearchController::failed, this, [this](const QString& message) {
         showError(tr("Error"), message, property("interactive").toBool());
     });
+}
+
+bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::string>& overrides)
+{
+    try {
+        Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), overrides);
+        // Paths stay valid from the new file's folder.
+        ex.file = std::filesystem::path(file.toStdString());
+        std::ofstream out(file.toStdString());
+        out << toJson(ex).dump(2) << "\n";
+        out.close();
+        if (!out)
+            throw InputError(file.toStdString() + ": cannot write");
+        statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
+        m_lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        m_lastError = QString::fromStdString(e.what());
+        m_experimentPanel->showError(m_lastError);
+        return false;
+    }
 }
 
 bool MainWindow::openExperiment(const QString& path, bool interactive)

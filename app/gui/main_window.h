@@ -75,6 +75,8 @@ public:
     void setDarkPalette(bool dark);
     bool darkPalette() const { return m_dark; }
     bool exportTable(const QString& file); // by extension: .csv .md .tex .json
+    // Writes the open experiment, with the panel's `overrides` applied, as a new file.
+    bool saveExperimentAs(const QString& file, const std::vector<std::string>& overrides = {});
 
 protected:
     void closeEvent(QCloseEvent* event) override;

@@ -93,7 +93,14 @@ TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
 void TorchScriptPolicy::save(const std::filesystem::path& file, const std::string& spec) const
 {
     auto copy = m_impl->module.clone();
-    copy.setattr("spec", spec);
+    // A module that was written without a spec (a user's file) gets the attribute; setattr alone
+    // throws for a missing one (found by tst_policy_file::unwritableFile).
+    if (copy.hasattr("spec") && copy.attr("spec").isString())
+        copy.setattr("spec", spec);
+    else if (!copy.hasattr("spec"))
+        copy.register_attribute("spec", c10::StringType::get(), spec);
+    else
+        fail(file.string(), "the policy's spec attribute is not a string");
     try {
         copy.save(file.string());
     } catch (const c10::Error& e) {

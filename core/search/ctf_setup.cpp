@@ -33,7 +33,8 @@ logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& ex
 } // namespace
 
 CtfSetup prepareCtf(const Experiment& experiment,
-                    const std::optional<std::filesystem::path>& policyOverride)
+                    const std::optional<std::filesystem::path>& policyOverride,
+                    std::stop_token stop)
 {
     const auto start = std::chrono::steady_clock::now();
     CtfSetup setup;
@@ -61,9 +62,9 @@ CtfSetup prepareCtf(const Experiment& experiment,
                                       " (soft-vi, temperature " +
                                       std::to_string(learner.temperature) + ")";
         } else {
-            target =
-                trainCtfPolicy(product, *setup.targetSpec, learner, experiment.reward, learner.seed)
-                    .logPolicy;
+            target = trainCtfPolicy(product, *setup.targetSpec, learner, experiment.reward,
+                                    learner.seed, stop)
+                         .logPolicy;
             setup.targetDescription = "trained for " + *experiment.target.spec + " (" +
                                       learner.type + ", seed " + std::to_string(learner.seed) + ")";
         }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stop_token>
 #include <string>
 
 namespace ltlens::search {
@@ -25,7 +26,10 @@ struct CtfSetup {
 env::ctf::Rules ctfRules(const EnvironmentConfig& config);
 
 // policyOverride replaces the experiment's target (the CLI's --policy). A spec target is trained
-// with target.learner (default: the experiment's learner).
-CtfSetup prepareCtf(const Experiment& experiment, const std::optional<std::filesystem::path>& policyOverride = {});
+// with target.learner (default: the experiment's learner); `stop` reaches an RL target's training
+// (Cancelled), a soft-VI target takes seconds and is not interrupted.
+CtfSetup prepareCtf(const Experiment& experiment,
+                    const std::optional<std::filesystem::path>& policyOverride = {},
+                    std::stop_token stop = {});
 
 } // namespace ltlens::search

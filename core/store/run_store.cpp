@@ -585,7 +585,7 @@ RunStore::evaluations(const EvaluationContext& context, const std::vector<std::s
         } catch (const json::exception&) {
             throw StoreError(where + ": damaged data");
         }
-        CandidateEvaluation e = evaluationFromJson(data, names, where);
+        CandidateEvaluation e = evaluationFromJson(data, names, where + ": data");
         e.residuals = s.floats(2);
         e.curveSteps = s.floats(3);
         e.curveReturns = s.floats(4);
@@ -826,7 +826,7 @@ RunResult RunStore::loadRun(std::int64_t id) const
         } catch (const json::exception&) {
             throw StoreError(at + ": damaged data");
         }
-        CandidateEvaluation c = evaluationFromJson(data, run.predicateNames, at);
+        CandidateEvaluation c = evaluationFromJson(data, run.predicateNames, at + ": data");
         c.residuals = e.floats(2);
         c.curveSteps = e.floats(3);
         c.curveReturns = e.floats(4);
@@ -841,7 +841,7 @@ RunResult RunStore::loadRun(std::int64_t id) const
         const std::string at = where + ": search " + std::to_string(traces.integer(0) + 1);
         try {
             run.searches.push_back(
-                traceFromJson(json::parse(traces.text(1)), run.predicateNames, at));
+                traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data"));
         } catch (const json::exception&) {
             throw StoreError(at + ": damaged data");
         }

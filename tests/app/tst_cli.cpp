@@ -140,6 +140,23 @@ private slots:
                                   << "canonical keys support at most 6 predicates, not 7";
         QTest::newRow("bad store") << QStringList{"runs", "/nonexistent/store.db"}
                                    << "/nonexistent/store.db: no such run store";
+        QStringList many;
+        for (int k = 0; k < 32; ++k)
+            many << QString("p%1").arg(k);
+        QTest::newRow("32 predicates")
+            << QStringList{"canon", "F(p0) & G(p1)", "--predicates", many.join(',')}
+            << "formula: at most 31 predicates are supported";
+        // An empty part cannot be written, so the commands' own "each part needs a predicate"
+        // checks are guards behind this one.
+        QTest::newRow("empty part") << QStringList{"canon", "F(a) & G()", "--predicates", "a,b"}
+                                    << "column 10: expected a predicate, '!' or '(' but found ')'";
+        QTest::newRow("unknown format")
+            << QStringList{"canon", "F(a) & G(b)", "--predicates", "a,b", "--format", "foo"}
+            << "--format: foo not in";
+        QTest::newRow("missing --out") << QStringList{"search", "x.json"} << "--out is required";
+        QTest::newRow("zero threads")
+            << QStringList{"search", "x.json", "--out", "o", "--threads", "0"} << "--threads";
+        QTest::newRow("top 0") << QStringList{"runs", "x.db", "show", "1", "--top", "0"} << "--top";
         QTest::newRow("unknown command") << QStringList{"frobnicate"} << "ltlens-cli";
         QTest::newRow("unknown option") << QStringList{"space", "--bogus"} << "--bogus";
     }

@@ -1,5 +1,6 @@
 // The explorer driven through its real controller and signals (offscreen).
 #include "distribution_view.h"
+#include "experiment/experiment.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
 #include "jobs_model.h"
@@ -338,6 +339,21 @@ private slots:
         const QString err = QString::fromUtf8(p.readAllStandardError());
         QVERIFY2(err.contains("ltlens: ") && err.contains("unknown predicate"), qPrintable(err));
         QVERIFY(!QFile::exists(dir.filePath("bad.png")));
+        // An unknown panel, and a screenshot that cannot be written.
+        p.start(LTLENS_GUI_PATH,
+                {kExperiment, "--raise", "nowhere", "--screenshot", dir.filePath("raise.png")});
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(120000)));
+        QCOMPARE(p.exitCode(), 2);
+        // The last line: Qt's offscreen plugin may warn before it.
+        const auto lastLine = [&] {
+            return QString::fromUtf8(p.readAllStandardError()).trimmed().split('\n').last();
+        };
+        QCOMPARE(lastLine(), QString("ltlens: no panel 'nowhere'"));
+        const QString unwritable = dir.filePath("missing/shot.png");
+        p.start(LTLENS_GUI_PATH, {kExperiment, "--screenshot", unwritable});
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(120000)));
+        QCOMPARE(p.exitCode(), 2);
+        QCOMPARE(lastLine(), "ltlens: cannot write " + unwritable);
         QSettings user(userSettings, QSettings::IniFormat);
         QCOMPARE(user.value("view/marker").toInt(), 42);
         QCOMPARE(user.value("view/dark").toBool(), true);
@@ -372,6 +388,60 @@ private slots:
         QVERIFY(!w.controller()->runStore());
         QVERIFY(w.windowTitle().contains("ctf-paper"));
         QCOMPARE(QFileInfo(bad.fileName()).size(), qint64(4096));
+    }
+
+    // What the explorer refuses, and why, without losing what is open.
+    void refusalsSayWhyAndKeepTheSession()
+    {
+        QTemporaryDir dir;
+        gui::MainWindow w;
+        QVERIFY(!w.openPolicy(dir.filePath("p.pt"), false));
+        QCOMPARE(w.lastError(),
+                 QString("A policy is explained within an experiment; open one first."));
+        QVERIFY(!w.showStoredRun(1, false));
+        QCOMPARE(w.lastError(), QString("Open a run store first."));
+        const QString missing = dir.filePath("missing.json");
+        QVERIFY(!w.openExperiment(missing, false));
+        QCOMPARE(w.lastError(), missing + ": cannot open the file");
+        const QString noStore = dir.filePath("missing.db");
+        QVERIFY(!w.openStore(noStore, false));
+        QCOMPARE(w.lastError(), noStore + ": no such run store");
+        QVERIFY(!QFile::exists(noStore));
+
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        const QString unwritable = dir.filePath("missing/x.json");
+        QVERIFY(!w.saveExperimentAs(unwritable));
+        QCOMPARE(w.lastError(), unwritable + ": cannot write");
+        const QString saved = dir.filePath("saved.json");
+        QVERIFY2(w.saveExperimentAs(saved, {"learner.temperature=0.01"}),
+                 qPrintable(w.lastError()));
+        QCOMPARE(loadExperiment(saved.toStdString()).learner.temperature, 0.01);
+        QVERIFY(!w.exportTable(dir.filePath("missing/table.md")));
+        QCOMPARE(w.lastError(), dir.filePath("missing/table.md") + ": cannot write");
+
+        // While a run is going, nothing else is opened; the run goes on.
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.controller()->startExhaustive();
+        QVERIFY(w.controller()->isBusy());
+        QVERIFY(!w.openExperiment(kExperiment, false));
+        QCOMPARE(w.lastError(), QString("A run is in progress; cancel it first."));
+        QVERIFY(!w.openStore(dir.filePath("new.db"), false, 0, true));
+        QCOMPARE(w.lastError(), QString("A run is in progress; cancel it first."));
+        QVERIFY(!QFile::exists(dir.filePath("new.db")));
+        // A load that finishes while the run is going is refused by the controller.
+        QSignalSpy loadFailed(w.controller(), &gui::SearchController::loadFailed);
+        w.controller()->loadExperiment(kExperiment);
+        QVERIFY(waitFor([&] { return loadFailed.count() == 1 || finished.count() == 1; }, 60000));
+        if (loadFailed.count() == 1)
+            QCOMPARE(loadFailed.front().at(0).toString(),
+                     QString("A run is in progress; cancel it before opening another experiment."));
+        else
+            QSKIP("the exhaustive run finished before the experiment had loaded");
+        QVERIFY(w.controller()->isBusy());
+        w.cancelRun();
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 60000));
+        QVERIFY(w.windowTitle().contains("ctf-paper"));
     }
 
     // A search started with a store open writes every evaluation and its trace into it; a new

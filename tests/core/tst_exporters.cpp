@@ -354,6 +354,16 @@ private slots:
         } catch (const InputError& e) {
             QVERIFY2(contains(e.what(), bad), e.what());
         }
+
+        // An output file that cannot be written (here a folder stands in its place).
+        const QString blocked = tmp.filePath("blocked");
+        QVERIFY(QDir().mkpath(blocked + "/table.md"));
+        try {
+            store::writeRunFiles(f.run, blocked.toStdString());
+            QFAIL("no InputError");
+        } catch (const InputError& e) {
+            QCOMPARE(QString(e.what()), blocked + "/table.md: cannot write");
+        }
     }
 
     // readResultsJson gives back what writeRunFiles wrote, and refuses bad files with one line.
@@ -374,7 +384,8 @@ private slots:
         }
         const json original = store::toResultsJson(f.run);
         const json again = store::toResultsJson(back);
-        for (const char* part : {"evaluations", "searches", "predicates", "space", "target_spec", "command"})
+        for (const char* part :
+             {"evaluations", "searches", "predicates", "space", "target_spec", "command"})
             QVERIFY2(again.at(part) == original.at(part), part);
 
         auto errorOf = [&](const std::string& text) -> QString {
@@ -402,9 +413,37 @@ private slots:
         QVERIFY2(errorOf(wrongWkl.dump()).contains("evaluations[0].wkl: wrong type"),
                  qPrintable(errorOf(wrongWkl.dump())));
         // A number beyond double's range (what the experiment fuzzer found) is bad input too.
-        const std::string overflow = R"({"ltlens_results": 1, "command": "search", "x": 4583e8424})";
+        const std::string overflow =
+            R"({"ltlens_results": 1, "command": "search", "x": 4583e8424})";
         QVERIFY(errorOf(overflow).contains("invalid JSON"));
         QVERIFY(!store::isResultsFile(tmp.filePath("bad.json").toStdString()));
+
+        json badSpec = j;
+        badSpec["target_spec"] = "F(psi_nope) & G(psi_nope)";
+        QVERIFY2(errorOf(badSpec.dump())
+                     .contains("bad.json: target_spec: column 3: unknown "
+                               "predicate 'psi_nope'"),
+                 qPrintable(errorOf(badSpec.dump())));
+        json noEvaluations = j;
+        noEvaluations["evaluations"] = json::object();
+        QVERIFY(
+            errorOf(noEvaluations.dump()).endsWith("bad.json: evaluations: missing or not a list"));
+
+        const auto readError = [](const QString& path) -> QString {
+            try {
+                store::readResultsJson(path.toStdString());
+                return "no error";
+            } catch (const InputError& e) {
+                return e.what();
+            }
+        };
+        const QString missing = tmp.filePath("missing.json");
+        QCOMPARE(readError(missing), missing + ": cannot open the file");
+        const QString experimentFile = tmp.filePath("experiment.json");
+        std::ofstream(experimentFile.toStdString(), std::ios::trunc) << R"({"name": "x"})";
+        QCOMPARE(readError(experimentFile),
+                 experimentFile + ": not an ltlens results file (no 'ltlens_results' field)");
+        QVERIFY(!store::isResultsFile(experimentFile.toStdString()));
     }
 };
 

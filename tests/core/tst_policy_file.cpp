@@ -47,6 +47,8 @@ struct Attributes {
     std::optional<std::int64_t> actionDim = kActionCount;
     std::optional<bool> squash = false;
     std::optional<std::string> obsDimAsString; // obs_dim with the wrong type
+    bool envAsInt = false;                     // ltlens_env with the wrong type
+    bool squashAsInt = false;                  // squash with the wrong type
 };
 
 const char* const kUniformForward = R"(
@@ -59,7 +61,9 @@ void writeModule(const std::string& file, const Attributes& a,
                  const char* forward = kUniformForward)
 {
     torch::jit::Module m("HandMadePolicy");
-    if (a.env)
+    if (a.envAsInt)
+        m.register_attribute("ltlens_env", c10::IntType::get(), std::int64_t(1));
+    else if (a.env)
         m.register_attribute("ltlens_env", c10::StringType::get(), *a.env);
     if (a.obsDimAsString)
         m.register_attribute("obs_dim", c10::StringType::get(), *a.obsDimAsString);
@@ -69,7 +73,9 @@ void writeModule(const std::string& file, const Attributes& a,
         m.register_attribute("action_kind", c10::StringType::get(), *a.actionKind);
     if (a.actionDim)
         m.register_attribute("action_dim", c10::IntType::get(), *a.actionDim);
-    if (a.squash)
+    if (a.squashAsInt)
+        m.register_attribute("squash", c10::IntType::get(), std::int64_t(0));
+    else if (a.squash)
         m.register_attribute("squash", c10::BoolType::get(), *a.squash);
     m.define(forward);
     m.save(file);
@@ -238,6 +244,12 @@ private slots:
         Attributes huge;
         huge.obsDim = std::int64_t(1) << 32 | 5; // must not be read as 5
         cases.push_back({"huge.pt", huge, "obs_dim is 4294967301"});
+        Attributes intEnv;
+        intEnv.envAsInt = true;
+        cases.push_back({"int_env.pt", intEnv, "ltlens_env and action_kind must be strings"});
+        Attributes intSquash;
+        intSquash.squashAsInt = true;
+        cases.push_back({"int_squash.pt", intSquash, "attribute squash must be a bool"});
         for (const auto& c : cases) {
             const QString file = dir.filePath(c.name);
             writeModule(file.toStdString(), c.attributes);
@@ -246,6 +258,96 @@ private slots:
             QVERIFY2(err.contains(c.fragment), qPrintable(err));
             QVERIFY(!err.contains('\n'));
         }
+    }
+
+    void noForwardMethod()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("no_forward.pt");
+        writeModule(file.toStdString(), {}, R"(
+def act(self, obs: Tensor) -> Tensor:
+    return torch.zeros([obs.size(0), 5])
+)");
+        const QString err = errorOf([&] { TorchScriptPolicy::load(file.toStdString()); });
+        QCOMPARE(err, file + ": policy module has no forward method");
+    }
+
+    // Every policy writer names the file it could not write, in one line.
+    void unwritableFile()
+    {
+        QTemporaryDir dir;
+        const QString good = dir.filePath("good.pt");
+        writeModule(good.toStdString(), {});
+        const auto policy = TorchScriptPolicy::load(good.toStdString());
+        const std::string target = dir.filePath("missing/dir/x.pt").toStdString();
+        const QString prefix = QString::fromStdString(target) + ": cannot write the policy file (";
+        const QString e1 = errorOf([&] { policy.save(target); });
+        QVERIFY2(e1.startsWith(prefix) && !e1.contains('\n'), qPrintable(e1));
+        const QString e2 = errorOf([&] { policy.save(target, kTargetSpec); });
+        QVERIFY2(e2.startsWith(prefix) && !e2.contains('\n'), qPrintable(e2));
+        const QString e3 = errorOf(
+            [&] { saveCtfTablePolicy(target, paperModel(), randomLogPolicy(3), kTargetSpec); });
+        QVERIFY2(e3.startsWith(prefix) && !e3.contains('\n'), qPrintable(e3));
+        QVERIFY(!QFile::exists(QString::fromStdString(target)));
+        // A module written without a spec gets one.
+        const QString withSpec = dir.filePath("with_spec.pt");
+        policy.save(withSpec.toStdString(), kTargetSpec);
+        const auto back = TorchScriptPolicy::load(withSpec.toStdString());
+        QVERIFY(back.info().spec && *back.info().spec == kTargetSpec);
+    }
+
+    // Gaussian forwards that return the wrong thing, and a discrete one that returns a tuple.
+    void badGaussianOutputs()
+    {
+        QTemporaryDir dir;
+        Attributes gaussian;
+        gaussian.actionKind = "gaussian";
+        gaussian.actionDim = 2;
+        const ObservationBatch obs = ObservationBatch::Constant(4, kObservationSize, 0.5f);
+
+        const QString tensorFile = dir.filePath("tensor.pt");
+        writeModule(tensorFile.toStdString(), gaussian, R"(
+def forward(self, obs: Tensor) -> Tensor:
+    return torch.zeros([obs.size(0), 2])
+)");
+        const auto tensor = TorchScriptPolicy::load(tensorFile.toStdString());
+        QCOMPARE(errorOf([&] { tensor.gaussian(obs); }),
+                 tensorFile +
+                     ": forward must return a tuple (mean, log_std) for a Gaussian policy");
+
+        const QString nanFile = dir.filePath("gaussian_nan.pt");
+        writeModule(nanFile.toStdString(), gaussian, R"(
+def forward(self, obs: Tensor) -> Tuple[Tensor, Tensor]:
+    z = torch.zeros([obs.size(0), 2])
+    return z, z / z
+)");
+        const auto nan = TorchScriptPolicy::load(nanFile.toStdString());
+        QCOMPARE(errorOf([&] { nan.gaussian(obs); }),
+                 nanFile + ": the policy returned NaN for some of 4 observations");
+
+        const QString goodFile = dir.filePath("gaussian_good.pt");
+        writeModule(goodFile.toStdString(), gaussian, R"(
+def forward(self, obs: Tensor) -> Tuple[Tensor, Tensor]:
+    return obs[:, 0:2] * 2.0, torch.full([obs.size(0), 2], -1.0)
+)");
+        const auto good = TorchScriptPolicy::load(goodFile.toStdString());
+        const GaussianBatch g = good.gaussian(obs);
+        QCOMPARE(g.mean.rows(), Eigen::Index(4));
+        QCOMPARE(g.mean(3, 1), 1.0);
+        QCOMPARE(g.logStd(0, 0), -1.0);
+        // A Gaussian policy has no log-probabilities, a discrete one no mean.
+        QVERIFY(errorOf([&] { good.logProbabilities(obs); }).contains("need a discrete policy"));
+
+        const QString tupleFile = dir.filePath("tuple.pt");
+        writeModule(tupleFile.toStdString(), {}, R"(
+def forward(self, obs: Tensor) -> Tuple[Tensor, Tensor]:
+    z = torch.zeros([obs.size(0), 5])
+    return z, z
+)");
+        const auto tuple = TorchScriptPolicy::load(tupleFile.toStdString());
+        QCOMPARE(errorOf([&] { tuple.logProbabilities(obs); }),
+                 tupleFile + ": forward must return a tensor of logits for a discrete policy");
+        QVERIFY(errorOf([&] { tuple.gaussian(obs); }).contains("need a Gaussian policy"));
     }
 
     // Damaged archives found by tests/fuzz: each is refused with one line naming the file, and

@@ -5,6 +5,7 @@
 #include "store/run_json.h"
 #include "store/run_recorder.h"
 #include "store/run_store.h"
+#include "util/errors.h"
 #include "util/sha256.h"
 
 #include <fstream>
@@ -15,6 +16,8 @@
 #include <QtTest>
 
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace ltlens;
 using store::RunStore;
@@ -115,6 +118,58 @@ QString openError(const QString& path)
     } catch (const StoreError& e) {
         return e.what();
     }
+}
+
+// A store with one finished run: two evaluations, one trace, one breakdown and a landscape
+// column, for tests that damage one row each.
+std::int64_t writeOneRun(const QString& file)
+{
+    const auto ex = experiment();
+    const auto ctx = store::evaluationContext(ex);
+    RunStore st(file.toStdString());
+    const auto run = st.beginRun(baseRun(ex), ctx, "h");
+    const auto e0 = evaluation(kSpecs[0], 0.5);
+    const auto e1 = evaluation(kSpecs[1], 0.1);
+    st.addEvaluation(run.id, ctx, e0, kNames);
+    st.addEvaluation(run.id, ctx, e1, kNames);
+    search::SearchTrace t;
+    t.startNode = e0.canonical;
+    t.final = e1.canonical;
+    t.best = e1.key;
+    const store::EvaluationLookup lookup = [&](const logic::CanonicalKey& k) {
+        return k == e0.key ? &e0 : (k == e1.key ? &e1 : nullptr);
+    };
+    st.saveTrace(run.id, 0, 0, true, store::traceJson(t, lookup, kNames, 1408, {}).dump());
+    search::StateBreakdown b;
+    b.states = {1};
+    b.weight = {1.0};
+    b.kl = {0.5};
+    b.contribution = {0.5};
+    b.targetProbabilities = {{1.0}};
+    b.candidateProbabilities = {{1.0}};
+    st.saveBreakdown(ctx, e0.key, b);
+    st.finishRun(run.id, store::RunStatus::Finished, 1.0);
+    return run.id;
+}
+
+// What loading the run, its evaluations and its breakdown says, joined by " | " ("" for none).
+QString loadErrors(const QString& file, std::int64_t run)
+{
+    const auto ex = experiment();
+    const auto ctx = store::evaluationContext(ex);
+    RunStore st(file.toStdString());
+    QStringList errors;
+    const auto attempt = [&](const std::function<void()>& f) {
+        try {
+            f();
+        } catch (const InputError& e) {
+            errors << e.what();
+        }
+    };
+    attempt([&] { st.loadRun(run); });
+    attempt([&] { st.evaluations(ctx, kNames); });
+    attempt([&] { st.breakdown(ctx, evaluation(kSpecs[0], 0).key); });
+    return errors.join(" | ");
 }
 
 } // namespace
@@ -466,6 +521,158 @@ private slots:
         const QString missing = dir.filePath("missing.db");
         QVERIFY_THROWS_EXCEPTION(StoreError, RunStore(missing.toStdString(), ro));
         QVERIFY(!QFile::exists(missing));
+
+        // An empty file is not a store to read (a writer would create the tables in it).
+        const QString empty = dir.filePath("empty.db");
+        writeBytes(empty, "");
+        try {
+            RunStore st(empty.toStdString(), ro);
+            QFAIL("an empty file was read as a store");
+        } catch (const StoreError& e) {
+            QCOMPARE(QString(e.what()), empty + ": not an ltlens run store (it is empty)");
+        }
+        QCOMPARE(QFileInfo(empty).size(), qint64(0));
+    }
+
+    // Each damaged row is named by the file, the run and the row, in one line; the rows that
+    // are not damaged still load.
+    void damagedRowsAreNamed_data()
+    {
+        QTest::addColumn<QString>("sql");
+        QTest::addColumn<QString>("expected");
+        QTest::newRow("evaluation not JSON")
+            << "UPDATE evaluations SET data = '{' WHERE id = 1"
+            << "s.db: run 1: evaluation 1: damaged data | s.db: evaluation 1: damaged data";
+        QTest::newRow("evaluation field missing")
+            << "UPDATE evaluations SET data = json_remove(data, '$.wkl') WHERE id = 2"
+            << "s.db: run 1: evaluation 2: data.wkl: missing | "
+               "s.db: evaluation 2: data.wkl: missing";
+        QTest::newRow("evaluation field of another type")
+            << "UPDATE evaluations SET data = json_set(data, '$.wkl', 'low') WHERE id = 2"
+            << "s.db: run 1: evaluation 2: data.wkl: wrong type | "
+               "s.db: evaluation 2: data.wkl: wrong type";
+        QTest::newRow("evaluation spec unparsable")
+            << "UPDATE evaluations SET data = json_set(data, '$.spec', 'F(nope) & G(psi_ba_ra)') "
+               "WHERE id = 2"
+            << "s.db: run 1: evaluation 2: data.spec: column 3: unknown predicate 'nope'";
+        QTest::newRow("trace not JSON") << "UPDATE search_traces SET data = '['"
+                                        << "s.db: run 1: search 1: damaged data";
+        QTest::newRow("trace field missing")
+            << "UPDATE search_traces SET data = json_remove(data, '$.start_spec')"
+            << "s.db: run 1: search 1: data.start_spec: missing";
+        QTest::newRow("experiment") << "UPDATE experiments SET json = '{}'"
+                                    << "s.db: run 1: the stored experiment is damaged";
+        QTest::newRow("target spec") << "UPDATE targets SET spec = 'F(psi_x) & G(psi_ba_ra)'"
+                                     << "s.db: run 1: target spec: column 3: unknown predicate";
+        QTest::newRow("landscape") << "UPDATE runs SET landscape = '{'"
+                                   << "s.db: run 1: the stored landscape is damaged";
+        QTest::newRow("breakdown") << "UPDATE breakdowns SET data = '{\"states\": 3}'"
+                                   << "s.db: a stored per-state breakdown is damaged";
+    }
+
+    void damagedRowsAreNamed()
+    {
+        QFETCH(QString, sql);
+        QFETCH(QString, expected);
+        QTemporaryDir dir;
+        QVERIFY(QDir::setCurrent(dir.path())); // so that messages name "s.db"
+        const std::int64_t run = writeOneRun("s.db");
+        QCOMPARE(run, std::int64_t(1));
+        QCOMPARE(loadErrors("s.db", run), QString());
+        rawSql("s.db", sql.toUtf8().constData());
+        const QString errors = loadErrors("s.db", run);
+        QDir::setCurrent(QDir::tempPath());
+        QVERIFY2(errors.startsWith(expected), qPrintable(errors));
+        QVERIFY(!errors.contains('\n'));
+    }
+
+    // A store another connection holds the write lock on: the message says so once the busy
+    // timeout has passed, and the store is usable again when the lock goes.
+    void aLockedStoreSaysSo()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        writeOneRun(file);
+        sqlite3* holder = nullptr;
+        QCOMPARE(sqlite3_open(file.toUtf8().constData(), &holder), SQLITE_OK);
+        QCOMPARE(sqlite3_exec(holder, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+        store::StoreOptions impatient;
+        impatient.busyTimeoutMs = 100;
+        QString message;
+        try {
+            RunStore st(file.toStdString(), impatient);
+            const auto ex = experiment();
+            st.addEvaluation(1, store::evaluationContext(ex), evaluation(kSpecs[2], 0.2), kNames);
+        } catch (const StoreError& e) {
+            message = e.what();
+        }
+        sqlite3_exec(holder, "COMMIT", nullptr, nullptr, nullptr);
+        sqlite3_close(holder);
+        QVERIFY2(message.startsWith(file + ": locked by another process for too long while "),
+                 qPrintable(message));
+        QCOMPARE(loadErrors(file, 1), QString());
+    }
+
+    // A store in a folder that does not exist, and a store file that may not be written.
+    void anUnwritableStoreSaysSo()
+    {
+        QTemporaryDir dir;
+        const QString nowhere = dir.filePath("missing/s.db");
+        const QString e1 = openError(nowhere);
+        QVERIFY2(e1.startsWith(nowhere + ": cannot write ("), qPrintable(e1));
+
+        const QString file = dir.filePath("s.db");
+        writeOneRun(file);
+        const std::string before = fileBytes(file);
+        QVERIFY(
+            QFile::setPermissions(file, QFile::ReadOwner | QFile::ReadGroup | QFile::ReadOther));
+        QVERIFY(QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::ExeOwner |
+                                                      QFile::ReadOther | QFile::ExeOther));
+        // Root may write any file, so as root the open runs in a child as user "nobody".
+        QString e2;
+        if (geteuid() != 0) {
+            e2 = openError(file);
+        } else {
+            int fds[2];
+            QCOMPARE(pipe(fds), 0);
+            const pid_t child = fork();
+            if (child == 0) {
+                close(fds[0]);
+                if (setgid(65534) != 0 || setuid(65534) != 0)
+                    _exit(3);
+                const QByteArray m = openError(file).toUtf8();
+                if (write(fds[1], m.constData(), size_t(m.size())) < 0)
+                    _exit(4);
+                _exit(0);
+            }
+            close(fds[1]);
+            char buf[1024];
+            ssize_t n = 0;
+            QByteArray got;
+            while ((n = read(fds[0], buf, sizeof buf)) > 0)
+                got.append(buf, n);
+            close(fds[0]);
+            int status = 0;
+            waitpid(child, &status, 0);
+            QVERIFY2(WIFEXITED(status) && WEXITSTATUS(status) == 0, "the child could not run");
+            e2 = QString::fromUtf8(got);
+        }
+        QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QVERIFY2(e2.startsWith(file + ": cannot write ("), qPrintable(e2));
+        QVERIFY(fileBytes(file) == before);
+    }
+
+    void aFileThatCannotBeReadIsNamedWhenHashed()
+    {
+        QTemporaryDir dir;
+        try {
+            sha256OfFile(dir.path().toStdString());
+            QFAIL("a folder was hashed");
+        } catch (const InputError& e) {
+            QCOMPARE(QString(e.what()), dir.path() + ": read error");
+        }
+        const QString missing = dir.filePath("none.pt");
+        QVERIFY_THROWS_EXCEPTION(InputError, sha256OfFile(missing.toStdString()));
     }
 };
 

@@ -280,6 +280,75 @@ private slots:
             << QStringList{"evaluate", m_experiment, "--policy", nan, "--spec", kTarget}
             << QStringList{nan + ":", "NaN"};
 
+        ex = experimentJson();
+        ex["target"]["spec"] = "F(psi_zz) & G(psi_ba_ra)";
+        const QString specExp = writeExperiment("target_spec.json", ex);
+        QTest::newRow("target spec")
+            << QStringList{"evaluate", specExp, "--spec", kTarget}
+            << QStringList{specExp + ": target.spec: column 3: unknown predicate 'psi_zz'"};
+
+        ex = experimentJson();
+        ex.erase("target");
+        const QString noTargetExp = writeExperiment("no_target.json", ex);
+        QTest::newRow("no target")
+            << QStringList{"evaluate", noTargetExp, "--spec", kTarget}
+            << QStringList{noTargetExp + ": target: give a policy file (target.policy or "
+                                         "--policy) or a spec (target.spec)"};
+
+        ex = experimentJson();
+        ex["evaluation"] = {{"states", "both-non-trap"}};
+        const QString bothExp = writeExperiment("both.json", ex);
+        const QString uniform = m_dir.filePath("uniform.pt"); // no spec attribute
+        writePolicy(uniform, 5, 5, "torch.zeros([obs.size(0), 5])");
+        QTest::newRow("both-non-trap without a spec")
+            << QStringList{"evaluate", bothExp, "--policy", uniform, "--spec", kTarget}
+            << QStringList{"evaluation.states = both-non-trap needs the target's spec"};
+
+        // 182 x 180 free cells: more than the exact model's 32000. Red territory on the left.
+        QByteArray big;
+        for (int r = 0; r < 182; ++r) {
+            for (int c = 0; c < 180; ++c) {
+                const char* code = c < 90 ? "1" : "0";
+                if (r == 0 && c <= 2)
+                    code = c == 0 ? "7" : (c == 1 ? "4" : "5");
+                else if (r == 181 && c >= 177)
+                    code = c == 179 ? "6" : (c == 178 ? "2" : "3");
+                big += code;
+                big += c + 1 < 180 ? " " : "\n";
+            }
+        }
+        const QString bigMap = m_dir.filePath("big_map.txt");
+        QVERIFY(writeText(bigMap, big));
+        ex = experimentJson();
+        ex["environment"]["map"] = bigMap.toStdString();
+        const QString bigExp = writeExperiment("big.json", ex);
+        QTest::newRow("map too large")
+            << QStringList{"evaluate", bigExp, "--spec", kTarget}
+            << QStringList{bigMap + ": 32760 free cells is too many for the exact model"};
+
+        QTest::newRow("train-target --spec")
+            << QStringList{"train-target", m_experiment,
+                           "--spec",       "F(psi_zz) & G(psi_ba_ra)",
+                           "--out",        m_dir.filePath("t.pt")}
+            << QStringList{"ltlens-cli: --spec: column 3: unknown predicate 'psi_zz'"};
+        QTest::newRow("bench-learners --spec")
+            << QStringList{"bench-learners", m_experiment, "--spec", "F(psi_ba_rf) &"}
+            << QStringList{"ltlens-cli: --spec: column"};
+        const QString unwritable = m_dir.filePath("missing/t.pt");
+        QTest::newRow("train-target --out unwritable")
+            << QStringList{"train-target", m_experiment, "--spec", kTarget, "--out", unwritable}
+            << QStringList{unwritable + ": cannot write the policy file ("};
+        const QString curve = m_dir.filePath("missing/curve.csv");
+        QTest::newRow("train-target --curve unwritable")
+            << QStringList{"train-target", m_experiment,           "--spec",  kTarget,
+                           "--out",        m_dir.filePath("t.pt"), "--curve", curve}
+            << QStringList{curve + ": cannot write the learning curve"};
+        const QString aFile = m_dir.filePath("a_file");
+        QVERIFY(writeText(aFile, "x"));
+        QTest::newRow("--out under a file")
+            << QStringList{"search", m_experiment, "--out", aFile + "/out", "--quiet"}
+            << QStringList{aFile + "/out: cannot create the output folder ("};
+
         QTest::newRow("missing policy")
             << QStringList{"evaluate", m_experiment, "--policy", m_dir.filePath("none.pt"),
                            "--spec",   kTarget}

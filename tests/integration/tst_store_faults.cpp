@@ -176,6 +176,39 @@ private slots:
         QCOMPARE(comparable(readJson(out + "/results.json")), m_reference);
     }
 
+    // Commands other than the searches stop on SIGINT too: PPO training checks the stop between
+    // rollouts, and nothing is written.
+    void trainTargetStopsOnSigint()
+    {
+        const QString policy = m_dir.filePath("stopped.pt");
+        QProcess p;
+        p.start(LTLENS_CLI_PATH, {"train-target", kExperiment, "--learner", "ppo", "--spec",
+                                  "F(psi_ba_rf) & G(!psi_ba_ra)", "--set",
+                                  "learner.ppo.steps=100000000", "--out", policy});
+        QVERIFY(p.waitForStarted());
+        QByteArray out;
+        QElapsedTimer wait;
+        wait.start();
+        while (!out.contains("step ") && p.state() == QProcess::Running &&
+               wait.elapsed() < ltlens::testing::scaledMs(kRunTimeoutMs)) {
+            p.waitForReadyRead(100);
+            out += p.readAllStandardOutput();
+        }
+        QVERIFY2(out.contains("step "), p.readAllStandardError().constData());
+        QElapsedTimer t;
+        t.start();
+        QCOMPARE(::kill(static_cast<pid_t>(p.processId()), SIGINT), 0);
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(10000)));
+        const qint64 ms = t.elapsed();
+        QVERIFY2(ms < ltlens::testing::scaledMs(2000),
+                 qPrintable(QString("stopped after %1 ms").arg(ms)));
+        QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+        QCOMPARE(p.exitCode(), 130);
+        const QString err = QString::fromUtf8(p.readAllStandardError()).trimmed();
+        QCOMPARE(err.split('\n').last(), QString("ltlens-cli: stopped"));
+        QVERIFY(!QFile::exists(policy));
+    }
+
     void twoProcessesShareOneStore()
     {
         const QString store = m_dir.filePath("shared.db");
