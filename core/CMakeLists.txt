@@ -18,12 +18,15 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_simulator.cpp
     env/ctf/observation.cpp
     env/ctf/ctf_scene.cpp
+    env/parking/parking.cpp
+    env/parking/parking_sim.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
     learn/ctf_product.cpp
     learn/rl/gae.cpp
     learn/rl/gaussian_kl.cpp
     learn/rl/ctf_task.cpp
+    learn/rl/parking_task.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp
@@ -46,7 +49,7 @@ add_library(ltlens_core STATIC
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
     ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch SQLite::SQLite3)
+target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch SQLite::SQLite3 box2d::box2d)
 
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
 ltlens_set_warnings(ltlens_core)

@@ -1,0 +1,154 @@
+#include "parking.h"
+
+#include "util/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace ltlens::env::parking {
+
+Spot spot(int k)
+{
+    if (k < 0 || k >= kSpotCount)
+        throw InputError("parking: no spot " + std::to_string(k) + " (0 to " +
+                         std::to_string(kSpotCount - 1) + ")");
+    const int column = k % kSpotsPerSide;
+    const bool above = k < kSpotsPerSide;
+    const double middle = 0.5 * (kSpotInner + kSpotOuter);
+    return {(column - 6) * kSpotWidth - 2.0, above ? middle : -middle,
+            above ? std::numbers::pi / 2 : -std::numbers::pi / 2};
+}
+
+Vehicle bicycleStep(const Vehicle& v, double acceleration, double steering, double dt)
+{
+    // As highway-env: the limit acts through the acceleration. Above it, the acceleration is at
+    // most (limit - speed), which pulls the speed back over the next frames.
+    if (v.speed > kMaxSpeed)
+        acceleration = std::min(acceleration, kMaxSpeed - v.speed);
+    else if (v.speed < -kMaxSpeed)
+        acceleration = std::max(acceleration, -kMaxSpeed - v.speed);
+    const double beta = std::atan(0.5 * std::tan(steering));
+    Vehicle n = v;
+    n.x += v.speed * std::cos(v.heading + beta) * dt;
+    n.y += v.speed * std::sin(v.heading + beta) * dt;
+    n.heading += v.speed * std::sin(beta) / (0.5 * kCarLength) * dt;
+    n.speed += acceleration * dt;
+    return n;
+}
+
+Features featuresOf(const State& s)
+{
+    const Spot g = spot(s.goal);
+    Features f;
+    f.egoGoal = std::hypot(s.ego.x - g.x, s.ego.y - g.y);
+    f.egoOther = std::hypot(s.other.x - s.ego.x, s.other.y - s.ego.y);
+    f.egoWall = std::min({std::abs(s.ego.x + kWallX), std::abs(s.ego.x - kWallX),
+                          std::abs(s.ego.y + kWallY), std::abs(s.ego.y - kWallY)});
+    return f;
+}
+
+const std::vector<std::string>& featureNames()
+{
+    static const std::vector<std::string> names = {"d_ego_goal", "d_ego_other", "d_ego_wall"};
+    return names;
+}
+
+double featureValue(const Features& f, int index)
+{
+    switch (index) {
+    case 0:
+        return f.egoGoal;
+    case 1:
+        return f.egoOther;
+    case 2:
+        return f.egoWall;
+    default:
+        throw InputError("parking: no feature " + std::to_string(index));
+    }
+}
+
+void encodeObservation(const State& s, double automatonState, std::span<float> out)
+{
+    if (out.size() != static_cast<size_t>(kObservationSize))
+        throw InputError("parking: an observation has " + std::to_string(kObservationSize) +
+                         " values, not " + std::to_string(out.size()));
+    const auto vx = [](const Vehicle& v) { return v.speed * std::cos(v.heading); };
+    const auto vy = [](const Vehicle& v) { return v.speed * std::sin(v.heading); };
+    const auto put = [&](int offset, std::array<double, 6> values) {
+        for (int k = 0; k < 6; ++k)
+            out[static_cast<size_t>(offset + k)] = static_cast<float>(values[static_cast<size_t>(k)]);
+    };
+    const Vehicle& e = s.ego;
+    const Vehicle& o = s.other;
+    put(kOtherOffset, {o.x - e.x, o.y - e.y, (vx(o) - vx(e)) / kVelocityScale,
+                       (vy(o) - vy(e)) / kVelocityScale, std::cos(o.heading),
+                       std::sin(o.heading)});
+    put(kEgoOffset, {e.x, e.y, vx(e) / kVelocityScale, vy(e) / kVelocityScale,
+                     std::cos(e.heading), std::sin(e.heading)});
+    const Spot g = spot(s.goal);
+    put(kGoalOffset, {g.x, g.y, 0.0, 0.0, std::cos(g.heading), std::sin(g.heading)});
+    out[kAutomatonOffset] = static_cast<float>(automatonState);
+}
+
+namespace {
+
+// Scene coordinates: x + 36, y + 22, so that the lot with its walls starts at (0, 0). The
+// GUI's y grows downwards, so the lot is drawn mirrored; spots above the lane appear below it.
+constexpr double kOffsetX = kWallX + 0.5 * kWallThickness;
+constexpr double kOffsetY = kWallY + 0.5 * kWallThickness;
+
+void addCar(Scene& scene, const Vehicle& v, const char* role, const char* label)
+{
+    // A car is a rotated rectangle; Scene rects are axis-aligned, so it is drawn as its outline
+    // of four lines plus a circle at its centre that carries the heading and the label.
+    const double c = std::cos(v.heading), s = std::sin(v.heading);
+    const double hl = 0.5 * kCarLength, hw = 0.5 * kCarWidth;
+    const std::array<std::array<double, 2>, 4> corners = {{{hl, hw}, {hl, -hw}, {-hl, -hw}, {-hl, hw}}};
+    for (size_t k = 0; k < 4; ++k) {
+        const auto& a = corners[k];
+        const auto& b = corners[(k + 1) % 4];
+        const double ax = v.x + a[0] * c - a[1] * s, ay = v.y + a[0] * s + a[1] * c;
+        const double bx = v.x + b[0] * c - b[1] * s, by = v.y + b[0] * s + b[1] * c;
+        scene.shapes.push_back({Shape::Kind::Line, role, ax + kOffsetX, ay + kOffsetY, bx - ax,
+                                by - ay, v.heading, {}});
+    }
+    scene.shapes.push_back(
+        {Shape::Kind::Circle, role, v.x + kOffsetX, v.y + kOffsetY, 0.9, 0.0, v.heading, label});
+}
+
+} // namespace
+
+Scene sceneOf(const State& s)
+{
+    Scene scene;
+    scene.width = 2 * kOffsetX;
+    scene.height = 2 * kOffsetY;
+    const double t = kWallThickness;
+    scene.shapes.push_back({Shape::Kind::Rect, "territory-none", 0, 0, scene.width, scene.height, 0, {}});
+    scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, scene.width, t, 0, {}});
+    scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, scene.height - t, scene.width, t, 0, {}});
+    scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, t, scene.height, 0, {}});
+    scene.shapes.push_back({Shape::Kind::Rect, "wall", scene.width - t, 0, t, scene.height, 0, {}});
+    for (int k = 0; k < kSpotCount; ++k) {
+        const Spot p = spot(k);
+        const bool goal = k == s.goal;
+        scene.shapes.push_back({Shape::Kind::Rect, goal ? "goal" : "grid",
+                                p.x - 0.5 * kSpotWidth + kOffsetX,
+                                p.y - 0.5 * (kSpotOuter - kSpotInner) + kOffsetY, kSpotWidth,
+                                kSpotOuter - kSpotInner, p.heading, goal ? "goal" : ""});
+    }
+    addCar(scene, s.other, "agent-red", "other");
+    addCar(scene, s.ego, "agent-blue", "ego");
+    const Features f = featuresOf(s);
+    char caption[160];
+    std::snprintf(caption, sizeof caption,
+                  "step %d, ego (%.1f, %.1f) %.1f m/s; d_ego_goal %.2f, d_ego_other %.2f, "
+                  "d_ego_wall %.2f",
+                  s.t, s.ego.x, s.ego.y, s.ego.speed, f.egoGoal, f.egoOther, f.egoWall);
+    scene.caption = caption;
+    return scene;
+}
+
+} // namespace ltlens::env::parking

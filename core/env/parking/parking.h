@@ -1,0 +1,98 @@
+#pragma once
+
+#include "env/scene.h"
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+// The paper's parking experiment (digest 4(b)): a car parks in one of 28 spots of a walled lot
+// while another car drives along the lane. World coordinates in metres, as highway-env's parking
+// scenario: the lane runs along y = 0, the spots are above (y in [10, 18]) and below
+// (y in [-18, -10]), walls at y = +-21 and x = +-35.
+namespace ltlens::env::parking {
+
+constexpr int kSpotsPerSide = 14;
+constexpr int kSpotCount = 2 * kSpotsPerSide;
+constexpr double kSpotWidth = 4.0;
+constexpr double kSpotInner = 10.0; // |y| where a spot begins
+constexpr double kSpotOuter = 18.0; // |y| where it ends
+constexpr double kWallX = 35.0;     // centre lines of the four 1 m thick walls
+constexpr double kWallY = 21.0;
+constexpr double kWallThickness = 1.0;
+constexpr double kCarLength = 5.0;
+constexpr double kCarWidth = 2.0;
+constexpr double kMaxSpeed = 40.0;        // m/s, either direction
+constexpr double kMaxAcceleration = 5.0;  // m/s^2 at action 1
+constexpr double kMaxSteering = 0.785398163397448309616; // pi / 4 rad at action 1
+constexpr int kSimulationHz = 15;
+constexpr int kPolicyHz = 5;
+constexpr int kFramesPerStep = kSimulationHz / kPolicyHz;
+constexpr int kMaxSteps = 250; // 50 s at 5 Hz
+constexpr double kVelocityScale = 5.0; // observation velocities are divided by this
+constexpr double kOtherSpeed = 5.0;    // the other car's start speed
+constexpr double kOtherMaxAcceleration = 5.0; // its random walk, drawn every frame
+
+// Observation layout (19 floats, as the paper's s in R^19):
+//   [0, 6)   the other car relative to the ego car: dx, dy, dvx / 5, dvy / 5, cos h, sin h
+//            (positions and velocities relative, its heading absolute)
+//   [6, 12)  the ego car: x, y, vx / 5, vy / 5, cos h, sin h
+//   [12, 18) the goal spot: x, y, 0, 0, cos h, sin h
+//   [18]     the automaton state (0 pending; goal and trap end the episode)
+constexpr int kObservationSize = 19;
+constexpr int kOtherOffset = 0;
+constexpr int kEgoOffset = 6;
+constexpr int kGoalOffset = 12;
+constexpr int kAutomatonOffset = 18;
+constexpr int kGoalBlock = 6;
+constexpr int kActionDim = 2; // [acceleration, steering] in [-1, 1]
+
+struct Vehicle {
+    double x = 0.0;
+    double y = 0.0;
+    double heading = 0.0; // radians, 0 along +x, growing towards +y
+    double speed = 0.0;   // m/s along the heading (negative: reversing)
+};
+
+struct Spot {
+    double x = 0.0;
+    double y = 0.0;
+    double heading = 0.0;
+};
+
+struct State {
+    Vehicle ego;
+    Vehicle other;
+    int goal = 0; // spot index, 0 .. kSpotCount - 1
+    int t = 0;    // policy steps taken
+    bool otherCrashed = false; // the other car hit a wall: it brakes to a stop, as in highway-env
+};
+
+// Spot k: k < 14 above the lane (heading +pi/2), k >= 14 below it (heading -pi/2), both from
+// x = -26 to 26 in steps of 4.
+Spot spot(int k);
+
+// One frame of highway-env's kinematic bicycle model: slip angle beta = atan(tan(delta) / 2),
+// position += v [cos(h + beta), sin(h + beta)] dt, heading += v sin(beta) / (L / 2) dt, then
+// speed += a dt, with the acceleration cut so that |speed| stays within kMaxSpeed.
+Vehicle bicycleStep(const Vehicle& v, double acceleration, double steering, double dt);
+
+// Feature values for predicates, by name: d_ego_goal (centre to spot centre), d_ego_other (centre
+// to centre: the reference code mixed absolute and relative positions here), d_ego_wall (ego
+// centre to the nearest wall's centre line, as the reference code measures it).
+struct Features {
+    double egoGoal = 0.0;
+    double egoOther = 0.0;
+    double egoWall = 0.0;
+};
+Features featuresOf(const State& s);
+const std::vector<std::string>& featureNames(); // d_ego_goal, d_ego_other, d_ego_wall
+double featureValue(const Features& f, int index);
+
+void encodeObservation(const State& s, double automatonState, std::span<float> out);
+
+// Drawing of a state for the GUI: walls, spots, the goal, both cars with their headings.
+Scene sceneOf(const State& s);
+
+} // namespace ltlens::env::parking

@@ -1,0 +1,411 @@
+// Parking on Box2D: the bicycle model against its equations, contacts, the observation layout,
+// the reset distribution, determinism, and the product task's rewards and endings.
+#include "env/parking/parking.h"
+#include "env/parking/parking_sim.h"
+#include "learn/rl/parking_task.h"
+#include "logic/parser.h"
+#include "util/errors.h"
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include <QtTest>
+
+using namespace ltlens;
+using namespace ltlens::env::parking;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDt = 1.0 / 15.0;
+
+logic::PredicateSet paperPredicates()
+{
+    return logic::PredicateSet({{"psi_g", "d_ego_goal", 1.0, ""},
+                                {"psi_o", "d_ego_other", 3.0, ""},
+                                {"psi_w", "d_ego_wall", 4.0, ""}});
+}
+
+logic::Explanation paperSpec(const logic::PredicateSet& p)
+{
+    return logic::parseExplanation("F(psi_g) & G(!psi_o & !psi_w)", p);
+}
+
+automaton::RewardConfig dense()
+{
+    automaton::RewardConfig r;
+    r.kind = automaton::RewardConfig::Kind::Dense;
+    return r;
+}
+
+// A state far from everything: the other car parked in a corner, away from the ego car.
+State quietState()
+{
+    State s;
+    s.other = {-28.0, -4.0, 0.0, 0.0};
+    s.goal = 3;
+    return s;
+}
+
+} // namespace
+
+class TestParking : public QObject {
+    Q_OBJECT
+private slots:
+    void spotsFollowTheReferenceLayout()
+    {
+        for (int k = 0; k < kSpotCount; ++k) {
+            const Spot p = spot(k);
+            QCOMPARE(p.x, (k % 14 - 6) * 4.0 - 2.0);
+            QCOMPARE(p.y, k < 14 ? 14.0 : -14.0);
+            QCOMPARE(p.heading, k < 14 ? kPi / 2 : -kPi / 2);
+        }
+        QCOMPARE(spot(0).x, -26.0);
+        QCOMPARE(spot(13).x, 26.0);
+        QVERIFY_THROWS_EXCEPTION(InputError, spot(28));
+        QVERIFY_THROWS_EXCEPTION(InputError, spot(-1));
+    }
+
+    void bicycleModelFollowsItsEquations()
+    {
+        // Straight: only x moves, then the speed grows.
+        const Vehicle straight = bicycleStep({1.0, 2.0, 0.0, 10.0}, 3.0, 0.0, kDt);
+        QCOMPARE(straight.x, 1.0 + 10.0 * kDt);
+        QCOMPARE(straight.y, 2.0);
+        QCOMPARE(straight.heading, 0.0);
+        QCOMPARE(straight.speed, 10.0 + 3.0 * kDt);
+        // Full left steer at heading 0.3: slip angle atan(tan(pi/4) / 2) = atan(0.5).
+        const double beta = std::atan(0.5);
+        const Vehicle turn = bicycleStep({0.0, 0.0, 0.3, 8.0}, -2.0, kPi / 4, kDt);
+        QVERIFY(std::abs(turn.x - 8.0 * std::cos(0.3 + beta) * kDt) < 1e-12);
+        QVERIFY(std::abs(turn.y - 8.0 * std::sin(0.3 + beta) * kDt) < 1e-12);
+        QVERIFY(std::abs(turn.heading - (0.3 + 8.0 * std::sin(beta) / 2.5 * kDt)) < 1e-12);
+        QVERIFY(std::abs(turn.speed - (8.0 - 2.0 * kDt)) < 1e-12);
+        // Reversing with right steer turns the other way.
+        const Vehicle back = bicycleStep({0.0, 0.0, 0.0, -4.0}, 0.0, -kPi / 4, kDt);
+        QVERIFY(back.x < 0.0 && back.heading > 0.0);
+        QVERIFY(std::abs(back.heading - (-4.0 * std::sin(-beta) / 2.5 * kDt)) < 1e-12);
+        // Above the speed limit the acceleration is at most (limit - speed).
+        QVERIFY(std::abs(bicycleStep({0, 0, 0, 45.0}, 5.0, 0.0, kDt).speed - (45.0 - 5.0 * kDt)) <
+                1e-12);
+        QVERIFY(std::abs(bicycleStep({0, 0, 0, -42.0}, -5.0, 0.0, kDt).speed -
+                         (-42.0 + 2.0 * kDt)) < 1e-12);
+        QCOMPARE(bicycleStep({0, 0, 0, 39.0}, 5.0, 0.0, kDt).speed, 39.0 + 5.0 * kDt);
+    }
+
+    void featuresAreTrueDistances()
+    {
+        State s = quietState();
+        s.ego = {10.0, 2.0, 0.0, 0.0};
+        s.other = {13.0, 6.0, kPi, 2.0};
+        s.goal = 0; // (-26, 14)
+        const Features f = featuresOf(s);
+        QCOMPARE(f.egoOther, 5.0); // not |2 ego - other| as the reference code had it
+        QCOMPARE(f.egoGoal, std::hypot(36.0, 12.0));
+        QCOMPARE(f.egoWall, 19.0); // y = 2 is 19 from the wall line at y = 21
+        s.ego = {30.0, -18.0, 0.0, 0.0};
+        QCOMPARE(featuresOf(s).egoWall, 3.0);
+        QCOMPARE(featureNames(), (std::vector<std::string>{"d_ego_goal", "d_ego_other", "d_ego_wall"}));
+    }
+
+    void observationLayout()
+    {
+        State s;
+        s.ego = {2.0, -3.0, kPi / 2, 5.0};   // vy = 5
+        s.other = {-4.0, 1.0, kPi, 10.0};    // vx = -10
+        s.goal = 14;                         // (-26, -14), heading -pi/2
+        std::array<float, kObservationSize> o{};
+        encodeObservation(s, 0, o);
+        const auto near = [&](int i, double v) {
+            if (std::abs(o[static_cast<size_t>(i)] - v) > 1e-6)
+                QFAIL(qPrintable(QString("obs[%1] = %2, expected %3").arg(i).arg(o[size_t(i)]).arg(v)));
+        };
+        near(0, -6.0);                 // other x - ego x
+        near(1, 4.0);                  // other y - ego y
+        near(2, (-10.0 - 0.0) / 5.0);  // relative vx / 5
+        near(3, (0.0 - 5.0) / 5.0);    // relative vy / 5
+        near(4, -1.0);                 // cos of the other's (absolute) heading
+        near(5, 0.0);
+        near(6, 2.0);
+        near(7, -3.0);
+        near(8, 0.0);
+        near(9, 1.0);
+        near(10, 0.0);
+        near(11, 1.0);
+        near(12, -26.0);
+        near(13, -14.0);
+        near(14, 0.0);
+        near(15, 0.0);
+        near(16, 0.0);
+        near(17, -1.0);
+        near(18, 0.0);
+        std::array<float, 18> small{};
+        QVERIFY_THROWS_EXCEPTION(InputError, encodeObservation(s, 0, small));
+    }
+
+    void box2dContactsFindWallsAndTheOtherCar()
+    {
+        ParkingSim sim;
+        State s = quietState();
+        // The inner face of the wall at x = 35 is at 34.5; the car is 5 m long and 2 m wide.
+        s.ego = {31.9, 0.0, 0.0, 0.0};
+        QVERIFY(!sim.contacts(s).egoWall);
+        s.ego = {32.1, 0.0, 0.0, 0.0};
+        QVERIFY(sim.contacts(s).egoWall);
+        s.ego = {33.3, 0.0, kPi / 2, 0.0}; // turned: only 1 m to either side
+        QVERIFY(!sim.contacts(s).egoWall);
+        s.ego = {33.6, 0.0, kPi / 2, 0.0};
+        QVERIFY(sim.contacts(s).egoWall);
+        s.ego = {0.0, -19.4, 0.0, 0.0}; // the bottom wall's inner face is at -20.5
+        QVERIFY(!sim.contacts(s).egoWall);
+        s.ego = {0.0, -19.6, 0.0, 0.0};
+        QVERIFY(sim.contacts(s).egoWall);
+        // Two cars end to end, then side by side.
+        s.ego = {0.0, 0.0, 0.0, 0.0};
+        s.other = {5.1, 0.0, 0.0, 0.0};
+        QVERIFY(!sim.contacts(s).egoOther);
+        s.other = {4.9, 0.0, 0.0, 0.0};
+        QVERIFY(sim.contacts(s).egoOther);
+        s.other = {0.0, 2.1, 0.0, 0.0};
+        QVERIFY(!sim.contacts(s).egoOther);
+        s.other = {0.0, 1.9, kPi, 0.0};
+        QVERIFY(sim.contacts(s).egoOther);
+        // Corner to corner at 45 degrees.
+        s.other = {4.0, 2.5, kPi / 4, 0.0};
+        QVERIFY(sim.contacts(s).egoOther);
+        s.other = {-34.0, 0.0, 0.0, 0.0};
+        QVERIFY(sim.contacts(s).otherWall);
+    }
+
+    void aStepHoldsTheActionForThreeFrames()
+    {
+        ParkingSim sim;
+        std::mt19937_64 rng(3);
+        State s = quietState();
+        s.ego = {0.0, 0.0, 0.4, 2.0};
+        const std::array<float, 2> action = {0.5f, -0.25f};
+        const auto r = sim.step(s, action, rng);
+        Vehicle v = s.ego;
+        for (int k = 0; k < 3; ++k)
+            v = bicycleStep(v, 2.5, -kPi / 16, kDt);
+        QCOMPARE(r.next.ego.x, v.x);
+        QCOMPARE(r.next.ego.y, v.y);
+        QCOMPARE(r.next.ego.heading, v.heading);
+        QCOMPARE(r.next.ego.speed, v.speed);
+        QCOMPARE(r.next.t, 1);
+        QVERIFY(!r.crashed());
+        // Actions beyond [-1, 1] are clipped.
+        std::mt19937_64 rng2(3);
+        const std::array<float, 2> big = {7.0f, -9.0f};
+        const std::array<float, 2> one = {1.0f, -1.0f};
+        std::mt19937_64 rng3(3);
+        QCOMPARE(sim.step(s, big, rng2).next.ego.x, sim.step(s, one, rng3).next.ego.x);
+    }
+
+    void drivingIntoAWallEndsAtTheFrameOfContact()
+    {
+        ParkingSim sim;
+        std::mt19937_64 rng(1);
+        State s = quietState();
+        s.ego = {25.0, 0.0, 0.0, 10.0};
+        const std::array<float, 2> coast = {0.0f, 0.0f};
+        // The front reaches 34.5 when the centre is at 32: after 0.7 s, in frame 11 (step 4).
+        for (int step = 1; step <= 3; ++step) {
+            const auto r = sim.step(s, coast, rng);
+            QVERIFY2(!r.crashed(), qPrintable(QString("step %1").arg(step)));
+            s = r.next;
+        }
+        const auto r = sim.step(s, coast, rng);
+        QVERIFY(r.hitWall && !r.hitOther);
+        QVERIFY(std::abs(r.next.ego.x - (25.0 + 11 * 10.0 * kDt)) < 1e-9); // frame 11 of 12
+    }
+
+    void theOtherCarBrakesAfterHittingAWall()
+    {
+        ParkingSim sim;
+        std::mt19937_64 rng(2);
+        State s = quietState();
+        s.other = {-31.0, 4.0, kPi, 6.0};
+        const std::array<float, 2> stay = {0.0f, 0.0f};
+        bool crashed = false;
+        for (int k = 0; k < 60; ++k) {
+            s = sim.step(s, stay, rng).next;
+            crashed = crashed || s.otherCrashed;
+        }
+        QVERIFY(crashed);
+        QVERIFY(std::abs(s.other.speed) < 0.5);
+    }
+
+    void resetDistribution()
+    {
+        ParkingSim sim;
+        std::mt19937_64 rng(11);
+        const int n = 4000;
+        std::map<int, int> goals;
+        std::map<std::pair<int, int>, int> starts;
+        int lowerHalf = 0;
+        for (int k = 0; k < n; ++k) {
+            const State s = sim.reset(rng);
+            QCOMPARE(s.ego.x, 0.0);
+            QCOMPARE(s.ego.y, 0.0);
+            QCOMPARE(s.ego.speed, 0.0);
+            QVERIFY(s.ego.heading >= 0.0 && s.ego.heading < 2 * kPi);
+            lowerHalf += s.ego.heading < kPi ? 1 : 0;
+            ++goals[s.goal];
+            QCOMPARE(s.other.speed, 5.0);
+            QCOMPARE(s.other.heading, s.other.x < 0 ? 0.0 : kPi);
+            ++starts[{int(s.other.x), int(s.other.y)}];
+            QCOMPARE(s.t, 0);
+            QVERIFY(!s.otherCrashed);
+        }
+        QCOMPARE(int(goals.size()), kSpotCount);
+        for (const auto& [goal, count] : goals) // mean 143, sd about 12
+            QVERIFY2(count > 95 && count < 195, qPrintable(QString("spot %1: %2").arg(goal).arg(count)));
+        QCOMPARE(int(starts.size()), 4);
+        for (const auto& [start, count] : starts) // mean 1000, sd about 27
+            QVERIFY2(count > 890 && count < 1110, qPrintable(QString::number(count)));
+        QVERIFY(std::abs(lowerHalf - n / 2) < 140);
+    }
+
+    void aSeedFixesTheWholeEpisode()
+    {
+        const auto episode = [](std::uint64_t seed) {
+            ParkingSim sim;
+            std::mt19937_64 rng(seed);
+            State s = sim.reset(rng);
+            std::vector<double> trace;
+            const std::array<float, 2> action = {0.3f, 0.6f};
+            for (int k = 0; k < 40; ++k) {
+                const auto r = sim.step(s, action, rng);
+                s = r.next;
+                trace.insert(trace.end(), {s.ego.x, s.ego.y, s.other.x, s.other.speed});
+                if (r.crashed())
+                    break;
+            }
+            return trace;
+        };
+        QCOMPARE(episode(5), episode(5));
+        QVERIFY(episode(5) != episode(6));
+    }
+
+    void theTaskRewardsAndEndsAsTheAutomatonSays()
+    {
+        const auto p = paperPredicates();
+        const learn::ParkingTask task(paperSpec(p), p, dense());
+        QCOMPARE(task.obsDim(), 19);
+        QVERIFY(task.actionSpace().kind == learn::ActionSpace::Kind::Box);
+        QCOMPARE(task.actionSpace().size, 2);
+        QCOMPARE(task.maxEpisodeSteps(), 250);
+        QCOMPARE(task.envName(), std::string("parking"));
+        learn::ParkingEnv env(task);
+        std::mt19937_64 rng(4);
+        std::array<float, 19> obs{};
+        const std::array<float, 2> coast = {0.0f, 0.0f};
+
+        // Pending: the dense reward is beta * min(rho_F, rho_G).
+        State s = quietState();
+        s.ego = {0.0, 0.0, 0.0, 0.0};
+        env.setState(s);
+        auto step = env.step(coast, rng, obs);
+        const auto [rhoF, rhoG] = task.partRobustness(env.state());
+        QCOMPARE(rhoF, 1.0 - featuresOf(env.state()).egoGoal);
+        QVERIFY(!step.terminated && !step.truncated);
+        QVERIFY(std::abs(step.reward - 0.01 * std::min(rhoF, rhoG)) < 1e-12);
+
+        // Rolling into the goal spot: the goal reward min(rho_F, rho_G) and the end.
+        const Spot g = spot(s.goal);
+        s.ego = {g.x, g.y - 0.7, kPi / 2, 2.0}; // 0.4 m on: 0.3 m from the centre
+        env.setState(s);
+        step = env.step(coast, rng, obs);
+        QVERIFY(step.terminated);
+        QCOMPARE(env.automatonState(), automaton::Fspa::kGoal);
+        const auto [f2, g2] = task.partRobustness(env.state());
+        QVERIFY(f2 > 0 && g2 > 0);
+        QVERIFY(std::abs(step.reward - std::min(f2, g2)) < 1e-12);
+        QCOMPARE(obs[18], 1.0f);
+
+        // Close to a wall: the trap, paying rho_G < 0.
+        s.ego = {0.0, 17.5, 0.0, 0.0};
+        s.goal = 0;
+        env.setState(s);
+        step = env.step(coast, rng, obs);
+        QVERIFY(step.terminated);
+        QCOMPARE(env.automatonState(), automaton::Fspa::kTrap);
+        QVERIFY(step.reward < 0.0);
+
+        // A crash ends the episode whatever the formula says.
+        const learn::ParkingTask anyWall(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
+                                         p, dense());
+        learn::ParkingEnv crashEnv(anyWall);
+        s.ego = {31.0, 0.0, 0.0, 10.0};
+        crashEnv.setState(s);
+        step = crashEnv.step(coast, rng, obs);
+        QVERIFY(step.terminated && crashEnv.crashed());
+
+        // The time limit truncates.
+        s = quietState();
+        s.t = 249;
+        env.setState(s);
+        step = env.step(coast, rng, obs);
+        QVERIFY(step.truncated && !step.terminated);
+
+        // An episode from reset runs and stays in the lot.
+        env.reset(rng, obs);
+        QCOMPARE(obs[6], 0.0f);
+        int steps = 0;
+        for (; steps < 250; ++steps) {
+            const std::array<float, 2> a = {0.4f, 0.2f};
+            const auto r = env.step(a, rng, obs);
+            if (r.terminated || r.truncated)
+                break;
+        }
+        QVERIFY(steps < 250);
+        QVERIFY(std::abs(env.state().ego.x) < 35.0 && std::abs(env.state().ego.y) < 21.0);
+    }
+
+    void unknownFeaturesAreNamed()
+    {
+        const logic::PredicateSet p({{"psi_g", "d_ego_goal", 1.0, ""}, {"psi_x", "d_ba_ra", 1.0, ""}});
+        try {
+            learn::ParkingTask task(logic::parseExplanation("F(psi_g) & G(psi_x)", p), p, dense());
+            QFAIL("no error");
+        } catch (const InputError& e) {
+            QCOMPARE(QString(e.what()), QString("predicate 'psi_x': unknown feature 'd_ba_ra' for "
+                                                "parking (known: d_ego_goal, d_ego_other, "
+                                                "d_ego_wall)"));
+        }
+    }
+
+    void theSceneShowsTheLot()
+    {
+        State s = quietState();
+        s.ego = {3.0, -2.0, 1.0, 0.0};
+        const env::Scene scene = sceneOf(s);
+        QCOMPARE(scene.width, 71.0);
+        QCOMPARE(scene.height, 43.0);
+        int walls = 0, spots = 0, goals = 0, egoLines = 0;
+        const env::Shape* ego = nullptr;
+        for (const auto& shape : scene.shapes) {
+            walls += shape.role == "wall";
+            spots += shape.role == "grid" || shape.role == "goal";
+            goals += shape.role == "goal";
+            egoLines += shape.role == "agent-blue" && shape.kind == env::Shape::Kind::Line;
+            if (shape.kind == env::Shape::Kind::Circle && shape.label == "ego")
+                ego = &shape;
+        }
+        QCOMPARE(walls, 4);
+        QCOMPARE(spots, 28);
+        QCOMPARE(goals, 1);
+        QCOMPARE(egoLines, 4);
+        QVERIFY(ego);
+        QCOMPARE(ego->x, 3.0 + 35.5);
+        QCOMPARE(ego->y, -2.0 + 21.5);
+        QCOMPARE(ego->heading, 1.0);
+        QVERIFY(scene.caption.find("d_ego_goal") != std::string::npos);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestParking)
+#include "tst_parking.moc"
