@@ -36,6 +36,8 @@ add_library(ltlens_core STATIC
     search/search_runner.cpp
     search/ctf_setup.cpp
     search/ctf_training.cpp
+    search/parking_evaluator.cpp
+    search/run_setup.cpp
     policy/torchscript_policy.cpp
     policy/ctf_table_policy.cpp
     policy/pickle_guard.cpp

@@ -37,6 +37,11 @@ ltlens_add_qtest(tst_ctf_search SOURCES integration/tst_ctf_search.cpp LIBS ltle
     LABEL integration)
 add_dependencies(tst_ctf_search ltlens-cli)
 
+# Parking: the evaluator on target rollouts, train-target, evaluate and search on small budgets.
+ltlens_add_qtest(tst_parking_search SOURCES integration/tst_parking_search.cpp LIBS ltlens_core
+    torch LABEL integration)
+add_dependencies(tst_parking_search ltlens-cli)
+
 # Scripts policies with Debian's python3-torch and loads them in ltlens.
 ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIBS ltlens_core
     LABEL integration)

@@ -22,7 +22,7 @@ double secondsSince(std::chrono::steady_clock::time_point t)
 }
 
 store::RunResult baseResult(const std::string& command, const Experiment& ex,
-                            const search::CtfSetup& setup, const logic::ExplanationSpace& space,
+                            const search::RunSetup& setup, const logic::ExplanationSpace& space,
                             int threads)
 {
     return store::newRunResult(command, ex, setup.targetSpec, setup.targetDescription, space,
@@ -167,7 +167,7 @@ Command addSearchCommand(CLI::App& app)
                 extra.push_back("evaluation.weighted=false");
             const Experiment ex = loadWithSettings(o->run, extra);
             const auto started = std::chrono::steady_clock::now();
-            const auto setup = search::prepareCtf(ex, policyOverride(o->run), stopToken());
+            const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
             const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
             const int threads = threadCount(o->run);
             exec::WorkerPool pool(threads);
@@ -238,7 +238,7 @@ store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& sto
 {
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
-    const auto setup = search::prepareCtf(ex, policyOverride(options), stopToken());
+    const auto setup = search::prepareRun(ex, policyOverride(options), stopToken());
     const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
     const int threads = threadCount(options);
     exec::WorkerPool pool(threads);
@@ -389,7 +389,7 @@ Command addEvaluateCommand(CLI::App& app)
             if (!logic::isInSpace(e, ex.spaceOptions()) &&
                 !(ex.search.unusedPredicates || e.isValid()))
                 throw InputError("--spec: not a valid explanation (each part needs a predicate)");
-            const auto setup = search::prepareCtf(ex, policyOverride(o->run), stopToken());
+            const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
             search::CandidateEvaluation r;
             bool fromStore = false;
             if (const auto file = storeFile(o->store)) {

@@ -1,9 +1,12 @@
 #include "commands.h"
+#include "exec/seeding.h"
+#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "search/parking_evaluator.h"
 #include "stop_signals.h"
 #include "util/errors.h"
 
@@ -25,6 +28,45 @@ void writeCurve(const std::string& file, const learn::TrainStats& stats)
         out << p.steps << ',' << p.episodes << ',' << p.meanEpisodeReturn << ','
             << p.meanEpisodeLength << ',' << p.policyLoss << ',' << p.valueLoss << ',' << p.entropy
             << ',' << p.extra << '\n';
+}
+
+learn::ProgressCallback printProgress(bool quiet)
+{
+    if (quiet)
+        return {};
+    return [](const learn::TrainProgress& p) {
+        std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes " << p.episodes
+                  << "  mean return " << p.meanEpisodeReturn << "  length " << p.meanEpisodeLength
+                  << "  entropy " << p.entropy << std::endl;
+    };
+}
+
+int trainParkingTarget(const Experiment& ex, const logic::Explanation& spec, const std::string& out,
+                       const std::string& curve, bool quiet,
+                       std::chrono::steady_clock::time_point start)
+{
+    const auto trained = search::trainParkingPolicy(ex, spec, ex.learner, ex.learner.seed,
+                                                    stopToken(), printProgress(quiet));
+    const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
+    trained.network->save(out, canonical);
+    if (!curve.empty())
+        writeCurve(curve, trained.stats);
+    const learn::ParkingTask task(spec, ex.predicates, ex.reward);
+    const auto episodes =
+        search::rollParkingEpisodes(*trained.network, task, ex.evaluation.episodes,
+                                    exec::deriveSeed(ex.learner.seed, "report"));
+    const auto& st = trained.stats;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cout << "trained " << canonical << " with " << ex.learner.type << " (seed "
+              << ex.learner.seed << "): " << st.envSteps << " environment steps, " << st.updates
+              << " updates in " << st.seconds << " s\n"
+              << ex.evaluation.episodes << " episodes with the mean action: mean return "
+              << episodes.meanReturn << ", P(goal) " << episodes.goalProbability << ", P(trap) "
+              << episodes.trapProbability << " (crashes " << episodes.crashProbability
+              << "), mean length " << episodes.meanLength << "\nwrote " << out << " in " << seconds
+              << " s\n";
+    return 0;
 }
 
 } // namespace
@@ -66,6 +108,8 @@ Command addTrainTargetCommand(CLI::App& app)
                 if (!spec.isValid())
                     throw InputError("--spec: each part needs at least one predicate");
                 const auto start = std::chrono::steady_clock::now();
+                if (ex.environment.type == "parking")
+                    return trainParkingTarget(ex, spec, o->out, o->curve, o->run.quiet, start);
                 auto model = std::make_shared<env::ctf::CtfModel>(
                     env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
                 auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);

@@ -1,7 +1,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>
@@ -23,6 +22,7 @@ Command addLandscapeCommand(CLI::App& app);
 Command addTrainTargetCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addBenchLearnersCommand(CLI::App& app);
+Command addBenchEnvCommand(CLI::App& app);
 Command addRunsCommand(CLI::App& app);
 
 // "a,b,c" -> {"a","b","c"}; InputError on an empty name.

@@ -1,10 +1,10 @@
 // ltlens-cli: the headless front end. Exit status 0 on success, 2 on bad input (one line on
 // stderr naming the file, field, line or column), 1 on an internal error.
 #include "commands.h"
-#include "stop_signals.h"
 #include "exec/allocator.h"
 #include "logic/parser.h"
 #include "ltlens/version.h"
+#include "stop_signals.h"
 #include "util/errors.h"
 
 #include <iostream>
@@ -25,6 +25,7 @@ int main(int argc, char** argv)
         ltlens::cli::addSearchCommand(app),        ltlens::cli::addExhaustiveCommand(app),
         ltlens::cli::addLandscapeCommand(app),     ltlens::cli::addBenchCommand(app),
         ltlens::cli::addBenchLearnersCommand(app), ltlens::cli::addRunsCommand(app),
+        ltlens::cli::addBenchEnvCommand(app),
     };
 
     try {

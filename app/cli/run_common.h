@@ -2,6 +2,7 @@
 
 #include "experiment/experiment.h"
 #include "search/ctf_setup.h"
+#include "search/run_setup.h"
 #include "search/search_runner.h"
 
 #include <CLI/CLI.hpp>

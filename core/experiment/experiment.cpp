@@ -380,20 +380,25 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     if (const json* env = top.find("environment")) {
         ObjectReader r(*env, "environment", fileName);
         ex.environment.type = r.string("type", ex.environment.type);
-        if (ex.environment.type != "ctf")
-            r.fail("unknown environment type '" + ex.environment.type + "' (known: ctf)", "type");
-        ex.environment.map = resolvePath(file, r.requiredString("map"));
-        ex.environment.maxSteps = r.smallInteger("max_steps", ex.environment.maxSteps);
-        r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
-        ex.environment.killProbability =
-            r.number("kill_probability", ex.environment.killProbability);
-        r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
-        ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
-        if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "capture" &&
-            ex.environment.redPolicy != "none")
-            r.fail("unknown red policy '" + ex.environment.redPolicy +
-                       "' (known: patrol, capture, none)",
-                   "red_policy");
+        if (ex.environment.type != "ctf" && ex.environment.type != "parking")
+            r.fail("unknown environment type '" + ex.environment.type + "' (known: ctf, parking)",
+                   "type");
+        if (ex.environment.type == "ctf") {
+            ex.environment.map = resolvePath(file, r.requiredString("map"));
+            ex.environment.maxSteps = r.smallInteger("max_steps", ex.environment.maxSteps);
+            r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
+            ex.environment.killProbability =
+                r.number("kill_probability", ex.environment.killProbability);
+            r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
+            ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
+            if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "capture" &&
+                ex.environment.redPolicy != "none")
+                r.fail("unknown red policy '" + ex.environment.redPolicy +
+                           "' (known: patrol, capture, none)",
+                       "red_policy");
+        } else {
+            ex.environment.maxSteps = 250; // fixed: 50 s at 5 Hz
+        }
         r.rejectUnknown();
     } else {
         top.fail("missing required field", "environment");
@@ -492,6 +497,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             r.fail("unknown state set '" + states +
                        "' (known: all, candidate-non-trap, both-non-trap, target-visits)",
                    "states");
+        ex.evaluation.samples = r.smallInteger("samples", ex.evaluation.samples);
+        r.requireRange("samples", ex.evaluation.samples, 1, 1'000'000);
         ex.evaluation.episodes = r.smallInteger("episodes", ex.evaluation.episodes);
         r.requireRange("episodes", ex.evaluation.episodes, 1, 10'000'000);
         ex.evaluation.returnThreshold = r.number("return_threshold", ex.evaluation.returnThreshold);
@@ -612,6 +619,17 @@ std::string relativeTo(const std::filesystem::path& file, const std::filesystem:
     return rel.generic_string();
 }
 
+json environmentJson(const Experiment& e)
+{
+    if (e.environment.type == "parking")
+        return {{"type", "parking"}};
+    return {{"type", e.environment.type},
+            {"map", relativeTo(e.file, e.environment.map)},
+            {"max_steps", e.environment.maxSteps},
+            {"kill_probability", e.environment.killProbability},
+            {"red_policy", e.environment.redPolicy}};
+}
+
 } // namespace
 
 json toJson(const Experiment& e)
@@ -632,12 +650,7 @@ json toJson(const Experiment& e)
         target["learner"] = learnerJson(*e.target.learner);
     return {
         {"name", e.name},
-        {"environment",
-         {{"type", e.environment.type},
-          {"map", relativeTo(e.file, e.environment.map)},
-          {"max_steps", e.environment.maxSteps},
-          {"kill_probability", e.environment.killProbability},
-          {"red_policy", e.environment.redPolicy}}},
+        {"environment", environmentJson(e)},
         {"predicates", preds},
         {"target", target},
         {"learner", learnerJson(e.learner)},
@@ -649,6 +662,7 @@ json toJson(const Experiment& e)
          {{"kl", toString(e.evaluation.kl)},
           {"weighted", e.evaluation.weighted},
           {"states", toString(e.evaluation.states)},
+          {"samples", e.evaluation.samples},
           {"episodes", e.evaluation.episodes},
           {"return_threshold", e.evaluation.returnThreshold},
           {"near_tie_tolerance", e.evaluation.nearTieTolerance}}},

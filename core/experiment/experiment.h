@@ -16,8 +16,8 @@
 namespace ltlens {
 
 struct EnvironmentConfig {
-    std::string type = "ctf";
-    // capture-the-flag
+    std::string type = "ctf"; // ctf | parking
+    // capture-the-flag (parking has no settings: its lot is fixed, docs/environments/parking.md)
     std::filesystem::path map; // resolved against the experiment file's folder
     int maxSteps = 200;
     double killProbability = 0.75; // chance that the agent in its own territory wins a battle
@@ -55,6 +55,7 @@ struct EvaluationConfig {
     bool weighted = true;
     EvaluationStates states = EvaluationStates::All;
     int episodes = 200;             // Monte-Carlo episodes where no exact return exists
+    int samples = 5000;             // |B|: states sampled from target rollouts (continuous)
     double returnThreshold = 0.05;  // R_th: candidates with mean return <= R_th are filtered out
     double nearTieTolerance = 0.01; // relative wKL band reported as near ties of the best
 };

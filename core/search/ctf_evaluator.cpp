@@ -286,7 +286,8 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
         entropy += entropyOfRow(lc, s) / hMax;
     }
     r.evaluatedStates = static_cast<int>(states.size());
-    r.wkl = weightSum > 0.0 ? weighted / weightSum : 0.0;
+    r.wkl = states.empty() ? kNoStatesWkl : (weightSum > 0.0 ? weighted / weightSum : 0.0);
+    r.passedFilter = r.passedFilter && !states.empty();
     r.utility = -r.wkl;
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());
     const auto end = std::chrono::steady_clock::now();

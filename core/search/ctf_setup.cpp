@@ -37,6 +37,11 @@ CtfSetup prepareCtf(const Experiment& experiment,
                     std::stop_token stop)
 {
     const auto start = std::chrono::steady_clock::now();
+    if (experiment.environment.type != "ctf")
+        throw InputError(
+            (experiment.file.empty() ? std::string("<experiment>") : experiment.file.string()) +
+            ": environment.type: this supports capture-the-flag only, not '" +
+            experiment.environment.type + "'");
     CtfSetup setup;
     auto model = std::make_shared<env::ctf::CtfModel>(
         env::ctf::Map::load(experiment.environment.map), ctfRules(experiment.environment));

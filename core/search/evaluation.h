@@ -8,6 +8,11 @@
 
 namespace ltlens::search {
 
+// The wKL given to a candidate that leaves no evaluation state (its phi_G fails on every one):
+// there is nothing to compare, so it is also filtered out. The reference code uses 999 for
+// failed evaluations too; a finite value keeps JSON and the tables readable.
+constexpr double kNoStatesWkl = 999.0;
+
 // The numbers of one evaluated candidate.
 struct CandidateEvaluation {
     logic::Explanation canonical;

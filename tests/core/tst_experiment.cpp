@@ -1,4 +1,5 @@
 #include "experiment/experiment.h"
+#include "logic/space.h"
 #include "util/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -43,6 +44,27 @@ private slots:
         QCOMPARE(e.learner.temperature, 0.003);
         QVERIFY(e.target.policy.has_value());
         QVERIFY(std::filesystem::exists(*e.target.policy));
+    }
+
+    void bundledParkingExperiment()
+    {
+        const Experiment e =
+            loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json");
+        QCOMPARE(e.environment.type, std::string("parking"));
+        QVERIFY(e.environment.map.empty());
+        QCOMPARE(e.predicates.size(), 3);
+        QCOMPARE(e.predicates[1].feature, std::string("d_ego_other"));
+        QCOMPARE(e.predicates[2].threshold, 4.0);
+        QCOMPARE(e.learner.type, std::string("ppo"));
+        QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Dense);
+        QCOMPARE(e.evaluation.samples, 5000);
+        QVERIFY(!e.search.clauses);
+        QCOMPARE(e.search.starts, 8);
+        QCOMPARE(logic::ExplanationSpace(e.spaceOptions(), e.predicates.names()).classCount(), 96);
+        // Round trip: the environment keeps only its type.
+        const auto j = toJson(e);
+        QCOMPARE(j.at("environment"), nlohmann::json({{"type", "parking"}}));
+        QCOMPARE(toJson(parseExperiment(j.dump(), e.file)), j);
     }
 
     void defaults()
@@ -187,7 +209,12 @@ private slots:
                                    "both-non-trap, target-visits)";
         QTest::newRow("env type")
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
-            << "environment.type: unknown environment type 'mars'";
+            << "environment.type: unknown environment type 'mars' (known: ctf, parking)";
+        QTest::newRow("map for parking")
+            << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
+            << "environment.map: unknown field";
+        QTest::newRow("samples range")
+            << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")
             << with(R"x("target": {"policy": "a.pt", "spec": "F(a) & G(b)"})x")
             << "target: give either 'policy' or 'spec'";

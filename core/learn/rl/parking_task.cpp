@@ -10,15 +10,15 @@ namespace ltlens::learn {
 
 namespace ep = env::parking;
 
-ParkingTask::ParkingTask(const logic::Explanation& spec, const logic::PredicateSet& predicates,
-                         automaton::RewardConfig reward)
-    : m_spec(spec)
+ParkingTask::ParkingTask(std::optional<logic::Explanation> spec,
+                         const logic::PredicateSet& predicates, automaton::RewardConfig reward)
+    : m_spec(std::move(spec))
     , m_predicates(predicates)
-    , m_fspa(spec)
     , m_reward(reward)
 {
     if (predicates.size() > 32)
-        throw InputError("parking: at most 32 predicates, not " + std::to_string(predicates.size()));
+        throw InputError("parking: at most 32 predicates, not " +
+                         std::to_string(predicates.size()));
     const auto& names = ep::featureNames();
     for (const auto& p : predicates.all()) {
         const auto it = std::find(names.begin(), names.end(), p.feature);
@@ -43,11 +43,13 @@ void ParkingTask::robustness(const ep::State& s, std::span<double> rho) const
 
 std::pair<double, double> ParkingTask::partRobustness(const ep::State& s) const
 {
+    if (!m_spec)
+        throw InputError("parking: part robustness needs a spec");
     std::array<double, 32> rho{};
     const auto span = std::span<double>(rho.data(), static_cast<size_t>(m_predicates.size()));
     robustness(s, span);
-    return {logic::partRobustness(m_spec, logic::Part::F, span),
-            logic::partRobustness(m_spec, logic::Part::G, span)};
+    return {logic::partRobustness(*m_spec, logic::Part::F, span),
+            logic::partRobustness(*m_spec, logic::Part::G, span)};
 }
 
 std::unique_ptr<RlEnv> ParkingTask::makeEnv() const
@@ -82,11 +84,13 @@ RlEnv::Step ParkingEnv::step(std::span<const float> action, std::mt19937_64& rng
 {
     const auto r = m_sim->step(m_state, action, rng);
     m_state = r.next;
-    const auto [rhoF, rhoG] = m_task.partRobustness(m_state);
-    const int next = automaton::Fspa::stepFromParts(m_q, rhoF, rhoG);
     Step out;
-    out.reward = automaton::transitionReward(m_task.reward(), m_q, next, rhoF, rhoG);
-    m_q = next;
+    if (m_task.hasSpec()) {
+        const auto [rhoF, rhoG] = m_task.partRobustness(m_state);
+        const int next = automaton::Fspa::stepFromParts(m_q, rhoF, rhoG);
+        out.reward = automaton::transitionReward(m_task.reward(), m_q, next, rhoF, rhoG);
+        m_q = next;
+    }
     m_crashed = r.crashed();
     out.terminated = m_crashed || m_q != automaton::Fspa::kPending;
     out.truncated = !out.terminated && m_state.t >= ep::kMaxSteps;

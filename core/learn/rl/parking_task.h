@@ -8,6 +8,7 @@
 #include "rl_task.h"
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace ltlens::env::parking {
@@ -23,8 +24,10 @@ namespace ltlens::learn {
 // rewards (dense by default for parking, digest 2.5). Immutable; shared by every environment.
 class ParkingTask : public RlTask {
 public:
-    // InputError naming the predicate when its feature is not a parking feature.
-    ParkingTask(const logic::Explanation& spec, const logic::PredicateSet& predicates,
+    // InputError naming the predicate when its feature is not a parking feature. Without a spec
+    // (a target trained for something else) the automaton stays pending and pays nothing: only
+    // crashes and the time limit end an episode.
+    ParkingTask(std::optional<logic::Explanation> spec, const logic::PredicateSet& predicates,
                 automaton::RewardConfig reward);
 
     std::string envName() const override { return "parking"; }
@@ -36,18 +39,17 @@ public:
     int maxEpisodeSteps() const override { return env::parking::kMaxSteps; }
     std::unique_ptr<RlEnv> makeEnv() const override;
 
-    const automaton::Fspa& fspa() const { return m_fspa; }
+    bool hasSpec() const { return m_spec.has_value(); }
     // Predicate robustness values of a state, in the predicate set's order.
     void robustness(const env::parking::State& s, std::span<double> rho) const;
-    // rho_F and rho_G of a state.
+    // rho_F and rho_G of a state (InputError without a spec).
     std::pair<double, double> partRobustness(const env::parking::State& s) const;
     const automaton::RewardConfig& reward() const { return m_reward; }
 
 private:
-    logic::Explanation m_spec;
+    std::optional<logic::Explanation> m_spec;
     logic::PredicateSet m_predicates;
     std::vector<int> m_featureOf;
-    automaton::Fspa m_fspa;
     automaton::RewardConfig m_reward;
 };
 

@@ -1,0 +1,82 @@
+#include "run_setup.h"
+
+#include "env/parking/parking.h"
+#include "logic/parser.h"
+#include "parking_evaluator.h"
+#include "policy/policy_file.h"
+#include "util/errors.h"
+
+#include <chrono>
+
+namespace ltlens::search {
+
+namespace {
+
+logic::Explanation parseSpec(const std::string& spec, const Experiment& experiment,
+                             const std::string& where)
+{
+    try {
+        return logic::parseExplanation(spec, experiment.predicates);
+    } catch (const logic::ParseError& e) {
+        throw InputError(where + ": " + e.what());
+    }
+}
+
+RunSetup prepareParking(const Experiment& experiment,
+                        const std::optional<std::filesystem::path>& policyOverride,
+                        std::stop_token stop)
+{
+    const auto start = std::chrono::steady_clock::now();
+    const std::string file = experiment.file.empty() ? "<experiment>" : experiment.file.string();
+    RunSetup setup;
+    std::shared_ptr<const policy::TorchScriptPolicy> target;
+    const auto policyFile = policyOverride ? policyOverride : experiment.target.policy;
+    if (policyFile) {
+        target = std::make_shared<const policy::TorchScriptPolicy>(
+            policy::TorchScriptPolicy::load(*policyFile));
+        setup.targetDescription = "policy " + policyFile->string();
+        // The shape first: a policy of another environment has a spec over other predicates.
+        target->requireShape("parking", env::parking::kObservationSize,
+                             policy::ActionKind::Gaussian, env::parking::kActionDim);
+        if (target->info().spec)
+            setup.targetSpec =
+                parseSpec(*target->info().spec, experiment, policyFile->string() + ": spec");
+    } else if (experiment.target.spec) {
+        setup.targetSpec = parseSpec(*experiment.target.spec, experiment, file + ": target.spec");
+        const LearnerConfig learner = experiment.target.learner.value_or(experiment.learner);
+        auto trained =
+            trainParkingPolicy(experiment, *setup.targetSpec, learner, learner.seed, stop);
+        target = trained.network;
+        setup.targetDescription = "trained for " + *experiment.target.spec + " (" + learner.type +
+                                  ", seed " + std::to_string(learner.seed) + ")";
+    } else {
+        throw InputError(
+            file +
+            ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
+    }
+    setup.evaluator =
+        std::make_shared<const ParkingEvaluator>(experiment, target, setup.targetSpec);
+    setup.setupSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return setup;
+}
+
+} // namespace
+
+RunSetup prepareRun(const Experiment& experiment,
+                    const std::optional<std::filesystem::path>& policyOverride,
+                    std::stop_token stop)
+{
+    if (experiment.environment.type == "parking")
+        return prepareParking(experiment, policyOverride, stop);
+    auto ctf = std::make_shared<const CtfSetup>(prepareCtf(experiment, policyOverride, stop));
+    RunSetup setup;
+    setup.evaluator = ctf->evaluator;
+    setup.targetSpec = ctf->targetSpec;
+    setup.targetDescription = ctf->targetDescription;
+    setup.setupSeconds = ctf->setupSeconds;
+    setup.ctf = std::move(ctf);
+    return setup;
+}
+
+} // namespace ltlens::search

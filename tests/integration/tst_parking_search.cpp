@@ -1,0 +1,185 @@
+// Parking end to end on small budgets: the evaluator on states from target rollouts, and
+// ltlens-cli's train-target, evaluate and search on the bundled parking experiment.
+#include "env/parking/parking.h"
+#include "experiment/experiment.h"
+#include "learn/rl/parking_task.h"
+#include "logic/parser.h"
+#include "policy/policy_file.h"
+#include "search/parking_evaluator.h"
+#include "search/run_setup.h"
+#include "support/run_cli.h"
+#include "util/errors.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include <QFile>
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace ltlens;
+using nlohmann::json;
+
+namespace {
+
+const char* const kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json";
+const char* const kTarget = "F(psi_g) & G(!psi_o & !psi_w)";
+
+// One PPO rollout of 4 x 256 steps per 1024 training steps: a few seconds per candidate.
+const std::vector<std::string> kSmall = {
+    "learner.ppo.steps=4096",    "learner.ppo.envs=4",   "learner.ppo.rollout_steps=256",
+    "learner.ppo.minibatch=512", "learner.ppo.epochs=2", "evaluation.samples=300",
+    "evaluation.episodes=16"};
+
+QStringList smallSettings()
+{
+    QStringList out;
+    for (const auto& s : kSmall)
+        out << "--set" << QString::fromStdString(s);
+    return out;
+}
+
+json readJson(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return json::parse(f.readAll().toStdString(), nullptr, false);
+}
+
+} // namespace
+
+class TestParkingSearch : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() { QVERIFY(m_dir.isValid()); }
+
+    void theEvaluatorComparesOnTargetRollouts()
+    {
+        const Experiment ex = loadExperiment(kExperiment, kSmall);
+        const search::RunSetup setup = search::prepareRun(ex);
+        QVERIFY(setup.targetSpec);
+        QVERIFY(!setup.ctf);
+        const auto& evaluator = dynamic_cast<const search::ParkingEvaluator&>(*setup.evaluator);
+        const auto& sample = evaluator.sample();
+        QCOMPARE(int(sample.states.size()), 300);
+        QCOMPARE(sample.observations.rows(), Eigen::Index(300));
+        for (const auto& s : sample.states) {
+            QVERIFY(s.t < env::parking::kMaxSteps);
+            QVERIFY(std::abs(s.ego.x) < 35.0 && std::abs(s.ego.y) < 21.0);
+        }
+        QCOMPARE(sample.observations.col(18).cwiseAbs().maxCoeff(), 0.0f); // pending states
+
+        const auto spec = logic::parseExplanation(kTarget, ex.predicates);
+        const search::CandidateEvaluation a = evaluator.evaluate(spec);
+        QVERIFY(std::isfinite(a.wkl) && a.wkl >= 0.0);
+        QCOMPARE(a.utility, -a.wkl);
+        QVERIFY(a.evaluatedStates > 0 && a.evaluatedStates <= 300);
+        QCOMPARE(a.learner, std::string("ppo"));
+        QVERIFY(!a.curveSteps.empty());
+        // The same candidate again: the same numbers (seeds come from the candidate).
+        const search::CandidateEvaluation b = evaluator.evaluate(spec);
+        QCOMPARE(b.wkl, a.wkl);
+        QCOMPARE(b.expectedReturn, a.expectedReturn);
+
+        // The breakdown adds up to the wKL; a state-independent log-std gives equal weights.
+        const search::StateBreakdown d = evaluator.breakdown(spec);
+        QCOMPARE(int(d.states.size()), a.evaluatedStates);
+        double wkl = 0.0, weights = 0.0;
+        for (size_t k = 0; k < d.states.size(); ++k) {
+            wkl += d.contribution[k];
+            weights += d.weight[k];
+            QVERIFY(std::abs(d.weight[k] - d.weight[0]) < 1e-12);
+            QCOMPARE(d.targetProbabilities[k].size(), size_t(4)); // mean, log-std per dimension
+        }
+        QVERIFY(std::abs(weights - 1.0) < 1e-9);
+        QVERIFY(std::abs(wkl - a.wkl) < 1e-9 * std::max(1.0, a.wkl));
+
+        // A candidate whose phi_G fails on every sampled state has nothing to compare.
+        const auto never = logic::parseExplanation("F(psi_g) & G(psi_w)", ex.predicates);
+        const auto n = evaluator.evaluate(never);
+        QCOMPARE(n.evaluatedStates, 0);
+        QCOMPARE(n.wkl, search::kNoStatesWkl);
+        QVERIFY(!n.passedFilter);
+    }
+
+    void badParkingSettingsAreNamed()
+    {
+        const auto errorOf = [](const std::vector<std::string>& settings) -> QString {
+            try {
+                search::prepareRun(loadExperiment(kExperiment, settings));
+            } catch (const InputError& e) {
+                return e.what();
+            }
+            return {};
+        };
+        auto settings = kSmall;
+        settings.push_back("evaluation.states=target-visits");
+        QVERIFY(errorOf(settings).startsWith("evaluation.states = target-visits needs an exact"));
+        settings = kSmall;
+        settings.push_back("learner.type=soft-vi");
+        QVERIFY(errorOf(settings).contains("soft-vi needs an enumerable environment"));
+        // A capture-the-flag policy is refused with what differs.
+        const std::filesystem::path ctf =
+            LTLENS_SOURCE_DIR "/resources/policies/ctf_paper_target.pt";
+        try {
+            search::prepareRun(loadExperiment(kExperiment, kSmall), ctf);
+            QFAIL("a capture-the-flag policy was taken for parking");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).endsWith(
+                         "policy is for environment 'ctf', the experiment's is 'parking'"),
+                     e.what());
+        }
+    }
+
+    void trainEvaluateAndSearchFromTheCommandLine()
+    {
+        const QString policy = m_dir.filePath("target.pt");
+        auto r = testing::runCli(QStringList{"train-target", kExperiment, "--spec", kTarget,
+                                             "--seed", "7", "--out", policy, "--quiet"} +
+                                 smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY(r.out.contains("P(goal)"));
+        const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
+        QCOMPARE(loaded.info().env, std::string("parking"));
+        QCOMPARE(loaded.info().obsDim, 19);
+        QVERIFY(loaded.info().actionKind == policy::ActionKind::Gaussian);
+        QVERIFY(loaded.info().spec);
+
+        r = testing::runCli(QStringList{"evaluate", kExperiment, "--policy", policy, "--spec",
+                                        "F(psi_g) & G(!psi_w)", "--json"} +
+                            smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json e = json::parse(r.out.toStdString());
+        QVERIFY(e.at("wkl").is_number());
+        QCOMPARE(e.at("evaluated_states").get<int>() > 0, true);
+
+        const QString out = m_dir.filePath("search");
+        r = testing::runCli(QStringList{"search", kExperiment, "--policy", policy, "--starts", "2",
+                                        "--threads", "2", "--out", out, "--quiet"} +
+                                smallSettings(),
+                            600000);
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json j = readJson(out + "/results.json");
+        QCOMPARE(j.at("space").at("classes").get<int>(), 96);
+        QCOMPARE(int(j.at("searches").size()), 2);
+        const int evaluated = int(j.at("evaluations").size());
+        QVERIFY(evaluated > 2 && evaluated <= 96);
+        for (const auto& ev : j.at("evaluations"))
+            QVERIFY(ev.at("wkl").is_number());
+        // Again: everything comes from the store.
+        r = testing::runCli(QStringList{"search", kExperiment, "--policy", policy, "--starts", "2",
+                                        "--threads", "2", "--out", out} +
+                                smallSettings(),
+                            600000);
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains(QString("computed: 0, from the store: %1").arg(evaluated)),
+                 qPrintable(r.out));
+    }
+
+private:
+    QTemporaryDir m_dir;
+};
+
+QTEST_GUILESS_MAIN(TestParkingSearch)
+#include "tst_parking_search.moc"
