@@ -72,9 +72,89 @@ void DistributionView::setActionNames(const std::vector<std::string>& names)
     m_plot->replot();
 }
 
+void DistributionView::showBars()
+{
+    if (m_curves.empty())
+        return;
+    clearCurves();
+    m_target->setVisible(true);
+    m_candidate->setVisible(true);
+    m_target->addToLegend();
+    m_candidate->addToLegend();
+    m_plot->yAxis->setRange(0, 1.05);
+    m_plot->yAxis->setLabel(tr("probability"));
+    setActionNames(m_actions);
+}
+
+void DistributionView::clearCurves()
+{
+    for (QCPGraph* g : m_curves)
+        m_plot->removeGraph(g);
+    m_curves.clear();
+}
+
+void DistributionView::setGaussians(const std::vector<double>& target,
+                                    const std::vector<double>& candidate,
+                                    const std::vector<std::string>& dimensions,
+                                    const QString& title)
+{
+    clearCurves();
+    m_target->data()->clear();
+    m_candidate->data()->clear();
+    m_target->setVisible(false);
+    m_candidate->setVisible(false);
+    m_target->removeFromLegend();
+    m_candidate->removeFromLegend();
+    const size_t d = dimensions.size();
+    if (target.size() != 2 * d || candidate.size() != 2 * d) {
+        m_plot->replot();
+        return;
+    }
+    // The x range covers both distributions of every dimension to three standard deviations.
+    double lo = -1.0, hi = 1.0, top = 0.0;
+    for (const auto* g : {&target, &candidate})
+        for (size_t k = 0; k < d; ++k) {
+            const double sd = std::exp((*g)[d + k]);
+            lo = std::min(lo, (*g)[k] - 3 * sd);
+            hi = std::max(hi, (*g)[k] + 3 * sd);
+        }
+    const int n = 200;
+    const QColor colours[2] = {QColor(40, 80, 190), QColor(225, 120, 20)};
+    for (size_t k = 0; k < d; ++k) {
+        for (int who = 0; who < 2; ++who) {
+            const auto& g = who == 0 ? target : candidate;
+            const double mean = g[k], sd = std::exp(g[d + k]);
+            QVector<double> xs, ys;
+            for (int i = 0; i <= n; ++i) {
+                const double x = lo + (hi - lo) * i / n;
+                const double z = (x - mean) / sd;
+                xs << x;
+                ys << std::exp(-0.5 * z * z) / (sd * std::sqrt(2 * M_PI));
+                top = std::max(top, ys.back());
+            }
+            QCPGraph* graph = m_plot->addGraph();
+            graph->setData(xs, ys, true);
+            QPen pen(colours[who], 2);
+            pen.setStyle(k == 0 ? Qt::SolidLine : Qt::DashLine);
+            graph->setPen(pen);
+            graph->setName(QString("%1 %2")
+                               .arg(who == 0 ? tr("target") : tr("candidate"))
+                               .arg(QString::fromStdString(dimensions[k])));
+            m_curves.push_back(graph);
+        }
+    }
+    m_plot->xAxis->setTicker(QSharedPointer<QCPAxisTicker>(new QCPAxisTicker));
+    m_plot->xAxis->setRange(lo, hi);
+    m_plot->yAxis->setRange(0, top * 1.08);
+    m_plot->yAxis->setLabel(tr("density (before clipping to [-1, 1])"));
+    m_plot->xAxis->setLabel(title);
+    m_plot->replot();
+}
+
 void DistributionView::setDistributions(const std::vector<double>& target,
                                         const std::vector<double>& candidate, const QString& title)
 {
+    showBars();
     QVector<double> keys, t, c;
     for (size_t k = 0; k < target.size(); ++k) {
         keys << static_cast<double>(k);
@@ -89,6 +169,7 @@ void DistributionView::setDistributions(const std::vector<double>& target,
 
 void DistributionView::clear()
 {
+    showBars();
     m_target->data()->clear();
     m_candidate->data()->clear();
     m_plot->xAxis->setLabel({});
@@ -150,6 +231,10 @@ void StatePlots::setData(const std::vector<double>& weights,
     }
     m_weights->graph(0)->setData(x, y, true);
     m_weights->rescaleAxes();
+    // Equal weights (a Gaussian target with a state-independent log-std) give a flat line; keep
+    // it inside a readable range instead of QCustomPlot's default around it.
+    if (!w.empty() && w.front() - w.back() <= 1e-12 * std::max(1e-300, std::abs(w.front())))
+        m_weights->yAxis->setRange(0.0, 2.0 * w.front() + 1e-300);
     m_weights->replot();
 
     // Histogram of log10 contributions (zeros left out), 40 bins.

@@ -7,10 +7,12 @@
 
 class QCustomPlot;
 class QCPBars;
+class QCPGraph;
 
 namespace ltlens::widgets {
 
-// Target against candidate action probabilities at one state (discrete actions).
+// Target against candidate action distributions at one state: bars of probabilities (discrete
+// actions) or, per action dimension, the two Gaussian densities (continuous actions).
 class DistributionView : public QWidget {
     Q_OBJECT
 public:
@@ -18,8 +20,14 @@ public:
     void setActionNames(const std::vector<std::string>& names);
     void setDistributions(const std::vector<double>& target, const std::vector<double>& candidate,
                           const QString& title);
+    // Gaussian policies: target and candidate are (mean..., log-std...) with one pair per entry
+    // of `dimensions`; each dimension is drawn as two density curves (target solid blue,
+    // candidate orange; the second dimension dashed).
+    void setGaussians(const std::vector<double>& target, const std::vector<double>& candidate,
+                      const std::vector<std::string>& dimensions, const QString& title);
     void clear();
     QCustomPlot* plot() const { return m_plot; }
+    bool showsGaussians() const { return !m_curves.empty(); }
     std::vector<double> targetValues() const;
     std::vector<double> candidateValues() const;
 
@@ -27,7 +35,10 @@ private:
     QCustomPlot* m_plot;
     QCPBars* m_target;
     QCPBars* m_candidate;
+    std::vector<QCPGraph*> m_curves;
     std::vector<std::string> m_actions;
+    void clearCurves();
+    void showBars(); // back from Gaussian curves to probability bars
 };
 
 // Sorted weights and a histogram of KL contributions over every evaluated state.

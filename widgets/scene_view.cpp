@@ -28,6 +28,8 @@ QColor fillFor(const std::string& role, bool dark)
         return QColor(140, 140, 140);
     if (role == "goal")
         return QColor(40, 170, 80);
+    if (role == "spot")
+        return dark ? QColor(88, 88, 88) : QColor(248, 248, 248);
     if (role == "hazard")
         return QColor(150, 60, 200);
     return dark ? QColor(200, 200, 200) : QColor(60, 60, 60);

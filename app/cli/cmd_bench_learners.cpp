@@ -85,6 +85,10 @@ Command addBenchLearnersCommand(CLI::App& app)
     return {
         cmd, [o]() {
             Experiment ex = loadWithSettings(o->run);
+            if (ex.environment.type != "ctf")
+                throw InputError(o->run.experiment +
+                                 ": environment.type: this supports capture-the-flag only, not '" +
+                                 ex.environment.type + "'");
             ex.learner.type = "ppo";
             if (o->paper)
                 ex.learner.ppo = learn::paperCtfPpo();

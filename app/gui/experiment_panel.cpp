@@ -168,13 +168,20 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     clearErrors();
     m_file->setText(
         tr("<b>%1</b><br>%2").arg(QString::fromStdString(experiment.name), path.toHtmlEscaped()));
-    m_environment->setText(
-        tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")
-            .arg(QString::fromStdString(experiment.environment.type),
-                 QFileInfo(QString::fromStdString(experiment.environment.map.string())).fileName())
-            .arg(experiment.environment.maxSteps)
-            .arg(experiment.environment.killProbability)
-            .arg(QString::fromStdString(experiment.environment.redPolicy)));
+    if (experiment.environment.type == "parking")
+        m_environment->setText(tr("Environment: parking (28 spots, one other car, %1 steps at "
+                                  "5 Hz); %2 states sampled from target rollouts")
+                                   .arg(experiment.environment.maxSteps)
+                                   .arg(experiment.evaluation.samples));
+    else
+        m_environment->setText(
+            tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")
+                .arg(QString::fromStdString(experiment.environment.type),
+                     QFileInfo(QString::fromStdString(experiment.environment.map.string()))
+                         .fileName())
+                .arg(experiment.environment.maxSteps)
+                .arg(experiment.environment.killProbability)
+                .arg(QString::fromStdString(experiment.environment.redPolicy)));
     for (auto it = m_errors.begin(); it != m_errors.end();)
         it = it->first.rfind("predicates[", 0) == 0 ? m_errors.erase(it) : std::next(it);
     while (m_predicateForm->rowCount() > 0)

@@ -172,6 +172,10 @@ int main(int argc, char** argv)
     if (parser.isSet(showRun) &&
         !window.showStoredRun(parser.value(showRun).toLongLong(), interactive) && shot)
         return fail(window.lastError());
+    // A selected candidate's breakdown may need a whole RL training; a screenshot waits for it.
+    bool breakdownArrived = false;
+    QObject::connect(window.controller(), &ltlens::gui::SearchController::breakdownReady, &window,
+                     [&breakdownArrived] { breakdownArrived = true; });
     if (parser.isSet(select)) {
         try {
             const auto& ex = window.controller()->experiment();
@@ -195,6 +199,10 @@ int main(int argc, char** argv)
         // Let queued breakdowns and repaints arrive.
         QElapsedTimer t;
         t.start();
+        while (parser.isSet(select) && window.controller()->isReady() && !breakdownArrived &&
+               t.elapsed() < 600000)
+            QApplication::processEvents(QEventLoop::AllEvents, 50);
+        t.restart();
         while (t.elapsed() < 1500)
             QApplication::processEvents(QEventLoop::AllEvents, 50);
         if (!window.grab().save(parser.value(screenshot)))

@@ -2,23 +2,28 @@
 
 #include "distribution_view.h"
 #include "env/ctf/ctf_scene.h"
+#include "env/parking/parking.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
 #include "jobs_model.h"
 #include "jobs_panel.h"
 #include "lattice_view.h"
+#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "results_table_model.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
+#include "search/parking_evaluator.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
 #include "store/results_reader.h"
 #include "util/errors.h"
 
+#include <array>
 #include <fstream>
+#include <span>
 
 #include <QAction>
 #include <QApplication>
@@ -932,19 +937,44 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
     if (!setup)
         return;
     // Captions and robustness are computed for the rows shown, not for all 18k states.
-    auto describe = [setup](int s) {
-        const auto st = setup->model->state(s);
-        const auto& cells = setup->model->map().freeCells();
-        const auto bc = cells[static_cast<size_t>(st.blue)];
-        const auto rc = cells[static_cast<size_t>(st.red)];
-        return QString("b(%1,%2) r(%3,%4)%5")
-            .arg(bc.row)
-            .arg(bc.col)
-            .arg(rc.row)
-            .arg(rc.col)
-            .arg(st.redAlive ? "" : " dead");
-    };
-    auto robustness = [setup](int s, int i) { return setup->product->robustness(s, i); };
+    std::function<QString(int)> describe;
+    std::function<double(int, int)> robustness;
+    if (setup->ctf) {
+        const auto ctf = setup->ctf;
+        describe = [ctf](int s) {
+            const auto st = ctf->model->state(s);
+            const auto& cells = ctf->model->map().freeCells();
+            const auto bc = cells[static_cast<size_t>(st.blue)];
+            const auto rc = cells[static_cast<size_t>(st.red)];
+            return QString("b(%1,%2) r(%3,%4)%5")
+                .arg(bc.row)
+                .arg(bc.col)
+                .arg(rc.row)
+                .arg(rc.col)
+                .arg(st.redAlive ? "" : " dead");
+        };
+        robustness = [ctf](int s, int i) { return ctf->product->robustness(s, i); };
+    } else if (const auto* parking =
+                   dynamic_cast<const search::ParkingEvaluator*>(setup->evaluator.get())) {
+        auto task = std::make_shared<const learn::ParkingTask>(
+            std::nullopt, m_controller->experiment().predicates, m_controller->experiment().reward);
+        describe = [parking](int s) {
+            const auto& st = parking->sample().states[static_cast<size_t>(s)];
+            return QString("ego (%1, %2) %3 m/s")
+                .arg(st.ego.x, 0, 'f', 1)
+                .arg(st.ego.y, 0, 'f', 1)
+                .arg(st.ego.speed, 0, 'f', 1);
+        };
+        robustness = [parking, task](int s, int i) {
+            std::array<double, 32> rho{};
+            task->robustness(
+                parking->sample().states[static_cast<size_t>(s)],
+                std::span<double>(rho.data(), static_cast<size_t>(task->predicateCount())));
+            return rho[static_cast<size_t>(i)];
+        };
+    } else {
+        return;
+    }
     m_states->setBreakdown(b, describe, robustness, m_controller->experiment().predicates.names());
     m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
     m_statesTable->resizeColumnsToContents();
@@ -960,10 +990,21 @@ void MainWindow::showStateRow(int row)
     if (!b || !setup || row < 0 || row >= static_cast<int>(b->states.size()))
         return;
     const auto r = static_cast<size_t>(row);
-    m_distribution->setDistributions(
-        b->targetProbabilities[r], b->candidateProbabilities[r],
-        tr("weight %1, KL %2").arg(b->weight[r], 0, 'e', 2).arg(b->kl[r], 0, 'e', 2));
-    m_scene->setScene(env::ctf::sceneOf(*setup->model, setup->model->state(b->states[r])));
+    const QString caption =
+        tr("weight %1, KL %2").arg(b->weight[r], 0, 'e', 2).arg(b->kl[r], 0, 'e', 2);
+    if (setup->ctf) {
+        m_distribution->setDistributions(b->targetProbabilities[r], b->candidateProbabilities[r],
+                                         caption);
+        m_scene->setScene(
+            env::ctf::sceneOf(*setup->ctf->model, setup->ctf->model->state(b->states[r])));
+    } else if (const auto* parking =
+                   dynamic_cast<const search::ParkingEvaluator*>(setup->evaluator.get())) {
+        // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
+        m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
+                                     {"acceleration", "steering"}, caption);
+        m_scene->setScene(
+            env::parking::sceneOf(parking->sample().states[static_cast<size_t>(b->states[r])]));
+    }
 }
 
 void MainWindow::updateStatus()

@@ -15,7 +15,7 @@ namespace ltlens::gui {
 // Waits while the window has paused the run; the wait ends on cancel too.
 class SearchController::PausableEvaluator : public search::Evaluator {
 public:
-    PausableEvaluator(std::shared_ptr<const search::CtfSetup> setup, std::atomic<bool>& paused)
+    PausableEvaluator(std::shared_ptr<const search::RunSetup> setup, std::atomic<bool>& paused)
         : m_setup(std::move(setup))
         , m_paused(paused)
     {}
@@ -39,7 +39,7 @@ public:
     }
 
 private:
-    std::shared_ptr<const search::CtfSetup> m_setup;
+    std::shared_ptr<const search::RunSetup> m_setup;
     std::atomic<bool>& m_paused;
 };
 
@@ -80,13 +80,14 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
         m_loader.join();
     const std::string file = path.toStdString();
     const std::string policy = policyOverride.toStdString();
-    m_loader = std::jthread([this, file, policy, overrides, path](std::stop_token) {
+    m_loader = std::jthread([this, file, policy, overrides, path](std::stop_token loaderStop) {
         try {
             Experiment ex = ltlens::loadExperiment(file, overrides);
             std::optional<std::filesystem::path> p;
             if (!policy.empty())
                 p = policy;
-            auto setup = std::make_shared<const search::CtfSetup>(search::prepareCtf(ex, p));
+            auto setup =
+                std::make_shared<const search::RunSetup>(search::prepareRun(ex, p, loaderStop));
             const auto context = store::evaluationContext(ex, p);
             auto space = std::make_shared<const logic::ExplanationSpace>(ex.spaceOptions(),
                                                                          ex.predicates.names());

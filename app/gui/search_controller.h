@@ -2,7 +2,7 @@
 
 #include "experiment/experiment.h"
 #include "logic/space.h"
-#include "search/ctf_setup.h"
+#include "search/run_setup.h"
 #include "search/search_runner.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
@@ -42,7 +42,7 @@ public:
     const Experiment& experiment() const { return m_experiment; }
     QString experimentPath() const { return m_path; }
     std::shared_ptr<const logic::ExplanationSpace> space() const { return m_space; }
-    std::shared_ptr<const search::CtfSetup> setup() const { return m_setup; }
+    std::shared_ptr<const search::RunSetup> setup() const { return m_setup; }
     int threads() const { return m_threads; }
 
     void startSearch(int starts, std::uint64_t seed);
@@ -105,7 +105,7 @@ private:
     Experiment m_experiment;
     QString m_path;
     std::shared_ptr<const logic::ExplanationSpace> m_space;
-    std::shared_ptr<const search::CtfSetup> m_setup;
+    std::shared_ptr<const search::RunSetup> m_setup;
     std::unique_ptr<PausableEvaluator> m_pausable;
     std::unique_ptr<exec::WorkerPool> m_pool;
     std::shared_ptr<search::EvaluationCache> m_cache;

@@ -497,6 +497,12 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             r.fail("unknown state set '" + states +
                        "' (known: all, candidate-non-trap, both-non-trap, target-visits)",
                    "states");
+        const std::string continuous =
+            r.string("continuous_kl", ex.evaluation.clippedKl ? "clipped" : "pre-clip");
+        if (continuous != "clipped" && continuous != "pre-clip")
+            r.fail("unknown continuous KL '" + continuous + "' (known: clipped, pre-clip)",
+                   "continuous_kl");
+        ex.evaluation.clippedKl = continuous == "clipped";
         ex.evaluation.samples = r.smallInteger("samples", ex.evaluation.samples);
         r.requireRange("samples", ex.evaluation.samples, 1, 1'000'000);
         ex.evaluation.episodes = r.smallInteger("episodes", ex.evaluation.episodes);
@@ -663,6 +669,7 @@ json toJson(const Experiment& e)
           {"weighted", e.evaluation.weighted},
           {"states", toString(e.evaluation.states)},
           {"samples", e.evaluation.samples},
+          {"continuous_kl", e.evaluation.clippedKl ? "clipped" : "pre-clip"},
           {"episodes", e.evaluation.episodes},
           {"return_threshold", e.evaluation.returnThreshold},
           {"near_tie_tolerance", e.evaluation.nearTieTolerance}}},

@@ -54,8 +54,11 @@ struct EvaluationConfig {
     KlDirection kl = KlDirection::CandidateTarget;
     bool weighted = true;
     EvaluationStates states = EvaluationStates::All;
-    int episodes = 200;             // Monte-Carlo episodes where no exact return exists
-    int samples = 5000;             // |B|: states sampled from target rollouts (continuous)
+    int episodes = 200; // Monte-Carlo episodes where no exact return exists
+    int samples = 5000; // |B|: states sampled from target rollouts (continuous)
+    // Continuous actions: compare the clipped actions the environment executes (true), or the
+    // Gaussians before clipping (false, as the reference code).
+    bool clippedKl = true;
     double returnThreshold = 0.05;  // R_th: candidates with mean return <= R_th are filtered out
     double nearTieTolerance = 0.01; // relative wKL band reported as near ties of the best
 };

@@ -258,14 +258,20 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
 
     const auto klStart = std::chrono::steady_clock::now();
     const bool reverse = m_experiment.evaluation.kl == KlDirection::TargetCandidate;
+    // A tanh-squashing target (SAC) executes tanh(x), never a clipped x: there the pre-squash KL
+    // is the exact one (tanh is a bijection), for squashing candidates.
+    const bool clipped = m_experiment.evaluation.clippedKl && !m_targetPolicy->info().squash;
     std::vector<double> bufA, bufB, bufC, bufD;
     double weightSum = 0.0, entropy = 0.0;
     for (int s : out.states) {
         const auto tm = rowOf(m_target.mean, s, bufA), ts = rowOf(m_target.logStd, s, bufB);
         const auto cm = rowOf(out.candidate.mean, s, bufC),
                    cs = rowOf(out.candidate.logStd, s, bufD);
-        out.kl.push_back(reverse ? learn::gaussianKlPerDimension(tm, ts, cm, cs)
-                                 : learn::gaussianKlPerDimension(cm, cs, tm, ts));
+        const auto kl = [clipped](auto mp, auto sp, auto mq, auto sq) {
+            return clipped ? learn::clippedGaussianKlPerDimension(mp, sp, mq, sq)
+                           : learn::gaussianKlPerDimension(mp, sp, mq, sq);
+        };
+        out.kl.push_back(reverse ? kl(tm, ts, cm, cs) : kl(cm, cs, tm, ts));
         const double w =
             m_experiment.evaluation.weighted
                 ? std::max(0.0, 1.0 - m_targetEntropy[static_cast<size_t>(s)] / kMaxEntropy)

@@ -213,6 +213,9 @@ private slots:
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";
+        QTest::newRow("continuous kl") << with(R"("evaluation": {"continuous_kl": "tanh"})")
+                                       << "evaluation.continuous_kl: unknown continuous KL 'tanh' "
+                                          "(known: clipped, pre-clip)";
         QTest::newRow("samples range")
             << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")

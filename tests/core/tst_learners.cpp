@@ -145,6 +145,68 @@ private slots:
         QVERIFY2(std::abs(integral - 1.0) < 1e-3, qPrintable(QString::number(integral)));
     }
 
+    // The KL of clipped Gaussians against a numerical integral (two atoms plus the interior),
+    // its limits inside the bounds and for saturated actions.
+    void clippedGaussianKlMatchesIntegral()
+    {
+        using V = std::vector<double>;
+        auto pdf = [](double x, double m, double sd) {
+            return std::exp(-0.5 * (x - m) * (x - m) / (sd * sd)) / (sd * std::sqrt(2 * M_PI));
+        };
+        auto cdf = [](double x, double m, double sd) {
+            return 0.5 * std::erfc(-(x - m) / (sd * std::sqrt(2.0)));
+        };
+        auto upper = [](double x, double m, double sd) {
+            return 0.5 * std::erfc((x - m) / (sd * std::sqrt(2.0)));
+        };
+        auto numeric = [&](double mp, double sp, double mq, double sq) {
+            const double lowP = cdf(-1, mp, sp), lowQ = cdf(-1, mq, sq);
+            const double highP = upper(1, mp, sp), highQ = upper(1, mq, sq);
+            double kl = 0.0;
+            if (lowP > 0)
+                kl += lowP * std::log(lowP / lowQ);
+            if (highP > 0)
+                kl += highP * std::log(highP / highQ);
+            const int n = 200000;
+            const double h = 2.0 / n;
+            for (int i = 0; i < n; ++i) {
+                const double x = -1.0 + (i + 0.5) * h;
+                const double p = pdf(x, mp, sp);
+                kl += p * std::log(p / pdf(x, mq, sq)) * h;
+            }
+            return kl;
+        };
+        const double cases[][4] = {{0.4, 0.7, -0.2, 1.3},
+                                   {1.5, 0.5, 0.3, 0.8},
+                                   {-0.9, 0.2, -1.2, 0.4},
+                                   {0.0, 2.0, 0.5, 1.0}};
+        for (const auto& c : cases) {
+            const double closed = clippedGaussianKlPerDimension(V{c[0]}, V{std::log(c[1])}, V{c[2]},
+                                                                V{std::log(c[3])});
+            const double integral = numeric(c[0], c[1], c[2], c[3]);
+            QVERIFY2(std::abs(closed - integral) < 1e-6 * std::max(1.0, integral),
+                     qPrintable(QString("%1 vs %2").arg(closed).arg(integral)));
+        }
+        // Far inside the bounds: the plain Gaussian KL.
+        const double inside =
+            clippedGaussianKlPerDimension(V{0.05}, V{std::log(0.05)}, V{-0.02}, V{std::log(0.07)});
+        const double plain =
+            gaussianKlPerDimension(V{0.05}, V{std::log(0.05)}, V{-0.02}, V{std::log(0.07)});
+        QVERIFY(std::abs(inside - plain) < 1e-9 * plain);
+        // Both saturated at +1: the executed actions agree, though the Gaussians do not.
+        const double saturated =
+            clippedGaussianKlPerDimension(V{3.0}, V{std::log(0.1)}, V{6.0}, V{std::log(0.5)});
+        QVERIFY(saturated < 1e-12);
+        QVERIFY(gaussianKlPerDimension(V{3.0}, V{std::log(0.1)}, V{6.0}, V{std::log(0.5)}) > 10.0);
+        // Identical: 0; one saturated and one not: large but finite.
+        QCOMPARE(clippedGaussianKlPerDimension(V{0.3}, V{-1.0}, V{0.3}, V{-1.0}), 0.0);
+        const double apart =
+            clippedGaussianKlPerDimension(V{-4.0}, V{std::log(0.1)}, V{4.0}, V{std::log(0.1)});
+        QVERIFY(std::isfinite(apart) && apart > 100.0);
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, clippedGaussianKlPerDimension(
+                                                            V{0.0}, V{0.0}, V{0.0}, V{0.0}, 1, 1));
+    }
+
     void gaussianKlMatchesIntegralAndIdentities()
     {
         using V = std::vector<double>;

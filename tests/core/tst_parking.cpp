@@ -107,26 +107,28 @@ private slots:
         QCOMPARE(f.egoWall, 19.0); // y = 2 is 19 from the wall line at y = 21
         s.ego = {30.0, -18.0, 0.0, 0.0};
         QCOMPARE(featuresOf(s).egoWall, 3.0);
-        QCOMPARE(featureNames(), (std::vector<std::string>{"d_ego_goal", "d_ego_other", "d_ego_wall"}));
+        QCOMPARE(featureNames(),
+                 (std::vector<std::string>{"d_ego_goal", "d_ego_other", "d_ego_wall"}));
     }
 
     void observationLayout()
     {
         State s;
-        s.ego = {2.0, -3.0, kPi / 2, 5.0};   // vy = 5
-        s.other = {-4.0, 1.0, kPi, 10.0};    // vx = -10
-        s.goal = 14;                         // (-26, -14), heading -pi/2
+        s.ego = {2.0, -3.0, kPi / 2, 5.0}; // vy = 5
+        s.other = {-4.0, 1.0, kPi, 10.0};  // vx = -10
+        s.goal = 14;                       // (-26, -14), heading -pi/2
         std::array<float, kObservationSize> o{};
         encodeObservation(s, 0, o);
         const auto near = [&](int i, double v) {
             if (std::abs(o[static_cast<size_t>(i)] - v) > 1e-6)
-                QFAIL(qPrintable(QString("obs[%1] = %2, expected %3").arg(i).arg(o[size_t(i)]).arg(v)));
+                QFAIL(qPrintable(
+                    QString("obs[%1] = %2, expected %3").arg(i).arg(o[size_t(i)]).arg(v)));
         };
-        near(0, -6.0);                 // other x - ego x
-        near(1, 4.0);                  // other y - ego y
-        near(2, (-10.0 - 0.0) / 5.0);  // relative vx / 5
-        near(3, (0.0 - 5.0) / 5.0);    // relative vy / 5
-        near(4, -1.0);                 // cos of the other's (absolute) heading
+        near(0, -6.0);                // other x - ego x
+        near(1, 4.0);                 // other y - ego y
+        near(2, (-10.0 - 0.0) / 5.0); // relative vx / 5
+        near(3, (0.0 - 5.0) / 5.0);   // relative vy / 5
+        near(4, -1.0);                // cos of the other's (absolute) heading
         near(5, 0.0);
         near(6, 2.0);
         near(7, -3.0);
@@ -262,7 +264,8 @@ private slots:
         }
         QCOMPARE(int(goals.size()), kSpotCount);
         for (const auto& [goal, count] : goals) // mean 143, sd about 12
-            QVERIFY2(count > 95 && count < 195, qPrintable(QString("spot %1: %2").arg(goal).arg(count)));
+            QVERIFY2(count > 95 && count < 195,
+                     qPrintable(QString("spot %1: %2").arg(goal).arg(count)));
         QCOMPARE(int(starts.size()), 4);
         for (const auto& [start, count] : starts) // mean 1000, sd about 27
             QVERIFY2(count > 890 && count < 1110, qPrintable(QString::number(count)));
@@ -367,7 +370,8 @@ private slots:
 
     void unknownFeaturesAreNamed()
     {
-        const logic::PredicateSet p({{"psi_g", "d_ego_goal", 1.0, ""}, {"psi_x", "d_ba_ra", 1.0, ""}});
+        const logic::PredicateSet p(
+            {{"psi_g", "d_ego_goal", 1.0, ""}, {"psi_x", "d_ba_ra", 1.0, ""}});
         try {
             learn::ParkingTask task(logic::parseExplanation("F(psi_g) & G(psi_x)", p), p, dense());
             QFAIL("no error");
@@ -389,7 +393,7 @@ private slots:
         const env::Shape* ego = nullptr;
         for (const auto& shape : scene.shapes) {
             walls += shape.role == "wall";
-            spots += shape.role == "grid" || shape.role == "goal";
+            spots += shape.role == "spot" || shape.role == "goal";
             goals += shape.role == "goal";
             egoLines += shape.role == "agent-blue" && shape.kind == env::Shape::Kind::Line;
             if (shape.kind == env::Shape::Kind::Circle && shape.label == "ego")

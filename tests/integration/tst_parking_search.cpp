@@ -119,6 +119,14 @@ private slots:
         settings = kSmall;
         settings.push_back("learner.type=soft-vi");
         QVERIFY(errorOf(settings).contains("soft-vi needs an enumerable environment"));
+        // Commands for capture-the-flag only say so.
+        const auto bench = testing::runCli({"bench", kExperiment});
+        QCOMPARE(bench.code, 2);
+        QVERIFY2(bench.err.trimmed() ==
+                     QString("ltlens-cli: %1: environment.type: this supports capture-the-flag "
+                             "only, not 'parking'")
+                         .arg(kExperiment),
+                 qPrintable(bench.err));
         // A capture-the-flag policy is refused with what differs.
         const std::filesystem::path ctf =
             LTLENS_SOURCE_DIR "/resources/policies/ctf_paper_target.pt";

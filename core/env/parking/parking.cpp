@@ -78,15 +78,15 @@ void encodeObservation(const State& s, double automatonState, std::span<float> o
     const auto vy = [](const Vehicle& v) { return v.speed * std::sin(v.heading); };
     const auto put = [&](int offset, std::array<double, 6> values) {
         for (int k = 0; k < 6; ++k)
-            out[static_cast<size_t>(offset + k)] = static_cast<float>(values[static_cast<size_t>(k)]);
+            out[static_cast<size_t>(offset + k)] =
+                static_cast<float>(values[static_cast<size_t>(k)]);
     };
     const Vehicle& e = s.ego;
     const Vehicle& o = s.other;
     put(kOtherOffset, {o.x - e.x, o.y - e.y, (vx(o) - vx(e)) / kVelocityScale,
-                       (vy(o) - vy(e)) / kVelocityScale, std::cos(o.heading),
-                       std::sin(o.heading)});
-    put(kEgoOffset, {e.x, e.y, vx(e) / kVelocityScale, vy(e) / kVelocityScale,
-                     std::cos(e.heading), std::sin(e.heading)});
+                       (vy(o) - vy(e)) / kVelocityScale, std::cos(o.heading), std::sin(o.heading)});
+    put(kEgoOffset, {e.x, e.y, vx(e) / kVelocityScale, vy(e) / kVelocityScale, std::cos(e.heading),
+                     std::sin(e.heading)});
     const Spot g = spot(s.goal);
     put(kGoalOffset, {g.x, g.y, 0.0, 0.0, std::cos(g.heading), std::sin(g.heading)});
     out[kAutomatonOffset] = static_cast<float>(automatonState);
@@ -105,14 +105,21 @@ void addCar(Scene& scene, const Vehicle& v, const char* role, const char* label)
     // of four lines plus a circle at its centre that carries the heading and the label.
     const double c = std::cos(v.heading), s = std::sin(v.heading);
     const double hl = 0.5 * kCarLength, hw = 0.5 * kCarWidth;
-    const std::array<std::array<double, 2>, 4> corners = {{{hl, hw}, {hl, -hw}, {-hl, -hw}, {-hl, hw}}};
+    const std::array<std::array<double, 2>, 4> corners = {
+        {{hl, hw}, {hl, -hw}, {-hl, -hw}, {-hl, hw}}};
     for (size_t k = 0; k < 4; ++k) {
         const auto& a = corners[k];
         const auto& b = corners[(k + 1) % 4];
         const double ax = v.x + a[0] * c - a[1] * s, ay = v.y + a[0] * s + a[1] * c;
         const double bx = v.x + b[0] * c - b[1] * s, by = v.y + b[0] * s + b[1] * c;
-        scene.shapes.push_back({Shape::Kind::Line, role, ax + kOffsetX, ay + kOffsetY, bx - ax,
-                                by - ay, v.heading, {}});
+        scene.shapes.push_back({Shape::Kind::Line,
+                                role,
+                                ax + kOffsetX,
+                                ay + kOffsetY,
+                                bx - ax,
+                                by - ay,
+                                v.heading,
+                                {}});
     }
     scene.shapes.push_back(
         {Shape::Kind::Circle, role, v.x + kOffsetX, v.y + kOffsetY, 0.9, 0.0, v.heading, label});
@@ -126,7 +133,8 @@ Scene sceneOf(const State& s)
     scene.width = 2 * kOffsetX;
     scene.height = 2 * kOffsetY;
     const double t = kWallThickness;
-    scene.shapes.push_back({Shape::Kind::Rect, "territory-none", 0, 0, scene.width, scene.height, 0, {}});
+    scene.shapes.push_back(
+        {Shape::Kind::Rect, "territory-none", 0, 0, scene.width, scene.height, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, scene.width, t, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, scene.height - t, scene.width, t, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, t, scene.height, 0, {}});
@@ -134,7 +142,7 @@ Scene sceneOf(const State& s)
     for (int k = 0; k < kSpotCount; ++k) {
         const Spot p = spot(k);
         const bool goal = k == s.goal;
-        scene.shapes.push_back({Shape::Kind::Rect, goal ? "goal" : "grid",
+        scene.shapes.push_back({Shape::Kind::Rect, goal ? "goal" : "spot",
                                 p.x - 0.5 * kSpotWidth + kOffsetX,
                                 p.y - 0.5 * (kSpotOuter - kSpotInner) + kOffsetY, kSpotWidth,
                                 kSpotOuter - kSpotInner, p.heading, goal ? "goal" : ""});

@@ -40,6 +40,7 @@ public:
     std::unique_ptr<RlEnv> makeEnv() const override;
 
     bool hasSpec() const { return m_spec.has_value(); }
+    int predicateCount() const { return m_predicates.size(); }
     // Predicate robustness values of a state, in the predicate set's order.
     void robustness(const env::parking::State& s, std::span<double> rho) const;
     // rho_F and rho_G of a state (InputError without a spec).
