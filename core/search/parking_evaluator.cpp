@@ -227,6 +227,14 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = m_experiment.learner.type;
     out.states = evaluationStates(r.canonical);
+    if (out.states.empty()) {
+        // Nothing to compare: not worth a training (about a minute). No return is measured.
+        r.wkl = kNoStatesWkl;
+        r.utility = -r.wkl;
+        r.passedFilter = false;
+        r.seconds = secondsSince(start);
+        return out;
+    }
 
     // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept.
     const LearnerConfig& lc = m_experiment.learner;
@@ -291,10 +299,8 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
         r.wkl += out.weight[k] * out.kl[k];
     }
     r.evaluatedStates = static_cast<int>(out.states.size());
-    if (out.states.empty())
-        r.wkl = kNoStatesWkl;
     r.utility = -r.wkl;
-    r.entropy = out.states.empty() ? 0.0 : entropy / static_cast<double>(out.states.size());
+    r.entropy = entropy / static_cast<double>(out.states.size());
     r.klSeconds = secondsSince(klStart);
 
     const auto returnStart = std::chrono::steady_clock::now();
@@ -307,8 +313,7 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
     r.goalProbability = episodes.goalProbability;
     r.trapProbability = episodes.trapProbability;
     r.meanLength = episodes.meanLength;
-    r.passedFilter =
-        !out.states.empty() && r.expectedReturn > m_experiment.evaluation.returnThreshold;
+    r.passedFilter = r.expectedReturn > m_experiment.evaluation.returnThreshold;
     r.returnSeconds = secondsSince(returnStart);
     r.seconds = secondsSince(start);
     return out;

@@ -11,12 +11,15 @@
 #include "logic/printers.h"
 #include "main_window.h"
 #include "results_table_model.h"
+#include "scene_view.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
 #include "support/test_timing.h"
+
+#include <nlohmann/json.hpp>
 
 #include <QComboBox>
 #include <QDockWidget>
@@ -388,6 +391,44 @@ private slots:
         QVERIFY(!w.controller()->runStore());
         QVERIFY(w.windowTitle().contains("ctf-paper"));
         QCOMPARE(QFileInfo(bad.fileName()).size(), qint64(4096));
+    }
+
+    // A parking experiment (small budgets): the states table lists sampled states, the
+    // distribution view draws Gaussians and the scene the lot.
+    void showsParkingStatesAndGaussians()
+    {
+        QTemporaryDir dir;
+        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json");
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        auto j = nlohmann::json::parse(in.readAll().toStdString());
+        j["learner"]["ppo"]["steps"] = 2048;
+        j["learner"]["ppo"]["envs"] = 4;
+        j["learner"]["ppo"]["epochs"] = 2;
+        j["learner"]["ppo"]["minibatch"] = 512;
+        j["evaluation"]["samples"] = 200;
+        j["evaluation"]["episodes"] = 8;
+        const QString file = dir.filePath("parking.json");
+        QFile out(file);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QByteArray::fromStdString(j.dump()));
+        out.close();
+
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
+        QVERIFY2(w.controller()->isReady(), qPrintable(w.lastError()));
+        QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), 96);
+        // Opening selects the target spec; select another and wait for its breakdown.
+        w.selectCandidate(logic::parseExplanation("F(psi_g) & G(!psi_w)",
+                                                  w.controller()->experiment().predicates));
+        auto* table = w.findChild<widgets::StatesTableModel*>();
+        QVERIFY(waitFor([&] { return table->rowCount() > 0; }, ltlens::testing::scaledMs(120000)));
+        QVERIFY(table->data(table->index(0, 0), Qt::DisplayRole).toString().startsWith("ego ("));
+        auto* distribution = w.findChild<widgets::DistributionView*>();
+        QVERIFY(distribution->showsGaussians());
+        auto* scene = w.findChild<widgets::SceneView*>();
+        QVERIFY(QString::fromStdString(scene->scene().caption).contains("d_ego_goal"));
+        QCOMPARE(scene->scene().width, 71.0);
     }
 
     // What the explorer refuses, and why, without losing what is open.
