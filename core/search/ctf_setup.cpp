@@ -18,8 +18,6 @@ env::ctf::Rules ctfRules(const EnvironmentConfig& config)
     return rules;
 }
 
-namespace {
-
 logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
                                    const std::string& where)
 {
@@ -29,8 +27,6 @@ logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& ex
         throw InputError(where + ": " + e.what());
     }
 }
-
-} // namespace
 
 CtfSetup prepareCtf(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride,

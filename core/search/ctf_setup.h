@@ -25,6 +25,11 @@ struct CtfSetup {
 
 env::ctf::Rules ctfRules(const EnvironmentConfig& config);
 
+// Parses a target's spec over the experiment's predicates; a ParseError becomes an InputError
+// that starts with `where` (e.g. "exp.json: target.spec" or "p.pt: spec").
+logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
+                                   const std::string& where);
+
 // policyOverride replaces the experiment's target (the CLI's --policy). A spec target is trained
 // with target.learner (default: the experiment's learner); `stop` reaches an RL target's training
 // (Cancelled), a soft-VI target takes seconds and is not interrupted.

@@ -12,16 +12,6 @@ namespace ltlens::search {
 
 namespace {
 
-logic::Explanation parseSpec(const std::string& spec, const Experiment& experiment,
-                             const std::string& where)
-{
-    try {
-        return logic::parseExplanation(spec, experiment.predicates);
-    } catch (const logic::ParseError& e) {
-        throw InputError(where + ": " + e.what());
-    }
-}
-
 RunSetup prepareParking(const Experiment& experiment,
                         const std::optional<std::filesystem::path>& policyOverride,
                         std::stop_token stop)
@@ -40,9 +30,10 @@ RunSetup prepareParking(const Experiment& experiment,
                              policy::ActionKind::Gaussian, env::parking::kActionDim);
         if (target->info().spec)
             setup.targetSpec =
-                parseSpec(*target->info().spec, experiment, policyFile->string() + ": spec");
+                parseTargetSpec(*target->info().spec, experiment, policyFile->string() + ": spec");
     } else if (experiment.target.spec) {
-        setup.targetSpec = parseSpec(*experiment.target.spec, experiment, file + ": target.spec");
+        setup.targetSpec =
+            parseTargetSpec(*experiment.target.spec, experiment, file + ": target.spec");
         const LearnerConfig learner = experiment.target.learner.value_or(experiment.learner);
         auto trained =
             trainParkingPolicy(experiment, *setup.targetSpec, learner, learner.seed, stop);
