@@ -248,6 +248,17 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     if (c.type != "soft-vi" && c.type != "ppo" && c.type != "sac")
         r.fail("unknown learner '" + c.type + "' (known: soft-vi, ppo, sac)", "type");
     c.calibrateTemperature = r.boolean("calibrate_temperature", c.calibrateTemperature);
+    const std::string keep =
+        r.string("keep_replicate", c.keepReplicate == LearnerConfig::KeepReplicate::BestReturn
+                                       ? "best-return"
+                                       : "most-entropic");
+    if (keep == "most-entropic")
+        c.keepReplicate = LearnerConfig::KeepReplicate::MostEntropic;
+    else if (keep == "best-return")
+        c.keepReplicate = LearnerConfig::KeepReplicate::BestReturn;
+    else
+        r.fail("unknown choice '" + keep + "' (known: most-entropic, best-return)",
+               "keep_replicate");
     if (const json* v = r.find("ppo"))
         c.ppo = readPpo(*v, r.qualified("ppo"), file, c.ppo);
     if (const json* v = r.find("sac"))
@@ -605,6 +616,9 @@ json learnerJson(const LearnerConfig& l)
                 {"anderson_memory", l.andersonMemory},
                 {"calibrate_temperature", l.calibrateTemperature},
                 {"seed", l.seed}};
+    // Written only when it is not the default, so that stores keep their evaluation contexts.
+    if (l.keepReplicate == LearnerConfig::KeepReplicate::BestReturn)
+        out["keep_replicate"] = "best-return";
     // Only the settings of the learner in use, so that results files stay readable.
     if (l.type == "ppo")
         out["ppo"] = ppoJson(l.ppo);

@@ -34,6 +34,11 @@ struct LearnerConfig {
     // Soft VI for candidates: pick each candidate's temperature so that its mean normalised
     // entropy on the evaluation states matches the target's (docs/learners.md).
     bool calibrateTemperature = false;
+    // RL candidates with N_rep replicates: keep the most entropic one (the paper) or the one
+    // with the highest return (the replicate that optimises the candidate best: a training
+    // that failed is no optimiser of the formula, and its KL says nothing about it).
+    enum class KeepReplicate { MostEntropic, BestReturn };
+    KeepReplicate keepReplicate = KeepReplicate::MostEntropic;
     learn::PpoConfig ppo;   // type "ppo"
     learn::SacConfig sac;   // type "sac"
     std::uint64_t seed = 1; // RL learners: the seed of target training (candidates derive theirs)

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace ltlens::search {
 
@@ -174,19 +175,24 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     Solved out;
     out.labels = m_product->label(e, m_reward);
     if (m_learnerConfig.type != "soft-vi") {
-        // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy.
+        // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy (or
+        // the highest expected return, learner.keep_replicate "best-return").
         const int replicates = m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates
                                                              : m_learnerConfig.sac.replicates;
+        const bool byReturn =
+            m_learnerConfig.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
         const std::string key = logic::toReference(e, m_names);
-        double best = -1.0;
+        double best = -std::numeric_limits<double>::infinity();
         for (int rep = 0; rep < replicates; ++rep) {
             const auto seed =
                 exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
-            const double h = candidateMeanEntropy(trained.logPolicy, states);
+            const double score =
+                byReturn ? m_product->episodeStats(out.labels, trained.logPolicy).expectedReturn
+                         : candidateMeanEntropy(trained.logPolicy, states);
             out.iterations += trained.trained.stats.updates;
-            if (h > best) {
-                best = h;
+            if (score > best) {
+                best = score;
                 out.logPolicy = std::move(trained.logPolicy);
                 out.rlStats = std::move(trained.trained.stats);
             }

@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 namespace ltlens::search {
 
@@ -121,6 +123,15 @@ ParkingSample sampleTargetStates(const policy::TorchScriptPolicy& target,
     return sample;
 }
 
+EpisodeEnd episodeEnd(int automatonState, bool crashed)
+{
+    if (automatonState == automaton::Fspa::kGoal)
+        return EpisodeEnd::Goal;
+    if (automatonState == automaton::Fspa::kTrap || crashed)
+        return EpisodeEnd::Trap;
+    return EpisodeEnd::TimeLimit;
+}
+
 ParkingEpisodes rollParkingEpisodes(const policy::TorchScriptPolicy& policy,
                                     const learn::ParkingTask& task, int episodes,
                                     std::uint64_t seed)
@@ -135,9 +146,9 @@ ParkingEpisodes rollParkingEpisodes(const policy::TorchScriptPolicy& policy,
                 return;
             ++done;
             out.meanReturn += ret;
-            out.goalProbability += env.automatonState() == automaton::Fspa::kGoal ? 1.0 : 0.0;
-            out.trapProbability +=
-                env.automatonState() == automaton::Fspa::kTrap || env.crashed() ? 1.0 : 0.0;
+            const EpisodeEnd end = episodeEnd(env.automatonState(), env.crashed());
+            out.goalProbability += end == EpisodeEnd::Goal ? 1.0 : 0.0;
+            out.trapProbability += end == EpisodeEnd::Trap ? 1.0 : 0.0;
             out.crashProbability += env.crashed() ? 1.0 : 0.0;
             out.meanLength += env.state().t;
         },
@@ -236,23 +247,37 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
         return out;
     }
 
-    // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept.
+    // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept
+    // (or, with learner.keep_replicate "best-return", the one with the highest return).
     const LearnerConfig& lc = m_experiment.learner;
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
+    const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
+    const learn::ParkingTask task(r.canonical, m_experiment.predicates, m_experiment.reward);
+    const auto episodeSeed = exec::deriveSeed(lc.seed, r.spec + "#episodes");
     double best = -std::numeric_limits<double>::infinity();
     std::shared_ptr<const policy::TorchScriptPolicy> kept;
+    std::optional<ParkingEpisodes> keptEpisodes;
     for (int rep = 0; rep < replicates; ++rep) {
         const auto seed = exec::deriveSeed(lc.seed, r.spec + "#" + std::to_string(rep));
         auto trained = trainParkingPolicy(m_experiment, r.canonical, lc, seed, stop);
         auto g = trained.network->gaussian(m_sample.observations);
-        double h = 0.0;
-        for (int s : out.states)
-            h += meanEntropy(g, s);
-        h /= std::max<size_t>(1, out.states.size());
         r.sweeps += trained.stats.updates;
-        if (h > best) {
-            best = h;
+        double score = 0.0;
+        std::optional<ParkingEpisodes> episodes;
+        if (byReturn) {
+            // The same episodes (seed) for every replicate, so that returns compare fairly.
+            episodes = rollParkingEpisodes(*trained.network, task, m_experiment.evaluation.episodes,
+                                           episodeSeed);
+            score = episodes->meanReturn;
+        } else {
+            for (int s : out.states)
+                score += meanEntropy(g, s);
+            score /= std::max<size_t>(1, out.states.size());
+        }
+        if (score > best) {
+            best = score;
             kept = trained.network;
+            keptEpisodes = std::move(episodes);
             out.candidate = std::move(g);
             r.curveSteps.clear();
             r.curveReturns.clear();
@@ -304,11 +329,12 @@ ParkingEvaluator::Scored ParkingEvaluator::score(const logic::Explanation& e,
     r.klSeconds = secondsSince(klStart);
 
     const auto returnStart = std::chrono::steady_clock::now();
-    const learn::ParkingTask task(r.canonical, m_experiment.predicates, m_experiment.reward);
     if (stop.stop_requested())
         throw Cancelled();
-    const auto episodes = rollParkingEpisodes(*kept, task, m_experiment.evaluation.episodes,
-                                              exec::deriveSeed(lc.seed, r.spec + "#episodes"));
+    const auto episodes =
+        keptEpisodes
+            ? *keptEpisodes
+            : rollParkingEpisodes(*kept, task, m_experiment.evaluation.episodes, episodeSeed);
     r.expectedReturn = episodes.meanReturn;
     r.goalProbability = episodes.goalProbability;
     r.trapProbability = episodes.trapProbability;

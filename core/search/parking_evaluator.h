@@ -32,10 +32,15 @@ ParkingSample sampleTargetStates(const policy::TorchScriptPolicy& target,
                                  const learn::ParkingTask& task, int count, std::uint64_t seed);
 
 // Monte-Carlo statistics of a policy on its product task, with its mean action.
+// How an episode ended: the goal (a crash in the step that reaches it still satisfies the
+// formula), the trap or a crash, or the time limit.
+enum class EpisodeEnd { Goal, Trap, TimeLimit };
+EpisodeEnd episodeEnd(int automatonState, bool crashed);
+
 struct ParkingEpisodes {
     double meanReturn = 0.0;
     double goalProbability = 0.0;
-    double trapProbability = 0.0; // the automaton's trap, a crash included
+    double trapProbability = 0.0; // the automaton's trap, or a crash that missed the goal
     double crashProbability = 0.0;
     double meanLength = 0.0;
 };

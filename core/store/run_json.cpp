@@ -105,7 +105,8 @@ json traceJson(const search::SearchTrace& t, const EvaluationLookup& lookup,
     json s;
     s["start"] = t.start + 1;
     s["start_spec"] = logic::toReference(t.startNode, names);
-    s["final"] = logic::canonicalString(t.final, names);
+    if (t.final.predicateCount() > 0) // a start still running has not stopped anywhere yet
+        s["final"] = logic::canonicalString(t.final, names);
     if (t.best) {
         const auto* b = known(*t.best);
         s["best"] = b->spec;
@@ -151,7 +152,9 @@ search::SearchTrace traceFromJson(const json& s, const std::vector<std::string>&
     t.start = field<int>(s, "start", where) - 1;
     const std::string startSpec = field<std::string>(s, "start_spec", where);
     t.startNode = parseSpec(startSpec, names, where + ".start_spec");
-    t.final = parseSpec(s.value("final", startSpec), names, where + ".final");
+    // Stores written before 2026-12-15 gave a running start the final "F() & G()".
+    if (s.contains("final") && s.at("final") != "F() & G()")
+        t.final = parseSpec(field<std::string>(s, "final", where), names, where + ".final");
     if (s.contains("best") && s.at("best").is_string()) {
         t.best =
             logic::canonicalKey(parseSpec(s.at("best").get<std::string>(), names, where + ".best"));

@@ -405,6 +405,7 @@ private slots:
         j["learner"]["ppo"]["envs"] = 4;
         j["learner"]["ppo"]["epochs"] = 2;
         j["learner"]["ppo"]["minibatch"] = 512;
+        j["learner"]["ppo"]["replicates"] = 1;
         j["evaluation"]["samples"] = 200;
         j["evaluation"]["episodes"] = 8;
         const QString file = dir.filePath("parking.json");

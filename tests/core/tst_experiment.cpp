@@ -56,6 +56,8 @@ private slots:
         QCOMPARE(e.predicates[1].feature, std::string("d_ego_other"));
         QCOMPARE(e.predicates[2].threshold, 4.0);
         QCOMPARE(e.learner.type, std::string("ppo"));
+        QCOMPARE(e.learner.ppo.replicates, 2);
+        QVERIFY(e.learner.keepReplicate == LearnerConfig::KeepReplicate::BestReturn);
         QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Dense);
         QCOMPARE(e.evaluation.samples, 5000);
         QVERIFY(!e.search.clauses);
@@ -216,6 +218,9 @@ private slots:
         QTest::newRow("continuous kl") << with(R"("evaluation": {"continuous_kl": "tanh"})")
                                        << "evaluation.continuous_kl: unknown continuous KL 'tanh' "
                                           "(known: clipped, pre-clip)";
+        QTest::newRow("keep replicate")
+            << with(R"("learner": {"type": "ppo", "keep_replicate": "best"})")
+            << "learner.keep_replicate: unknown choice 'best' (known: most-entropic, best-return)";
         QTest::newRow("samples range")
             << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include <QtTest>
 
@@ -103,12 +105,70 @@ private slots:
         s.goal = 0; // (-26, 14)
         const Features f = featuresOf(s);
         QCOMPARE(f.egoOther, 5.0); // not |2 ego - other| as the reference code had it
+        // The gap between the bodies: y from 3 (ego's side) to 5 (the other's).
+        QVERIFY(std::abs(f.egoOtherGap - 2.0) < 1e-12);
         QCOMPARE(f.egoGoal, std::hypot(36.0, 12.0));
         QCOMPARE(f.egoWall, 19.0); // y = 2 is 19 from the wall line at y = 21
         s.ego = {30.0, -18.0, 0.0, 0.0};
         QCOMPARE(featuresOf(s).egoWall, 3.0);
-        QCOMPARE(featureNames(),
-                 (std::vector<std::string>{"d_ego_goal", "d_ego_other", "d_ego_wall"}));
+        QCOMPARE(featureNames(), (std::vector<std::string>{"d_ego_goal", "d_ego_other",
+                                                           "d_ego_wall", "d_ego_other_gap"}));
+    }
+
+    void carGapIsTheDistanceBetweenTheBodies()
+    {
+        const Vehicle ego{0.0, 0.0, 0.0, 0.0};
+        const auto near = [](double a, double b) { return std::abs(a - b) < 1e-9; };
+        QVERIFY(near(carGap(ego, {7.0, 0.0, 0.0, 0.0}), 2.0));                  // end to end
+        QVERIFY(near(carGap(ego, {0.0, 5.0, kPi / 2, 0.0}), 1.5));              // a T, turned
+        QVERIFY(near(carGap(ego, {8.0, 4.0, kPi, 0.0}), std::hypot(3.0, 2.0))); // corners
+        QCOMPARE(carGap(ego, {3.0, 0.5, 0.3, 0.0}), 0.0);                       // overlapping
+        QCOMPARE(carGap(ego, {0.0, 0.0, 1.0, 0.0}), 0.0); // one over the other
+        // Any poses: against the closest pair of points sampled along both outlines, and zero
+        // exactly when Box2D reports a contact.
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<double> pos(-8.0, 8.0), turn(-kPi, kPi);
+        const auto outline = [](const Vehicle& v) {
+            std::vector<std::array<double, 2>> pts;
+            const double c = std::cos(v.heading), sn = std::sin(v.heading);
+            for (int k = 0; k <= 200; ++k) {
+                const double t = k / 200.0;
+                const std::array<std::array<double, 2>, 4> local = {{{-2.5 + 5 * t, 1.0},
+                                                                     {-2.5 + 5 * t, -1.0},
+                                                                     {-2.5, -1 + 2 * t},
+                                                                     {2.5, -1 + 2 * t}}};
+                for (const auto& l : local)
+                    pts.push_back({v.x + l[0] * c - l[1] * sn, v.y + l[0] * sn + l[1] * c});
+            }
+            return pts;
+        };
+        ParkingSim sim;
+        State s = quietState();
+        s.ego = ego;
+        int apart = 0, touching = 0;
+        for (int k = 0; k < 300; ++k) {
+            const Vehicle other{pos(rng), pos(rng), turn(rng), 0.0};
+            s.other = other;
+            const double g = carGap(ego, other);
+            const bool contact = sim.contacts(s).egoOther;
+            if (g == 0.0) {
+                QVERIFY(contact);
+                ++touching;
+                continue;
+            }
+            ++apart;
+            // Box2D gives polygons a 1 cm skin: a gap under 2 cm counts as touching there.
+            if (g > 0.025 || g < 0.005)
+                QVERIFY2(contact == (g < 0.005), qPrintable(QString("gap %1").arg(g)));
+            double sampled = 1e9;
+            const auto a = outline(ego), b = outline(other);
+            for (const auto& p : a)
+                for (const auto& q : b)
+                    sampled = std::min(sampled, std::hypot(p[0] - q[0], p[1] - q[1]));
+            QVERIFY2(g <= sampled + 1e-9 && sampled - g < 0.02,
+                     qPrintable(QString("gap %1, sampled %2").arg(g).arg(sampled)));
+        }
+        QVERIFY(apart > 50 && touching > 50);
     }
 
     void observationLayout()
@@ -368,6 +428,88 @@ private slots:
         QVERIFY(std::abs(env.state().ego.x) < 35.0 && std::abs(env.state().ego.y) < 21.0);
     }
 
+    void relabellingAgreesWithTheEnvironment()
+    {
+        const auto p = paperPredicates();
+        const learn::ParkingTask task(paperSpec(p), p, dense());
+        QVERIFY(task.goalConditioned());
+        QCOMPARE(task.goalLayout().offset, kGoalOffset);
+        QCOMPARE(task.goalLayout().dim, 6);
+        learn::ParkingEnv env(task);
+        std::mt19937_64 rng(11);
+        std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+        std::array<float, 19> obs{}, next{};
+        std::array<float, 6> achieved{};
+        int checked = 0, crashes = 0, goals = 0, traps = 0, relabelledGoals = 0;
+        for (int episode = 0; episode < 200; ++episode) {
+            env.reset(rng, obs);
+            for (;;) {
+                // Full throttle now and then, so that walls and the other car get hit.
+                const std::array<float, 2> a = {episode % 3 == 0 ? 1.0f : u(rng), u(rng)};
+                const auto step = env.step(a, rng, next);
+                const Features truth = featuresOf(env.state());
+                const Features read = featuresOfObservation(next);
+                QVERIFY(std::abs(read.egoGoal - truth.egoGoal) < 1e-4);
+                QVERIFY(std::abs(read.egoOther - truth.egoOther) < 1e-4);
+                QVERIFY(std::abs(read.egoWall - truth.egoWall) < 1e-4);
+                QVERIFY(std::abs(read.egoOtherGap - truth.egoOtherGap) < 1e-4);
+                QCOMPARE(step.envEnded, env.crashed());
+                const auto [rhoF, rhoG] = task.partRobustness(env.state());
+                // Away from the thresholds, float rounding cannot flip a predicate.
+                if (std::abs(rhoF) > 1e-4 && std::abs(rhoG) > 1e-4) {
+                    // The real goal: the same reward, ending and automaton state.
+                    auto copy = next;
+                    copy[kAutomatonOffset] = 7.0f;
+                    const auto same = task.relabel(copy, step.envEnded);
+                    QVERIFY(std::abs(same.reward - step.reward) <
+                            1e-4 * (1 + std::abs(step.reward)));
+                    QCOMPARE(same.terminated, step.terminated);
+                    QCOMPARE(copy[kAutomatonOffset], next[kAutomatonOffset]);
+                    ++checked;
+                }
+                // The goal this step achieved: at the goal, unless G failed or it crashed.
+                env.achievedGoal(achieved);
+                QCOMPARE(achieved[2], 0.0f);
+                QVERIFY(std::abs(std::hypot(achieved[4], achieved[5]) - 1.0f) < 1e-5);
+                auto hindsight = next;
+                std::copy(achieved.begin(), achieved.end(), hindsight.begin() + kGoalOffset);
+                const auto h = task.relabel(hindsight, step.envEnded);
+                QVERIFY(h.terminated);
+                if (rhoG > 1e-4) {
+                    QCOMPARE(hindsight[kAutomatonOffset], float(automaton::Fspa::kGoal));
+                    QVERIFY(h.reward > 0.0);
+                    ++relabelledGoals;
+                }
+                crashes += env.crashed();
+                goals += env.automatonState() == automaton::Fspa::kGoal;
+                traps += env.automatonState() == automaton::Fspa::kTrap;
+                if (step.terminated || step.truncated)
+                    break;
+                obs = next;
+            }
+        }
+        QVERIFY(checked > 5000);
+        QVERIFY(traps > 20);
+        QVERIFY(relabelledGoals > 1000);
+        QVERIFY(crashes > 20);
+        qInfo("%d transitions checked, %d traps, %d crashes, %d real goals", checked, traps,
+              crashes, goals);
+
+        // A crash stays terminal whatever goal is asked for, and pays what the automaton says.
+        State s = quietState();
+        s.ego = {31.0, 0.0, 0.0, 10.0};
+        const learn::ParkingTask anyWall(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
+                                         p, dense());
+        learn::ParkingEnv crashEnv(anyWall);
+        crashEnv.setState(s);
+        const auto crash = crashEnv.step(std::array<float, 2>{0.0f, 0.0f}, rng, next);
+        QVERIFY(crash.envEnded && crash.terminated);
+        next[kAutomatonOffset] = 0.0f;
+        QVERIFY(anyWall.relabel(next, true).terminated);
+        QCOMPARE(next[kAutomatonOffset], float(automaton::Fspa::kPending));
+        QVERIFY(!anyWall.relabel(next, false).terminated);
+    }
+
     void unknownFeaturesAreNamed()
     {
         const logic::PredicateSet p(
@@ -378,7 +520,7 @@ private slots:
         } catch (const InputError& e) {
             QCOMPARE(QString(e.what()), QString("predicate 'psi_x': unknown feature 'd_ba_ra' for "
                                                 "parking (known: d_ego_goal, d_ego_other, "
-                                                "d_ego_wall)"));
+                                                "d_ego_wall, d_ego_other_gap)"));
         }
     }
 

@@ -300,6 +300,46 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(StoreError, st.loadRun(id + 10));
     }
 
+    void aSearchStillRunningCanBeRead()
+    {
+        // `runs show` and the explorer read a run while its starts are still going: a trace
+        // that has not stopped anywhere has no final node yet.
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore st(file.toStdString());
+        const auto run = st.beginRun(baseRun(ex), ctx, "h");
+        const auto e0 = evaluation(kSpecs[0], 0.5);
+        st.addEvaluation(run.id, ctx, e0, kNames);
+        search::SearchTrace t;
+        t.startNode = e0.canonical;
+        t.best = e0.key;
+        search::StepRecord step;
+        step.node = t.startNode;
+        step.candidates = {e0.key};
+        t.steps.push_back(step);
+        const store::EvaluationLookup lookup = [&](const logic::CanonicalKey& k) {
+            return k == e0.key ? &e0 : nullptr;
+        };
+        const auto j = store::traceJson(t, lookup, kNames, 1408, {});
+        QVERIFY(!j.contains("final"));
+        st.saveTrace(run.id, 0, 1, false, j.dump());
+        const store::RunResult back = st.loadRun(run.id);
+        QCOMPARE(back.searches.size(), size_t(1));
+        QCOMPARE(back.searches[0].final.predicateCount(), 0);
+        QCOMPARE(back.searches[0].steps.size(), size_t(1));
+        // Older stores wrote an empty final node for a running start.
+        auto old = j;
+        old["final"] = "F() & G()";
+        st.saveTrace(run.id, 0, 1, false, old.dump());
+        QCOMPARE(st.loadRun(run.id).searches[0].final.predicateCount(), 0);
+        // A finished trace keeps its final node.
+        t.final = e0.canonical;
+        st.saveTrace(run.id, 0, 1, true, store::traceJson(t, lookup, kNames, 1408, {}).dump());
+        QVERIFY(st.loadRun(run.id).searches[0].final == e0.canonical);
+    }
+
     void anUnfinishedRunIsTakenUpAgain()
     {
         QTemporaryDir dir;

@@ -25,11 +25,12 @@ namespace {
 const char* const kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json";
 const char* const kTarget = "F(psi_g) & G(!psi_o & !psi_w)";
 
-// One PPO rollout of 4 x 256 steps per 1024 training steps: a few seconds per candidate.
+// One PPO rollout of 4 x 256 steps per 1024 training steps, one replicate: a few seconds per
+// candidate.
 const std::vector<std::string> kSmall = {
-    "learner.ppo.steps=4096",    "learner.ppo.envs=4",   "learner.ppo.rollout_steps=256",
-    "learner.ppo.minibatch=512", "learner.ppo.epochs=2", "evaluation.samples=300",
-    "evaluation.episodes=16"};
+    "learner.ppo.steps=4096",    "learner.ppo.envs=4",    "learner.ppo.rollout_steps=256",
+    "learner.ppo.minibatch=512", "learner.ppo.epochs=2",  "learner.ppo.replicates=1",
+    "evaluation.samples=300",    "evaluation.episodes=16"};
 
 QStringList smallSettings()
 {
@@ -77,6 +78,7 @@ private slots:
         QVERIFY(a.evaluatedStates > 0 && a.evaluatedStates <= 300);
         QCOMPARE(a.learner, std::string("ppo"));
         QVERIFY(!a.curveSteps.empty());
+        QVERIFY(a.goalProbability + a.trapProbability <= 1.0 + 1e-12);
         // The same candidate again: the same numbers (seeds come from the candidate).
         const search::CandidateEvaluation b = evaluator.evaluate(spec);
         QCOMPARE(b.wkl, a.wkl);
@@ -101,6 +103,41 @@ private slots:
         QCOMPARE(n.evaluatedStates, 0);
         QCOMPARE(n.wkl, search::kNoStatesWkl);
         QVERIFY(!n.passedFilter);
+    }
+
+    void episodesEndAtTheGoalTheTrapOrTheTimeLimit()
+    {
+        using search::EpisodeEnd;
+        using search::episodeEnd;
+        // Driving fast into a wall can reach F(psi_w) and touch the wall in one step: that
+        // episode satisfied its formula and counts as a goal, not also as a trap.
+        QVERIFY(episodeEnd(automaton::Fspa::kGoal, true) == EpisodeEnd::Goal);
+        QVERIFY(episodeEnd(automaton::Fspa::kGoal, false) == EpisodeEnd::Goal);
+        QVERIFY(episodeEnd(automaton::Fspa::kTrap, false) == EpisodeEnd::Trap);
+        QVERIFY(episodeEnd(automaton::Fspa::kPending, true) == EpisodeEnd::Trap);
+        QVERIFY(episodeEnd(automaton::Fspa::kPending, false) == EpisodeEnd::TimeLimit);
+    }
+
+    void theBestReturnReplicateIsKept()
+    {
+        // Replicate k trains with the seed of (learner.seed, spec#k), so one replicate gives
+        // replicate 0 alone; two replicates by return keep whichever returns more.
+        auto settings = kSmall;
+        settings.push_back("learner.keep_replicate=most-entropic");
+        const Experiment one = loadExperiment(kExperiment, settings);
+        settings.push_back("learner.ppo.replicates=2");
+        settings.push_back("learner.keep_replicate=best-return");
+        const Experiment two = loadExperiment(kExperiment, settings);
+        QCOMPARE(int(two.learner.keepReplicate), int(LearnerConfig::KeepReplicate::BestReturn));
+        const auto spec = logic::parseExplanation("F(psi_g) & G(!psi_w)", one.predicates);
+        const auto a = search::prepareRun(one).evaluator->evaluate(spec);
+        const auto b = search::prepareRun(two).evaluator->evaluate(spec);
+        QCOMPARE(b.sweeps, 2 * a.sweeps);
+        QVERIFY2(b.expectedReturn >= a.expectedReturn,
+                 qPrintable(QString("%1 < %2").arg(b.expectedReturn).arg(a.expectedReturn)));
+        // The written experiment says which replicate it keeps; the default is not written.
+        QCOMPARE(toJson(two).at("learner").value("keep_replicate", ""), std::string("best-return"));
+        QVERIFY(!toJson(one).at("learner").contains("keep_replicate"));
     }
 
     void badParkingSettingsAreNamed()

@@ -92,11 +92,14 @@ public:
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(*this); }
     bool goalConditioned() const override { return true; }
     learn::GoalLayout goalLayout() const override { return {1, 1}; }
-    learn::RlEnv::Step goalReward(std::span<const float> achieved,
-                                  std::span<const float> desired) const override
+    learn::RlEnv::Step relabel(std::span<float> next, bool /*envEnded*/) const override
+    {
+        return goalStep(next[0], next[1]);
+    }
+    static learn::RlEnv::Step goalStep(float x, float goal)
     {
         learn::RlEnv::Step s;
-        s.terminated = std::abs(achieved[0] - desired[0]) < 0.1f;
+        s.terminated = std::abs(x - goal) < 0.1f;
         s.reward = s.terminated ? 0.0 : -1.0;
         return s;
     }
@@ -122,8 +125,7 @@ private:
         {
             x = std::clamp(x + 0.25f * std::clamp(a[0], -1.0f, 1.0f), -1.0f, 1.0f);
             ++t;
-            Step s =
-                task.goalReward(std::span<const float>(&x, 1), std::span<const float>(&goal, 1));
+            Step s = goalStep(x, goal);
             s.truncated = !s.terminated && t >= 20;
             obs[0] = x;
             obs[1] = goal;

@@ -38,20 +38,123 @@ Vehicle bicycleStep(const Vehicle& v, double acceleration, double steering, doub
     return n;
 }
 
+namespace {
+
+// A car's outline from its centre and heading.
+struct Pose {
+    double x, y, c, s; // centre, cos and sin of the heading
+};
+
+std::array<std::array<double, 2>, 4> corners(const Pose& p)
+{
+    const double hl = 0.5 * kCarLength, hw = 0.5 * kCarWidth;
+    std::array<std::array<double, 2>, 4> out{};
+    const double sx[4] = {1, -1, -1, 1}, sy[4] = {1, 1, -1, -1};
+    for (int k = 0; k < 4; ++k)
+        out[static_cast<size_t>(k)] = {p.x + sx[k] * hl * p.c - sy[k] * hw * p.s,
+                                       p.y + sx[k] * hl * p.s + sy[k] * hw * p.c};
+    return out;
+}
+
+// Separating axes: the two rectangles overlap when no edge normal of either separates them.
+bool overlap(const std::array<std::array<double, 2>, 4>& a,
+             const std::array<std::array<double, 2>, 4>& b)
+{
+    for (const auto* poly : {&a, &b})
+        for (int k = 0; k < 2; ++k) {
+            const auto& p0 = (*poly)[static_cast<size_t>(k)];
+            const auto& p1 = (*poly)[static_cast<size_t>(k + 1)];
+            const double nx = p1[1] - p0[1], ny = p0[0] - p1[0];
+            double minA = 1e300, maxA = -1e300, minB = 1e300, maxB = -1e300;
+            for (const auto& q : a) {
+                minA = std::min(minA, nx * q[0] + ny * q[1]);
+                maxA = std::max(maxA, nx * q[0] + ny * q[1]);
+            }
+            for (const auto& q : b) {
+                minB = std::min(minB, nx * q[0] + ny * q[1]);
+                maxB = std::max(maxB, nx * q[0] + ny * q[1]);
+            }
+            if (maxA < minB || maxB < minA)
+                return false;
+        }
+    return true;
+}
+
+double pointSegment(const std::array<double, 2>& p, const std::array<double, 2>& a,
+                    const std::array<double, 2>& b)
+{
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double t =
+        std::clamp(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+    return std::hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+}
+
+// Two disjoint convex polygons are closest at a vertex of one and an edge of the other.
+double gap(const Pose& p, const Pose& q)
+{
+    const auto a = corners(p), b = corners(q);
+    if (overlap(a, b))
+        return 0.0;
+    double best = 1e300;
+    for (const auto* from : {&a, &b}) {
+        const auto& to = from == &a ? b : a;
+        for (const auto& v : *from)
+            for (size_t k = 0; k < 4; ++k)
+                best = std::min(best, pointSegment(v, to[k], to[(k + 1) % 4]));
+    }
+    return best;
+}
+
+Pose poseOf(const Vehicle& v)
+{
+    return {v.x, v.y, std::cos(v.heading), std::sin(v.heading)};
+}
+
+double wallDistance(double x, double y)
+{
+    return std::min(
+        {std::abs(x + kWallX), std::abs(x - kWallX), std::abs(y + kWallY), std::abs(y - kWallY)});
+}
+
+} // namespace
+
+double carGap(const Vehicle& a, const Vehicle& b)
+{
+    return gap(poseOf(a), poseOf(b));
+}
+
 Features featuresOf(const State& s)
 {
     const Spot g = spot(s.goal);
     Features f;
     f.egoGoal = std::hypot(s.ego.x - g.x, s.ego.y - g.y);
     f.egoOther = std::hypot(s.other.x - s.ego.x, s.other.y - s.ego.y);
-    f.egoWall = std::min({std::abs(s.ego.x + kWallX), std::abs(s.ego.x - kWallX),
-                          std::abs(s.ego.y + kWallY), std::abs(s.ego.y - kWallY)});
+    f.egoWall = wallDistance(s.ego.x, s.ego.y);
+    f.egoOtherGap = carGap(s.ego, s.other);
+    return f;
+}
+
+Features featuresOfObservation(std::span<const float> obs)
+{
+    if (obs.size() != static_cast<size_t>(kObservationSize))
+        throw InputError("parking: an observation has " + std::to_string(kObservationSize) +
+                         " values, not " + std::to_string(obs.size()));
+    const auto at = [&](int i) { return static_cast<double>(obs[static_cast<size_t>(i)]); };
+    Features f;
+    f.egoGoal =
+        std::hypot(at(kEgoOffset) - at(kGoalOffset), at(kEgoOffset + 1) - at(kGoalOffset + 1));
+    f.egoOther = std::hypot(at(kOtherOffset), at(kOtherOffset + 1));
+    f.egoWall = wallDistance(at(kEgoOffset), at(kEgoOffset + 1));
+    const Pose ego{at(kEgoOffset), at(kEgoOffset + 1), at(kEgoOffset + 4), at(kEgoOffset + 5)};
+    f.egoOtherGap = gap(ego, {ego.x + at(kOtherOffset), ego.y + at(kOtherOffset + 1),
+                              at(kOtherOffset + 4), at(kOtherOffset + 5)});
     return f;
 }
 
 const std::vector<std::string>& featureNames()
 {
-    static const std::vector<std::string> names = {"d_ego_goal", "d_ego_other", "d_ego_wall"};
+    static const std::vector<std::string> names = {"d_ego_goal", "d_ego_other", "d_ego_wall",
+                                                   "d_ego_other_gap"};
     return names;
 }
 
@@ -64,6 +167,8 @@ double featureValue(const Features& f, int index)
         return f.egoOther;
     case 2:
         return f.egoWall;
+    case 3:
+        return f.egoOtherGap;
     default:
         throw InputError("parking: no feature " + std::to_string(index));
     }

@@ -23,15 +23,15 @@ constexpr double kWallY = 21.0;
 constexpr double kWallThickness = 1.0;
 constexpr double kCarLength = 5.0;
 constexpr double kCarWidth = 2.0;
-constexpr double kMaxSpeed = 40.0;        // m/s, either direction
-constexpr double kMaxAcceleration = 5.0;  // m/s^2 at action 1
+constexpr double kMaxSpeed = 40.0;                       // m/s, either direction
+constexpr double kMaxAcceleration = 5.0;                 // m/s^2 at action 1
 constexpr double kMaxSteering = 0.785398163397448309616; // pi / 4 rad at action 1
 constexpr int kSimulationHz = 15;
 constexpr int kPolicyHz = 5;
 constexpr int kFramesPerStep = kSimulationHz / kPolicyHz;
-constexpr int kMaxSteps = 250; // 50 s at 5 Hz
-constexpr double kVelocityScale = 5.0; // observation velocities are divided by this
-constexpr double kOtherSpeed = 5.0;    // the other car's start speed
+constexpr int kMaxSteps = 250;                // 50 s at 5 Hz
+constexpr double kVelocityScale = 5.0;        // observation velocities are divided by this
+constexpr double kOtherSpeed = 5.0;           // the other car's start speed
 constexpr double kOtherMaxAcceleration = 5.0; // its random walk, drawn every frame
 
 // Observation layout (19 floats, as the paper's s in R^19):
@@ -64,8 +64,8 @@ struct Spot {
 struct State {
     Vehicle ego;
     Vehicle other;
-    int goal = 0; // spot index, 0 .. kSpotCount - 1
-    int t = 0;    // policy steps taken
+    int goal = 0;              // spot index, 0 .. kSpotCount - 1
+    int t = 0;                 // policy steps taken
     bool otherCrashed = false; // the other car hit a wall: it brakes to a stop, as in highway-env
 };
 
@@ -78,16 +78,28 @@ Spot spot(int k);
 // speed += a dt, with the acceleration cut so that |speed| stays within kMaxSpeed.
 Vehicle bicycleStep(const Vehicle& v, double acceleration, double steering, double dt);
 
+// The gap between two cars' bodies (5 m x 2 m rectangles): 0 when they touch or overlap, else the
+// shortest distance between their outlines.
+double carGap(const Vehicle& a, const Vehicle& b);
+
 // Feature values for predicates, by name: d_ego_goal (centre to spot centre), d_ego_other (centre
-// to centre: the reference code mixed absolute and relative positions here), d_ego_wall (ego
-// centre to the nearest wall's centre line, as the reference code measures it).
+// to centre, what the reference code meant: it computed |2 ego - other|), d_ego_wall (ego centre
+// to the nearest wall's centre line, as the reference code measures it; psi_w at 4 m holds
+// before any corner can touch a wall), d_ego_other_gap (carGap, the gap between the bodies: the
+// paper's psi_o at 3 m of the centres lets the 5 m cars collide unnoticed, end to end at 5 m;
+// a predicate on the gap cannot).
 struct Features {
     double egoGoal = 0.0;
     double egoOther = 0.0;
     double egoWall = 0.0;
+    double egoOtherGap = 0.0;
 };
 Features featuresOf(const State& s);
-const std::vector<std::string>& featureNames(); // d_ego_goal, d_ego_other, d_ego_wall
+// The same features read back from an observation (hindsight relabelling changes the goal block
+// of stored observations); equal to featuresOf up to the observation's float rounding.
+Features featuresOfObservation(std::span<const float> obs);
+// d_ego_goal, d_ego_other, d_ego_wall, d_ego_other_gap
+const std::vector<std::string>& featureNames();
 double featureValue(const Features& f, int index);
 
 void encodeObservation(const State& s, double automatonState, std::span<float> out);

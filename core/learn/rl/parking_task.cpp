@@ -5,6 +5,7 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace ltlens::learn {
 
@@ -35,7 +36,11 @@ ParkingTask::ParkingTask(std::optional<logic::Explanation> spec,
 
 void ParkingTask::robustness(const ep::State& s, std::span<double> rho) const
 {
-    const ep::Features f = ep::featuresOf(s);
+    robustness(ep::featuresOf(s), rho);
+}
+
+void ParkingTask::robustness(const ep::Features& f, std::span<double> rho) const
+{
     for (int i = 0; i < m_predicates.size(); ++i)
         rho[static_cast<size_t>(i)] =
             m_predicates[i].robustness(ep::featureValue(f, m_featureOf[static_cast<size_t>(i)]));
@@ -43,11 +48,16 @@ void ParkingTask::robustness(const ep::State& s, std::span<double> rho) const
 
 std::pair<double, double> ParkingTask::partRobustness(const ep::State& s) const
 {
+    return partRobustness(ep::featuresOf(s));
+}
+
+std::pair<double, double> ParkingTask::partRobustness(const ep::Features& f) const
+{
     if (!m_spec)
         throw InputError("parking: part robustness needs a spec");
     std::array<double, 32> rho{};
     const auto span = std::span<double>(rho.data(), static_cast<size_t>(m_predicates.size()));
-    robustness(s, span);
+    robustness(f, span);
     return {logic::partRobustness(*m_spec, logic::Part::F, span),
             logic::partRobustness(*m_spec, logic::Part::G, span)};
 }
@@ -55,6 +65,29 @@ std::pair<double, double> ParkingTask::partRobustness(const ep::State& s) const
 std::unique_ptr<RlEnv> ParkingTask::makeEnv() const
 {
     return std::make_unique<ParkingEnv>(*this);
+}
+
+ProductStep productStep(const ParkingTask& task, int q, const ep::Features& after, bool crashed)
+{
+    ProductStep out;
+    out.q = q;
+    if (task.hasSpec()) {
+        const auto [rhoF, rhoG] = task.partRobustness(after);
+        out.q = automaton::Fspa::stepFromParts(q, rhoF, rhoG);
+        out.step.reward = automaton::transitionReward(task.reward(), q, out.q, rhoF, rhoG);
+    }
+    out.step.envEnded = crashed;
+    out.step.terminated = crashed || out.q != automaton::Fspa::kPending;
+    return out;
+}
+
+RlEnv::Step ParkingTask::relabel(std::span<float> next, bool envEnded) const
+{
+    // A stored transition always starts in the pending state: episodes end on goal or trap.
+    const ProductStep p =
+        productStep(*this, automaton::Fspa::kPending, ep::featuresOfObservation(next), envEnded);
+    next[ep::kAutomatonOffset] = static_cast<float>(p.q);
+    return p.step;
 }
 
 ParkingEnv::ParkingEnv(const ParkingTask& task)
@@ -84,15 +117,10 @@ RlEnv::Step ParkingEnv::step(std::span<const float> action, std::mt19937_64& rng
 {
     const auto r = m_sim->step(m_state, action, rng);
     m_state = r.next;
-    Step out;
-    if (m_task.hasSpec()) {
-        const auto [rhoF, rhoG] = m_task.partRobustness(m_state);
-        const int next = automaton::Fspa::stepFromParts(m_q, rhoF, rhoG);
-        out.reward = automaton::transitionReward(m_task.reward(), m_q, next, rhoF, rhoG);
-        m_q = next;
-    }
     m_crashed = r.crashed();
-    out.terminated = m_crashed || m_q != automaton::Fspa::kPending;
+    const ProductStep p = productStep(m_task, m_q, ep::featuresOf(m_state), m_crashed);
+    m_q = p.q;
+    Step out = p.step;
     out.truncated = !out.terminated && m_state.t >= ep::kMaxSteps;
     ep::encodeObservation(m_state, m_q, obs);
     return out;
@@ -100,9 +128,14 @@ RlEnv::Step ParkingEnv::step(std::span<const float> action, std::mt19937_64& rng
 
 void ParkingEnv::achievedGoal(std::span<float> out) const
 {
-    std::array<float, ep::kObservationSize> obs{};
-    ep::encodeObservation(m_state, m_q, obs);
-    std::copy_n(obs.begin() + ep::kEgoOffset, ep::kGoalBlock, out.begin());
+    const ep::Vehicle& e = m_state.ego;
+    const std::array<float, ep::kGoalBlock> pose = {static_cast<float>(e.x),
+                                                    static_cast<float>(e.y),
+                                                    0.0f,
+                                                    0.0f,
+                                                    static_cast<float>(std::cos(e.heading)),
+                                                    static_cast<float>(std::sin(e.heading))};
+    std::copy(pose.begin(), pose.end(), out.begin());
 }
 
 } // namespace ltlens::learn

@@ -39,12 +39,25 @@ public:
     int maxEpisodeSteps() const override { return env::parking::kMaxSteps; }
     std::unique_ptr<RlEnv> makeEnv() const override;
 
+    // Hindsight relabelling (SAC with HER): the desired goal is the observation's goal block
+    // [x, y, 0, 0, cos h, sin h]; an achieved goal is the ego car's pose in that form (zero
+    // velocity, so relabelled goals look like real ones). The automaton reads the relabelled
+    // d_ego_goal with the stored d_ego_other and d_ego_wall; a crash stays terminal.
+    bool goalConditioned() const override { return true; }
+    GoalLayout goalLayout() const override
+    {
+        return {env::parking::kGoalOffset, env::parking::kGoalBlock};
+    }
+    RlEnv::Step relabel(std::span<float> next, bool envEnded) const override;
+
     bool hasSpec() const { return m_spec.has_value(); }
     int predicateCount() const { return m_predicates.size(); }
     // Predicate robustness values of a state, in the predicate set's order.
     void robustness(const env::parking::State& s, std::span<double> rho) const;
+    void robustness(const env::parking::Features& f, std::span<double> rho) const;
     // rho_F and rho_G of a state (InputError without a spec).
     std::pair<double, double> partRobustness(const env::parking::State& s) const;
+    std::pair<double, double> partRobustness(const env::parking::Features& f) const;
     const automaton::RewardConfig& reward() const { return m_reward; }
 
 private:
@@ -53,6 +66,15 @@ private:
     std::vector<int> m_featureOf;
     automaton::RewardConfig m_reward;
 };
+
+// One policy step of the product from automaton state q, given the features after the step:
+// the reward and termination ParkingEnv gives (shared with relabelling), and the next q.
+struct ProductStep {
+    RlEnv::Step step;
+    int q = automaton::Fspa::kPending;
+};
+ProductStep productStep(const ParkingTask& task, int q, const env::parking::Features& after,
+                        bool crashed);
 
 // The parking environment with its automaton state, stepped by RL learners and by rollouts of a
 // target policy (which need the state itself, for features and the GUI's drawing).

@@ -34,6 +34,9 @@ public:
         double reward = 0.0;
         bool terminated = false; // the episode ended (goal, trap, death): no bootstrap
         bool truncated = false;  // the time limit ended it: bootstrap from the last observation
+        // The environment itself ended the episode (a crash), whatever goal was asked for:
+        // hindsight relabelling keeps such a transition terminal.
+        bool envEnded = false;
     };
     // action: one entry (the index) for discrete tasks, `size` entries in [-1, 1] for box tasks.
     // Writes the next observation (the last one when the episode ends).
@@ -57,13 +60,11 @@ public:
     // Goal-conditioned tasks (HER) override both.
     virtual bool goalConditioned() const { return false; }
     virtual GoalLayout goalLayout() const { return {}; }
-    // Reward and termination of reaching `achieved` when `desired` was asked for; used to
-    // relabel stored transitions with another goal.
-    virtual RlEnv::Step goalReward(std::span<const float> /*achieved*/,
-                                   std::span<const float> /*desired*/) const
-    {
-        return {};
-    }
+    // Relabels a stored transition with another goal: `next` is its next observation with the
+    // new desired goal already written at goalLayout(); returns the reward and termination the
+    // transition would have had for that goal, and rewrites whatever else in `next` depends on
+    // the goal (an automaton state). `envEnded` is the stored Step::envEnded.
+    virtual RlEnv::Step relabel(std::span<float> /*next*/, bool /*envEnded*/) const { return {}; }
 };
 
 } // namespace ltlens::learn

@@ -21,13 +21,14 @@ double since(Clock::time_point t)
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Transitions in a ring. For relabelling, each transition knows the goal its next state achieved
-// and the last transition of its episode (-1 while the episode runs).
+// Transitions in a ring. For relabelling, each transition knows the goal its next state achieved,
+// whether the environment (not the goal) ended the episode, and the last transition of its
+// episode (-1 while the episode runs).
 struct ReplayBuffer {
     int obsDim, actDim, goalDim;
     std::int64_t capacity, count = 0;
     std::vector<float> obs, next, act, reward, achieved;
-    std::vector<std::uint8_t> terminated;
+    std::vector<std::uint8_t> terminated, envEnded;
     std::vector<std::int64_t> episodeEnd;
 
     ReplayBuffer(std::int64_t cap, int d, int a, int g)
@@ -41,11 +42,12 @@ struct ReplayBuffer {
         , reward(static_cast<size_t>(cap))
         , achieved(static_cast<size_t>(cap * std::max(g, 1)))
         , terminated(static_cast<size_t>(cap))
+        , envEnded(static_cast<size_t>(cap))
         , episodeEnd(static_cast<size_t>(cap), -1)
     {}
     size_t slot(std::int64_t abs) const { return static_cast<size_t>(abs % capacity); }
     std::int64_t oldest() const { return std::max<std::int64_t>(0, count - capacity); }
-    void add(const float* o, const float* a, double r, const float* n, bool term, const float* ach)
+    void add(const float* o, const float* a, const RlEnv::Step& s, const float* n, const float* ach)
     {
         const size_t k = slot(count);
         std::copy(o, o + obsDim, obs.begin() + static_cast<std::ptrdiff_t>(k * obsDim));
@@ -54,8 +56,9 @@ struct ReplayBuffer {
         if (goalDim > 0)
             std::copy(ach, ach + goalDim,
                       achieved.begin() + static_cast<std::ptrdiff_t>(k * goalDim));
-        reward[k] = static_cast<float>(r);
-        terminated[k] = term ? 1 : 0;
+        reward[k] = static_cast<float>(s.reward);
+        terminated[k] = s.terminated ? 1 : 0;
+        envEnded[k] = s.envEnded ? 1 : 0;
         episodeEnd[k] = -1;
         ++count;
     }
@@ -172,7 +175,7 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         const auto s = env->step(action, envRng, nextObs);
         if (G > 0)
             env->achievedGoal(std::span<float>(ach.data(), static_cast<size_t>(G)));
-        buffer.add(obs.data(), action.data(), s.reward, nextObs.data(), s.terminated, ach.data());
+        buffer.add(obs.data(), action.data(), s, nextObs.data(), ach.data());
         episodeReturn += s.reward;
         ++episodeLength;
         if (s.terminated || s.truncated) {
@@ -213,10 +216,10 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                         const float* newGoal = buffer.achieved.data() + buffer.slot(f) * G;
                         std::copy_n(newGoal, G, bObs.begin() + b * D + goal.offset);
                         std::copy_n(newGoal, G, bNext.begin() + b * D + goal.offset);
-                        const auto r = task.goalReward(
-                            std::span<const float>(buffer.achieved.data() + k * G,
-                                                   static_cast<size_t>(G)),
-                            std::span<const float>(newGoal, static_cast<size_t>(G)));
+                        const auto r =
+                            task.relabel(std::span<float>(bNext.data() + static_cast<size_t>(b * D),
+                                                          static_cast<size_t>(D)),
+                                         buffer.envEnded[k] != 0);
                         bRew[static_cast<size_t>(b)] = static_cast<float>(r.reward);
                         bTerm[static_cast<size_t>(b)] = r.terminated ? 1.0f : 0.0f;
                     }
