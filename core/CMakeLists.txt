@@ -18,6 +18,8 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_simulator.cpp
     env/ctf/observation.cpp
     env/ctf/ctf_scene.cpp
+    env/navigation/navigation.cpp
+    env/navigation/navigation_sim.cpp
     env/parking/parking.cpp
     env/parking/parking_sim.cpp
     learn/fixed_point.cpp
@@ -26,6 +28,7 @@ add_library(ltlens_core STATIC
     learn/rl/gae.cpp
     learn/rl/gaussian_kl.cpp
     learn/rl/ctf_task.cpp
+    learn/rl/navigation_task.cpp
     learn/rl/parking_task.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp

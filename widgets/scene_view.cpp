@@ -32,6 +32,12 @@ QColor fillFor(const std::string& role, bool dark)
         return dark ? QColor(88, 88, 88) : QColor(248, 248, 248);
     if (role == "hazard")
         return QColor(150, 60, 200);
+    if (role == "vase")
+        return QColor(215, 140, 30);
+    if (role == "lidar-hazard")
+        return QColor(150, 60, 200, 120);
+    if (role == "lidar-goal")
+        return QColor(40, 170, 80, 140);
     return dark ? QColor(200, 200, 200) : QColor(60, 60, 60);
 }
 

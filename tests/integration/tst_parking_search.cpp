@@ -105,6 +105,19 @@ private slots:
         QVERIFY(!n.passedFilter);
     }
 
+    void benchEnvTimesBothBox2dEnvironments()
+    {
+        for (const QString env : {"parking", "navigation"}) {
+            const auto r = testing::runCli({"bench-env", env, "--steps", "2000", "--seed", "3"});
+            QVERIFY2(r.code == 0, qPrintable(r.err));
+            QVERIFY(r.out.startsWith(env + ", 1 thread"));
+            QVERIFY(r.out.contains("simulator:") && r.out.contains("product task:"));
+        }
+        const auto bad = testing::runCli({"bench-env", "ctf"});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains("env: ctf not in {parking,navigation}"), qPrintable(bad.err));
+    }
+
     void episodesEndAtTheGoalTheTrapOrTheTimeLimit()
     {
         using search::EpisodeEnd;
