@@ -74,8 +74,9 @@ void DistributionView::setActionNames(const std::vector<std::string>& names)
 
 void DistributionView::showBars()
 {
-    if (m_curves.empty())
+    if (m_bars)
         return;
+    m_bars = true;
     clearCurves();
     m_target->setVisible(true);
     m_candidate->setVisible(true);
@@ -93,11 +94,9 @@ void DistributionView::clearCurves()
     m_curves.clear();
 }
 
-void DistributionView::setGaussians(const std::vector<double>& target,
-                                    const std::vector<double>& candidate,
-                                    const std::vector<std::string>& dimensions,
-                                    const QString& title)
+void DistributionView::hideBars()
 {
+    m_bars = false;
     clearCurves();
     m_target->data()->clear();
     m_candidate->data()->clear();
@@ -105,6 +104,25 @@ void DistributionView::setGaussians(const std::vector<double>& target,
     m_candidate->setVisible(false);
     m_target->removeFromLegend();
     m_candidate->removeFromLegend();
+}
+
+void DistributionView::clearGaussians(const QString& hint)
+{
+    hideBars();
+    m_plot->xAxis->setTicker(QSharedPointer<QCPAxisTicker>(new QCPAxisTicker));
+    m_plot->xAxis->setRange(-2.0, 2.0);
+    m_plot->yAxis->setRange(0.0, 1.0);
+    m_plot->yAxis->setLabel(tr("density"));
+    m_plot->xAxis->setLabel(hint);
+    m_plot->replot();
+}
+
+void DistributionView::setGaussians(const std::vector<double>& target,
+                                    const std::vector<double>& candidate,
+                                    const std::vector<std::string>& dimensions,
+                                    const QString& title)
+{
+    hideBars();
     const size_t d = dimensions.size();
     if (target.size() != 2 * d || candidate.size() != 2 * d) {
         m_plot->replot();
@@ -219,6 +237,10 @@ StatePlots::StatePlots(QWidget* parent)
     }
 }
 
+namespace {
+constexpr double kHistogramDecades = 8.0;
+}
+
 void StatePlots::setData(const std::vector<double>& weights,
                          const std::vector<double>& contributions)
 {
@@ -250,14 +272,21 @@ void StatePlots::setData(const std::vector<double>& weights,
         return;
     }
     const auto [lo, hi] = std::minmax_element(logs.begin(), logs.end());
-    const double low = *lo, high = std::max(*hi, *lo + 1e-9);
+    // Eight decades below the largest contribution are enough to read; states that agree almost
+    // exactly (both policies saturating an action: contributions like 1e-250) go to the first
+    // bin instead of stretching the axis.
+    const double low = std::max(*lo, *hi - kHistogramDecades);
+    const double high = std::max(*hi, low + 1e-9);
+    m_contributions->xAxis->setLabel(*lo < low ? tr("log10 of w_i KL_i (first bar: <= %1)")
+                                                     .arg(low, 0, 'f', 1)
+                                               : tr("log10 of w_i KL_i"));
     const int bins = 40;
     const double width = (high - low) / bins;
     QVector<double> keys(bins), counts(bins, 0.0);
     for (int b = 0; b < bins; ++b)
         keys[b] = low + (b + 0.5) * width;
     for (double l : logs)
-        counts[std::min(bins - 1, static_cast<int>((l - low) / width))] += 1;
+        counts[std::clamp(static_cast<int>((l - low) / width), 0, bins - 1)] += 1;
     bars->setWidth(width * 0.9);
     bars->setData(keys, counts, true);
     m_contributions->rescaleAxes();

@@ -26,8 +26,12 @@ public:
     void setGaussians(const std::vector<double>& target, const std::vector<double>& candidate,
                       const std::vector<std::string>& dimensions, const QString& title);
     void clear();
+    // Continuous actions before a state is chosen: an empty density plot with a hint, not the
+    // discrete actions' bars.
+    void clearGaussians(const QString& hint);
     QCustomPlot* plot() const { return m_plot; }
     bool showsGaussians() const { return !m_curves.empty(); }
+    bool showsBars() const { return m_bars; }
     std::vector<double> targetValues() const;
     std::vector<double> candidateValues() const;
 
@@ -37,7 +41,9 @@ private:
     QCPBars* m_candidate;
     std::vector<QCPGraph*> m_curves;
     std::vector<std::string> m_actions;
+    bool m_bars = true;
     void clearCurves();
+    void hideBars();
     void showBars(); // back from Gaussian curves to probability bars
 };
 

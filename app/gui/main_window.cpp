@@ -751,6 +751,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             const Experiment ex = parseExperiment(run.experiment.dump(), "run.json");
             m_experimentPanel->setExperiment(
                 ex, tr("settings of %1 (open the experiment file to run it)").arg(source));
+            resetDistribution(ex.environment.type);
         } catch (const std::exception&) {
             // A run from an older file format: the panel keeps what it shows.
         }
@@ -759,6 +760,15 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
     m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
     if (run.answer.best)
         selectKey(run.answer.best->key);
+}
+
+void MainWindow::resetDistribution(const std::string& environment)
+{
+    if (environment == "ctf")
+        m_distribution->clear();
+    else
+        m_distribution->clearGaussians(
+            tr("select a state: target and candidate Gaussians per action dimension"));
 }
 
 void MainWindow::onExperimentLoaded()
@@ -784,7 +794,7 @@ void MainWindow::onExperimentLoaded()
         return m_controller->evaluation(k);
     });
     m_states->clear();
-    m_distribution->clear();
+    resetDistribution(ex.environment.type);
     m_scene->clear();
     m_plots->clear();
     m_summary->setHtml(

@@ -93,6 +93,8 @@ private:
     QDockWidget* addDock(const QString& title, const QString& name, QWidget* widget,
                          Qt::DockWidgetArea area);
     void onExperimentLoaded();
+    // Bars for discrete actions (capture-the-flag), an empty density plot for continuous ones.
+    void resetDistribution(const std::string& environment);
     void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
     void onStep(int start, const search::StepRecord& step,
                 const std::vector<search::CandidateEvaluation>& c);

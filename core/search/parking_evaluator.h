@@ -31,12 +31,12 @@ struct ParkingSample {
 ParkingSample sampleTargetStates(const policy::TorchScriptPolicy& target,
                                  const learn::ParkingTask& task, int count, std::uint64_t seed);
 
-// Monte-Carlo statistics of a policy on its product task, with its mean action.
 // How an episode ended: the goal (a crash in the step that reaches it still satisfies the
 // formula), the trap or a crash, or the time limit.
 enum class EpisodeEnd { Goal, Trap, TimeLimit };
 EpisodeEnd episodeEnd(int automatonState, bool crashed);
 
+// Monte-Carlo statistics of a policy on its product task, with its mean action.
 struct ParkingEpisodes {
     double meanReturn = 0.0;
     double goalProbability = 0.0;

@@ -419,6 +419,8 @@ private slots:
         QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
         QVERIFY2(w.controller()->isReady(), qPrintable(w.lastError()));
         QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), 96);
+        // Continuous actions: no capture-the-flag bars before a state is shown.
+        QVERIFY(!w.findChild<widgets::DistributionView*>()->showsBars());
         // Opening selects the target spec; select another and wait for its breakdown.
         w.selectCandidate(logic::parseExplanation("F(psi_g) & G(!psi_w)",
                                                   w.controller()->experiment().predicates));

@@ -56,8 +56,7 @@ private slots:
         QCOMPARE(e.predicates[1].feature, std::string("d_ego_other"));
         QCOMPARE(e.predicates[2].threshold, 4.0);
         QCOMPARE(e.learner.type, std::string("ppo"));
-        QCOMPARE(e.learner.ppo.replicates, 2);
-        QVERIFY(e.learner.keepReplicate == LearnerConfig::KeepReplicate::BestReturn);
+        QCOMPARE(e.learner.ppo.steps, std::int64_t(2000000));
         QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Dense);
         QCOMPARE(e.evaluation.samples, 5000);
         QVERIFY(!e.search.clauses);

@@ -48,6 +48,35 @@ private slots:
         QVERIFY(!view.showsGaussians());
         view.clear();
         QVERIFY(view.targetValues().empty());
+        QVERIFY(view.showsBars());
+
+        // Continuous actions with no state chosen: no bars, no curves, a hint; bars come back.
+        view.clearGaussians("select a state");
+        QVERIFY(!view.showsBars() && !view.showsGaussians());
+        QCOMPARE(view.plot()->xAxis->label(), QString("select a state"));
+        view.setDistributions({0.5, 0.5}, {0.9, 0.1}, "bars");
+        QVERIFY(view.showsBars());
+        QCOMPARE(view.targetValues(), (std::vector<double>{0.5, 0.5}));
+    }
+
+    void theHistogramKeepsEightDecades()
+    {
+        // Contributions of states where both policies saturate an action can be 1e-250; they go
+        // to the first bar instead of stretching the axis.
+        ltlens::widgets::StatePlots plots;
+        plots.setData({0.25, 0.25, 0.25, 0.25}, {1e-250, 1e-3, 0.5, 2.0});
+        auto* bars = qobject_cast<QCPBars*>(plots.contributionsPlot()->plottable(0));
+        QVERIFY(bars);
+        double lowest = 1e9, count = 0;
+        for (auto it = bars->data()->constBegin(); it != bars->data()->constEnd(); ++it) {
+            lowest = std::min(lowest, it->key);
+            count += it->value;
+        }
+        QCOMPARE(count, 4.0);
+        QVERIFY(lowest > std::log10(2.0) - 8.0 - 0.2);
+        QVERIFY(plots.contributionsPlot()->xAxis->label().contains("first bar"));
+        plots.setData({0.5, 0.5}, {0.1, 1.0});
+        QCOMPARE(plots.contributionsPlot()->xAxis->label(), QString("log10 of w_i KL_i"));
     }
 };
 
