@@ -26,6 +26,7 @@ add_library(ltlens_core STATIC
     learn/soft_vi.cpp
     learn/ctf_product.cpp
     learn/rl/gae.cpp
+    learn/rl/feature_lookup.cpp
     learn/rl/gaussian_kl.cpp
     learn/rl/ctf_task.cpp
     learn/rl/navigation_task.cpp

@@ -1,6 +1,7 @@
 #include "navigation_task.h"
 
 #include "env/navigation/navigation_sim.h"
+#include "feature_lookup.h"
 #include "logic/formula.h"
 #include "util/errors.h"
 
@@ -19,21 +20,7 @@ NavigationTask::NavigationTask(std::optional<logic::Explanation> spec,
     , m_reward(reward)
     , m_kind(kind)
 {
-    if (predicates.size() > 32)
-        throw InputError("navigation: at most 32 predicates, not " +
-                         std::to_string(predicates.size()));
-    const auto& names = en::featureNames();
-    for (const auto& p : predicates.all()) {
-        const auto it = std::find(names.begin(), names.end(), p.feature);
-        if (it == names.end()) {
-            std::string known;
-            for (const auto& n : names)
-                known += (known.empty() ? "" : ", ") + n;
-            throw InputError("predicate '" + p.name + "': unknown feature '" + p.feature +
-                             "' for navigation (known: " + known + ")");
-        }
-        m_featureOf.push_back(static_cast<int>(it - names.begin()));
-    }
+    m_featureOf = featureIndices(predicates, en::featureNames(), "navigation");
 }
 
 void NavigationTask::robustness(const en::Features& f, std::span<double> rho) const

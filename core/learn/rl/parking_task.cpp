@@ -1,6 +1,7 @@
 #include "parking_task.h"
 
 #include "env/parking/parking_sim.h"
+#include "feature_lookup.h"
 #include "logic/formula.h"
 #include "util/errors.h"
 
@@ -17,21 +18,7 @@ ParkingTask::ParkingTask(std::optional<logic::Explanation> spec,
     , m_predicates(predicates)
     , m_reward(reward)
 {
-    if (predicates.size() > 32)
-        throw InputError("parking: at most 32 predicates, not " +
-                         std::to_string(predicates.size()));
-    const auto& names = ep::featureNames();
-    for (const auto& p : predicates.all()) {
-        const auto it = std::find(names.begin(), names.end(), p.feature);
-        if (it == names.end()) {
-            std::string known;
-            for (const auto& n : names)
-                known += (known.empty() ? "" : ", ") + n;
-            throw InputError("predicate '" + p.name + "': unknown feature '" + p.feature +
-                             "' for parking (known: " + known + ")");
-        }
-        m_featureOf.push_back(static_cast<int>(it - names.begin()));
-    }
+    m_featureOf = featureIndices(predicates, ep::featureNames(), "parking");
 }
 
 void ParkingTask::robustness(const ep::State& s, std::span<double> rho) const
