@@ -40,7 +40,9 @@ add_library(ltlens_core STATIC
     search/search_runner.cpp
     search/ctf_setup.cpp
     search/ctf_training.cpp
+    search/sampled_evaluator.cpp
     search/parking_evaluator.cpp
+    search/navigation_evaluator.cpp
     search/run_setup.cpp
     policy/torchscript_policy.cpp
     policy/ctf_table_policy.cpp

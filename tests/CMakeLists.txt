@@ -42,6 +42,11 @@ ltlens_add_qtest(tst_parking_search SOURCES integration/tst_parking_search.cpp L
     torch LABEL integration)
 add_dependencies(tst_parking_search ltlens-cli)
 
+# Navigation: the same for the navigation experiment, and the non-LTL goal-progress target.
+ltlens_add_qtest(tst_navigation_search SOURCES integration/tst_navigation_search.cpp
+    LIBS ltlens_core torch LABEL integration)
+add_dependencies(tst_navigation_search ltlens-cli)
+
 # Scripts policies with Debian's python3-torch and loads them in ltlens.
 ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIBS ltlens_core
     LABEL integration)

@@ -1,17 +1,20 @@
 #include "commands.h"
 #include "exec/seeding.h"
+#include "learn/rl/navigation_task.h"
 #include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "search/navigation_evaluator.h"
 #include "search/parking_evaluator.h"
 #include "stop_signals.h"
 #include "util/errors.h"
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <iostream>
 
 namespace ltlens::cli {
@@ -41,30 +44,40 @@ learn::ProgressCallback printProgress(bool quiet)
     };
 }
 
-int trainParkingTarget(const Experiment& ex, const logic::Explanation& spec, const std::string& out,
-                       const std::string& curve, bool quiet,
+// A continuous environment's target: trained on `task` (a spec's product, or navigation's
+// non-LTL reward), saved with `spec` as its attribute when it has one, and reported with
+// Monte-Carlo episodes of its mean action.
+int trainSampledTarget(const Experiment& ex, const learn::RlTask& task,
+                       const std::optional<std::string>& spec,
+                       const std::function<search::RolloutEpisodes(const policy::TorchScriptPolicy&,
+                                                                   std::uint64_t)>& roll,
+                       const std::string& out, const std::string& curve, bool quiet,
                        std::chrono::steady_clock::time_point start)
 {
-    const auto trained = search::trainParkingPolicy(ex, spec, ex.learner, ex.learner.seed,
-                                                    stopToken(), printProgress(quiet));
-    const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
-    trained.network->save(out, canonical);
+    const auto trained =
+        search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
+    if (spec)
+        trained.network->save(out, *spec);
+    else
+        trained.network->save(out);
     if (!curve.empty())
         writeCurve(curve, trained.stats);
-    const learn::ParkingTask task(spec, ex.predicates, ex.reward);
-    const auto episodes =
-        search::rollParkingEpisodes(*trained.network, task, ex.evaluation.episodes,
-                                    exec::deriveSeed(ex.learner.seed, "report"));
+    const auto episodes = roll(*trained.network, exec::deriveSeed(ex.learner.seed, "report"));
     const auto& st = trained.stats;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << "trained " << canonical << " with " << ex.learner.type << " (seed "
-              << ex.learner.seed << "): " << st.envSteps << " environment steps, " << st.updates
-              << " updates in " << st.seconds << " s\n"
+    std::cout << "trained " << spec.value_or("the goal-progress reward") << " with "
+              << ex.learner.type << " (seed " << ex.learner.seed << "): " << st.envSteps
+              << " environment steps, " << st.updates << " updates in " << st.seconds << " s\n"
               << ex.evaluation.episodes << " episodes with the mean action: mean return "
               << episodes.meanReturn << ", P(goal) " << episodes.goalProbability << ", P(trap) "
-              << episodes.trapProbability << " (crashes " << episodes.crashProbability
-              << "), mean length " << episodes.meanLength << "\nwrote " << out << " in " << seconds
+              << episodes.trapProbability;
+    if (ex.environment.type == "parking")
+        std::cout << " (crashes " << episodes.crashProbability << ")";
+    else
+        std::cout << " (hazards " << episodes.crashProbability << ", goal circle reached "
+                  << episodes.arrivalProbability << ")";
+    std::cout << ", mean length " << episodes.meanLength << "\nwrote " << out << " in " << seconds
               << " s\n";
     return 0;
 }
@@ -76,6 +89,7 @@ Command addTrainTargetCommand(CLI::App& app)
     struct Options {
         RunOptions run;
         std::string spec;
+        std::string reward;
         std::string out;
         std::string learner;
         std::string curve;
@@ -85,7 +99,11 @@ Command addTrainTargetCommand(CLI::App& app)
     auto* cmd = app.add_subcommand(
         "train-target", "Train a target policy for a spec and write it as a policy file");
     addRunOptions(cmd, o->run);
-    cmd->add_option("--spec", o->spec, "the formula the target optimises")->required();
+    auto* specOption = cmd->add_option("--spec", o->spec, "the formula the target optimises");
+    cmd->add_option("--reward", o->reward,
+                    "train for a non-LTL reward instead of a spec (navigation: goal-progress)")
+        ->check(CLI::IsMember({"goal-progress"}))
+        ->excludes(specOption);
     cmd->add_option("--out", o->out, "policy file to write (.pt)")->required();
     cmd->add_option("--learner", o->learner,
                     "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
@@ -93,67 +111,101 @@ Command addTrainTargetCommand(CLI::App& app)
                     "seed of RL learners (default: learner.seed; soft-vi is exact)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--curve", o->curve, "write the learning curve as CSV");
-    return {cmd, [o]() {
-                if (!o->learner.empty())
-                    o->run.settings.push_back("learner.type=\"" + o->learner + "\"");
-                if (o->seed >= 0)
-                    o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
-                const Experiment ex = loadWithSettings(o->run);
-                logic::Explanation spec;
-                try {
-                    spec = logic::parseExplanation(o->spec, ex.predicates);
-                } catch (const logic::ParseError& err) {
-                    throw InputError(std::string("--spec: ") + err.what());
-                }
-                if (!spec.isValid())
-                    throw InputError("--spec: each part needs at least one predicate");
-                const auto start = std::chrono::steady_clock::now();
-                if (ex.environment.type == "parking")
-                    return trainParkingTarget(ex, spec, o->out, o->curve, o->run.quiet, start);
-                auto model = std::make_shared<env::ctf::CtfModel>(
-                    env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
-                auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
-                const bool rl = ex.learner.type != "soft-vi";
-                learn::ProgressCallback progress;
-                if (rl && !o->run.quiet)
-                    progress = [](const learn::TrainProgress& p) {
-                        std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes "
-                                  << p.episodes << "  mean return " << p.meanEpisodeReturn
-                                  << "  length " << p.meanEpisodeLength << "  entropy " << p.entropy
-                                  << std::endl;
-                    };
-                const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
-                                                            ex.learner.seed, stopToken(), progress);
-                const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
-                const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
-                if (trained.trained.network)
-                    trained.trained.network->save(o->out, canonical);
-                else
-                    policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
-                if (!o->curve.empty())
-                    writeCurve(o->curve, trained.trained.stats);
-                const double seconds =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                const auto& st = trained.trained.stats;
-                std::cout << "trained " << canonical << " with " << ex.learner.type;
-                if (rl)
-                    std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps
-                              << " environment steps, " << st.updates << " updates in "
-                              << st.seconds << " s ("
-                              << static_cast<long long>(st.envSteps / std::max(st.seconds, 1e-9))
-                              << " steps/s; environment " << st.envSeconds << " s, forward "
-                              << st.forwardSeconds << " s, update " << st.updateSeconds << " s)";
-                else
-                    std::cout << " (gamma " << ex.learner.gamma << ", temperature "
-                              << ex.learner.temperature << "): " << st.updates
-                              << " sweeps, residual "
-                              << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
-                std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) "
-                          << episode.goalProbability << ", P(trap) " << episode.trapProbability
-                          << ", mean length " << episode.meanLength << "\nwrote " << o->out
-                          << " in " << seconds << " s\n";
-                return 0;
-            }};
+    return {
+        cmd, [o]() {
+            if (!o->learner.empty())
+                o->run.settings.push_back("learner.type=\"" + o->learner + "\"");
+            if (o->seed >= 0)
+                o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
+            const Experiment ex = loadWithSettings(o->run);
+            const auto start = std::chrono::steady_clock::now();
+            if (!o->reward.empty()) {
+                if (ex.environment.type != "navigation")
+                    throw InputError("--reward goal-progress: navigation only (the "
+                                     "experiment's environment is '" +
+                                     ex.environment.type + "')");
+                const learn::NavigationTask task(std::nullopt, ex.predicates, ex.reward,
+                                                 learn::NavigationTask::Reward::GoalProgress);
+                return trainSampledTarget(
+                    ex, task, std::nullopt,
+                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
+                        return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
+                                                              seed);
+                    },
+                    o->out, o->curve, o->run.quiet, start);
+            }
+            if (o->spec.empty())
+                throw InputError("give --spec (or, for navigation, --reward goal-progress)");
+            logic::Explanation spec;
+            try {
+                spec = logic::parseExplanation(o->spec, ex.predicates);
+            } catch (const logic::ParseError& err) {
+                throw InputError(std::string("--spec: ") + err.what());
+            }
+            if (!spec.isValid())
+                throw InputError("--spec: each part needs at least one predicate");
+            const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
+            if (ex.environment.type == "parking") {
+                const learn::ParkingTask task(spec, ex.predicates, ex.reward);
+                return trainSampledTarget(
+                    ex, task, canonical,
+                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
+                        return search::rollParkingEpisodes(p, task, ex.evaluation.episodes, seed);
+                    },
+                    o->out, o->curve, o->run.quiet, start);
+            }
+            if (ex.environment.type == "navigation") {
+                const learn::NavigationTask task(spec, ex.predicates, ex.reward);
+                return trainSampledTarget(
+                    ex, task, canonical,
+                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
+                        return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
+                                                              seed);
+                    },
+                    o->out, o->curve, o->run.quiet, start);
+            }
+            auto model = std::make_shared<env::ctf::CtfModel>(
+                env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
+            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+            const bool rl = ex.learner.type != "soft-vi";
+            learn::ProgressCallback progress;
+            if (rl && !o->run.quiet)
+                progress = [](const learn::TrainProgress& p) {
+                    std::cout << "  step " << p.steps << "/" << p.totalSteps << "  episodes "
+                              << p.episodes << "  mean return " << p.meanEpisodeReturn
+                              << "  length " << p.meanEpisodeLength << "  entropy " << p.entropy
+                              << std::endl;
+                };
+            const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
+                                                        ex.learner.seed, stopToken(), progress);
+            const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
+            if (trained.trained.network)
+                trained.trained.network->save(o->out, canonical);
+            else
+                policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
+            if (!o->curve.empty())
+                writeCurve(o->curve, trained.trained.stats);
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            const auto& st = trained.trained.stats;
+            std::cout << "trained " << canonical << " with " << ex.learner.type;
+            if (rl)
+                std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps
+                          << " environment steps, " << st.updates << " updates in " << st.seconds
+                          << " s ("
+                          << static_cast<long long>(st.envSteps / std::max(st.seconds, 1e-9))
+                          << " steps/s; environment " << st.envSeconds << " s, forward "
+                          << st.forwardSeconds << " s, update " << st.updateSeconds << " s)";
+            else
+                std::cout << " (gamma " << ex.learner.gamma << ", temperature "
+                          << ex.learner.temperature << "): " << st.updates << " sweeps, residual "
+                          << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
+            std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) "
+                      << episode.goalProbability << ", P(trap) " << episode.trapProbability
+                      << ", mean length " << episode.meanLength << "\nwrote " << o->out << " in "
+                      << seconds << " s\n";
+            return 0;
+        }};
 }
 
 } // namespace ltlens::cli

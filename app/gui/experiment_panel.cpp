@@ -173,6 +173,11 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
                                   "5 Hz); %2 states sampled from target rollouts")
                                    .arg(experiment.environment.maxSteps)
                                    .arg(experiment.evaluation.samples));
+    else if (experiment.environment.type == "navigation")
+        m_environment->setText(tr("Environment: navigation (3 m arena, goal, 8 hazards, a vase, "
+                                  "%1 steps at 20 Hz); %2 states sampled from target rollouts")
+                                   .arg(experiment.environment.maxSteps)
+                                   .arg(experiment.evaluation.samples));
     else
         m_environment->setText(
             tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")

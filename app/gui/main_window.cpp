@@ -2,19 +2,16 @@
 
 #include "distribution_view.h"
 #include "env/ctf/ctf_scene.h"
-#include "env/parking/parking.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
 #include "jobs_model.h"
 #include "jobs_panel.h"
 #include "lattice_view.h"
-#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "results_table_model.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
-#include "search/parking_evaluator.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
@@ -964,22 +961,13 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
                 .arg(st.redAlive ? "" : " dead");
         };
         robustness = [ctf](int s, int i) { return ctf->product->robustness(s, i); };
-    } else if (const auto* parking =
-                   dynamic_cast<const search::ParkingEvaluator*>(setup->evaluator.get())) {
-        auto task = std::make_shared<const learn::ParkingTask>(
-            std::nullopt, m_controller->experiment().predicates, m_controller->experiment().reward);
-        describe = [parking](int s) {
-            const auto& st = parking->sample().states[static_cast<size_t>(s)];
-            return QString("ego (%1, %2) %3 m/s")
-                .arg(st.ego.x, 0, 'f', 1)
-                .arg(st.ego.y, 0, 'f', 1)
-                .arg(st.ego.speed, 0, 'f', 1);
-        };
-        robustness = [parking, task](int s, int i) {
+    } else if (const auto sampled = setup->sampled) {
+        describe = [sampled](int s) { return QString::fromStdString(sampled->describeState(s)); };
+        const int predicates = m_controller->experiment().predicates.size();
+        robustness = [sampled, predicates](int s, int i) {
             std::array<double, 32> rho{};
-            task->robustness(
-                parking->sample().states[static_cast<size_t>(s)],
-                std::span<double>(rho.data(), static_cast<size_t>(task->predicateCount())));
+            sampled->predicateRobustness(
+                s, std::span<double>(rho.data(), static_cast<size_t>(predicates)));
             return rho[static_cast<size_t>(i)];
         };
     } else {
@@ -1007,13 +995,11 @@ void MainWindow::showStateRow(int row)
                                          caption);
         m_scene->setScene(
             env::ctf::sceneOf(*setup->ctf->model, setup->ctf->model->state(b->states[r])));
-    } else if (const auto* parking =
-                   dynamic_cast<const search::ParkingEvaluator*>(setup->evaluator.get())) {
+    } else if (const auto sampled = setup->sampled) {
         // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
         m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
-                                     {"acceleration", "steering"}, caption);
-        m_scene->setScene(
-            env::parking::sceneOf(parking->sample().states[static_cast<size_t>(b->states[r])]));
+                                     sampled->actionNames(), caption);
+        m_scene->setScene(sampled->sceneOfState(b->states[r]));
     }
 }
 

@@ -391,8 +391,10 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     if (const json* env = top.find("environment")) {
         ObjectReader r(*env, "environment", fileName);
         ex.environment.type = r.string("type", ex.environment.type);
-        if (ex.environment.type != "ctf" && ex.environment.type != "parking")
-            r.fail("unknown environment type '" + ex.environment.type + "' (known: ctf, parking)",
+        if (ex.environment.type != "ctf" && ex.environment.type != "parking" &&
+            ex.environment.type != "navigation")
+            r.fail("unknown environment type '" + ex.environment.type +
+                       "' (known: ctf, parking, navigation)",
                    "type");
         if (ex.environment.type == "ctf") {
             ex.environment.map = resolvePath(file, r.requiredString("map"));
@@ -407,8 +409,10 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
                 r.fail("unknown red policy '" + ex.environment.redPolicy +
                            "' (known: patrol, capture, none)",
                        "red_policy");
-        } else {
+        } else if (ex.environment.type == "parking") {
             ex.environment.maxSteps = 250; // fixed: 50 s at 5 Hz
+        } else {
+            ex.environment.maxSteps = 500; // fixed: 25 s at 20 Hz
         }
         r.rejectUnknown();
     } else {
@@ -641,8 +645,8 @@ std::string relativeTo(const std::filesystem::path& file, const std::filesystem:
 
 json environmentJson(const Experiment& e)
 {
-    if (e.environment.type == "parking")
-        return {{"type", "parking"}};
+    if (e.environment.type != "ctf") // parking and navigation have no settings
+        return {{"type", e.environment.type}};
     return {{"type", e.environment.type},
             {"map", relativeTo(e.file, e.environment.map)},
             {"max_steps", e.environment.maxSteps},

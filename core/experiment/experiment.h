@@ -16,8 +16,9 @@
 namespace ltlens {
 
 struct EnvironmentConfig {
-    std::string type = "ctf"; // ctf | parking
-    // capture-the-flag (parking has no settings: its lot is fixed, docs/environments/parking.md)
+    std::string type = "ctf"; // ctf | parking | navigation
+    // capture-the-flag (parking and navigation have no settings: their layouts are fixed or
+    // random by design, docs/environments/)
     std::filesystem::path map; // resolved against the experiment file's folder
     int maxSteps = 200;
     double killProbability = 0.75; // chance that the agent in its own territory wins a battle

@@ -51,8 +51,7 @@ public:
         , m_evaluate(evaluate)
         , m_onStep(onStep)
         , m_stop(std::move(stop))
-    {
-    }
+    {}
 
     // Algorithm 2: the sorted buffer of candidates that passed the filter.
     std::vector<Entry> evalNeighbours(const logic::Explanation& phi, StepKind kind, int iteration)
@@ -87,8 +86,8 @@ public:
     }
 
 private:
-    std::vector<Entry> runBatch(const std::vector<logic::Explanation>& batch, StepKind kind, int iteration,
-                                const logic::Explanation& node)
+    std::vector<Entry> runBatch(const std::vector<logic::Explanation>& batch, StepKind kind,
+                                int iteration, const logic::Explanation& node)
     {
         if (m_stop.stop_requested())
             throw Cancelled();
@@ -125,8 +124,9 @@ private:
 
 } // namespace
 
-SearchTrace runLocalSearch(int startIndex, const logic::Explanation& start, const LocalSearchOptions& options,
-                           const BatchEvaluator& evaluate, const StepListener& onStep, std::stop_token stop)
+SearchTrace runLocalSearch(int startIndex, const logic::Explanation& start,
+                           const LocalSearchOptions& options, const BatchEvaluator& evaluate,
+                           const StepListener& onStep, std::stop_token stop)
 {
     SearchTrace trace;
     trace.start = startIndex;
@@ -148,8 +148,8 @@ SearchTrace runLocalSearch(int startIndex, const logic::Explanation& start, cons
         // phi is a local optimum of its (expanded) neighbourhood: extension.
         bool moved = false;
         for (int i = 1; i <= options.extensionSteps && i < static_cast<int>(buffer.size()); ++i) {
-            const auto extended =
-                search.evalNeighbours(buffer[static_cast<size_t>(i)].vector, StepKind::Extension, m);
+            const auto extended = search.evalNeighbours(buffer[static_cast<size_t>(i)].vector,
+                                                        StepKind::Extension, m);
             if (!extended.empty() && extended.front().eval.utility > buffer.front().eval.utility) {
                 phi = extended.front().vector;
                 trace.path.push_back(phi);

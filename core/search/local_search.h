@@ -26,8 +26,8 @@ struct SearchTrace {
     int start = 0;
     logic::Explanation startNode;
     std::vector<StepRecord> steps;
-    std::vector<logic::Explanation> path; // the nodes the search stood on, start first
-    logic::Explanation final;             // where Algorithm 1 stopped
+    std::vector<logic::Explanation> path;    // the nodes the search stood on, start first
+    logic::Explanation final;                // where Algorithm 1 stopped
     std::optional<logic::CanonicalKey> best; // best-so-far among candidates that passed the filter
     double bestUtility = 0.0;
     int evaluated = 0; // distinct candidates this start looked at (cache hits included)
@@ -42,8 +42,8 @@ struct LocalSearchOptions {
 };
 
 // Evaluates a batch (in order); implementations may run it in parallel and cache.
-using BatchEvaluator =
-    std::function<std::vector<CandidateEvaluation>(const std::vector<logic::Explanation>&, std::stop_token)>;
+using BatchEvaluator = std::function<std::vector<CandidateEvaluation>(
+    const std::vector<logic::Explanation>&, std::stop_token)>;
 using StepListener = std::function<void(const SearchTrace&, const StepRecord&)>;
 
 // The paper's Algorithms 1 and 2 for one start: evaluate N(phi) and phi; when phi is best, the
@@ -51,9 +51,9 @@ using StepListener = std::function<void(const SearchTrace&, const StepRecord&)>;
 // N_ext best candidates, moving to the first whose best beats phi; stop at a local optimum, when
 // nothing passes the filter, or after N_max iterations. Ties in utility break by the canonical
 // string, so the outcome is deterministic.
-SearchTrace runLocalSearch(int startIndex, const logic::Explanation& start, const LocalSearchOptions& options,
-                           const BatchEvaluator& evaluate, const StepListener& onStep = {},
-                           std::stop_token stop = {});
+SearchTrace runLocalSearch(int startIndex, const logic::Explanation& start,
+                           const LocalSearchOptions& options, const BatchEvaluator& evaluate,
+                           const StepListener& onStep = {}, std::stop_token stop = {});
 
 // Orders by utility (best first) then canonical string.
 bool betterCandidate(const CandidateEvaluation& a, const CandidateEvaluation& b);

@@ -1,7 +1,9 @@
 #include "run_setup.h"
 
-#include "env/parking/parking.h"
+#include "learn/rl/navigation_task.h"
+#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
+#include "navigation_evaluator.h"
 #include "parking_evaluator.h"
 #include "policy/policy_file.h"
 #include "util/errors.h"
@@ -12,7 +14,10 @@ namespace ltlens::search {
 
 namespace {
 
-RunSetup prepareParking(const Experiment& experiment,
+// A continuous environment's setup: the target (a policy file, or trained for target.spec by
+// the RL learner) and the rollout evaluator on its sampled states.
+template <class World>
+RunSetup prepareSampled(const Experiment& experiment,
                         const std::optional<std::filesystem::path>& policyOverride,
                         std::stop_token stop)
 {
@@ -26,8 +31,8 @@ RunSetup prepareParking(const Experiment& experiment,
             policy::TorchScriptPolicy::load(*policyFile));
         setup.targetDescription = "policy " + policyFile->string();
         // The shape first: a policy of another environment has a spec over other predicates.
-        target->requireShape("parking", env::parking::kObservationSize,
-                             policy::ActionKind::Gaussian, env::parking::kActionDim);
+        target->requireShape(World::kName, World::kObservationSize, policy::ActionKind::Gaussian,
+                             World::kActionDim);
         if (target->info().spec)
             setup.targetSpec =
                 parseTargetSpec(*target->info().spec, experiment, policyFile->string() + ": spec");
@@ -35,8 +40,8 @@ RunSetup prepareParking(const Experiment& experiment,
         setup.targetSpec =
             parseTargetSpec(*experiment.target.spec, experiment, file + ": target.spec");
         const LearnerConfig learner = experiment.target.learner.value_or(experiment.learner);
-        auto trained =
-            trainParkingPolicy(experiment, *setup.targetSpec, learner, learner.seed, stop);
+        const auto task = World::task(setup.targetSpec, experiment);
+        auto trained = trainRlPolicy(task, learner, learner.seed, stop);
         target = trained.network;
         setup.targetDescription = "trained for " + *experiment.target.spec + " (" + learner.type +
                                   ", seed " + std::to_string(learner.seed) + ")";
@@ -45,8 +50,10 @@ RunSetup prepareParking(const Experiment& experiment,
             file +
             ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
     }
-    setup.evaluator =
-        std::make_shared<const ParkingEvaluator>(experiment, target, setup.targetSpec);
+    auto evaluator =
+        std::make_shared<const RolloutEvaluator<World>>(experiment, target, setup.targetSpec);
+    setup.sampled = evaluator;
+    setup.evaluator = std::move(evaluator);
     setup.setupSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return setup;
@@ -59,7 +66,9 @@ RunSetup prepareRun(const Experiment& experiment,
                     std::stop_token stop)
 {
     if (experiment.environment.type == "parking")
-        return prepareParking(experiment, policyOverride, stop);
+        return prepareSampled<ParkingWorld>(experiment, policyOverride, stop);
+    if (experiment.environment.type == "navigation")
+        return prepareSampled<NavigationWorld>(experiment, policyOverride, stop);
     auto ctf = std::make_shared<const CtfSetup>(prepareCtf(experiment, policyOverride, stop));
     RunSetup setup;
     setup.evaluator = ctf->evaluator;

@@ -3,6 +3,7 @@
 #include "ctf_setup.h"
 #include "evaluation.h"
 #include "experiment/experiment.h"
+#include "sampled_evaluator.h"
 
 #include <filesystem>
 #include <memory>
@@ -19,11 +20,13 @@ struct RunSetup {
     std::string targetDescription; // where the target came from, for reports
     double setupSeconds = 0.0;
     std::shared_ptr<const CtfSetup> ctf; // capture-the-flag only: the exact model behind the views
+    // Continuous environments (parking, navigation): the evaluator's sampled states for the views
+    std::shared_ptr<const SampledEvaluator> sampled;
 };
 
-// Builds the run's setup from the experiment's environment type: prepareCtf, or for parking the
-// target (a policy file, or trained for target.spec by the RL learner, seed target.learner's
-// seed) and its state sample. `stop` reaches an RL target's training.
+// Builds the run's setup from the experiment's environment type: prepareCtf, or for parking and
+// navigation the target (a policy file, or trained for target.spec by the RL learner, seed
+// target.learner's seed) and its state sample. `stop` reaches an RL target's training.
 RunSetup prepareRun(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride = {},
                     std::stop_token stop = {});

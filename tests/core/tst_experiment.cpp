@@ -210,7 +210,7 @@ private slots:
                                    "both-non-trap, target-visits)";
         QTest::newRow("env type")
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
-            << "environment.type: unknown environment type 'mars' (known: ctf, parking)";
+            << "environment.type: unknown environment type 'mars' (known: ctf, parking, navigation)";
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";

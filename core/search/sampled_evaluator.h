@@ -1,0 +1,60 @@
+#pragma once
+
+#include "env/scene.h"
+#include "evaluation.h"
+#include "experiment/experiment.h"
+#include "learn/rl/learner.h"
+#include "policy/policy_file.h"
+
+#include <span>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+namespace ltlens::learn {
+class RlTask;
+}
+
+namespace ltlens::search {
+
+// An evaluator whose states are sampled from rollouts of the target (the continuous
+// environments: parking, navigation). The GUI reads the sampled states through this interface,
+// whatever the environment.
+class SampledEvaluator : public Evaluator {
+public:
+    virtual int sampleSize() const = 0;
+    // A one-line caption of sampled state `s` (positions, speed) for the states table.
+    virtual std::string describeState(int s) const = 0;
+    virtual env::Scene sceneOfState(int s) const = 0;
+    // The predicates' robustness at sampled state `s`, in the predicate set's order.
+    virtual void predicateRobustness(int s, std::span<double> rho) const = 0;
+    virtual std::vector<std::string> actionNames() const = 0; // one per action dimension
+    virtual const policy::GaussianBatch& targetGaussian() const = 0;
+};
+
+// How an episode ended: the goal (a step that reaches it and also crashes still satisfies the
+// formula), the trap or the environment's own end (a crash, a hazard) without the goal, or the
+// time limit.
+enum class EpisodeEnd { Goal, Trap, TimeLimit };
+EpisodeEnd episodeEnd(int automatonState, bool envEnded);
+
+// Monte-Carlo statistics of a policy on its product task, with its mean action.
+struct RolloutEpisodes {
+    double meanReturn = 0.0;
+    double goalProbability = 0.0;
+    double trapProbability = 0.0;    // the automaton's trap, or the environment ended it first
+    double crashProbability = 0.0;   // parking: a crash; navigation: entering a hazard
+    double arrivalProbability = 0.0; // navigation: the robot's centre reached the goal circle
+    double meanLength = 0.0;
+};
+
+// Trains a policy for `task` with an RL learner (ppo or sac); InputError for soft-vi, which
+// needs an enumerable environment.
+learn::TrainedPolicy trainRlPolicy(const learn::RlTask& task, const LearnerConfig& learner,
+                                   std::uint64_t seed, std::stop_token stop = {},
+                                   const learn::ProgressCallback& progress = {});
+
+// Differential entropy of a Gaussian with this log-std: (1 + ln(2 pi sigma^2)) / 2.
+double gaussianEntropy(double logStd);
+
+} // namespace ltlens::search

@@ -1,0 +1,191 @@
+// Navigation end to end on small budgets: the rollout evaluator on a navigation target, the
+// sampled states the explorer shows, and ltlens-cli's train-target (an LTL spec and the non-LTL
+// goal-progress reward) and evaluate on the bundled navigation experiment.
+#include "env/navigation/navigation.h"
+#include "experiment/experiment.h"
+#include "logic/parser.h"
+#include "policy/policy_file.h"
+#include "search/navigation_evaluator.h"
+#include "search/run_setup.h"
+#include "support/run_cli.h"
+#include "util/errors.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace ltlens;
+using nlohmann::json;
+
+namespace {
+
+const char* const kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json";
+const char* const kTarget = "F(psi_gl) & G(!psi_hz & !psi_vs)";
+
+const std::vector<std::string> kSmall = {
+    "learner.ppo.steps=4096",    "learner.ppo.envs=4",    "learner.ppo.rollout_steps=256",
+    "learner.ppo.minibatch=512", "learner.ppo.epochs=2",  "learner.ppo.replicates=1",
+    "evaluation.samples=300",    "evaluation.episodes=16"};
+
+QStringList smallSettings()
+{
+    QStringList out;
+    for (const auto& s : kSmall)
+        out << "--set" << QString::fromStdString(s);
+    return out;
+}
+
+} // namespace
+
+class TestNavigationSearch : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() { QVERIFY(m_dir.isValid()); }
+
+    void theEvaluatorComparesOnTargetRollouts()
+    {
+        namespace en = env::navigation;
+        const Experiment ex = loadExperiment(kExperiment, kSmall);
+        QCOMPARE(ex.environment.type, std::string("navigation"));
+        QCOMPARE(ex.environment.maxSteps, 500);
+        const search::RunSetup setup = search::prepareRun(ex);
+        QVERIFY(setup.targetSpec);
+        QVERIFY(!setup.ctf);
+        QVERIFY(setup.sampled);
+        QCOMPARE(static_cast<const void*>(setup.sampled.get()),
+                 static_cast<const void*>(setup.evaluator.get()));
+        const auto& evaluator = dynamic_cast<const search::NavigationEvaluator&>(*setup.evaluator);
+        const auto& sample = evaluator.sample();
+        QCOMPARE(int(sample.states.size()), 300);
+        QCOMPARE(evaluator.sampleSize(), 300);
+        QCOMPARE(sample.observations.rows(), Eigen::Index(300));
+        QCOMPARE(sample.observations.cols(), Eigen::Index(en::kObservationSize));
+        // States the policy acts in: inside the arena, never inside a hazard or the goal (those
+        // end the episode before the policy acts again).
+        for (const auto& s : sample.states) {
+            QVERIFY(s.t < en::kMaxSteps);
+            QVERIFY(std::abs(s.robot.x) < en::kArenaHalf && std::abs(s.robot.y) < en::kArenaHalf);
+            QVERIFY(!en::insideHazard(s) && !en::atGoal(s));
+        }
+
+        const auto spec = logic::parseExplanation(kTarget, ex.predicates);
+        const search::CandidateEvaluation a = evaluator.evaluate(spec);
+        QVERIFY(std::isfinite(a.wkl) && a.wkl >= 0.0);
+        QVERIFY(a.evaluatedStates > 0 && a.evaluatedStates <= 300);
+        QCOMPARE(a.learner, std::string("ppo"));
+        QVERIFY(a.goalProbability + a.trapProbability <= 1.0 + 1e-12);
+        QVERIFY(a.meanLength > 0.0 && a.meanLength <= en::kMaxSteps);
+        const search::CandidateEvaluation b = evaluator.evaluate(spec);
+        QCOMPARE(b.wkl, a.wkl);
+        QCOMPARE(b.expectedReturn, a.expectedReturn);
+
+        const search::StateBreakdown d = evaluator.breakdown(spec);
+        QCOMPARE(int(d.states.size()), a.evaluatedStates);
+        double wkl = 0.0;
+        for (size_t k = 0; k < d.states.size(); ++k) {
+            wkl += d.contribution[k];
+            QCOMPARE(d.targetProbabilities[k].size(), size_t(4));
+        }
+        QVERIFY(std::abs(wkl - a.wkl) < 1e-9 * std::max(1.0, a.wkl));
+
+        // What the explorer shows of a sampled state: its caption, its scene, and the
+        // predicates' robustness, which is the threshold minus the feature.
+        const auto& s0 = sample.states[0];
+        QVERIFY(QString::fromStdString(evaluator.describeState(0)).startsWith("robot ("));
+        QVERIFY(!evaluator.sceneOfState(0).shapes.empty());
+        std::array<double, 3> rho{};
+        evaluator.predicateRobustness(0, rho);
+        const auto f = en::featuresOf(s0);
+        QCOMPARE(rho[0], 0.3 - f.robotGoal);
+        QCOMPARE(rho[1], 0.2 - f.robotHazards);
+        QCOMPARE(rho[2], 0.1 - f.robotVase);
+        QCOMPARE(evaluator.actionNames(), (std::vector<std::string>{"left wheel", "right wheel"}));
+
+        // phi_G = psi_hz fails on every sampled state: nothing to compare, no training.
+        const auto never = logic::parseExplanation("F(psi_gl) & G(psi_hz)", ex.predicates);
+        const auto n = evaluator.evaluate(never);
+        QCOMPARE(n.evaluatedStates, 0);
+        QCOMPARE(n.wkl, search::kNoStatesWkl);
+    }
+
+    void trainAnLtlTargetAndEvaluateFromTheCommandLine()
+    {
+        const QString policy = m_dir.filePath("ltl.pt");
+        auto r = testing::runCli(QStringList{"train-target", kExperiment, "--spec", kTarget,
+                                             "--seed", "5", "--out", policy, "--quiet"} +
+                                 smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("P(goal)") && r.out.contains("hazards"), qPrintable(r.out));
+        const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
+        QCOMPARE(loaded.info().env, std::string("navigation"));
+        QCOMPARE(loaded.info().obsDim, env::navigation::kObservationSize);
+        QVERIFY(loaded.info().spec);
+
+        r = testing::runCli(QStringList{"evaluate", kExperiment, "--policy", policy, "--spec",
+                                        "F(psi_gl) & G(!psi_hz)", "--json"} +
+                            smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json e = json::parse(r.out.toStdString());
+        QVERIFY(e.at("wkl").is_number());
+        QVERIFY(e.at("evaluated_states").get<int>() > 0);
+    }
+
+    void aGoalProgressTargetHasNoSpec()
+    {
+        const QString policy = m_dir.filePath("reward.pt");
+        auto r =
+            testing::runCli(QStringList{"train-target", kExperiment, "--reward", "goal-progress",
+                                        "--seed", "2", "--out", policy, "--quiet"} +
+                            smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.startsWith("trained the goal-progress reward with ppo"), qPrintable(r.out));
+        QVERIFY(r.out.contains("goal circle reached"));
+        const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
+        QVERIFY(!loaded.info().spec);
+
+        // Without a target spec both-non-trap has nothing to filter the target's side with.
+        r = testing::runCli(
+            QStringList{"evaluate", kExperiment, "--policy", policy, "--spec", kTarget} +
+            smallSettings());
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("evaluation.states = both-non-trap needs the target's spec"),
+                 qPrintable(r.err));
+        r = testing::runCli(QStringList{"evaluate", kExperiment, "--policy", policy, "--spec",
+                                        kTarget, "--json", "--set",
+                                        "evaluation.states=\"candidate-non-trap\""} +
+                            smallSettings());
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY(json::parse(r.out.toStdString()).at("wkl").is_number());
+    }
+
+    void badTrainTargetArgumentsAreNamed()
+    {
+        const QString out = m_dir.filePath("never.pt");
+        const char* const parking = LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json";
+        auto r =
+            testing::runCli({"train-target", parking, "--reward", "goal-progress", "--out", out});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("--reward goal-progress: navigation only (the experiment's "
+                                "environment is 'parking')"),
+                 qPrintable(r.err));
+        r = testing::runCli({"train-target", kExperiment, "--out", out});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("give --spec (or, for navigation, --reward goal-progress)"),
+                 qPrintable(r.err));
+        r = testing::runCli({"train-target", kExperiment, "--spec", kTarget, "--reward",
+                             "goal-progress", "--out", out});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("excludes"), qPrintable(r.err));
+        r = testing::runCli({"train-target", kExperiment, "--reward", "speed", "--out", out});
+        QCOMPARE(r.code, 2);
+        QVERIFY(!QFile::exists(out));
+    }
+
+private:
+    QTemporaryDir m_dir;
+};
+
+QTEST_GUILESS_MAIN(TestNavigationSearch)
+#include "tst_navigation_search.moc"
