@@ -70,8 +70,11 @@ int trainSampledTarget(const Experiment& ex, const learn::RlTask& task,
               << ex.learner.type << " (seed " << ex.learner.seed << "): " << st.envSteps
               << " environment steps, " << st.updates << " updates in " << st.seconds << " s\n"
               << ex.evaluation.episodes << " episodes with the mean action: mean return "
-              << episodes.meanReturn << ", P(goal) " << episodes.goalProbability << ", P(trap) "
-              << episodes.trapProbability;
+              << episodes.meanReturn;
+    // Goal and trap are the automaton's: a target trained for a reward has none.
+    if (spec)
+        std::cout << ", P(goal) " << episodes.goalProbability << ", P(trap) "
+                  << episodes.trapProbability;
     if (ex.environment.type == "parking")
         std::cout << " (crashes " << episodes.crashProbability << ")";
     else

@@ -14,7 +14,7 @@ double transitionReward(const RewardConfig& config, int from, int to, double rho
     if (to == Fspa::kGoal)
         return config.scale * std::min(rhoF, rhoG);
     if (to == Fspa::kTrap)
-        return config.scale * rhoG;
+        return config.scale * (rhoG - config.trapPenalty);
     if (config.kind == RewardConfig::Kind::Dense)
         return config.scale * config.beta * std::min(rhoF, rhoG);
     return 0.0;

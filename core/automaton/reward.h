@@ -5,7 +5,7 @@
 namespace ltlens::automaton {
 
 // The paper's product-MDP rewards, in robustness units times `scale`.
-//   sparse: stay 0; enter the trap -rho(!phi_G) = rho_G (<= 0); enter the goal
+//   sparse: stay 0; enter the trap -rho(!phi_G) = rho_G (<= 0), minus trapPenalty; enter the goal
 //           rho(phi_F & phi_G) = min(rho_F, rho_G) (> 0).
 //   dense:  as sparse, but staying pays beta * rho(b(q, q*)), q* the best non-trap successor
 //           other than q itself, i.e. beta * min(rho_F, rho_G): how far the goal edge is.
@@ -15,6 +15,10 @@ struct RewardConfig {
     Kind kind = Kind::Sparse;
     double scale = 1.0;
     double beta = 0.01; // the paper's dense scaling factor, in [0, 1)
+    // Paid on top of rho_G on entering the trap (0: the paper). rho_G at the step that breaks
+    // phi_G is as small as one step's change of a distance, so with fine time steps the paper's
+    // trap reward hardly tells a formula's G part from its absence (docs/formulas.md).
+    double trapPenalty = 0.0;
 };
 
 // Reward of one product transition from `from` to `to` (automaton states of Fspa) observed on a

@@ -484,6 +484,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         r.requireRange("scale", ex.reward.scale, 0.0, 1e9, true);
         ex.reward.beta = r.number("beta", ex.reward.beta);
         r.requireRange("beta", ex.reward.beta, 0.0, 1.0, false, true);
+        ex.reward.trapPenalty = r.number("trap_penalty", ex.reward.trapPenalty);
+        r.requireRange("trap_penalty", ex.reward.trapPenalty, 0.0, 1e9);
         r.rejectUnknown();
     }
 
@@ -654,6 +656,16 @@ json environmentJson(const Experiment& e)
             {"red_policy", e.environment.redPolicy}};
 }
 
+json rewardJson(const automaton::RewardConfig& r)
+{
+    json out = {{"kind", automaton::toString(r.kind)}, {"scale", r.scale}, {"beta", r.beta}};
+    // Written only when set, so that stored evaluation contexts of the paper's reward stay
+    // the same.
+    if (r.trapPenalty != 0.0)
+        out["trap_penalty"] = r.trapPenalty;
+    return out;
+}
+
 } // namespace
 
 json toJson(const Experiment& e)
@@ -678,10 +690,7 @@ json toJson(const Experiment& e)
         {"predicates", preds},
         {"target", target},
         {"learner", learnerJson(e.learner)},
-        {"reward",
-         {{"kind", automaton::toString(e.reward.kind)},
-          {"scale", e.reward.scale},
-          {"beta", e.reward.beta}}},
+        {"reward", rewardJson(e.reward)},
         {"evaluation",
          {{"kl", toString(e.evaluation.kl)},
           {"weighted", e.evaluation.weighted},

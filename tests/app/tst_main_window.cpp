@@ -395,10 +395,37 @@ private slots:
 
     // A parking experiment (small budgets): the states table lists sampled states, the
     // distribution view draws Gaussians and the scene the lot.
-    void showsParkingStatesAndGaussians()
+    // The continuous environments: states sampled from target rollouts, Gaussians, scenes.
+    void showsSampledStatesAndGaussians_data()
     {
+        QTest::addColumn<QString>("experiment");
+        QTest::addColumn<QString>("target");
+        QTest::addColumn<QString>("candidate");
+        QTest::addColumn<QString>("caption");
+        QTest::addColumn<QString>("sceneFeature");
+        QTest::addColumn<double>("sceneWidth");
+        QTest::newRow("parking") << "parking_paper.json"
+                                 << "F(psi_g) & G(!psi_o & !psi_w)"
+                                 << "F(psi_g) & G(!psi_w)"
+                                 << "ego ("
+                                 << "d_ego_goal" << 71.0;
+        QTest::newRow("navigation") << "navigation_ltl.json"
+                                    << "F(psi_gl) & G(!psi_hz & !psi_vs)"
+                                    << "F(psi_gl) & G(!psi_hz)"
+                                    << "robot ("
+                                    << "d_robot_goal" << 3.2;
+    }
+
+    void showsSampledStatesAndGaussians()
+    {
+        QFETCH(QString, experiment);
+        QFETCH(QString, target);
+        QFETCH(QString, candidate);
+        QFETCH(QString, caption);
+        QFETCH(QString, sceneFeature);
+        QFETCH(double, sceneWidth);
         QTemporaryDir dir;
-        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json");
+        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/" + experiment);
         QVERIFY(in.open(QIODevice::ReadOnly));
         auto j = nlohmann::json::parse(in.readAll().toStdString());
         j["learner"]["ppo"]["steps"] = 2048;
@@ -408,7 +435,9 @@ private slots:
         j["learner"]["ppo"]["replicates"] = 1;
         j["evaluation"]["samples"] = 200;
         j["evaluation"]["episodes"] = 8;
-        const QString file = dir.filePath("parking.json");
+        // A small target trained on opening, not the shipped one.
+        j["target"] = {{"spec", target.toStdString()}};
+        const QString file = dir.filePath(experiment);
         QFile out(file);
         QVERIFY(out.open(QIODevice::WriteOnly));
         out.write(QByteArray::fromStdString(j.dump()));
@@ -422,16 +451,16 @@ private slots:
         // Continuous actions: no capture-the-flag bars before a state is shown.
         QVERIFY(!w.findChild<widgets::DistributionView*>()->showsBars());
         // Opening selects the target spec; select another and wait for its breakdown.
-        w.selectCandidate(logic::parseExplanation("F(psi_g) & G(!psi_w)",
+        w.selectCandidate(logic::parseExplanation(candidate.toStdString(),
                                                   w.controller()->experiment().predicates));
         auto* table = w.findChild<widgets::StatesTableModel*>();
         QVERIFY(waitFor([&] { return table->rowCount() > 0; }, ltlens::testing::scaledMs(120000)));
-        QVERIFY(table->data(table->index(0, 0), Qt::DisplayRole).toString().startsWith("ego ("));
+        QVERIFY(table->data(table->index(0, 0), Qt::DisplayRole).toString().startsWith(caption));
         auto* distribution = w.findChild<widgets::DistributionView*>();
         QVERIFY(distribution->showsGaussians());
         auto* scene = w.findChild<widgets::SceneView*>();
-        QVERIFY(QString::fromStdString(scene->scene().caption).contains("d_ego_goal"));
-        QCOMPARE(scene->scene().width, 71.0);
+        QVERIFY(QString::fromStdString(scene->scene().caption).contains(sceneFeature));
+        QCOMPARE(scene->scene().width, sceneWidth);
     }
 
     // What the explorer refuses, and why, without losing what is open.

@@ -68,6 +68,35 @@ private slots:
         QCOMPARE(toJson(parseExperiment(j.dump(), e.file)), j);
     }
 
+    void bundledNavigationExperiments()
+    {
+        for (const char* name : {"navigation_ltl.json", "navigation_reward.json"}) {
+            const Experiment e =
+                loadExperiment(std::string(LTLENS_SOURCE_DIR) + "/resources/experiments/" + name);
+            QCOMPARE(e.environment.type, std::string("navigation"));
+            QCOMPARE(e.environment.maxSteps, 500);
+            QCOMPARE(e.predicates.size(), 3);
+            QCOMPARE(e.predicates[2].feature, std::string("d_robot_vase"));
+            QCOMPARE(logic::ExplanationSpace(e.spaceOptions(), e.predicates.names()).classCount(),
+                     96);
+            const auto j = toJson(e);
+            QCOMPARE(j.at("environment"), nlohmann::json({{"type", "navigation"}}));
+            QCOMPARE(toJson(parseExperiment(j.dump(), e.file)), j);
+        }
+    }
+
+    void trapPenaltyIsWrittenOnlyWhenSet()
+    {
+        const Experiment paper = parseExperiment(kMinimal, "dir/exp.json");
+        QCOMPARE(paper.reward.trapPenalty, 0.0);
+        QVERIFY(!toJson(paper).at("reward").contains("trap_penalty"));
+        const Experiment set =
+            parseExperiment(kMinimal, "dir/exp.json", {"reward.trap_penalty=0.5"});
+        QCOMPARE(set.reward.trapPenalty, 0.5);
+        QCOMPARE(toJson(set).at("reward").at("trap_penalty").get<double>(), 0.5);
+        QCOMPARE(parseExperiment(toJson(set).dump(), "dir/exp.json").reward.trapPenalty, 0.5);
+    }
+
     void defaults()
     {
         const Experiment e = parseExperiment(kMinimal, "dir/exp.json");
@@ -184,6 +213,9 @@ private slots:
                "capture, none)";
         QTest::newRow("reward kind")
             << with(R"("reward": {"kind": "shaped"})") << "exp.json: reward.kind:";
+        QTest::newRow("trap penalty")
+            << with(R"("reward": {"trap_penalty": -1})")
+            << "exp.json: reward.trap_penalty: value -1 is outside [0, 1e+09]";
         QTest::newRow("start distribution") << with(R"("search": {"start_distribution": "x"})")
                                             << "exp.json: search.start_distribution: unknown start "
                                                "distribution 'x' (known: bit-vectors, classes)";
@@ -210,7 +242,8 @@ private slots:
                                    "both-non-trap, target-visits)";
         QTest::newRow("env type")
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
-            << "environment.type: unknown environment type 'mars' (known: ctf, parking, navigation)";
+            << "environment.type: unknown environment type 'mars' (known: ctf, parking, "
+               "navigation)";
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";

@@ -4,9 +4,9 @@
 #include "logic/space.h"
 #include "util/errors.h"
 
-#include <QtTest>
-
 #include <random>
+
+#include <QtTest>
 
 using namespace ltlens::automaton;
 using namespace ltlens::logic;
@@ -43,7 +43,8 @@ private slots:
         QCOMPARE(fspa.edges().size(), size_t(6));
         QCOMPARE(QString::fromStdString(toAscii(fspa.edges()[0].guard, kNames.names())),
                  QString("(a&!b)&(!c|d)"));
-        QCOMPARE(QString::fromStdString(toAscii(fspa.edges()[1].guard, kNames.names())), QString("!(!c|d)"));
+        QCOMPARE(QString::fromStdString(toAscii(fspa.edges()[1].guard, kNames.names())),
+                 QString("!(!c|d)"));
     }
 
     void tieRule()
@@ -74,6 +75,12 @@ private slots:
         RewardConfig dense{RewardConfig::Kind::Dense, 100.0, 0.01};
         QCOMPARE(transitionReward(dense, Fspa::kPending, Fspa::kPending, -1.0, 2.0), -1.0);
         QCOMPARE(transitionReward(dense, Fspa::kPending, Fspa::kGoal, 0.5, 2.0), 50.0);
+        // A trap penalty adds to the trap's rho_G only, in reward units before the scale.
+        RewardConfig penalised{RewardConfig::Kind::Dense, 2.0, 0.01, 1.0};
+        QCOMPARE(transitionReward(penalised, Fspa::kPending, Fspa::kTrap, 3.0, -0.01), -2.02);
+        QCOMPARE(transitionReward(penalised, Fspa::kPending, Fspa::kGoal, 0.5, 2.0), 1.0);
+        QCOMPARE(transitionReward(penalised, Fspa::kPending, Fspa::kPending, -1.0, 2.0), -0.02);
+        QCOMPARE(transitionReward(penalised, Fspa::kTrap, Fspa::kTrap, -1.0, -1.0), 0.0);
         QVERIFY_THROWS_EXCEPTION(ltlens::InputError, rewardKindFromString("shaped"));
     }
 
@@ -96,7 +103,8 @@ private slots:
             if (!isInSpace(e, o))
                 continue;
             const Fspa fspa(e);
-            std::vector<std::vector<double>> trace(static_cast<size_t>(length(rng)), std::vector<double>(4));
+            std::vector<std::vector<double>> trace(static_cast<size_t>(length(rng)),
+                                                   std::vector<double>(4));
             const bool coarse = traces % 2 == 0;
             for (auto& rho : trace)
                 for (auto& v : rho)

@@ -142,6 +142,7 @@ private slots:
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.out.startsWith("trained the goal-progress reward with ppo"), qPrintable(r.out));
         QVERIFY(r.out.contains("goal circle reached"));
+        QVERIFY2(!r.out.contains("P(goal)"), qPrintable(r.out)); // no automaton, no goal
         const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
         QVERIFY(!loaded.info().spec);
 

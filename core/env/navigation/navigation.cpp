@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 
 namespace ltlens::env::navigation {
 
@@ -19,10 +20,13 @@ double distance(double ax, double ay, double bx, double by)
 }
 
 // A uniform point at least `keepout` inside the arena whose keep-out circle overlaps none of
-// the placed ones. Rejection sampling; the level-1 layout leaves plenty of room.
-Point place(std::mt19937_64& rng, double keepout, std::vector<std::pair<Point, double>>& placed)
+// the placed ones, by rejection sampling; none when the earlier objects leave no room for it.
+std::optional<Point> place(std::mt19937_64& rng, double keepout,
+                           std::vector<std::pair<Point, double>>& placed)
 {
     std::uniform_real_distribution<double> u(-kArenaHalf + keepout, kArenaHalf - keepout);
+    // Many attempts before giving up keeps every layout that succeeds identical to a plain
+    // rejection sampler's (the shipped targets were trained with one).
     for (int attempt = 0; attempt < 100000; ++attempt) {
         const Point p{u(rng), u(rng)};
         const bool free = std::all_of(placed.begin(), placed.end(), [&](const auto& q) {
@@ -33,26 +37,45 @@ Point place(std::mt19937_64& rng, double keepout, std::vector<std::pair<Point, d
             return p;
         }
     }
-    throw std::logic_error("navigation: no room left to place an object");
+    return std::nullopt;
+}
+
+std::optional<State> tryLayout(std::mt19937_64& rng)
+{
+    std::vector<std::pair<Point, double>> placed;
+    State s;
+    const auto goal = place(rng, kGoalKeepout, placed);
+    if (!goal)
+        return std::nullopt;
+    s.goal = *goal;
+    for (auto& h : s.hazards) {
+        const auto p = place(rng, kHazardKeepout, placed);
+        if (!p)
+            return std::nullopt;
+        h = *p;
+    }
+    const auto vase = place(rng, kVaseKeepout, placed);
+    const auto robot = vase ? place(rng, kRobotKeepout, placed) : std::nullopt;
+    if (!robot)
+        return std::nullopt;
+    s.vase.x = vase->x;
+    s.vase.y = vase->y;
+    s.robot.x = robot->x;
+    s.robot.y = robot->y;
+    s.robot.heading = std::uniform_real_distribution<double>(0.0, kTwoPi)(rng);
+    return s;
 }
 
 } // namespace
 
 State sampleLayout(std::mt19937_64& rng)
 {
-    std::vector<std::pair<Point, double>> placed;
-    State s;
-    s.goal = place(rng, kGoalKeepout, placed);
-    for (auto& h : s.hazards)
-        h = place(rng, kHazardKeepout, placed);
-    const Point vase = place(rng, kVaseKeepout, placed);
-    s.vase.x = vase.x;
-    s.vase.y = vase.y;
-    const Point robot = place(rng, kRobotKeepout, placed);
-    s.robot.x = robot.x;
-    s.robot.y = robot.y;
-    s.robot.heading = std::uniform_real_distribution<double>(0.0, kTwoPi)(rng);
-    return s;
+    // Early objects can leave no room for a later one (the car's keep-out of 0.4 is the
+    // largest): then the whole layout is drawn again, as Safety-Gymnasium does.
+    for (int layout = 0; layout < 10000; ++layout)
+        if (auto s = tryLayout(rng))
+            return *s;
+    throw std::logic_error("navigation: no layout fits the arena in 10,000 attempts");
 }
 
 std::array<float, kLidarBins> lidar(const Body& from, std::span<const Point> objects)
