@@ -172,10 +172,6 @@ int main(int argc, char** argv)
     if (parser.isSet(showRun) &&
         !window.showStoredRun(parser.value(showRun).toLongLong(), interactive) && shot)
         return fail(window.lastError());
-    // A selected candidate's breakdown may need a whole RL training; a screenshot waits for it.
-    bool breakdownArrived = false;
-    QObject::connect(window.controller(), &ltlens::gui::SearchController::breakdownReady, &window,
-                     [&breakdownArrived] { breakdownArrived = true; });
     if (parser.isSet(select)) {
         try {
             const auto& ex = window.controller()->experiment();
@@ -199,7 +195,10 @@ int main(int argc, char** argv)
         // Let queued breakdowns and repaints arrive.
         QElapsedTimer t;
         t.start();
-        while (parser.isSet(select) && window.controller()->isReady() && !breakdownArrived &&
+        // A selected candidate's breakdown may need a whole RL training; a screenshot waits for
+        // it, unless the breakdown failed.
+        while (parser.isSet(select) && window.controller()->isReady() &&
+               !window.showsSelectedStates() && window.lastError().isEmpty() &&
                t.elapsed() < 600000)
             QApplication::processEvents(QEventLoop::AllEvents, 50);
         t.restart();

@@ -202,7 +202,15 @@ void MainWindow::createDocks()
     m_statesProxy = new widgets::StatesSortProxy(this);
     m_statesProxy->setSourceModel(m_states);
     m_statesProxy->setSortRole(widgets::StatesTableModel::SortRole);
-    m_statesTable = new QTableView(statesBox);
+    auto* statesLeft = new QWidget(statesBox);
+    auto* sl = new QVBoxLayout(statesLeft);
+    sl->setContentsMargins(0, 0, 0, 0);
+    m_statesCaption = new QLabel(statesLeft);
+    m_statesCaption->setObjectName("statesCaption");
+    m_statesCaption->setWordWrap(true);
+    m_statesTable = new QTableView(statesLeft);
+    sl->addWidget(m_statesCaption);
+    sl->addWidget(m_statesTable, 1);
     m_statesTable->setModel(m_statesProxy);
     m_statesTable->setSortingEnabled(true);
     m_statesTable->setSelectionBehavior(QAbstractItemView::SelectRows);
@@ -224,7 +232,7 @@ void MainWindow::createDocks()
     row->addWidget(m_scene, 2);
     row->addWidget(m_plots, 5);
     rl->addLayout(row, 1);
-    statesBox->addWidget(m_statesTable);
+    statesBox->addWidget(statesLeft);
     statesBox->addWidget(right);
     statesBox->setStretchFactor(0, 2);
     statesBox->setStretchFactor(1, 3);
@@ -790,10 +798,7 @@ void MainWindow::onExperimentLoaded()
     m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
         return m_controller->evaluation(k);
     });
-    m_states->clear();
-    resetDistribution(ex.environment.type);
-    m_scene->clear();
-    m_plots->clear();
+    clearStates(tr("Select a candidate to see its states."));
     m_summary->setHtml(
         tr("<p><b>%1</b>: %2 predicates, %3 canonical candidates (%4 reference strings).<br>"
            "Target: %5</p><p>Start a search with <b>Run &gt; Start search</b> (Ctrl+R).</p>")
@@ -931,8 +936,27 @@ void MainWindow::selectCandidate(const logic::Explanation& e)
             m_resultsTable->scrollTo(idx);
         }
     }
-    if (m_controller->isReady())
-        m_controller->requestBreakdown(e);
+    if (!m_controller->isReady() || m_shownBreakdown == key)
+        return;
+    // The table must never show one candidate's states under another's name.
+    m_breakdownSpec = QString::fromStdString(
+        logic::canonicalString(e, m_controller->experiment().predicates.names()));
+    clearStates(m_controller->setup()->sampled
+                    ? tr("States of %1: computing (an RL candidate is trained first, unless the "
+                         "run store keeps its breakdown)…")
+                          .arg(m_breakdownSpec)
+                    : tr("States of %1: computing…").arg(m_breakdownSpec));
+    m_controller->requestBreakdown(e);
+}
+
+void MainWindow::clearStates(const QString& caption)
+{
+    m_shownBreakdown.reset();
+    m_states->clear();
+    resetDistribution(m_controller->experiment().environment.type);
+    m_scene->clear();
+    m_plots->clear();
+    m_statesCaption->setText(caption);
 }
 
 void MainWindow::onBreakdown(const logic::CanonicalKey& key,
@@ -974,6 +998,11 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
         return;
     }
     m_states->setBreakdown(b, describe, robustness, m_controller->experiment().predicates.names());
+    m_shownBreakdown = key;
+    m_statesCaption->setText(tr("States of %1: %2 evaluated states, sorted by their contribution "
+                                "to wKL.")
+                                 .arg(m_breakdownSpec)
+                                 .arg(b->states.size()));
     m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
     m_statesTable->resizeColumnsToContents();
     m_plots->setData(b->weight, b->contribution);

@@ -70,6 +70,8 @@ public:
     // Processes events until loading and running are finished or the timeout passes.
     bool waitUntilIdle(int timeoutMs);
     QString lastError() const { return m_lastError; }
+    // The states table shows the selected candidate's breakdown (not still computing it).
+    bool showsSelectedStates() const { return m_selected && m_shownBreakdown == m_selected; }
     SearchController* controller() const { return m_controller; }
     void resetLayout();
     void setDarkPalette(bool dark);
@@ -102,6 +104,8 @@ private:
     void onBreakdown(const logic::CanonicalKey& key,
                      std::shared_ptr<const search::StateBreakdown> b);
     void showStateRow(int row);
+    // Empties the states table and its views; `caption` says why.
+    void clearStates(const QString& caption);
     void updateStatus();
     void updateSummary();
     void showError(const QString& title, const QString& message, bool interactive);
@@ -129,6 +133,9 @@ private:
     widgets::StatesTableModel* m_states = nullptr;
     QSortFilterProxyModel* m_statesProxy = nullptr;
     QTableView* m_statesTable = nullptr;
+    QLabel* m_statesCaption = nullptr; // whose states the table shows, or that they are computed
+    std::optional<logic::CanonicalKey> m_shownBreakdown;
+    QString m_breakdownSpec; // of the candidate whose breakdown was last requested
     widgets::DistributionView* m_distribution = nullptr;
     widgets::SceneView* m_scene = nullptr;
     widgets::StatePlots* m_plots = nullptr;

@@ -102,6 +102,8 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
                 m_setup = setup;
                 m_space = space;
                 m_pausable = std::make_unique<PausableEvaluator>(setup, m_paused);
+                m_breakdownJob.reset(); // the old pool cancels it
+                m_breakdownKey.reset();
                 m_pool = std::make_unique<exec::WorkerPool>(m_threads,
                                                             exec::WorkerPool::Priority::Background);
                 m_cache = std::make_shared<search::EvaluationCache>();
@@ -388,33 +390,77 @@ void SearchController::cancelJob(int id)
     emit jobFailed(id, tr("cancelled"), true);
 }
 
+namespace {
+
+// Counts a job from its submission until the pool drops it, whether it ran or was cancelled in
+// the queue (the pool destroys a job's function either way).
+class InFlight {
+public:
+    explicit InFlight(std::shared_ptr<std::atomic<int>> count)
+        : m_count(std::move(count))
+    {
+        ++*m_count;
+    }
+    ~InFlight() { --*m_count; }
+    InFlight(const InFlight&) = delete;
+    InFlight& operator=(const InFlight&) = delete;
+
+private:
+    std::shared_ptr<std::atomic<int>> m_count;
+};
+
+} // namespace
+
 void SearchController::requestBreakdown(const logic::Explanation& e)
 {
     if (!isReady())
         return;
+    const auto key = logic::canonicalKey(e);
+    if (m_breakdownJob && !m_breakdownJob->ready() && m_breakdownKey == key)
+        return;
+    if (m_breakdownJob)
+        m_breakdownJob->cancel();
+    m_breakdownKey = key;
     auto setup = m_setup;
+    auto cache = m_cache;
     // With a store, a breakdown computed once (for an RL candidate: a whole training) is kept.
     auto runStore = m_store;
     auto context = m_context;
-    m_pool->submit([this, setup, e, runStore, context](const exec::JobContext& ctx) {
-        try {
-            const auto key = logic::canonicalKey(e);
-            std::optional<search::StateBreakdown> stored;
-            if (runStore && context)
-                stored = runStore->breakdown(*context, key);
-            if (!stored) {
-                stored = setup->evaluator->breakdown(e, ctx.stopToken());
+    auto inFlight = std::make_shared<InFlight>(m_breakdownsInFlight);
+    m_breakdownJob = m_pool->submit(
+        [this, setup, cache, e, key, runStore, context, inFlight](const exec::JobContext& ctx) {
+            try {
+                std::optional<search::StateBreakdown> stored;
                 if (runStore && context)
-                    runStore->saveBreakdown(*context, key, *stored);
+                    stored = runStore->breakdown(*context, key);
+                if (!stored) {
+                    stored = setup->evaluator->breakdown(e, ctx.stopToken());
+                    if (runStore && context)
+                        runStore->saveBreakdown(*context, key, *stored);
+                }
+                // The training behind an RL breakdown scored the candidate too: keep that score, so
+                // the inspector and the results table show it without a second training.
+                std::optional<search::CandidateEvaluation> scored;
+                if (stored->evaluation && cache && !cache->find(key)) {
+                    scored = *stored->evaluation;
+                    cache->insert(*scored);
+                }
+                auto b = std::make_shared<const search::StateBreakdown>(std::move(*stored));
+                post([this, setup, key, b, scored] {
+                    if (setup != m_setup)
+                        return; // computed for an experiment that is no longer open
+                    if (scored)
+                        emit evaluationFinished(-1, *scored, false);
+                    emit breakdownReady(key, b);
+                });
+            } catch (const Cancelled&) {
+                // Superseded by another selection, or the run was cancelled: nothing to report.
+            } catch (const std::exception& ex) {
+                const QString message = QString::fromStdString(ex.what());
+                post([this, message] { emit failed(message); });
             }
-            auto b = std::make_shared<const search::StateBreakdown>(std::move(*stored));
-            post([this, key, b] { emit breakdownReady(key, b); });
-        } catch (const std::exception& ex) {
-            const QString message = QString::fromStdString(ex.what());
-            post([this, message] { emit failed(message); });
-        }
-        return 0;
-    });
+            return 0;
+        });
 }
 
 std::optional<search::CandidateEvaluation>

@@ -56,7 +56,12 @@ public:
     int evaluateSpec(const logic::Explanation& e);
     // Cancels one on-demand job, queued or running.
     void cancelJob(int id);
+    // Computes the per-state breakdown of `e` on the pool; breakdownReady follows. A request for
+    // another candidate cancels the one still queued or running (for an RL candidate a breakdown
+    // is a whole training); a repeated request for the one being computed is ignored.
     void requestBreakdown(const logic::Explanation& e);
+    // Breakdown jobs queued or running, cancelled ones included until they have stopped.
+    int breakdownsInFlight() const { return *m_breakdownsInFlight; }
 
     std::optional<search::CandidateEvaluation> evaluation(const logic::CanonicalKey& key) const;
     std::vector<search::CandidateEvaluation> rankedEvaluations() const;
@@ -122,6 +127,9 @@ private:
     int m_threads = 2;
     int m_nextJob = 1;
     std::map<int, exec::JobHandle<int>> m_jobs; // on-demand jobs not yet finished (GUI thread)
+    std::optional<logic::CanonicalKey> m_breakdownKey; // of the last requested breakdown
+    std::optional<exec::JobHandle<int>> m_breakdownJob;
+    std::shared_ptr<std::atomic<int>> m_breakdownsInFlight = std::make_shared<std::atomic<int>>(0);
 };
 
 } // namespace ltlens::gui

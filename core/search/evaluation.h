@@ -2,6 +2,7 @@
 
 #include "logic/explanation.h"
 
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -52,6 +53,9 @@ struct StateBreakdown {
     std::vector<double> contribution; // weight * kl
     std::vector<std::vector<double>> targetProbabilities;
     std::vector<std::vector<double>> candidateProbabilities;
+    // The candidate's evaluation, when computing the breakdown scored it anyway (an RL
+    // candidate's training); not kept in run stores, which hold evaluations on their own.
+    std::optional<CandidateEvaluation> evaluation;
 };
 
 // Scores candidates. Implementations are immutable after construction and safe to call from

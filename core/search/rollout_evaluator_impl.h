@@ -370,6 +370,7 @@ StateBreakdown RolloutEvaluator<World>::breakdown(const logic::Explanation& e,
 {
     Scored s = score(e, stop);
     StateBreakdown b;
+    b.evaluation = s.evaluation;
     b.states = s.states;
     b.weight = s.weight;
     b.kl = s.kl;

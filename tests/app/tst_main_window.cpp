@@ -126,9 +126,12 @@ private slots:
 
         // Select the best: the inspector shows its wKL, the distribution view its breakdown.
         const auto best = ranked.front();
-        QSignalSpy breakdowns(controller, &gui::SearchController::breakdownReady);
+        // (When the best is the target spec, opening has shown its breakdown already.)
         w.selectCandidate(best.canonical);
-        QVERIFY(waitFor([&] { return breakdowns.count() >= 1; }, 30000));
+        auto* statesCaption = w.findChild<QLabel*>("statesCaption");
+        QVERIFY(waitFor([&] { return statesCaption->text().contains("evaluated states"); }, 30000));
+        QVERIFY(statesCaption->text().contains(QString::fromStdString(
+            logic::canonicalString(best.canonical, controller->experiment().predicates.names()))));
         QCoreApplication::processEvents();
         auto* inspector = w.findChild<widgets::InspectorWidget*>();
         QVERIFY(inspector->current().has_value());
@@ -456,11 +459,78 @@ private slots:
         auto* table = w.findChild<widgets::StatesTableModel*>();
         QVERIFY(waitFor([&] { return table->rowCount() > 0; }, ltlens::testing::scaledMs(120000)));
         QVERIFY(table->data(table->index(0, 0), Qt::DisplayRole).toString().startsWith(caption));
+        // The training behind the breakdown scored the candidate: the score is kept and shown.
+        const auto chosen = logic::parseExplanation(candidate.toStdString(),
+                                                    w.controller()->experiment().predicates);
+        const auto kept = w.controller()->evaluation(logic::canonicalKey(chosen));
+        QVERIFY(kept.has_value());
+        QCOMPARE(kept->evaluatedStates, table->rowCount());
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        QVERIFY(waitFor(
+            [&] {
+                for (auto* label : inspector->findChildren<QLabel*>())
+                    if (label->text().contains(QString::number(kept->wkl, 'e', 3)))
+                        return true;
+                return false;
+            },
+            5000));
+        QVERIFY(w.findChild<QLabel*>("statesCaption")
+                    ->text()
+                    .contains(QString("%1 evaluated states").arg(table->rowCount())));
         auto* distribution = w.findChild<widgets::DistributionView*>();
         QVERIFY(distribution->showsGaussians());
         auto* scene = w.findChild<widgets::SceneView*>();
         QVERIFY(QString::fromStdString(scene->scene().caption).contains(sceneFeature));
         QCOMPARE(scene->scene().width, sceneWidth);
+    }
+
+    // An RL candidate's breakdown is a whole training: choosing another candidate cancels the
+    // one still running, and the table never shows states under another candidate's name.
+    void aNewSelectionCancelsTheRunningBreakdown()
+    {
+        QTemporaryDir dir;
+        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        auto j = nlohmann::json::parse(in.readAll().toStdString());
+        j["evaluation"]["samples"] = 200;
+        j["evaluation"]["episodes"] = 8;
+        // The shipped target (the copy lives elsewhere) and the full training budget, so that
+        // every breakdown runs long enough to be superseded.
+        j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
+        const QString file = dir.filePath("navigation.json");
+        QFile out(file);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QByteArray::fromStdString(j.dump()));
+        out.close();
+
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
+        auto* c = w.controller();
+        QVERIFY2(c->isReady(), qPrintable(w.lastError()));
+        // Opening selected the target spec and started its breakdown.
+        QVERIFY(waitFor([&] { return c->breakdownsInFlight() == 1; }, 10000));
+        const auto& predicates = c->experiment().predicates;
+        const auto first = logic::parseExplanation("F(psi_gl) & G(!psi_hz)", predicates);
+        const auto second = logic::parseExplanation("F(psi_gl & !psi_vs) & G(!psi_hz)", predicates);
+        w.selectCandidate(first);
+        w.selectCandidate(second);
+        w.selectCandidate(second); // already being computed: not started again
+        QVERIFY(c->breakdownsInFlight() <= 3);
+        // The two superseded trainings stop within one rollout; the last one goes on.
+        QVERIFY(waitFor([&] { return c->breakdownsInFlight() == 1; }, 30000));
+        auto* caption = w.findChild<QLabel*>("statesCaption");
+        QVERIFY(caption);
+        QVERIFY2(caption->text().contains("computing"), qPrintable(caption->text()));
+        QVERIFY2(caption->text().contains(
+                     QString::fromStdString(logic::canonicalString(second, predicates.names()))),
+                 qPrintable(caption->text()));
+        QCOMPARE(w.findChild<widgets::StatesTableModel*>()->rowCount(), 0);
+        // It is a training (a minute or more), not a refusal that ended at once.
+        QTest::qWait(1000);
+        QCOMPARE(c->breakdownsInFlight(), 1);
+        QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+        // Closing the window stops the last one as well (the destructor joins).
     }
 
     // What the explorer refuses, and why, without losing what is open.
