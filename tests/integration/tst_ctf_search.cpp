@@ -7,6 +7,7 @@
 
 #include "experiment/experiment.h"
 #include "logic/parser.h"
+#include "support/json_file.h"
 #include "support/run_cli.h"
 
 #include <nlohmann/json.hpp>
@@ -58,13 +59,7 @@ bool writeText(const QString& path, const QByteArray& text)
     return f.write(text) == text.size();
 }
 
-json readJson(const QString& path)
-{
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly))
-        return {};
-    return json::parse(f.readAll().toStdString(), nullptr, false);
-}
+using ltlens::testing::readJson;
 
 } // namespace
 

@@ -8,6 +8,7 @@
 #include "search/navigation_evaluator.h"
 #include "search/run_setup.h"
 #include "support/run_cli.h"
+#include "support/small_rl_budget.h"
 #include "util/errors.h"
 
 #include <cmath>
@@ -24,17 +25,13 @@ namespace {
 const char* const kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json";
 const char* const kTarget = "F(psi_gl) & G(!psi_hz & !psi_vs)";
 
-const std::vector<std::string> kSmall = {
-    "learner.ppo.steps=4096",    "learner.ppo.envs=4",    "learner.ppo.rollout_steps=256",
-    "learner.ppo.minibatch=512", "learner.ppo.epochs=2",  "learner.ppo.replicates=1",
-    "evaluation.samples=300",    "evaluation.episodes=16"};
+// One PPO rollout of 4 x 256 steps per 1024 training steps, one replicate: a few seconds per
+// candidate.
+const std::vector<std::string>& kSmall = ltlens::testing::kSmallRlBudget;
 
 QStringList smallSettings()
 {
-    QStringList out;
-    for (const auto& s : kSmall)
-        out << "--set" << QString::fromStdString(s);
-    return out;
+    return ltlens::testing::setArguments(kSmall);
 }
 
 } // namespace

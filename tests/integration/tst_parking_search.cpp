@@ -7,7 +7,9 @@
 #include "policy/policy_file.h"
 #include "search/parking_evaluator.h"
 #include "search/run_setup.h"
+#include "support/json_file.h"
 #include "support/run_cli.h"
+#include "support/small_rl_budget.h"
 #include "util/errors.h"
 
 #include <cmath>
@@ -27,26 +29,14 @@ const char* const kTarget = "F(psi_g) & G(!psi_o & !psi_w)";
 
 // One PPO rollout of 4 x 256 steps per 1024 training steps, one replicate: a few seconds per
 // candidate.
-const std::vector<std::string> kSmall = {
-    "learner.ppo.steps=4096",    "learner.ppo.envs=4",    "learner.ppo.rollout_steps=256",
-    "learner.ppo.minibatch=512", "learner.ppo.epochs=2",  "learner.ppo.replicates=1",
-    "evaluation.samples=300",    "evaluation.episodes=16"};
+const std::vector<std::string>& kSmall = ltlens::testing::kSmallRlBudget;
 
 QStringList smallSettings()
 {
-    QStringList out;
-    for (const auto& s : kSmall)
-        out << "--set" << QString::fromStdString(s);
-    return out;
+    return ltlens::testing::setArguments(kSmall);
 }
 
-json readJson(const QString& path)
-{
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly))
-        return {};
-    return json::parse(f.readAll().toStdString(), nullptr, false);
-}
+using ltlens::testing::readJson;
 
 } // namespace
 

@@ -1,5 +1,6 @@
 // The run store through ltlens-cli: killed, interrupted and concurrent runs, bad store files.
 #include "store/run_store.h"
+#include "support/json_file.h"
 #include "support/run_cli.h"
 #include "support/test_timing.h"
 
@@ -35,13 +36,7 @@ ltlens::testing::CliResult run(const QStringList& args)
     return runCli(args, kRunTimeoutMs);
 }
 
-json readJson(const QString& path)
-{
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly))
-        return {};
-    return json::parse(f.readAll().toStdString(), nullptr, false);
-}
+using ltlens::testing::readJson;
 
 // results.json without what legitimately differs between processes: wall time and the time each
 // evaluation took in the process that computed it.
