@@ -107,6 +107,27 @@ private slots:
         QCOMPARE(n.wkl, search::kNoStatesWkl);
     }
 
+    // Without a target spec a candidate is compared only where its own G part holds; one that
+    // is trapped from the start must fall to the return filter (docs/environments/navigation.md).
+    void theRewardTargetFiltersCandidatesTrappedFromTheStart()
+    {
+        const Experiment ex = loadExperiment(
+            LTLENS_SOURCE_DIR "/resources/experiments/navigation_reward.json", kSmall);
+        QCOMPARE(ex.evaluation.returnThreshold, -ex.reward.trapPenalty);
+        const search::RunSetup setup = search::prepareRun(ex);
+        QVERIFY(!setup.targetSpec);
+        const auto vase = logic::parseExplanation("F(psi_gl) & G(psi_vs)", ex.predicates);
+        const search::CandidateEvaluation e = setup.evaluator->evaluate(vase);
+        // Compared, trained and scored for real (the sample has states at the vase: 28 of 300)...
+        QVERIFY(e.evaluatedStates > 0);
+        QVERIFY(e.wkl < search::kNoStatesWkl);
+        // ...and still out: trapped in every episode.
+        QCOMPARE(e.trapProbability, 1.0);
+        QVERIFY2(e.expectedReturn < -ex.reward.trapPenalty,
+                 qPrintable(QString::number(e.expectedReturn)));
+        QVERIFY(!e.passedFilter);
+    }
+
     void trainAnLtlTargetAndEvaluateFromTheCommandLine()
     {
         const QString policy = m_dir.filePath("ltl.pt");
