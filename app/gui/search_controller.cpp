@@ -344,38 +344,43 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
         return -1;
     auto setup = m_setup;
     auto cache = m_cache;
+    auto runStore = m_context ? m_store : nullptr;
+    auto context = m_context;
+    const auto names = m_experiment.predicates.names();
     const int id = m_nextJob++;
-    m_jobs[id] = m_pool->submit([this, setup, cache, e, id](const exec::JobContext& ctx) {
-        post([this, id] { emit jobRunning(id); });
-        try {
-            const auto key = logic::canonicalKey(e);
-            auto r = cache->find(key);
-            const bool cached = r.has_value();
-            if (!r) {
-                r = setup->evaluator->evaluate(e, ctx.stopToken());
-                cache->insert(*r);
+    m_jobs[id] = m_pool->submit(
+        [this, setup, cache, runStore, context, names, e, id](const exec::JobContext& ctx) {
+            post([this, id] { emit jobRunning(id); });
+            try {
+                const auto key = logic::canonicalKey(e);
+                auto r = cache->find(key);
+                const bool cached = r.has_value();
+                if (!r) {
+                    r = setup->evaluator->evaluate(e, ctx.stopToken());
+                    cache->insert(*r);
+                    keepInStore(runStore, [&] { runStore->keepEvaluation(*context, *r, names); });
+                }
+                const auto value = *r;
+                post([this, value, cached, id] {
+                    m_jobs.erase(id);
+                    emit jobFinished(id, value, cached);
+                    emit evaluationFinished(-1, value, cached);
+                });
+            } catch (const Cancelled&) {
+                post([this, id] {
+                    m_jobs.erase(id);
+                    emit jobFailed(id, tr("cancelled"), true);
+                });
+            } catch (const std::exception& ex) {
+                const QString message = QString::fromStdString(ex.what());
+                post([this, message, id] {
+                    m_jobs.erase(id);
+                    emit jobFailed(id, message, false);
+                    emit failed(message);
+                });
             }
-            const auto value = *r;
-            post([this, value, cached, id] {
-                m_jobs.erase(id);
-                emit jobFinished(id, value, cached);
-                emit evaluationFinished(-1, value, cached);
-            });
-        } catch (const Cancelled&) {
-            post([this, id] {
-                m_jobs.erase(id);
-                emit jobFailed(id, tr("cancelled"), true);
-            });
-        } catch (const std::exception& ex) {
-            const QString message = QString::fromStdString(ex.what());
-            post([this, message, id] {
-                m_jobs.erase(id);
-                emit jobFailed(id, message, false);
-                emit failed(message);
-            });
-        }
-        return 0;
-    });
+            return 0;
+        });
     return id;
 }
 
@@ -388,6 +393,20 @@ void SearchController::cancelJob(int id)
     // A job cancelled before it starts never runs, so nothing else would report it.
     m_jobs.erase(it);
     emit jobFailed(id, tr("cancelled"), true);
+}
+
+void SearchController::keepInStore(const std::shared_ptr<store::RunStore>& runStore,
+                                   const std::function<void()>& write)
+{
+    if (!runStore)
+        return;
+    try {
+        write();
+    } catch (const std::exception& ex) {
+        // What was computed is still shown; only keeping it failed.
+        const QString message = tr("Not kept in the run store: %1").arg(ex.what());
+        post([this, message] { emit failed(message); });
+    }
 }
 
 namespace {
@@ -424,43 +443,49 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
     auto setup = m_setup;
     auto cache = m_cache;
     // With a store, a breakdown computed once (for an RL candidate: a whole training) is kept.
-    auto runStore = m_store;
+    auto runStore = m_context ? m_store : nullptr;
     auto context = m_context;
+    const auto names = m_experiment.predicates.names();
     auto inFlight = std::make_shared<InFlight>(m_breakdownsInFlight);
-    m_breakdownJob = m_pool->submit(
-        [this, setup, cache, e, key, runStore, context, inFlight](const exec::JobContext& ctx) {
-            try {
-                std::optional<search::StateBreakdown> stored;
-                if (runStore && context)
-                    stored = runStore->breakdown(*context, key);
-                if (!stored) {
-                    stored = setup->evaluator->breakdown(e, ctx.stopToken());
-                    if (runStore && context)
-                        runStore->saveBreakdown(*context, key, *stored);
-                }
-                // The training behind an RL breakdown scored the candidate too: keep that score, so
-                // the inspector and the results table show it without a second training.
-                std::optional<search::CandidateEvaluation> scored;
+    m_breakdownJob = m_pool->submit([this, setup, cache, e, key, runStore, context, names,
+                                     inFlight](const exec::JobContext& ctx) {
+        try {
+            std::optional<search::StateBreakdown> stored;
+            if (runStore)
+                stored = runStore->breakdown(*context, key);
+            std::optional<search::CandidateEvaluation> scored;
+            if (!stored) {
+                stored = setup->evaluator->breakdown(e, ctx.stopToken());
+                // The training behind an RL breakdown scored the candidate too: keep that
+                // score, so the inspector and the results table show it without a second
+                // training.
                 if (stored->evaluation && cache && !cache->find(key)) {
                     scored = *stored->evaluation;
                     cache->insert(*scored);
                 }
-                auto b = std::make_shared<const search::StateBreakdown>(std::move(*stored));
-                post([this, setup, key, b, scored] {
-                    if (setup != m_setup)
-                        return; // computed for an experiment that is no longer open
-                    if (scored)
-                        emit evaluationFinished(-1, *scored, false);
-                    emit breakdownReady(key, b);
+                // The store keeps a breakdown only of a candidate it holds the evaluation of.
+                keepInStore(runStore, [&] {
+                    if (stored->evaluation)
+                        runStore->keepEvaluation(*context, *stored->evaluation, names);
+                    runStore->saveBreakdown(*context, key, *stored);
                 });
-            } catch (const Cancelled&) {
-                // Superseded by another selection, or the run was cancelled: nothing to report.
-            } catch (const std::exception& ex) {
-                const QString message = QString::fromStdString(ex.what());
-                post([this, message] { emit failed(message); });
             }
-            return 0;
-        });
+            auto b = std::make_shared<const search::StateBreakdown>(std::move(*stored));
+            post([this, setup, key, b, scored] {
+                if (setup != m_setup)
+                    return; // computed for an experiment that is no longer open
+                if (scored)
+                    emit evaluationFinished(-1, *scored, false);
+                emit breakdownReady(key, b);
+            });
+        } catch (const Cancelled&) {
+            // Superseded by another selection, or the run was cancelled: nothing to report.
+        } catch (const std::exception& ex) {
+            const QString message = QString::fromStdString(ex.what());
+            post([this, message] { emit failed(message); });
+        }
+        return 0;
+    });
 }
 
 std::optional<search::CandidateEvaluation>

@@ -106,6 +106,10 @@ private:
                    std::optional<search::Landscape> landscape = std::nullopt);
     template <typename Fn>
     void post(Fn&& fn);
+    // Runs `write` (a store write of on-demand work) when there is a store; a failure is
+    // reported, and what was computed is kept in the session all the same. Worker threads.
+    void keepInStore(const std::shared_ptr<store::RunStore>& runStore,
+                     const std::function<void()>& write);
 
     Experiment m_experiment;
     QString m_path;

@@ -594,12 +594,11 @@ RunStore::evaluations(const EvaluationContext& context, const std::vector<std::s
     return out;
 }
 
-void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
-                             const CandidateEvaluation& e, const std::vector<std::string>& names)
+std::int64_t RunStore::insertEvaluation(const EvaluationContext& context,
+                                        const CandidateEvaluation& e,
+                                        const std::vector<std::string>& names,
+                                        const std::string& doing)
 {
-    std::lock_guard lock(m_mutex);
-    const std::string doing = "storing the evaluation of " + e.spec;
-    Transaction t(*m_db, doing);
     // Another process may have stored the same candidate meanwhile; its numbers are the same.
     Statement(*m_db,
               "INSERT OR IGNORE INTO evaluations(context_hash, learner_hash, target_hash, seed, "
@@ -634,6 +633,16 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
             .bindBlob(3, floatsBlob(e.curveSteps))
             .bindBlob(4, floatsBlob(e.curveReturns))
             .run();
+    return id;
+}
+
+void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
+                             const CandidateEvaluation& e, const std::vector<std::string>& names)
+{
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "storing the evaluation of " + e.spec;
+    Transaction t(*m_db, doing);
+    const std::int64_t id = insertEvaluation(context, e, names, doing);
     Statement(*m_db, "INSERT OR IGNORE INTO run_evaluations(run_id, evaluation_id) VALUES(?, ?)",
               doing)
         .bind(1, run)
@@ -643,6 +652,16 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
         .bind(1, nowUtc())
         .bind(2, run)
         .run();
+    t.commit();
+}
+
+void RunStore::keepEvaluation(const EvaluationContext& context, const CandidateEvaluation& e,
+                              const std::vector<std::string>& names)
+{
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "storing the evaluation of " + e.spec;
+    Transaction t(*m_db, doing);
+    insertEvaluation(context, e, names, doing);
     t.commit();
 }
 

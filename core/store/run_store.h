@@ -100,6 +100,10 @@ public:
     // Stores a new evaluation (with its learning curve) and records that `run` looked at it.
     void addEvaluation(std::int64_t run, const EvaluationContext& context,
                        const search::CandidateEvaluation& e, const std::vector<std::string>& names);
+    // Stores an evaluation made outside any run (the explorer's on-demand evaluations and
+    // breakdowns): no run lists it, later runs of the same inputs take it from the store.
+    void keepEvaluation(const EvaluationContext& context, const search::CandidateEvaluation& e,
+                        const std::vector<std::string>& names);
     // Records that `run` looked at these stored candidates (cache hits), in one transaction.
     void linkEvaluations(std::int64_t run, const EvaluationContext& context,
                          const std::vector<logic::CanonicalKey>& keys);
@@ -121,6 +125,11 @@ public:
     struct Db; // the SQLite connection; public only so that the .cpp's helpers can name it
 
 private:
+    // Inserts (or finds) the evaluation and its curve; the caller holds the lock and a
+    // transaction. Returns the row id.
+    std::int64_t insertEvaluation(const EvaluationContext& context,
+                                  const search::CandidateEvaluation& e,
+                                  const std::vector<std::string>& names, const std::string& doing);
     std::filesystem::path m_file;
     StoreOptions m_options;
     std::unique_ptr<Db> m_db;

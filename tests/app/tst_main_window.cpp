@@ -619,6 +619,18 @@ private slots:
             const auto kept = w.controller()->runStore()->breakdown(context, best.key);
             QVERIFY(kept);
             QCOMPARE(int(kept->states.size()), best.evaluatedStates);
+            // So is an on-demand evaluation, though no run lists it.
+            const char* const extra = "F(psi_ra_bf) & G(psi_ba_bt)";
+            const auto spec =
+                logic::parseExplanation(extra, w.controller()->experiment().predicates);
+            const auto extraKey = logic::canonicalKey(spec);
+            QVERIFY(!w.controller()->evaluation(extraKey));
+            QSignalSpy jobs(w.controller(), &gui::SearchController::jobFinished);
+            w.controller()->evaluateSpec(spec);
+            QVERIFY(waitFor([&] { return jobs.count() == 1; }, 60000));
+            const auto names = w.controller()->experiment().predicates.names();
+            QVERIFY(w.controller()->runStore()->evaluations(context, names).count(extraKey));
+            QCOMPARE(w.controller()->runStore()->runs()[0].evaluations, evaluated);
         }
         gui::MainWindow w;
         QVERIFY(w.openStore(file, false, 1));

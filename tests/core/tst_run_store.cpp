@@ -438,6 +438,43 @@ private slots:
         QCOMPARE(back->candidateProbabilities, b.candidateProbabilities);
     }
 
+    // The explorer's on-demand work: kept outside any run, served to every later run, and its
+    // breakdown kept with it.
+    void anEvaluationKeptOutsideARunIsServedLater()
+    {
+        QTemporaryDir dir;
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore st(dir.filePath("s.db").toStdString());
+        const auto run = st.beginRun(baseRun(ex), ctx, "h");
+        st.addEvaluation(run.id, ctx, evaluation(kSpecs[0], 0.5), kNames);
+        st.finishRun(run.id, store::RunStatus::Finished, 1.0);
+        const auto kept = evaluation(kSpecs[1], 0.25);
+        st.keepEvaluation(ctx, kept, kNames);
+        st.keepEvaluation(ctx, kept, kNames); // again: one row
+        const auto stored = st.evaluations(ctx, kNames);
+        QCOMPARE(stored.size(), size_t(2));
+        QCOMPARE(stored.at(kept.key).wkl, 0.25);
+        QCOMPARE(stored.at(kept.key).residuals, kept.residuals);
+        // No run lists it.
+        QCOMPARE(st.runs().size(), size_t(1));
+        QCOMPARE(st.runs()[0].evaluations, 1);
+        QCOMPARE(st.loadRun(run.id).evaluations.size(), size_t(1));
+        // Its breakdown is kept (a breakdown of a candidate the store does not hold is not).
+        search::StateBreakdown b;
+        b.states = {1};
+        b.weight = {1.0};
+        b.kl = {0.25};
+        b.contribution = {0.25};
+        b.targetProbabilities = {{1.0}};
+        b.candidateProbabilities = {{1.0}};
+        st.saveBreakdown(ctx, kept.key, b);
+        QVERIFY(st.breakdown(ctx, kept.key));
+        const auto unknown = evaluation(kSpecs[2], 0.1);
+        st.saveBreakdown(ctx, unknown.key, b);
+        QVERIFY(!st.breakdown(ctx, unknown.key));
+    }
+
     void aFileThatIsNotADatabaseIsRefusedAndLeftAlone()
     {
         QTemporaryDir dir;
