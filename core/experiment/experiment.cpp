@@ -14,6 +14,19 @@ using nlohmann::json;
 
 namespace {
 
+std::string keepReplicateName(LearnerConfig::KeepReplicate k)
+{
+    switch (k) {
+    case LearnerConfig::KeepReplicate::BestReturn:
+        return "best-return";
+    case LearnerConfig::KeepReplicate::BestUtility:
+        return "best-utility";
+    case LearnerConfig::KeepReplicate::MostEntropic:
+        break;
+    }
+    return "most-entropic";
+}
+
 std::string typeName(const json& v)
 {
     if (v.is_boolean())
@@ -248,16 +261,15 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     if (c.type != "soft-vi" && c.type != "ppo" && c.type != "sac")
         r.fail("unknown learner '" + c.type + "' (known: soft-vi, ppo, sac)", "type");
     c.calibrateTemperature = r.boolean("calibrate_temperature", c.calibrateTemperature);
-    const std::string keep =
-        r.string("keep_replicate", c.keepReplicate == LearnerConfig::KeepReplicate::BestReturn
-                                       ? "best-return"
-                                       : "most-entropic");
+    const std::string keep = r.string("keep_replicate", keepReplicateName(c.keepReplicate));
     if (keep == "most-entropic")
         c.keepReplicate = LearnerConfig::KeepReplicate::MostEntropic;
     else if (keep == "best-return")
         c.keepReplicate = LearnerConfig::KeepReplicate::BestReturn;
+    else if (keep == "best-utility")
+        c.keepReplicate = LearnerConfig::KeepReplicate::BestUtility;
     else
-        r.fail("unknown choice '" + keep + "' (known: most-entropic, best-return)",
+        r.fail("unknown choice '" + keep + "' (known: most-entropic, best-return, best-utility)",
                "keep_replicate");
     if (const json* v = r.find("ppo"))
         c.ppo = readPpo(*v, r.qualified("ppo"), file, c.ppo);
@@ -623,8 +635,8 @@ json learnerJson(const LearnerConfig& l)
                 {"calibrate_temperature", l.calibrateTemperature},
                 {"seed", l.seed}};
     // Written only when it is not the default, so that stores keep their evaluation contexts.
-    if (l.keepReplicate == LearnerConfig::KeepReplicate::BestReturn)
-        out["keep_replicate"] = "best-return";
+    if (l.keepReplicate != LearnerConfig::KeepReplicate::MostEntropic)
+        out["keep_replicate"] = keepReplicateName(l.keepReplicate);
     // Only the settings of the learner in use, so that results files stay readable.
     if (l.type == "ppo")
         out["ppo"] = ppoJson(l.ppo);

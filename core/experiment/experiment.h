@@ -38,7 +38,9 @@ struct LearnerConfig {
     // RL candidates with N_rep replicates: keep the most entropic one (the paper) or the one
     // with the highest return (the replicate that optimises the candidate best: a training
     // that failed is no optimiser of the formula, and its KL says nothing about it).
-    enum class KeepReplicate { MostEntropic, BestReturn };
+    // Which of N_rep RL replicates scores the candidate: the most entropic (the paper's text),
+    // the highest return, or the highest utility, i.e. the lowest wKL (the paper's Algorithm 2).
+    enum class KeepReplicate { MostEntropic, BestReturn, BestUtility };
     KeepReplicate keepReplicate = KeepReplicate::MostEntropic;
     learn::PpoConfig ppo;   // type "ppo"
     learn::SacConfig sac;   // type "sac"

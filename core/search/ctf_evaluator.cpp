@@ -130,6 +130,21 @@ double CtfEvaluator::targetMeanEntropy(const std::vector<int>& states) const
     return mass > 0.0 ? sum / mass : 0.0;
 }
 
+double CtfEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
+                                const std::vector<int>& states) const
+{
+    double weightSum = 0.0, weighted = 0.0;
+    for (int s : states) {
+        const double w = baseWeight(s);
+        const double kl = m_evaluation.kl == KlDirection::CandidateTarget
+                              ? klOfRows(logPolicy, m_targetLogPolicy, s)
+                              : klOfRows(m_targetLogPolicy, logPolicy, s);
+        weightSum += w;
+        weighted += w * kl;
+    }
+    return weightSum > 0.0 ? weighted / weightSum : 0.0;
+}
+
 double CtfEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
                                           const std::vector<int>& states) const
 {
@@ -176,11 +191,13 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     out.labels = m_product->label(e, m_reward);
     if (m_learnerConfig.type != "soft-vi") {
         // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy (or
-        // the highest expected return, learner.keep_replicate "best-return").
+        // the highest expected return, or the lowest wKL: learner.keep_replicate).
         const int replicates = m_learnerConfig.type == "ppo" ? m_learnerConfig.ppo.replicates
                                                              : m_learnerConfig.sac.replicates;
         const bool byReturn =
             m_learnerConfig.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
+        const bool byUtility =
+            m_learnerConfig.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
         const std::string key = logic::toReference(e, m_names);
         double best = -std::numeric_limits<double>::infinity();
         for (int rep = 0; rep < replicates; ++rep) {
@@ -188,8 +205,9 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
                 exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
             const double score =
-                byReturn ? m_product->episodeStats(out.labels, trained.logPolicy).expectedReturn
-                         : candidateMeanEntropy(trained.logPolicy, states);
+                byReturn    ? m_product->episodeStats(out.labels, trained.logPolicy).expectedReturn
+                : byUtility ? -weightedKl(trained.logPolicy, states)
+                            : candidateMeanEntropy(trained.logPolicy, states);
             out.iterations += trained.trained.stats.updates;
             if (score > best) {
                 best = score;
@@ -281,18 +299,11 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
 
     const auto& lc = solved.logPolicy;
     const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
-    double weightSum = 0.0, weighted = 0.0, entropy = 0.0;
-    for (int s : states) {
-        const double w = baseWeight(s);
-        const double kl = m_evaluation.kl == KlDirection::CandidateTarget
-                              ? klOfRows(lc, m_targetLogPolicy, s)
-                              : klOfRows(m_targetLogPolicy, lc, s);
-        weightSum += w;
-        weighted += w * kl;
+    double entropy = 0.0;
+    for (int s : states)
         entropy += entropyOfRow(lc, s) / hMax;
-    }
     r.evaluatedStates = static_cast<int>(states.size());
-    r.wkl = states.empty() ? kNoStatesWkl : (weightSum > 0.0 ? weighted / weightSum : 0.0);
+    r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
     r.passedFilter = r.passedFilter && !states.empty();
     r.utility = -r.wkl;
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());

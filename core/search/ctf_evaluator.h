@@ -40,6 +40,8 @@ private:
                           std::stop_token stop) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double baseWeight(int s) const; // before normalisation
+    // wKL of a candidate policy on (non-empty) evaluation states.
+    double weightedKl(const Eigen::MatrixXd& logPolicy, const std::vector<int>& states) const;
     double targetMeanEntropy(const std::vector<int>& states) const;
     double candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
                                 const std::vector<int>& states) const;

@@ -54,7 +54,10 @@ public:
 
 private:
     struct Scored;
+    struct Comparison;
     Scored score(const logic::Explanation& e, std::stop_token stop) const;
+    Comparison compare(const policy::GaussianBatch& candidate,
+                       const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
 
     Experiment m_experiment;

@@ -169,6 +169,15 @@ struct RolloutEvaluator<World>::Scored {
     policy::GaussianBatch candidate;
 };
 
+// The comparison of one trained candidate with the target on the evaluation states.
+template <class World>
+struct RolloutEvaluator<World>::Comparison {
+    std::vector<double> kl;
+    std::vector<double> weight; // normalised to sum 1
+    double wkl = 0.0;
+    double entropy = 0.0; // the candidate's mean normalised entropy
+};
+
 template <class World>
 RolloutEvaluator<World>::RolloutEvaluator(const Experiment& experiment,
                                           std::shared_ptr<const policy::TorchScriptPolicy> target,
@@ -238,6 +247,48 @@ std::vector<int> RolloutEvaluator<World>::evaluationStates(const logic::Explanat
 }
 
 template <class World>
+typename RolloutEvaluator<World>::Comparison
+RolloutEvaluator<World>::compare(const policy::GaussianBatch& candidate,
+                                 const std::vector<int>& states) const
+{
+    using namespace rollout_detail;
+    Comparison c;
+    const bool reverse = m_experiment.evaluation.kl == KlDirection::TargetCandidate;
+    // A tanh-squashing target (SAC) executes tanh(x), never a clipped x: there the pre-squash KL
+    // is the exact one (tanh is a bijection), for squashing candidates.
+    const bool clipped = m_experiment.evaluation.clippedKl && !m_targetPolicy->info().squash;
+    std::vector<double> bufA, bufB, bufC, bufD;
+    double weightSum = 0.0, entropy = 0.0;
+    for (int s : states) {
+        const auto tm = rowOf(m_target.mean, s, bufA), ts = rowOf(m_target.logStd, s, bufB);
+        const auto cm = rowOf(candidate.mean, s, bufC), cs = rowOf(candidate.logStd, s, bufD);
+        const auto kl = [clipped](auto mp, auto sp, auto mq, auto sq) {
+            return clipped ? learn::clippedGaussianKlPerDimension(mp, sp, mq, sq)
+                           : learn::gaussianKlPerDimension(mp, sp, mq, sq);
+        };
+        c.kl.push_back(reverse ? kl(tm, ts, cm, cs) : kl(cm, cs, tm, ts));
+        const double w =
+            m_experiment.evaluation.weighted
+                ? std::max(0.0, 1.0 - m_targetEntropy[static_cast<size_t>(s)] / kMaxEntropy)
+                : 1.0;
+        c.weight.push_back(w);
+        weightSum += w;
+        entropy += meanEntropy(candidate, s) / kMaxEntropy;
+    }
+    // All weights zero (a target wider than sigma 10 everywhere): fall back to equal weights.
+    if (weightSum <= 0.0) {
+        std::fill(c.weight.begin(), c.weight.end(), 1.0);
+        weightSum = static_cast<double>(c.weight.size());
+    }
+    for (size_t k = 0; k < c.kl.size(); ++k) {
+        c.weight[k] /= weightSum;
+        c.wkl += c.weight[k] * c.kl[k];
+    }
+    c.entropy = entropy / static_cast<double>(std::max<size_t>(1, states.size()));
+    return c;
+}
+
+template <class World>
 typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const logic::Explanation& e,
                                                                         std::stop_token stop) const
 {
@@ -260,15 +311,17 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
     }
 
     // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept
-    // (or, with learner.keep_replicate "best-return", the one with the highest return).
+    // (or, by learner.keep_replicate, the one with the highest return or the lowest wKL).
     const LearnerConfig& lc = m_experiment.learner;
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
     const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
+    const bool byUtility = lc.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
     const Task task = World::task(r.canonical, m_experiment);
     const auto episodeSeed = exec::deriveSeed(lc.seed, r.spec + "#episodes");
     double best = -std::numeric_limits<double>::infinity();
     std::shared_ptr<const policy::TorchScriptPolicy> kept;
     std::optional<RolloutEpisodes> keptEpisodes;
+    std::optional<Comparison> keptComparison;
     for (int rep = 0; rep < replicates; ++rep) {
         const auto seed = exec::deriveSeed(lc.seed, r.spec + "#" + std::to_string(rep));
         auto trained = trainRlPolicy(task, lc, seed, stop);
@@ -276,11 +329,15 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
         r.sweeps += trained.stats.updates;
         double score = 0.0;
         std::optional<RolloutEpisodes> episodes;
+        std::optional<Comparison> comparison;
         if (byReturn) {
             // The same episodes (seed) for every replicate, so that returns compare fairly.
             episodes = rollEpisodes<World>(*trained.network, task, m_experiment.evaluation.episodes,
                                            episodeSeed);
             score = episodes->meanReturn;
+        } else if (byUtility) {
+            comparison = compare(g, out.states);
+            score = -comparison->wkl;
         } else {
             for (int s : out.states)
                 score += meanEntropy(g, s);
@@ -290,6 +347,7 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
             best = score;
             kept = trained.network;
             keptEpisodes = std::move(episodes);
+            keptComparison = std::move(comparison);
             out.candidate = std::move(g);
             r.curveSteps.clear();
             r.curveReturns.clear();
@@ -302,42 +360,13 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
     r.solveSeconds = secondsSince(start);
 
     const auto klStart = std::chrono::steady_clock::now();
-    const bool reverse = m_experiment.evaluation.kl == KlDirection::TargetCandidate;
-    // A tanh-squashing target (SAC) executes tanh(x), never a clipped x: there the pre-squash KL
-    // is the exact one (tanh is a bijection), for squashing candidates.
-    const bool clipped = m_experiment.evaluation.clippedKl && !m_targetPolicy->info().squash;
-    std::vector<double> bufA, bufB, bufC, bufD;
-    double weightSum = 0.0, entropy = 0.0;
-    for (int s : out.states) {
-        const auto tm = rowOf(m_target.mean, s, bufA), ts = rowOf(m_target.logStd, s, bufB);
-        const auto cm = rowOf(out.candidate.mean, s, bufC),
-                   cs = rowOf(out.candidate.logStd, s, bufD);
-        const auto kl = [clipped](auto mp, auto sp, auto mq, auto sq) {
-            return clipped ? learn::clippedGaussianKlPerDimension(mp, sp, mq, sq)
-                           : learn::gaussianKlPerDimension(mp, sp, mq, sq);
-        };
-        out.kl.push_back(reverse ? kl(tm, ts, cm, cs) : kl(cm, cs, tm, ts));
-        const double w =
-            m_experiment.evaluation.weighted
-                ? std::max(0.0, 1.0 - m_targetEntropy[static_cast<size_t>(s)] / kMaxEntropy)
-                : 1.0;
-        out.weight.push_back(w);
-        weightSum += w;
-        entropy += meanEntropy(out.candidate, s) / kMaxEntropy;
-    }
-    // All weights zero (a target wider than sigma 10 everywhere): fall back to equal weights.
-    if (weightSum <= 0.0) {
-        std::fill(out.weight.begin(), out.weight.end(), 1.0);
-        weightSum = static_cast<double>(out.weight.size());
-    }
-    r.wkl = 0.0;
-    for (size_t k = 0; k < out.kl.size(); ++k) {
-        out.weight[k] /= weightSum;
-        r.wkl += out.weight[k] * out.kl[k];
-    }
+    Comparison c = keptComparison ? std::move(*keptComparison) : compare(out.candidate, out.states);
+    out.kl = std::move(c.kl);
+    out.weight = std::move(c.weight);
+    r.wkl = c.wkl;
     r.evaluatedStates = static_cast<int>(out.states.size());
     r.utility = -r.wkl;
-    r.entropy = entropy / static_cast<double>(out.states.size());
+    r.entropy = c.entropy;
     r.klSeconds = secondsSince(klStart);
 
     const auto returnStart = std::chrono::steady_clock::now();

@@ -252,7 +252,8 @@ private slots:
                                           "(known: clipped, pre-clip)";
         QTest::newRow("keep replicate")
             << with(R"("learner": {"type": "ppo", "keep_replicate": "best"})")
-            << "learner.keep_replicate: unknown choice 'best' (known: most-entropic, best-return)";
+            << "learner.keep_replicate: unknown choice 'best' (known: most-entropic, best-return, "
+               "best-utility)";
         QTest::newRow("samples range")
             << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")

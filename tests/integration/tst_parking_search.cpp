@@ -143,6 +143,36 @@ private slots:
         QVERIFY(!toJson(one).at("learner").contains("keep_replicate"));
     }
 
+    // The paper's Algorithm 2: of N_rep replicates, the one with the highest utility (lowest
+    // wKL) scores the candidate; never worse than replicate 0 alone or the most entropic one.
+    void theBestUtilityReplicateIsKept()
+    {
+        auto settings = kSmall;
+        const Experiment one = loadExperiment(kExperiment, settings);
+        settings.push_back("learner.ppo.replicates=2");
+        const Experiment entropic = loadExperiment(kExperiment, settings);
+        settings.push_back("learner.keep_replicate=best-utility");
+        const Experiment two = loadExperiment(kExperiment, settings);
+        QCOMPARE(int(two.learner.keepReplicate), int(LearnerConfig::KeepReplicate::BestUtility));
+        const auto spec = logic::parseExplanation("F(psi_g) & G(!psi_w)", one.predicates);
+        const auto a = search::prepareRun(one).evaluator->evaluate(spec);
+        const auto e = search::prepareRun(entropic).evaluator->evaluate(spec);
+        const auto b = search::prepareRun(two).evaluator->evaluate(spec);
+        QCOMPARE(b.sweeps, 2 * a.sweeps);
+        QVERIFY2(b.wkl <= a.wkl, qPrintable(QString("%1 > %2").arg(b.wkl).arg(a.wkl)));
+        QVERIFY2(b.wkl <= e.wkl, qPrintable(QString("%1 > %2").arg(b.wkl).arg(e.wkl)));
+        // The kept replicate is one of the two, and its breakdown says the same.
+        double sum = 0.0;
+        for (double c : search::prepareRun(two).evaluator->breakdown(spec).contribution)
+            sum += c;
+        QVERIFY(std::abs(sum - b.wkl) < 1e-9 * std::max(1.0, b.wkl));
+        QCOMPARE(toJson(two).at("learner").value("keep_replicate", ""),
+                 std::string("best-utility"));
+        QCOMPARE(loadExperiment(kExperiment, {"learner.keep_replicate=best-utility"})
+                     .learner.keepReplicate,
+                 LearnerConfig::KeepReplicate::BestUtility);
+    }
+
     void badParkingSettingsAreNamed()
     {
         const auto errorOf = [](const std::vector<std::string>& settings) -> QString {
