@@ -532,6 +532,10 @@ void MainWindow::connectController()
             [this](int start, const search::CandidateEvaluation& e, bool cached) {
                 defer([this, start, e, cached] { onEvaluation(start, e, cached); });
             });
+    connect(m_controller, &SearchController::evaluatedOnDemand, this,
+            [this](const search::CandidateEvaluation& e, bool) {
+                defer([this, e] { showEvaluation(e); });
+            });
     connect(m_controller, &SearchController::stepFinished, this,
             [this](int start, const search::StepRecord& step,
                    const std::vector<search::CandidateEvaluation>& c) {
@@ -844,10 +848,15 @@ void MainWindow::cancelRun()
 void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, bool cached)
 {
     ++m_runDone;
-    m_results->upsert(e);
-    m_lattice->setEvaluation(e);
     if (start >= 0)
         m_jobs->model()->finished(-1, start, e, cached);
+    showEvaluation(e);
+}
+
+void MainWindow::showEvaluation(const search::CandidateEvaluation& e)
+{
+    m_results->upsert(e);
+    m_lattice->setEvaluation(e);
     if (m_selected && *m_selected == e.key)
         m_inspector->refresh(m_results->rankOf(e.key));
 }

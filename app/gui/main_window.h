@@ -98,6 +98,8 @@ private:
     // Bars for discrete actions (capture-the-flag), an empty density plot for continuous ones.
     void resetDistribution(const std::string& environment);
     void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
+    // Results table, lattice and inspector; no run's progress.
+    void showEvaluation(const search::CandidateEvaluation& e);
     void onStep(int start, const search::StepRecord& step,
                 const std::vector<search::CandidateEvaluation>& c);
     void onRunFinished(bool cancelled, double seconds);

@@ -364,7 +364,7 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
                 post([this, value, cached, id] {
                     m_jobs.erase(id);
                     emit jobFinished(id, value, cached);
-                    emit evaluationFinished(-1, value, cached);
+                    emit evaluatedOnDemand(value, cached);
                 });
             } catch (const Cancelled&) {
                 post([this, id] {
@@ -475,7 +475,7 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
                 if (setup != m_setup)
                     return; // computed for an experiment that is no longer open
                 if (scored)
-                    emit evaluationFinished(-1, *scored, false);
+                    emit evaluatedOnDemand(*scored, false);
                 emit breakdownReady(key, b);
             });
         } catch (const Cancelled&) {

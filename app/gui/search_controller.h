@@ -81,6 +81,8 @@ signals:
     void runStarted(const QString& kind, int total);
     void evaluationStarted(int start, const QString& spec);
     void evaluationFinished(int start, const ltlens::search::CandidateEvaluation& e, bool cached);
+    // An evaluation made outside a run (evaluateSpec, or the training behind a breakdown).
+    void evaluatedOnDemand(const ltlens::search::CandidateEvaluation& e, bool cached);
     void stepFinished(int start, const ltlens::search::StepRecord& step,
                       const std::vector<ltlens::search::CandidateEvaluation>& candidates);
     void searchFinished(const ltlens::search::SearchTrace& trace);

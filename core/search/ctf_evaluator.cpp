@@ -271,13 +271,20 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
 CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::stop_token stop) const
 {
     const auto start = std::chrono::steady_clock::now();
+    const logic::Explanation c = logic::canonicalize(e);
+    const std::vector<int> states = evaluationStates(c);
+    return scored(c, states, solveCandidate(c, states, stop), start);
+}
+
+CandidateEvaluation CtfEvaluator::scored(const logic::Explanation& c,
+                                         const std::vector<int>& states, const Solved& solved,
+                                         std::chrono::steady_clock::time_point start) const
+{
     CandidateEvaluation r;
-    r.canonical = logic::canonicalize(e);
+    r.canonical = c;
     r.key = logic::canonicalKey(r.canonical);
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = m_learnerConfig.type;
-    const std::vector<int> states = evaluationStates(r.canonical);
-    const Solved solved = solveCandidate(r.canonical, states, stop);
     const auto solvedAt = std::chrono::steady_clock::now();
     r.solveSeconds = std::chrono::duration<double>(solvedAt - start).count();
     r.sweeps = solved.iterations;
@@ -315,10 +322,13 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
 
 StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
 {
+    const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
     const std::vector<int> states = evaluationStates(c);
     const Solved solved = solveCandidate(c, states, stop);
     StateBreakdown out;
+    // The solve is the expensive part; the score from it comes almost free.
+    out.evaluation = scored(c, states, solved, start);
     out.states = states;
     const auto& lc = solved.logPolicy;
     double weightSum = 0.0;

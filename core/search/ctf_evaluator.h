@@ -5,6 +5,7 @@
 #include "learn/ctf_product.h"
 
 #include <Eigen/Core>
+#include <chrono>
 #include <memory>
 #include <optional>
 
@@ -39,6 +40,10 @@ private:
     Solved solveCandidate(const logic::Explanation& e, const std::vector<int>& states,
                           std::stop_token stop) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
+    // The evaluation of the canonical candidate `c` from its solved policy.
+    CandidateEvaluation scored(const logic::Explanation& c, const std::vector<int>& states,
+                               const Solved& solved,
+                               std::chrono::steady_clock::time_point start) const;
     double baseWeight(int s) const; // before normalisation
     // wKL of a candidate policy on (non-empty) evaluation states.
     double weightedKl(const Eigen::MatrixXd& logPolicy, const std::vector<int>& states) const;

@@ -83,6 +83,25 @@ private slots:
         auto* lattice = w.findChild<widgets::LatticeView*>();
         QVERIFY(lattice);
         QCOMPARE(lattice->nodeCount(), 1408);
+        // Opening selects the target spec; its breakdown's solve scores it too, so the
+        // inspector shows its wKL without an Evaluate, and no run's progress moves.
+        const auto target = w.controller()->setup()->targetSpec;
+        QVERIFY(target);
+        QVERIFY(waitFor([&] { return w.showsSelectedStates(); }, 30000));
+        QVERIFY(waitFor(
+            [&] { return w.controller()->evaluation(logic::canonicalKey(*target)).has_value(); },
+            5000));
+        const double wkl = w.controller()->evaluation(logic::canonicalKey(*target))->wkl;
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        QVERIFY(waitFor(
+            [&] {
+                for (auto* label : inspector->findChildren<QLabel*>())
+                    if (label->text().contains(QString::number(wkl, 'e', 3)))
+                        return true;
+                return false;
+            },
+            5000));
+        QVERIFY(w.controller()->rankedEvaluations().size() == 1);
     }
 
     // A tiny search through the real signals: tree and lattice gain nodes, selection shows the

@@ -65,6 +65,29 @@ private slots:
         QCOMPARE(std::min_element(wb.begin(), wb.end()) - wb.begin(),
                  static_cast<long>(wb.size() - 1));
     }
+
+    // A breakdown solves the candidate anyway; the evaluation it carries is the one evaluate()
+    // gives (the explorer shows it without a second solve), and its contributions sum to wKL.
+    void aBreakdownCarriesTheCandidatesEvaluation()
+    {
+        const Experiment ex = loadExperiment(kPaperExperiment);
+        const auto setup = search::prepareCtf(ex);
+        for (const char* spec : {kTargetSpec, "F(psi_ba_rf) & G(!psi_ba_ra)"}) {
+            const auto e = logic::parseExplanation(spec, ex.predicates);
+            const auto r = setup.evaluator->evaluate(e);
+            const auto b = setup.evaluator->breakdown(e);
+            QVERIFY(b.evaluation);
+            QCOMPARE(b.evaluation->key, r.key);
+            QCOMPARE(b.evaluation->wkl, r.wkl);
+            QCOMPARE(b.evaluation->expectedReturn, r.expectedReturn);
+            QCOMPARE(b.evaluation->passedFilter, r.passedFilter);
+            QCOMPARE(b.evaluation->evaluatedStates, int(b.states.size()));
+            double sum = 0.0;
+            for (double c : b.contribution)
+                sum += c;
+            QVERIFY(std::abs(sum - r.wkl) < 1e-9 * std::max(1.0, r.wkl));
+        }
+    }
 };
 
 QTEST_GUILESS_MAIN(TestCtfEvaluator)
