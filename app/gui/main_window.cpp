@@ -843,6 +843,12 @@ void MainWindow::cancelRun()
 {
     m_controller->cancel();
     m_pauseAction->setChecked(false);
+    // Cancel stops the selected candidate's breakdown too.
+    if (m_selected && !showsSelectedStates() && !m_breakdownSpec.isEmpty())
+        m_statesCaption->setText(
+            tr("States of %1: not computed (cancelled); select the candidate again to compute "
+               "them.")
+                .arg(m_breakdownSpec));
 }
 
 void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, bool cached)

@@ -327,6 +327,9 @@ void SearchController::cancel()
     m_jobs.clear();
     for (const auto& [id, handle] : jobs)
         emit jobFailed(id, tr("cancelled"), true);
+    // The breakdown was cancelled with the rest: a new request for it must start it again.
+    m_breakdownJob.reset();
+    m_breakdownKey.reset();
 }
 
 void SearchController::stopWork()

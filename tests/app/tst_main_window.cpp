@@ -549,7 +549,14 @@ private slots:
         QTest::qWait(1000);
         QCOMPARE(c->breakdownsInFlight(), 1);
         QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
-        // Closing the window stops the last one as well (the destructor joins).
+        // Cancel stops it and says so; selecting the candidate again starts it again.
+        w.cancelRun();
+        QVERIFY(waitFor([&] { return c->breakdownsInFlight() == 0; }, 30000));
+        QVERIFY2(caption->text().contains("cancelled"), qPrintable(caption->text()));
+        w.selectCandidate(second);
+        QCOMPARE(c->breakdownsInFlight(), 1);
+        QVERIFY(caption->text().contains("computing"));
+        // Closing the window stops this one as well (the destructor joins).
     }
 
     // What the explorer refuses, and why, without losing what is open.
