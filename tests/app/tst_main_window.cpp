@@ -52,6 +52,12 @@ bool waitFor(const std::function<bool()>& condition, int timeoutMs)
     return condition();
 }
 
+bool writeJson(const QString& path, const nlohmann::json& j)
+{
+    QFile out(path);
+    return out.open(QIODevice::WriteOnly) && out.write(QByteArray::fromStdString(j.dump())) >= 0;
+}
+
 QString readAll(const QString& path)
 {
     QFile f(path);
@@ -460,10 +466,7 @@ private slots:
         // A small target trained on opening, not the shipped one.
         j["target"] = {{"spec", target.toStdString()}};
         const QString file = dir.filePath(experiment);
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(j.dump()));
-        out.close();
+        QVERIFY(writeJson(file, j));
 
         gui::MainWindow w;
         QVERIFY(w.openExperiment(file, false));
@@ -517,10 +520,7 @@ private slots:
         // every breakdown runs long enough to be superseded.
         j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
         const QString file = dir.filePath("navigation.json");
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(j.dump()));
-        out.close();
+        QVERIFY(writeJson(file, j));
 
         gui::MainWindow w;
         QVERIFY(w.openExperiment(file, false));
