@@ -44,10 +44,13 @@ add_library(ltlens_core STATIC
     search/parking_evaluator.cpp
     search/navigation_evaluator.cpp
     search/run_setup.cpp
+    search/state_captions.cpp
     policy/torchscript_policy.cpp
     policy/ctf_table_policy.cpp
     policy/pickle_guard.cpp
+    store/csv.cpp
     store/exporters.cpp
+    store/states_csv.cpp
     store/results_reader.cpp
     store/run_json.cpp
     store/run_store.cpp

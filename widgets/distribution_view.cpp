@@ -1,5 +1,7 @@
 #include "distribution_view.h"
 
+#include "env/ctf/ctf_model.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -57,7 +59,7 @@ DistributionView::DistributionView(QWidget* parent)
     m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignLeft);
     m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
     m_plot->setInteractions(QCP::iSelectPlottables);
-    setActionNames({"stay", "left", "down", "right", "up"});
+    setActionNames(env::ctf::actionNames());
     stylePlot(m_plot);
 }
 
@@ -277,9 +279,9 @@ void StatePlots::setData(const std::vector<double>& weights,
     // bin instead of stretching the axis.
     const double low = std::max(*lo, *hi - kHistogramDecades);
     const double high = std::max(*hi, low + 1e-9);
-    m_contributions->xAxis->setLabel(*lo < low ? tr("log10 of w_i KL_i (first bar: <= %1)")
-                                                     .arg(low, 0, 'f', 1)
-                                               : tr("log10 of w_i KL_i"));
+    m_contributions->xAxis->setLabel(
+        *lo < low ? tr("log10 of w_i KL_i (first bar: <= %1)").arg(low, 0, 'f', 1)
+                  : tr("log10 of w_i KL_i"));
     const int bins = 40;
     const double width = (high - low) / bins;
     QVector<double> keys(bins), counts(bins, 0.0);

@@ -6,6 +6,7 @@
 #include "stop_signals.h"
 #include "store/run_recorder.h"
 #include "store/run_result.h"
+#include "store/states_csv.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -369,6 +370,7 @@ Command addEvaluateCommand(CLI::App& app)
         RunOptions run;
         StoreChoice store;
         std::string spec;
+        std::string states;
         bool json = false;
     };
     auto o = std::make_shared<Options>();
@@ -376,6 +378,9 @@ Command addEvaluateCommand(CLI::App& app)
     addRunOptions(cmd, o->run);
     addStoreOptions(cmd, o->store, false);
     cmd->add_option("--spec", o->spec, "the candidate formula")->required();
+    cmd->add_option("--states", o->states,
+                    "also write the per-state numbers behind the wKL (weights, KL, robustness, "
+                    "both action distributions) to this CSV file");
     cmd->add_flag("--json", o->json, "print JSON");
     return {
         cmd, [o]() {
@@ -389,33 +394,58 @@ Command addEvaluateCommand(CLI::App& app)
             if (!logic::isInSpace(e, ex.spaceOptions()) &&
                 !(ex.search.unusedPredicates || e.isValid()))
                 throw InputError("--spec: not a valid explanation (each part needs a predicate)");
+            // Before the evaluation (an RL candidate trains for a minute or more), not after.
+            if (!o->states.empty())
+                requireWritable(o->states, "--states");
             const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
+            const auto& names = ex.predicates.names();
+            // The breakdown scores the candidate as it goes: one training, not two.
+            auto compute = [&](std::optional<search::StateBreakdown>& breakdown) {
+                if (o->states.empty())
+                    return setup.evaluator->evaluate(e, stopToken());
+                breakdown = setup.evaluator->breakdown(e, stopToken());
+                return breakdown->evaluation ? *breakdown->evaluation
+                                             : setup.evaluator->evaluate(e, stopToken());
+            };
             search::CandidateEvaluation r;
+            std::optional<search::StateBreakdown> breakdown;
             bool fromStore = false;
             if (const auto file = storeFile(o->store)) {
                 // The same record as a one-candidate run, so `runs` lists it.
-                const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+                const logic::ExplanationSpace space(ex.spaceOptions(), names);
                 auto base = baseResult("evaluate", ex, setup, space, 1);
                 auto st = std::make_shared<store::RunStore>(*file);
                 const auto context = store::evaluationContext(ex, policyOverride(o->run));
                 const auto stored = st->evaluations(context, base.predicateNames);
-                const auto hit = stored.find(logic::canonicalKey(e));
+                const auto key = logic::canonicalKey(e);
+                const auto hit = stored.find(key);
                 const auto run = st->beginRun(
                     base, context,
                     store::runHash("evaluate:" + logic::canonicalString(e, base.predicateNames), ex,
                                    context));
-                if (hit != stored.end()) {
+                if (!o->states.empty())
+                    breakdown = st->breakdown(context, key);
+                if (hit != stored.end() && (o->states.empty() || breakdown)) {
                     r = hit->second;
                     fromStore = true;
                     st->linkEvaluations(run.id, context, {r.key});
                 } else {
-                    r = setup.evaluator->evaluate(e, stopToken());
-                    st->addEvaluation(run.id, context, r, base.predicateNames);
+                    r = compute(breakdown);
+                    if (hit == stored.end())
+                        st->addEvaluation(run.id, context, r, base.predicateNames);
+                    else
+                        st->linkEvaluations(run.id, context, {r.key});
+                    if (breakdown)
+                        st->saveBreakdown(context, key, *breakdown);
                 }
                 st->finishRun(run.id, store::RunStatus::Finished, r.seconds);
             } else {
-                r = setup.evaluator->evaluate(e, stopToken());
+                r = compute(breakdown);
             }
+            if (breakdown)
+                store::writeStatesCsv(*breakdown,
+                                      search::stateCaptions(setup, static_cast<int>(names.size())),
+                                      names, o->states);
             nlohmann::json j = {{"spec", r.spec},
                                 {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
                                 {"english", logic::toEnglish(r.canonical, ex.predicates)},

@@ -34,6 +34,9 @@ std::optional<std::filesystem::path> storeFile(const StoreChoice& o, const std::
 Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra = {});
 std::optional<std::filesystem::path> policyOverride(const RunOptions& o);
 int threadCount(const RunOptions& o);
+// InputError naming the option and the file unless the file can be written; checked before a
+// long computation so that its result is not lost at the end. Leaves no new file behind.
+void requireWritable(const std::string& file, const std::string& option);
 
 // Progress on stderr: a redrawn bar on a terminal, plain lines otherwise.
 class Progress {

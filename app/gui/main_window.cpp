@@ -16,11 +16,10 @@
 #include "search_tree_view.h"
 #include "states_table_model.h"
 #include "store/results_reader.h"
+#include "store/states_csv.h"
 #include "util/errors.h"
 
-#include <array>
 #include <fstream>
-#include <span>
 
 #include <QAction>
 #include <QApplication>
@@ -394,6 +393,12 @@ void MainWindow::createActions()
             this, tr("Export results"), "results.csv",
             tr("CSV (*.csv);;Markdown (*.md);;LaTeX (*.tex);;JSON (*.json)"));
         if (!f.isEmpty() && !exportTable(f))
+            showError(tr("Export failed"), m_lastError, true);
+    });
+    exportMenu->addAction(tr("States table..."), this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Export states"), "states.csv",
+                                                       tr("CSV (*.csv)"));
+        if (!f.isEmpty() && !exportStates(f))
             showError(tr("Export failed"), m_lastError, true);
     });
     exportMenu->addAction(tr("Lattice image..."), this, [this] {
@@ -980,39 +985,14 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
     if (!m_selected || *m_selected != key)
         return;
     const auto setup = m_controller->setup();
-    if (!setup)
+    if (!setup || (!setup->ctf && !setup->sampled))
         return;
     // Captions and robustness are computed for the rows shown, not for all 18k states.
-    std::function<QString(int)> describe;
-    std::function<double(int, int)> robustness;
-    if (setup->ctf) {
-        const auto ctf = setup->ctf;
-        describe = [ctf](int s) {
-            const auto st = ctf->model->state(s);
-            const auto& cells = ctf->model->map().freeCells();
-            const auto bc = cells[static_cast<size_t>(st.blue)];
-            const auto rc = cells[static_cast<size_t>(st.red)];
-            return QString("b(%1,%2) r(%3,%4)%5")
-                .arg(bc.row)
-                .arg(bc.col)
-                .arg(rc.row)
-                .arg(rc.col)
-                .arg(st.redAlive ? "" : " dead");
-        };
-        robustness = [ctf](int s, int i) { return ctf->product->robustness(s, i); };
-    } else if (const auto sampled = setup->sampled) {
-        describe = [sampled](int s) { return QString::fromStdString(sampled->describeState(s)); };
-        const int predicates = m_controller->experiment().predicates.size();
-        robustness = [sampled, predicates](int s, int i) {
-            std::array<double, 32> rho{};
-            sampled->predicateRobustness(
-                s, std::span<double>(rho.data(), static_cast<size_t>(predicates)));
-            return rho[static_cast<size_t>(i)];
-        };
-    } else {
-        return;
-    }
-    m_states->setBreakdown(b, describe, robustness, m_controller->experiment().predicates.names());
+    const auto captions =
+        search::stateCaptions(*setup, m_controller->experiment().predicates.size());
+    const auto describe = [d = captions.describe](int s) { return QString::fromStdString(d(s)); };
+    m_states->setBreakdown(b, describe, captions.robustness,
+                           m_controller->experiment().predicates.names());
     m_shownBreakdown = key;
     m_statesCaption->setText(tr("States of %1: %2 evaluated states, sorted by their contribution "
                                 "to wKL.")
@@ -1079,6 +1059,25 @@ void MainWindow::setRunning(bool running)
     m_exhaustiveAction->setEnabled(ready && !running);
     m_pauseAction->setEnabled(running);
     m_cancelAction->setEnabled(running);
+}
+
+bool MainWindow::exportStates(const QString& file)
+{
+    try {
+        const auto* b = m_states->breakdown();
+        const auto setup = m_controller->setup();
+        if (!b || !setup || !showsSelectedStates())
+            throw InputError("no states are shown: select an evaluated candidate first");
+        const auto& names = m_controller->experiment().predicates.names();
+        store::writeStatesCsv(*b, search::stateCaptions(*setup, static_cast<int>(names.size())),
+                              names, file.toStdString());
+        statusBar()->showMessage(tr("Exported the states of %1 to %2").arg(m_breakdownSpec, file),
+                                 4000);
+        return true;
+    } catch (const std::exception& e) {
+        m_lastError = QString::fromStdString(e.what());
+        return false;
+    }
 }
 
 bool MainWindow::exportTable(const QString& file)

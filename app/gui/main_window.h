@@ -77,6 +77,8 @@ public:
     void setDarkPalette(bool dark);
     bool darkPalette() const { return m_dark; }
     bool exportTable(const QString& file); // by extension: .csv .md .tex .json
+    // The states table of the selected candidate as CSV (store::statesCsv).
+    bool exportStates(const QString& file);
     // Writes the open experiment, with the panel's `overrides` applied, as a new file.
     bool saveExperimentAs(const QString& file, const std::vector<std::string>& overrides = {});
 

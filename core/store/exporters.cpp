@@ -1,3 +1,4 @@
+#include "csv.h"
 #include "logic/printers.h"
 #include "run_json.h"
 #include "run_result.h"
@@ -60,23 +61,6 @@ bool isTarget(const RunResult& run, const logic::CanonicalKey& key)
 double percentOf(int evaluated, int classes)
 {
     return classes > 0 ? 100.0 * evaluated / classes : 0.0;
-}
-
-std::string csvField(const std::string& s)
-{
-    if (s.find_first_of(",\"\n") == std::string::npos)
-        return s;
-    std::string out = "\"";
-    for (char c : s)
-        out += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return out + "\"";
-}
-
-std::string number(double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    return buf;
 }
 
 struct SearchRow {
@@ -170,12 +154,13 @@ std::string evaluationsCsv(const RunResult& run)
            "passed_filter,evaluated_states,sweeps,seconds,is_target\n";
     int rank = 0;
     for (const auto& e : run.evaluations)
-        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << number(e.wkl)
-            << ',' << number(e.utility) << ',' << number(e.expectedReturn) << ','
-            << number(e.goalProbability) << ',' << number(e.trapProbability) << ','
-            << number(e.meanLength) << ',' << number(e.entropy) << ','
+        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << csvNumber(e.wkl)
+            << ',' << csvNumber(e.utility) << ',' << csvNumber(e.expectedReturn) << ','
+            << csvNumber(e.goalProbability) << ',' << csvNumber(e.trapProbability) << ','
+            << csvNumber(e.meanLength) << ',' << csvNumber(e.entropy) << ','
             << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps
-            << ',' << number(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false") << '\n';
+            << ',' << csvNumber(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false")
+            << '\n';
     return out.str();
 }
 
@@ -187,8 +172,8 @@ std::string searchesCsv(const RunResult& run)
     for (const auto& t : run.searches) {
         const CandidateEvaluation* b = t.best ? index.at(*t.best) : nullptr;
         out << t.start + 1 << ',' << csvField(logic::toReference(t.startNode, run.predicateNames))
-            << ',' << csvField(b ? b->spec : "") << ',' << (b ? number(b->wkl) : "") << ','
-            << t.evaluated << ',' << number(percentOf(t.evaluated, run.spaceClasses)) << ','
+            << ',' << csvField(b ? b->spec : "") << ',' << (b ? csvNumber(b->wkl) : "") << ','
+            << t.evaluated << ',' << csvNumber(percentOf(t.evaluated, run.spaceClasses)) << ','
             << t.iterations << ',' << (b && isTarget(run, b->key) ? "true" : "false") << '\n';
     }
     return out.str();
@@ -205,7 +190,7 @@ std::string tableMarkdown(const RunResult& run, int topRows)
             ++n;
             if (!row.best) {
                 out << "| " << n << " | (no candidate passed the filter) | - | "
-                    << number(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100)
+                    << csvNumber(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100)
                     << " |\n";
                 continue;
             }

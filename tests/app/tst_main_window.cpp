@@ -17,6 +17,7 @@
 #include "states_table_model.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
+#include "support/csv_file.h"
 #include "support/test_timing.h"
 
 #include <nlohmann/json.hpp>
@@ -36,6 +37,7 @@
 #include <QtTest>
 
 using namespace ltlens;
+using ltlens::testing::readCsv;
 
 namespace {
 
@@ -197,6 +199,15 @@ private slots:
         QVERIFY(w.exportTable(dir.filePath("t.json")));
         QVERIFY(readAll(dir.filePath("t.json")).contains("\"searches\""));
         QVERIFY(!w.exportTable(dir.filePath("t.xyz")));
+        // The states table as CSV: a row per evaluated state, the shown row first.
+        QVERIFY2(w.exportStates(dir.filePath("states.csv")), qPrintable(w.lastError()));
+        const auto stateRows = readCsv(dir.filePath("states.csv"));
+        QCOMPARE(stateRows.size(), best.evaluatedStates + 1);
+        QCOMPARE(stateRows[0][5], QString("contribution"));
+        QVERIFY(std::abs(stateRows[1][5].toDouble() - b->contribution[top]) <=
+                1e-9 * b->contribution[top]);
+        QVERIFY(!w.exportStates(dir.filePath("missing/states.csv")));
+        QCOMPARE(w.lastError(), dir.filePath("missing/states.csv") + ": cannot write");
 
         // The results file opens again without recomputing.
         store::writeRunFiles(run, dir.filePath("run").toStdString());
@@ -205,6 +216,9 @@ private slots:
         auto* results = other.findChild<widgets::ResultsTableModel*>();
         QCOMPARE(results->rowCount(), static_cast<int>(run.evaluations.size()));
         QCOMPARE(other.findChild<widgets::LatticeView*>()->nodeCount(), 1408);
+        QVERIFY(!other.exportStates(dir.filePath("none.csv")));
+        QVERIFY2(other.lastError().contains("no states are shown"), qPrintable(other.lastError()));
+        QVERIFY(!QFile::exists(dir.filePath("none.csv")));
     }
 
     // The window stays responsive while a search runs: the worst event-loop stall is printed and

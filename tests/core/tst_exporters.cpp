@@ -4,6 +4,7 @@
 #include "search/search_runner.h"
 #include "store/results_reader.h"
 #include "store/run_result.h"
+#include "store/states_csv.h"
 #include "util/errors.h"
 
 #include <cstdio>
@@ -363,6 +364,45 @@ private slots:
             QFAIL("no InputError");
         } catch (const InputError& e) {
             QCOMPARE(QString(e.what()), blocked + "/table.md: cannot write");
+        }
+    }
+
+    // A breakdown as CSV: rows by contribution, ties by state, captions quoted, a column per
+    // predicate and per distribution entry; a short distribution row leaves its cells empty.
+    void statesCsv()
+    {
+        StateBreakdown b;
+        b.states = {7, 3, 5};
+        b.weight = {0.25, 0.5, 0.25};
+        b.kl = {2.0, 0.5, 1.0};
+        b.contribution = {0.5, 0.25, 0.25};
+        b.targetProbabilities = {{0.1, -1.0}, {0.2, -2.0}, {0.3}};
+        b.candidateProbabilities = {{1.5, -0.5}, {2.5, -1.5}, {3.5, -2.5}};
+        StateCaptions captions;
+        captions.describe = [](int s) {
+            return s == 3 ? std::string("x=1, \"near\"") : "s" + std::to_string(s);
+        };
+        captions.robustness = [](int s, int i) { return s + 0.125 * i; };
+        captions.distributionEntries = {"mean a", "log_std a"};
+        const std::string expected =
+            "rank,state,caption,weight,kl,contribution,rho psi_a,rho psi_b,rho psi_c,"
+            "target mean a,target log_std a,candidate mean a,candidate log_std a\n"
+            "1,7,s7,0.25,2,0.5,7,7.125,7.25,0.1,-1,1.5,-0.5\n"
+            "2,3,\"x=1, \"\"near\"\"\",0.5,0.5,0.25,3,3.125,3.25,0.2,-2,2.5,-1.5\n"
+            "3,5,s5,0.25,1,0.25,5,5.125,5.25,0.3,,3.5,-2.5\n";
+        QCOMPARE(store::statesCsv(b, captions, kNames), expected);
+
+        QTemporaryDir tmp;
+        QVERIFY(tmp.isValid());
+        const QString file = tmp.filePath("states.csv");
+        store::writeStatesCsv(b, captions, kNames, file.toStdString());
+        QCOMPARE(readFile(file), expected);
+        const std::string bad = tmp.filePath("missing/states.csv").toStdString();
+        try {
+            store::writeStatesCsv(b, captions, kNames, bad);
+            QFAIL("no InputError");
+        } catch (const InputError& e) {
+            QCOMPARE(std::string(e.what()), bad + ": cannot write");
         }
     }
 

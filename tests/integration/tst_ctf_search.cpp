@@ -7,6 +7,7 @@
 
 #include "experiment/experiment.h"
 #include "logic/parser.h"
+#include "support/csv_file.h"
 #include "support/json_file.h"
 #include "support/run_cli.h"
 
@@ -59,6 +60,7 @@ bool writeText(const QString& path, const QByteArray& text)
     return f.write(text) == text.size();
 }
 
+using ltlens::testing::readCsv;
 using ltlens::testing::readJson;
 
 } // namespace
@@ -118,6 +120,62 @@ private slots:
         QVERIFY(evals[0].at("passed_filter").get<bool>());
         QVERIFY(evals[1].at("wkl").get<double>() > evals[0].at("wkl").get<double>());
         QVERIFY(r.out.contains("target rank: 1 of 640"));
+    }
+
+    void evaluateWritesTheStatesBehindTheWkl()
+    {
+        const QString states = m_dir.filePath("states.csv");
+        const QString storeFile = m_dir.filePath("states_store.db");
+        // Not the target spec, whose wKL against its own soft-VI target is zero.
+        const QStringList args{"evaluate", m_experiment, "--spec",  "F(psi_ba_rf) & G(!psi_ba_ra)",
+                               "--json",   "--store",    storeFile, "--states"};
+        const auto r = run(args + QStringList{states});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json e = json::parse(r.out.toStdString());
+        QVERIFY(!e.at("from_store").get<bool>());
+
+        QList<QStringList> rows = readCsv(states);
+        QVERIFY(!rows.isEmpty());
+        const QStringList header = rows.takeFirst();
+        QCOMPARE(header.mid(0, 6),
+                 (QStringList{"rank", "state", "caption", "weight", "kl", "contribution"}));
+        QCOMPARE(header.mid(6, 4),
+                 (QStringList{"rho psi_ba_ra", "rho psi_ba_rf", "rho psi_ba_bt", "rho psi_ra_bf"}));
+        QCOMPARE(header.mid(10),
+                 (QStringList{"target stay", "target left", "target down", "target right",
+                              "target up", "candidate stay", "candidate left", "candidate down",
+                              "candidate right", "candidate up"}));
+        QCOMPARE(rows.size(), e.at("evaluated_states").get<int>());
+        // The contributions add up to the printed wKL and come largest first; each
+        // distribution sums to one; the caption names both agents' cells.
+        const QRegularExpression caption(R"(^b\(\d+,\d+\) r\(\d+,\d+\)( dead)?$)");
+        double sum = 0.0, previous = 1e300;
+        for (const auto& v : rows) {
+            QCOMPARE(v.size(), header.size());
+            QVERIFY2(caption.match(v[2]).hasMatch(), qPrintable(v[2]));
+            const double contribution = v[5].toDouble();
+            QVERIFY(contribution <= previous);
+            QVERIFY(std::abs(contribution - v[3].toDouble() * v[4].toDouble()) <=
+                    1e-8 * std::max(1e-12, contribution));
+            previous = contribution;
+            sum += contribution;
+            double target = 0.0, candidate = 0.0;
+            for (int k = 0; k < 5; ++k) {
+                target += v[10 + k].toDouble();
+                candidate += v[15 + k].toDouble();
+            }
+            QVERIFY(std::abs(target - 1.0) < 1e-6 && std::abs(candidate - 1.0) < 1e-6);
+        }
+        QVERIFY(e.at("wkl").get<double>() > 0.0);
+        QVERIFY2(std::abs(sum - e.at("wkl").get<double>()) < 1e-6 * e.at("wkl").get<double>(),
+                 qPrintable(QString("%1 vs %2").arg(sum).arg(e.at("wkl").get<double>())));
+
+        // A second time the store answers, with the same states.
+        const QString again = m_dir.filePath("states_again.csv");
+        const auto r2 = run(args + QStringList{again});
+        QVERIFY2(r2.code == 0, qPrintable(r2.err));
+        QVERIFY(json::parse(r2.out.toStdString()).at("from_store").get<bool>());
+        QCOMPARE(readCsv(again), readCsv(states));
     }
 
     void ppoTargetAndThePapersPipelineRunEndToEnd()
@@ -343,6 +401,14 @@ private slots:
         QTest::newRow("--out under a file")
             << QStringList{"search", m_experiment, "--out", aFile + "/out", "--quiet"}
             << QStringList{aFile + "/out: cannot create the output folder ("};
+
+        const QString noFolder = m_dir.filePath("no_folder/states.csv");
+        QTest::newRow("--states in a missing folder")
+            << QStringList{"evaluate", m_experiment, "--spec", kTarget, "--states", noFolder}
+            << QStringList{"--states " + noFolder + ": cannot write"};
+        QTest::newRow("--states a folder")
+            << QStringList{"evaluate", m_experiment, "--spec", kTarget, "--states", m_dir.path()}
+            << QStringList{"--states " + m_dir.path() + ": is a folder"};
 
         QTest::newRow("missing policy")
             << QStringList{"evaluate", m_experiment, "--policy", m_dir.filePath("none.pt"),

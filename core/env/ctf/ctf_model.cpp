@@ -81,6 +81,12 @@ const std::vector<std::string>& featureNames()
     return names;
 }
 
+const std::vector<std::string>& actionNames()
+{
+    static const std::vector<std::string> names{"stay", "left", "down", "right", "up"};
+    return names;
+}
+
 CtfModel::CtfModel(Map map, Rules rules)
     : m_map(std::move(map))
     , m_rules(std::move(rules))

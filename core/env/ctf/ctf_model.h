@@ -79,6 +79,8 @@ private:
 // 4 up (row + 1). Moves into walls or obstacles leave the agent where it is.
 enum Action : int { Stay = 0, Left = 1, Down = 2, Right = 3, Up = 4 };
 inline constexpr int kActionCount = 5;
+// "stay", "left", "down", "right", "up": the actions' names in Action order.
+const std::vector<std::string>& actionNames();
 
 struct Rules {
     int maxSteps = 200;
