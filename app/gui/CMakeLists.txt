@@ -4,7 +4,8 @@ add_library(ltlens_gui STATIC
     search_controller.cpp search_controller.h
     experiment_panel.cpp experiment_panel.h
     runs_dialog.cpp runs_dialog.h
-    latency_probe.cpp latency_probe.h)
+    latency_probe.cpp latency_probe.h
+    event_wait.cpp event_wait.h)
 target_include_directories(ltlens_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ltlens_gui PUBLIC ltlens_widgets ltlens_core Qt6::Widgets)
 set_target_properties(ltlens_gui PROPERTIES AUTOMOC ON)

@@ -1,3 +1,4 @@
+#include "event_wait.h"
 #include "exec/allocator.h"
 #include "latency_probe.h"
 #include "logic/parser.h"
@@ -193,17 +194,16 @@ int main(int argc, char** argv)
     }
     if (shot) {
         // Let queued breakdowns and repaints arrive.
-        QElapsedTimer t;
-        t.start();
         // A selected candidate's breakdown may need a whole RL training; a screenshot waits for
         // it, unless the breakdown failed.
-        while (parser.isSet(select) && window.controller()->isReady() &&
-               !window.showsSelectedStates() && window.lastError().isEmpty() &&
-               t.elapsed() < 600000)
-            QApplication::processEvents(QEventLoop::AllEvents, 50);
-        t.restart();
-        while (t.elapsed() < 1500)
-            QApplication::processEvents(QEventLoop::AllEvents, 50);
+        if (parser.isSet(select))
+            ltlens::gui::waitForEvents(
+                [&] {
+                    return !window.controller()->isReady() || window.showsSelectedStates() ||
+                           !window.lastError().isEmpty();
+                },
+                600000);
+        ltlens::gui::runEventsFor(1500);
         if (!window.grab().save(parser.value(screenshot)))
             return fail(QString("cannot write %1").arg(parser.value(screenshot)));
         return 0;

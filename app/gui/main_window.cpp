@@ -2,6 +2,7 @@
 
 #include "distribution_view.h"
 #include "env/ctf/ctf_scene.h"
+#include "event_wait.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
 #include "jobs_model.h"
@@ -1189,10 +1190,7 @@ void MainWindow::openAny(const QString& path)
 
 bool MainWindow::waitUntilIdle(int timeoutMs)
 {
-    QElapsedTimer clock;
-    clock.start();
-    while ((m_loading || m_controller->isBusy()) && clock.elapsed() < timeoutMs)
-        QApplication::processEvents(QEventLoop::AllEvents, 20);
+    waitForEvents([this] { return !m_loading && !m_controller->isBusy(); }, timeoutMs);
     QApplication::processEvents();
     return !m_loading && !m_controller->isBusy();
 }

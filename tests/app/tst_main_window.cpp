@@ -1,5 +1,6 @@
 // The explorer driven through its real controller and signals (offscreen).
 #include "distribution_view.h"
+#include "event_wait.h"
 #include "experiment/experiment.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
@@ -46,12 +47,7 @@ const QString kExperiment = LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.
 // Timeouts stretch in sanitizer builds (support/test_timing.h).
 bool waitFor(const std::function<bool()>& condition, int timeoutMs)
 {
-    timeoutMs = ltlens::testing::scaledMs(timeoutMs);
-    QElapsedTimer t;
-    t.start();
-    while (!condition() && t.elapsed() < timeoutMs)
-        QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
-    return condition();
+    return gui::waitForEvents(condition, ltlens::testing::scaledMs(timeoutMs));
 }
 
 bool writeJson(const QString& path, const nlohmann::json& j)
