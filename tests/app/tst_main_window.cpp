@@ -442,16 +442,39 @@ private slots:
         QTest::addColumn<QString>("caption");
         QTest::addColumn<QString>("sceneFeature");
         QTest::addColumn<double>("sceneWidth");
+        QTest::addColumn<QStringList>("statesColumns"); // of the exported states, after the six
         QTest::newRow("parking") << "parking_paper.json"
                                  << "F(psi_g) & G(!psi_o & !psi_w)"
                                  << "F(psi_g) & G(!psi_w)"
                                  << "ego ("
-                                 << "d_ego_goal" << 71.0;
+                                 << "d_ego_goal" << 71.0
+                                 << QStringList{"rho psi_g",
+                                                "rho psi_o",
+                                                "rho psi_w",
+                                                "target mean acceleration",
+                                                "target mean steering",
+                                                "target log_std acceleration",
+                                                "target log_std steering",
+                                                "candidate mean acceleration",
+                                                "candidate mean steering",
+                                                "candidate log_std acceleration",
+                                                "candidate log_std steering"};
         QTest::newRow("navigation") << "navigation_ltl.json"
                                     << "F(psi_gl) & G(!psi_hz & !psi_vs)"
                                     << "F(psi_gl) & G(!psi_hz)"
                                     << "robot ("
-                                    << "d_robot_goal" << 3.2;
+                                    << "d_robot_goal" << 3.2
+                                    << QStringList{"rho psi_gl",
+                                                   "rho psi_hz",
+                                                   "rho psi_vs",
+                                                   "target mean left wheel",
+                                                   "target mean right wheel",
+                                                   "target log_std left wheel",
+                                                   "target log_std right wheel",
+                                                   "candidate mean left wheel",
+                                                   "candidate mean right wheel",
+                                                   "candidate log_std left wheel",
+                                                   "candidate log_std right wheel"};
     }
 
     void showsSampledStatesAndGaussians()
@@ -462,6 +485,7 @@ private slots:
         QFETCH(QString, caption);
         QFETCH(QString, sceneFeature);
         QFETCH(double, sceneWidth);
+        QFETCH(QStringList, statesColumns);
         QTemporaryDir dir;
         QFile in(LTLENS_SOURCE_DIR "/resources/experiments/" + experiment);
         QVERIFY(in.open(QIODevice::ReadOnly));
@@ -514,6 +538,19 @@ private slots:
         auto* scene = w.findChild<widgets::SceneView*>();
         QVERIFY(QString::fromStdString(scene->scene().caption).contains(sceneFeature));
         QCOMPARE(scene->scene().width, sceneWidth);
+
+        // The exported states: the sampled states' captions, robustness and Gaussians.
+        QVERIFY2(w.exportStates(dir.filePath("states.csv")), qPrintable(w.lastError()));
+        const auto rows = readCsv(dir.filePath("states.csv"));
+        QCOMPARE(rows.size(), table->rowCount() + 1);
+        QCOMPARE(rows[0].mid(6), statesColumns);
+        QVERIFY2(rows[1][2].startsWith(caption), qPrintable(rows[1][2]));
+        for (int r = 1; r < rows.size(); ++r) {
+            QCOMPARE(rows[r].size(), rows[0].size());
+            // Sampled states are pending states of the target spec: its goal predicate (the
+            // first) does not hold there.
+            QVERIFY2(rows[r][6].toDouble() <= 0.0, qPrintable(rows[r].join(",")));
+        }
     }
 
     // An RL candidate's breakdown is a whole training: choosing another candidate cancels the
