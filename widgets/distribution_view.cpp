@@ -57,7 +57,6 @@ DistributionView::DistributionView(QWidget* parent)
     m_plot->legend->setVisible(true);
     // Top left sits over "stay" and "left", the actions least often taken on this board.
     m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignLeft);
-    m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
     m_plot->setInteractions(QCP::iSelectPlottables);
     setActionNames(env::ctf::actionNames());
     stylePlot(m_plot);

@@ -59,6 +59,27 @@ private slots:
         QCOMPARE(view.targetValues(), (std::vector<double>{0.5, 0.5}));
     }
 
+    // The legend sits over "stay" and "left", never over the bars of down, right and up.
+    void theLegendLeavesTheLikelyActionsVisible()
+    {
+        DistributionView view;
+        view.resize(600, 300);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        view.setDistributions({0.0, 0.0, 1.0, 1.0, 1.0}, {0.0, 0.0, 1.0, 1.0, 1.0}, "bars");
+        auto* plot = view.plot();
+        plot->replot();
+        const QRect legend = plot->legend->outerRect();
+        QVERIFY(legend.width() > 0 && legend.height() > 0);
+        for (double key : {2.0, 3.0, 4.0}) {
+            const QRectF bar(
+                QPointF(plot->xAxis->coordToPixel(key - 0.4), plot->yAxis->coordToPixel(1.0)),
+                QPointF(plot->xAxis->coordToPixel(key + 0.4), plot->yAxis->coordToPixel(0.0)));
+            QVERIFY2(!legend.intersects(bar.toRect()),
+                     qPrintable(QString("legend over the bar at %1").arg(key)));
+        }
+    }
+
     void theHistogramKeepsEightDecades()
     {
         // Contributions of states where both policies saturate an action can be 1e-250; they go
