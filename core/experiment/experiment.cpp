@@ -214,6 +214,10 @@ learn::PpoConfig readPpo(const json& object, const std::string& path, const std:
     c.stateDependentStd = r.boolean("state_dependent_std", c.stateDependentStd);
     c.normalizeObservations = r.boolean("normalize_observations", c.normalizeObservations);
     c.normalizeAdvantages = r.boolean("normalize_advantages", c.normalizeAdvantages);
+    c.features = r.string("features", c.features);
+    if (c.features != "observation" && c.features != "cells")
+        r.fail("unknown input features '" + c.features + "' (known: observation, cells)",
+               "features");
     c.replicates = r.smallInteger("replicates", c.replicates);
     r.requireRange("replicates", c.replicates, 1, 100);
     r.rejectUnknown();
@@ -468,8 +472,17 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         top.fail("missing required field", "predicates");
     }
 
-    if (const json* l = top.find("learner"))
+    // Input features belong to one environment's observation.
+    auto requireFeaturesFit = [&](const LearnerConfig& l, const std::string& path) {
+        if (l.ppo.features == "cells" && ex.environment.type != "ctf")
+            top.fail("the input features 'cells' are capture-the-flag's, not " +
+                         ex.environment.type + "'s",
+                     path + ".ppo.features");
+    };
+    if (const json* l = top.find("learner")) {
         ex.learner = readLearner(*l, "learner", fileName, ex.learner);
+        requireFeaturesFit(ex.learner, "learner");
+    }
 
     if (const json* t = top.find("target")) {
         ObjectReader r(*t, "target", fileName);
@@ -477,8 +490,10 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             ex.target.policy = resolvePath(file, r.string("policy", ""));
         if (r.has("spec"))
             ex.target.spec = r.string("spec", "");
-        if (const json* l = r.find("learner"))
+        if (const json* l = r.find("learner")) {
             ex.target.learner = readLearner(*l, "target.learner", fileName, ex.learner);
+            requireFeaturesFit(*ex.target.learner, "target.learner");
+        }
         if (ex.target.policy && ex.target.spec)
             r.fail("give either 'policy' or 'spec', not both");
         r.rejectUnknown();
@@ -587,24 +602,28 @@ namespace {
 
 json ppoJson(const learn::PpoConfig& c)
 {
-    return {{"steps", c.steps},
-            {"envs", c.envs},
-            {"rollout_steps", c.rolloutSteps},
-            {"minibatch", c.minibatch},
-            {"epochs", c.epochs},
-            {"learning_rate", c.learningRate},
-            {"clip", c.clip},
-            {"gae_lambda", c.gaeLambda},
-            {"entropy_coef", c.entropyCoef},
-            {"value_coef", c.valueCoef},
-            {"max_grad_norm", c.maxGradNorm},
-            {"hidden", c.hidden},
-            {"activation", c.activation},
-            {"log_std_init", c.logStdInit},
-            {"state_dependent_std", c.stateDependentStd},
-            {"normalize_observations", c.normalizeObservations},
-            {"normalize_advantages", c.normalizeAdvantages},
-            {"replicates", c.replicates}};
+    json out = {{"steps", c.steps},
+                {"envs", c.envs},
+                {"rollout_steps", c.rolloutSteps},
+                {"minibatch", c.minibatch},
+                {"epochs", c.epochs},
+                {"learning_rate", c.learningRate},
+                {"clip", c.clip},
+                {"gae_lambda", c.gaeLambda},
+                {"entropy_coef", c.entropyCoef},
+                {"value_coef", c.valueCoef},
+                {"max_grad_norm", c.maxGradNorm},
+                {"hidden", c.hidden},
+                {"activation", c.activation},
+                {"log_std_init", c.logStdInit},
+                {"state_dependent_std", c.stateDependentStd},
+                {"normalize_observations", c.normalizeObservations},
+                {"normalize_advantages", c.normalizeAdvantages},
+                {"replicates", c.replicates}};
+    // Written only when set, so that stored evaluations of earlier experiments keep their keys.
+    if (c.features != "observation")
+        out["features"] = c.features;
+    return out;
 }
 
 json sacJson(const learn::SacConfig& c)

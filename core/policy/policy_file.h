@@ -27,7 +27,8 @@ struct PolicyInfo {
     int actionDim = 0; // discrete: number of actions; gaussian: dimensions
     bool squash = false;
     std::optional<std::string> spec;
-    std::string learner; // ltlens_learner when ltlens trained it ("ppo", "sac"), else empty
+    std::string learner;  // ltlens_learner when ltlens trained it ("ppo", "sac"), else empty
+    std::string features; // ltlens_features: the input features it computes ("cells"), or empty
 };
 
 using ObservationBatch = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

@@ -155,6 +155,8 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
             info.spec = m.attr("spec").toStringRef();
         if (m.hasattr("ltlens_learner") && m.attr("ltlens_learner").isString())
             info.learner = m.attr("ltlens_learner").toStringRef();
+        if (m.hasattr("ltlens_features") && m.attr("ltlens_features").isString())
+            info.features = m.attr("ltlens_features").toStringRef();
     } catch (const c10::Error& e) {
         fail(file, std::string("cannot read the policy's attributes (") +
                        e.what_without_backtrace() + ")");

@@ -4,11 +4,15 @@
 #include "env/ctf/ctf_model.h"
 #include "experiment/experiment.h"
 #include "learn/ctf_product.h"
+#include "learn/rl/ctf_task.h"
+#include "learn/rl/distributions.h"
 #include "learn/soft_vi.h"
 #include "logic/parser.h"
 #include "util/errors.h"
 
+#include <array>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include <QtTest>
@@ -202,6 +206,46 @@ private slots:
     }
 
     // THE key cross-check: one factored backup equals the generic backup of the explicit MDP.
+    // learner.ppo.features = "cells": every state's observation becomes the one-hot cells of
+    // blue and red (row-major over the whole map), red alive, and red's offset from blue.
+    void cellsFeaturesAreTheCellsAndTheOffset()
+    {
+        const CtfModel& model = tinyModel();
+        const auto product = std::make_shared<const CtfProduct>(model, paperPredicates());
+        const CtfTask task(product, product->label(spec(kTargetSpec), automaton::RewardConfig{}));
+        QVERIFY(!task.inputFeatures("observation"));
+        const auto features = task.inputFeatures("cells");
+        QVERIFY(features);
+        const Map& map = model.map();
+        const int cells = map.rows() * map.cols();
+        QCOMPARE(features->dim, 2 * cells + 6);
+        Eigen::MatrixXd obs(model.stateCount(), kObservationSize);
+        std::array<float, kObservationSize> o{};
+        for (int s = 0; s < model.stateCount(); ++s) {
+            encodeObservation(model, model.state(s), o);
+            for (int j = 0; j < kObservationSize; ++j)
+                obs(s, j) = o[static_cast<size_t>(j)];
+        }
+        const Eigen::MatrixXd f = computeInputFeatures(*features, obs);
+        QCOMPARE(f.rows(), Eigen::Index(model.stateCount()));
+        QCOMPARE(f.cols(), Eigen::Index(features->dim));
+        const double rowScale = map.rows() - 1, colScale = map.cols() - 1;
+        for (int s = 0; s < model.stateCount(); ++s) {
+            const State st = model.state(s);
+            const Cell b = map.freeCells()[static_cast<size_t>(st.blue)];
+            const Cell r = map.freeCells()[static_cast<size_t>(st.red)];
+            Eigen::VectorXd expected = Eigen::VectorXd::Zero(features->dim);
+            expected(b.row * map.cols() + b.col) = 1.0;
+            expected(cells + r.row * map.cols() + r.col) = 1.0;
+            expected(2 * cells) = st.redAlive ? 1.0 : 0.0;
+            const double dr = r.row - b.row, dc = r.col - b.col;
+            expected.tail(5) << dr / rowScale, dc / colScale, std::abs(dr) / rowScale,
+                std::abs(dc) / colScale, (std::abs(dr) + std::abs(dc)) / (rowScale + colScale);
+            const double error = (f.row(s).transpose() - expected).cwiseAbs().maxCoeff();
+            QVERIFY2(error < 1e-6, qPrintable(QString("state %1: error %2").arg(s).arg(error)));
+        }
+    }
+
     void factoredBackupMatchesTabular()
     {
         const CtfModel& model = paperModel();

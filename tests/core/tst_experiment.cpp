@@ -97,6 +97,21 @@ private slots:
         QCOMPARE(parseExperiment(toJson(set).dump(), "dir/exp.json").reward.trapPenalty, 0.5);
     }
 
+    // Older experiments and stored runs have no features field; it appears only when set.
+    void inputFeaturesAreWrittenOnlyWhenSet()
+    {
+        const Experiment plain =
+            parseExperiment(kMinimal, "dir/exp.json", {R"(learner.type="ppo")"});
+        QCOMPARE(plain.learner.ppo.features, std::string("observation"));
+        QVERIFY(!toJson(plain).at("learner").at("ppo").contains("features"));
+        const Experiment cells = parseExperiment(
+            kMinimal, "dir/exp.json", {R"(learner.type="ppo")", R"(learner.ppo.features="cells")"});
+        QCOMPARE(cells.learner.ppo.features, std::string("cells"));
+        QCOMPARE(toJson(cells).at("learner").at("ppo").at("features"), nlohmann::json("cells"));
+        QCOMPARE(parseExperiment(toJson(cells).dump(), "dir/exp.json").learner.ppo.features,
+                 std::string("cells"));
+    }
+
     void defaults()
     {
         const Experiment e = parseExperiment(kMinimal, "dir/exp.json");
@@ -211,6 +226,17 @@ private slots:
                   {"name": "a", "feature": "f", "threshold": 1}, {"name": "b", "feature": "g", "threshold": 1}]})"
             << "exp.json: environment.red_policy: unknown red policy 'chase' (known: patrol, "
                "capture, none)";
+        QTest::newRow("input features")
+            << with(R"("learner": {"ppo": {"features": "pixels"}})")
+            << "exp.json: learner.ppo.features: unknown input features 'pixels' (known: "
+               "observation, cells)";
+        QTest::newRow("cells outside capture-the-flag")
+            << R"x({"environment": {"type": "parking"}, "predicates": [
+                  {"name": "a", "feature": "d_ego_goal", "threshold": 1},
+                  {"name": "b", "feature": "d_ego_wall", "threshold": 4}],
+                  "target": {"spec": "F(a) & G(!b)", "learner": {"ppo": {"features": "cells"}}}})x"
+            << "exp.json: target.learner.ppo.features: the input features 'cells' are "
+               "capture-the-flag's, not parking's";
         QTest::newRow("reward kind")
             << with(R"("reward": {"kind": "shaped"})") << "exp.json: reward.kind:";
         QTest::newRow("trap penalty")

@@ -269,6 +269,50 @@ private slots:
         QVERIFY(trained.stats.updateSeconds > 0.0 && trained.stats.envSeconds > 0.0);
     }
 
+    // With a task's input features the network learns on them, and the policy (in memory and
+    // in its file) still takes the task's observation and computes the same features itself.
+    void ppoTrainsOnATasksInputFeatures()
+    {
+        const testing::ChainTask task;
+        const auto features = task.inputFeatures("onehot");
+        QVERIFY(features);
+        const auto obs = column({0.0f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f});
+        const Eigen::MatrixXd f = computeInputFeatures(*features, obs.cast<double>());
+        QCOMPARE(f.rows(), Eigen::Index(6));
+        QCOMPARE(f.cols(), Eigen::Index(features->dim));
+        QCOMPARE(f, Eigen::MatrixXd(Eigen::MatrixXd::Identity(6, 6)));
+
+        PpoConfig c = smallPpo();
+        c.features = "onehot";
+        c.normalizeObservations = true;
+        const auto trained = makePpoLearner(c, 0.95)->train(task, 3);
+        QCOMPARE(trained.network->info().obsDim, 1);
+        QCOMPARE(trained.network->info().features, std::string("onehot"));
+        const auto lp = trained.network->logProbabilities(obs);
+        for (int s = 0; s < 5; ++s)
+            QVERIFY2(std::exp(lp(s, 1)) > 0.9,
+                     qPrintable(QString("P(right | cell %1) = %2").arg(s).arg(std::exp(lp(s, 1)))));
+        QTemporaryDir dir;
+        const QString file = dir.filePath("chain.pt");
+        trained.network->save(file.toStdString());
+        const auto loaded = policy::TorchScriptPolicy::load(file.toStdString());
+        QCOMPARE(loaded.info().obsDim, 1);
+        QCOMPARE(loaded.info().features, std::string("onehot"));
+        QCOMPARE(loaded.logProbabilities(obs), lp);
+
+        // Features the task does not define are refused by name before any training.
+        c.features = "cells";
+        try {
+            makePpoLearner(c, 0.95)->train(task, 3);
+            QFAIL("unknown input features were accepted");
+        } catch (const InputError& e) {
+            QCOMPARE(QString(e.what()),
+                     QString("learner.ppo.features: 'cells' is not defined for the environment "
+                             "'chain'"));
+        }
+        QVERIFY(!task.inputFeatures("cells"));
+    }
+
     void ppoGaussianLearnsToReach()
     {
         const testing::ReachTask task;

@@ -190,6 +190,36 @@ private slots:
         QVERIFY(maxDifference(g.logStd, got[5].toArray()) <= 1e-12);
     }
 
+    // A policy trained on input features carries them as TorchScript: Python computes them too.
+    void pythonRunsTheInputFeaturesOfWhatLtlensTrains()
+    {
+        learn::PpoConfig c;
+        c.steps = 512;
+        c.envs = 4;
+        c.rolloutSteps = 64;
+        c.minibatch = 128;
+        c.hidden = {16, 16};
+        c.features = "onehot";
+        const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ChainTask(), 1).network;
+        trained->save(path("ltlens_onehot.pt").toStdString());
+        const Run r =
+            python({"-c", "import torch, json; m = torch.jit.load('" + path("ltlens_onehot.pt") +
+                              "'); x = torch.tensor([[0.0], [0.4], [1.0]]); "
+                              "print(json.dumps([m.ltlens_features, int(m.obs_dim), "
+                              "m.features(x).double().tolist(), "
+                              "torch.log_softmax(m(x), 1).double().tolist()]))"});
+        QVERIFY2(r.code == 0, qPrintable(r.out));
+        const auto got = QJsonDocument::fromJson(r.out.toUtf8()).array();
+        QCOMPARE(got[0].toString(), QString("onehot"));
+        QCOMPARE(got[1].toInt(), 1);
+        const auto features = got[2].toArray();
+        QCOMPARE(features[1].toArray()[2].toDouble(), 1.0); // 0.4 is cell 2 of 0..5
+        QCOMPARE(features[1].toArray()[1].toDouble(), 0.0);
+        ObservationBatch obs(3, 1);
+        obs << 0.0f, 0.4f, 1.0f;
+        QVERIFY(maxDifference(trained->logProbabilities(obs), got[3].toArray()) <= 1e-6);
+    }
+
     void cliAcceptsAPythonTarget()
     {
         const auto r = testing::runCli(

@@ -21,6 +21,17 @@ public:
     }
     int maxEpisodeSteps() const override { return 30; }
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(); }
+    // "onehot": the cell as a one-hot vector of kCells entries.
+    std::optional<learn::InputFeatures> inputFeatures(const std::string& name) const override
+    {
+        if (name != "onehot")
+            return std::nullopt;
+        return learn::InputFeatures{
+            "onehot", kCells,
+            "    cell = torch.clamp(torch.round(obs[:, 0] * 5.0), 0, 5).long()\n"
+            "    return (cell.unsqueeze(1) == torch.arange(6).unsqueeze(0))"
+            ".float()\n"};
+    }
 
 private:
     struct Env : learn::RlEnv {

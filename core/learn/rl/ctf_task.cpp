@@ -1,5 +1,8 @@
 #include "ctf_task.h"
 
+#include <algorithm>
+#include <sstream>
+
 namespace ltlens::learn {
 
 namespace {
@@ -71,6 +74,39 @@ int CtfTask::maxEpisodeSteps() const
 std::unique_ptr<RlEnv> CtfTask::makeEnv() const
 {
     return std::make_unique<CtfEnv>(*this);
+}
+
+// The observation holds coordinates scaled to [0, 1] (env::ctf::encodeObservation); a small MLP
+// fed those must learn walls, territories and "red is next to blue" as smooth functions of four
+// numbers, and PPO plateaus below the optimum on the paper's map. One-hot cells let it learn
+// per-cell behaviour; the offset makes adjacency to red a simple function of the input.
+std::optional<InputFeatures> CtfTask::inputFeatures(const std::string& name) const
+{
+    if (name != "cells")
+        return std::nullopt;
+    const auto& map = m_product->model().map();
+    const int rows = map.rows(), cols = map.cols();
+    const int rowScale = std::max(rows - 1, 1), colScale = std::max(cols - 1, 1);
+    const int cells = rows * cols;
+    std::ostringstream b;
+    b << "    br = torch.clamp(torch.round(obs[:, 0] * " << rowScale << ".0), 0, " << rows - 1
+      << ").long()\n"
+      << "    bc = torch.clamp(torch.round(obs[:, 1] * " << colScale << ".0), 0, " << cols - 1
+      << ").long()\n"
+      << "    rr = torch.clamp(torch.round(obs[:, 2] * " << rowScale << ".0), 0, " << rows - 1
+      << ").long()\n"
+      << "    rc = torch.clamp(torch.round(obs[:, 3] * " << colScale << ".0), 0, " << cols - 1
+      << ").long()\n"
+      << "    all_cells = torch.arange(" << cells << ").unsqueeze(0)\n"
+      << "    blue = ((br * " << cols << " + bc).unsqueeze(1) == all_cells).float()\n"
+      << "    red = ((rr * " << cols << " + rc).unsqueeze(1) == all_cells).float()\n"
+      << "    dr = (rr - br).float() / " << rowScale << ".0\n"
+      << "    dc = (rc - bc).float() / " << colScale << ".0\n"
+      << "    steps = ((rr - br).abs() + (rc - bc).abs()).float() / " << rowScale + colScale
+      << ".0\n"
+      << "    offset = torch.stack([dr, dc, dr.abs(), dc.abs(), steps], 1)\n"
+      << "    return torch.cat([blue, red, obs[:, 4:5], offset], 1)\n";
+    return InputFeatures{"cells", 2 * cells + 1 + 5, b.str()};
 }
 
 } // namespace ltlens::learn

@@ -20,6 +20,8 @@ public:
     ActionSpace actionSpace() const override;
     int maxEpisodeSteps() const override;
     std::unique_ptr<RlEnv> makeEnv() const override;
+    // "cells": the one-hot cells of blue and of red, red alive, and red's offset from blue.
+    std::optional<InputFeatures> inputFeatures(const std::string& name) const override;
 
     const CtfProduct& product() const { return *m_product; }
     const ArrivalLabels& labels() const { return m_labels; }

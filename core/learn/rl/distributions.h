@@ -1,5 +1,7 @@
 #pragma once
 
+#include "rl_task.h"
+
 #include <Eigen/Core>
 
 namespace ltlens::learn {
@@ -14,5 +16,9 @@ Eigen::VectorXd gaussianEntropy(const Eigen::MatrixXd& logStd);
 Eigen::VectorXd squashedGaussianLogProb(const Eigen::MatrixXd& mean, const Eigen::MatrixXd& logStd,
                                         const Eigen::MatrixXd& u);
 Eigen::VectorXd categoricalEntropy(const Eigen::MatrixXd& logits);
+
+// A task's input features of observations (rows), computed by the TorchScript source the
+// learner trains with and writes into its policy files.
+Eigen::MatrixXd computeInputFeatures(const InputFeatures& features, const Eigen::MatrixXd& obs);
 
 } // namespace ltlens::learn

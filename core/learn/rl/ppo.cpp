@@ -10,6 +10,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <optional>
 
 namespace ltlens::learn {
 
@@ -43,7 +44,7 @@ struct RunningNorm {
         : mean(static_cast<size_t>(d), 0.0)
         , var(static_cast<size_t>(d), 1.0)
     {}
-    void update(const std::vector<float>& batch, int rows, int d)
+    void update(const float* batch, int rows, int d)
     {
         for (int j = 0; j < d; ++j) {
             double m = 0.0;
@@ -104,7 +105,17 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     std::mt19937_64 rng(seed);
     const ActionSpace space = task.actionSpace();
     const bool discrete = space.discrete();
-    const int D = task.obsDim();
+    const int obsDim = task.obsDim();
+    std::optional<nets::FeatureMap> featureMap;
+    std::optional<InputFeatures> features;
+    if (m_c.features != "observation") {
+        features = task.inputFeatures(m_c.features);
+        if (!features)
+            throw InputError("learner.ppo.features: '" + m_c.features +
+                             "' is not defined for the environment '" + task.envName() + "'");
+        featureMap.emplace(features->body);
+    }
+    const int D = features ? features->dim : obsDim; // the networks' input size
     const int A = space.size;
     const int E = m_c.envs;
     const int T = m_c.rolloutSteps;
@@ -152,27 +163,32 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     }
     RunningNorm norm(D);
     const int actCols = discrete ? 1 : A;
-    std::vector<float> rawObs(static_cast<size_t>(E * D)), obsBuf(static_cast<size_t>(N * D)),
+    std::vector<float> rawObs(static_cast<size_t>(E * obsDim)), obsBuf(static_cast<size_t>(N * D)),
         actBuf(static_cast<size_t>(N * actCols)), logpBuf(static_cast<size_t>(N)),
         valBuf(static_cast<size_t>(N)), rewBuf(static_cast<size_t>(N)),
         advBuf(static_cast<size_t>(N)), retBuf(static_cast<size_t>(N)),
-        lastObs(static_cast<size_t>(D)), envAction(static_cast<size_t>(A));
+        lastObs(static_cast<size_t>(obsDim)), envAction(static_cast<size_t>(A));
     std::vector<std::uint8_t> doneBuf(static_cast<size_t>(N));
     for (int e = 0; e < E; ++e)
         envs[static_cast<size_t>(e)]->reset(
             envRng[static_cast<size_t>(e)],
-            std::span<float>(rawObs.data() + e * D, static_cast<size_t>(D)));
+            std::span<float>(rawObs.data() + e * obsDim, static_cast<size_t>(obsDim)));
     std::vector<double> episodeReturn(static_cast<size_t>(E), 0.0);
     std::vector<int> episodeLength(static_cast<size_t>(E), 0);
     std::deque<std::pair<double, int>> recent;
     int episodes = 0;
 
-    auto normalised = [&](const float* raw, int rows) {
-        auto t = torch::from_blob(const_cast<float*>(raw), {rows, D}, torch::kFloat32);
+    // The networks' input before normalisation: the observation, or its features.
+    auto input = [&](const float* raw, int rows) {
+        auto t = torch::from_blob(const_cast<float*>(raw), {rows, obsDim}, torch::kFloat32);
+        return featureMap ? (*featureMap)(t).contiguous() : t.clone();
+    };
+    auto normalise = [&](const torch::Tensor& t) {
         if (!m_c.normalizeObservations)
-            return t.clone();
+            return t;
         return torch::clamp((t - norm.meanTensor()) / norm.stdTensor(), -10.0, 10.0);
     };
+    auto normalised = [&](const float* raw, int rows) { return normalise(input(raw, rows)); };
 
     TrainedPolicy result;
     auto& stats = result.stats;
@@ -185,12 +201,13 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         // Collect a rollout: one batched forward per step for all environments.
         for (int t = 0; t < T; ++t) {
             auto f0 = Clock::now();
-            if (m_c.normalizeObservations)
-                norm.update(rawObs, E, D);
             torch::Tensor x, sampled, logp, value;
             {
                 torch::NoGradGuard noGrad;
-                x = normalised(rawObs.data(), E);
+                const auto in = input(rawObs.data(), E);
+                if (m_c.normalizeObservations)
+                    norm.update(in.data_ptr<float>(), E, D);
+                x = normalise(in);
                 auto [a, b] = heads(x);
                 value = critic.forward(x).squeeze(1);
                 if (discrete) {
@@ -229,7 +246,7 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
                     envAction[static_cast<size_t>(j)] =
                         discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
                 auto* env = envs[static_cast<size_t>(e)].get();
-                std::span<float> obs(rawObs.data() + e * D, static_cast<size_t>(D));
+                std::span<float> obs(rawObs.data() + e * obsDim, static_cast<size_t>(obsDim));
                 const auto step = env->step(
                     std::span<const float>(envAction.data(), static_cast<size_t>(actCols)),
                     envRng[static_cast<size_t>(e)], obs);
@@ -339,7 +356,11 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
 
     nets::ActorExport ex;
     ex.env = task.envName();
-    ex.obsDim = D;
+    ex.obsDim = obsDim;
+    if (features) {
+        ex.featuresName = features->name;
+        ex.featuresBody = features->body;
+    }
     ex.discrete = discrete;
     ex.actionDim = A;
     ex.squash = false;

@@ -29,6 +29,9 @@ struct PpoConfig {
         false; // Gaussian heads: log-std from the network instead of a parameter
     bool normalizeObservations = false;
     bool normalizeAdvantages = true;
+    // The network's input: "observation" (the environment's, as documented) or a task's named
+    // input features (RlTask::inputFeatures; capture-the-flag has "cells").
+    std::string features = "observation";
     int replicates = 1; // the paper's N_rep when PPO optimises candidates: keep the most entropic
 };
 

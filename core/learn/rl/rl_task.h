@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <span>
 #include <string>
@@ -21,6 +22,16 @@ struct ActionSpace {
 struct GoalLayout {
     int offset = 0;
     int dim = 0;
+};
+
+// A fixed (not learnt) map from a task's observation to a learner's network input, written as the
+// body of a TorchScript function `features(obs: Tensor[B, obs_dim]) -> Tensor[B, dim]`. The
+// learner trains on it and writes the same source into the policy file, so the file still takes
+// the environment's documented observation and computes exactly what the network was trained on.
+struct InputFeatures {
+    std::string name;
+    int dim = 0;
+    std::string body; // TorchScript statements, indented by four spaces, ending in `return`
 };
 
 // One running episode of a task. Stepped by one learner thread; the random generator is the
@@ -56,6 +67,11 @@ public:
     virtual ActionSpace actionSpace() const = 0;
     virtual int maxEpisodeSteps() const = 0;
     virtual std::unique_ptr<RlEnv> makeEnv() const = 0;
+    // Input features a learner may ask for by name (learner.ppo.features); none by default.
+    virtual std::optional<InputFeatures> inputFeatures(const std::string& /*name*/) const
+    {
+        return std::nullopt;
+    }
 
     // Goal-conditioned tasks (HER) override both.
     virtual bool goalConditioned() const { return false; }

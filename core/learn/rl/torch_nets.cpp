@@ -139,8 +139,9 @@ torch::jit::Module exportActor(const ActorExport& a)
         m.register_buffer(std::string("b").append(index),
                           a.actor.biases[K].detach().clone().contiguous());
     }
-    const auto obsMean = a.obsMean.defined() ? a.obsMean : torch::zeros({a.obsDim});
-    const auto obsStd = a.obsStd.defined() ? a.obsStd : torch::ones({a.obsDim});
+    const int inputs = a.actor.inputs();
+    const auto obsMean = a.obsMean.defined() ? a.obsMean : torch::zeros({inputs});
+    const auto obsStd = a.obsStd.defined() ? a.obsStd : torch::ones({inputs});
     m.register_buffer("obs_mean", obsMean.detach().clone().to(torch::kFloat32));
     m.register_buffer("obs_std", obsStd.detach().clone().to(torch::kFloat32));
     if (!a.discrete && !a.stateDependentStd)
@@ -153,16 +154,22 @@ torch::jit::Module exportActor(const ActorExport& a)
     m.register_attribute("squash", c10::BoolType::get(), a.squash);
     m.register_attribute("spec", c10::StringType::get(), a.spec);
     m.register_attribute("ltlens_learner", c10::StringType::get(), a.learner);
+    const bool features = !a.featuresBody.empty();
+    if (features)
+        m.register_attribute("ltlens_features", c10::StringType::get(), a.featuresName);
 
     std::ostringstream src;
     src.precision(17);
+    if (features)
+        src << "def features(self, obs: Tensor) -> Tensor:\n" << a.featuresBody << "\n";
     src << (a.discrete ? "def forward(self, obs: Tensor) -> Tensor:\n"
                        : "def forward(self, obs: Tensor) -> Tuple[Tensor, Tensor]:\n");
+    const char* input = features ? "self.features(obs)" : "obs";
     if (a.obsClip > 0.0)
-        src << "    x = torch.clamp((obs - self.obs_mean) / self.obs_std, " << -a.obsClip << ", "
-            << a.obsClip << ")\n";
+        src << "    x = torch.clamp((" << input << " - self.obs_mean) / self.obs_std, "
+            << -a.obsClip << ", " << a.obsClip << ")\n";
     else
-        src << "    x = (obs - self.obs_mean) / self.obs_std\n";
+        src << "    x = (" << input << " - self.obs_mean) / self.obs_std\n";
     const char* act = a.actor.relu ? "torch.relu" : "torch.tanh";
     for (int k = 0; k + 1 < layers; ++k)
         src << "    x = " << act << "(torch.addmm(self.b" << k << ", x, self.w" << k << "))\n";
@@ -180,6 +187,15 @@ torch::jit::Module exportActor(const ActorExport& a)
     m.define(src.str());
     m.eval();
     return m;
+}
+
+FeatureMap::FeatureMap(const std::string& body)
+    : m_unit(torch::jit::compile("def features(obs: Tensor) -> Tensor:\n" + body))
+{}
+
+torch::Tensor FeatureMap::operator()(const torch::Tensor& obs) const
+{
+    return m_unit->run_method("features", obs).toTensor();
 }
 
 } // namespace ltlens::learn::nets
@@ -228,6 +244,18 @@ Eigen::VectorXd squashedGaussianLogProb(const Eigen::MatrixXd& mean, const Eigen
 Eigen::VectorXd categoricalEntropy(const Eigen::MatrixXd& logits)
 {
     return toVector(nets::categoricalEntropy(toTensor(logits)));
+}
+
+Eigen::MatrixXd computeInputFeatures(const InputFeatures& features, const Eigen::MatrixXd& obs)
+{
+    const auto out =
+        nets::FeatureMap(features.body)(toTensor(obs).to(torch::kFloat32)).to(torch::kFloat64);
+    Eigen::MatrixXd m(out.size(0), out.size(1));
+    const auto a = out.accessor<double, 2>();
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+        for (Eigen::Index j = 0; j < m.cols(); ++j)
+            m(i, j) = a[i][j];
+    return m;
 }
 
 } // namespace ltlens::learn

@@ -56,11 +56,25 @@ struct ActorExport {
     torch::Tensor logStd; // [d] when the log-std is a parameter
     bool stateDependentStd = false;
     double logStdMin = -20.0, logStdMax = 2.0; // clamp of a state-dependent log-std
-    torch::Tensor obsMean, obsStd;             // observation normalisation, [obs_dim]
-    double obsClip = 0.0; // > 0: clamp normalised observations to [-clip, clip]
+    // Input features computed from the observation before normalisation (RlTask::InputFeatures):
+    // the body of `features(obs)`, empty for none. The network's input size is actor.inputs().
+    std::string featuresName, featuresBody;
+    torch::Tensor obsMean, obsStd; // input normalisation, [actor.inputs()]
+    double obsClip = 0.0;          // > 0: clamp normalised observations to [-clip, clip]
 };
 
 // A TorchScript module with the policy-file attributes whose forward takes raw observations.
 torch::jit::Module exportActor(const ActorExport& actor);
+
+// The input features as a function a learner calls while training: the same source the
+// exported policy runs, so training and file cannot disagree.
+class FeatureMap {
+public:
+    explicit FeatureMap(const std::string& body);
+    torch::Tensor operator()(const torch::Tensor& obs) const;
+
+private:
+    std::shared_ptr<torch::jit::CompilationUnit> m_unit;
+};
 
 } // namespace ltlens::learn::nets
