@@ -88,6 +88,18 @@ Run python(const QStringList& args)
             QString::fromUtf8(p.readAll())};
 }
 
+// A few hundred PPO steps: enough to write a policy file, not to learn anything.
+learn::PpoConfig tinyPpo()
+{
+    learn::PpoConfig c;
+    c.steps = 512;
+    c.envs = 4;
+    c.rolloutSteps = 64;
+    c.minibatch = 128;
+    c.hidden = {16, 16};
+    return c;
+}
+
 } // namespace
 
 class TestPythonPolicy : public QObject {
@@ -163,12 +175,7 @@ private slots:
 
     void pythonLoadsWhatLtlensTrains()
     {
-        learn::PpoConfig c;
-        c.steps = 512;
-        c.envs = 4;
-        c.rolloutSteps = 64;
-        c.minibatch = 128;
-        c.hidden = {16, 16};
+        learn::PpoConfig c = tinyPpo();
         c.normalizeObservations = true;
         const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ReachTask(), 1).network;
         trained->save(path("ltlens_ppo.pt").toStdString(), "F(a) & G(b)");
@@ -193,12 +200,7 @@ private slots:
     // A policy trained on input features carries them as TorchScript: Python computes them too.
     void pythonRunsTheInputFeaturesOfWhatLtlensTrains()
     {
-        learn::PpoConfig c;
-        c.steps = 512;
-        c.envs = 4;
-        c.rolloutSteps = 64;
-        c.minibatch = 128;
-        c.hidden = {16, 16};
+        learn::PpoConfig c = tinyPpo();
         c.features = "onehot";
         const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ChainTask(), 1).network;
         trained->save(path("ltlens_onehot.pt").toStdString());

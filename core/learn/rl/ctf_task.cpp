@@ -89,15 +89,16 @@ std::optional<InputFeatures> CtfTask::inputFeatures(const std::string& name) con
     const int rowScale = std::max(rows - 1, 1), colScale = std::max(cols - 1, 1);
     const int cells = rows * cols;
     std::ostringstream b;
-    b << "    br = torch.clamp(torch.round(obs[:, 0] * " << rowScale << ".0), 0, " << rows - 1
-      << ").long()\n"
-      << "    bc = torch.clamp(torch.round(obs[:, 1] * " << colScale << ".0), 0, " << cols - 1
-      << ").long()\n"
-      << "    rr = torch.clamp(torch.round(obs[:, 2] * " << rowScale << ".0), 0, " << rows - 1
-      << ").long()\n"
-      << "    rc = torch.clamp(torch.round(obs[:, 3] * " << colScale << ".0), 0, " << cols - 1
-      << ").long()\n"
-      << "    all_cells = torch.arange(" << cells << ").unsqueeze(0)\n"
+    // Observation column -> integer row or column, as encodeObservation scaled it.
+    const auto index = [&](const char* variable, int column, int scale, int count) {
+        b << "    " << variable << " = torch.clamp(torch.round(obs[:, " << column << "] * " << scale
+          << ".0), 0, " << count - 1 << ").long()\n";
+    };
+    index("br", 0, rowScale, rows);
+    index("bc", 1, colScale, cols);
+    index("rr", 2, rowScale, rows);
+    index("rc", 3, colScale, cols);
+    b << "    all_cells = torch.arange(" << cells << ").unsqueeze(0)\n"
       << "    blue = ((br * " << cols << " + bc).unsqueeze(1) == all_cells).float()\n"
       << "    red = ((rr * " << cols << " + rc).unsqueeze(1) == all_cells).float()\n"
       << "    dr = (rr - br).float() / " << rowScale << ".0\n"
