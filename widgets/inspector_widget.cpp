@@ -218,6 +218,25 @@ void InspectorWidget::showCandidate(const logic::Explanation& e, int rank)
     refresh(rank);
 }
 
+namespace {
+
+// Several RL trainings of one formula: their wKLs side by side (the kept one in bold), since
+// training noise can be as large as the gap between neighbouring formulas.
+QString replicatesRow(const search::CandidateEvaluation& e)
+{
+    if (e.replicateWkl.empty())
+        return {};
+    QStringList values;
+    for (size_t k = 0; k < e.replicateWkl.size(); ++k) {
+        const QString v = QString::number(e.replicateWkl[k], 'e', 3);
+        values << (static_cast<int>(k) == e.keptReplicate ? "<b>" + v + "</b>" : v);
+    }
+    return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>wKL %1</td></tr>")
+        .arg(values.join(", "));
+}
+
+} // namespace
+
 void InspectorWidget::refresh(int rank)
 {
     if (!m_current)
@@ -233,7 +252,7 @@ void InspectorWidget::refresh(int rank)
                "<tr><td>entropy</td><td>%7</td><td>&nbsp;&nbsp;rank</td><td>%8</td></tr>"
                "<tr><td>learner</td><td>%9</td><td>&nbsp;&nbsp;time</td><td>%10 ms, %11 "
                "sweeps</td></tr>"
-               "<tr><td>states</td><td>%12</td><td></td><td></td></tr></table>")
+               "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13</table>")
                 .arg(QString::number(eval->wkl, 'e', 3), QString::number(eval->utility, 'e', 3),
                      QString::number(eval->expectedReturn, 'f', 4),
                      eval->passedFilter ? tr("passed")
@@ -245,7 +264,8 @@ void InspectorWidget::refresh(int rank)
                      QString::fromStdString(eval->learner))
                 .arg(QString::number(eval->seconds * 1e3, 'f', 1))
                 .arg(eval->sweeps)
-                .arg(eval->evaluatedStates));
+                .arg(eval->evaluatedStates)
+                .arg(replicatesRow(*eval)));
         m_evaluate->setEnabled(false);
     } else {
         m_numbers->setText(tr("<i>not evaluated yet</i>"));

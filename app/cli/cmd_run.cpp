@@ -5,6 +5,7 @@
 #include "run_common.h"
 #include "stop_signals.h"
 #include "store/run_recorder.h"
+#include "store/run_json.h"
 #include "store/run_result.h"
 #include "store/states_csv.h"
 #include "util/errors.h"
@@ -463,6 +464,7 @@ Command addEvaluateCommand(CLI::App& app)
                                 {"seconds", r.seconds},
                                 {"from_store", fromStore},
                                 {"target", setup.targetDescription}};
+            store::addReplicates(j, r);
             if (o->json) {
                 std::cout << j.dump(2) << "\n";
                 return 0;

@@ -71,6 +71,8 @@ struct CtfEvaluator::Solved {
     std::vector<double> residuals;
     double temperature = 0.0;
     learn::TrainStats rlStats; // RL learners: the kept replicate's
+    std::vector<double> replicateWkl, replicateEntropy; // RL learners with several replicates
+    int keptReplicate = 0;
 };
 
 CtfEvaluator::CtfEvaluator(const Experiment& experiment,
@@ -204,13 +206,20 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
             const auto seed =
                 exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
+            const double wkl = replicates > 1 || byUtility ? weightedKl(trained.logPolicy, states) : 0.0;
+            const double entropy = candidateMeanEntropy(trained.logPolicy, states);
+            if (replicates > 1) {
+                out.replicateWkl.push_back(wkl);
+                out.replicateEntropy.push_back(entropy);
+            }
             const double score =
                 byReturn    ? m_product->episodeStats(out.labels, trained.logPolicy).expectedReturn
-                : byUtility ? -weightedKl(trained.logPolicy, states)
-                            : candidateMeanEntropy(trained.logPolicy, states);
+                : byUtility ? -wkl
+                            : entropy;
             out.iterations += trained.trained.stats.updates;
             if (score > best) {
                 best = score;
+                out.keptReplicate = rep;
                 out.logPolicy = std::move(trained.logPolicy);
                 out.rlStats = std::move(trained.trained.stats);
             }
@@ -291,6 +300,9 @@ CandidateEvaluation CtfEvaluator::scored(const logic::Explanation& c,
     r.converged = solved.converged;
     r.temperature = solved.temperature;
     r.residuals.assign(solved.residuals.begin(), solved.residuals.end());
+    r.replicateWkl = solved.replicateWkl;
+    r.replicateEntropy = solved.replicateEntropy;
+    r.keptReplicate = solved.keptReplicate;
     for (const auto& p : solved.rlStats.curve) {
         r.curveSteps.push_back(static_cast<float>(p.steps));
         r.curveReturns.push_back(static_cast<float>(p.meanEpisodeReturn));

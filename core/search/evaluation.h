@@ -36,6 +36,13 @@ struct CandidateEvaluation {
     double klSeconds = 0.0;     // weights and KL over the evaluation states
     std::string learner;
     double temperature = 0.0; // soft VI: the temperature used (calibrated or configured)
+    // RL candidates with several replicates: every replicate's wKL and mean normalised entropy
+    // on the evaluation states, in training order, and which one was kept. Training noise is
+    // often as large as the gap between neighbouring formulas, so users see it next to the
+    // kept figure. Empty with one replicate.
+    std::vector<double> replicateWkl;
+    std::vector<double> replicateEntropy;
+    int keptReplicate = 0;
     // The learner's convergence curve when it reports one (soft VI: sup-norm Bellman residual
     // after each sweep); shown by the GUI, not exported.
     std::vector<float> residuals;

@@ -335,16 +335,23 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
             episodes = rollEpisodes<World>(*trained.network, task, m_experiment.evaluation.episodes,
                                            episodeSeed);
             score = episodes->meanReturn;
-        } else if (byUtility) {
+        }
+        if (replicates > 1 || byUtility)
             comparison = compare(g, out.states);
+        if (replicates > 1) {
+            r.replicateWkl.push_back(comparison->wkl);
+            r.replicateEntropy.push_back(comparison->entropy);
+        }
+        if (byUtility) {
             score = -comparison->wkl;
-        } else {
+        } else if (!byReturn) {
             for (int s : out.states)
                 score += meanEntropy(g, s);
             score /= static_cast<double>(std::max<size_t>(1, out.states.size()));
         }
         if (score > best) {
             best = score;
+            r.keptReplicate = rep;
             kept = trained.network;
             keptEpisodes = std::move(episodes);
             keptComparison = std::move(comparison);

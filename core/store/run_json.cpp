@@ -42,7 +42,7 @@ double percentOf(int evaluated, int classes)
 
 json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
 {
-    return {{"spec", e.spec},
+    json out = {{"spec", e.spec},
             {"canonical", e.key.toHex()},
             {"unicode", logic::toUnicode(e.canonical, names)},
             {"wkl", e.wkl},
@@ -62,6 +62,18 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
             {"solve_seconds", e.solveSeconds},
             {"return_seconds", e.returnSeconds},
             {"kl_seconds", e.klSeconds}};
+    addReplicates(out, e);
+    return out;
+}
+
+void addReplicates(json& out, const CandidateEvaluation& e)
+{
+    // Written only with several replicates, so that one-replicate records keep their shape.
+    if (e.replicateWkl.empty())
+        return;
+    out["replicate_wkl"] = e.replicateWkl;
+    out["replicate_entropy"] = e.replicateEntropy;
+    out["kept_replicate"] = e.keptReplicate;
 }
 
 CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::string>& names,
@@ -89,6 +101,14 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
     c.solveSeconds = e.value("solve_seconds", 0.0);
     c.returnSeconds = e.value("return_seconds", 0.0);
     c.klSeconds = e.value("kl_seconds", 0.0);
+    if (e.contains("replicate_wkl")) {
+        c.replicateWkl = field<std::vector<double>>(e, "replicate_wkl", where);
+        c.replicateEntropy = field<std::vector<double>>(e, "replicate_entropy", where);
+        c.keptReplicate = field<int>(e, "kept_replicate", where);
+    }
+    if (c.replicateEntropy.size() != c.replicateWkl.size() || c.keptReplicate < 0 ||
+        (!c.replicateWkl.empty() && c.keptReplicate >= static_cast<int>(c.replicateWkl.size())))
+        throw InputError(where + ": replicate_wkl, replicate_entropy and kept_replicate disagree");
     return c;
 }
 

@@ -17,6 +17,8 @@ namespace ltlens::store {
 
 nlohmann::json evaluationJson(const search::CandidateEvaluation& e,
                               const std::vector<std::string>& names);
+// Adds replicate_wkl, replicate_entropy and kept_replicate when `e` has several replicates.
+void addReplicates(nlohmann::json& out, const search::CandidateEvaluation& e);
 // InputError naming `where` and the field when a value is missing or of the wrong type.
 search::CandidateEvaluation evaluationFromJson(const nlohmann::json& j,
                                                const std::vector<std::string>& names,

@@ -242,7 +242,11 @@ private slots:
             QVERIFY(!run.resumed);
             id = run.id;
             st.addEvaluation(id, ctx, evaluation(kSpecs[0], 0.5), kNames);
-            st.addEvaluation(id, ctx, evaluation(kSpecs[1], 0.1), kNames);
+            auto replicated = evaluation(kSpecs[1], 0.1);
+            replicated.replicateWkl = {0.3, 0.1};
+            replicated.replicateEntropy = {0.5, 0.4};
+            replicated.keptReplicate = 1;
+            st.addEvaluation(id, ctx, replicated, kNames);
             st.addEvaluation(id, ctx, evaluation(kSpecs[2], 0.05, false), kNames);
             search::SearchTrace t;
             t.start = 0;
@@ -273,6 +277,10 @@ private slots:
         QCOMPARE(back.sweeps, 321);
         QCOMPARE(back.solveSeconds, 0.01);
         QCOMPARE(back.residuals, (std::vector<float>{1.0f, 0.1f, 0.01f}));
+        QCOMPARE(back.replicateWkl, (std::vector<double>{0.3, 0.1}));
+        QCOMPARE(back.replicateEntropy, (std::vector<double>{0.5, 0.4}));
+        QCOMPARE(back.keptReplicate, 1);
+        QVERIFY(stored.at(evaluation(kSpecs[0], 0).key).replicateWkl.empty());
         // Another context sees none of them.
         QVERIFY(st.evaluations(store::evaluationContext(experiment(1.2)), kNames).empty());
 
@@ -628,6 +636,15 @@ private slots:
             << "UPDATE evaluations SET data = json_set(data, '$.wkl', 'low') WHERE id = 2"
             << "s.db: run 1: evaluation 2: data.wkl: wrong type | "
                "s.db: evaluation 2: data.wkl: wrong type";
+        QTest::newRow("replicate figures that disagree")
+            << "UPDATE evaluations SET data = json_set(data, '$.replicate_wkl', json('[0.1, 0.2]'), "
+               "'$.replicate_entropy', json('[0.3]'), '$.kept_replicate', 0) WHERE id = 2"
+            << "s.db: run 1: evaluation 2: data: replicate_wkl, replicate_entropy and "
+               "kept_replicate disagree";
+        QTest::newRow("replicate figures incomplete")
+            << "UPDATE evaluations SET data = json_set(data, '$.replicate_wkl', json('[0.1]')) "
+               "WHERE id = 2"
+            << "s.db: run 1: evaluation 2: data.replicate_entropy: missing";
         QTest::newRow("evaluation spec unparsable")
             << "UPDATE evaluations SET data = json_set(data, '$.spec', 'F(nope) & G(psi_ba_ra)') "
                "WHERE id = 2"

@@ -229,6 +229,14 @@ private slots:
         for (const auto& c : j.at("evaluations")) {
             QCOMPARE(c.at("learner").get<std::string>(), std::string("ppo"));
             QVERIFY(std::isfinite(c.at("wkl").get<double>()));
+            // Both replicates are reported; the kept one is the more entropic and gives the wKL.
+            const auto wkls = c.at("replicate_wkl").get<std::vector<double>>();
+            const auto entropies = c.at("replicate_entropy").get<std::vector<double>>();
+            QCOMPARE(wkls.size(), size_t(2));
+            QCOMPARE(entropies.size(), size_t(2));
+            const int kept = c.at("kept_replicate").get<int>();
+            QCOMPARE(kept, entropies[1] > entropies[0] ? 1 : 0);
+            QCOMPARE(c.at("wkl").get<double>(), wkls[size_t(kept)]);
         }
         QCOMPARE(j.at("experiment").at("learner").at("ppo").at("replicates").get<int>(), 2);
         // Seeds come from the formula, not the thread: one thread gives the same numbers.

@@ -161,6 +161,20 @@ private slots:
         QCOMPARE(b.sweeps, 2 * a.sweeps);
         QVERIFY2(b.wkl <= a.wkl, qPrintable(QString("%1 > %2").arg(b.wkl).arg(a.wkl)));
         QVERIFY2(b.wkl <= e.wkl, qPrintable(QString("%1 > %2").arg(b.wkl).arg(e.wkl)));
+        // Every replicate's figures are reported, replicate 0 being the one-replicate training;
+        // the two rules see the same trainings and keep the closest or the most entropic.
+        QVERIFY(a.replicateWkl.empty());
+        QCOMPARE(b.replicateWkl.size(), size_t(2));
+        QCOMPARE(b.replicateWkl[0], a.wkl);
+        QCOMPARE(e.replicateWkl, b.replicateWkl);
+        QCOMPARE(e.replicateEntropy, b.replicateEntropy);
+        const int closest = b.replicateWkl[1] < b.replicateWkl[0] ? 1 : 0;
+        QCOMPARE(b.keptReplicate, closest);
+        QCOMPARE(b.wkl, b.replicateWkl[size_t(closest)]);
+        const int widest = e.replicateEntropy[1] > e.replicateEntropy[0] ? 1 : 0;
+        QCOMPARE(e.keptReplicate, widest);
+        QCOMPARE(e.wkl, e.replicateWkl[size_t(widest)]);
+        QCOMPARE(e.entropy, e.replicateEntropy[size_t(widest)]);
         // The kept replicate is one of the two, and its breakdown says the same.
         double sum = 0.0;
         for (double c : search::prepareRun(two).evaluator->breakdown(spec).contribution)
