@@ -70,7 +70,7 @@ struct CtfEvaluator::Solved {
     bool converged = true;
     std::vector<double> residuals;
     double temperature = 0.0;
-    learn::TrainStats rlStats; // RL learners: the kept replicate's
+    learn::TrainStats rlStats;                          // RL learners: the kept replicate's
     std::vector<double> replicateWkl, replicateEntropy; // RL learners with several replicates
     int keptReplicate = 0;
 };
@@ -206,7 +206,8 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
             const auto seed =
                 exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
-            const double wkl = replicates > 1 || byUtility ? weightedKl(trained.logPolicy, states) : 0.0;
+            const double wkl =
+                replicates > 1 || byUtility ? weightedKl(trained.logPolicy, states) : 0.0;
             const double entropy = candidateMeanEntropy(trained.logPolicy, states);
             if (replicates > 1) {
                 out.replicateWkl.push_back(wkl);

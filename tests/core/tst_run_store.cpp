@@ -637,7 +637,8 @@ private slots:
             << "s.db: run 1: evaluation 2: data.wkl: wrong type | "
                "s.db: evaluation 2: data.wkl: wrong type";
         QTest::newRow("replicate figures that disagree")
-            << "UPDATE evaluations SET data = json_set(data, '$.replicate_wkl', json('[0.1, 0.2]'), "
+            << "UPDATE evaluations SET data = json_set(data, '$.replicate_wkl', json('[0.1, "
+               "0.2]'), "
                "'$.replicate_entropy', json('[0.3]'), '$.kept_replicate', 0) WHERE id = 2"
             << "s.db: run 1: evaluation 2: data: replicate_wkl, replicate_entropy and "
                "kept_replicate disagree";
