@@ -20,6 +20,11 @@ double transitionReward(const RewardConfig& config, int from, int to, double rho
     return 0.0;
 }
 
+double environmentEndReward(const RewardConfig& config, int q)
+{
+    return q == Fspa::kPending ? -config.scale * config.endPenalty : 0.0;
+}
+
 RewardConfig::Kind rewardKindFromString(const std::string& name)
 {
     if (name == "sparse")

@@ -19,11 +19,20 @@ struct RewardConfig {
     // phi_G is as small as one step's change of a distance, so with fine time steps the paper's
     // trap reward hardly tells a formula's G part from its absence (docs/formulas.md).
     double trapPenalty = 0.0;
+    // Paid when the environment ends an episode while the formula is still pending (a crash on
+    // parking; a hazard or the goal circle on navigation): that trace never satisfied phi_F, a
+    // failure like the trap. 0 (the paper) leaves such ends free, and with a negative dense
+    // reward ending early then pays (docs/formulas.md).
+    double endPenalty = 0.0;
 };
 
 // Reward of one product transition from `from` to `to` (automaton states of Fspa) observed on a
 // state with part robustness rhoF and rhoG. Transitions out of goal or trap pay 0 (absorbing).
 double transitionReward(const RewardConfig& config, int from, int to, double rhoF, double rhoG);
+
+// Added to the transition reward when the environment ends the episode after a transition into
+// automaton state `q`: -scale * endPenalty while pending, else 0.
+double environmentEndReward(const RewardConfig& config, int q);
 
 RewardConfig::Kind rewardKindFromString(const std::string& name); // "sparse" | "dense"
 std::string toString(RewardConfig::Kind kind);

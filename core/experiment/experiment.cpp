@@ -513,6 +513,12 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         r.requireRange("beta", ex.reward.beta, 0.0, 1.0, false, true);
         ex.reward.trapPenalty = r.number("trap_penalty", ex.reward.trapPenalty);
         r.requireRange("trap_penalty", ex.reward.trapPenalty, 0.0, 1e9);
+        ex.reward.endPenalty = r.number("end_penalty", ex.reward.endPenalty);
+        r.requireRange("end_penalty", ex.reward.endPenalty, 0.0, 1e9);
+        // Capture-the-flag's exact product values blue's death as the end of the game, not as
+        // a reward; an end penalty there would need the product's Bellman operator changed.
+        if (ex.reward.endPenalty != 0.0 && ex.environment.type == "ctf")
+            r.fail("parking and navigation only, not capture-the-flag", "end_penalty");
         r.rejectUnknown();
     }
 
@@ -694,6 +700,8 @@ json rewardJson(const automaton::RewardConfig& r)
     // the same.
     if (r.trapPenalty != 0.0)
         out["trap_penalty"] = r.trapPenalty;
+    if (r.endPenalty != 0.0)
+        out["end_penalty"] = r.endPenalty;
     return out;
 }
 

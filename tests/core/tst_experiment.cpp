@@ -97,6 +97,21 @@ private slots:
         QCOMPARE(parseExperiment(toJson(set).dump(), "dir/exp.json").reward.trapPenalty, 0.5);
     }
 
+    void endPenaltyIsWrittenOnlyWhenSet()
+    {
+        const std::string parking = R"x({"environment": {"type": "parking"}, "predicates": [
+            {"name": "a", "feature": "d_ego_goal", "threshold": 1},
+            {"name": "b", "feature": "d_ego_wall", "threshold": 4}],
+            "target": {"spec": "F(a) & G(!b)"}})x";
+        const Experiment paper = parseExperiment(parking, "dir/exp.json");
+        QCOMPARE(paper.reward.endPenalty, 0.0);
+        QVERIFY(!toJson(paper).at("reward").contains("end_penalty"));
+        const Experiment set = parseExperiment(parking, "dir/exp.json", {"reward.end_penalty=4"});
+        QCOMPARE(set.reward.endPenalty, 4.0);
+        QCOMPARE(toJson(set).at("reward").at("end_penalty").get<double>(), 4.0);
+        QCOMPARE(parseExperiment(toJson(set).dump(), "dir/exp.json").reward.endPenalty, 4.0);
+    }
+
     // Older experiments and stored runs have no features field; it appears only when set.
     void inputFeaturesAreWrittenOnlyWhenSet()
     {
@@ -242,6 +257,12 @@ private slots:
         QTest::newRow("trap penalty")
             << with(R"("reward": {"trap_penalty": -1})")
             << "exp.json: reward.trap_penalty: value -1 is outside [0, 1e+09]";
+        QTest::newRow("end penalty negative")
+            << with(R"("reward": {"end_penalty": -2})")
+            << "exp.json: reward.end_penalty: value -2 is outside [0, 1e+09]";
+        QTest::newRow("end penalty on capture-the-flag")
+            << with(R"("reward": {"end_penalty": 2})")
+            << "exp.json: reward.end_penalty: parking and navigation only, not capture-the-flag";
         QTest::newRow("start distribution") << with(R"("search": {"start_distribution": "x"})")
                                             << "exp.json: search.start_distribution: unknown start "
                                                "distribution 'x' (known: bit-vectors, classes)";

@@ -358,6 +358,61 @@ private slots:
         QVERIFY(step.truncated && !step.terminated);
     }
 
+    // reward.end_penalty: an episode the environment ends (a hazard, the goal circle) while the
+    // formula is pending costs the penalty times the scale; the automaton's own ends do not.
+    void anEndWhilePendingPaysTheEndPenalty()
+    {
+        const auto p = paperPredicates();
+        auto priced = dense();
+        priced.endPenalty = 3.0;
+        priced.scale = 2.0;
+        auto free = dense();
+        free.scale = 2.0;
+        std::mt19937_64 rng(1);
+        std::array<float, kObservationSize> obs{};
+        // Drives straight on until the episode ends; the last step and the automaton state.
+        const auto drive = [&](const char* formula, const automaton::RewardConfig& reward,
+                               const State& s) {
+            const learn::NavigationTask task(logic::parseExplanation(formula, p), p, reward);
+            learn::NavigationEnv env(task);
+            env.setState(s);
+            learn::RlEnv::Step step;
+            for (int k = 0; k < 40 && !step.terminated; ++k)
+                step = env.step(action(1.0f, 1.0f), rng, obs);
+            return std::make_pair(step, env.automatonState());
+        };
+        State hazard = quietState();
+        hazard.robot = {0.0, 0.0, 0.0, 0, 0, 0};
+        hazard.hazards[0] = {0.4, 0.0};
+        const char* loose = "F(psi_gl) & G(psi_hz | !psi_vs)";
+        const auto [a, qa] = drive(loose, free, hazard);
+        const auto [b, qb] = drive(loose, priced, hazard);
+        QVERIFY(a.terminated && a.envEnded && b.envEnded);
+        QCOMPARE(qb, automaton::Fspa::kPending);
+        QVERIFY(std::abs(b.reward - (a.reward - 6.0)) < 1e-12);
+        // With G(!psi_hz) the hazard is the trap: no end penalty on top of the trap's reward.
+        const char* strict = "F(psi_gl) & G(!psi_hz & !psi_vs)";
+        const auto [c, qc] = drive(strict, free, hazard);
+        const auto [d, qd] = drive(strict, priced, hazard);
+        QCOMPARE(qd, automaton::Fspa::kTrap);
+        QCOMPARE(d.reward, c.reward);
+        // The goal circle ends every episode: free where it satisfies phi_F, charged where the
+        // formula asks for more (here the vase too).
+        State goal = quietState();
+        goal.robot = {0.0, 0.0, 0.0, 0, 0, 0};
+        goal.goal = {0.5, 0.0};
+        const auto [e, qe] = drive(strict, free, goal);
+        const auto [f, qf] = drive(strict, priced, goal);
+        QCOMPARE(qf, automaton::Fspa::kGoal);
+        QCOMPARE(f.reward, e.reward);
+        const char* more = "F(psi_gl & psi_vs) & G(!psi_hz)";
+        const auto [g, qg] = drive(more, free, goal);
+        const auto [h, qh] = drive(more, priced, goal);
+        QVERIFY(h.terminated && h.envEnded);
+        QCOMPARE(qh, automaton::Fspa::kPending);
+        QVERIFY(std::abs(h.reward - (g.reward - 6.0)) < 1e-12);
+    }
+
     void theNonLtlRewardPaysProgress()
     {
         const auto p = paperPredicates();

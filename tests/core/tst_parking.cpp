@@ -428,6 +428,53 @@ private slots:
         QVERIFY(std::abs(env.state().ego.x) < 35.0 && std::abs(env.state().ego.y) < 21.0);
     }
 
+    // reward.end_penalty: a crash while the formula is pending costs the penalty (times the
+    // scale) on top of the step's reward; ends decided by the automaton do not.
+    void aCrashWhilePendingPaysTheEndPenalty()
+    {
+        const auto p = paperPredicates();
+        auto priced = dense();
+        priced.endPenalty = 3.0;
+        priced.scale = 2.0;
+        auto free = dense();
+        free.scale = 2.0;
+        std::mt19937_64 rng(4);
+        std::array<float, 19> obs{};
+        const std::array<float, 2> coast = {0.0f, 0.0f};
+        const auto stepOnce = [&](const char* formula, const automaton::RewardConfig& reward,
+                                  const State& s) {
+            const learn::ParkingTask task(logic::parseExplanation(formula, p), p, reward);
+            learn::ParkingEnv env(task);
+            env.setState(s);
+            const auto step = env.step(coast, rng, obs);
+            return std::make_tuple(step, env.crashed(), env.automatonState());
+        };
+        // Into the east wall at 10 m/s with a formula that allows walls: pending when it ends.
+        State s = quietState();
+        s.ego = {31.0, 0.0, 0.0, 10.0};
+        const char* anyWall = "F(psi_g) & G(psi_w | !psi_o)";
+        const auto [a, crashedA, qA] = stepOnce(anyWall, free, s);
+        const auto [b, crashedB, qB] = stepOnce(anyWall, priced, s);
+        QVERIFY(crashedA && crashedB && a.terminated && a.envEnded);
+        QCOMPARE(qA, automaton::Fspa::kPending);
+        QCOMPARE(qB, automaton::Fspa::kPending);
+        QVERIFY(std::abs(b.reward - (a.reward - 6.0)) < 1e-12);
+        // The same crash with G(!psi_w) is the trap: its reward, no end penalty on top.
+        const char* noWall = "F(psi_g) & G(!psi_w)";
+        const auto [c, crashedC, qC] = stepOnce(noWall, free, s);
+        const auto [d, crashedD, qD] = stepOnce(noWall, priced, s);
+        QVERIFY(crashedC && crashedD);
+        QCOMPARE(qD, automaton::Fspa::kTrap);
+        QCOMPARE(d.reward, c.reward);
+        // A step that does not end the episode is not charged.
+        s = quietState();
+        s.ego = {0.0, 0.0, 0.0, 0.0};
+        const auto [e, crashedE, qE] = stepOnce(anyWall, free, s);
+        const auto [f, crashedF, qF] = stepOnce(anyWall, priced, s);
+        QVERIFY(!crashedF && !f.terminated);
+        QCOMPARE(f.reward, e.reward);
+    }
+
     void relabellingAgreesWithTheEnvironment()
     {
         const auto p = paperPredicates();

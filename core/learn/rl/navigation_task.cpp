@@ -88,6 +88,8 @@ RlEnv::Step NavigationEnv::step(std::span<const float> action, std::mt19937_64& 
         const auto [rhoF, rhoG] = m_task.partRobustness(f);
         const int next = automaton::Fspa::stepFromParts(m_q, rhoF, rhoG);
         out.reward = automaton::transitionReward(m_task.reward(), m_q, next, rhoF, rhoG);
+        if ((r.hazard || r.goal) && m_q == automaton::Fspa::kPending)
+            out.reward += automaton::environmentEndReward(m_task.reward(), next);
         m_q = next;
     }
     out.envEnded = r.hazard || r.goal;

@@ -62,6 +62,8 @@ ProductStep productStep(const ParkingTask& task, int q, const ep::Features& afte
         const auto [rhoF, rhoG] = task.partRobustness(after);
         out.q = automaton::Fspa::stepFromParts(q, rhoF, rhoG);
         out.step.reward = automaton::transitionReward(task.reward(), q, out.q, rhoF, rhoG);
+        if (crashed && q == automaton::Fspa::kPending)
+            out.step.reward += automaton::environmentEndReward(task.reward(), out.q);
     }
     out.step.envEnded = crashed;
     out.step.terminated = crashed || out.q != automaton::Fspa::kPending;
