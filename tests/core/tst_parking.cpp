@@ -438,11 +438,11 @@ private slots:
         priced.scale = 2.0;
         auto free = dense();
         free.scale = 2.0;
-        std::mt19937_64 rng(4);
         std::array<float, 19> obs{};
         const std::array<float, 2> coast = {0.0f, 0.0f};
         const auto stepOnce = [&](const char* formula, const automaton::RewardConfig& reward,
                                   const State& s) {
+            std::mt19937_64 rng(4); // the same other-car step for the priced and the free reward
             const learn::ParkingTask task(logic::parseExplanation(formula, p), p, reward);
             learn::ParkingEnv env(task);
             env.setState(s);
