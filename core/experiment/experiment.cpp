@@ -1,5 +1,6 @@
 #include "experiment.h"
 
+#include "exec/seeding.h"
 #include "util/errors.h"
 
 #include <cstdint>
@@ -275,6 +276,15 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     else
         r.fail("unknown choice '" + keep + "' (known: most-entropic, best-return, best-utility)",
                "keep_replicate");
+    const std::string seeds = r.string(
+        "candidate_seeds",
+        c.candidateSeeds == LearnerConfig::CandidateSeeds::Shared ? "shared" : "per-formula");
+    if (seeds == "per-formula")
+        c.candidateSeeds = LearnerConfig::CandidateSeeds::PerFormula;
+    else if (seeds == "shared")
+        c.candidateSeeds = LearnerConfig::CandidateSeeds::Shared;
+    else
+        r.fail("unknown choice '" + seeds + "' (known: per-formula, shared)", "candidate_seeds");
     if (const json* v = r.find("ppo"))
         c.ppo = readPpo(*v, r.qualified("ppo"), file, c.ppo);
     if (const json* v = r.find("sac"))
@@ -341,6 +351,13 @@ void applyOverride(json& root, const std::string& setting, const std::string& fi
 }
 
 } // namespace
+
+std::uint64_t LearnerConfig::candidateSeed(const std::string& spec, const std::string& job) const
+{
+    // Shared seeds keep the per-job suffix, so that replicates still differ from each other.
+    const std::string scope = candidateSeeds == CandidateSeeds::Shared ? "candidate" : spec;
+    return exec::deriveSeed(seed, scope + "#" + job);
+}
 
 std::string toString(KlDirection d)
 {
@@ -662,6 +679,8 @@ json learnerJson(const LearnerConfig& l)
     // Written only when it is not the default, so that stores keep their evaluation contexts.
     if (l.keepReplicate != LearnerConfig::KeepReplicate::MostEntropic)
         out["keep_replicate"] = keepReplicateName(l.keepReplicate);
+    if (l.candidateSeeds == LearnerConfig::CandidateSeeds::Shared)
+        out["candidate_seeds"] = "shared";
     // Only the settings of the learner in use, so that results files stay readable.
     if (l.type == "ppo")
         out["ppo"] = ppoJson(l.ppo);

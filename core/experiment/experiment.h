@@ -35,16 +35,23 @@ struct LearnerConfig {
     // Soft VI for candidates: pick each candidate's temperature so that its mean normalised
     // entropy on the evaluation states matches the target's (docs/learners.md).
     bool calibrateTemperature = false;
-    // RL candidates with N_rep replicates: keep the most entropic one (the paper) or the one
-    // with the highest return (the replicate that optimises the candidate best: a training
-    // that failed is no optimiser of the formula, and its KL says nothing about it).
     // Which of N_rep RL replicates scores the candidate: the most entropic (the paper's text),
-    // the highest return, or the highest utility, i.e. the lowest wKL (the paper's Algorithm 2).
+    // the highest return (a training that failed is no optimiser of the formula, and its KL
+    // says nothing about it), or the highest utility, i.e. the lowest wKL (Algorithm 2).
     enum class KeepReplicate { MostEntropic, BestReturn, BestUtility };
     KeepReplicate keepReplicate = KeepReplicate::MostEntropic;
     learn::PpoConfig ppo;   // type "ppo"
     learn::SacConfig sac;   // type "sac"
     std::uint64_t seed = 1; // RL learners: the seed of target training (candidates derive theirs)
+    // RL candidates: each formula derives its own seeds (PerFormula), or replicate r of every
+    // candidate starts from the same network and episode seeds (Shared: common random numbers,
+    // so that two formulas' trainings differ only where their rewards do; docs/learners.md).
+    enum class CandidateSeeds { PerFormula, Shared };
+    CandidateSeeds candidateSeeds = CandidateSeeds::PerFormula;
+
+    // The seed of a candidate's job `job` ("0", "1", ... for replicates, "episodes"), by the rule
+    // above; `spec` is the candidate's canonical formula in the reference syntax.
+    std::uint64_t candidateSeed(const std::string& spec, const std::string& job) const;
 };
 
 struct TargetConfig {

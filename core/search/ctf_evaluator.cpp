@@ -1,7 +1,6 @@
 #include "ctf_evaluator.h"
 
 #include "ctf_training.h"
-#include "exec/seeding.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
 #include "util/errors.h"
@@ -203,8 +202,7 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
         const std::string key = logic::toReference(e, m_names);
         double best = -std::numeric_limits<double>::infinity();
         for (int rep = 0; rep < replicates; ++rep) {
-            const auto seed =
-                exec::deriveSeed(m_learnerConfig.seed, key + "#" + std::to_string(rep));
+            const auto seed = m_learnerConfig.candidateSeed(key, std::to_string(rep));
             auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
             const double wkl =
                 replicates > 1 || byUtility ? weightedKl(trained.logPolicy, states) : 0.0;

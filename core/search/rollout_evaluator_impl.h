@@ -317,13 +317,13 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
     const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
     const bool byUtility = lc.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
     const Task task = World::task(r.canonical, m_experiment);
-    const auto episodeSeed = exec::deriveSeed(lc.seed, r.spec + "#episodes");
+    const auto episodeSeed = lc.candidateSeed(r.spec, "episodes");
     double best = -std::numeric_limits<double>::infinity();
     std::shared_ptr<const policy::TorchScriptPolicy> kept;
     std::optional<RolloutEpisodes> keptEpisodes;
     std::optional<Comparison> keptComparison;
     for (int rep = 0; rep < replicates; ++rep) {
-        const auto seed = exec::deriveSeed(lc.seed, r.spec + "#" + std::to_string(rep));
+        const auto seed = lc.candidateSeed(r.spec, std::to_string(rep));
         auto trained = trainRlPolicy(task, lc, seed, stop);
         auto g = trained.network->gaussian(m_sample.observations);
         r.sweeps += trained.stats.updates;

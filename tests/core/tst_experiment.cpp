@@ -1,3 +1,4 @@
+#include "exec/seeding.h"
 #include "experiment/experiment.h"
 #include "logic/space.h"
 #include "util/errors.h"
@@ -110,6 +111,33 @@ private slots:
         QCOMPARE(set.reward.endPenalty, 4.0);
         QCOMPARE(toJson(set).at("reward").at("end_penalty").get<double>(), 4.0);
         QCOMPARE(parseExperiment(toJson(set).dump(), "dir/exp.json").reward.endPenalty, 4.0);
+    }
+
+    // Per-formula seeds are the rule older runs were made with, so they stay the unwritten
+    // default; shared seeds give every candidate's replicate k the same seed, and replicates
+    // still differ from each other.
+    void candidateSeedsAreSharedOnlyWhenAsked()
+    {
+        const Experiment own = parseExperiment(kMinimal, "dir/exp.json", {R"(learner.type="ppo")"});
+        QCOMPARE(int(own.learner.candidateSeeds), int(LearnerConfig::CandidateSeeds::PerFormula));
+        QVERIFY(!toJson(own).at("learner").contains("candidate_seeds"));
+        QVERIFY(own.learner.candidateSeed("F(a) & G(b)", "0") !=
+                own.learner.candidateSeed("F(a) & G(!b)", "0"));
+        QCOMPARE(own.learner.candidateSeed("F(a) & G(b)", "1"),
+                 exec::deriveSeed(own.learner.seed, "F(a) & G(b)#1"));
+        const Experiment shared =
+            parseExperiment(kMinimal, "dir/exp.json",
+                            {R"(learner.type="ppo")", R"(learner.candidate_seeds="shared")"});
+        QCOMPARE(int(shared.learner.candidateSeeds), int(LearnerConfig::CandidateSeeds::Shared));
+        QCOMPARE(shared.learner.candidateSeed("F(a) & G(b)", "0"),
+                 shared.learner.candidateSeed("F(a) & G(!b)", "0"));
+        QVERIFY(shared.learner.candidateSeed("F(a) & G(b)", "0") !=
+                shared.learner.candidateSeed("F(a) & G(b)", "1"));
+        QVERIFY(shared.learner.candidateSeed("F(a) & G(b)", "0") !=
+                own.learner.candidateSeed("F(a) & G(b)", "0"));
+        QCOMPARE(toJson(shared).at("learner").at("candidate_seeds"), nlohmann::json("shared"));
+        QCOMPARE(int(parseExperiment(toJson(shared).dump(), "dir/exp.json").learner.candidateSeeds),
+                 int(LearnerConfig::CandidateSeeds::Shared));
     }
 
     // Older experiments and stored runs have no features field; it appears only when set.
@@ -301,6 +329,9 @@ private slots:
             << with(R"("learner": {"type": "ppo", "keep_replicate": "best"})")
             << "learner.keep_replicate: unknown choice 'best' (known: most-entropic, best-return, "
                "best-utility)";
+        QTest::newRow("candidate seeds")
+            << with(R"("learner": {"type": "ppo", "candidate_seeds": "same"})")
+            << "learner.candidate_seeds: unknown choice 'same' (known: per-formula, shared)";
         QTest::newRow("samples range")
             << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")

@@ -13,6 +13,7 @@
 #include "util/errors.h"
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include <QFile>
@@ -185,6 +186,36 @@ private slots:
         QCOMPARE(loadExperiment(kExperiment, {"learner.keep_replicate=best-utility"})
                      .learner.keepReplicate,
                  LearnerConfig::KeepReplicate::BestUtility);
+    }
+
+    // Common random numbers: with shared seeds, two formulas whose rewards and automata agree
+    // everywhere (psi_h is psi_g under another name) train the same network on the same
+    // episodes; with per-formula seeds their trainings differ.
+    void sharedSeedsTrainEqualRewardsAlike()
+    {
+        std::ifstream in(kExperiment);
+        auto doc = nlohmann::json::parse(in);
+        auto twin = doc.at("predicates").at(0);
+        twin["name"] = "psi_h";
+        doc["predicates"].push_back(twin);
+        auto settings = kSmall;
+        const Experiment own = parseExperiment(doc.dump(), kExperiment, settings);
+        settings.push_back("learner.candidate_seeds=shared");
+        const Experiment shared = parseExperiment(doc.dump(), kExperiment, settings);
+        const auto a = logic::parseExplanation("F(psi_g) & G(!psi_w)", own.predicates);
+        const auto b = logic::parseExplanation("F(psi_h) & G(!psi_w)", own.predicates);
+        const auto sharedRun = search::prepareRun(shared);
+        const auto sa = sharedRun.evaluator->evaluate(a);
+        const auto sb = sharedRun.evaluator->evaluate(b);
+        QVERIFY(sa.spec != sb.spec);
+        QCOMPARE(sa.wkl, sb.wkl);
+        QCOMPARE(sa.expectedReturn, sb.expectedReturn);
+        QCOMPARE(sa.curveReturns, sb.curveReturns);
+        const auto ownRun = search::prepareRun(own);
+        const auto oa = ownRun.evaluator->evaluate(a);
+        const auto ob = ownRun.evaluator->evaluate(b);
+        QVERIFY2(oa.wkl != ob.wkl, qPrintable(QString::number(oa.wkl)));
+        QVERIFY(oa.wkl != sa.wkl);
     }
 
     void badParkingSettingsAreNamed()
