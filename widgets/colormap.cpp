@@ -1,9 +1,12 @@
 #include "colormap.h"
 
+#include "search/evaluation.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 
+#include <QCoreApplication>
 #include <QPalette>
 
 namespace ltlens::widgets {
@@ -114,7 +117,9 @@ void WklColourScale::setAutomatic()
 
 bool WklColourScale::include(double wkl)
 {
-    if (!m_automatic || !std::isfinite(wkl))
+    // A candidate with no evaluation state has no wKL: its stand-in value would squeeze every
+    // real wKL into one end of the scale.
+    if (!m_automatic || !std::isfinite(wkl) || wkl == search::kNoStatesWkl)
         return false;
     const double value = std::max(std::log10(std::max(wkl, 1e-300)), kFloorLog);
     if (!m_seen) {
@@ -192,9 +197,11 @@ void WklColourScale::changed()
     m_ticksValid = false;
 }
 
-QString formatWkl(double wkl)
+QString formatWkl(double wkl, int decimals)
 {
-    return QString::number(wkl, 'e', 2);
+    if (wkl == search::kNoStatesWkl)
+        return QCoreApplication::translate("ltlens::widgets", "no states");
+    return QString::number(wkl, 'e', decimals);
 }
 
 } // namespace ltlens::widgets

@@ -41,7 +41,8 @@ public:
     void setRange(double minLogWkl, double maxLogWkl);
     void setAutomatic();
     bool isAutomatic() const { return m_automatic; }
-    // Automatic ranges only: widens the range to include wkl; returns whether it changed.
+    // Automatic ranges only: widens the range to include wkl (not search::kNoStatesWkl, which
+    // is no wKL); returns whether it changed.
     bool include(double wkl);
     // Automatic ranges only: forgets every value seen.
     void reset();
@@ -68,7 +69,8 @@ private:
     mutable std::vector<Tick> m_ticks;
 };
 
-// "3.21e-02", the form both views print wKL in.
-QString formatWkl(double wkl);
+// "3.21e-02", the form the views print wKL in (`decimals` after the point), or "no states" for
+// a candidate none of whose evaluation states holds its phi_G (search::kNoStatesWkl).
+QString formatWkl(double wkl, int decimals = 2);
 
 } // namespace ltlens::widgets

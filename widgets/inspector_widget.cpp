@@ -1,5 +1,6 @@
 #include "inspector_widget.h"
 
+#include "colormap.h"
 #include "fspa_view.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
@@ -253,7 +254,7 @@ void InspectorWidget::refresh(int rank)
                "<tr><td>learner</td><td>%9</td><td>&nbsp;&nbsp;time</td><td>%10 ms, %11 "
                "sweeps</td></tr>"
                "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13</table>")
-                .arg(QString::number(eval->wkl, 'e', 3), QString::number(eval->utility, 'e', 3),
+                .arg(formatWkl(eval->wkl, 3), QString::number(eval->utility, 'e', 3),
                      QString::number(eval->expectedReturn, 'f', 4),
                      eval->passedFilter ? tr("passed")
                                         : tr("<span style='color:#d93025'>filtered out</span>"),
@@ -275,9 +276,8 @@ void InspectorWidget::refresh(int rank)
     for (size_t k = 0; k < m_neighbourList.size(); ++k) {
         const auto& n = m_neighbourList[k];
         const auto ne = m_lookup ? m_lookup(logic::canonicalKey(n)) : std::nullopt;
-        const QString value =
-            ne ? QString::number(ne->wkl, 'e', 2) + (ne->passedFilter ? "" : tr(" (filtered)"))
-               : tr("not evaluated");
+        const QString value = ne ? formatWkl(ne->wkl) + (ne->passedFilter ? "" : tr(" (filtered)"))
+                                 : tr("not evaluated");
         auto* item = new QListWidgetItem(
             QString::fromStdString(logic::toUnicode(logic::canonicalize(n), names)) + "    " +
                 value,

@@ -1,5 +1,6 @@
 #include "results_table_model.h"
 
+#include "colormap.h"
 #include "logic/printers.h"
 
 #include <algorithm>
@@ -133,7 +134,7 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(m_names.empty() ? e.spec
                                                           : logic::toUnicode(e.canonical, m_names));
         case Wkl:
-            return QString::number(e.wkl, 'e', 3);
+            return formatWkl(e.wkl, 3);
         case Return:
             return QString::number(e.expectedReturn, 'f', 4);
         case Goal:

@@ -1,5 +1,6 @@
 #include "search_tree.h"
 
+#include "colormap.h"
 #include "logic/printers.h"
 
 #include <algorithm>
@@ -53,7 +54,7 @@ void SearchTree::setEvaluation(SearchTreeNode& node, const search::CandidateEval
     node.passedFilter = evaluation.passedFilter;
     node.wkl = evaluation.wkl;
     node.expectedReturn = evaluation.expectedReturn;
-    node.detail = QStringLiteral("wKL ") + QString::number(evaluation.wkl, 'e', 2);
+    node.detail = QStringLiteral("wKL ") + formatWkl(evaluation.wkl);
     if (!evaluation.passedFilter)
         node.detail += QObject::tr(" · filtered out");
 }

@@ -1,6 +1,6 @@
 // The inspector's numbers: an evaluated candidate shows its figures, an RL candidate trained
 // several times shows every replicate's wKL with the kept one in bold, and an unevaluated one
-// says so.
+// says so; one with no evaluation states says that instead of a wKL.
 #include "inspector_widget.h"
 #include "logic/parser.h"
 
@@ -58,6 +58,13 @@ private slots:
         w.refresh(1);
         text = numbersText(w);
         QVERIFY2(text.contains("1.000e-01") && !text.contains("replicates"), qPrintable(text));
+
+        // No evaluation state: no wKL to print, whatever its stand-in value.
+        known->wkl = search::kNoStatesWkl;
+        known->passedFilter = false;
+        w.refresh(0);
+        text = numbersText(w);
+        QVERIFY2(text.contains("no states") && !text.contains("9.990e+02"), qPrintable(text));
 
         known.reset();
         w.refresh(0);

@@ -1,5 +1,6 @@
 // The lattice: one node per class, grey until evaluated, colour by wKL, selection, find, click,
 // exports, and a layout without overlaps.
+#include "colormap.h"
 #include "lattice_view.h"
 #include "logic/space.h"
 
@@ -95,6 +96,30 @@ private slots:
         view.clearEvaluations();
         QCOMPARE(*view.nodeColour(a.key), grey);
         QVERIFY(!view.nodeColour(logic::CanonicalKey{123456, 654321}).has_value());
+    }
+
+    // A candidate with no evaluation states carries a stand-in wKL (999): it takes the darkest
+    // colour without widening the automatic range, so real wKLs keep the whole scale.
+    void aCandidateWithoutStatesDoesNotStretchTheScale()
+    {
+        widgets::LatticeView view;
+        const auto s = space(3);
+        view.setSpace(s);
+        const auto& a = s->classes()[0];
+        const auto& b = s->classes()[1];
+        const auto& c = s->classes()[2];
+        view.setEvaluation(evaluationOf(a, 0.5));
+        view.setEvaluation(evaluationOf(b, 5.0));
+        const QColor best = *view.nodeColour(a.key);
+        const QColor worst = *view.nodeColour(b.key);
+        auto none = evaluationOf(c, search::kNoStatesWkl);
+        none.passedFilter = false;
+        view.setEvaluation(none);
+        QCOMPARE(*view.nodeColour(a.key), best);
+        QCOMPARE(*view.nodeColour(b.key), worst);
+        QCOMPARE(*view.nodeColour(c.key), worst);
+        QCOMPARE(widgets::formatWkl(search::kNoStatesWkl), QString("no states"));
+        QCOMPARE(widgets::formatWkl(0.5), QString("5.00e-01"));
     }
 
     void selectionFindAndClick()
