@@ -83,6 +83,7 @@ void DistributionView::showBars()
     m_candidate->setVisible(true);
     m_target->addToLegend();
     m_candidate->addToLegend();
+    m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignLeft);
     m_plot->yAxis->setRange(0, 1.05);
     m_plot->yAxis->setLabel(tr("probability"));
     setActionNames(m_actions);
@@ -138,6 +139,10 @@ void DistributionView::setGaussians(const std::vector<double>& target,
             hi = std::max(hi, (*g)[k] + 3 * sd);
         }
     const int n = 200;
+    // The legend goes into the top corner over the lower density: the outer 35% of the range on
+    // each side, whichever the curves leave emptier.
+    double leftTop = 0.0, rightTop = 0.0;
+    const double edge = 0.35 * (hi - lo);
     const QColor colours[2] = {QColor(40, 80, 190), QColor(225, 120, 20)};
     for (size_t k = 0; k < d; ++k) {
         for (int who = 0; who < 2; ++who) {
@@ -150,6 +155,10 @@ void DistributionView::setGaussians(const std::vector<double>& target,
                 xs << x;
                 ys << std::exp(-0.5 * z * z) / (sd * std::sqrt(2 * M_PI));
                 top = std::max(top, ys.back());
+                if (x <= lo + edge)
+                    leftTop = std::max(leftTop, ys.back());
+                if (x >= hi - edge)
+                    rightTop = std::max(rightTop, ys.back());
             }
             QCPGraph* graph = m_plot->addGraph();
             graph->setData(xs, ys, true);
@@ -162,9 +171,21 @@ void DistributionView::setGaussians(const std::vector<double>& target,
             m_curves.push_back(graph);
         }
     }
+    m_plot->axisRect()->insetLayout()->setInsetAlignment(
+        0, Qt::AlignTop | (leftTop <= rightTop ? Qt::AlignLeft : Qt::AlignRight));
+    // When curves reach into that corner too, the y range grows until they pass below the legend
+    // (its share of the plot's height from the last layout; before the first one, a guess).
+    const double plotHeight = m_plot->axisRect()->height();
+    const double legendBottom =
+        m_plot->legend->outerRect().height() > 0
+            ? m_plot->legend->outerRect().bottom() - m_plot->axisRect()->top()
+            : m_plot->legend->minimumOuterSizeHint().height() + 10.0;
+    const double legendShare =
+        plotHeight > 0 ? std::clamp(legendBottom / plotHeight, 0.0, 0.7) : 0.4;
+    const double yTop = std::max(top * 1.08, std::min(leftTop, rightTop) / (0.95 - legendShare));
     m_plot->xAxis->setTicker(QSharedPointer<QCPAxisTicker>(new QCPAxisTicker));
     m_plot->xAxis->setRange(lo, hi);
-    m_plot->yAxis->setRange(0, top * 1.08);
+    m_plot->yAxis->setRange(0, yTop);
     m_plot->yAxis->setLabel(tr("density (before clipping to [-1, 1])"));
     m_plot->xAxis->setLabel(title);
     m_plot->replot();

@@ -80,6 +80,43 @@ private slots:
         }
     }
 
+    // Gaussians: the legend takes the top corner the curves leave emptier, and the action bars
+    // put it back over "stay" and "left".
+    void theLegendAvoidsTheGaussians()
+    {
+        DistributionView view;
+        const auto corner = [&] {
+            return view.plot()->axisRect()->insetLayout()->insetAlignment(0) &
+                   (Qt::AlignLeft | Qt::AlignRight);
+        };
+        // Both dimensions on the right (mean 2, sigma 0.3): the left corner is free.
+        view.setGaussians({2.0, 2.5, std::log(0.3), std::log(0.3)},
+                          {2.2, 2.4, std::log(0.3), std::log(0.3)}, {"a", "b"}, "right");
+        QCOMPARE(int(corner()), int(Qt::AlignLeft));
+        view.setGaussians({-2.0, -2.5, std::log(0.3), std::log(0.3)},
+                          {-2.2, -2.4, std::log(0.3), std::log(0.3)}, {"a", "b"}, "left");
+        QCOMPARE(int(corner()), int(Qt::AlignRight));
+        view.setDistributions({0.0, 0.0, 1.0, 0.0, 0.0}, {0.0, 0.0, 1.0, 0.0, 0.0}, "bars");
+        QCOMPARE(int(corner()), int(Qt::AlignLeft));
+
+        // Curves in both corners: they pass below the legend.
+        view.resize(500, 260);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        for (int pass = 0; pass < 2; ++pass) { // the second pass knows the layout of the first
+            view.setGaussians({-2.0, 2.0, std::log(0.5), std::log(0.5)},
+                              {-2.1, 2.1, std::log(0.5), std::log(0.5)}, {"a", "b"}, "both");
+            view.plot()->replot();
+        }
+        const double peak = 1.0 / (0.5 * std::sqrt(2.0 * M_PI));
+        const QRect legend = view.plot()->legend->outerRect();
+        QVERIFY(legend.height() > 0);
+        QVERIFY2(view.plot()->yAxis->coordToPixel(peak) > legend.bottom(),
+                 qPrintable(QString("peak at %1 px, legend bottom %2 px")
+                                .arg(view.plot()->yAxis->coordToPixel(peak))
+                                .arg(legend.bottom())));
+    }
+
     void theHistogramKeepsEightDecades()
     {
         // Contributions of states where both policies saturate an action can be 1e-250; they go
