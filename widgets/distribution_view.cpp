@@ -176,10 +176,13 @@ void DistributionView::setGaussians(const std::vector<double>& target,
     // When curves reach into that corner too, the y range grows until they pass below the legend
     // (its share of the plot's height from the last layout; before the first one, a guess).
     const double plotHeight = m_plot->axisRect()->height();
+    // The last layout may have had fewer entries (the action bars'): never less than the size
+    // the current entries ask for, plus the inset margin.
     const double legendBottom =
-        m_plot->legend->outerRect().height() > 0
-            ? m_plot->legend->outerRect().bottom() - m_plot->axisRect()->top()
-            : m_plot->legend->minimumOuterSizeHint().height() + 10.0;
+        std::max(m_plot->legend->outerRect().height() > 0
+                     ? m_plot->legend->outerRect().bottom() - m_plot->axisRect()->top()
+                     : 0.0,
+                 m_plot->legend->minimumOuterSizeHint().height() + 10.0);
     const double legendShare =
         plotHeight > 0 ? std::clamp(legendBottom / plotHeight, 0.0, 0.7) : 0.4;
     const double yTop = std::max(top * 1.08, std::min(leftTop, rightTop) / (0.95 - legendShare));
