@@ -9,12 +9,10 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/logic/predicate.cpp ${core}/logic/explanation.cpp ${core}/logic/formula.cpp
     ${core}/logic/printers.cpp ${core}/logic/parser.cpp ${core}/logic/space.cpp
     ${core}/automaton/fspa.cpp ${core}/automaton/reward.cpp
-    ${core}/experiment/experiment.cpp
+    ${core}/experiment/experiment.cpp ${core}/exec/seeding.cpp
     ${core}/env/ctf/map.cpp ${core}/env/ctf/ctf_model.cpp ${core}/env/ctf/ctf_simulator.cpp
     ${core}/env/ctf/observation.cpp ${core}/env/ctf/ctf_scene.cpp
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp)
-# clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (an incomplete type
-# inside constexpr std::vector); the policy loader builds as C++17 here, as torch itself is.
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates
 # std::vector<IValue>'s constexpr members before IValue is complete); the policy loader is kept
 # free of C++20 and builds as C++17 here.
