@@ -128,6 +128,7 @@ MainWindow::MainWindow(QWidget* parent)
     m_progress = new QProgressBar(this);
     m_progress->setMaximumWidth(240);
     m_progress->setTextVisible(true);
+    m_progress->setVisible(false);
     m_statusLabel = new QLabel(this);
     m_storeLabel = new QLabel(this);
     statusBar()->addPermanentWidget(m_storeLabel);
@@ -1030,9 +1031,9 @@ void MainWindow::showStateRow(int row)
 
 void MainWindow::updateStatus()
 {
+    // Idle, a bar would read as a run at 0% (nothing open) or 100%; it shows only while work runs.
+    m_progress->setVisible(m_controller->isBusy());
     if (!m_controller->isBusy()) {
-        m_progress->setRange(0, 1);
-        m_progress->setValue(m_controller->isReady() ? 1 : 0);
         m_statusLabel->clear();
         return;
     }

@@ -30,6 +30,7 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QProcess>
+#include <QProgressBar>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
@@ -122,8 +123,16 @@ private slots:
         QSignalSpy evaluations(controller, &gui::SearchController::evaluationFinished);
         QSignalSpy steps(controller, &gui::SearchController::stepFinished);
         QSignalSpy finished(controller, &gui::SearchController::runFinished);
+        // The status bar's progress bar shows only while a run goes.
+        auto* progress = w.findChild<QProgressBar*>();
+        QVERIFY(progress);
+        QVERIFY(!progress->isVisible());
         controller->startSearch(2, 3);
+        controller->setPaused(true); // so the run cannot end before the bar's next update
+        QVERIFY(waitFor([&] { return progress->isVisible(); }, 5000));
+        controller->setPaused(false);
         QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        QVERIFY(waitFor([&] { return !progress->isVisible(); }, 5000));
         QVERIFY(evaluations.count() > 10);
         QVERIFY(steps.count() >= 2);
         QVERIFY(tree->nodeCount() > 10);
