@@ -69,7 +69,7 @@ ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)
 ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp
     LIBS ltlens_widgets LABEL widgets)
-foreach(unit lattice_view search_tree distribution_view inspector_widget)
+foreach(unit lattice_view search_tree distribution_view inspector_widget scene_view)
     ltlens_add_qtest(tst_${unit} SOURCES widgets/tst_${unit}.cpp LIBS ltlens_widgets LABEL widgets)
 endforeach()
 ltlens_add_qtest(tst_jobs_model SOURCES widgets/tst_jobs_model.cpp LIBS ltlens_widgets LABEL widgets)

@@ -1,10 +1,14 @@
 #include "scene_view.h"
 
+#include <algorithm>
+
 #include <QPainter>
 
 namespace ltlens::widgets {
 
 namespace {
+
+constexpr int kCaptionFlags = Qt::AlignCenter | Qt::TextWordWrap;
 
 QColor fillFor(const std::string& role, bool dark)
 {
@@ -52,12 +56,27 @@ SceneView::SceneView(QWidget* parent)
 void SceneView::setScene(env::Scene scene)
 {
     m_scene = std::move(scene);
+    // The whole caption, also when the widget is too small to show it.
+    setToolTip(QString::fromStdString(m_scene.caption));
     update();
+}
+
+QRect SceneView::captionRect() const
+{
+    constexpr int kMargin = 4;
+    const QRect line(kMargin, 0, std::max(1, width() - 2 * kMargin), 0);
+    const int textHeight = fontMetrics()
+                               .boundingRect(line.adjusted(0, 0, 0, 100000), kCaptionFlags,
+                                             QString::fromStdString(m_scene.caption))
+                               .height();
+    const int h = std::min(std::max(textHeight, fontMetrics().height()) + 6, height() / 2);
+    return {kMargin, height() - h, line.width(), h};
 }
 
 void SceneView::clear()
 {
     m_scene = {};
+    setToolTip({});
     update();
 }
 
@@ -72,8 +91,8 @@ void SceneView::paintEvent(QPaintEvent*)
         return;
     }
     const bool dark = palette().color(QPalette::Base).lightness() < 128;
-    const int captionHeight = fontMetrics().height() + 6;
-    const QRectF area = QRectF(rect()).adjusted(6, 6, -6, -6 - captionHeight);
+    const QRect caption = captionRect();
+    const QRectF area = QRectF(rect()).adjusted(6, 6, -6, -6 - caption.height());
     const double scale = std::min(area.width() / m_scene.width, area.height() / m_scene.height);
     const QPointF origin(area.left() + (area.width() - scale * m_scene.width) / 2,
                          area.top() + (area.height() - scale * m_scene.height) / 2);
@@ -125,9 +144,7 @@ void SceneView::paintEvent(QPaintEvent*)
         }
     }
     p.setPen(palette().color(QPalette::Text));
-    p.drawText(
-        QRectF(rect().left(), rect().bottom() - captionHeight, rect().width(), captionHeight),
-        Qt::AlignCenter, QString::fromStdString(m_scene.caption));
+    p.drawText(caption, kCaptionFlags, QString::fromStdString(m_scene.caption));
 }
 
 } // namespace ltlens::widgets

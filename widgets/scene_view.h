@@ -16,6 +16,9 @@ public:
     void clear();
     const env::Scene& scene() const { return m_scene; }
     QSize sizeHint() const override { return {320, 320}; }
+    // Where the caption is drawn: the widget's bottom, as many lines as the wrapped caption needs
+    // (parking's runs to three at the default width), but never more than half the widget.
+    QRect captionRect() const;
 
 protected:
     void paintEvent(QPaintEvent* event) override;
