@@ -18,7 +18,7 @@ Scene sceneWithCaption(std::string caption)
     return s;
 }
 
-// What the parking environment writes for one sampled state.
+// As long as the caption the parking environment writes for one sampled state.
 const std::string kLong = "ego (-1.2, -16.9) -14.0 m/s; d_ego_goal 34.49, d_ego_other 18.72, "
                           "d_ego_wall 3.61; other (12.0, 0.4) 2.1 m/s";
 
