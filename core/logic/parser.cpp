@@ -15,6 +15,11 @@ ParseError::ParseError(const std::string& message, int column)
 
 namespace {
 
+// Every recursive step of the parser (a parenthesis, a temporal part) goes one level deeper; the
+// limit keeps the call stack and the syntax tree's destructor far from the thread's stack size
+// (a formula nested 15,000 deep crashed the process). Real explanations nest a few levels.
+constexpr int kMaxNesting = 256;
+
 enum class Tok { Ident, LParen, RParen, Not, And, Or, Eventually, Globally, End };
 
 struct Token {
@@ -223,8 +228,28 @@ private:
         take();
     }
 
+    // Counts one level of nesting for as long as it lives.
+    class Nesting {
+    public:
+        explicit Nesting(Parser& p)
+            : m_parser(p)
+        {
+            if (++m_parser.m_depth > kMaxNesting)
+                throw ParseError("the formula nests deeper than " + std::to_string(kMaxNesting) +
+                                     " levels",
+                                 m_parser.peek().column);
+        }
+        ~Nesting() { --m_parser.m_depth; }
+        Nesting(const Nesting&) = delete;
+        Nesting& operator=(const Nesting&) = delete;
+
+    private:
+        Parser& m_parser;
+    };
+
     Temporal temporalTerm()
     {
+        const Nesting level(*this);
         if (peek().kind == Tok::LParen &&
             (peek(1).kind == Tok::Eventually || peek(1).kind == Tok::Globally)) {
             take();
@@ -266,11 +291,23 @@ private:
 
     Formula unary()
     {
+        // A run of negations is read in one loop, not one call each (100,000 '!' overflowed
+        // the stack), and kept as one or two: '!!a' stays a double negation, so that the
+        // clause shape of what it negates is read exactly as before.
+        int negations = 0;
+        while (peek().kind == Tok::Not) {
+            take();
+            ++negations;
+        }
+        if (negations > 0) {
+            Formula operand = unary();
+            return negations % 2 == 1 ? Formula::negation(std::move(operand))
+                                      : Formula::negation(Formula::negation(std::move(operand)));
+        }
         const Token t = take();
         switch (t.kind) {
-        case Tok::Not:
-            return Formula::negation(unary());
         case Tok::LParen: {
+            const Nesting level(*this);
             Formula inner = orExpr();
             expect(Tok::RParen, "')'");
             // A parenthesised literal is kept as a one-child conjunction: "(a)&(b)" in the
@@ -301,6 +338,7 @@ private:
 
     std::vector<Token> m_tokens;
     size_t m_pos = 0;
+    int m_depth = 0;
     ParsedSpec m_spec;
 };
 
@@ -413,6 +451,12 @@ PartShape shapeOf(const Formula& raw, const char* partName, int column)
 
 ParsedSpec parseSpec(std::string_view text)
 {
+    // Checked before tokenising, so a huge input costs nothing; an explanation over 31
+    // predicates is a few hundred bytes.
+    if (text.size() > kMaxFormulaBytes)
+        throw ParseError("the formula is " + std::to_string(text.size()) +
+                             " bytes long; the limit is " + std::to_string(kMaxFormulaBytes),
+                         0);
     return Parser(tokenize(text)).parse();
 }
 

@@ -38,6 +38,9 @@ struct ParsedSpec {
     int gColumn = 0;
 };
 
+// Longer formulas are refused before they are read.
+inline constexpr size_t kMaxFormulaBytes = 16384;
+
 // Accepts the reference format and these spellings, with any spacing:
 //   not: ! not ¬ ~    and: & && and ∧    or: | || or ∨    F: F ◇    G: G □
 // The two temporal parts may come in either order. A leading ψ in a name reads as "psi".

@@ -140,6 +140,68 @@ private slots:
         QCOMPARE(checked, 14336);
     }
 
+    // Nesting is bounded: deep input is a ParseError with its column, never a stack overflow.
+    void deepNestingIsRefused_data()
+    {
+        QTest::addColumn<QString>("text");
+        QTest::addColumn<QString>("fragment");
+        const auto nested = [](int depth) {
+            return "F(" + QString(depth, '(') + "psi_ba_rf" + QString(depth, ')') +
+                   ") & G(psi_ba_ra)";
+        };
+        QTest::newRow("257 parentheses") << nested(257) << "nests deeper than 256 levels";
+        QTest::newRow("8,000 parentheses") << nested(8000) << "nests deeper than 256 levels";
+        QString negated;
+        for (int k = 0; k < 300; ++k)
+            negated += "!(";
+        QTest::newRow("negated parentheses")
+            << "F(psi_ba_rf) & G(" + negated + "psi_ba_ra" + QString(300, ')') + ")"
+            << "nests deeper than 256 levels";
+        QTest::newRow("10^6 parentheses")
+            << nested(1000000) << "bytes long; the limit is 16384";
+        QTest::newRow("100,000 negations")
+            << "F(" + QString(100000, '!') + "psi_ba_rf) & G(psi_ba_ra)"
+            << "bytes long; the limit is 16384";
+    }
+
+    void deepNestingIsRefused()
+    {
+        QFETCH(QString, text);
+        QFETCH(QString, fragment);
+        try {
+            parseExplanation(text.toStdString(), kCtf);
+            QFAIL("no error");
+        } catch (const ParseError& e) {
+            QVERIFY2(QString::fromStdString(e.what()).contains(fragment), e.what());
+        }
+    }
+
+    void nestingUpToTheLimitParses()
+    {
+        const QString text =
+            "F(" + QString(255, '(') + "psi_ba_rf" + QString(255, ')') + ") & G(psi_ba_ra)";
+        QCOMPARE(canonicalKey(parseExplanation(text.toStdString(), kCtf)),
+                 canonicalKey(parseExplanation("F(psi_ba_rf) & G(psi_ba_ra)", kCtf)));
+    }
+
+    // A run of negations is read in one pass and means what its parity says; the clause shape of
+    // what it negates is kept ('!!(a)' is not the unit clause '(a)').
+    void negationRunsKeepTheirMeaning()
+    {
+        const auto key = [](const std::string& text) {
+            return canonicalKey(parseExplanation(text, kCtf));
+        };
+        const std::string many(16001, '!'); // odd
+        QCOMPARE(key("F(" + many + "psi_ba_rf) & G(psi_ba_ra)"),
+                 key("F(!psi_ba_rf) & G(psi_ba_ra)"));
+        QCOMPARE(key("F(" + many + "!psi_ba_rf) & G(psi_ba_ra)"),
+                 key("F(psi_ba_rf) & G(psi_ba_ra)"));
+        QCOMPARE(key("F(!!(psi_ba_rf) & (psi_ra_bf)) & G(psi_ba_ra)"),
+                 key("F(!(!(psi_ba_rf)) & (psi_ra_bf)) & G(psi_ba_ra)"));
+        QCOMPARE(key("F(!!!(psi_ba_rf | psi_ra_bf)) & G(psi_ba_ra)"),
+                 key("F(!(psi_ba_rf | psi_ra_bf)) & G(psi_ba_ra)"));
+    }
+
     void namesInSpecAreSorted()
     {
         const auto names = predicateNamesIn("F(b & !a) & G(c)");
