@@ -48,6 +48,11 @@ add_library(ltlens_core STATIC
     policy/torchscript_policy.cpp
     policy/ctf_table_policy.cpp
     policy/pickle_guard.cpp
+    policy/script_guard.cpp
+    policy/script_check.cpp
+    policy/forward_budget.cpp
+    policy/weights_policy.cpp
+    policy/policy_save.cpp
     store/csv.cpp
     store/exporters.cpp
     store/states_csv.cpp

@@ -53,6 +53,11 @@ ltlens_add_qtest(tst_navigation_search SOURCES integration/tst_navigation_search
     LIBS ltlens_core torch LABEL integration)
 add_dependencies(tst_navigation_search ltlens-cli)
 
+# Hostile policies scripted with Debian's python3-torch: refused, and no file changes.
+ltlens_add_qtest(tst_hostile_policy SOURCES integration/tst_hostile_policy.cpp LIBS ltlens_core
+    LABEL integration)
+add_dependencies(tst_hostile_policy ltlens-cli)
+
 # Scripts policies with Debian's python3-torch and loads them in ltlens.
 ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIBS ltlens_core
     LABEL integration)

@@ -1,5 +1,10 @@
 #!/usr/bin/env python3
-"""Wrap a PyTorch actor into an ltlens policy file (TorchScript, docs/policy-files.md).
+"""Wrap a PyTorch actor into an ltlens policy file (docs/policy-files.md).
+
+By default the file is in ltlens's weights-only format: the actor's weights and a description
+of the MLP, no code, so that whoever loads it runs nothing of yours. Actors that are not an
+MLP of Linear layers with Tanh or ReLU between them need `format="torchscript"`
+(`--format torchscript`), a TorchScript file that ltlens checks before it runs.
 
 Plain PyTorch (tested by ltlens' test suite with Debian's python3-torch):
 
@@ -21,8 +26,10 @@ first. The command line also wraps a whole module saved with torch.save:
 """
 
 import argparse
+import json
+import struct
 import sys
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import torch
 
@@ -109,8 +116,98 @@ def gaussian(mean_net: torch.nn.Module, log_std, env: str, obs_dim: int, action_
     return torch.jit.script(GaussianPolicy(mean_net.eval(), head, env, obs_dim, action_dim, squash, spec))
 
 
-def save(policy, path: str):
-    torch.jit.save(policy, path)
+class NotAnMlp(ValueError):
+    pass
+
+
+def _kind(m) -> str:
+    return getattr(m, "original_name", type(m).__name__)
+
+
+def _flat_layers(m) -> List:
+    """The layers of nested Sequentials, in order (scripted or not)."""
+    if _kind(m) == "Sequential":
+        out = []
+        for child in m.children():
+            out += _flat_layers(child)
+        return out
+    return [m]
+
+
+def _mlp(net) -> Tuple[str, List[Tuple[torch.Tensor, torch.Tensor]]]:
+    """(activation, [(weight [in, out], bias [out])]) of Linear layers with one activation kind
+    between them; NotAnMlp for anything else."""
+    layers = [l for l in _flat_layers(net) if _kind(l) not in ("Flatten", "Identity", "Dropout")]
+    linears, activation = [], None
+    for k, layer in enumerate(layers):
+        kind = _kind(layer)
+        expect_linear = k % 2 == 0
+        if expect_linear != (kind == "Linear"):
+            raise NotAnMlp(f"layer {k} is {kind}; expected {'Linear' if expect_linear else 'Tanh or ReLU'}")
+        if kind == "Linear":
+            w = layer.weight.detach().float().t().contiguous()
+            b = layer.bias.detach().float() if layer.bias is not None else torch.zeros(w.shape[1])
+            linears.append((w, b))
+        elif kind in ("Tanh", "ReLU") and activation in (None, kind):
+            activation = kind
+        else:
+            raise NotAnMlp(f"layer {k} is {kind}; the weights-only format has Tanh or ReLU, one kind per network")
+    if not linears or _kind(layers[-1]) != "Linear":
+        raise NotAnMlp("the network must end with a Linear layer")
+    return (activation or "Tanh").lower(), linears
+
+
+def weights_only(policy) -> bytes:
+    """The policy in ltlens's weights-only format (NotAnMlp when it cannot be written so)."""
+    env, obs_dim, kind, action_dim = policy.ltlens_env, policy.obs_dim, policy.action_kind, policy.action_dim
+    log_std = None
+    if kind == "discrete":
+        activation, linears = _mlp(policy.net)
+    else:
+        activation, linears = _mlp(policy.mean_net)
+        head = policy.log_std
+        if hasattr(head, "log_std"):
+            log_std = head.log_std.detach().float().reshape(-1)
+        else:
+            act2, std_linears = _mlp(head.net)
+            shared = len(linears) == len(std_linears) and act2 == activation and all(
+                torch.equal(a[0], b[0]) and torch.equal(a[1], b[1]) for a, b in zip(linears[:-1], std_linears[:-1]))
+            if not shared:
+                raise NotAnMlp("the log-std network must share every layer but the last with the mean network")
+            (wm, bm), (ws, bs) = linears[-1], std_linears[-1]
+            linears = linears[:-1] + [(torch.cat([wm, ws], 1), torch.cat([bm, bs]))]
+            log_std = (float(head.lo), float(head.hi))
+    inputs = linears[0][0].shape[0]
+    tensors, data = {}, bytearray()
+
+    def add(name, t):
+        t = t.detach().float().contiguous()
+        tensors[name] = {"dtype": "float32", "shape": list(t.shape), "offset": len(data)}
+        data.extend(struct.pack("<%df" % t.numel(), *t.reshape(-1).tolist()))
+        return name
+
+    layers = [[add(f"w{k}", w), add(f"b{k}", b)] for k, (w, b) in enumerate(linears)]
+    model = {"type": "mlp", "activation": activation, "layers": layers,
+             "obs_mean": add("obs_mean", torch.zeros(inputs)), "obs_std": add("obs_std", torch.ones(inputs)),
+             "obs_clip": 0.0}
+    if kind == "gaussian":
+        model["log_std"] = {"min": log_std[0], "max": log_std[1]} if isinstance(log_std, tuple) else add("log_std", log_std)
+    header = json.dumps({"ltlens_env": env, "obs_dim": obs_dim, "action_kind": kind, "action_dim": action_dim,
+                         "squash": bool(policy.squash), "spec": policy.spec, "model": model,
+                         "tensors": tensors}).encode()
+    return b"ltlens-policy 1\n" + str(len(header)).encode() + b"\n" + header + bytes(data)
+
+
+def save(policy, path: str, format: str = "weights"):
+    """Writes `policy` as `format`: "weights" (no code; the default) or "torchscript"."""
+    if format == "torchscript":
+        torch.jit.save(policy, path)
+    elif format == "weights":
+        blob = weights_only(policy)
+        with open(path, "wb") as f:
+            f.write(blob)
+    else:
+        raise ValueError(f"unknown format {format!r} (known: weights, torchscript)")
 
 
 def from_sb3(path: str, algo: str, env: str, spec: str = ""):
@@ -138,7 +235,9 @@ def from_sb3(path: str, algo: str, env: str, spec: str = ""):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", required=True, help="policy file to write (.pt)")
+    ap.add_argument("--out", required=True, help="policy file to write (.ltp for weights-only, .pt for TorchScript)")
+    ap.add_argument("--format", choices=["weights", "torchscript"], default="weights",
+                    help="weights (default: no code, safe to share) or torchscript (any actor; code that ltlens checks)")
     ap.add_argument("--env", required=True, help="ltlens environment name, e.g. ctf")
     ap.add_argument("--spec", default="", help="the formula the policy was trained for (optional)")
     src = ap.add_mutually_exclusive_group(required=True)
@@ -169,8 +268,11 @@ def main(argv=None):
     shape = tuple(out.shape) if isinstance(out, torch.Tensor) else tuple(out[0].shape)
     if shape != (2, policy.action_dim):
         raise SystemExit(f"{a.out}: the actor returns shape {shape} for 2 observations, expected (2, {policy.action_dim})")
-    save(policy, a.out)
-    print(f"wrote {a.out}: {policy.action_kind} policy for '{policy.ltlens_env}', obs_dim {policy.obs_dim}, "
+    try:
+        save(policy, a.out, a.format)
+    except NotAnMlp as e:
+        raise SystemExit(f"{a.out}: cannot write the weights-only format ({e}); give --format torchscript")
+    print(f"wrote {a.out} ({a.format}): {policy.action_kind} policy for '{policy.ltlens_env}', obs_dim {policy.obs_dim}, "
           f"action_dim {policy.action_dim}")
     return 0
 

@@ -47,19 +47,19 @@ learn::ProgressCallback printProgress(bool quiet)
 // A continuous environment's target: trained on `task` (a spec's product, or navigation's
 // non-LTL reward), saved with `spec` as its attribute when it has one, and reported with
 // Monte-Carlo episodes of its mean action.
-int trainSampledTarget(const Experiment& ex, const learn::RlTask& task,
-                       const std::optional<std::string>& spec,
-                       const std::function<search::RolloutEpisodes(const policy::TorchScriptPolicy&,
-                                                                   std::uint64_t)>& roll,
-                       const std::string& out, const std::string& curve, bool quiet,
-                       std::chrono::steady_clock::time_point start)
+int trainSampledTarget(
+    const Experiment& ex, const learn::RlTask& task, const std::optional<std::string>& spec,
+    const std::function<search::RolloutEpisodes(const policy::TorchScriptPolicy&, std::uint64_t)>&
+        roll,
+    const std::string& out, policy::TorchScriptPolicy::Format format, const std::string& curve,
+    bool quiet, std::chrono::steady_clock::time_point start)
 {
     const auto trained =
         search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
     if (spec)
-        trained.network->save(out, *spec);
+        trained.network->save(out, *spec, format);
     else
-        trained.network->save(out);
+        trained.network->save(out, format);
     if (!curve.empty())
         writeCurve(curve, trained.stats);
     const auto episodes = roll(*trained.network, exec::deriveSeed(ex.learner.seed, "report"));
@@ -96,6 +96,7 @@ Command addTrainTargetCommand(CLI::App& app)
         std::string out;
         std::string learner;
         std::string curve;
+        std::string format = "weights";
         long long seed = -1;
     };
     auto o = std::make_shared<Options>();
@@ -107,7 +108,11 @@ Command addTrainTargetCommand(CLI::App& app)
                     "train for a non-LTL reward instead of a spec (navigation: goal-progress)")
         ->check(CLI::IsMember({"goal-progress"}))
         ->excludes(specOption);
-    cmd->add_option("--out", o->out, "policy file to write (.pt)")->required();
+    cmd->add_option("--out", o->out, "policy file to write (.ltp: weights-only)")->required();
+    cmd->add_option("--format", o->format,
+                    "weights (the default: no code, safe to share) or torchscript (a file "
+                    "Python's torch.jit.load reads)")
+        ->check(CLI::IsMember({"weights", "torchscript"}));
     cmd->add_option("--learner", o->learner,
                     "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
     cmd->add_option("--seed", o->seed,
@@ -122,6 +127,9 @@ Command addTrainTargetCommand(CLI::App& app)
                 o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
             const Experiment ex = loadWithSettings(o->run);
             const auto start = std::chrono::steady_clock::now();
+            const auto format = o->format == "torchscript"
+                                    ? policy::TorchScriptPolicy::Format::TorchScript
+                                    : policy::TorchScriptPolicy::Format::WeightsOnly;
             if (!o->reward.empty()) {
                 if (ex.environment.type != "navigation")
                     throw InputError("--reward goal-progress: navigation only (the "
@@ -135,7 +143,7 @@ Command addTrainTargetCommand(CLI::App& app)
                         return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
                                                               seed);
                     },
-                    o->out, o->curve, o->run.quiet, start);
+                    o->out, format, o->curve, o->run.quiet, start);
             }
             if (o->spec.empty())
                 throw InputError("give --spec (or, for navigation, --reward goal-progress)");
@@ -155,7 +163,7 @@ Command addTrainTargetCommand(CLI::App& app)
                     [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
                         return search::rollParkingEpisodes(p, task, ex.evaluation.episodes, seed);
                     },
-                    o->out, o->curve, o->run.quiet, start);
+                    o->out, format, o->curve, o->run.quiet, start);
             }
             if (ex.environment.type == "navigation") {
                 const learn::NavigationTask task(spec, ex.predicates, ex.reward);
@@ -165,7 +173,7 @@ Command addTrainTargetCommand(CLI::App& app)
                         return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
                                                               seed);
                     },
-                    o->out, o->curve, o->run.quiet, start);
+                    o->out, format, o->curve, o->run.quiet, start);
             }
             auto model = std::make_shared<env::ctf::CtfModel>(
                 env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
@@ -183,9 +191,9 @@ Command addTrainTargetCommand(CLI::App& app)
                                                         ex.learner.seed, stopToken(), progress);
             const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
             if (trained.trained.network)
-                trained.trained.network->save(o->out, canonical);
+                trained.trained.network->save(o->out, canonical, format);
             else
-                policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
+                policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical, format);
             if (!o->curve.empty())
                 writeCurve(o->curve, trained.trained.stats);
             const double seconds =

@@ -1,5 +1,6 @@
 #include "run_common.h"
 
+#include "policy/policy_file.h"
 #include "util/errors.h"
 
 #include <cerrno>
@@ -19,7 +20,11 @@ void addRunOptions(CLI::App* cmd, RunOptions& o)
 {
     cmd->add_option("experiment", o.experiment, "experiment file (.json)")->required();
     cmd->add_option("--policy", o.policy,
-                    "target policy file (.pt), instead of the experiment's target");
+                    "target policy file (weights-only or TorchScript), instead of the "
+                    "experiment's target");
+    cmd->add_flag("--trust-policy-code", o.trustPolicyCode,
+                  "run a TorchScript policy's code even where it uses operations outside the "
+                  "allow-list (files, printing, loops; docs/policy-files.md)");
     cmd->add_option("--set", o.settings,
                     "override an experiment field, e.g. --set learner.temperature=0.01")
         ->take_all();
@@ -55,6 +60,7 @@ std::optional<std::filesystem::path> storeFile(const StoreChoice& o, const std::
 
 Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra)
 {
+    policy::trustAllPolicyCode(o.trustPolicyCode);
     std::vector<std::string> all = o.settings;
     all.insert(all.end(), extra.begin(), extra.end());
     return loadExperiment(o.experiment, all);

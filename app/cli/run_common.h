@@ -20,6 +20,7 @@ struct RunOptions {
     std::vector<std::string> settings;
     int threads = 0; // 0: all cores
     bool quiet = false;
+    bool trustPolicyCode = false; // run a TorchScript policy's code outside the allow-list
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o);

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "util/errors.h"
+
 #include <Eigen/Core>
 #include <filesystem>
 #include <memory>
@@ -31,6 +33,28 @@ struct PolicyInfo {
     std::string features; // ltlens_features: the input features it computes ("cells"), or empty
 };
 
+// A TorchScript file whose code uses an operation outside the allow-list, or defines code that
+// runs while it loads (docs/policy-files.md). Loading it needs trust: --trust-policy-code, or the
+// explorer's confirmation.
+class UntrustedCodeError : public InputError {
+public:
+    UntrustedCodeError(const std::string& file, const std::string& problem);
+    const std::string& file() const { return m_file; }
+
+private:
+    std::string m_file;
+};
+
+// Trust in policy code: for every file (the command line's --trust-policy-code), or for files
+// with these exact contents (what the explorer's user confirmed). Process-wide.
+void trustAllPolicyCode(bool trust);
+void trustPolicyCodeOf(const std::filesystem::path& file);
+
+// The board a capture-the-flag table policy was made for.
+struct TableBoard {
+    int rows = 0, cols = 0, cells = 0;
+};
+
 using ObservationBatch = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // Gaussian policies: per observation and action dimension, before any tanh squashing.
@@ -39,9 +63,11 @@ struct GaussianBatch {
     Eigen::MatrixXd logStd;
 };
 
-// A TorchScript policy (`torch.jit.save` format): forward(obs [B, obs_dim]) returns logits
-// [B, n] (discrete) or (mean, log_std) (Gaussian). Loading validates the attributes; every
-// problem is an InputError that names the file and what differs.
+// A policy file: the weights-only format (weights_policy.h), or TorchScript (`torch.jit.save`),
+// whose forward(obs [B, obs_dim]) returns logits [B, n] (discrete) or (mean, log_std) (Gaussian).
+// Loading validates the attributes; every problem is an InputError that names the file and what
+// differs. TorchScript code is checked before it runs (docs/policy-files.md): a file that needs
+// trust it was not given throws UntrustedCodeError.
 class TorchScriptPolicy {
 public:
     static TorchScriptPolicy load(const std::filesystem::path& file);
@@ -50,6 +76,9 @@ public:
     ~TorchScriptPolicy();
 
     const PolicyInfo& info() const;
+    // The board of a capture-the-flag table policy, nullopt for other policies.
+    std::optional<TableBoard> tableBoard() const;
+    bool isWeightsOnly() const;
     // Throws InputError unless the policy is for `env` with this observation size, action kind
     // and action count.
     void requireShape(const std::string& env, int obsDim, ActionKind kind, int actionDim) const;
@@ -59,10 +88,14 @@ public:
     Eigen::MatrixXd logProbabilities(const ObservationBatch& obs) const;
     // Gaussian policies: mean and log-std [B, d], in chunks like logProbabilities.
     GaussianBatch gaussian(const ObservationBatch& obs) const;
-    // Writes the module as `torch.jit.save` would (InputError naming the file on failure).
-    void save(const std::filesystem::path& file) const;
-    // The same, with the spec attribute set to `spec` (the policy in memory is unchanged).
-    void save(const std::filesystem::path& file, const std::string& spec) const;
+    // Writes the policy in `format` (InputError naming the file on failure). The weights-only
+    // format is open to policies ltlens trained and to weights-only files; TorchScript to
+    // TorchScript policies.
+    enum class Format { WeightsOnly, TorchScript };
+    void save(const std::filesystem::path& file, Format format = Format::WeightsOnly) const;
+    // The same, with the spec set to `spec` (the policy in memory is unchanged).
+    void save(const std::filesystem::path& file, const std::string& spec,
+              Format format = Format::WeightsOnly) const;
 
     // A module built in memory (by a learner), validated like a loaded file; `name` stands for
     // the file name in messages. Defined in torchscript_policy.cpp; callers include torch.
@@ -70,17 +103,21 @@ public:
 
 private:
     TorchScriptPolicy();
+    // The first call on a file's code, under tight memory and time limits.
+    void probe() const;
     struct Impl;
     std::unique_ptr<Impl> m_impl;
 };
 
-// Writes an exact tabular capture-the-flag policy as TorchScript: forward decodes the
-// observation to a state and returns that state's row of logits. Loadable by
-// TorchScriptPolicy::load and by Python's torch.jit.load.
+// Writes an exact tabular capture-the-flag policy: the log-probabilities of every state. In
+// TorchScript, forward decodes the observation to a state and returns that state's row
+// (loadable by Python's torch.jit.load too).
 void saveCtfTablePolicy(const std::filesystem::path& file, const env::ctf::CtfModel& model,
-                        const Eigen::MatrixXd& logPolicy, const std::string& spec);
+                        const Eigen::MatrixXd& logPolicy, const std::string& spec,
+                        TorchScriptPolicy::Format format = TorchScriptPolicy::Format::WeightsOnly);
 
-// Log-probabilities of a policy file on every state of the capture-the-flag model.
+// Log-probabilities of a policy file on every state of the capture-the-flag model. A table
+// policy made for another board is refused.
 Eigen::MatrixXd ctfLogPolicy(const TorchScriptPolicy& policy, const env::ctf::CtfModel& model);
 
 std::string toString(ActionKind kind);

@@ -1,13 +1,23 @@
 // Loading, validating, evaluating and saving TorchScript policies. Kept free of C++20 so that
 // the fuzz build (clang 14, whose C++20 mode cannot compile LibTorch 1.13) compiles it as C++17.
+#include "forward_budget.h"
 #include "pickle_guard.h"
 #include "policy_file.h"
+#include "policy_impl.h"
+#include "script_check.h"
+#include "script_guard.h"
 #include "util/errors.h"
+#include "util/sha256.h"
+#include "weights_policy.h"
 
 #include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
 
 #include <ATen/Parallel.h>
 #include <caffe2/serialize/inline_container.h>
+#include <sys/stat.h>
 #include <torch/script.h>
 
 namespace ltlens::policy {
@@ -17,10 +27,69 @@ std::string toString(ActionKind kind)
     return kind == ActionKind::Gaussian ? "gaussian" : "discrete";
 }
 
-struct TorchScriptPolicy::Impl {
-    torch::jit::Module module;
-    PolicyInfo info;
-};
+UntrustedCodeError::UntrustedCodeError(const std::string& file, const std::string& problem)
+    : InputError(file + ": " + problem +
+                 "; run its code only if you trust the file's author (--trust-policy-code)")
+    , m_file(file)
+{}
+
+namespace {
+
+std::mutex gTrustMutex;
+bool gTrustAll = false;
+std::set<std::string>& trustedContents()
+{
+    static std::set<std::string> hashes;
+    return hashes;
+}
+
+// Policy files are read whole and checked before LibTorch sees their bytes; what is loaded is
+// what was checked.
+constexpr std::uintmax_t kMaxPolicyBytes = std::uintmax_t{1} << 30;
+
+std::string readPolicyBytes(const std::filesystem::path& path)
+{
+    const std::string file = path.string();
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0)
+        throw InputError(file + ": cannot open the policy file");
+    if (S_ISDIR(st.st_mode))
+        throw InputError(file + ": not a regular file (a folder)");
+    if (!S_ISREG(st.st_mode))
+        throw InputError(file + ": not a regular file (a device, FIFO or socket)");
+    if (static_cast<std::uintmax_t>(st.st_size) > kMaxPolicyBytes)
+        throw InputError(file + ": " + std::to_string(st.st_size >> 20) +
+                         " MB is larger than the 1024 MB limit for policy files");
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw InputError(file + ": cannot open the policy file");
+    std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (in.gcount() != static_cast<std::streamsize>(bytes.size()))
+        throw InputError(file + ": cannot read the policy file");
+    return bytes;
+}
+
+bool isTrusted(const std::string& bytes)
+{
+    const std::lock_guard<std::mutex> lock(gTrustMutex);
+    return gTrustAll || trustedContents().count(sha256Hex(bytes)) > 0;
+}
+
+} // namespace
+
+void trustAllPolicyCode(bool trust)
+{
+    const std::lock_guard<std::mutex> lock(gTrustMutex);
+    gTrustAll = trust;
+}
+
+void trustPolicyCodeOf(const std::filesystem::path& file)
+{
+    const std::string hash = sha256Hex(readPolicyBytes(file));
+    const std::lock_guard<std::mutex> lock(gTrustMutex);
+    trustedContents().insert(hash);
+}
 
 TorchScriptPolicy::TorchScriptPolicy()
     : m_impl(std::make_unique<Impl>())
@@ -52,61 +121,107 @@ c10::IValue attribute(const torch::jit::Module& m, const std::string& file, cons
 
 } // namespace
 
-TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
+namespace {
+
+std::string firstLine(std::string what)
 {
-    const std::string file = path.string();
-    if (!std::ifstream(path).good())
-        fail(file, "cannot open the policy file");
-    // One intra-op thread per job: parallelism comes from jobs side by side.
-    at::set_num_threads(1);
-    torch::jit::Module module;
-    try {
-        // The pickles are checked before LibTorch reads them (see pickle_guard.h).
-        caffe2::serialize::PyTorchStreamReader archive(file);
-        for (const std::string& name : archive.getAllRecords()) {
-            if (name.size() < 4 || name.compare(name.size() - 4, 4, ".pkl") != 0)
-                continue;
-            const auto [data, size] = archive.getRecord(name);
-            const auto problem =
-                pickleLengthProblem(std::string_view(static_cast<const char*>(data.get()), size));
-            if (problem)
+    while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
+        what.pop_back();
+    if (auto nl = what.find('\n'); nl != std::string::npos)
+        what = what.substr(0, nl);
+    return what;
+}
+
+// The archive's records, checked before LibTorch reads them: the pickles' lengths (see
+// pickle_guard.h) and the code's size, nesting and load-time hooks (script_guard.h).
+void checkArchive(caffe2::serialize::PyTorchStreamReader& archive, const std::string& file,
+                  bool trusted)
+{
+    const ScriptSourceLimits limits;
+    std::size_t codeBytes = 0;
+    for (const std::string& name : archive.getAllRecords()) {
+        const bool pickle = name.size() >= 3 && name.compare(name.size() - 3, 3, "pkl") == 0;
+        const bool code = name.size() >= 3 && name.compare(name.size() - 3, 3, ".py") == 0;
+        if (!pickle && !code)
+            continue;
+        const auto [data, size] = archive.getRecord(name);
+        const std::string_view bytes(static_cast<const char*>(data.get()), size);
+        if (pickle) {
+            if (const auto problem = pickleLengthProblem(bytes))
                 fail(file, "not a TorchScript policy file (damaged archive: " + name + ": " +
                                *problem + ")");
+            continue;
         }
-        module = torch::jit::load(file);
+        codeBytes += size;
+        if (codeBytes > limits.maxTotalBytes)
+            fail(file, "its TorchScript code is larger than " +
+                           std::to_string(limits.maxTotalBytes >> 20) + " MB");
+        if (auto problem = scriptSourceProblem(name, bytes, limits)) {
+            if (problem->find("__setstate__") != std::string::npos) {
+                if (!trusted)
+                    throw UntrustedCodeError(file, *problem);
+                continue;
+            }
+            fail(file, "its TorchScript code is refused before compiling (" + *problem + ")");
+        }
+    }
+}
+
+torch::jit::Module loadModule(const std::string& bytes, const std::string& file, bool trusted)
+{
+    try {
+        {
+            std::istringstream in(bytes);
+            caffe2::serialize::PyTorchStreamReader archive(&in);
+            checkArchive(archive, file, trusted);
+        }
+        std::istringstream in(bytes);
+        return torch::jit::load(in);
     } catch (const c10::Error& e) {
-        std::string what = e.what_without_backtrace();
-        if (auto nl = what.find('\n'); nl != std::string::npos)
-            what = what.substr(0, nl);
-        fail(file, "not a TorchScript policy file (" + what + ")");
+        fail(file, "not a TorchScript policy file (" + firstLine(e.what_without_backtrace()) + ")");
     } catch (const InputError&) {
         throw;
     } catch (const std::exception& e) {
         // LibTorch's unpickler lets std::out_of_range and others escape on damaged archives
-        // (found by tests/fuzz/fuzz_policy).
-        fail(file,
-             std::string("not a TorchScript policy file (damaged archive: ") + e.what() + ")");
+        // (found by tests/fuzz/fuzz_policy), and its compiler throws ErrorReport, whose message
+        // spans several lines, on code that does not compile.
+        fail(file, std::string("not a TorchScript policy file (") + firstLine(e.what()) + ")");
     }
-    return fromModule(module, file);
 }
 
-void TorchScriptPolicy::save(const std::filesystem::path& file, const std::string& spec) const
+// Bounds of the first call on a file's code: a forward that loops, allocates without bound or
+// runs long is refused before any real work depends on it.
+constexpr std::size_t kProbeBytes = std::size_t{256} << 20;
+constexpr double kProbeSeconds = 10.0;
+constexpr Eigen::Index kProbeRows = 8;
+// Every later forward of untrusted code: far above a policy's needs on a chunk of observations.
+constexpr std::size_t kForwardBytes = std::size_t{2} << 30;
+// Set while the first call on a file's code runs (TorchScriptPolicy::probe).
+thread_local bool tProbing = false;
+
+} // namespace
+
+TorchScriptPolicy TorchScriptPolicy::load(const std::filesystem::path& path)
 {
-    auto copy = m_impl->module.clone();
-    // A module that was written without a spec (a user's file) gets the attribute; setattr alone
-    // throws for a missing one (found by tst_policy_file::unwritableFile).
-    if (copy.hasattr("spec") && copy.attr("spec").isString())
-        copy.setattr("spec", spec);
-    else if (!copy.hasattr("spec"))
-        copy.register_attribute("spec", c10::StringType::get(), spec);
-    else
-        fail(file.string(), "the policy's spec attribute is not a string");
-    try {
-        copy.save(file.string());
-    } catch (const c10::Error& e) {
-        throw InputError(file.string() + ": cannot write the policy file (" +
-                         e.what_without_backtrace() + ")");
+    const std::string file = path.string();
+    const std::string bytes = readPolicyBytes(path);
+    if (WeightsPolicy::hasMagic(bytes)) {
+        TorchScriptPolicy p;
+        p.m_impl->weights = WeightsPolicy::parse(bytes, file);
+        p.m_impl->info = p.m_impl->weights->info();
+        return p;
     }
+    // One intra-op thread per job: parallelism comes from jobs side by side.
+    at::set_num_threads(1);
+    const bool trusted = isTrusted(bytes);
+    TorchScriptPolicy p = fromModule(loadModule(bytes, file, trusted), file);
+    if (trusted)
+        return p;
+    if (const auto problem = forbiddenOperation(p.m_impl->module))
+        throw UntrustedCodeError(file, *problem);
+    p.m_impl->trusted = false;
+    p.probe();
+    return p;
 }
 
 TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module,
@@ -166,14 +281,43 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
     return p;
 }
 
-void TorchScriptPolicy::save(const std::filesystem::path& file) const
+void TorchScriptPolicy::probe() const
 {
-    try {
-        m_impl->module.save(file.string());
-    } catch (const c10::Error& e) {
-        throw InputError(file.string() + ": cannot write the policy file (" +
-                         e.what_without_backtrace() + ")");
+    tProbing = true;
+    struct Reset {
+        ~Reset() { tProbing = false; }
+    } reset;
+    const ObservationBatch zeros = ObservationBatch::Zero(kProbeRows, m_impl->info.obsDim);
+    if (m_impl->info.actionKind == ActionKind::Discrete)
+        logProbabilities(zeros);
+    else
+        gaussian(zeros);
+}
+
+bool TorchScriptPolicy::isWeightsOnly() const
+{
+    return m_impl->weights.has_value();
+}
+
+std::optional<TableBoard> TorchScriptPolicy::tableBoard() const
+{
+    if (m_impl->weights) {
+        const auto* t = m_impl->weights->ctfTable();
+        return t ? std::optional<TableBoard>(TableBoard{t->rows, t->cols, t->cells}) : std::nullopt;
     }
+    const auto& m = m_impl->module;
+    const auto intAttr = [&](const char* name) -> std::optional<int> {
+        if (!m.hasattr(name) || !m.attr(name).isInt())
+            return std::nullopt;
+        const auto v = m.attr(name).toInt();
+        if (v < 0 || v > (1 << 30))
+            return std::nullopt;
+        return static_cast<int>(v);
+    };
+    const auto rows = intAttr("rows"), cols = intAttr("cols"), cells = intAttr("cells");
+    if (!rows || !cols || !cells || !m.hasattr("cell_index"))
+        return std::nullopt;
+    return TableBoard{*rows, *cols, *cells};
 }
 
 void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionKind kind,
@@ -196,20 +340,27 @@ void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionK
 
 namespace {
 
-c10::IValue runForward(torch::jit::Module& module, const std::string& file,
+c10::IValue runForward(torch::jit::Module& module, const PolicyInfo& info, bool trusted,
                        const torch::Tensor& input)
 {
+    const std::string& file = info.file;
+    std::optional<ForwardBudget> budget;
+    if (!trusted)
+        budget.emplace(tProbing ? kProbeBytes : kForwardBytes, tProbing ? kProbeSeconds : 0.0);
     try {
         return module.forward({input});
-    } catch (const c10::Error& e) {
-        std::string what = e.what_without_backtrace();
-        if (auto nl = what.find('\n'); nl != std::string::npos)
-            what = what.substr(0, nl);
-        fail(file, "forward failed (" + what + ")");
     } catch (const std::exception& e) {
+        if (budget && !budget->reason().empty())
+            fail(file, std::string("the policy's forward was stopped") +
+                           (tProbing ? " on its first call (" + std::to_string(kProbeRows) +
+                                           " observations)"
+                                     : "") +
+                           ": " + budget->reason());
         // Errors raised while the interpreter runs (torch::jit::JITException) carry a
         // TorchScript traceback; the last line is the error itself.
         std::string what = e.what();
+        if (const auto* c10error = dynamic_cast<const c10::Error*>(&e))
+            what = firstLine(c10error->what_without_backtrace());
         while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
             what.pop_back();
         if (auto nl = what.rfind('\n'); nl != std::string::npos)
@@ -247,6 +398,31 @@ Eigen::Index copyRows(const torch::Tensor& t, Eigen::MatrixXd& out, Eigen::Index
 
 constexpr Eigen::Index kChunk = 4096;
 
+Eigen::MatrixXd weightsLogProbabilities(const WeightsPolicy& policy, const ObservationBatch& obs)
+{
+    Eigen::MatrixXd logits = policy.logits(obs);
+    Eigen::Index nanRows = 0;
+    for (Eigen::Index r = 0; r < logits.rows(); ++r) {
+        const double top = logits.row(r).maxCoeff();
+        const double logSum = std::log((logits.row(r).array() - top).exp().sum()) + top;
+        logits.row(r).array() -= logSum;
+        nanRows += logits.row(r).hasNaN() ? 1 : 0;
+    }
+    if (nanRows > 0)
+        fail(policy.info().file, "the policy returned NaN for " + std::to_string(nanRows) + " of " +
+                                     std::to_string(obs.rows()) + " observations");
+    return logits;
+}
+
+GaussianBatch weightsGaussian(const WeightsPolicy& policy, const ObservationBatch& obs)
+{
+    GaussianBatch g = policy.gaussian(obs);
+    if (g.mean.hasNaN() || g.logStd.hasNaN())
+        fail(policy.info().file,
+             "the policy returned NaN for some of " + std::to_string(obs.rows()) + " observations");
+    return g;
+}
+
 void requireColumns(const PolicyInfo& info, const ObservationBatch& obs)
 {
     if (obs.cols() != info.obsDim)
@@ -262,6 +438,8 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
     if (info.actionKind != ActionKind::Discrete)
         fail(info.file, "log-probabilities need a discrete policy");
     requireColumns(info, obs);
+    if (m_impl->weights)
+        return weightsLogProbabilities(*m_impl->weights, obs);
     torch::InferenceMode inference;
     const Eigen::Index rows = obs.rows();
     Eigen::MatrixXd out(rows, info.actionDim);
@@ -270,7 +448,7 @@ Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs)
         const Eigen::Index n = std::min(kChunk, rows - first);
         auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()),
                                       {n, obs.cols()}, torch::kFloat32);
-        const auto result = runForward(m_impl->module, info.file, input);
+        const auto result = runForward(m_impl->module, info, m_impl->trusted, input);
         if (!result.isTensor())
             fail(info.file, "forward must return a tensor of logits for a discrete policy");
         const auto logits = result.toTensor();
@@ -291,13 +469,15 @@ GaussianBatch TorchScriptPolicy::gaussian(const ObservationBatch& obs) const
     requireColumns(info, obs);
     torch::InferenceMode inference;
     const Eigen::Index rows = obs.rows();
+    if (m_impl->weights)
+        return weightsGaussian(*m_impl->weights, obs);
     GaussianBatch out{Eigen::MatrixXd(rows, info.actionDim), Eigen::MatrixXd(rows, info.actionDim)};
     Eigen::Index nanRows = 0;
     for (Eigen::Index first = 0; first < rows; first += kChunk) {
         const Eigen::Index n = std::min(kChunk, rows - first);
         auto input = torch::from_blob(const_cast<float*>(obs.data() + first * obs.cols()),
                                       {n, obs.cols()}, torch::kFloat32);
-        const auto result = runForward(m_impl->module, info.file, input);
+        const auto result = runForward(m_impl->module, info, m_impl->trusted, input);
         if (!result.isTuple() || result.toTupleRef().elements().size() != 2 ||
             !result.toTupleRef().elements()[0].isTensor() ||
             !result.toTupleRef().elements()[1].isTensor())

@@ -12,17 +12,22 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/experiment/experiment.cpp ${core}/exec/seeding.cpp
     ${core}/env/ctf/map.cpp ${core}/env/ctf/ctf_model.cpp ${core}/env/ctf/ctf_simulator.cpp
     ${core}/env/ctf/observation.cpp ${core}/env/ctf/ctf_scene.cpp
-    ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp)
+    ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
+    ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
+    ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
+    ${core}/policy/policy_save.cpp ${core}/util/sha256.cpp)
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates
 # std::vector<IValue>'s constexpr members before IValue is complete); the policy loader is kept
 # free of C++20 and builds as C++17 here.
-set_source_files_properties(${core}/policy/torchscript_policy.cpp PROPERTIES COMPILE_OPTIONS -std=c++17)
+set_source_files_properties(${core}/policy/torchscript_policy.cpp ${core}/policy/script_check.cpp
+    ${core}/policy/forward_budget.cpp ${core}/policy/policy_save.cpp
+    PROPERTIES COMPILE_OPTIONS -std=c++17)
 target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch)
 target_compile_options(ltlens_fuzz_core PRIVATE ${fuzz_flags})
 ltlens_set_warnings(ltlens_fuzz_core)
 
-foreach(target formula map experiment policy policy_archive)
+foreach(target formula map experiment policy policy_archive weights_policy)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE ltlens_fuzz_core)
     target_compile_options(fuzz_${target} PRIVATE ${fuzz_flags})
@@ -38,7 +43,8 @@ foreach(target formula map experiment policy policy_archive)
                 ${found} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
     set_tests_properties(fuzz_${target} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
-# The policy harnesses include torch: C++17 (see above), torch linked.
+# The policy harnesses include torch: C++17 (see above), torch linked. The weights-only format's
+# harness needs no torch.
 foreach(target policy policy_archive)
     target_link_libraries(fuzz_${target} PRIVATE torch)
     set_target_properties(fuzz_${target} PROPERTIES CXX_STANDARD 17)

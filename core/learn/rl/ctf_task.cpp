@@ -107,7 +107,7 @@ std::optional<InputFeatures> CtfTask::inputFeatures(const std::string& name) con
       << ".0\n"
       << "    offset = torch.stack([dr, dc, dr.abs(), dc.abs(), steps], 1)\n"
       << "    return torch.cat([blue, red, obs[:, 4:5], offset], 1)\n";
-    return InputFeatures{"cells", 2 * cells + 1 + 5, b.str()};
+    return InputFeatures{"cells", 2 * cells + 1 + 5, b.str(), rows, cols};
 }
 
 } // namespace ltlens::learn

@@ -360,6 +360,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     if (features) {
         ex.featuresName = features->name;
         ex.featuresBody = features->body;
+        ex.cellsRows = features->cellsRows;
+        ex.cellsCols = features->cellsCols;
     }
     ex.discrete = discrete;
     ex.actionDim = A;

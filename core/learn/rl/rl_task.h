@@ -32,6 +32,7 @@ struct InputFeatures {
     std::string name;
     int dim = 0;
     std::string body; // TorchScript statements, indented by four spaces, ending in `return`
+    int cellsRows = 0, cellsCols = 0; // "cells": the board, for the weights-only policy format
 };
 
 // One running episode of a task. Stepped by one learner thread; the random generator is the

@@ -154,6 +154,18 @@ torch::jit::Module exportActor(const ActorExport& a)
     m.register_attribute("squash", c10::BoolType::get(), a.squash);
     m.register_attribute("spec", c10::StringType::get(), a.spec);
     m.register_attribute("ltlens_learner", c10::StringType::get(), a.learner);
+    // How forward computes, so that the actor can be written in the weights-only format.
+    m.register_attribute("ltlens_activation", c10::StringType::get(),
+                         std::string(a.actor.relu ? "relu" : "tanh"));
+    m.register_attribute("ltlens_obs_clip", c10::FloatType::get(), a.obsClip);
+    m.register_attribute("ltlens_log_std_min", c10::FloatType::get(), a.logStdMin);
+    m.register_attribute("ltlens_log_std_max", c10::FloatType::get(), a.logStdMax);
+    if (a.cellsRows > 0) {
+        m.register_attribute("ltlens_cells_rows", c10::IntType::get(),
+                             static_cast<int64_t>(a.cellsRows));
+        m.register_attribute("ltlens_cells_cols", c10::IntType::get(),
+                             static_cast<int64_t>(a.cellsCols));
+    }
     const bool features = !a.featuresBody.empty();
     if (features)
         m.register_attribute("ltlens_features", c10::StringType::get(), a.featuresName);

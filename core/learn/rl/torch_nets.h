@@ -59,6 +59,7 @@ struct ActorExport {
     // Input features computed from the observation before normalisation (RlTask::InputFeatures):
     // the body of `features(obs)`, empty for none. The network's input size is actor.inputs().
     std::string featuresName, featuresBody;
+    int cellsRows = 0, cellsCols = 0; // "cells" features: the capture-the-flag board
     torch::Tensor obsMean, obsStd; // input normalisation, [actor.inputs()]
     double obsClip = 0.0;          // > 0: clamp normalised observations to [-clip, clip]
 };
