@@ -12,3 +12,10 @@ ltlens_set_warnings(bench_ctf)
 add_executable(bench_widgets bench_widgets.cpp fake_landscape.h)
 target_link_libraries(bench_widgets PRIVATE ltlens_widgets benchmark::benchmark)
 ltlens_set_warnings(bench_widgets)
+
+# The explorer's event-loop stall during a search and its cancel latency (no Google Benchmark:
+# one long measurement each).
+add_executable(bench_window bench_window.cpp)
+target_link_libraries(bench_window PRIVATE ltlens_gui Qt6::Test)
+target_compile_definitions(bench_window PRIVATE LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ltlens_set_warnings(bench_window)

@@ -1,5 +1,5 @@
 # ltlens_core: everything the method needs, without Qt. Only core/learn and core/policy
-# sources may include torch (issue 5), and never from a public header.
+# sources may include torch, and never from a public header.
 add_library(ltlens_core STATIC
     logic/predicate.cpp
     logic/explanation.cpp

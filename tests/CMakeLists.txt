@@ -53,6 +53,11 @@ ltlens_add_qtest(tst_navigation_search SOURCES integration/tst_navigation_search
     LIBS ltlens_core torch LABEL integration)
 add_dependencies(tst_navigation_search ltlens-cli)
 
+# Formulas nested too deep through every entry point that reads one.
+ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core
+    SQLite::SQLite3 LABEL integration)
+add_dependencies(tst_deep_input ltlens-cli)
+
 # Hostile policies scripted with Debian's python3-torch: refused, and no file changes.
 ltlens_add_qtest(tst_hostile_policy SOURCES integration/tst_hostile_policy.cpp LIBS ltlens_core
     LABEL integration)

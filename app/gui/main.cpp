@@ -4,6 +4,7 @@
 #include "logic/parser.h"
 #include "ltlens/version.h"
 #include "main_window.h"
+#include "policy/policy_file.h"
 #include "search_controller.h"
 
 #include <cstdio>
@@ -76,7 +77,8 @@ int main(int argc, char** argv)
     QCommandLineOption screenshot("screenshot",
                                   "render the window offscreen to FILE (PNG) and quit", "FILE");
     QCommandLineOption open("open", "open a finished run (results.json)", "RESULTS");
-    QCommandLineOption policy("policy", "target policy file (.pt) for the experiment", "POLICY");
+    QCommandLineOption policy("policy", "target policy file (.ltp or .pt) for the experiment",
+                              "POLICY");
     QCommandLineOption select("select", "select the candidate SPEC", "SPEC");
     QCommandLineOption search("search",
                               "run the experiment's search first (with --screenshot: wait for it)");
@@ -96,9 +98,13 @@ int main(int argc, char** argv)
     QCommandLineOption storeOption(
         "store", "run store (.db, created when missing): runs re-use and write to it", "STORE");
     QCommandLineOption showRun("show-run", "with --store: show run N of the store", "N");
+    QCommandLineOption trustCode("trust-policy-code",
+                                 "run a TorchScript policy's code even where it uses operations "
+                                 "outside the allow-list, without asking");
     parser.addOptions({screenshot, open, policy, select, search, dark, size, latency, exhaustive,
-                       traceSlow, raise, storeOption, showRun});
+                       traceSlow, raise, storeOption, showRun, trustCode});
     parser.process(app);
+    ltlens::policy::trustAllPolicyCode(parser.isSet(trustCode));
     if (parser.isSet(traceSlow))
         app.thresholdMs = parser.value(traceSlow).toDouble();
 

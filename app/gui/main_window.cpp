@@ -10,6 +10,7 @@
 #include "lattice_view.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "policy/policy_file.h"
 #include "results_table_model.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
@@ -361,8 +362,8 @@ void MainWindow::createActions()
     });
     openExp->setShortcut(QKeySequence::Open);
     auto* openPol = file->addAction(tr("Open &policy..."), this, [this] {
-        const QString p =
-            QFileDialog::getOpenFileName(this, tr("Open policy"), {}, tr("Policies (*.pt)"));
+        const QString p = QFileDialog::getOpenFileName(this, tr("Open policy"), {},
+                                                       tr("Policies (*.ltp *.pt);;All files (*)"));
         if (!p.isEmpty())
             openPolicy(p);
     });
@@ -507,6 +508,9 @@ void MainWindow::connectController()
         m_experimentPanel->showError(message);
         showError(tr("Cannot open"), message, property("interactive").toBool());
     });
+    connect(
+        m_controller, &SearchController::untrustedPolicy, this,
+        [this](const QString& file, const QString& message) { confirmPolicyCode(file, message); });
     connect(m_controller, &SearchController::runStarted, this,
             [this](const QString& kind, int total) {
                 m_runClock.start();
@@ -607,6 +611,34 @@ bool MainWindow::openExperiment(const QString& path, bool interactive)
     m_controller->loadExperiment(path);
     addRecent(path);
     return true;
+}
+
+// A policy whose TorchScript code is outside the allow-list runs only once the user, who opened
+// it, says so; without a user to ask (screenshots, scripted runs) it is refused like bad input.
+void MainWindow::confirmPolicyCode(const QString& file, const QString& message)
+{
+    const bool interactive = property("interactive").toBool();
+    if (interactive) {
+        const auto answer = QMessageBox::warning(
+            this, tr("Run the policy's code?"),
+            tr("%1\n\nA TorchScript file is a program. This one does more than compute with "
+               "tensors, so it could read or change your files. Run it only if you trust the "
+               "person who made it.")
+                .arg(message),
+            QMessageBox::Yes | QMessageBox::Cancel, QMessageBox::Cancel);
+        if (answer == QMessageBox::Yes) {
+            try {
+                policy::trustPolicyCodeOf(file.toStdString());
+                m_controller->retryLastLoad();
+                return;
+            } catch (const std::exception& e) {
+                showError(tr("Cannot open policy"), QString::fromStdString(e.what()), interactive);
+            }
+        }
+    }
+    m_loading = false;
+    m_experimentPanel->showError(message);
+    showError(tr("Cannot open"), message, interactive);
 }
 
 bool MainWindow::openPolicy(const QString& path, bool interactive)

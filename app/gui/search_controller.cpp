@@ -1,6 +1,7 @@
 #include "search_controller.h"
 
 #include "logic/printers.h"
+#include "policy/policy_file.h"
 #include "store/run_recorder.h"
 #include "util/errors.h"
 
@@ -78,6 +79,7 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
 {
     if (m_loader.joinable())
         m_loader.join();
+    m_lastLoad = {path, policyOverride, overrides};
     const std::string file = path.toStdString();
     const std::string policy = policyOverride.toStdString();
     m_loader = std::jthread([this, file, policy, overrides, path](std::stop_token loaderStop) {
@@ -116,11 +118,21 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
                 }
                 emit experimentLoaded();
             });
+        } catch (const policy::UntrustedCodeError& e) {
+            const QString untrusted = QString::fromStdString(e.file());
+            const QString message = QString::fromStdString(e.what());
+            post([this, untrusted, message] { emit untrustedPolicy(untrusted, message); });
         } catch (const std::exception& e) {
             const QString message = QString::fromStdString(e.what());
             post([this, message] { emit loadFailed(message); });
         }
     });
+}
+
+void SearchController::retryLastLoad()
+{
+    const LoadRequest request = m_lastLoad;
+    loadExperiment(request.path, request.policy, request.overrides);
 }
 
 void SearchController::joinDriver()

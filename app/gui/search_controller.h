@@ -75,9 +75,15 @@ public:
     void setStore(std::shared_ptr<store::RunStore> runStore);
     std::shared_ptr<store::RunStore> runStore() const { return m_store; }
 
+    // Loads what the last loadExperiment asked for again (after the user trusted a policy).
+    void retryLastLoad();
+
 signals:
     void experimentLoaded();
     void loadFailed(const QString& message);
+    // The target policy's TorchScript code needs trust (policy::UntrustedCodeError): the window
+    // asks, and trusts the file or reports `message`.
+    void untrustedPolicy(const QString& file, const QString& message);
     void runStarted(const QString& kind, int total);
     void evaluationStarted(int start, const QString& spec);
     void evaluationFinished(int start, const ltlens::search::CandidateEvaluation& e, bool cached);
@@ -127,6 +133,10 @@ private:
     store::RunResult m_result;
     std::jthread m_driver;
     std::jthread m_loader;
+    struct LoadRequest {
+        QString path, policy;
+        std::vector<std::string> overrides;
+    } m_lastLoad;
     std::atomic<bool> m_busy{false};
     std::atomic<bool> m_paused{false};
     std::shared_ptr<std::atomic<bool>> m_alive = std::make_shared<std::atomic<bool>>(true);

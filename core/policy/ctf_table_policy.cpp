@@ -4,8 +4,6 @@
 #include "util/errors.h"
 #include "weights_policy.h"
 
-#include <fstream>
-
 #include <torch/script.h>
 
 namespace ltlens::policy {
@@ -40,12 +38,7 @@ void saveWeightsTable(const std::filesystem::path& file, const env::ctf::CtfMode
             table.cellIndex.indices.push_back(std::max(0, map.cellIndex({r, c})));
     auto policy = WeightsPolicy::fromCtfTable(std::move(info), std::move(table));
     policy.setSpec(spec);
-    const std::string bytes = policy.serialise();
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out)
-        throw InputError(file.string() + ": cannot write the policy file");
+    policy.write(file);
 }
 
 } // namespace

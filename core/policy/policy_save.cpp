@@ -5,8 +5,6 @@
 #include "util/errors.h"
 #include "weights_policy.h"
 
-#include <fstream>
-
 namespace ltlens::policy {
 
 namespace {
@@ -31,6 +29,9 @@ WeightsPolicy::Tensor tensorOf(const torch::Tensor& t)
 std::optional<WeightsPolicy::Mlp> mlpOf(const torch::jit::Module& m, const PolicyInfo& info)
 {
     if (!m.hasattr("ltlens_activation") || !m.attr("ltlens_activation").isString())
+        return std::nullopt;
+    // Input features other than capture-the-flag's cells exist only as TorchScript.
+    if (!info.features.empty() && !m.hasattr("ltlens_cells_rows"))
         return std::nullopt;
     WeightsPolicy::Mlp mlp;
     mlp.activation = m.attr("ltlens_activation").toStringRef();
@@ -60,15 +61,6 @@ std::optional<WeightsPolicy::Mlp> mlpOf(const torch::jit::Module& m, const Polic
     return mlp;
 }
 
-void writeBytes(const std::filesystem::path& file, const std::string& bytes)
-{
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out)
-        fail(file.string(), "cannot write the policy file");
-}
-
 } // namespace
 
 void TorchScriptPolicy::save(const std::filesystem::path& file, Format format) const
@@ -90,14 +82,14 @@ void TorchScriptPolicy::save(const std::filesystem::path& file, const std::strin
                 mlp.reset();
             }
             if (!mlp)
-                fail(file.string(), "only policies ltlens trained can be written in the "
+                fail(file.string(), "only MLP policies that ltlens trained can be written in the "
                                     "weights-only format; write this one as TorchScript");
             PolicyInfo info = impl.info;
             info.file = file.string();
             weights = WeightsPolicy::fromMlp(std::move(info), std::move(*mlp));
         }
         weights->setSpec(spec);
-        writeBytes(file, weights->serialise());
+        weights->write(file);
         return;
     }
     if (impl.weights)

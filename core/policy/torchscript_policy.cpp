@@ -123,13 +123,17 @@ c10::IValue attribute(const torch::jit::Module& m, const std::string& file, cons
 
 namespace {
 
-std::string firstLine(std::string what)
+// LibTorch's messages span several lines (a source excerpt, a traceback) and may start with a
+// newline; the first line with text says what is wrong.
+std::string firstLine(const std::string& what)
 {
-    while (!what.empty() && (what.back() == '\n' || what.back() == ' '))
-        what.pop_back();
-    if (auto nl = what.find('\n'); nl != std::string::npos)
-        what = what.substr(0, nl);
-    return what;
+    std::size_t begin = what.find_first_not_of(" \n\r\t");
+    if (begin == std::string::npos)
+        return "no message";
+    std::string line = what.substr(begin, what.find('\n', begin) - begin);
+    while (!line.empty() && (line.back() == ':' || line.back() == ' ' || line.back() == '\r'))
+        line.pop_back();
+    return line;
 }
 
 // The archive's records, checked before LibTorch reads them: the pickles' lengths (see
@@ -196,8 +200,10 @@ constexpr double kProbeSeconds = 10.0;
 constexpr Eigen::Index kProbeRows = 8;
 // Every later forward of untrusted code: far above a policy's needs on a chunk of observations.
 constexpr std::size_t kForwardBytes = std::size_t{2} << 30;
-// Set while the first call on a file's code runs (TorchScriptPolicy::probe).
+// Set while the first call on a file's code runs (TorchScriptPolicy::probe), and when a limit
+// stopped it.
 thread_local bool tProbing = false;
+thread_local bool tProbeStopped = false;
 
 } // namespace
 
@@ -281,19 +287,6 @@ TorchScriptPolicy TorchScriptPolicy::fromModule(const torch::jit::Module& module
     return p;
 }
 
-void TorchScriptPolicy::probe() const
-{
-    tProbing = true;
-    struct Reset {
-        ~Reset() { tProbing = false; }
-    } reset;
-    const ObservationBatch zeros = ObservationBatch::Zero(kProbeRows, m_impl->info.obsDim);
-    if (m_impl->info.actionKind == ActionKind::Discrete)
-        logProbabilities(zeros);
-    else
-        gaussian(zeros);
-}
-
 bool TorchScriptPolicy::isWeightsOnly() const
 {
     return m_impl->weights.has_value();
@@ -350,12 +343,14 @@ c10::IValue runForward(torch::jit::Module& module, const PolicyInfo& info, bool 
     try {
         return module.forward({input});
     } catch (const std::exception& e) {
-        if (budget && !budget->reason().empty())
+        if (budget && !budget->reason().empty()) {
+            tProbeStopped = tProbing;
             fail(file, std::string("the policy's forward was stopped") +
                            (tProbing ? " on its first call (" + std::to_string(kProbeRows) +
                                            " observations)"
                                      : "") +
                            ": " + budget->reason());
+        }
         // Errors raised while the interpreter runs (torch::jit::JITException) carry a
         // TorchScript traceback; the last line is the error itself.
         std::string what = e.what();
@@ -431,6 +426,25 @@ void requireColumns(const PolicyInfo& info, const ObservationBatch& obs)
 }
 
 } // namespace
+
+// Only the limits are checked here. What the forward returns, and any error it raises on zeros,
+// come again where the policy is used, with messages that say what the experiment expected.
+void TorchScriptPolicy::probe() const
+{
+    tProbing = true;
+    tProbeStopped = false;
+    struct Reset {
+        ~Reset() { tProbing = false; }
+    } reset;
+    torch::InferenceMode inference;
+    const auto zeros = torch::zeros({kProbeRows, m_impl->info.obsDim}, torch::kFloat32);
+    try {
+        runForward(m_impl->module, m_impl->info, m_impl->trusted, zeros);
+    } catch (const InputError&) {
+        if (tProbeStopped)
+            throw;
+    }
+}
 
 Eigen::MatrixXd TorchScriptPolicy::logProbabilities(const ObservationBatch& obs) const
 {

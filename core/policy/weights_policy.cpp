@@ -4,8 +4,10 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 namespace ltlens::policy {
@@ -494,6 +496,20 @@ std::string WeightsPolicy::serialise() const
         h["features"] = m_info.features;
     const std::string header = h.dump();
     return std::string(kMagic) + std::to_string(header.size()) + "\n" + header + data;
+}
+
+void WeightsPolicy::write(const std::filesystem::path& file) const
+{
+    const std::string bytes = serialise();
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    if (!out)
+        fail(file.string(),
+             std::string("cannot write the policy file (") + std::strerror(errno) + ")");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out)
+        fail(file.string(),
+             std::string("cannot write the policy file (") + std::strerror(errno) + ")");
 }
 
 } // namespace ltlens::policy

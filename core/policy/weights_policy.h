@@ -3,6 +3,7 @@
 #include "policy_file.h"
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <string_view>
@@ -27,6 +28,8 @@ public:
     // InputError naming `file` and the field for anything malformed, inconsistent or too large.
     static WeightsPolicy parse(std::string_view bytes, const std::string& file);
     std::string serialise() const;
+    // serialise() into `file`; InputError naming it when it cannot be written.
+    void write(const std::filesystem::path& file) const;
 
     const PolicyInfo& info() const { return m_info; }
     void setSpec(const std::string& spec);

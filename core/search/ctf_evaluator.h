@@ -14,7 +14,7 @@ namespace ltlens::search {
 // The experiment's learner (soft value iteration by default, optionally with its temperature
 // calibrated to the target's entropy; or PPO replicates, keeping the most entropic) on a
 // candidate's product, then wKL against the target's action
-// distributions on the configured evaluation states (design.md, "Utility").
+// distributions on the configured evaluation states (docs/method.md).
 class CtfEvaluator : public Evaluator {
 public:
     // targetLogPolicy: log pi_target(a|s) for every environment state (states x 5).

@@ -18,7 +18,7 @@ struct SampledStates {
     policy::ObservationBatch observations;
 };
 
-// wKL of candidates of a continuous environment (design.md, "Utility", continuous actions),
+// wKL of candidates of a continuous environment (docs/method.md, continuous actions),
 // for any `World` that describes one (ParkingWorld, NavigationWorld: its state, product task
 // and environment types, observation encoding, episode ends, captions and scene). Each
 // candidate is trained by the experiment's RL learner (N_rep replicates, the most entropic or

@@ -294,7 +294,7 @@ private slots:
                      qPrintable(QString("P(right | cell %1) = %2").arg(s).arg(std::exp(lp(s, 1)))));
         QTemporaryDir dir;
         const QString file = dir.filePath("chain.pt");
-        trained.network->save(file.toStdString());
+        trained.network->save(file.toStdString(), policy::TorchScriptPolicy::Format::TorchScript);
         const auto loaded = policy::TorchScriptPolicy::load(file.toStdString());
         QCOMPARE(loaded.info().obsDim, 1);
         QCOMPARE(loaded.info().features, std::string("onehot"));
@@ -380,7 +380,8 @@ private slots:
         c.normalizeObservations = true;
         const auto discrete = makePpoLearner(c, 0.95)->train(chain, 2).network;
         const QString file = dir.filePath("chain.pt");
-        discrete->save(file.toStdString(), "F(a) & G(b)");
+        const auto ts = policy::TorchScriptPolicy::Format::TorchScript;
+        discrete->save(file.toStdString(), "F(a) & G(b)", ts);
         const auto loaded = policy::TorchScriptPolicy::load(file.toStdString());
         QCOMPARE(loaded.info().env, std::string("chain"));
         QCOMPARE(loaded.info().obsDim, 1);
@@ -396,7 +397,7 @@ private slots:
         s.steps = 400;
         const auto gaussian = makeSacLearner(s, 0.95)->train(reach, 2).network;
         const QString gfile = dir.filePath("reach.pt");
-        gaussian->save(gfile.toStdString());
+        gaussian->save(gfile.toStdString(), ts);
         const auto gloaded = policy::TorchScriptPolicy::load(gfile.toStdString());
         QVERIFY(gloaded.info().squash);
         QVERIFY(gloaded.info().actionKind == policy::ActionKind::Gaussian);
@@ -405,6 +406,23 @@ private slots:
         QCOMPARE(a.logStd, b.logStd);
         QVERIFY_THROWS_EXCEPTION(InputError, gloaded.logProbabilities(obs));
         QVERIFY_THROWS_EXCEPTION(InputError, loaded.gaussian(obs));
+
+        // The weights-only format computes the same MLP in float32, as LibTorch does.
+        const QString wfile = dir.filePath("chain.ltp"), wgfile = dir.filePath("reach.ltp");
+        discrete->save(wfile.toStdString(), "F(a) & G(b)");
+        gaussian->save(wgfile.toStdString());
+        const auto wloaded = policy::TorchScriptPolicy::load(wfile.toStdString());
+        const auto wgloaded = policy::TorchScriptPolicy::load(wgfile.toStdString());
+        QVERIFY(wloaded.isWeightsOnly() && wgloaded.isWeightsOnly());
+        QCOMPARE(*wloaded.info().spec, std::string("F(a) & G(b)"));
+        QCOMPARE(wloaded.info().learner, std::string("ppo"));
+        QVERIFY(wgloaded.info().squash);
+        QVERIFY((wloaded.logProbabilities(obs) - discrete->logProbabilities(obs))
+                    .cwiseAbs()
+                    .maxCoeff() < 1e-5);
+        const auto w = wgloaded.gaussian(obs);
+        QVERIFY((w.mean - a.mean).cwiseAbs().maxCoeff() < 1e-5);
+        QVERIFY((w.logStd - a.logStd).cwiseAbs().maxCoeff() < 1e-5);
     }
 
     void sacLearnsToReach()

@@ -22,6 +22,9 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <caffe2/serialize/inline_container.h>
+#include <sys/stat.h>
+
 using namespace ltlens;
 using namespace ltlens::env::ctf;
 using namespace ltlens::policy;
@@ -118,16 +121,30 @@ Eigen::MatrixXd randomLogPolicy(std::uint64_t seed)
 class TestPolicyFile : public QObject {
     Q_OBJECT
 private slots:
+    // Both formats hold the same table: weights-only (the default) and TorchScript.
+    void tablePolicyRoundTrip_data()
+    {
+        QTest::addColumn<bool>("weightsOnly");
+        QTest::newRow("weights-only") << true;
+        QTest::newRow("torchscript") << false;
+    }
+
     void tablePolicyRoundTrip()
     {
+        QFETCH(bool, weightsOnly);
         QTemporaryDir dir;
         QVERIFY(dir.isValid());
         const std::string file = dir.filePath("table.pt").toStdString();
         const CtfModel& model = paperModel();
         const Eigen::MatrixXd saved = randomLogPolicy(31);
-        saveCtfTablePolicy(file, model, saved, kTargetSpec);
+        saveCtfTablePolicy(file, model, saved, kTargetSpec,
+                           weightsOnly ? TorchScriptPolicy::Format::WeightsOnly
+                                       : TorchScriptPolicy::Format::TorchScript);
 
         const TorchScriptPolicy policy = TorchScriptPolicy::load(file);
+        QCOMPARE(policy.isWeightsOnly(), weightsOnly);
+        QVERIFY(policy.tableBoard().has_value());
+        QCOMPARE(policy.tableBoard()->cells, model.cellCount());
         const PolicyInfo& info = policy.info();
         QCOMPARE(info.file, file);
         QCOMPARE(info.env, std::string("ctf"));
@@ -175,6 +192,154 @@ private slots:
         const ObservationBatch narrow(3, 4);
         const QString err = errorOf([&] { policy.logProbabilities(narrow); });
         QVERIFY2(err.contains("4 columns") && err.contains("expects 5"), qPrintable(err));
+    }
+
+    // A table decodes observations by its own board; on another map it is refused, in both
+    // formats.
+    void tableForAnotherBoardIsRefused()
+    {
+        QTemporaryDir dir;
+        const QString board = dir.filePath("small.txt");
+        {
+            std::ofstream out(board.toStdString());
+            out << "1 1 0 0 0 6\n1 1 0 0 0 0\n1 1 0 0 0 0\n1 1 0 0 0 0\n1 1 0 0 0 0\n"
+                   "7 1 0 0 0 0\n";
+        }
+        const CtfModel small(Map::load(board.toStdString()), Rules{});
+        for (const auto format :
+             {TorchScriptPolicy::Format::WeightsOnly, TorchScriptPolicy::Format::TorchScript}) {
+            const std::string file = dir.filePath("t.ltp").toStdString();
+            saveCtfTablePolicy(file, paperModel(), randomLogPolicy(5), kTargetSpec, format);
+            const auto policy = TorchScriptPolicy::load(file);
+            const QString err = errorOf([&] { ctfLogPolicy(policy, small); });
+            QCOMPARE(err, QString::fromStdString(file) +
+                              ": the table policy is for a 10 x 10 board with 96 free cells; the "
+                              "experiment's map is 6 x 6 with 36");
+        }
+    }
+
+    void notARegularFile()
+    {
+        QTemporaryDir dir;
+        QCOMPARE(errorOf([&] { TorchScriptPolicy::load(dir.path().toStdString()); }),
+                 dir.path() + ": not a regular file (a folder)");
+        const QString fifo = dir.filePath("fifo");
+        QVERIFY(::mkfifo(fifo.toUtf8().constData(), 0600) == 0);
+        QCOMPARE(errorOf([&] { TorchScriptPolicy::load(fifo.toStdString()); }),
+                 fifo + ": not a regular file (a device, FIFO or socket)");
+        QCOMPARE(errorOf([&] { TorchScriptPolicy::load("/dev/zero"); }),
+                 QString("/dev/zero: not a regular file (a device, FIFO or socket)"));
+    }
+
+    // TorchScript that does not compile: LibTorch's multi-line report becomes its first line.
+    void compileErrorIsOneLine()
+    {
+        QTemporaryDir dir;
+        const QString good = dir.filePath("good.pt"), bad = dir.filePath("bad.pt");
+        writeModule(good.toStdString(), {});
+        // The archive's code record, broken where LibTorch compiles it.
+        {
+            caffe2::serialize::PyTorchStreamReader reader(good.toStdString());
+            caffe2::serialize::PyTorchStreamWriter writer(bad.toStdString());
+            for (const auto& name : reader.getAllRecords()) {
+                auto [data, size] = reader.getRecord(name);
+                std::string bytes(static_cast<const char*>(data.get()), size);
+                if (name.size() > 3 && name.compare(name.size() - 3, 3, ".py") == 0)
+                    bytes.replace(bytes.find("return"), 6, "return )(");
+                if (name.size() > 9 && name.compare(name.size() - 9, 9, "debug_pkl") == 0)
+                    continue;
+                if (name == "version")
+                    continue; // the writer adds its own
+                writer.writeRecord(name, bytes.data(), bytes.size());
+            }
+            writer.writeEndOfFile();
+        }
+        const QString err = errorOf([&] { TorchScriptPolicy::load(bad.toStdString()); });
+        QVERIFY2(err.startsWith(bad + ": not a TorchScript policy file ("), qPrintable(err));
+        QVERIFY2(!err.contains('\n'), qPrintable(err));
+    }
+
+    // The weights-only format's reader names the field of every problem.
+    void weightsOnlyErrors_data()
+    {
+        QTest::addColumn<QByteArray>("header");
+        QTest::addColumn<int>("dataBytes");
+        QTest::addColumn<QString>("fragment");
+        const QByteArray info =
+            R"("ltlens_env":"ctf","obs_dim":2,"action_kind":"discrete","action_dim":3,)";
+        const QByteArray tensors =
+            R"("tensors":{"w0":{"dtype":"float32","shape":[2,3],"offset":0},"b0":{"dtype":"float32","shape":[3],"offset":24},"m":{"dtype":"float32","shape":[2],"offset":36},"s":{"dtype":"float32","shape":[2],"offset":44}})";
+        const QByteArray mlp =
+            R"("model":{"type":"mlp","activation":"tanh","layers":[["w0","b0"]],"obs_mean":"m","obs_std":"s"},)";
+        QTest::newRow("not JSON") << QByteArray("{oops") << 0 << "the header is not valid JSON";
+        QTest::newRow("no model") << "{" + info + R"("tensors":{}})" << 0
+                                  << "the header needs the objects 'model' and 'tensors'";
+        QTest::newRow("past the data")
+            << "{" + info + mlp + tensors + "}" << 40
+            << "tensors.m: its 8 bytes at offset 36 run past the end of the file's 40 bytes";
+        QTest::newRow("unknown model")
+            << "{" + info + R"("model":{"type":"cnn"},)" + tensors + "}" << 52
+            << "model.type: unknown model 'cnn' (known: mlp, ctf-table)";
+        QByteArray gelu = mlp;
+        gelu.replace("tanh", "gelu");
+        QTest::newRow("unknown activation") << "{" + info + gelu + tensors + "}" << 52
+                                            << "model.activation: unknown activation 'gelu'";
+        QByteArray wide = info;
+        wide.replace("\"action_dim\":3", "\"action_dim\":4");
+        QTest::newRow("last layer")
+            << "{" + wide + mlp + tensors + "}" << 52
+            << "model.layers: the last layer has 3 outputs, the policy needs 4";
+        QByteArray badShape = tensors;
+        badShape.replace("\"shape\":[3],\"offset\":24", "\"shape\":[2],\"offset\":24");
+        QTest::newRow("bias shape") << "{" + info + mlp + badShape + "}" << 52
+                                    << "model.layers[0] bias has shape [2], expected [3]";
+        QTest::newRow("missing tensor")
+            << "{" + info + mlp + R"("tensors":{}})" << 0 << "model.layers[0]: no tensor 'w0'";
+        // dataBytes < 0: that many bytes of NaN.
+        QTest::newRow("NaN weights") << "{" + info + mlp + tensors + "}" << -52
+                                     << "tensors.w0: holds a value that is not finite";
+    }
+
+    void weightsOnlyErrors()
+    {
+        QFETCH(QByteArray, header);
+        QFETCH(int, dataBytes);
+        QFETCH(QString, fragment);
+        QTemporaryDir dir;
+        const QString file = dir.filePath("p.ltp");
+        {
+            std::ofstream out(file.toStdString(), std::ios::binary);
+            out << "ltlens-policy 1\n" << header.size() << "\n" << header.toStdString();
+            // Every tensor of ones (valid values, so the shapes decide), or of NaN.
+            const float value = dataBytes < 0 ? std::nanf("") : 1.0F;
+            for (int k = 0; k < std::abs(dataBytes) / 4; ++k)
+                out.write(reinterpret_cast<const char*>(&value), sizeof value);
+        }
+        const QString err = errorOf([&] { TorchScriptPolicy::load(file.toStdString()); });
+        QVERIFY2(err.startsWith(file + ": ") && err.contains(fragment), qPrintable(err));
+        QVERIFY(!err.contains('\n'));
+    }
+
+    void headerThatDoesNotFit()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("p.ltp");
+        {
+            std::ofstream out(file.toStdString(), std::ios::binary);
+            out << "ltlens-policy 1\n900\n{\"x\":1}";
+        }
+        QCOMPARE(errorOf([&] { TorchScriptPolicy::load(file.toStdString()); }),
+                 file + ": line 2: a header of 900 bytes does not fit (7 bytes follow; at most "
+                        "1048576)");
+        // A module that is not an MLP ltlens trained has no weights-only form.
+        const QString module = dir.filePath("m.pt");
+        writeModule(module.toStdString(), {});
+        const auto policy = TorchScriptPolicy::load(module.toStdString());
+        const std::string out = dir.filePath("out.ltp").toStdString();
+        QCOMPARE(errorOf([&] { policy.save(out); }),
+                 QString::fromStdString(out) +
+                     ": only MLP policies that ltlens trained can be written in the weights-only "
+                     "format; write this one as TorchScript");
     }
 
     void requireShapeNamesWhatDiffers()
@@ -281,9 +446,10 @@ def act(self, obs: Tensor) -> Tensor:
         const auto policy = TorchScriptPolicy::load(good.toStdString());
         const std::string target = dir.filePath("missing/dir/x.pt").toStdString();
         const QString prefix = QString::fromStdString(target) + ": cannot write the policy file (";
-        const QString e1 = errorOf([&] { policy.save(target); });
+        const auto ts = TorchScriptPolicy::Format::TorchScript;
+        const QString e1 = errorOf([&] { policy.save(target, ts); });
         QVERIFY2(e1.startsWith(prefix) && !e1.contains('\n'), qPrintable(e1));
-        const QString e2 = errorOf([&] { policy.save(target, kTargetSpec); });
+        const QString e2 = errorOf([&] { policy.save(target, kTargetSpec, ts); });
         QVERIFY2(e2.startsWith(prefix) && !e2.contains('\n'), qPrintable(e2));
         const QString e3 = errorOf(
             [&] { saveCtfTablePolicy(target, paperModel(), randomLogPolicy(3), kTargetSpec); });
@@ -291,7 +457,7 @@ def act(self, obs: Tensor) -> Tensor:
         QVERIFY(!QFile::exists(QString::fromStdString(target)));
         // A module written without a spec gets one.
         const QString withSpec = dir.filePath("with_spec.pt");
-        policy.save(withSpec.toStdString(), kTargetSpec);
+        policy.save(withSpec.toStdString(), kTargetSpec, ts);
         const auto back = TorchScriptPolicy::load(withSpec.toStdString());
         QVERIFY(back.info().spec && *back.info().spec == kTargetSpec);
     }

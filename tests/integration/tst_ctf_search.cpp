@@ -276,6 +276,27 @@ private slots:
         QVERIFY(j.at("best").at("wkl").get<double>() < 1e-6); // float32 storage
     }
 
+    // train-target writes the weights-only format unless asked for TorchScript; both files give
+    // the same wKL for a candidate.
+    void trainTargetWritesWeightsOnlyByDefault()
+    {
+        const QString weights = m_dir.filePath("default.ltp"), script = m_dir.filePath("ts.pt");
+        QVERIFY(run({"train-target", m_experiment, "--spec", kTarget, "--out", weights}).code == 0);
+        QVERIFY(run({"train-target", m_experiment, "--spec", kTarget, "--out", script, "--format",
+                     "torchscript"})
+                    .code == 0);
+        QFile w(weights), t(script);
+        QVERIFY(w.open(QIODevice::ReadOnly) && t.open(QIODevice::ReadOnly));
+        QVERIFY(w.read(16) == "ltlens-policy 1\n");
+        QVERIFY(t.read(2) == "PK"); // a zip archive
+        const auto wkl = [&](const QString& policy) {
+            const auto r = run({"evaluate", m_experiment, "--policy", policy, "--spec",
+                                "F(psi_ba_rf) & G(!psi_ba_ra)", "--json"});
+            return json::parse(r.out.toStdString()).at("wkl").get<double>();
+        };
+        QCOMPARE(wkl(weights), wkl(script));
+    }
+
     void badInputsExitTwoWithOneLine_data()
     {
         QTest::addColumn<QStringList>("args");

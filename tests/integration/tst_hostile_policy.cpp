@@ -122,14 +122,18 @@ for name, m in mods.items():
     torch.jit.save(torch.jit.script(m), out + "/" + name + ".pt")
 
 # Code that LibTorch's compiler cannot survive: the benign module's code rewritten.
-def rewrite(src_file, dst_file, body):
+def rewrite(src_file, dst_file, body, pickle=None):
     zin = zipfile.ZipFile(src_file)
     zout = zipfile.ZipFile(dst_file, "w", zipfile.ZIP_STORED)
     for item in zin.infolist():
         data = zin.read(item.filename)
         if item.filename.endswith(".debug_pkl"):
             continue  # source ranges of the code before the rewrite
-        if item.filename.endswith(".py") and b"def forward" in data:
+        if pickle is not None and item.filename.endswith("/data.pkl"):
+            data = pickle
+        elif pickle is not None:
+            pass
+        elif item.filename.endswith(".py") and b"def forward" in data:
             head = data[: data.index(b"def forward")]
             data = head + body.encode()
         zout.writestr(item, data)
@@ -144,6 +148,9 @@ rewrite(out + "/benign.pt", out + "/deep_chain.pt",
 rewrite(out + "/benign.pt", out + "/slow.pt",
         "def forward(self: __torch__.Benign,\n    obs: Tensor) -> Tensor:\n    x = torch.div(torch.ones([1500, 1500]), 1500.)\n"
         + "    x = torch.mm(x, x)\n" * 400 + "    return torch.slice(x, 1, 0, 5)\n")
+# Pickles that name Python callables: LibTorch's unpickler refuses them.
+rewrite(out + "/benign.pt", out + "/pickle_os_system.pt", "", b"\x80\x02cos\nsystem\nX\x05\x00\x00\x00touch\x85R.")
+rewrite(out + "/benign.pt", out + "/pickle_eval.pt", "", b"\x80\x02cbuiltins\neval\nX\x01\x00\x00\x001\x85R.")
 )PY";
 
 } // namespace
@@ -212,6 +219,12 @@ private slots:
         QTest::newRow("a chain of 100,000 operators")
             << "deep_chain"
             << "a statement with more than 1000 operators";
+        QTest::newRow("pickle GLOBAL os.system")
+            << "pickle_os_system"
+            << "not a TorchScript policy file (Unknown type name 'os.system')";
+        QTest::newRow("pickle GLOBAL builtins.eval")
+            << "pickle_eval"
+            << "not a TorchScript policy file (Unknown type name 'builtins.eval')";
     }
 
     void refusedWithOneLine()

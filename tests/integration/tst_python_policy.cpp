@@ -35,12 +35,17 @@ out = sys.argv[2]
 torch.manual_seed(0)
 net = torch.nn.Sequential(torch.nn.Linear(5, 16), torch.nn.Tanh(), torch.nn.Linear(16, 5))
 d = ex.discrete(net, "ctf", 5, 5, "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)")
-ex.save(d, out + "/discrete.pt")
+ex.save(d, out + "/discrete.pt", "torchscript")
+ex.save(d, out + "/discrete.ltp")
 mean = torch.nn.Sequential(torch.nn.Linear(3, 8), torch.nn.ReLU(), torch.nn.Linear(8, 2))
 g1 = ex.gaussian(mean, torch.tensor([-0.5, 0.3]), "toy", 3, 2, squash=False)
 g2 = ex.gaussian(mean, torch.nn.Linear(3, 2), "toy", 3, 2, squash=True)
-ex.save(g1, out + "/gaussian_const.pt")
-ex.save(g2, out + "/gaussian_net.pt")
+ex.save(g1, out + "/gaussian_const.pt", "torchscript")
+ex.save(g2, out + "/gaussian_net.pt", "torchscript")
+ex.save(g1, out + "/gaussian_const.ltp")
+shared = torch.nn.Sequential(torch.nn.Linear(3, 8), torch.nn.Tanh())
+g3 = ex.gaussian(torch.nn.Sequential(shared, torch.nn.Linear(8, 2)), torch.nn.Sequential(shared, torch.nn.Linear(8, 2)), "toy", 3, 2, squash=True)
+ex.save(g3, out + "/gaussian_shared.ltp")
 torch.save(net, out + "/actor.pth")
 obs5 = torch.rand(7, 5)
 obs3 = torch.randn(7, 3)
@@ -48,9 +53,10 @@ with torch.no_grad():
     lp = torch.log_softmax(d(obs5).double(), 1)
     m1, s1 = g1(obs3)
     m2, s2 = g2(obs3)
+    m3, s3 = g3(obs3)
 rows = lambda t: t.double().tolist()
 json.dump({"obs5": rows(obs5), "obs3": rows(obs3), "logp": rows(lp), "mean1": rows(m1), "logstd1": rows(s1),
-           "mean2": rows(m2), "logstd2": rows(s2)}, open(out + "/expected.json", "w"))
+           "mean2": rows(m2), "logstd2": rows(s2), "mean3": rows(m3), "logstd3": rows(s3)}, open(out + "/expected.json", "w"))
 )PY";
 
 ObservationBatch batch(const QJsonArray& rows)
@@ -153,17 +159,69 @@ private slots:
         QVERIFY(maxDifference(b.logStd, m_expected["logstd2"].toArray()) <= 1e-12);
     }
 
+    // The weights-only files hold no code: ltlens computes the MLP in float32, as PyTorch does.
+    void weightsOnlyFilesGivePythonsOutputs()
+    {
+        const auto d = TorchScriptPolicy::load(path("discrete.ltp").toStdString());
+        QVERIFY(d.isWeightsOnly());
+        QVERIFY(d.info().spec.has_value());
+        const double diff = maxDifference(d.logProbabilities(batch(m_expected["obs5"].toArray())),
+                                          m_expected["logp"].toArray());
+        QVERIFY2(diff <= 1e-5, qPrintable(QString::number(diff)));
+        const auto obs = batch(m_expected["obs3"].toArray());
+        const auto constant = TorchScriptPolicy::load(path("gaussian_const.ltp").toStdString());
+        const auto a = constant.gaussian(obs);
+        QVERIFY(maxDifference(a.mean, m_expected["mean1"].toArray()) <= 1e-5);
+        QVERIFY(maxDifference(a.logStd, m_expected["logstd1"].toArray()) <= 1e-6);
+        // A log-std head that shares the mean's hidden layers becomes one MLP with both outputs.
+        const auto shared = TorchScriptPolicy::load(path("gaussian_shared.ltp").toStdString());
+        QVERIFY(shared.info().squash);
+        const auto b = shared.gaussian(obs);
+        QVERIFY(maxDifference(b.mean, m_expected["mean3"].toArray()) <= 1e-5);
+        QVERIFY(maxDifference(b.logStd, m_expected["logstd3"].toArray()) <= 1e-5);
+    }
+
+    // An actor the weights-only format cannot describe is refused with one line naming the file.
+    void notAnMlpNeedsTorchScript()
+    {
+        const Run r = python(
+            {"-c", "import sys, torch; sys.path.insert(0, '" + QString(kTools) +
+                       "'); import export_pytorch_policy as ex; "
+                       "torch.save(torch.nn.Sequential(torch.nn.Linear(5, 4), torch.nn.GELU(), "
+                       "torch.nn.Linear(4, 5)), '" +
+                       path("gelu.pth") + "')"});
+        QVERIFY2(r.code == 0, qPrintable(r.out));
+        const Run refused =
+            python({QString(kTools) + "/export_pytorch_policy.py", "--module", path("gelu.pth"),
+                    "--kind", "discrete", "--env", "ctf", "--obs-dim", "5", "--action-dim", "5",
+                    "--out", path("gelu.ltp")});
+        QVERIFY(refused.code != 0);
+        QVERIFY2(refused.out.contains("cannot write the weights-only format (layer 1 is GELU"),
+                 qPrintable(refused.out));
+        QVERIFY(!QFile::exists(path("gelu.ltp")));
+    }
+
     void commandLineWrapsASavedModule()
     {
         const Run ok = python({QString(kTools) + "/export_pytorch_policy.py", "--module",
                                path("actor.pth"), "--kind", "discrete", "--env", "ctf", "--obs-dim",
-                               "5", "--action-dim", "5", "--out", path("from_cli.pt")});
+                               "5", "--action-dim", "5", "--out", path("from_cli.ltp")});
         QVERIFY2(ok.code == 0, qPrintable(ok.out));
-        QVERIFY(ok.out.contains("discrete policy for 'ctf'"));
-        const auto p = TorchScriptPolicy::load(path("from_cli.pt").toStdString());
+        QVERIFY(ok.out.contains("(weights): discrete policy for 'ctf'"));
+        const auto p = TorchScriptPolicy::load(path("from_cli.ltp").toStdString());
+        QVERIFY(p.isWeightsOnly());
         const double diff = maxDifference(p.logProbabilities(batch(m_expected["obs5"].toArray())),
                                           m_expected["logp"].toArray());
-        QVERIFY(diff <= 1e-12);
+        QVERIFY2(diff <= 1e-5, qPrintable(QString::number(diff)));
+        const Run script =
+            python({QString(kTools) + "/export_pytorch_policy.py", "--module", path("actor.pth"),
+                    "--kind", "discrete", "--env", "ctf", "--obs-dim", "5", "--action-dim", "5",
+                    "--format", "torchscript", "--out", path("from_cli.pt")});
+        QVERIFY2(script.code == 0, qPrintable(script.out));
+        const auto t = TorchScriptPolicy::load(path("from_cli.pt").toStdString());
+        QVERIFY(!t.isWeightsOnly());
+        QVERIFY(maxDifference(t.logProbabilities(batch(m_expected["obs5"].toArray())),
+                              m_expected["logp"].toArray()) <= 1e-12);
 
         const Run bad = python({QString(kTools) + "/export_pytorch_policy.py", "--module",
                                 path("actor.pth"), "--kind", "discrete", "--env", "ctf",
@@ -178,7 +236,8 @@ private slots:
         learn::PpoConfig c = tinyPpo();
         c.normalizeObservations = true;
         const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ReachTask(), 1).network;
-        trained->save(path("ltlens_ppo.pt").toStdString(), "F(a) & G(b)");
+        trained->save(path("ltlens_ppo.pt").toStdString(), "F(a) & G(b)",
+                      TorchScriptPolicy::Format::TorchScript);
         const Run r = python(
             {"-c", "import torch, json; m = torch.jit.load('" + path("ltlens_ppo.pt") +
                        "'); mean, ls = m(torch.tensor([[0.0], [0.5], [-3.0]])); "
@@ -203,7 +262,8 @@ private slots:
         learn::PpoConfig c = tinyPpo();
         c.features = "onehot";
         const auto trained = learn::makePpoLearner(c, 0.95)->train(testing::ChainTask(), 1).network;
-        trained->save(path("ltlens_onehot.pt").toStdString());
+        trained->save(path("ltlens_onehot.pt").toStdString(),
+                      TorchScriptPolicy::Format::TorchScript);
         const Run r =
             python({"-c", "import torch, json; m = torch.jit.load('" + path("ltlens_onehot.pt") +
                               "'); x = torch.tensor([[0.0], [0.4], [1.0]]); "

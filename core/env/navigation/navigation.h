@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-// The paper's third experiment (digest 4(c)) as a 2-D counterpart of Safety-Gymnasium's CarGoal
+// The paper's third experiment as a 2-D counterpart of Safety-Gymnasium's CarGoal
 // level 1: a differential-drive car in a 3 m x 3 m arena must reach a goal circle among eight
 // hazard circles and one pushable vase. World coordinates in metres, the arena spans
 // [-1.5, 1.5]^2, heading 0 points along +x and grows towards +y.

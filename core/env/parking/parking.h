@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-// The paper's parking experiment (digest 4(b)): a car parks in one of 28 spots of a walled lot
+// The paper's parking experiment: a car parks in one of 28 spots of a walled lot
 // while another car drives along the lane. World coordinates in metres, as highway-env's parking
 // scenario: the lane runs along y = 0, the spots are above (y in [10, 18]) and below
 // (y in [-18, -10]), walls at y = +-21 and x = +-35.

@@ -21,9 +21,9 @@ namespace ltlens::learn {
 // the automaton reads the predicates after every policy step; as in the reference code an
 // episode ends when the car's centre enters a hazard or the goal (whatever the formula says),
 // when the automaton reaches goal or trap, or after 500 steps. Rewards: the automaton's
-// transition rewards (dense for navigation, digest 2.5), or, for the paper's non-LTL target,
-// the progress towards the goal (metres per step), +1 at the goal and -1 for entering a hazard.
-// Immutable; shared by every environment.
+// transition rewards (dense for navigation, as in the paper's reference code), or, for the paper's
+// non-LTL target, the progress towards the goal (metres per step), +1 at the goal and -1 for
+// entering a hazard. Immutable; shared by every environment.
 class NavigationTask : public RlTask {
 public:
     enum class Reward { Automaton, GoalProgress };

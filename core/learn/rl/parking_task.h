@@ -21,7 +21,8 @@ namespace ltlens::learn {
 // the automaton reads the predicates after every policy step; the episode ends when the ego car
 // touches a wall or the other car (whatever the formula says, as in the paper), when the
 // automaton reaches goal or trap, or after 250 steps. Rewards are the automaton's transition
-// rewards (dense by default for parking, digest 2.5). Immutable; shared by every environment.
+// rewards (dense by default for parking, as in the paper's reference code). Immutable; shared by
+// every environment.
 class ParkingTask : public RlTask {
 public:
     // InputError naming the predicate when its feature is not a parking feature. Without a spec

@@ -79,6 +79,6 @@ struct TrainStats {
     std::vector<TrainProgress> curve;
 };
 
-PpoConfig paperCtfPpo(); // digest section 5: 25 envs, full batch of 50,000, ent 0.1, 500k steps
+PpoConfig paperCtfPpo(); // the paper's: 25 envs, full batch of 50,000, ent 0.1, 500k steps
 
 } // namespace ltlens::learn
