@@ -447,19 +447,22 @@ private slots:
     {
         QTemporaryDir dir;
         const QString printer = dir.filePath("printer.pt");
+        // TorchScript compiles from source, so the script is a file, not `python3 -c`.
+        QFile script(dir.filePath("make.py"));
+        QVERIFY(script.open(QIODevice::WriteOnly));
+        script.write("import sys, torch\n"
+                     "class P(torch.nn.Module):\n"
+                     "    ltlens_env: str\n    obs_dim: int\n    action_kind: str\n"
+                     "    action_dim: int\n    squash: bool\n"
+                     "    def __init__(self):\n        super().__init__()\n"
+                     "        self.ltlens_env, self.obs_dim, self.action_kind = 'ctf', 5, "
+                     "'discrete'\n        self.action_dim, self.squash = 5, False\n"
+                     "    def forward(self, obs: torch.Tensor) -> torch.Tensor:\n"
+                     "        print('hello')\n        return torch.zeros(obs.size(0), 5)\n"
+                     "torch.jit.save(torch.jit.script(P()), sys.argv[1])\n");
+        script.close();
         QProcess python;
-        python.start("/usr/bin/python3",
-                     {"-c", "import torch\n"
-                            "class P(torch.nn.Module):\n"
-                            "    ltlens_env: str\n    obs_dim: int\n    action_kind: str\n"
-                            "    action_dim: int\n    squash: bool\n"
-                            "    def __init__(self):\n        super().__init__()\n"
-                            "        self.ltlens_env, self.obs_dim, self.action_kind = 'ctf', 5, "
-                            "'discrete'\n        self.action_dim, self.squash = 5, False\n"
-                            "    def forward(self, obs: torch.Tensor) -> torch.Tensor:\n"
-                            "        print('hello')\n        return torch.zeros(obs.size(0), 5)\n"
-                            "torch.jit.save(torch.jit.script(P()), '" +
-                                printer + "')\n"});
+        python.start("/usr/bin/python3", {script.fileName(), printer});
         QVERIFY(python.waitForFinished(ltlens::testing::scaledMs(60000)));
         QVERIFY2(python.exitCode() == 0, python.readAllStandardError().constData());
 
