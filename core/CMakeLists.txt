@@ -55,6 +55,7 @@ add_library(ltlens_core STATIC
     store/run_json.cpp
     store/run_store.cpp
     store/run_recorder.cpp
+    util/atomic_file.cpp
     util/sha256.cpp
 )
 target_include_directories(ltlens_core PUBLIC

@@ -60,7 +60,7 @@ add_dependencies(tst_python_policy ltlens-cli)
 
 # Kills, interrupts and races ltlens-cli over one run store.
 ltlens_add_qtest(tst_store_faults SOURCES integration/tst_store_faults.cpp LIBS ltlens_core
-    LABEL integration)
+    SQLite::SQLite3 LABEL integration)
 add_dependencies(tst_store_faults ltlens-cli)
 # About 45 s in the dev build; the sanitizer builds run each search some 20 times slower.
 set_tests_properties(tst_store_faults PROPERTIES TIMEOUT 3600)

@@ -89,6 +89,20 @@ public:
             m_recorder->finish(cache, status, wall, landscape);
     }
 
+    // The run is finished only once its files are in place: a run whose files could not be
+    // written stays resumable, and the same command writes them from the store.
+    void writeFilesAndFinish(const store::RunResult& run, const std::string& out,
+                             const search::EvaluationCache& cache)
+    {
+        try {
+            store::writeRunFiles(run, out);
+        } catch (...) {
+            failed(cache, run.wallSeconds);
+            throw;
+        }
+        finish(cache, store::RunStatus::Finished, run.wallSeconds, run.landscape);
+    }
+
     // After a failure: records it when the store still can, without hiding the first error.
     void failed(const search::EvaluationCache& cache, double wall) noexcept
     {
@@ -167,6 +181,8 @@ Command addSearchCommand(CLI::App& app)
                 extra.push_back("search.extension_steps=0");
             if (o->unweighted)
                 extra.push_back("evaluation.weighted=false");
+            // Before the search, not after it: its result must have somewhere to go.
+            requireOutputFolder(o->out);
             const Experiment ex = loadWithSettings(o->run, extra);
             const auto started = std::chrono::steady_clock::now();
             const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
@@ -210,8 +226,7 @@ Command addSearchCommand(CLI::App& app)
             // evaluated.
             run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
             run.wallSeconds = secondsSince(started);
-            stored.finish(cache, store::RunStatus::Finished, run.wallSeconds);
-            store::writeRunFiles(run, o->out);
+            stored.writeFilesAndFinish(run, o->out, cache);
             printAnswer(run);
             int hits = 0;
             for (const auto& t : run.searches)
@@ -238,6 +253,7 @@ struct StopRequested {
 store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& storeChoice,
                                const std::string& command, bool landscape, const std::string& out)
 {
+    requireOutputFolder(out);
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
     const auto setup = search::prepareRun(ex, policyOverride(options), stopToken());
@@ -270,9 +286,8 @@ store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& sto
             search::analyseLandscape(space, run.evaluations, search::localSearchOptions(ex), &pool);
     }
     run.wallSeconds = secondsSince(started);
-    stored.finish(cache, store::RunStatus::Finished, run.wallSeconds, run.landscape);
+    stored.writeFilesAndFinish(run, out, cache);
     stored.printCounts(cache.size());
-    store::writeRunFiles(run, out);
     return run;
 }
 

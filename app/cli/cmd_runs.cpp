@@ -1,6 +1,7 @@
 // runs: list the runs of a store, show one, export its tables again without recomputing.
 #include "commands.h"
 #include "logic/printers.h"
+#include "run_common.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
 #include "util/errors.h"
@@ -99,6 +100,8 @@ Command addRunsCommand(CLI::App& app)
     exportCmd->add_option("run", o->run, "run number (from the list)")->required();
     exportCmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o, showCmd, exportCmd]() {
+                if (exportCmd->parsed())
+                    requireOutputFolder(o->out);
                 store::StoreOptions options;
                 options.readOnly = true;
                 const store::RunStore st(o->store, options);

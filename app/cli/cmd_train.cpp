@@ -10,12 +10,13 @@
 #include "search/navigation_evaluator.h"
 #include "search/parking_evaluator.h"
 #include "stop_signals.h"
+#include "util/atomic_file.h"
 #include "util/errors.h"
 
 #include <chrono>
-#include <fstream>
 #include <functional>
 #include <iostream>
+#include <sstream>
 
 namespace ltlens::cli {
 
@@ -23,14 +24,32 @@ namespace {
 
 void writeCurve(const std::string& file, const learn::TrainStats& stats)
 {
-    std::ofstream out(file);
-    if (!out)
-        throw InputError(file + ": cannot write the learning curve");
+    std::ostringstream out;
     out << "steps,episodes,mean_return,mean_length,policy_loss,value_loss,entropy,extra\n";
     for (const auto& p : stats.curve)
         out << p.steps << ',' << p.episodes << ',' << p.meanEpisodeReturn << ','
             << p.meanEpisodeLength << ',' << p.policyLoss << ',' << p.valueLoss << ',' << p.entropy
             << ',' << p.extra << '\n';
+    writeFileAtomically(file, out.str());
+}
+
+// Saves the policy under a temporary name and renames it over `file` once it is complete, so a
+// failed save never leaves a truncated policy file; errors name `file`, not the temporary.
+void savePolicyAtomically(const std::string& file,
+                          const std::function<void(const std::string&)>& save)
+{
+    AtomicFiles files;
+    const std::string temporary = files.temporaryFor(file).string();
+    try {
+        save(temporary);
+    } catch (const InputError& e) {
+        std::string message = e.what();
+        if (message.rfind(temporary, 0) == 0)
+            message = file + message.substr(temporary.size());
+        throw InputError(message);
+    }
+    files.stageWritten(file);
+    files.commit();
 }
 
 learn::ProgressCallback printProgress(bool quiet)
@@ -56,10 +75,12 @@ int trainSampledTarget(const Experiment& ex, const learn::RlTask& task,
 {
     const auto trained =
         search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
-    if (spec)
-        trained.network->save(out, *spec);
-    else
-        trained.network->save(out);
+    savePolicyAtomically(out, [&](const std::string& path) {
+        if (spec)
+            trained.network->save(path, *spec);
+        else
+            trained.network->save(path);
+    });
     if (!curve.empty())
         writeCurve(curve, trained.stats);
     const auto episodes = roll(*trained.network, exec::deriveSeed(ex.learner.seed, "report"));
@@ -121,6 +142,10 @@ Command addTrainTargetCommand(CLI::App& app)
             if (o->seed >= 0)
                 o->run.settings.push_back("learner.seed=" + std::to_string(o->seed));
             const Experiment ex = loadWithSettings(o->run);
+            // Before the training, not after it.
+            requireWritable(o->out, "--out");
+            if (!o->curve.empty())
+                requireWritable(o->curve, "--curve");
             const auto start = std::chrono::steady_clock::now();
             if (!o->reward.empty()) {
                 if (ex.environment.type != "navigation")
@@ -182,10 +207,12 @@ Command addTrainTargetCommand(CLI::App& app)
             const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
                                                         ex.learner.seed, stopToken(), progress);
             const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
-            if (trained.trained.network)
-                trained.trained.network->save(o->out, canonical);
-            else
-                policy::saveCtfTablePolicy(o->out, *model, trained.logPolicy, canonical);
+            savePolicyAtomically(o->out, [&](const std::string& path) {
+                if (trained.trained.network)
+                    trained.trained.network->save(path, canonical);
+                else
+                    policy::saveCtfTablePolicy(path, *model, trained.logPolicy, canonical);
+            });
             if (!o->curve.empty())
                 writeCurve(o->curve, trained.trained.stats);
             const double seconds =

@@ -1,12 +1,11 @@
 #include "run_common.h"
 
+#include "util/atomic_file.h"
 #include "util/errors.h"
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -69,18 +68,12 @@ std::optional<std::filesystem::path> policyOverride(const RunOptions& o)
 
 void requireWritable(const std::string& file, const std::string& option)
 {
-    std::error_code ec;
-    const bool existed = std::filesystem::exists(file, ec);
-    if (std::filesystem::is_directory(file, ec))
-        throw InputError(option + " " + file + ": is a folder, not a file");
-    // Opening for append neither truncates an existing file nor changes its contents.
-    std::ofstream probe(file, std::ios::app | std::ios::binary);
-    if (!probe)
-        throw InputError(option + " " + file + ": cannot write (" +
-                         std::error_code(errno, std::generic_category()).message() + ")");
-    probe.close();
-    if (!existed)
-        std::filesystem::remove(file, ec);
+    requireWritableFile(file, option);
+}
+
+void requireOutputFolder(const std::string& folder)
+{
+    requireWritableFolder(folder, "--out");
 }
 
 int threadCount(const RunOptions& o)

@@ -37,6 +37,8 @@ int threadCount(const RunOptions& o);
 // InputError naming the option and the file unless the file can be written; checked before a
 // long computation so that its result is not lost at the end. Leaves no new file behind.
 void requireWritable(const std::string& file, const std::string& option);
+// The same for an output folder (--out DIR), which it creates.
+void requireOutputFolder(const std::string& folder);
 
 // Progress on stderr: a redrawn bar on a terminal, plain lines otherwise.
 class Progress {

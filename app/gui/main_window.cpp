@@ -18,9 +18,8 @@
 #include "states_table_model.h"
 #include "store/results_reader.h"
 #include "store/states_csv.h"
+#include "util/atomic_file.h"
 #include "util/errors.h"
-
-#include <fstream>
 
 #include <QAction>
 #include <QApplication>
@@ -572,11 +571,7 @@ bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::st
         Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), overrides);
         // Paths stay valid from the new file's folder.
         ex.file = std::filesystem::path(file.toStdString());
-        std::ofstream out(file.toStdString());
-        out << toJson(ex).dump(2) << "\n";
-        out.close();
-        if (!out)
-            throw InputError(file.toStdString() + ": cannot write");
+        writeFileAtomically(file.toStdString(), toJson(ex).dump(2) + "\n");
         statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
         m_lastError.clear();
         return true;
@@ -1098,10 +1093,7 @@ bool MainWindow::exportTable(const QString& file)
         else
             throw InputError(file.toStdString() +
                              ": unknown export format (use .csv, .md, .tex or .json)");
-        QFile out(file);
-        if (!out.open(QIODevice::WriteOnly) ||
-            out.write(text.data(), static_cast<qint64>(text.size())) < 0)
-            throw InputError(file.toStdString() + ": cannot write");
+        writeFileAtomically(file.toStdString(), text);
         statusBar()->showMessage(tr("Exported %1").arg(file), 4000);
         return true;
     } catch (const std::exception& e) {

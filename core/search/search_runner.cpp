@@ -71,12 +71,37 @@ SearchRunner::SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool,
     , m_events(std::move(events))
 {}
 
+exec::JobHandle<std::optional<SourcedEvaluation>>
+SearchRunner::submit(const logic::Explanation& e, int start, bool mayDefer, std::stop_token stop)
+{
+    return m_pool.submit([this, e, start, mayDefer, stop](const exec::JobContext& ctx) {
+        // Stop when either the run or this job is cancelled.
+        std::stop_source either;
+        std::stop_callback onRun(stop, [&] { either.request_stop(); });
+        std::stop_callback onJob(ctx.stopToken(), [&] { either.request_stop(); });
+        const ComputeEvaluation compute = [&](std::stop_token token) {
+            if (m_events.evaluationStarted)
+                m_events.evaluationStarted(start, e);
+            return m_evaluator.evaluate(e, token);
+        };
+        std::optional<SourcedEvaluation> r;
+        if (m_events.source)
+            r = m_events.source(logic::canonicalKey(e), mayDefer, either.get_token(), compute);
+        else
+            r = SourcedEvaluation{compute(either.get_token()), true};
+        if (r && m_events.evaluationFinished)
+            m_events.evaluationFinished(start, r->evaluation, !r->computed);
+        return r;
+    });
+}
+
 std::vector<CandidateEvaluation>
 SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int start,
                             std::stop_token stop)
 {
     std::vector<std::optional<CandidateEvaluation>> cached(batch.size());
-    std::vector<std::optional<exec::JobHandle<CandidateEvaluation>>> jobs(batch.size());
+    std::vector<std::optional<exec::JobHandle<std::optional<SourcedEvaluation>>>> jobs(
+        batch.size());
     std::vector<logic::CanonicalKey> submitted;
     for (size_t k = 0; k < batch.size(); ++k) {
         const auto key = logic::canonicalKey(batch[k]);
@@ -86,30 +111,31 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
         if (std::find(submitted.begin(), submitted.end(), key) != submitted.end())
             continue;
         submitted.push_back(key);
-        const logic::Explanation e = batch[k];
-        jobs[k] = m_pool.submit([this, e, start, stop](const exec::JobContext& ctx) {
-            if (m_events.evaluationStarted)
-                m_events.evaluationStarted(start, e);
-            // Stop when either the run or this job is cancelled.
-            std::stop_source either;
-            std::stop_callback onRun(stop, [&] { either.request_stop(); });
-            std::stop_callback onJob(ctx.stopToken(), [&] { either.request_stop(); });
-            CandidateEvaluation r = m_evaluator.evaluate(e, either.get_token());
-            if (m_events.evaluationFinished)
-                m_events.evaluationFinished(start, r, false);
-            return r;
-        });
+        jobs[k] = submit(batch[k], start, true, stop);
     }
+    // Candidates another process was computing come last, when they are likely stored; the
+    // result does not depend on who computed what, only the time does.
     std::exception_ptr failure;
-    for (auto& job : jobs) {
-        if (!job)
-            continue;
-        try {
-            m_cache.insert(job->get());
-        } catch (...) {
-            if (!failure)
-                failure = std::current_exception();
+    for (bool mayDefer : {true, false}) {
+        std::vector<size_t> deferred;
+        for (size_t k = 0; k < jobs.size(); ++k) {
+            if (!jobs[k])
+                continue;
+            try {
+                if (auto r = jobs[k]->get())
+                    m_cache.insert(r->evaluation);
+                else
+                    deferred.push_back(k);
+            } catch (...) {
+                if (!failure)
+                    failure = std::current_exception();
+            }
+            jobs[k].reset();
         }
+        if (failure || !mayDefer)
+            break;
+        for (size_t k : deferred)
+            jobs[k] = submit(batch[k], start, false, stop);
     }
     if (failure)
         std::rethrow_exception(failure);

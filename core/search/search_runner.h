@@ -39,13 +39,28 @@ private:
     Fallback m_fallback;
 };
 
+// What an evaluation source gives back: the evaluation, and whether this process computed it.
+struct SourcedEvaluation {
+    CandidateEvaluation evaluation;
+    bool computed = true;
+};
+using ComputeEvaluation = std::function<CandidateEvaluation(std::stop_token)>;
+// Obtains a candidate the cache does not hold, on a worker thread: the run store uses it to let
+// several processes share one space (a candidate another process has stored is read, one it is
+// computing is waited for). `compute` evaluates it here. With `mayDefer`, nullopt puts the
+// candidate back until the rest of the batch is done; without, a result is required.
+using EvaluationSource = std::function<std::optional<SourcedEvaluation>(
+    const logic::CanonicalKey&, bool mayDefer, std::stop_token, const ComputeEvaluation& compute)>;
+
 // Callbacks for observers (CLI progress, GUI). evaluationStarted/Finished run on worker threads
-// and must be thread-safe; the others run on the thread that drives the search.
+// and must be thread-safe; the others run on the thread that drives the search. `source`, when
+// set, is asked for every candidate the cache does not hold.
 struct SearchEvents {
     std::function<void(int start, const logic::Explanation&)> evaluationStarted;
     std::function<void(int start, const CandidateEvaluation&, bool cached)> evaluationFinished;
     std::function<void(const SearchTrace&, const StepRecord&)> stepFinished;
     std::function<void(const SearchTrace&)> searchFinished;
+    EvaluationSource source;
 };
 
 // Runs searches and exhaustive evaluations on a worker pool. A batch's candidates run side by
@@ -66,6 +81,9 @@ public:
                                                 std::stop_token stop);
 
 private:
+    exec::JobHandle<std::optional<SourcedEvaluation>> submit(const logic::Explanation& e, int start,
+                                                             bool mayDefer, std::stop_token stop);
+
     const Evaluator& m_evaluator;
     exec::WorkerPool& m_pool;
     EvaluationCache& m_cache;

@@ -2,12 +2,12 @@
 #include "logic/printers.h"
 #include "run_json.h"
 #include "run_result.h"
+#include "util/atomic_file.h"
 #include "util/errors.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <unordered_map>
 
@@ -279,19 +279,15 @@ void writeRunFiles(const RunResult& run, const std::filesystem::path& dir)
     std::filesystem::create_directories(dir, ec);
     if (ec)
         throw InputError(dir.string() + ": cannot create the output folder (" + ec.message() + ")");
-    auto write = [&](const std::string& name, const std::string& text) {
-        const auto path = dir / name;
-        std::ofstream out(path, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out)
-            throw InputError(path.string() + ": cannot write");
-    };
-    write("results.json", toResultsJson(run).dump(2) + "\n");
-    write("evaluations.csv", evaluationsCsv(run));
-    write("searches.csv", searchesCsv(run));
-    write("table.md", tableMarkdown(run));
-    write("table.tex", tableLatex(run));
+    // All five are written before any replaces its old version, so a failure leaves the previous
+    // set whole.
+    AtomicFiles files;
+    files.stage(dir / "results.json", toResultsJson(run).dump(2) + "\n");
+    files.stage(dir / "evaluations.csv", evaluationsCsv(run));
+    files.stage(dir / "searches.csv", searchesCsv(run));
+    files.stage(dir / "table.md", tableMarkdown(run));
+    files.stage(dir / "table.tex", tableLatex(run));
+    files.commit();
 }
 
 } // namespace ltlens::store

@@ -1,12 +1,31 @@
 #include "run_recorder.h"
 
 #include "run_json.h"
+#include "util/errors.h"
 
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <random>
 #include <set>
 
 namespace ltlens::store {
 
 using search::CandidateEvaluation;
+
+namespace {
+
+// Unique per run: the random tag tells apart two runs of one process and a reused pid.
+std::string ownerId(std::int64_t run)
+{
+    std::random_device random;
+    char tag[17];
+    std::snprintf(tag, sizeof tag, "%08x%08x", random(), random());
+    return claimOwner("run" + std::to_string(run) + "-" + tag);
+}
+
+} // namespace
 
 RunRecorder::RunRecorder(std::shared_ptr<RunStore> store, const RunResult& base,
                          const EvaluationContext& context, const std::string& runHash)
@@ -21,6 +40,71 @@ RunRecorder::RunRecorder(std::shared_ptr<RunStore> store, const RunResult& base,
     m_storedAtStart = static_cast<int>(stored->size());
     m_stored = std::move(stored);
     m_run = m_store->beginRun(base, m_context, runHash);
+    m_owner = ownerId(m_run.id);
+    m_renewer = std::jthread([this](std::stop_token stop) { renewWhileRunning(stop); });
+}
+
+RunRecorder::~RunRecorder()
+{
+    m_renewer.request_stop();
+    if (m_renewer.joinable())
+        m_renewer.join();
+    try {
+        m_store->releaseClaims(m_owner);
+    } catch (...) {
+        // A store that cannot be written any more: the leases run out by themselves.
+    }
+}
+
+void RunRecorder::renewWhileRunning(std::stop_token stop)
+{
+    std::mutex mutex;
+    std::condition_variable_any wake;
+    std::unique_lock lock(mutex);
+    while (!wake.wait_for(lock, stop, std::chrono::seconds(kLeaseSeconds / 3),
+                          [&] { return stop.stop_requested(); })) {
+        try {
+            m_store->renewClaims(m_owner, kLeaseSeconds);
+        } catch (...) {
+            // Not renewed: at worst another process computes the candidate too, with the same
+            // numbers.
+        }
+    }
+}
+
+std::optional<search::SourcedEvaluation>
+RunRecorder::obtain(const logic::CanonicalKey& key, bool mayDefer, std::stop_token stop,
+                    const search::ComputeEvaluation& compute)
+{
+    for (;;) {
+        switch (m_store->claim(m_context, key, m_owner, kLeaseSeconds)) {
+        case RunStore::Claim::Claimed:
+            try {
+                // Storing it (evaluationFinished) ends the claim.
+                return search::SourcedEvaluation{compute(stop), true};
+            } catch (...) {
+                try {
+                    m_store->releaseClaim(m_context, key, m_owner);
+                } catch (...) {
+                }
+                throw;
+            }
+        case RunStore::Claim::Stored:
+            if (auto stored = m_store->evaluation(m_context, key, m_names))
+                return search::SourcedEvaluation{*stored, false};
+            continue;
+        case RunStore::Claim::Busy:
+            if (mayDefer)
+                return std::nullopt;
+            break;
+        }
+        // Another process is computing it: poll until it is stored or its lease runs out.
+        for (int k = 0; k < 5; ++k) {
+            if (stop.stop_requested())
+                throw Cancelled();
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+    }
 }
 
 void RunRecorder::attach(search::EvaluationCache& cache)
@@ -38,6 +122,10 @@ search::SearchEvents RunRecorder::wrap(search::SearchEvents events,
                                        const search::EvaluationCache& cache)
 {
     search::SearchEvents out = events;
+    out.source = [this](const logic::CanonicalKey& key, bool mayDefer, std::stop_token stop,
+                        const search::ComputeEvaluation& compute) {
+        return obtain(key, mayDefer, stop, compute);
+    };
     out.evaluationFinished = [this, next = events.evaluationFinished](
                                  int start, const CandidateEvaluation& e, bool cached) {
         if (!cached) {

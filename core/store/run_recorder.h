@@ -6,17 +6,27 @@
 #include <atomic>
 #include <memory>
 #include <optional>
+#include <string>
+#include <thread>
 
 namespace ltlens::store {
 
 // Connects one run to a store: the run's cache is served from the stored evaluations of its
 // context, every evaluation it computes is committed the moment it finishes, and each search
-// step saves the trace so far. Used by the CLI and the GUI alike.
+// step saves the trace so far. Before computing a candidate the run claims it in the store, so
+// that processes sharing the store compute each candidate once (a claim another process holds
+// is waited for). Used by the CLI and the GUI alike.
 class RunRecorder {
 public:
+    // How long a claim lasts unless renewed; a process that is killed loses its claims after it.
+    static constexpr int kLeaseSeconds = 45;
+
     // `base` is the run's newRunResult(). Takes up an unfinished run with the same inputs.
     RunRecorder(std::shared_ptr<RunStore> store, const RunResult& base,
                 const EvaluationContext& context, const std::string& runHash);
+    ~RunRecorder(); // releases the claims this run still holds
+    RunRecorder(const RunRecorder&) = delete;
+    RunRecorder& operator=(const RunRecorder&) = delete;
 
     // Serves `cache` from the store. Call before the run starts.
     void attach(search::EvaluationCache& cache);
@@ -35,6 +45,10 @@ public:
 private:
     void saveTrace(const search::SearchTrace& trace, bool finished,
                    const search::EvaluationCache& cache);
+    std::optional<search::SourcedEvaluation> obtain(const logic::CanonicalKey& key, bool mayDefer,
+                                                    std::stop_token stop,
+                                                    const search::ComputeEvaluation& compute);
+    void renewWhileRunning(std::stop_token stop);
 
     std::shared_ptr<RunStore> m_store;
     EvaluationContext m_context;
@@ -47,6 +61,8 @@ private:
     std::shared_ptr<const Stored> m_stored;
     int m_storedAtStart = 0;
     std::atomic<int> m_computed{0};
+    std::string m_owner; // this process and run, in claims
+    std::jthread m_renewer;
 };
 
 } // namespace ltlens::store

@@ -6,10 +6,14 @@
 #include "search/search_runner.h"
 #include "util/sha256.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 
 #include <sqlite3.h>
 #include <unistd.h>
@@ -94,6 +98,20 @@ CREATE TABLE search_traces(
     data TEXT NOT NULL,
     PRIMARY KEY(run_id, start));
 )sql",
+    // Claims let several processes share the work of one space: whoever computes a candidate
+    // holds its claim, renewed while it computes; an expired one is taken over.
+    R"sql(
+CREATE TABLE claims(
+    context_hash TEXT NOT NULL,
+    learner_hash TEXT NOT NULL,
+    target_hash TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    candidate TEXT NOT NULL,
+    owner TEXT NOT NULL,
+    expires INTEGER NOT NULL,
+    PRIMARY KEY(context_hash, learner_hash, target_hash, seed, candidate)) WITHOUT ROWID;
+CREATE INDEX claims_by_owner ON claims(owner);
+)sql",
 };
 static_assert(std::size(kMigrations) == RunStore::kSchemaVersion);
 
@@ -122,6 +140,22 @@ bool processAlive(std::int64_t pid)
     return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
+// Claim owners are "PID@HOST#TAG" (claimOwner()).
+bool ownerIsGone(const std::string& owner)
+{
+    const auto at = owner.find('@');
+    const auto hash = owner.find('#', at == std::string::npos ? 0 : at);
+    if (at == std::string::npos || hash == std::string::npos)
+        return false;
+    if (owner.substr(at + 1, hash - at - 1) != hostName())
+        return false;
+    try {
+        return !processAlive(std::stoll(owner.substr(0, at)));
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
 RunStatus statusFromString(const std::string& s)
 {
     if (s == "finished")
@@ -147,7 +181,78 @@ std::vector<float> blobFloats(const void* data, int bytes)
     return out;
 }
 
+// Every read of stored JSON goes through here: whatever is wrong with it (not JSON, a field of
+// the wrong type, a formula that does not parse) becomes one StoreError line naming `where`.
+template <typename F>
+auto fromStored(const std::string& where, F&& read, const std::string& damaged = "damaged data")
+{
+    try {
+        return read();
+    } catch (const StoreError&) {
+        throw;
+    } catch (const json::parse_error&) {
+        throw StoreError(where + ": " + damaged + " (not JSON)");
+    } catch (const json::exception& e) {
+        throw StoreError(where + ": " + damaged + " (" + e.what() + ")");
+    } catch (const InputError& e) {
+        throw StoreError(e.what());
+    }
+}
+
+CandidateEvaluation storedEvaluation(const std::string& file, std::int64_t id,
+                                     const std::string& text, const std::vector<std::string>& names,
+                                     std::vector<float> residuals, std::vector<float> steps,
+                                     std::vector<float> returns)
+{
+    const std::string where = file + ": evaluation " + std::to_string(id);
+    CandidateEvaluation e = fromStored(
+        where, [&] { return evaluationFromJson(json::parse(text), names, where + ": data"); });
+    e.residuals = std::move(residuals);
+    e.curveSteps = std::move(steps);
+    e.curveReturns = std::move(returns);
+    return e;
+}
+
+// The stored experiment's fields that a stored run's readers use, checked with a message each.
+void checkStoredExperiment(const json& x, const std::string& where)
+{
+    auto wrong = [&](const std::string& field, const char* expected) {
+        throw StoreError(where + ": the stored experiment is damaged (" + field + ": expected " +
+                         expected + ")");
+    };
+    if (!x.is_object())
+        wrong("the experiment", "an object");
+    if (x.contains("name") && !x["name"].is_string())
+        wrong("name", "a string");
+    if (!x.contains("predicates") || !x["predicates"].is_array())
+        wrong("predicates", "an array");
+    for (size_t k = 0; k < x["predicates"].size(); ++k) {
+        const json& p = x["predicates"][k];
+        if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
+            wrong("predicates[" + std::to_string(k) + "].name", "a string");
+    }
+    if (x.contains("evaluation")) {
+        if (!x["evaluation"].is_object())
+            wrong("evaluation", "an object");
+        if (x["evaluation"].contains("near_tie_tolerance") &&
+            !x["evaluation"]["near_tie_tolerance"].is_number())
+            wrong("evaluation.near_tie_tolerance", "a number");
+    }
+    if (x.contains("search")) {
+        if (!x["search"].is_object())
+            wrong("search", "an object");
+        for (const char* flag : {"clauses", "unused_predicates"})
+            if (x["search"].contains(flag) && !x["search"][flag].is_boolean())
+                wrong(std::string("search.") + flag, "true or false");
+    }
+}
+
 } // namespace
+
+std::string claimOwner(const std::string& tag)
+{
+    return std::to_string(getpid()) + "@" + hostName() + "#" + tag;
+}
 
 const char* toString(RunStatus status)
 {
@@ -381,35 +486,153 @@ std::int64_t pragmaInt(const RunStore::Db& db, const char* pragma)
 
 } // namespace
 
-RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
-    : m_file(file)
-    , m_options(options)
-    , m_db(std::make_unique<Db>())
+namespace {
+
+// The tables and columns each schema version has, checked before anything writes to a store
+// that claims to be ours: a file with our mark but another shape is refused, not "migrated".
+struct TableShape {
+    const char* table;
+    int since; // the schema version that added the table
+    std::vector<const char*> columns;
+};
+const std::vector<TableShape>& tableShapes()
 {
-    m_db->file = file.string();
-    if (options.readOnly && !std::filesystem::exists(file))
-        throw StoreError(m_db->file + ": no such run store");
-    const int flags =
-        options.readOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-    const int rc =
-        sqlite3_open_v2(m_db->file.c_str(), &m_db->handle, flags | SQLITE_OPEN_FULLMUTEX, nullptr);
+    static const std::vector<TableShape> shapes = {
+        {"experiments", 1, {"id", "hash", "name", "json"}},
+        {"targets", 1, {"id", "hash", "description", "spec"}},
+        {"evaluations",
+         1,
+         {"id", "context_hash", "learner_hash", "target_hash", "seed", "candidate", "spec", "wkl",
+          "passed_filter", "data", "created"}},
+        {"learning_curves", 1, {"evaluation_id", "residuals", "steps", "returns"}},
+        {"breakdowns", 1, {"evaluation_id", "data"}},
+        {"runs",
+         1,
+         {"id", "hash", "command", "experiment_id", "target_id", "context_hash", "learner_hash",
+          "target_hash", "seed", "status", "pid", "host", "started", "updated", "wall_seconds",
+          "threads", "space_strings", "space_classes", "landscape"}},
+        {"run_evaluations", 1, {"run_id", "evaluation_id"}},
+        {"search_traces", 1, {"run_id", "start", "steps", "finished", "data"}},
+        {"claims",
+         2,
+         {"context_hash", "learner_hash", "target_hash", "seed", "candidate", "owner", "expires"}},
+    };
+    return shapes;
+}
+
+// Empty when the store has every table and column of `version`, else what is missing.
+std::string schemaProblem(const RunStore::Db& db, std::int64_t version)
+{
+    for (const auto& shape : tableShapes()) {
+        if (shape.since > version)
+            continue;
+        Statement info(db, ("PRAGMA table_info(" + std::string(shape.table) + ")").c_str(),
+                       "checking the store's schema");
+        std::vector<std::string> have;
+        while (info.step())
+            have.push_back(info.text(1));
+        if (have.empty())
+            return std::string("no table ") + shape.table;
+        for (const char* column : shape.columns)
+            if (std::find(have.begin(), have.end(), column) == have.end())
+                return std::string("table ") + shape.table + " has no column " + column;
+    }
+    return {};
+}
+
+// A URI for SQLite's immutable mode; the path is percent-encoded so that '?', '#' and '%' in a
+// file name stay part of it.
+std::string immutableUri(const std::string& path)
+{
+    std::string uri = "file:";
+    for (const unsigned char c : path) {
+        if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~') {
+            uri += static_cast<char>(c);
+        } else {
+            char buf[4];
+            std::snprintf(buf, sizeof buf, "%%%02X", c);
+            uri += buf;
+        }
+    }
+    return uri + "?immutable=1";
+}
+
+// Bytes 18 and 19 of an SQLite header are 2 in WAL mode.
+bool headerSaysWal(const std::filesystem::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    char header[20] = {};
+    return in.read(header, sizeof header) && header[18] == 2 && header[19] == 2;
+}
+
+bool needsWrite(int code)
+{
+    const int primary = code & 0xff;
+    return primary == SQLITE_READONLY || primary == SQLITE_CANTOPEN || primary == SQLITE_PERM;
+}
+
+} // namespace
+
+void RunStore::openReadOnly()
+{
+    // A WAL store needs its -shm file even to be read; in a folder or file nobody may write, or
+    // when no -wal file exists (no process has the store open, so every commit is in the main
+    // file), it is read in immutable mode instead, which creates no file next to it.
+    const bool hasWal = std::filesystem::exists(m_db->file + "-wal");
+    auto open = [&](bool immutable) {
+        if (m_db->handle)
+            sqlite3_close_v2(m_db->handle);
+        m_db->handle = nullptr;
+        const std::string name = immutable ? immutableUri(m_db->file) : m_db->file;
+        const int rc = sqlite3_open_v2(name.c_str(), &m_db->handle,
+                                       SQLITE_OPEN_READONLY | SQLITE_OPEN_FULLMUTEX |
+                                           (immutable ? SQLITE_OPEN_URI : 0),
+                                       nullptr);
+        if (rc == SQLITE_OK)
+            sqlite3_extended_result_codes(m_db->handle, 1);
+        return rc;
+    };
+    if (!hasWal && headerSaysWal(m_file)) {
+        if (const int rc = open(true); rc != SQLITE_OK)
+            m_db->fail(rc, "opening it");
+        return;
+    }
+    int rc = open(false);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_exec(m_db->handle, "SELECT count(*) FROM sqlite_schema", nullptr, nullptr,
+                          nullptr);
+    if (rc != SQLITE_OK && needsWrite(rc))
+        rc = open(true);
     if (rc != SQLITE_OK)
         m_db->fail(rc, "opening it");
-    sqlite3_extended_result_codes(m_db->handle, 1);
-    sqlite3_busy_timeout(m_db->handle, options.busyTimeoutMs);
+}
 
-    // Read before anything writes: a file that is not ours, or is damaged, must stay untouched.
-    const std::int64_t tables = pragmaInt(*m_db, "SELECT count(*) FROM sqlite_schema");
-    const std::int64_t application = pragmaInt(*m_db, "PRAGMA application_id");
-    const std::int64_t version = pragmaInt(*m_db, "PRAGMA user_version");
+void RunStore::checkHeader(std::int64_t tables, std::int64_t application,
+                           std::int64_t version) const
+{
+    const std::string untouched = "; the file was left as it is";
     if (tables > 0 && application != kApplicationId)
         throw StoreError(m_db->file +
-                         ": an SQLite database of another program, not an ltlens run store; "
-                         "the file was left as it is");
+                         ": an SQLite database of another program, not an ltlens run store" +
+                         untouched);
+    if (version < 0)
+        throw StoreError(m_db->file + ": an unknown store schema version " +
+                         std::to_string(version) + untouched);
     if (version > kSchemaVersion)
         throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
                          std::to_string(version) + "; this build reads up to " +
-                         std::to_string(kSchemaVersion) + "); the file was left as it is");
+                         std::to_string(kSchemaVersion) + ")" + untouched);
+    if (version == 0 && (tables > 0 || application == kApplicationId))
+        throw StoreError(m_db->file +
+                         ": marked as an ltlens run store but without a schema "
+                         "version" +
+                         untouched);
+    if (version > 0) {
+        const std::string problem = schemaProblem(*m_db, version);
+        if (!problem.empty())
+            throw StoreError(m_db->file + ": not the tables of an ltlens run store of schema " +
+                             std::to_string(version) + " (" + problem + ")" + untouched);
+    }
     if (tables > 0) {
         Statement check(*m_db, "PRAGMA quick_check", "checking the store");
         std::string problems;
@@ -419,9 +642,36 @@ RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
                 problems += (problems.empty() ? "" : "; ") + line;
         }
         if (!problems.empty())
-            throw StoreError(m_db->file + ": the store is damaged (" + problems +
-                             "); the file was left as it is");
+            throw StoreError(m_db->file + ": the store is damaged (" + problems + ")" + untouched);
     }
+}
+
+RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
+    : m_file(file)
+    , m_options(options)
+    , m_db(std::make_unique<Db>())
+{
+    m_db->file = file.string();
+    if (options.readOnly && !std::filesystem::exists(file))
+        throw StoreError(m_db->file + ": no such run store");
+    if (options.readOnly) {
+        openReadOnly();
+    } else {
+        const int rc = sqlite3_open_v2(
+            m_db->file.c_str(), &m_db->handle,
+            SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
+        if (rc != SQLITE_OK)
+            m_db->fail(rc, "opening it");
+        sqlite3_extended_result_codes(m_db->handle, 1);
+    }
+    sqlite3_busy_timeout(m_db->handle, options.busyTimeoutMs);
+
+    // Read before anything writes (switching to WAL rewrites the header): a file that is not
+    // ours, has another shape or is damaged must stay untouched.
+    const std::int64_t tables = pragmaInt(*m_db, "SELECT count(*) FROM sqlite_schema");
+    const std::int64_t application = pragmaInt(*m_db, "PRAGMA application_id");
+    const std::int64_t version = pragmaInt(*m_db, "PRAGMA user_version");
+    checkHeader(tables, application, version);
     if (options.readOnly) {
         if (tables == 0)
             throw StoreError(m_db->file + ": not an ltlens run store (it is empty)");
@@ -440,7 +690,7 @@ RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
     Transaction t(*m_db, "creating the store's tables");
     // Another process may have migrated between our first look and the write lock.
     std::int64_t current = pragmaInt(*m_db, "PRAGMA user_version");
-    if (current > kSchemaVersion)
+    if (current < 0 || current > kSchemaVersion)
         throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
                          std::to_string(current) + ")");
     for (; current < kSchemaVersion; ++current)
@@ -578,17 +828,8 @@ RunStore::evaluations(const EvaluationContext& context, const std::vector<std::s
     s.bindContext(1, context);
     std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> out;
     while (s.step()) {
-        const std::string where = m_db->file + ": evaluation " + std::to_string(s.integer(0));
-        json data;
-        try {
-            data = json::parse(s.text(1));
-        } catch (const json::exception&) {
-            throw StoreError(where + ": damaged data");
-        }
-        CandidateEvaluation e = evaluationFromJson(data, names, where + ": data");
-        e.residuals = s.floats(2);
-        e.curveSteps = s.floats(3);
-        e.curveReturns = s.floats(4);
+        CandidateEvaluation e = storedEvaluation(m_db->file, s.integer(0), s.text(1), names,
+                                                 s.floats(2), s.floats(3), s.floats(4));
         out.emplace(e.key, std::move(e));
     }
     return out;
@@ -633,6 +874,14 @@ std::int64_t RunStore::insertEvaluation(const EvaluationContext& context,
             .bindBlob(3, floatsBlob(e.curveSteps))
             .bindBlob(4, floatsBlob(e.curveReturns))
             .run();
+    // Stored, so nobody needs to compute it any more: whoever held the claim is done.
+    Statement(*m_db,
+              "DELETE FROM claims WHERE context_hash = ? AND learner_hash = ? AND target_hash = ? "
+              "AND seed = ? AND candidate = ?",
+              doing)
+        .bindContext(1, context)
+        .bind(5, e.key.toHex())
+        .run();
     return id;
 }
 
@@ -653,6 +902,89 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
         .bind(2, run)
         .run();
     t.commit();
+}
+
+std::optional<CandidateEvaluation> RunStore::evaluation(const EvaluationContext& context,
+                                                        const logic::CanonicalKey& key,
+                                                        const std::vector<std::string>& names) const
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(*m_db,
+                "SELECT e.id, e.data, c.residuals, c.steps, c.returns FROM evaluations e "
+                "LEFT JOIN learning_curves c ON c.evaluation_id = e.id "
+                "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND "
+                "e.seed = ? AND e.candidate = ?",
+                "reading a stored evaluation");
+    s.bindContext(1, context).bind(5, key.toHex());
+    if (!s.step())
+        return std::nullopt;
+    return storedEvaluation(m_db->file, s.integer(0), s.text(1), names, s.floats(2), s.floats(3),
+                            s.floats(4));
+}
+
+RunStore::Claim RunStore::claim(const EvaluationContext& context, const logic::CanonicalKey& key,
+                                const std::string& owner, int leaseSeconds)
+{
+    std::lock_guard lock(m_mutex);
+    const std::string doing = "claiming a candidate";
+    Transaction t(*m_db, doing);
+    Statement stored(*m_db,
+                     "SELECT 1 FROM evaluations WHERE context_hash = ? AND learner_hash = ? AND "
+                     "target_hash = ? AND seed = ? AND candidate = ?",
+                     doing);
+    stored.bindContext(1, context).bind(5, key.toHex());
+    if (stored.step())
+        return Claim::Stored;
+    const std::int64_t now = std::time(nullptr);
+    Statement held(*m_db,
+                   "SELECT owner, expires FROM claims WHERE context_hash = ? AND learner_hash = ? "
+                   "AND target_hash = ? AND seed = ? AND candidate = ?",
+                   doing);
+    held.bindContext(1, context).bind(5, key.toHex());
+    // A lease that ran out belongs to a process that died or hangs, and one of a process of
+    // this host that is gone is as good as expired: both are taken over.
+    if (held.step() && held.text(0) != owner && held.integer(1) > now && !ownerIsGone(held.text(0)))
+        return Claim::Busy;
+    Statement(*m_db,
+              "INSERT OR REPLACE INTO claims(context_hash, learner_hash, target_hash, seed, "
+              "candidate, owner, expires) VALUES(?, ?, ?, ?, ?, ?, ?)",
+              doing)
+        .bindContext(1, context)
+        .bind(5, key.toHex())
+        .bind(6, owner)
+        .bind(7, now + leaseSeconds)
+        .run();
+    t.commit();
+    return Claim::Claimed;
+}
+
+void RunStore::renewClaims(const std::string& owner, int leaseSeconds)
+{
+    std::lock_guard lock(m_mutex);
+    Statement(*m_db, "UPDATE claims SET expires = ? WHERE owner = ?", "renewing claims")
+        .bind(1, static_cast<std::int64_t>(std::time(nullptr)) + leaseSeconds)
+        .bind(2, owner)
+        .run();
+}
+
+void RunStore::releaseClaim(const EvaluationContext& context, const logic::CanonicalKey& key,
+                            const std::string& owner)
+{
+    std::lock_guard lock(m_mutex);
+    Statement(*m_db,
+              "DELETE FROM claims WHERE context_hash = ? AND learner_hash = ? AND target_hash = ? "
+              "AND seed = ? AND candidate = ? AND owner = ?",
+              "releasing a claim")
+        .bindContext(1, context)
+        .bind(5, key.toHex())
+        .bind(6, owner)
+        .run();
+}
+
+void RunStore::releaseClaims(const std::string& owner)
+{
+    std::lock_guard lock(m_mutex);
+    Statement(*m_db, "DELETE FROM claims WHERE owner = ?", "releasing claims").bind(1, owner).run();
 }
 
 void RunStore::keepEvaluation(const EvaluationContext& context, const CandidateEvaluation& e,
@@ -811,11 +1143,12 @@ RunResult RunStore::loadRun(std::int64_t id) const
     run.command = s.text(0);
     try {
         run.experiment = json::parse(s.text(1));
-        for (const auto& p : run.experiment.at("predicates"))
-            run.predicateNames.push_back(p.at("name").get<std::string>());
     } catch (const json::exception&) {
-        throw StoreError(where + ": the stored experiment is damaged");
+        throw StoreError(where + ": the stored experiment is damaged (not JSON)");
     }
+    checkStoredExperiment(run.experiment, where);
+    for (const auto& p : run.experiment["predicates"])
+        run.predicateNames.push_back(p["name"].get<std::string>());
     run.targetDescription = s.text(2);
     if (!s.isNull(3)) {
         try {
@@ -837,20 +1170,10 @@ RunResult RunStore::loadRun(std::int64_t id) const
                 "LEFT JOIN learning_curves c ON c.evaluation_id = ev.id WHERE re.run_id = ?",
                 "reading run " + std::to_string(id));
     e.bind(1, id);
-    while (e.step()) {
-        const std::string at = where + ": evaluation " + std::to_string(e.integer(0));
-        json data;
-        try {
-            data = json::parse(e.text(1));
-        } catch (const json::exception&) {
-            throw StoreError(at + ": damaged data");
-        }
-        CandidateEvaluation c = evaluationFromJson(data, run.predicateNames, at + ": data");
-        c.residuals = e.floats(2);
-        c.curveSteps = e.floats(3);
-        c.curveReturns = e.floats(4);
-        run.evaluations.push_back(std::move(c));
-    }
+    while (e.step())
+        run.evaluations.push_back(storedEvaluation(where, e.integer(0), e.text(1),
+                                                   run.predicateNames, e.floats(2), e.floats(3),
+                                                   e.floats(4)));
     search::rankEvaluations(run.evaluations);
 
     Statement traces(*m_db, "SELECT start, data FROM search_traces WHERE run_id = ? ORDER BY start",
@@ -858,24 +1181,22 @@ RunResult RunStore::loadRun(std::int64_t id) const
     traces.bind(1, id);
     while (traces.step()) {
         const std::string at = where + ": search " + std::to_string(traces.integer(0) + 1);
-        try {
-            run.searches.push_back(
-                traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data"));
-        } catch (const json::exception&) {
-            throw StoreError(at + ": damaged data");
-        }
+        run.searches.push_back(fromStored(at, [&] {
+            return traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data");
+        }));
     }
     const double tolerance = run.experiment.contains("evaluation")
                                  ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
                                  : 0.01;
     run.answer = search::answerOf(run.evaluations, tolerance);
     if (!landscape.empty()) {
-        try {
-            run.landscape = landscapeFromJson(json::parse(landscape), run.predicateNames,
-                                              where + ": landscape");
-        } catch (const json::exception&) {
-            throw StoreError(where + ": the stored landscape is damaged");
-        }
+        run.landscape = fromStored(
+            where,
+            [&] {
+                return landscapeFromJson(json::parse(landscape), run.predicateNames,
+                                         where + ": landscape");
+            },
+            "the stored landscape is damaged");
         run.landscape->best = run.answer.best;
     }
     return run;

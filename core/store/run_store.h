@@ -41,6 +41,10 @@ evaluationContext(const Experiment& experiment,
 std::string runHash(const std::string& command, const Experiment& experiment,
                     const EvaluationContext& context);
 
+// The owner id of this process's claims: its pid and host, so that the claims of a process
+// that is gone are taken over at once, and `tag` (random) to tell apart runs and pid reuse.
+std::string claimOwner(const std::string& tag);
+
 enum class RunStatus { Running, Finished, Stopped, Failed, Interrupted };
 const char* toString(RunStatus status);
 
@@ -72,7 +76,7 @@ struct StoreOptions {
 // was running. Safe to call from several threads; several processes may share one file.
 class RunStore {
 public:
-    static constexpr int kSchemaVersion = 1;
+    static constexpr int kSchemaVersion = 2;
 
     // Creates the file when missing. StoreError, without changing the file, when it is not an
     // SQLite database, is corrupt, is another program's database, or has a newer schema.
@@ -100,6 +104,23 @@ public:
     // Stores a new evaluation (with its learning curve) and records that `run` looked at it.
     void addEvaluation(std::int64_t run, const EvaluationContext& context,
                        const search::CandidateEvaluation& e, const std::vector<std::string>& names);
+    // One stored evaluation, read now (another process may have stored it since the run began).
+    std::optional<search::CandidateEvaluation>
+    evaluation(const EvaluationContext& context, const logic::CanonicalKey& key,
+               const std::vector<std::string>& names) const;
+
+    // Claims: before computing a candidate a process claims it for `leaseSeconds`, renews the
+    // lease while it computes, and storing the evaluation ends the claim. Stored when the
+    // candidate is already stored, Busy while another owner's lease runs; an expired lease is
+    // taken over.
+    enum class Claim { Claimed, Stored, Busy };
+    Claim claim(const EvaluationContext& context, const logic::CanonicalKey& key,
+                const std::string& owner, int leaseSeconds);
+    void renewClaims(const std::string& owner, int leaseSeconds);
+    void releaseClaim(const EvaluationContext& context, const logic::CanonicalKey& key,
+                      const std::string& owner);
+    void releaseClaims(const std::string& owner);
+
     // Stores an evaluation made outside any run (the explorer's on-demand evaluations and
     // breakdowns): no run lists it, later runs of the same inputs take it from the store.
     void keepEvaluation(const EvaluationContext& context, const search::CandidateEvaluation& e,
@@ -125,6 +146,9 @@ public:
     struct Db; // the SQLite connection; public only so that the .cpp's helpers can name it
 
 private:
+    void openReadOnly();
+    // StoreError, before anything is written, unless the header and tables are this build's.
+    void checkHeader(std::int64_t tables, std::int64_t application, std::int64_t version) const;
     // Inserts (or finds) the evaluation and its curve; the caller holds the lock and a
     // transaction. Returns the row id.
     std::int64_t insertEvaluation(const EvaluationContext& context,

@@ -1,10 +1,10 @@
 #include "states_csv.h"
 
 #include "csv.h"
+#include "util/atomic_file.h"
 #include "util/errors.h"
 
 #include <algorithm>
-#include <fstream>
 #include <numeric>
 #include <sstream>
 
@@ -54,12 +54,7 @@ void writeStatesCsv(const search::StateBreakdown& breakdown, const search::State
                     const std::vector<std::string>& predicateNames,
                     const std::filesystem::path& file)
 {
-    const std::string text = statesCsv(breakdown, captions, predicateNames);
-    std::ofstream out(file, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out)
-        throw InputError(file.string() + ": cannot write");
+    writeFileAtomically(file, statesCsv(breakdown, captions, predicateNames));
 }
 
 } // namespace ltlens::store

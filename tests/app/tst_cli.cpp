@@ -1,6 +1,8 @@
 // Runs the real ltlens-cli binary and checks its output and exit codes.
 #include "support/run_cli.h"
 
+#include <QDir>
+#include <QFile>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -169,6 +171,64 @@ private slots:
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains(fragment), qPrintable(r.err));
         QCOMPARE(r.err.trimmed().count('\n'), 0);
+    }
+
+    // An output path that cannot take the results is refused before anything runs: one line,
+    // exit 2, nothing on stdout, no progress, the file in the way unchanged.
+    void anUnusableOutputPathIsRefusedBeforeTheRun_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("expected");
+        const QString file = "@FILE@";
+        QTest::newRow("search --no-store")
+            << QStringList{"search", kExperiment, "--no-store", "--out", file}
+            << "--out @FILE@: is a file, not a folder";
+        QTest::newRow("exhaustive") << QStringList{"exhaustive", kExperiment, "--out", file}
+                                    << "--out @FILE@: is a file, not a folder";
+        QTest::newRow("landscape --store")
+            << QStringList{"landscape", kExperiment, "--store", "@DIR@/s.db", "--out", file}
+            << "--out @FILE@: is a file, not a folder";
+        QTest::newRow("runs export")
+            << QStringList{"runs", "@DIR@/none.db", "export", "1", "--out", file}
+            << "--out @FILE@: is a file, not a folder";
+        QTest::newRow("evaluate --states under a file")
+            << QStringList{"evaluate", kExperiment,
+                           "--spec",   "F(psi_ba_rf) & G(!psi_ba_ra)",
+                           "--states", file + "/states.csv"}
+            << "--states @FILE@/states.csv: cannot write (Not a directory)";
+        QTest::newRow("train-target --out under a file")
+            << QStringList{"train-target", kExperiment,   "--spec", "F(psi_ba_rf) & G(!psi_ba_ra)",
+                           "--out",        file + "/t.pt"}
+            << "--out @FILE@/t.pt: cannot write (Not a directory)";
+        QTest::newRow("train-target --curve under a file")
+            << QStringList{"train-target", kExperiment,  "--spec",  "F(psi_ba_rf) & G(!psi_ba_ra)",
+                           "--out",        "@DIR@/t.pt", "--curve", file + "/c.csv"}
+            << "--curve @FILE@/c.csv: cannot write (Not a directory)";
+    }
+
+    void anUnusableOutputPathIsRefusedBeforeTheRun()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, expected);
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const QString file = dir.filePath("a_file");
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("keep");
+        }
+        for (auto& a : args)
+            a.replace("@FILE@", file).replace("@DIR@", dir.path());
+        const auto r = run(args);
+        QCOMPARE(r.code, 2);
+        QCOMPARE(r.err, "ltlens-cli: " + QString(expected).replace("@FILE@", file) + "\n");
+        QVERIFY(r.out.isEmpty());
+        QFile f(file);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readAll(), QByteArray("keep"));
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::NoDotAndDotDot),
+                 QStringList{"a_file"});
     }
 
     void badExperimentFile()

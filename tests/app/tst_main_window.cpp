@@ -212,7 +212,8 @@ private slots:
         QVERIFY(std::abs(stateRows[1][5].toDouble() - b->contribution[top]) <=
                 1e-9 * b->contribution[top]);
         QVERIFY(!w.exportStates(dir.filePath("missing/states.csv")));
-        QCOMPARE(w.lastError(), dir.filePath("missing/states.csv") + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(dir.filePath("missing/states.csv") + ": cannot write ("),
+                 qPrintable(w.lastError()));
 
         // The results file opens again without recomputing.
         store::writeRunFiles(run, dir.filePath("run").toStdString());
@@ -637,13 +638,15 @@ private slots:
         QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         const QString unwritable = dir.filePath("missing/x.json");
         QVERIFY(!w.saveExperimentAs(unwritable));
-        QCOMPARE(w.lastError(), unwritable + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(unwritable + ": cannot write ("),
+                 qPrintable(w.lastError()));
         const QString saved = dir.filePath("saved.json");
         QVERIFY2(w.saveExperimentAs(saved, {"learner.temperature=0.01"}),
                  qPrintable(w.lastError()));
         QCOMPARE(loadExperiment(saved.toStdString()).learner.temperature, 0.01);
         QVERIFY(!w.exportTable(dir.filePath("missing/table.md")));
-        QCOMPARE(w.lastError(), dir.filePath("missing/table.md") + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(dir.filePath("missing/table.md") + ": cannot write ("),
+                 qPrintable(w.lastError()));
 
         // While a run is going, nothing else is opened; the run goes on.
         QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);

@@ -7,8 +7,10 @@
 #include "store/states_csv.h"
 #include "util/errors.h"
 
+#include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -16,6 +18,8 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <sys/resource.h>
 
 using namespace ltlens;
 using namespace ltlens::logic;
@@ -363,8 +367,49 @@ private slots:
             store::writeRunFiles(f.run, blocked.toStdString());
             QFAIL("no InputError");
         } catch (const InputError& e) {
-            QCOMPARE(QString(e.what()), blocked + "/table.md: cannot write");
+            QCOMPARE(QString(e.what()), blocked + "/table.md: cannot write (Is a directory)");
         }
+        QCOMPARE(QDir(blocked).entryList(QDir::Files | QDir::Hidden).size(), 0);
+    }
+
+    // A write the operating system refuses part way (a file-size limit, as a full disk would):
+    // one line naming the file, the previous files byte for byte, no temporary file left.
+    void aFailedWriteKeepsThePreviousFiles()
+    {
+        const Fixture f = makeRun();
+        QTemporaryDir tmp;
+        QVERIFY(tmp.isValid());
+        const QString dir = tmp.path();
+        store::writeRunFiles(f.run, dir.toStdString());
+        store::RunResult newer = f.run;
+        newer.targetDescription = std::string(4000, 'x');
+        const QStringList names{"results.json", "evaluations.csv", "searches.csv", "table.md",
+                                "table.tex"};
+        std::map<QString, std::string> before;
+        for (const auto& n : names)
+            before[n] = readFile(dir + "/" + n);
+        const size_t oldSize = before["results.json"].size();
+        QVERIFY(store::toResultsJson(newer).dump(2).size() > oldSize + 3000);
+
+        // Above the old results.json, below the new one: only the new one cannot be written.
+        rlimit saved{};
+        QCOMPARE(getrlimit(RLIMIT_FSIZE, &saved), 0);
+        const auto previous = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit limit = saved;
+        limit.rlim_cur = static_cast<rlim_t>(oldSize + 1000);
+        QCOMPARE(setrlimit(RLIMIT_FSIZE, &limit), 0);
+        QString message;
+        try {
+            store::writeRunFiles(newer, dir.toStdString());
+        } catch (const InputError& e) {
+            message = e.what();
+        }
+        setrlimit(RLIMIT_FSIZE, &saved);
+        std::signal(SIGXFSZ, previous);
+        QCOMPARE(message, dir + "/results.json: cannot write (File too large)");
+        for (const auto& n : names)
+            QVERIFY2(readFile(dir + "/" + n) == before[n], qPrintable(n));
+        QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), names.size());
     }
 
     // A breakdown as CSV: rows by contribution, ties by state, captions quoted, a column per
@@ -402,7 +447,7 @@ private slots:
             store::writeStatesCsv(b, captions, kNames, bad);
             QFAIL("no InputError");
         } catch (const InputError& e) {
-            QCOMPARE(std::string(e.what()), bad + ": cannot write");
+            QCOMPARE(std::string(e.what()), bad + ": cannot write (No such file or directory)");
         }
     }
 

@@ -9,6 +9,7 @@
 #include "util/sha256.h"
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -170,6 +171,62 @@ QString loadErrors(const QString& file, std::int64_t run)
     attempt([&] { st.evaluations(ctx, kNames); });
     attempt([&] { st.breakdown(ctx, evaluation(kSpecs[0], 0).key); });
     return errors.join(" | ");
+}
+
+// Runs `f` as user "nobody" in a child process when the test runs as root (root may write any
+// file, so a read-only file means nothing to it), else here; returns what `f` returned.
+QString asUnprivileged(const std::function<QString()>& f)
+{
+    if (geteuid() != 0)
+        return f();
+    int fds[2];
+    if (pipe(fds) != 0)
+        return "pipe failed";
+    const pid_t child = fork();
+    if (child == 0) {
+        close(fds[0]);
+        if (setgid(65534) != 0 || setuid(65534) != 0)
+            _exit(3);
+        const QByteArray m = f().toUtf8();
+        if (write(fds[1], m.constData(), size_t(m.size())) < 0)
+            _exit(4);
+        _exit(0);
+    }
+    close(fds[1]);
+    char buf[1024];
+    ssize_t n = 0;
+    QByteArray got;
+    while ((n = read(fds[0], buf, sizeof buf)) > 0)
+        got.append(buf, n);
+    close(fds[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return "the child could not run";
+    return QString::fromUtf8(got);
+}
+
+// What a read-only open of the store lists and loads: "runs N, run 1: E evaluations", or the
+// error.
+QString readOnlyView(const QString& file)
+{
+    try {
+        store::StoreOptions ro;
+        ro.readOnly = true;
+        const RunStore st(file.toStdString(), ro);
+        const auto runs = st.runs();
+        const auto run = st.loadRun(1);
+        return QString("runs %1, run 1: %2 evaluations")
+            .arg(runs.size())
+            .arg(run.evaluations.size());
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+}
+
+bool hasWalOrShm(const QString& file)
+{
+    return QFile::exists(file + "-wal") || QFile::exists(file + "-shm");
 }
 
 } // namespace
@@ -627,7 +684,8 @@ private slots:
         QTest::addColumn<QString>("expected");
         QTest::newRow("evaluation not JSON")
             << "UPDATE evaluations SET data = '{' WHERE id = 1"
-            << "s.db: run 1: evaluation 1: damaged data | s.db: evaluation 1: damaged data";
+            << "s.db: run 1: evaluation 1: damaged data (not JSON) | s.db: evaluation 1: damaged "
+               "data (not JSON)";
         QTest::newRow("evaluation field missing")
             << "UPDATE evaluations SET data = json_remove(data, '$.wkl') WHERE id = 2"
             << "s.db: run 1: evaluation 2: data.wkl: missing | "
@@ -663,6 +721,25 @@ private slots:
                                    << "s.db: run 1: the stored landscape is damaged";
         QTest::newRow("breakdown") << "UPDATE breakdowns SET data = '{\"states\": 3}'"
                                    << "s.db: a stored per-state breakdown is damaged";
+        QTest::newRow("experiment field of another type")
+            << "UPDATE experiments SET json = json_set(json, '$.evaluation', 'oops')"
+            << "s.db: run 1: the stored experiment is damaged (evaluation: expected an object)";
+        QTest::newRow("experiment not JSON")
+            << "UPDATE experiments SET json = 'x'"
+            << "s.db: run 1: the stored experiment is damaged (not JSON)";
+        QTest::newRow("predicate name of another type")
+            << "UPDATE experiments SET json = json_set(json, '$.predicates[1].name', 3)"
+            << "s.db: run 1: the stored experiment is damaged (predicates[1].name: expected a "
+               "string)";
+        QTest::newRow("optional evaluation field of another type")
+            << "UPDATE evaluations SET data = json_set(data, '$.entropy', 'high') WHERE id = 2"
+            << "s.db: run 1: evaluation 2: damaged data ([json.exception.type_error.302]";
+        QTest::newRow("trace count of another type")
+            << "UPDATE search_traces SET data = json_set(data, '$.evaluated', 'many')"
+            << "s.db: run 1: search 1: damaged data ([json.exception.type_error.302]";
+        QTest::newRow("landscape field of another type")
+            << "UPDATE runs SET landscape = '{\"vector_starts\": \"x\"}'"
+            << "s.db: run 1: landscape.vector_starts: wrong type";
     }
 
     void damagedRowsAreNamed()
@@ -755,6 +832,170 @@ private slots:
         QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
         QVERIFY2(e2.startsWith(file + ": cannot write ("), qPrintable(e2));
         QVERIFY(fileBytes(file) == before);
+    }
+
+    // A store whose header says it is ours but whose version or tables are not is refused
+    // before anything is written: the file stays byte for byte, and no WAL file appears.
+    void aBadHeaderOrSchemaIsRefusedBeforeAnyWrite_data()
+    {
+        QTest::addColumn<QString>("sql");
+        QTest::addColumn<QString>("expected");
+        QTest::newRow("negative version") << "PRAGMA user_version = -1"
+                                          << "s.db: an unknown store schema version -1; the file "
+                                             "was left as it is";
+        QTest::newRow("no version") << "PRAGMA user_version = 0"
+                                    << "s.db: marked as an ltlens run store but without a schema "
+                                       "version; the file was left as it is";
+        QTest::newRow("a column missing")
+            << "ALTER TABLE runs DROP COLUMN landscape"
+            << "s.db: not the tables of an ltlens run store of schema 2 (table runs has no column "
+               "landscape); the file was left as it is";
+        QTest::newRow("a table missing")
+            << "DROP TABLE claims"
+            << "s.db: not the tables of an ltlens run store of schema 2 (no table claims); the "
+               "file was left as it is";
+        QTest::newRow("tables of version 1 marked as 2")
+            << "DROP TABLE search_traces"
+            << "s.db: not the tables of an ltlens run store of schema 2 (no table search_traces)";
+    }
+
+    void aBadHeaderOrSchemaIsRefusedBeforeAnyWrite()
+    {
+        QFETCH(QString, sql);
+        QFETCH(QString, expected);
+        QTemporaryDir dir;
+        QVERIFY(QDir::setCurrent(dir.path())); // so that messages name "s.db"
+        writeOneRun("s.db");
+        rawSql("s.db", sql.toUtf8().constData());
+        QVERIFY(!hasWalOrShm("s.db"));
+        const std::string before = fileBytes("s.db");
+        const QString message = openError("s.db");
+        store::StoreOptions ro;
+        ro.readOnly = true;
+        QString readOnly;
+        try {
+            RunStore st("s.db", ro);
+        } catch (const StoreError& e) {
+            readOnly = e.what();
+        }
+        const bool left = fileBytes("s.db") == before && !hasWalOrShm("s.db");
+        QDir::setCurrent(QDir::tempPath());
+        QVERIFY2(message.startsWith(expected), qPrintable(message));
+        QCOMPARE(readOnly, message);
+        QVERIFY(left);
+    }
+
+    // A store of schema 1 (before claims) gains the claims table when a writer opens it.
+    void aVersionOneStoreIsMigrated()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        writeOneRun(file);
+        rawSql(file, "DROP TABLE claims; PRAGMA user_version = 1");
+        {
+            store::StoreOptions ro;
+            ro.readOnly = true;
+            const RunStore old(file.toStdString(), ro); // a reader leaves it at version 1
+            QCOMPARE(old.schemaVersion(), 1);
+            QCOMPARE(old.runs().size(), size_t(1));
+        }
+        RunStore st(file.toStdString());
+        QCOMPARE(st.schemaVersion(), RunStore::kSchemaVersion);
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        QCOMPARE(st.loadRun(1).evaluations.size(), size_t(2));
+        QVERIFY(st.claim(ctx, evaluation(kSpecs[2], 0.3).key, "a", 60) == RunStore::Claim::Claimed);
+    }
+
+    // Claims: a live one keeps others out, its owner may claim again, storing ends it, an
+    // expired or released one is taken over, and renewing keeps it.
+    void claimsAreSharedAndExpire()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        const auto ex = experiment();
+        const auto ctx = store::evaluationContext(ex);
+        RunStore a(file.toStdString());
+        RunStore b(file.toStdString());
+        const auto run = a.beginRun(baseRun(ex), ctx, "h");
+        using Claim = RunStore::Claim;
+        const auto e0 = evaluation(kSpecs[0], 0.5);
+        QVERIFY(a.claim(ctx, e0.key, "A", 60) == Claim::Claimed);
+        QVERIFY(b.claim(ctx, e0.key, "B", 60) == Claim::Busy);
+        QVERIFY(a.claim(ctx, e0.key, "A", 60) == Claim::Claimed);
+        QVERIFY(!b.evaluation(ctx, e0.key, kNames));
+        a.addEvaluation(run.id, ctx, e0, kNames);
+        QVERIFY(b.claim(ctx, e0.key, "B", 60) == Claim::Stored);
+        const auto back = b.evaluation(ctx, e0.key, kNames);
+        QVERIFY(back);
+        QCOMPARE(back->wkl, 0.5);
+        QCOMPARE(back->residuals, e0.residuals);
+
+        // A lease of 0 s has run out at once: what a killed process leaves.
+        const auto e1 = evaluation(kSpecs[1], 0.1);
+        QVERIFY(a.claim(ctx, e1.key, "A", 0) == Claim::Claimed);
+        QVERIFY(b.claim(ctx, e1.key, "B", 60) == Claim::Claimed);
+        QVERIFY(a.claim(ctx, e1.key, "A", 60) == Claim::Busy);
+
+        // Renewed, the same lease stays.
+        const auto e2 = evaluation(kSpecs[2], 0.2);
+        QVERIFY(a.claim(ctx, e2.key, "A", 0) == Claim::Claimed);
+        a.renewClaims("A", 60);
+        QVERIFY(b.claim(ctx, e2.key, "B", 60) == Claim::Busy);
+        a.releaseClaim(ctx, e2.key, "A");
+        QVERIFY(b.claim(ctx, e2.key, "B", 60) == Claim::Claimed);
+        b.releaseClaims("B");
+        QVERIFY(a.claim(ctx, e1.key, "A", 60) == Claim::Claimed);
+
+        // A process of this host that is gone loses its claims at once, whatever its lease.
+        const auto e3 = evaluation(kSpecs[3], 0.4);
+        std::string gone = store::claimOwner("x");
+        gone = "2147483646" + gone.substr(gone.find('@'));
+        QVERIFY(a.claim(ctx, e3.key, gone, 3600) == Claim::Claimed);
+        QVERIFY(b.claim(ctx, e3.key, "B", 60) == Claim::Claimed);
+
+        // Another context's claim is another row.
+        const auto other = store::evaluationContext(experiment(1.25));
+        QVERIFY(b.claim(other, e1.key, "B", 60) == Claim::Claimed);
+    }
+
+    // A store in a folder and a file nobody may write (as root: read as user "nobody") is read
+    // without a write, without a WAL or shared-memory file; as root it is read here too.
+    void aReadOnlyStoreIsReadWithoutWriting()
+    {
+        QTemporaryDir dir;
+        const QString folder = dir.filePath("ro");
+        QVERIFY(QDir().mkpath(folder));
+        const QString file = folder + "/s.db";
+        writeOneRun(file);
+        QVERIFY(!hasWalOrShm(file));
+        const std::string before = fileBytes(file);
+        QVERIFY(QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::WriteOwner |
+                                                      QFile::ExeOwner | QFile::ExeOther));
+        QVERIFY(
+            QFile::setPermissions(file, QFile::ReadOwner | QFile::ReadGroup | QFile::ReadOther));
+        QVERIFY(QFile::setPermissions(folder, QFile::ReadOwner | QFile::ExeOwner |
+                                                  QFile::ReadOther | QFile::ExeOther));
+        const QString unprivileged = asUnprivileged([&] { return readOnlyView(file); });
+        const QString here = readOnlyView(file);
+        const bool left = fileBytes(file) == before && !hasWalOrShm(file);
+        QFile::setPermissions(folder, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QCOMPARE(unprivileged, QString("runs 1, run 1: 2 evaluations"));
+        QCOMPARE(here, QString("runs 1, run 1: 2 evaluations"));
+        QVERIFY(left);
+    }
+
+    // While a writer has the store open (its WAL file exists), a reader sees its commits.
+    void aReadOnlyOpenSeesAWritersCommits()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("s.db");
+        writeOneRun(file);
+        RunStore writer(file.toStdString());
+        const auto ex = experiment();
+        writer.addEvaluation(1, store::evaluationContext(ex), evaluation(kSpecs[2], 0.2), kNames);
+        QVERIFY(QFile::exists(file + "-wal"));
+        QCOMPARE(readOnlyView(file), QString("runs 1, run 1: 3 evaluations"));
     }
 
     void aFileThatCannotBeReadIsNamedWhenHashed()

@@ -398,12 +398,12 @@ private slots:
         const QString unwritable = m_dir.filePath("missing/t.pt");
         QTest::newRow("train-target --out unwritable")
             << QStringList{"train-target", m_experiment, "--spec", kTarget, "--out", unwritable}
-            << QStringList{unwritable + ": cannot write the policy file ("};
+            << QStringList{"--out " + unwritable + ": cannot write (No such file or directory)"};
         const QString curve = m_dir.filePath("missing/curve.csv");
         QTest::newRow("train-target --curve unwritable")
             << QStringList{"train-target", m_experiment,           "--spec",  kTarget,
                            "--out",        m_dir.filePath("t.pt"), "--curve", curve}
-            << QStringList{curve + ": cannot write the learning curve"};
+            << QStringList{"--curve " + curve + ": cannot write (No such file or directory)"};
         const QString aFile = m_dir.filePath("a_file");
         QVERIFY(writeText(aFile, "x"));
         QTest::newRow("--out under a file")

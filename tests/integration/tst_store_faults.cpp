@@ -5,14 +5,18 @@
 #include "support/test_timing.h"
 
 #include <csignal>
+#include <map>
 #include <nlohmann/json.hpp>
 
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QProcess>
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <sqlite3.h>
 
 using ltlens::testing::runCli;
 using nlohmann::json;
@@ -90,6 +94,29 @@ std::pair<int, int> computedAndReused(const QString& out)
     if (!m.hasMatch())
         return {-1, -1};
     return {m.captured(1).toInt(), m.captured(2).toInt()};
+}
+
+QByteArray fileBytes(const QString& path)
+{
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+// The capture-the-flag experiment cut to three predicates and a spec target: 96 classes, an
+// exhaustive run of a few seconds.
+QStringList smallExhaustiveArgs(const QString& out)
+{
+    return {"exhaustive",
+            kExperiment,
+            "--threads",
+            "2",
+            "--out",
+            out,
+            "--set",
+            "predicates=[{\"name\":\"psi_ba_ra\",\"feature\":\"d_ba_ra\",\"threshold\":1.5},"
+            "{\"name\":\"psi_ba_rf\",\"feature\":\"d_ba_rf\",\"threshold\":1.0},"
+            "{\"name\":\"psi_ba_bt\",\"feature\":\"d_ba_bt\",\"threshold\":1.0}]",
+            "target={\"spec\":\"F(psi_ba_rf) & G(!psi_ba_ra)\"}"};
 }
 
 } // namespace
@@ -273,6 +300,143 @@ private slots:
         const auto none = run({"runs", m_dir.filePath("none.db")});
         QCOMPARE(none.code, 2);
         QVERIFY(!QFile::exists(m_dir.filePath("none.db")));
+    }
+
+    // A write the operating system refuses (a file-size limit in the child stands in for a full
+    // disk): exit 2 with one line naming the file, the previous result files byte for byte, no
+    // temporary file, and the run not marked finished, so the same command finishes it later.
+    void aFailedResultsWriteKeepsThePreviousFilesAndTheRunOpen()
+    {
+        const QString out = m_dir.filePath("limited");
+        const QStringList args = smallExhaustiveArgs(out) + QStringList{"--quiet"};
+        const auto first = run(args);
+        QVERIFY2(first.code == 0, qPrintable(first.err));
+        const QStringList names{"results.json", "evaluations.csv", "searches.csv", "table.md",
+                                "table.tex"};
+        std::map<QString, QByteArray> before;
+        for (const auto& n : names)
+            before[n] = fileBytes(out + "/" + n);
+        const qint64 size = before["results.json"].size();
+        QVERIFY(size > 40000);
+
+        // Served from the store, the second run writes little to it; results.json does not fit.
+        QProcess p;
+        p.start("/bin/sh", QStringList{"-c", "trap '' XFSZ; exec prlimit --fsize=$0 -- \"$@\"",
+                                       QString::number(size - 10000), LTLENS_CLI_PATH} +
+                               args);
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(kRunTimeoutMs)));
+        const QString err = QString::fromUtf8(p.readAllStandardError());
+        QCOMPARE(p.exitCode(), 2);
+        QCOMPARE(err, "ltlens-cli: " + out + "/results.json: cannot write (File too large)\n");
+        for (const auto& n : names)
+            QVERIFY2(fileBytes(out + "/" + n) == before[n], qPrintable(n));
+        QCOMPARE(QDir(out).entryList(QDir::Files | QDir::Hidden),
+                 QStringList({"evaluations.csv", "results.json", "searches.csv", "store.db",
+                              "table.md", "table.tex"}));
+        {
+            ltlens::store::StoreOptions ro;
+            ro.readOnly = true;
+            const ltlens::store::RunStore st((out + "/store.db").toStdString(), ro);
+            const auto runs = st.runs();
+            QCOMPARE(runs.size(), size_t(2));
+            QCOMPARE(runs[0].status, ltlens::store::RunStatus::Finished);
+            QCOMPARE(runs[1].status, ltlens::store::RunStatus::Failed);
+        }
+        // With room again the same command takes the run up and writes the files.
+        const auto again = run(args);
+        QVERIFY2(again.code == 0, qPrintable(again.err));
+        QCOMPARE(computedAndReused(again.out).first, 0);
+        QCOMPARE(comparable(readJson(out + "/results.json")),
+                 comparable(json::parse(before["results.json"].toStdString())));
+    }
+
+    // A store in a folder and file nobody may write is listed, shown and exported without any
+    // change to it (as root, where permissions do not stop writes, the file is compared byte for
+    // byte and no WAL or shared-memory file may appear).
+    void aReadOnlyStoreIsListedShownAndExported()
+    {
+        const QString folder = m_dir.filePath("readonly");
+        QVERIFY(QDir().mkpath(folder));
+        const QString store = folder + "/store.db";
+        QVERIFY(QFile::copy(m_dir.filePath("ref/store.db"), store));
+        QVERIFY(!QFile::exists(m_dir.filePath("ref/store.db-wal")));
+        const QByteArray before = fileBytes(store);
+        QVERIFY(QFile::setPermissions(store, QFile::ReadOwner | QFile::ReadOther));
+        QVERIFY(QFile::setPermissions(folder, QFile::ReadOwner | QFile::ExeOwner |
+                                                  QFile::ReadOther | QFile::ExeOther));
+        const QString exported = m_dir.filePath("from-readonly");
+        const auto list = run({"runs", store});
+        const auto show = run({"runs", store, "show", "1"});
+        const auto ex = run({"runs", store, "export", "1", "--out", exported});
+        const bool unchanged = fileBytes(store) == before && !QFile::exists(store + "-wal") &&
+                               !QFile::exists(store + "-shm");
+        QFile::setPermissions(folder, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QVERIFY2(list.code == 0 && list.out.contains("finished"), qPrintable(list.err));
+        QVERIFY2(show.code == 0 && show.out.contains("search 2:"), qPrintable(show.err));
+        QVERIFY2(ex.code == 0, qPrintable(ex.err));
+        QVERIFY(unchanged);
+        json j = readJson(exported + "/results.json");
+        j.erase("timing");
+        QCOMPARE(comparable(j), m_reference);
+    }
+
+    // A stored experiment with a field of the wrong type: one line naming the store and the run,
+    // exit 2, for show and export alike.
+    void aDamagedStoredExperimentExitsTwoWithOneLine()
+    {
+        const QString store = m_dir.filePath("damaged.db");
+        QVERIFY(QFile::copy(m_dir.filePath("ref/store.db"), store));
+        QVERIFY(QFile::setPermissions(store, QFile::ReadOwner | QFile::WriteOwner));
+        sqlite3* db = nullptr;
+        QCOMPARE(sqlite3_open(store.toUtf8().constData(), &db), SQLITE_OK);
+        const int rc =
+            sqlite3_exec(db, "UPDATE experiments SET json = json_set(json, '$.evaluation', 'oops')",
+                         nullptr, nullptr, nullptr);
+        sqlite3_close(db);
+        QCOMPARE(rc, SQLITE_OK);
+        for (const QStringList& args :
+             {QStringList{"runs", store, "show", "1"},
+              QStringList{"runs", store, "export", "1", "--out", m_dir.filePath("damaged")}}) {
+            const auto r = run(args);
+            QCOMPARE(r.code, 2);
+            QCOMPARE(r.err, "ltlens-cli: " + store +
+                                ": run 1: the stored experiment is damaged (evaluation: expected "
+                                "an object)\n");
+        }
+    }
+
+    // Two exhaustive runs on one store share the work through claims: together they compute
+    // each candidate about once (the second starts while the first is under way), and both
+    // give the same answer.
+    void twoExhaustiveRunsComputeEachCandidateOnce()
+    {
+        const QString store = m_dir.filePath("claims.db");
+        auto args = [&](const QString& out) {
+            return QStringList{"exhaustive", kExperiment, "--set",   "search.clauses=false",
+                               "--threads",  "1",         "--store", store,
+                               "--out",      out};
+        };
+        QProcess a, b;
+        QVERIFY(startAndWait(a, args(m_dir.filePath("x1")), 20));
+        b.start(LTLENS_CLI_PATH, args(m_dir.filePath("x2")));
+        QVERIFY(a.waitForFinished(ltlens::testing::scaledMs(4 * kRunTimeoutMs)) &&
+                b.waitForFinished(ltlens::testing::scaledMs(4 * kRunTimeoutMs)));
+        const QString outA = QString::fromUtf8(a.readAllStandardOutput());
+        const QString outB = QString::fromUtf8(b.readAllStandardOutput());
+        QVERIFY2(a.exitCode() == 0, a.readAllStandardError().constData());
+        QVERIFY2(b.exitCode() == 0, b.readAllStandardError().constData());
+        const int classes = 640;
+        const auto [computedA, reusedA] = computedAndReused(outA);
+        const auto [computedB, reusedB] = computedAndReused(outB);
+        QCOMPARE(computedA + reusedA, classes);
+        QCOMPARE(computedB + reusedB, classes);
+        QVERIFY2(computedA + computedB <= classes * 6 / 5,
+                 qPrintable(QString("computed %1 + %2").arg(computedA).arg(computedB)));
+        QVERIFY2(computedB > 0 && computedA > 0, qPrintable(outA + outB));
+        const json ja = readJson(m_dir.filePath("x1/results.json"));
+        const json jb = readJson(m_dir.filePath("x2/results.json"));
+        QCOMPARE(ja["best"]["canonical"], jb["best"]["canonical"]);
+        QCOMPARE(comparable(ja)["evaluations"], comparable(jb)["evaluations"]);
     }
 
     void aBadStoreFileStopsTheCommandAndIsLeftAlone()
