@@ -6,6 +6,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <unistd.h>
+
 namespace {
 
 using Result = ltlens::testing::CliResult;
@@ -229,6 +231,35 @@ private slots:
         QCOMPARE(f.readAll(), QByteArray("keep"));
         QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::NoDotAndDotDot),
                  QStringList{"a_file"});
+    }
+
+    // A folder in which no file can be created: found with a probe file before the run. Root
+    // may write anywhere, so as root the command runs as user "nobody" (setpriv).
+    void anOutputFolderNobodyMayWriteIsRefused()
+    {
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const QString folder = dir.filePath("ro");
+        QVERIFY(QDir().mkpath(folder));
+        QVERIFY(QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::WriteOwner |
+                                                      QFile::ExeOwner | QFile::ExeOther));
+        QVERIFY(QFile::setPermissions(folder, QFile::ReadOwner | QFile::ExeOwner |
+                                                  QFile::ReadOther | QFile::ExeOther));
+        const QStringList args{"search", kExperiment, "--no-store", "--out", folder};
+        QProcess p;
+        if (geteuid() == 0)
+            p.start("setpriv", QStringList{"--reuid=65534", "--regid=65534", "--clear-groups",
+                                           LTLENS_CLI_PATH} +
+                                   args);
+        else
+            p.start(LTLENS_CLI_PATH, args);
+        QVERIFY(p.waitForFinished(ltlens::testing::scaledMs(60000)));
+        const QString err = QString::fromUtf8(p.readAllStandardError());
+        QFile::setPermissions(folder, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QCOMPARE(p.exitCode(), 2);
+        QCOMPARE(err, "ltlens-cli: --out " + folder +
+                          ": cannot write in the folder (Permission denied)\n");
+        QVERIFY(QDir(folder).isEmpty(QDir::AllEntries | QDir::Hidden | QDir::NoDotAndDotDot));
     }
 
     void badExperimentFile()
