@@ -423,6 +423,12 @@ Command addEvaluateCommand(CLI::App& app)
                 return breakdown->evaluation ? *breakdown->evaluation
                                              : setup.evaluator->evaluate(e, stopToken());
             };
+            auto writeStates = [&](const std::optional<search::StateBreakdown>& breakdown) {
+                if (breakdown)
+                    store::writeStatesCsv(
+                        *breakdown, search::stateCaptions(setup, static_cast<int>(names.size())),
+                        names, o->states);
+            };
             search::CandidateEvaluation r;
             std::optional<search::StateBreakdown> breakdown;
             bool fromStore = false;
@@ -454,14 +460,13 @@ Command addEvaluateCommand(CLI::App& app)
                     if (breakdown)
                         st->saveBreakdown(context, key, *breakdown);
                 }
+                // Finished once its states file is in place, like the runs' result files.
+                writeStates(breakdown);
                 st->finishRun(run.id, store::RunStatus::Finished, r.seconds);
             } else {
                 r = compute(breakdown);
+                writeStates(breakdown);
             }
-            if (breakdown)
-                store::writeStatesCsv(*breakdown,
-                                      search::stateCaptions(setup, static_cast<int>(names.size())),
-                                      names, o->states);
             nlohmann::json j = {{"spec", r.spec},
                                 {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
                                 {"english", logic::toEnglish(r.canonical, ex.predicates)},

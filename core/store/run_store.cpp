@@ -544,7 +544,8 @@ std::string schemaProblem(const RunStore::Db& db, std::int64_t version)
 // file name stay part of it.
 std::string immutableUri(const std::string& path)
 {
-    std::string uri = "file:";
+    // An absolute path gets an empty authority ("file:///..."), so that "//x" is no host name.
+    std::string uri = path.rfind('/', 0) == 0 ? "file://" : "file:";
     for (const unsigned char c : path) {
         if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~') {
             uri += static_cast<char>(c);
