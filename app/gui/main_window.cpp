@@ -659,16 +659,36 @@ bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t r
         opened = std::make_shared<store::RunStore>(path.toStdString());
         runs = opened->runs();
     } catch (const std::exception& e) {
-        showError(tr("Cannot open run store"), QString::fromStdString(e.what()), interactive);
-        return false;
+        // A store nobody may write can still be browsed; new runs are then not stored.
+        const QString message = QString::fromStdString(e.what());
+        opened.reset();
+        if (!create && message.contains(": cannot write (")) {
+            try {
+                store::StoreOptions readOnly;
+                readOnly.readOnly = true;
+                opened = std::make_shared<store::RunStore>(path.toStdString(), readOnly);
+                runs = opened->runs();
+            } catch (const std::exception&) {
+                opened.reset();
+            }
+        }
+        if (!opened) {
+            showError(tr("Cannot open run store"), message, interactive);
+            return false;
+        }
     }
     m_controller->setStore(opened);
-    m_storeLabel->setText(tr("Store: %1").arg(QFileInfo(path).fileName()));
+    const QString readOnlyNote = opened->readOnly() ? tr(" (read-only)") : QString();
+    m_storeLabel->setText(tr("Store: %1%2").arg(QFileInfo(path).fileName(), readOnlyNote));
     m_storeLabel->setToolTip(QFileInfo(path).absoluteFilePath());
     addRecent(path);
     m_lastError.clear();
     statusBar()->showMessage(
-        tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
+        opened->readOnly()
+            ? tr("Run store %1 (read-only): %2 runs; new runs are not stored")
+                  .arg(path)
+                  .arg(runs.size())
+            : tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
     if (interactive && !runs.empty()) {
         RunsDialog dialog(QFileInfo(path).fileName(), runs, this);
         if (dialog.exec() == QDialog::Accepted && dialog.selectedRun() > 0)

@@ -272,7 +272,8 @@ std::unique_ptr<store::RunRecorder> SearchController::makeRecorder(const std::st
                                                                    const Experiment& experiment,
                                                                    search::SearchEvents& events)
 {
-    if (!m_store || !m_context)
+    // A read-only store is browsed, not written: the run is not recorded.
+    if (!m_store || !m_context || m_store->readOnly())
         return nullptr;
     store::RunResult base;
     {
@@ -401,7 +402,7 @@ void SearchController::cancelJob(int id)
 void SearchController::keepInStore(const std::shared_ptr<store::RunStore>& runStore,
                                    const std::function<void()>& write)
 {
-    if (!runStore)
+    if (!runStore || runStore->readOnly())
         return;
     try {
         write();

@@ -86,6 +86,7 @@ public:
     RunStore& operator=(const RunStore&) = delete;
 
     const std::filesystem::path& file() const { return m_file; }
+    bool readOnly() const { return m_options.readOnly; }
     int schemaVersion() const;
 
     struct RunHandle {

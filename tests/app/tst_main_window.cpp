@@ -34,9 +34,12 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
+#include <QStatusBar>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <unistd.h>
 
 using namespace ltlens;
 using ltlens::testing::readCsv;
@@ -670,6 +673,75 @@ private slots:
         w.cancelRun();
         QVERIFY(waitFor([&] { return finished.count() == 1; }, 60000));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
+    }
+
+    // A store nobody may write (as root: made immutable with chattr, since permissions do not
+    // stop root) opens read-only: its runs are shown, a new run is not stored, and the file
+    // stays byte for byte, without a WAL or shared-memory file.
+    void aReadOnlyStoreIsBrowsedWithoutWriting()
+    {
+        QTemporaryDir dir;
+        const QString folder = dir.filePath("ro");
+        QVERIFY(QDir().mkpath(folder));
+        const QString file = folder + "/runs.db";
+        {
+            gui::MainWindow w;
+            QVERIFY(w.openStore(file, false, 0, true));
+            QVERIFY(w.openExperiment(kExperiment, false));
+            QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+            QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+            w.controller()->startSearch(1, 3);
+            QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        }
+        QVERIFY(!QFile::exists(file + "-wal"));
+        QFile in(file);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        const QByteArray before = in.readAll();
+        in.close();
+        auto setImmutable = [&](bool on) {
+            const QString flag = on ? "+i" : "-i";
+            return QProcess::execute("chattr", {flag, file}) == 0 &&
+                   QProcess::execute("chattr", {flag, folder}) == 0;
+        };
+        if (geteuid() == 0) {
+            if (!setImmutable(true)) {
+                setImmutable(false);
+                QSKIP("chattr +i is not permitted here");
+            }
+        } else {
+            QVERIFY(QFile::setPermissions(file, QFile::ReadOwner));
+            QVERIFY(QFile::setPermissions(folder, QFile::ReadOwner | QFile::ExeOwner));
+        }
+        bool opened = false;
+        bool shown = false;
+        bool readOnlyNoted = false;
+        bool ranWithoutStoring = false;
+        {
+            gui::MainWindow w;
+            opened = w.openStore(file, false, 1);
+            shown = w.lastError().isEmpty() && w.windowTitle().contains("run 1");
+            for (const auto* label : w.findChildren<QLabel*>())
+                readOnlyNoted = readOnlyNoted || label->text().contains("(read-only)");
+            if (opened && w.openExperiment(kExperiment, false) &&
+                w.waitUntilIdle(ltlens::testing::scaledMs(60000))) {
+                QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+                w.controller()->startSearch(1, 4);
+                ranWithoutStoring = waitFor([&] { return finished.count() == 1; }, 120000) &&
+                                    !finished.front().at(0).toBool() &&
+                                    w.controller()->runStore()->runs().size() == 1;
+            }
+        }
+        if (geteuid() == 0)
+            setImmutable(false);
+        else
+            QFile::setPermissions(folder, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QVERIFY(opened);
+        QVERIFY(shown);
+        QVERIFY(readOnlyNoted);
+        QVERIFY(ranWithoutStoring);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QVERIFY(in.readAll() == before);
+        QVERIFY(!QFile::exists(file + "-wal") && !QFile::exists(file + "-shm"));
     }
 
     // A search started with a store open writes every evaluation and its trace into it; a new
