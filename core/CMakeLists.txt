@@ -54,6 +54,9 @@ add_library(ltlens_core STATIC
     store/results_reader.cpp
     store/run_json.cpp
     store/run_store.cpp
+    store/store_claims.cpp
+    store/store_schema.cpp
+    store/store_sql.cpp
     store/run_recorder.cpp
     util/atomic_file.cpp
     util/sha256.cpp
