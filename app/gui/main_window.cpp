@@ -19,9 +19,8 @@
 #include "states_table_model.h"
 #include "store/results_reader.h"
 #include "store/states_csv.h"
+#include "util/atomic_file.h"
 #include "util/errors.h"
-
-#include <fstream>
 
 #include <QAction>
 #include <QApplication>
@@ -576,11 +575,7 @@ bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::st
         Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), overrides);
         // Paths stay valid from the new file's folder.
         ex.file = std::filesystem::path(file.toStdString());
-        std::ofstream out(file.toStdString());
-        out << toJson(ex).dump(2) << "\n";
-        out.close();
-        if (!out)
-            throw InputError(file.toStdString() + ": cannot write");
+        writeFileAtomically(file.toStdString(), toJson(ex).dump(2) + "\n");
         statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
         m_lastError.clear();
         return true;
@@ -696,16 +691,36 @@ bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t r
         opened = std::make_shared<store::RunStore>(path.toStdString());
         runs = opened->runs();
     } catch (const std::exception& e) {
-        showError(tr("Cannot open run store"), QString::fromStdString(e.what()), interactive);
-        return false;
+        // A store nobody may write can still be browsed; new runs are then not stored.
+        const QString message = QString::fromStdString(e.what());
+        opened.reset();
+        if (!create && message.contains(": cannot write (")) {
+            try {
+                store::StoreOptions readOnly;
+                readOnly.readOnly = true;
+                opened = std::make_shared<store::RunStore>(path.toStdString(), readOnly);
+                runs = opened->runs();
+            } catch (const std::exception&) {
+                opened.reset();
+            }
+        }
+        if (!opened) {
+            showError(tr("Cannot open run store"), message, interactive);
+            return false;
+        }
     }
     m_controller->setStore(opened);
-    m_storeLabel->setText(tr("Store: %1").arg(QFileInfo(path).fileName()));
+    const QString readOnlyNote = opened->readOnly() ? tr(" (read-only)") : QString();
+    m_storeLabel->setText(tr("Store: %1%2").arg(QFileInfo(path).fileName(), readOnlyNote));
     m_storeLabel->setToolTip(QFileInfo(path).absoluteFilePath());
     addRecent(path);
     m_lastError.clear();
     statusBar()->showMessage(
-        tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
+        opened->readOnly()
+            ? tr("Run store %1 (read-only): %2 runs; new runs are not stored")
+                  .arg(path)
+                  .arg(runs.size())
+            : tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
     if (interactive && !runs.empty()) {
         RunsDialog dialog(QFileInfo(path).fileName(), runs, this);
         if (dialog.exec() == QDialog::Accepted && dialog.selectedRun() > 0)
@@ -1130,10 +1145,7 @@ bool MainWindow::exportTable(const QString& file)
         else
             throw InputError(file.toStdString() +
                              ": unknown export format (use .csv, .md, .tex or .json)");
-        QFile out(file);
-        if (!out.open(QIODevice::WriteOnly) ||
-            out.write(text.data(), static_cast<qint64>(text.size())) < 0)
-            throw InputError(file.toStdString() + ": cannot write");
+        writeFileAtomically(file.toStdString(), text);
         statusBar()->showMessage(tr("Exported %1").arg(file), 4000);
         return true;
     } catch (const std::exception& e) {

@@ -4,122 +4,27 @@
 #include "logic/printers.h"
 #include "run_json.h"
 #include "search/search_runner.h"
+#include "store_sql.h"
 #include "util/sha256.h"
 
-#include <cerrno>
-#include <csignal>
-#include <cstring>
-#include <ctime>
-
-#include <sqlite3.h>
 #include <unistd.h>
 
 namespace ltlens::store {
 
 using nlohmann::json;
 using search::CandidateEvaluation;
+using namespace sql;
 
 namespace {
 
 // Bumped when a change to the evaluator alters the numbers of an evaluation, so that a store
 // written by an older build is not re-used for them.
 constexpr int kMethodVersion = 1;
-// "LTLS": marks our files, so that another program's SQLite database is refused, not migrated.
-constexpr int kApplicationId = 0x4C544C53;
 
-// Schema steps: kMigrations[v] takes a store from version v to v + 1.
-const char* const kMigrations[] = {
-    R"sql(
-CREATE TABLE experiments(
-    id INTEGER PRIMARY KEY,
-    hash TEXT NOT NULL UNIQUE,
-    name TEXT NOT NULL,
-    json TEXT NOT NULL);
-CREATE TABLE targets(
-    id INTEGER PRIMARY KEY,
-    hash TEXT NOT NULL UNIQUE,
-    description TEXT NOT NULL,
-    spec TEXT);
-CREATE TABLE evaluations(
-    id INTEGER PRIMARY KEY,
-    context_hash TEXT NOT NULL,
-    learner_hash TEXT NOT NULL,
-    target_hash TEXT NOT NULL,
-    seed INTEGER NOT NULL,
-    candidate TEXT NOT NULL,
-    spec TEXT NOT NULL,
-    wkl REAL NOT NULL,
-    passed_filter INTEGER NOT NULL,
-    data TEXT NOT NULL,
-    created TEXT NOT NULL,
-    UNIQUE(context_hash, learner_hash, target_hash, seed, candidate));
-CREATE TABLE learning_curves(
-    evaluation_id INTEGER PRIMARY KEY REFERENCES evaluations(id) ON DELETE CASCADE,
-    residuals BLOB,
-    steps BLOB,
-    returns BLOB);
-CREATE TABLE breakdowns(
-    evaluation_id INTEGER PRIMARY KEY REFERENCES evaluations(id) ON DELETE CASCADE,
-    data TEXT NOT NULL);
-CREATE TABLE runs(
-    id INTEGER PRIMARY KEY,
-    hash TEXT NOT NULL,
-    command TEXT NOT NULL,
-    experiment_id INTEGER NOT NULL REFERENCES experiments(id),
-    target_id INTEGER NOT NULL REFERENCES targets(id),
-    context_hash TEXT NOT NULL,
-    learner_hash TEXT NOT NULL,
-    target_hash TEXT NOT NULL,
-    seed INTEGER NOT NULL,
-    status TEXT NOT NULL,
-    pid INTEGER NOT NULL,
-    host TEXT NOT NULL,
-    started TEXT NOT NULL,
-    updated TEXT NOT NULL,
-    wall_seconds REAL NOT NULL DEFAULT 0,
-    threads INTEGER NOT NULL,
-    space_strings INTEGER NOT NULL,
-    space_classes INTEGER NOT NULL,
-    landscape TEXT);
-CREATE INDEX runs_by_hash ON runs(hash);
-CREATE TABLE run_evaluations(
-    run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
-    evaluation_id INTEGER NOT NULL REFERENCES evaluations(id),
-    PRIMARY KEY(run_id, evaluation_id)) WITHOUT ROWID;
-CREATE TABLE search_traces(
-    run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
-    start INTEGER NOT NULL,
-    steps INTEGER NOT NULL,
-    finished INTEGER NOT NULL,
-    data TEXT NOT NULL,
-    PRIMARY KEY(run_id, start));
-)sql",
-};
-static_assert(std::size(kMigrations) == RunStore::kSchemaVersion);
-
-std::string nowUtc()
+template <typename T>
+std::string floatsBlob(const std::vector<T>& v)
 {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return buf;
-}
-
-std::string hostName()
-{
-    char buf[256] = {};
-    if (gethostname(buf, sizeof buf - 1) != 0)
-        return "?";
-    return buf;
-}
-
-bool processAlive(std::int64_t pid)
-{
-    if (pid <= 0)
-        return false;
-    return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
 RunStatus statusFromString(const std::string& s)
@@ -133,18 +38,70 @@ RunStatus statusFromString(const std::string& s)
     return RunStatus::Running;
 }
 
-template <typename T>
-std::string floatsBlob(const std::vector<T>& v)
+// Every read of stored JSON goes through here: whatever is wrong with it (not JSON, a field of
+// the wrong type, a formula that does not parse) becomes one StoreError line naming `where`.
+template <typename F>
+auto fromStored(const std::string& where, F&& read, const std::string& damaged = "damaged data")
 {
-    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    try {
+        return read();
+    } catch (const StoreError&) {
+        throw;
+    } catch (const json::parse_error&) {
+        throw StoreError(where + ": " + damaged + " (not JSON)");
+    } catch (const json::exception& e) {
+        throw StoreError(where + ": " + damaged + " (" + e.what() + ")");
+    } catch (const InputError& e) {
+        throw StoreError(e.what());
+    }
 }
 
-std::vector<float> blobFloats(const void* data, int bytes)
+CandidateEvaluation storedEvaluation(const std::string& file, std::int64_t id,
+                                     const std::string& text, const std::vector<std::string>& names,
+                                     std::vector<float> residuals, std::vector<float> steps,
+                                     std::vector<float> returns)
 {
-    std::vector<float> out(static_cast<size_t>(bytes) / sizeof(float));
-    if (!out.empty())
-        std::memcpy(out.data(), data, out.size() * sizeof(float));
-    return out;
+    const std::string where = file + ": evaluation " + std::to_string(id);
+    CandidateEvaluation e = fromStored(
+        where, [&] { return evaluationFromJson(json::parse(text), names, where + ": data"); });
+    e.residuals = std::move(residuals);
+    e.curveSteps = std::move(steps);
+    e.curveReturns = std::move(returns);
+    return e;
+}
+
+// The stored experiment's fields that a stored run's readers use, checked with a message each.
+void checkStoredExperiment(const json& x, const std::string& where)
+{
+    auto wrong = [&](const std::string& field, const char* expected) {
+        throw StoreError(where + ": the stored experiment is damaged (" + field + ": expected " +
+                         expected + ")");
+    };
+    if (!x.is_object())
+        wrong("the experiment", "an object");
+    if (x.contains("name") && !x["name"].is_string())
+        wrong("name", "a string");
+    if (!x.contains("predicates") || !x["predicates"].is_array())
+        wrong("predicates", "an array");
+    for (size_t k = 0; k < x["predicates"].size(); ++k) {
+        const json& p = x["predicates"][k];
+        if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
+            wrong("predicates[" + std::to_string(k) + "].name", "a string");
+    }
+    if (x.contains("evaluation")) {
+        if (!x["evaluation"].is_object())
+            wrong("evaluation", "an object");
+        if (x["evaluation"].contains("near_tie_tolerance") &&
+            !x["evaluation"]["near_tie_tolerance"].is_number())
+            wrong("evaluation.near_tie_tolerance", "a number");
+    }
+    if (x.contains("search")) {
+        if (!x["search"].is_object())
+            wrong("search", "an object");
+        for (const char* flag : {"clauses", "unused_predicates"})
+            if (x["search"].contains(flag) && !x["search"][flag].is_boolean())
+                wrong(std::string("search.") + flag, "true or false");
+    }
 }
 
 } // namespace
@@ -215,249 +172,6 @@ std::string runHash(const std::string& command, const Experiment& experiment,
                       {"seed", context.seed},
                       {"search", toJson(experiment).at("search")}};
     return sha256Hex(run.dump());
-}
-
-// ---- SQLite plumbing -------------------------------------------------------------------------
-
-struct RunStore::Db {
-    sqlite3* handle = nullptr;
-    std::string file;
-    ~Db()
-    {
-        if (handle)
-            sqlite3_close_v2(handle);
-    }
-
-    [[noreturn]] void fail(int code, const std::string& doing) const
-    {
-        const int primary = code & 0xff;
-        std::string why = handle ? sqlite3_errmsg(handle) : sqlite3_errstr(code);
-        if (primary == SQLITE_FULL)
-            throw StoreError(file + ": the disk is full (" + why + ") while " + doing +
-                             "; everything stored before is intact");
-        if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT)
-            throw StoreError(file + ": not a readable ltlens run store (" + why +
-                             "); the file was left as it is");
-        if (primary == SQLITE_BUSY || primary == SQLITE_LOCKED)
-            throw StoreError(file + ": locked by another process for too long while " + doing);
-        if (primary == SQLITE_READONLY || primary == SQLITE_CANTOPEN || primary == SQLITE_PERM)
-            throw StoreError(file + ": cannot write (" + why + ") while " + doing);
-        throw StoreError(file + ": " + why + " while " + doing);
-    }
-
-    void exec(const char* sql, const std::string& doing) const
-    {
-        const int rc = sqlite3_exec(handle, sql, nullptr, nullptr, nullptr);
-        if (rc != SQLITE_OK)
-            fail(rc, doing);
-    }
-};
-
-namespace {
-
-class Statement {
-public:
-    Statement(const RunStore::Db& db, const char* sql, std::string doing)
-        : m_db(db)
-        , m_doing(std::move(doing))
-    {
-        const int rc = sqlite3_prepare_v2(db.handle, sql, -1, &m_stmt, nullptr);
-        if (rc != SQLITE_OK)
-            db.fail(rc, m_doing);
-    }
-    ~Statement() { sqlite3_finalize(m_stmt); }
-    Statement(const Statement&) = delete;
-    Statement& operator=(const Statement&) = delete;
-
-    Statement& bind(int i, const std::string& v)
-    {
-        check(sqlite3_bind_text(m_stmt, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-        return *this;
-    }
-    Statement& bind(int i, std::int64_t v)
-    {
-        check(sqlite3_bind_int64(m_stmt, i, v));
-        return *this;
-    }
-    Statement& bind(int i, int v) { return bind(i, static_cast<std::int64_t>(v)); }
-    Statement& bind(int i, double v)
-    {
-        check(sqlite3_bind_double(m_stmt, i, v));
-        return *this;
-    }
-    Statement& bindBlob(int i, const std::string& bytes)
-    {
-        check(sqlite3_bind_blob(m_stmt, i, bytes.data(), static_cast<int>(bytes.size()),
-                                SQLITE_TRANSIENT));
-        return *this;
-    }
-    // The four key columns of an evaluation context, from parameter `first` on.
-    Statement& bindContext(int first, const EvaluationContext& c)
-    {
-        return bind(first, c.contextHash)
-            .bind(first + 1, c.learnerHash)
-            .bind(first + 2, c.targetHash)
-            .bind(first + 3, c.seed);
-    }
-    Statement& bindNull(int i)
-    {
-        check(sqlite3_bind_null(m_stmt, i));
-        return *this;
-    }
-    // True while there is a row.
-    bool step()
-    {
-        const int rc = sqlite3_step(m_stmt);
-        if (rc == SQLITE_ROW)
-            return true;
-        if (rc == SQLITE_DONE)
-            return false;
-        m_db.fail(rc, m_doing);
-    }
-    void run()
-    {
-        while (step()) {
-        }
-        sqlite3_reset(m_stmt);
-    }
-    std::int64_t integer(int col) const { return sqlite3_column_int64(m_stmt, col); }
-    double real(int col) const { return sqlite3_column_double(m_stmt, col); }
-    bool isNull(int col) const { return sqlite3_column_type(m_stmt, col) == SQLITE_NULL; }
-    std::string text(int col) const
-    {
-        const auto* p = sqlite3_column_text(m_stmt, col);
-        return p ? std::string(reinterpret_cast<const char*>(p),
-                               static_cast<size_t>(sqlite3_column_bytes(m_stmt, col)))
-                 : std::string();
-    }
-    std::vector<float> floats(int col) const
-    {
-        return blobFloats(sqlite3_column_blob(m_stmt, col), sqlite3_column_bytes(m_stmt, col));
-    }
-
-private:
-    void check(int rc)
-    {
-        if (rc != SQLITE_OK)
-            m_db.fail(rc, m_doing);
-    }
-    const RunStore::Db& m_db;
-    sqlite3_stmt* m_stmt = nullptr;
-    std::string m_doing;
-};
-
-// BEGIN IMMEDIATE takes the write lock up front, so two processes never deadlock upgrading a
-// read lock; without commit() the destructor rolls back.
-class Transaction {
-public:
-    Transaction(const RunStore::Db& db, const std::string& doing)
-        : m_db(db)
-        , m_doing(doing)
-    {
-        db.exec("BEGIN IMMEDIATE", doing);
-    }
-    ~Transaction()
-    {
-        if (!m_done)
-            sqlite3_exec(m_db.handle, "ROLLBACK", nullptr, nullptr, nullptr);
-    }
-    void commit()
-    {
-        m_db.exec("COMMIT", m_doing);
-        m_done = true;
-    }
-
-private:
-    const RunStore::Db& m_db;
-    std::string m_doing;
-    bool m_done = false;
-};
-
-std::int64_t pragmaInt(const RunStore::Db& db, const char* pragma)
-{
-    Statement s(db, pragma, "reading the store header");
-    return s.step() ? s.integer(0) : 0;
-}
-
-} // namespace
-
-RunStore::RunStore(const std::filesystem::path& file, StoreOptions options)
-    : m_file(file)
-    , m_options(options)
-    , m_db(std::make_unique<Db>())
-{
-    m_db->file = file.string();
-    if (options.readOnly && !std::filesystem::exists(file))
-        throw StoreError(m_db->file + ": no such run store");
-    const int flags =
-        options.readOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-    const int rc =
-        sqlite3_open_v2(m_db->file.c_str(), &m_db->handle, flags | SQLITE_OPEN_FULLMUTEX, nullptr);
-    if (rc != SQLITE_OK)
-        m_db->fail(rc, "opening it");
-    sqlite3_extended_result_codes(m_db->handle, 1);
-    sqlite3_busy_timeout(m_db->handle, options.busyTimeoutMs);
-
-    // Read before anything writes: a file that is not ours, or is damaged, must stay untouched.
-    const std::int64_t tables = pragmaInt(*m_db, "SELECT count(*) FROM sqlite_schema");
-    const std::int64_t application = pragmaInt(*m_db, "PRAGMA application_id");
-    const std::int64_t version = pragmaInt(*m_db, "PRAGMA user_version");
-    if (tables > 0 && application != kApplicationId)
-        throw StoreError(m_db->file +
-                         ": an SQLite database of another program, not an ltlens run store; "
-                         "the file was left as it is");
-    if (version > kSchemaVersion)
-        throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
-                         std::to_string(version) + "; this build reads up to " +
-                         std::to_string(kSchemaVersion) + "); the file was left as it is");
-    if (tables > 0) {
-        Statement check(*m_db, "PRAGMA quick_check", "checking the store");
-        std::string problems;
-        while (check.step()) {
-            const std::string line = check.text(0);
-            if (line != "ok" && problems.size() < 200)
-                problems += (problems.empty() ? "" : "; ") + line;
-        }
-        if (!problems.empty())
-            throw StoreError(m_db->file + ": the store is damaged (" + problems +
-                             "); the file was left as it is");
-    }
-    if (options.readOnly) {
-        if (tables == 0)
-            throw StoreError(m_db->file + ": not an ltlens run store (it is empty)");
-        return;
-    }
-
-    m_db->exec("PRAGMA journal_mode=WAL", "switching the store to WAL mode");
-    // In WAL mode NORMAL keeps every commit atomic and durable against a process crash (only an
-    // OS crash or power cut can lose the last commits), and avoids an fsync per evaluation.
-    m_db->exec("PRAGMA synchronous=NORMAL", "configuring the store");
-    m_db->exec("PRAGMA foreign_keys=ON", "configuring the store");
-    if (options.maxPageCount > 0)
-        m_db->exec(("PRAGMA max_page_count=" + std::to_string(options.maxPageCount)).c_str(),
-                   "configuring the store");
-
-    Transaction t(*m_db, "creating the store's tables");
-    // Another process may have migrated between our first look and the write lock.
-    std::int64_t current = pragmaInt(*m_db, "PRAGMA user_version");
-    if (current > kSchemaVersion)
-        throw StoreError(m_db->file + ": written by a newer ltlens (store schema " +
-                         std::to_string(current) + ")");
-    for (; current < kSchemaVersion; ++current)
-        m_db->exec(kMigrations[current], "updating the store's schema");
-    m_db->exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str(),
-               "marking the store");
-    m_db->exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str(),
-               "marking the store");
-    t.commit();
-}
-
-RunStore::~RunStore() = default;
-
-int RunStore::schemaVersion() const
-{
-    std::lock_guard lock(m_mutex);
-    return static_cast<int>(pragmaInt(*m_db, "PRAGMA user_version"));
 }
 
 RunStore::RunHandle RunStore::beginRun(const RunResult& base, const EvaluationContext& context,
@@ -578,17 +292,8 @@ RunStore::evaluations(const EvaluationContext& context, const std::vector<std::s
     s.bindContext(1, context);
     std::unordered_map<logic::CanonicalKey, CandidateEvaluation, logic::CanonicalKeyHash> out;
     while (s.step()) {
-        const std::string where = m_db->file + ": evaluation " + std::to_string(s.integer(0));
-        json data;
-        try {
-            data = json::parse(s.text(1));
-        } catch (const json::exception&) {
-            throw StoreError(where + ": damaged data");
-        }
-        CandidateEvaluation e = evaluationFromJson(data, names, where + ": data");
-        e.residuals = s.floats(2);
-        e.curveSteps = s.floats(3);
-        e.curveReturns = s.floats(4);
+        CandidateEvaluation e = storedEvaluation(m_db->file, s.integer(0), s.text(1), names,
+                                                 s.floats(2), s.floats(3), s.floats(4));
         out.emplace(e.key, std::move(e));
     }
     return out;
@@ -633,6 +338,14 @@ std::int64_t RunStore::insertEvaluation(const EvaluationContext& context,
             .bindBlob(3, floatsBlob(e.curveSteps))
             .bindBlob(4, floatsBlob(e.curveReturns))
             .run();
+    // Stored, so nobody needs to compute it any more: whoever held the claim is done.
+    Statement(*m_db,
+              "DELETE FROM claims WHERE context_hash = ? AND learner_hash = ? AND target_hash = ? "
+              "AND seed = ? AND candidate = ?",
+              doing)
+        .bindContext(1, context)
+        .bind(5, e.key.toHex())
+        .run();
     return id;
 }
 
@@ -653,6 +366,24 @@ void RunStore::addEvaluation(std::int64_t run, const EvaluationContext& context,
         .bind(2, run)
         .run();
     t.commit();
+}
+
+std::optional<CandidateEvaluation> RunStore::evaluation(const EvaluationContext& context,
+                                                        const logic::CanonicalKey& key,
+                                                        const std::vector<std::string>& names) const
+{
+    std::lock_guard lock(m_mutex);
+    Statement s(*m_db,
+                "SELECT e.id, e.data, c.residuals, c.steps, c.returns FROM evaluations e "
+                "LEFT JOIN learning_curves c ON c.evaluation_id = e.id "
+                "WHERE e.context_hash = ? AND e.learner_hash = ? AND e.target_hash = ? AND "
+                "e.seed = ? AND e.candidate = ?",
+                "reading a stored evaluation");
+    s.bindContext(1, context).bind(5, key.toHex());
+    if (!s.step())
+        return std::nullopt;
+    return storedEvaluation(m_db->file, s.integer(0), s.text(1), names, s.floats(2), s.floats(3),
+                            s.floats(4));
 }
 
 void RunStore::keepEvaluation(const EvaluationContext& context, const CandidateEvaluation& e,
@@ -811,11 +542,12 @@ RunResult RunStore::loadRun(std::int64_t id) const
     run.command = s.text(0);
     try {
         run.experiment = json::parse(s.text(1));
-        for (const auto& p : run.experiment.at("predicates"))
-            run.predicateNames.push_back(p.at("name").get<std::string>());
     } catch (const json::exception&) {
-        throw StoreError(where + ": the stored experiment is damaged");
+        throw StoreError(where + ": the stored experiment is damaged (not JSON)");
     }
+    checkStoredExperiment(run.experiment, where);
+    for (const auto& p : run.experiment["predicates"])
+        run.predicateNames.push_back(p["name"].get<std::string>());
     run.targetDescription = s.text(2);
     if (!s.isNull(3)) {
         try {
@@ -837,20 +569,10 @@ RunResult RunStore::loadRun(std::int64_t id) const
                 "LEFT JOIN learning_curves c ON c.evaluation_id = ev.id WHERE re.run_id = ?",
                 "reading run " + std::to_string(id));
     e.bind(1, id);
-    while (e.step()) {
-        const std::string at = where + ": evaluation " + std::to_string(e.integer(0));
-        json data;
-        try {
-            data = json::parse(e.text(1));
-        } catch (const json::exception&) {
-            throw StoreError(at + ": damaged data");
-        }
-        CandidateEvaluation c = evaluationFromJson(data, run.predicateNames, at + ": data");
-        c.residuals = e.floats(2);
-        c.curveSteps = e.floats(3);
-        c.curveReturns = e.floats(4);
-        run.evaluations.push_back(std::move(c));
-    }
+    while (e.step())
+        run.evaluations.push_back(storedEvaluation(where, e.integer(0), e.text(1),
+                                                   run.predicateNames, e.floats(2), e.floats(3),
+                                                   e.floats(4)));
     search::rankEvaluations(run.evaluations);
 
     Statement traces(*m_db, "SELECT start, data FROM search_traces WHERE run_id = ? ORDER BY start",
@@ -858,24 +580,22 @@ RunResult RunStore::loadRun(std::int64_t id) const
     traces.bind(1, id);
     while (traces.step()) {
         const std::string at = where + ": search " + std::to_string(traces.integer(0) + 1);
-        try {
-            run.searches.push_back(
-                traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data"));
-        } catch (const json::exception&) {
-            throw StoreError(at + ": damaged data");
-        }
+        run.searches.push_back(fromStored(at, [&] {
+            return traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data");
+        }));
     }
     const double tolerance = run.experiment.contains("evaluation")
                                  ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
                                  : 0.01;
     run.answer = search::answerOf(run.evaluations, tolerance);
     if (!landscape.empty()) {
-        try {
-            run.landscape = landscapeFromJson(json::parse(landscape), run.predicateNames,
-                                              where + ": landscape");
-        } catch (const json::exception&) {
-            throw StoreError(where + ": the stored landscape is damaged");
-        }
+        run.landscape = fromStored(
+            where,
+            [&] {
+                return landscapeFromJson(json::parse(landscape), run.predicateNames,
+                                         where + ": landscape");
+            },
+            "the stored landscape is damaged");
         run.landscape->best = run.answer.best;
     }
     return run;

@@ -36,10 +36,13 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
+#include <QStatusBar>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <QtTest>
+
+#include <unistd.h>
 
 using namespace ltlens;
 using ltlens::testing::readCsv;
@@ -215,7 +218,8 @@ private slots:
         QVERIFY(std::abs(stateRows[1][5].toDouble() - b->contribution[top]) <=
                 1e-9 * b->contribution[top]);
         QVERIFY(!w.exportStates(dir.filePath("missing/states.csv")));
-        QCOMPARE(w.lastError(), dir.filePath("missing/states.csv") + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(dir.filePath("missing/states.csv") + ": cannot write ("),
+                 qPrintable(w.lastError()));
 
         // The results file opens again without recomputing.
         store::writeRunFiles(run, dir.filePath("run").toStdString());
@@ -694,13 +698,15 @@ private slots:
         QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
         const QString unwritable = dir.filePath("missing/x.json");
         QVERIFY(!w.saveExperimentAs(unwritable));
-        QCOMPARE(w.lastError(), unwritable + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(unwritable + ": cannot write ("),
+                 qPrintable(w.lastError()));
         const QString saved = dir.filePath("saved.json");
         QVERIFY2(w.saveExperimentAs(saved, {"learner.temperature=0.01"}),
                  qPrintable(w.lastError()));
         QCOMPARE(loadExperiment(saved.toStdString()).learner.temperature, 0.01);
         QVERIFY(!w.exportTable(dir.filePath("missing/table.md")));
-        QCOMPARE(w.lastError(), dir.filePath("missing/table.md") + ": cannot write");
+        QVERIFY2(w.lastError().startsWith(dir.filePath("missing/table.md") + ": cannot write ("),
+                 qPrintable(w.lastError()));
 
         // While a run is going, nothing else is opened; the run goes on.
         QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
@@ -724,6 +730,75 @@ private slots:
         w.cancelRun();
         QVERIFY(waitFor([&] { return finished.count() == 1; }, 60000));
         QVERIFY(w.windowTitle().contains("ctf-paper"));
+    }
+
+    // A store nobody may write (as root: made immutable with chattr, since permissions do not
+    // stop root) opens read-only: its runs are shown, a new run is not stored, and the file
+    // stays byte for byte, without a WAL or shared-memory file.
+    void aReadOnlyStoreIsBrowsedWithoutWriting()
+    {
+        QTemporaryDir dir;
+        const QString folder = dir.filePath("ro");
+        QVERIFY(QDir().mkpath(folder));
+        const QString file = folder + "/runs.db";
+        {
+            gui::MainWindow w;
+            QVERIFY(w.openStore(file, false, 0, true));
+            QVERIFY(w.openExperiment(kExperiment, false));
+            QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+            QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+            w.controller()->startSearch(1, 3);
+            QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        }
+        QVERIFY(!QFile::exists(file + "-wal"));
+        QFile in(file);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        const QByteArray before = in.readAll();
+        in.close();
+        auto setImmutable = [&](bool on) {
+            const QString flag = on ? "+i" : "-i";
+            return QProcess::execute("chattr", {flag, file}) == 0 &&
+                   QProcess::execute("chattr", {flag, folder}) == 0;
+        };
+        if (geteuid() == 0) {
+            if (!setImmutable(true)) {
+                setImmutable(false);
+                QSKIP("chattr +i is not permitted here");
+            }
+        } else {
+            QVERIFY(QFile::setPermissions(file, QFile::ReadOwner));
+            QVERIFY(QFile::setPermissions(folder, QFile::ReadOwner | QFile::ExeOwner));
+        }
+        bool opened = false;
+        bool shown = false;
+        bool readOnlyNoted = false;
+        bool ranWithoutStoring = false;
+        {
+            gui::MainWindow w;
+            opened = w.openStore(file, false, 1);
+            shown = w.lastError().isEmpty() && w.windowTitle().contains("run 1");
+            for (const auto* label : w.findChildren<QLabel*>())
+                readOnlyNoted = readOnlyNoted || label->text().contains("(read-only)");
+            if (opened && w.openExperiment(kExperiment, false) &&
+                w.waitUntilIdle(ltlens::testing::scaledMs(60000))) {
+                QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+                w.controller()->startSearch(1, 4);
+                ranWithoutStoring = waitFor([&] { return finished.count() == 1; }, 120000) &&
+                                    !finished.front().at(0).toBool() &&
+                                    w.controller()->runStore()->runs().size() == 1;
+            }
+        }
+        if (geteuid() == 0)
+            setImmutable(false);
+        else
+            QFile::setPermissions(folder, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+        QVERIFY(opened);
+        QVERIFY(shown);
+        QVERIFY(readOnlyNoted);
+        QVERIFY(ranWithoutStoring);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QVERIFY(in.readAll() == before);
+        QVERIFY(!QFile::exists(file + "-wal") && !QFile::exists(file + "-shm"));
     }
 
     // A search started with a store open writes every evaluation and its trace into it; a new
