@@ -39,6 +39,7 @@ add_library(ltlens_core STATIC
     search/local_search.cpp
     search/search_runner.cpp
     search/ctf_setup.cpp
+    search/memory_estimate.cpp
     search/ctf_training.cpp
     search/sampled_evaluator.cpp
     search/parking_evaluator.cpp
@@ -55,6 +56,8 @@ add_library(ltlens_core STATIC
     store/run_json.cpp
     store/run_store.cpp
     store/run_recorder.cpp
+    util/input_file.cpp
+    util/memory_limit.cpp
     util/sha256.cpp
 )
 target_include_directories(ltlens_core PUBLIC

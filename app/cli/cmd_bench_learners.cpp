@@ -100,8 +100,7 @@ Command addBenchLearnersCommand(CLI::App& app)
                 throw InputError(std::string("--spec: ") + err.what());
             }
             std::printf("BLAS: %s\n", loadedBlas().c_str());
-            auto model = std::make_shared<env::ctf::CtfModel>(
-                env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
+            auto model = search::loadCtfModel(ex, stopToken());
             auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
             const auto& c = ex.learner.ppo;
             std::string hidden;

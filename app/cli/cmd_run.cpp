@@ -150,7 +150,7 @@ Command addSearchCommand(CLI::App& app)
     cmd->add_option("--starts", o->starts, "number of random starts (default: the experiment's)")
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", o->seed, "seed of the random starts (default: the experiment's)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(seedRange());
     cmd->add_flag("--no-expansion", o->noExpansion, "ablation: never evaluate the expansion set");
     cmd->add_flag("--no-extension", o->noExtension, "ablation: N_ext = 0");
     cmd->add_flag("--unweighted", o->unweighted, "ablation: w_i = 1");
@@ -170,6 +170,7 @@ Command addSearchCommand(CLI::App& app)
             const Experiment ex = loadWithSettings(o->run, extra);
             const auto started = std::chrono::steady_clock::now();
             const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
+            warnAboutTarget(setup);
             const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
             const int threads = threadCount(o->run);
             exec::WorkerPool pool(threads);
@@ -241,6 +242,7 @@ store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& sto
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
     const auto setup = search::prepareRun(ex, policyOverride(options), stopToken());
+    warnAboutTarget(setup);
     const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
     const int threads = threadCount(options);
     exec::WorkerPool pool(threads);
@@ -399,6 +401,7 @@ Command addEvaluateCommand(CLI::App& app)
             if (!o->states.empty())
                 requireWritable(o->states, "--states");
             const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
+            warnAboutTarget(setup);
             const auto& names = ex.predicates.names();
             // The breakdown scores the candidate as it goes: one training, not two.
             auto compute = [&](std::optional<search::StateBreakdown>& breakdown) {

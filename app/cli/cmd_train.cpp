@@ -7,6 +7,7 @@
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "search/memory_estimate.h"
 #include "search/navigation_evaluator.h"
 #include "search/parking_evaluator.h"
 #include "stop_signals.h"
@@ -54,6 +55,7 @@ int trainSampledTarget(const Experiment& ex, const learn::RlTask& task,
                        const std::string& out, const std::string& curve, bool quiet,
                        std::chrono::steady_clock::time_point start)
 {
+    search::requireRunMemory(ex, nullptr);
     const auto trained =
         search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
     if (spec)
@@ -112,7 +114,7 @@ Command addTrainTargetCommand(CLI::App& app)
                     "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
     cmd->add_option("--seed", o->seed,
                     "seed of RL learners (default: learner.seed; soft-vi is exact)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(seedRange());
     cmd->add_option("--curve", o->curve, "write the learning curve as CSV");
     return {
         cmd, [o]() {
@@ -167,8 +169,7 @@ Command addTrainTargetCommand(CLI::App& app)
                     },
                     o->out, o->curve, o->run.quiet, start);
             }
-            auto model = std::make_shared<env::ctf::CtfModel>(
-                env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
+            auto model = search::loadCtfModel(ex, stopToken());
             auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
             const bool rl = ex.learner.type != "soft-vi";
             learn::ProgressCallback progress;

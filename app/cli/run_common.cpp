@@ -1,6 +1,7 @@
 #include "run_common.h"
 
 #include "util/errors.h"
+#include "util/memory_limit.h"
 
 #include <cerrno>
 #include <chrono>
@@ -26,6 +27,38 @@ void addRunOptions(CLI::App* cmd, RunOptions& o)
     cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")
         ->check(CLI::Range(1, 256));
     cmd->add_flag("--quiet", o.quiet, "no progress output");
+    cmd->add_option("--memory-limit", o.memoryLimit,
+                    "memory the run may plan for, e.g. 4G (default: LTLENS_MEMORY_LIMIT, else 8G)");
+}
+
+CLI::Validator seedRange()
+{
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            const std::string shown = text.size() > 24 ? text.substr(0, 24) + "..." : text;
+            long double value = 0;
+            size_t used = 0;
+            try {
+                value = std::stold(text, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != text.size() || used == 0)
+                return "'" + shown + "' is not an integer; give a seed from 0 to 9e18";
+            if (value < 0)
+                return shown + " is negative; give a seed from 0 to 9e18";
+            if (value > 9.0e18L)
+                return shown + " is too large; give a seed from 0 to 9e18";
+            return {};
+        },
+        "SEED in [0, 9e18]", "seed");
+}
+
+void warnAboutTarget(const search::RunSetup& setup)
+{
+    if (setup.uniformTarget)
+        std::cerr << "ltlens-cli: warning: the target policy is uniform in (nearly) every state; "
+                     "wKL cannot rank candidates with it\n";
 }
 
 void addStoreOptions(CLI::App* cmd, StoreChoice& o, bool hasOut)
@@ -55,6 +88,8 @@ std::optional<std::filesystem::path> storeFile(const StoreChoice& o, const std::
 
 Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>& extra)
 {
+    if (!o.memoryLimit.empty())
+        setMemoryLimit(parseByteSize(o.memoryLimit, "--memory-limit"));
     std::vector<std::string> all = o.settings;
     all.insert(all.end(), extra.begin(), extra.end());
     return loadExperiment(o.experiment, all);

@@ -13,16 +13,23 @@
 
 namespace ltlens::cli {
 
-// Options shared by the commands that run an experiment.
+// Options shared by the commands that run an experiment. loadWithSettings applies
+// --memory-limit.
 struct RunOptions {
     std::string experiment;
     std::string policy;
     std::vector<std::string> settings;
     int threads = 0; // 0: all cores
     bool quiet = false;
+    std::string memoryLimit; // --memory-limit, e.g. 8G; empty: LTLENS_MEMORY_LIMIT or 8 GiB
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o);
+// --seed's check: an integer from 0 to 9e18, refused with one short line (CLI11's own range
+// check prints its bound with all 309 digits of the largest double).
+CLI::Validator seedRange();
+// One line on stderr for a setup whose target cannot rank candidates (RunSetup::uniformTarget).
+void warnAboutTarget(const search::RunSetup& setup);
 
 // --store FILE.db / --no-store. Commands with --out default to DIR/store.db.
 struct StoreChoice {

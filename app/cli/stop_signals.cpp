@@ -20,13 +20,27 @@ std::stop_source& source()
 
 std::atomic<int> g_signal{0};
 
+// How long a stop request may go unanswered before the process ends without finishing: the
+// phases check the stop token within a second or two (docs/cli.md), and this bounds the few
+// library calls that cannot be interrupted (a large orthogonal initialisation, a long solve).
+constexpr int kGraceTicks = 25; // x 200 ms = 5 s
+
 void watch(sigset_t set)
 {
     const timespec tick{0, 200'000'000};
+    int waited = 0;
     for (;;) {
         const int sig = sigtimedwait(&set, nullptr, &tick);
-        if (sig <= 0)
+        if (sig <= 0) {
+            const int pending = g_signal.load();
+            if (pending != 0 && ++waited >= kGraceTicks) {
+                static const char late[] =
+                    "ltlens-cli: stopped (the running phase did not answer within 5 s)\n";
+                [[maybe_unused]] const auto n = write(STDERR_FILENO, late, sizeof late - 1);
+                _exit(128 + pending);
+            }
             continue;
+        }
         if (g_signal.exchange(sig) != 0)
             _exit(128 + sig); // the second signal: the user does not want to wait
         static const char message[] =

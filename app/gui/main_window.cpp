@@ -19,8 +19,10 @@
 #include "store/results_reader.h"
 #include "store/states_csv.h"
 #include "util/errors.h"
+#include "util/input_file.h"
 
 #include <fstream>
+#include <limits>
 
 #include <QAction>
 #include <QApplication>
@@ -58,6 +60,18 @@
 namespace ltlens::gui {
 
 namespace {
+
+// The one-line refusal of a path that is not a regular file (a folder, a FIFO, a device), empty
+// for a regular file. Only stat: the loaders check the size when they read.
+QString notARegularFile(const QString& path)
+{
+    try {
+        checkInputFile(path.toStdString(), "input", std::numeric_limits<std::uintmax_t>::max());
+    } catch (const InputError& e) {
+        return QString::fromStdString(e.what());
+    }
+    return {};
+}
 
 // Filters the results table by text and by the filter verdict.
 class ResultsFilter : public QSortFilterProxyModel {
@@ -595,6 +609,11 @@ bool MainWindow::openExperiment(const QString& path, bool interactive)
                   interactive);
         return false;
     }
+    // Before anything reads it: a FIFO would block the window in open(), a device never ends.
+    if (const QString kind = notARegularFile(path); !kind.isEmpty()) {
+        showError(tr("Cannot open experiment"), kind, interactive);
+        return false;
+    }
     if (path.endsWith(".json") && store::isResultsFile(path.toStdString()))
         return openResults(path, interactive);
     if (m_controller->isBusy()) {
@@ -619,6 +638,10 @@ bool MainWindow::openPolicy(const QString& path, bool interactive)
     }
     if (!QFileInfo(path).isReadable()) {
         showError(tr("Cannot open policy"), tr("%1: cannot open the file").arg(path), interactive);
+        return false;
+    }
+    if (const QString kind = notARegularFile(path); !kind.isEmpty()) {
+        showError(tr("Cannot open policy"), kind, interactive);
         return false;
     }
     m_loading = true;
@@ -819,9 +842,13 @@ void MainWindow::onExperimentLoaded()
             .arg(space->stringCount())
             .arg(QString::fromStdString(setup->targetDescription).toHtmlEscaped()));
     setWindowTitle(tr("ltlens — %1").arg(QString::fromStdString(ex.name)));
-    statusBar()->showMessage(tr("Opened %1 (set-up %2 s)")
-                                 .arg(m_controller->experimentPath())
-                                 .arg(setup->setupSeconds, 0, 'f', 2));
+    QString opened = tr("Opened %1 (set-up %2 s)")
+                         .arg(m_controller->experimentPath())
+                         .arg(setup->setupSeconds, 0, 'f', 2);
+    if (setup->uniformTarget)
+        opened += tr("; warning: the target policy is uniform in (nearly) every state, so wKL "
+                     "cannot rank candidates with it");
+    statusBar()->showMessage(opened);
     m_lastError.clear();
     setRunning(false);
     if (setup->targetSpec)

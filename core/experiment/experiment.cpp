@@ -2,9 +2,9 @@
 
 #include "exec/seeding.h"
 #include "util/errors.h"
+#include "util/input_file.h"
 
 #include <cstdint>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -613,12 +613,9 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
 Experiment loadExperiment(const std::filesystem::path& file,
                           const std::vector<std::string>& overrides)
 {
-    std::ifstream in(file, std::ios::binary);
-    if (!in)
-        throw InputError(file.string() + ": cannot open the experiment file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parseExperiment(text.str(), file, overrides);
+    // An experiment is a few kilobytes; the cap keeps a wrong path from filling the memory.
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t(16) << 20;
+    return parseExperiment(readInputFile(file, "experiment", kMaxBytes), file, overrides);
 }
 
 namespace {

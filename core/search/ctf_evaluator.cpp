@@ -53,10 +53,12 @@ learn::SoftViConfig softViConfig(const LearnerConfig& config)
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
-                                   learn::FixedPointStats* stats)
+                                   learn::FixedPointStats* stats, std::stop_token stop)
 {
     const auto labels = product.label(spec, reward);
-    auto solution = product.solve(labels, softViConfig(learner));
+    auto solution = product.solve(labels, softViConfig(learner), stop);
+    if (stop.stop_requested())
+        throw Cancelled();
     if (stats)
         *stats = solution.stats;
     return std::move(solution.logPolicy);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <stop_token>
 
 namespace ltlens::search {
 
@@ -69,6 +70,7 @@ learn::SoftViConfig softViConfig(const LearnerConfig& config);
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
-                                   learn::FixedPointStats* stats = nullptr);
+                                   learn::FixedPointStats* stats = nullptr,
+                                   std::stop_token stop = {}); // Cancelled when requested
 
 } // namespace ltlens::search

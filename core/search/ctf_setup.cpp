@@ -2,10 +2,12 @@
 
 #include "ctf_training.h"
 #include "logic/parser.h"
+#include "memory_estimate.h"
 #include "policy/policy_file.h"
 #include "util/errors.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace ltlens::search {
 
@@ -28,6 +30,33 @@ logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& ex
     }
 }
 
+std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experiment,
+                                                       std::stop_token stop)
+{
+    env::ctf::Map map = env::ctf::Map::load(experiment.environment.map);
+    requireRunMemory(experiment, &map);
+    if (stop.stop_requested())
+        throw Cancelled();
+    auto model = std::make_shared<const env::ctf::CtfModel>(std::move(map),
+                                                            ctfRules(experiment.environment));
+    if (stop.stop_requested())
+        throw Cancelled();
+    return model;
+}
+
+bool isUniformPolicy(const Eigen::MatrixXd& logPolicy)
+{
+    if (logPolicy.rows() == 0 || logPolicy.cols() == 0)
+        return false;
+    const double uniform = -std::log(static_cast<double>(logPolicy.cols()));
+    Eigen::Index count = 0;
+    for (Eigen::Index s = 0; s < logPolicy.rows(); ++s)
+        count += (logPolicy.row(s).array() - uniform).abs().maxCoeff() < 1e-6 ? 1 : 0;
+    // "Nearly all": a handful of states where a table policy was left untrained should not hide
+    // the warning.
+    return static_cast<double>(count) >= 0.99 * static_cast<double>(logPolicy.rows());
+}
+
 CtfSetup prepareCtf(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride,
                     std::stop_token stop)
@@ -39,9 +68,10 @@ CtfSetup prepareCtf(const Experiment& experiment,
             ": environment.type: this supports capture-the-flag only, not '" +
             experiment.environment.type + "'");
     CtfSetup setup;
-    auto model = std::make_shared<env::ctf::CtfModel>(
-        env::ctf::Map::load(experiment.environment.map), ctfRules(experiment.environment));
+    auto model = loadCtfModel(experiment, stop);
     auto product = std::make_shared<learn::CtfProduct>(*model, experiment.predicates);
+    if (stop.stop_requested())
+        throw Cancelled();
     const std::string file = experiment.file.empty() ? "<experiment>" : experiment.file.string();
 
     Eigen::MatrixXd target;
@@ -58,7 +88,8 @@ CtfSetup prepareCtf(const Experiment& experiment,
             parseTargetSpec(*experiment.target.spec, experiment, file + ": target.spec");
         const LearnerConfig learner = experiment.target.learner.value_or(experiment.learner);
         if (learner.type == "soft-vi") {
-            target = trainTabularPolicy(*product, *setup.targetSpec, learner, experiment.reward);
+            target = trainTabularPolicy(*product, *setup.targetSpec, learner, experiment.reward,
+                                        nullptr, stop);
             setup.targetDescription = "trained for " + *experiment.target.spec +
                                       " (soft-vi, temperature " +
                                       std::to_string(learner.temperature) + ")";
@@ -74,6 +105,7 @@ CtfSetup prepareCtf(const Experiment& experiment,
             file +
             ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
     }
+    setup.uniformTarget = isUniformPolicy(target);
     setup.evaluator =
         std::make_shared<CtfEvaluator>(experiment, product, std::move(target), setup.targetSpec);
     setup.model = std::move(model);

@@ -21,6 +21,9 @@ struct CtfSetup {
     std::optional<logic::Explanation> targetSpec;
     std::string targetDescription; // where the target came from, for reports
     double setupSeconds = 0.0;
+    // The target's action distributions are uniform in (nearly) every state: wKL is the same
+    // for every candidate and cannot rank them. The front ends warn about it.
+    bool uniformTarget = false;
 };
 
 env::ctf::Rules ctfRules(const EnvironmentConfig& config);
@@ -30,9 +33,17 @@ env::ctf::Rules ctfRules(const EnvironmentConfig& config);
 logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
                                    const std::string& where);
 
+// The map of the experiment, checked against the memory limit (search/memory_estimate.h), and
+// its exact model; `stop` is checked between the phases (Cancelled).
+std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experiment,
+                                                       std::stop_token stop = {});
+
+// True when at least 99% of the rows of a log-policy (states x actions) are uniform.
+bool isUniformPolicy(const Eigen::MatrixXd& logPolicy);
+
 // policyOverride replaces the experiment's target (the CLI's --policy). A spec target is trained
-// with target.learner (default: the experiment's learner); `stop` reaches an RL target's training
-// (Cancelled), a soft-VI target takes seconds and is not interrupted.
+// with target.learner (default: the experiment's learner); `stop` reaches the model's build and
+// the target's training (Cancelled).
 CtfSetup prepareCtf(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride = {},
                     std::stop_token stop = {});

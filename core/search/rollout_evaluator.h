@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stop_token>
 #include <vector>
 
 namespace ltlens::search {
@@ -35,7 +36,7 @@ public:
 
     RolloutEvaluator(const Experiment& experiment,
                      std::shared_ptr<const policy::TorchScriptPolicy> target,
-                     std::optional<logic::Explanation> targetSpec);
+                     std::optional<logic::Explanation> targetSpec, std::stop_token stop = {});
     ~RolloutEvaluator() override;
 
     CandidateEvaluation evaluate(const logic::Explanation& e,
@@ -76,13 +77,14 @@ private:
 // product, or any task when the target has no spec: the environment's own ends and the time
 // limit still end it).
 template <class World>
-SampledStates<typename World::State> sampleTargetStates(const policy::TorchScriptPolicy& target,
-                                                        const typename World::Task& task, int count,
-                                                        std::uint64_t seed);
+SampledStates<typename World::State>
+sampleTargetStates(const policy::TorchScriptPolicy& target, const typename World::Task& task,
+                   int count, std::uint64_t seed, std::stop_token stop = {});
 
 // `episodes` episodes of the policy's mean action on its product task.
 template <class World>
 RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
-                             const typename World::Task& task, int episodes, std::uint64_t seed);
+                             const typename World::Task& task, int episodes, std::uint64_t seed,
+                             std::stop_token stop = {}); // Cancelled when requested
 
 } // namespace ltlens::search

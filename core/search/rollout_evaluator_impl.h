@@ -34,7 +34,7 @@ inline double secondsSince(std::chrono::steady_clock::time_point t)
 template <class World, typename Visit, typename Finished>
 void rollOut(const policy::TorchScriptPolicy& policy, const typename World::Task& task,
              std::mt19937_64& rng, const Visit& visit, const Finished& finished,
-             const std::function<bool()>& enough)
+             const std::function<bool()>& enough, std::stop_token stop)
 {
     using Env = typename World::Env;
     constexpr int kObs = World::kObservationSize;
@@ -48,6 +48,9 @@ void rollOut(const policy::TorchScriptPolicy& policy, const typename World::Task
     std::vector<bool> running(kBatch, true);
     std::array<float, World::kActionDim> action{};
     while (std::any_of(running.begin(), running.end(), [](bool r) { return r; })) {
+        // Once per batched step: a million sampled states or episodes take minutes.
+        if (stop.stop_requested())
+            throw Cancelled();
         const policy::GaussianBatch g = policy.gaussian(obs);
         for (int k = 0; k < kBatch; ++k) {
             const auto i = static_cast<size_t>(k);
@@ -107,7 +110,7 @@ inline const double kMaxEntropy = 0.5 * (1.0 + std::log(2.0 * std::numbers::pi *
 template <class World>
 SampledStates<typename World::State> sampleTargetStates(const policy::TorchScriptPolicy& target,
                                                         const typename World::Task& task, int count,
-                                                        std::uint64_t seed)
+                                                        std::uint64_t seed, std::stop_token stop)
 {
     using State = typename World::State;
     std::mt19937_64 rng(seed);
@@ -115,7 +118,7 @@ SampledStates<typename World::State> sampleTargetStates(const policy::TorchScrip
     const size_t wanted = static_cast<size_t>(count) + static_cast<size_t>(count) / 2;
     rollout_detail::rollOut<World>(
         target, task, rng, [&](const State& s) { pool.push_back(s); },
-        [](const typename World::Env&, double) {}, [&] { return pool.size() >= wanted; });
+        [](const typename World::Env&, double) {}, [&] { return pool.size() >= wanted; }, stop);
     // A seeded partial Fisher-Yates shuffle picks `count` of them.
     for (size_t k = 0; k < static_cast<size_t>(count); ++k) {
         std::uniform_int_distribution<size_t> pick(k, pool.size() - 1);
@@ -130,7 +133,8 @@ SampledStates<typename World::State> sampleTargetStates(const policy::TorchScrip
 
 template <class World>
 RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
-                             const typename World::Task& task, int episodes, std::uint64_t seed)
+                             const typename World::Task& task, int episodes, std::uint64_t seed,
+                             std::stop_token stop)
 {
     std::mt19937_64 rng(seed);
     RolloutEpisodes out;
@@ -149,7 +153,7 @@ RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
             out.arrivalProbability += World::arrived(env) ? 1.0 : 0.0;
             out.meanLength += env.state().t;
         },
-        [&] { return done >= episodes; });
+        [&] { return done >= episodes; }, stop);
     const double n = std::max(1, done);
     out.meanReturn /= n;
     out.goalProbability /= n;
@@ -181,7 +185,8 @@ struct RolloutEvaluator<World>::Comparison {
 template <class World>
 RolloutEvaluator<World>::RolloutEvaluator(const Experiment& experiment,
                                           std::shared_ptr<const policy::TorchScriptPolicy> target,
-                                          std::optional<logic::Explanation> targetSpec)
+                                          std::optional<logic::Explanation> targetSpec,
+                                          std::stop_token stop)
     : m_experiment(experiment)
     , m_targetPolicy(std::move(target))
     , m_targetSpec(std::move(targetSpec))
@@ -198,9 +203,9 @@ RolloutEvaluator<World>::RolloutEvaluator(const Experiment& experiment,
                                  World::kActionDim);
     m_labels = std::make_shared<const Task>(World::task(std::nullopt, m_experiment));
     const Task targetTask = World::task(m_targetSpec, m_experiment);
-    m_sample =
-        sampleTargetStates<World>(*m_targetPolicy, targetTask, m_experiment.evaluation.samples,
-                                  exec::deriveSeed(m_experiment.learner.seed, "target-states"));
+    m_sample = sampleTargetStates<World>(
+        *m_targetPolicy, targetTask, m_experiment.evaluation.samples,
+        exec::deriveSeed(m_experiment.learner.seed, "target-states"), stop);
     m_target = m_targetPolicy->gaussian(m_sample.observations);
     for (Eigen::Index r = 0; r < m_target.mean.rows(); ++r)
         m_targetEntropy.push_back(rollout_detail::meanEntropy(m_target, r));
@@ -333,7 +338,7 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
         if (byReturn) {
             // The same episodes (seed) for every replicate, so that returns compare fairly.
             episodes = rollEpisodes<World>(*trained.network, task, m_experiment.evaluation.episodes,
-                                           episodeSeed);
+                                           episodeSeed, stop);
             score = episodes->meanReturn;
         }
         if (replicates > 1 || byUtility)
@@ -382,7 +387,7 @@ typename RolloutEvaluator<World>::Scored RolloutEvaluator<World>::score(const lo
     const auto episodes =
         keptEpisodes
             ? *keptEpisodes
-            : rollEpisodes<World>(*kept, task, m_experiment.evaluation.episodes, episodeSeed);
+            : rollEpisodes<World>(*kept, task, m_experiment.evaluation.episodes, episodeSeed, stop);
     r.expectedReturn = episodes.meanReturn;
     r.goalProbability = episodes.goalProbability;
     r.trapProbability = episodes.trapProbability;

@@ -3,6 +3,7 @@
 #include "learn/rl/navigation_task.h"
 #include "learn/rl/parking_task.h"
 #include "logic/parser.h"
+#include "memory_estimate.h"
 #include "navigation_evaluator.h"
 #include "parking_evaluator.h"
 #include "policy/policy_file.h"
@@ -23,6 +24,7 @@ RunSetup prepareSampled(const Experiment& experiment,
 {
     const auto start = std::chrono::steady_clock::now();
     const std::string file = experiment.file.empty() ? "<experiment>" : experiment.file.string();
+    requireRunMemory(experiment, nullptr);
     RunSetup setup;
     std::shared_ptr<const policy::TorchScriptPolicy> target;
     const auto policyFile = policyOverride ? policyOverride : experiment.target.policy;
@@ -51,7 +53,7 @@ RunSetup prepareSampled(const Experiment& experiment,
             ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
     }
     auto evaluator =
-        std::make_shared<const RolloutEvaluator<World>>(experiment, target, setup.targetSpec);
+        std::make_shared<const RolloutEvaluator<World>>(experiment, target, setup.targetSpec, stop);
     setup.sampled = evaluator;
     setup.evaluator = std::move(evaluator);
     setup.setupSeconds =
@@ -75,6 +77,7 @@ RunSetup prepareRun(const Experiment& experiment,
     setup.targetSpec = ctf->targetSpec;
     setup.targetDescription = ctf->targetDescription;
     setup.setupSeconds = ctf->setupSeconds;
+    setup.uniformTarget = ctf->uniformTarget;
     setup.ctf = std::move(ctf);
     return setup;
 }

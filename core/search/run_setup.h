@@ -19,6 +19,7 @@ struct RunSetup {
     std::optional<logic::Explanation> targetSpec;
     std::string targetDescription; // where the target came from, for reports
     double setupSeconds = 0.0;
+    bool uniformTarget = false;          // CtfSetup::uniformTarget (capture-the-flag only)
     std::shared_ptr<const CtfSetup> ctf; // capture-the-flag only: the exact model behind the views
     // Continuous environments (parking, navigation): the evaluator's sampled states for the views
     std::shared_ptr<const SampledEvaluator> sampled;

@@ -159,6 +159,22 @@ private slots:
         QTest::newRow("top 0") << QStringList{"runs", "x.db", "show", "1", "--top", "0"} << "--top";
         QTest::newRow("unknown command") << QStringList{"frobnicate"} << "ltlens-cli";
         QTest::newRow("unknown option") << QStringList{"space", "--bogus"} << "--bogus";
+        // A range check's bound is written short, not as the 309 digits of the largest double.
+        QTest::newRow("negative --seed")
+            << QStringList{"search", kExperiment, "--out", "o", "--seed", "-5"}
+            << "ltlens-cli: --seed: -5 is negative; give a seed from 0 to 9e18 (see ltlens-cli "
+               "--help)";
+        QTest::newRow("train-target --seed too large")
+            << QStringList{"train-target", kExperiment, "--out",
+                           "o.pt",         "--seed",    "10000000000000000000"}
+            << "--seed: 10000000000000000000 is too large; give a seed from 0 to 9e18";
+        QTest::newRow("--seed not a number")
+            << QStringList{"search", kExperiment, "--out", "o", "--seed", "x"}
+            << "--seed: 'x' is not an integer; give a seed from 0 to 9e18";
+        QTest::newRow("--memory-limit not a size")
+            << QStringList{"search", kExperiment, "--out", "o", "--memory-limit", "lots"}
+            << "ltlens-cli: --memory-limit: 'lots' is not a size (bytes with an optional K, M, G "
+               "or T suffix, e.g. 8G)";
     }
 
     void badInputExitsTwoWithOneLine()
@@ -169,6 +185,7 @@ private slots:
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains(fragment), qPrintable(r.err));
         QCOMPARE(r.err.trimmed().count('\n'), 0);
+        QVERIFY2(r.err.size() < 300, qPrintable(r.err)); // no 309-digit bounds
     }
 
     void badExperimentFile()

@@ -38,6 +38,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <sys/stat.h>
+
 using namespace ltlens;
 using ltlens::testing::readCsv;
 
@@ -628,6 +630,13 @@ private slots:
         const QString missing = dir.filePath("missing.json");
         QVERIFY(!w.openExperiment(missing, false));
         QCOMPARE(w.lastError(), missing + ": cannot open the file");
+        // A FIFO would block the window in open(); a folder is no experiment.
+        const QString fifo = dir.filePath("exp.fifo");
+        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
+        QVERIFY(!w.openExperiment(fifo, false));
+        QCOMPARE(w.lastError(), fifo + ": not a regular file (a FIFO)");
+        QVERIFY(!w.openExperiment(dir.path(), false));
+        QCOMPARE(w.lastError(), dir.path() + ": not a regular file (a folder)");
         const QString noStore = dir.filePath("missing.db");
         QVERIFY(!w.openStore(noStore, false));
         QCOMPARE(w.lastError(), noStore + ": no such run store");

@@ -1,11 +1,18 @@
 #include "exec/seeding.h"
 #include "experiment/experiment.h"
 #include "logic/space.h"
+#include "search/memory_estimate.h"
 #include "util/errors.h"
+#include "util/memory_limit.h"
 
 #include <nlohmann/json.hpp>
 
+#include <QDir>
+#include <QFile>
+#include <QTemporaryDir>
 #include <QtTest>
+
+#include <sys/stat.h>
 
 using namespace ltlens;
 
@@ -376,6 +383,174 @@ private slots:
     {
         QVERIFY_THROWS_EXCEPTION(InputError, loadExperiment("/nonexistent/exp.json"));
     }
+
+    void notRegularFilesAreRefusedUnread_data()
+    {
+        QTest::addColumn<QString>("path");
+        QTest::addColumn<QString>("message");
+        QVERIFY(m_dir.isValid());
+        const QString fifo = m_dir.filePath("exp.fifo");
+        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
+        QTest::newRow("FIFO") << fifo << fifo + ": not a regular file (a FIFO)";
+        QTest::newRow("character device")
+            << QString("/dev/zero")
+            << QString("/dev/zero: not a regular file (a character device)");
+        QTest::newRow("folder") << m_dir.path() << m_dir.path() + ": not a regular file (a folder)";
+        const QString big = m_dir.filePath("big.json");
+        {
+            QFile f(big);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            QVERIFY(f.resize(qint64(80) << 20)); // sparse: no 80 MiB written
+        }
+        QTest::newRow("too large")
+            << big << big + ": 80 MiB is larger than the 16 MiB limit for experiment files";
+    }
+
+    void notRegularFilesAreRefusedUnread()
+    {
+        QFETCH(QString, path);
+        QFETCH(QString, message);
+        try {
+            loadExperiment(path.toStdString());
+            QFAIL("expected an InputError");
+        } catch (const InputError& e) {
+            QCOMPARE(QString::fromStdString(e.what()), message);
+        }
+    }
+
+    void byteSizes()
+    {
+        QCOMPARE(parseByteSize("512", "x"), std::uint64_t(512));
+        QCOMPARE(parseByteSize("1K", "x"), std::uint64_t(1024));
+        QCOMPARE(parseByteSize("1.5M", "x"), std::uint64_t(1536) << 10);
+        QCOMPARE(parseByteSize("8G", "x"), std::uint64_t(8) << 30);
+        QCOMPARE(parseByteSize("8GiB", "x"), std::uint64_t(8) << 30);
+        QCOMPARE(parseByteSize("2t", "x"), std::uint64_t(2) << 40);
+        for (const char* bad : {"", "G", "-1G", "0", "8X", "8 G", "nan", "1e30"})
+            QVERIFY_THROWS_EXCEPTION(InputError, parseByteSize(bad, "x"));
+        try {
+            parseByteSize("lots", "--memory-limit");
+            QFAIL("expected an InputError");
+        } catch (const InputError& e) {
+            QCOMPARE(std::string(e.what()), std::string("--memory-limit: 'lots' is not a size "
+                                                        "(bytes with an optional K, M, G or T "
+                                                        "suffix, e.g. 8G)"));
+        }
+        QCOMPARE(formatBytes(800), std::string("800 B"));
+        QCOMPARE(formatBytes(1.5 * 1024 * 1024), std::string("1.5 MiB"));
+        QCOMPARE(formatBytes(61.0 * (1 << 30)), std::string("61 GiB"));
+    }
+
+    void memoryLimitComesFromTheEnvironment()
+    {
+        setMemoryLimit(0);
+        qputenv("LTLENS_MEMORY_LIMIT", "3M");
+        QCOMPARE(memoryLimit(), std::uint64_t(3) << 20);
+        qputenv("LTLENS_MEMORY_LIMIT", "three");
+        QVERIFY_THROWS_EXCEPTION(InputError, memoryLimit());
+        setMemoryLimit(std::uint64_t(5) << 20); // the front end's option wins
+        QCOMPARE(memoryLimit(), std::uint64_t(5) << 20);
+        setMemoryLimit(0);
+        qunsetenv("LTLENS_MEMORY_LIMIT");
+        QCOMPARE(memoryLimit(), kDefaultMemoryLimit);
+    }
+
+    // The capture-the-flag model grows as 2 F^2: a 176 x 176 map of 30,976 free cells passes
+    // any cell count an int index allows, but not the memory.
+    void memoryEstimates()
+    {
+        const double board = search::ctfModelBytes(30976, 4, 5);
+        QVERIFY2(board > 100.0 * (1 << 30), qPrintable(QString::number(board)));
+        // The paper's 10 x 10 board (about 90 free cells) is small.
+        QVERIFY(search::ctfModelBytes(90, 4, 5) < 10.0 * (1 << 20));
+        learn::PpoConfig deep;
+        deep.hidden.assign(1000, 4096);
+        const double ppo = search::ppoBytes(deep, 5, 5, true);
+        // 2 networks x 1000 layers x 4096^2 weights x 4 bytes x (weights, gradients, 2 moments)
+        QVERIFY(ppo > 2.0 * 1000 * 4096.0 * 4096 * 4 * 4);
+        QVERIFY(search::ppoBytes(learn::PpoConfig{}, 5, 5, true) < 50.0 * (1 << 20));
+        learn::SacConfig sac;
+        sac.bufferSize = 100'000'000;
+        sac.steps = 100'000'000;
+        QVERIFY(search::sacBytes(sac, 19, 2) > 1e8 * (2 * 19 + 2) * 4);
+    }
+
+    void memoryRefusalsNameTheField_data()
+    {
+        QTest::addColumn<QString>("environment");
+        QTest::addColumn<QStringList>("settings");
+        QTest::addColumn<QString>("message");
+        QTest::newRow("ppo hidden")
+            << "ctf" << QStringList{"learner.type=ppo", "learner.ppo.hidden=[4096,4096,4096]"}
+            << QString("exp.json: learner.ppo.hidden: PPO training (mostly its networks) needs "
+                       "about 1.4 GiB; the memory limit is 1.0 MiB (set LTLENS_MEMORY_LIMIT or "
+                       "--memory-limit)");
+        QTest::newRow("sac buffer")
+            << "parking"
+            << QStringList{"learner.type=sac", "learner.sac.buffer_size=100000000",
+                           "learner.sac.steps=100000000"}
+            << QString("exp.json: learner.sac.buffer_size: SAC training (mostly its replay "
+                       "buffer) needs about");
+        QTest::newRow("target learner")
+            << "ctf"
+            << QStringList{"target.spec=F(a) & G(b)", "target.learner={\"type\": \"ppo\", "
+                                                      "\"ppo\": {\"envs\": 1024, "
+                                                      "\"rollout_steps\": 100000}}"}
+            << QString("exp.json: target.learner.ppo.rollout_steps: PPO training (mostly its "
+                       "rollout buffers, envs x rollout_steps) needs about");
+        QTest::newRow("evaluation samples")
+            << "navigation" << QStringList{"evaluation.samples=1000000"}
+            << QString("exp.json: evaluation.samples: the evaluation's sample of states needs");
+    }
+
+    void memoryRefusalsNameTheField()
+    {
+        QFETCH(QString, environment);
+        QFETCH(QStringList, settings);
+        QFETCH(QString, message);
+        std::vector<std::string> overrides;
+        for (const auto& s : settings)
+            overrides.push_back(s.toStdString());
+        nlohmann::json minimal = nlohmann::json::parse(kMinimal);
+        if (environment != "ctf") // parking and navigation have no map
+            minimal["environment"] = {{"type", environment.toStdString()}};
+        const Experiment ex = parseExperiment(minimal.dump(), "exp.json", overrides);
+        setMemoryLimit(std::uint64_t(1) << 20);
+        try {
+            search::requireRunMemory(ex, nullptr);
+            setMemoryLimit(0);
+            QFAIL("expected an InputError");
+        } catch (const InputError& e) {
+            setMemoryLimit(0);
+            const QString what = QString::fromStdString(e.what());
+            QVERIFY2(what.startsWith(message), qPrintable(what));
+            QVERIFY(!what.contains('\n'));
+        }
+    }
+
+    // The default limit must let every bundled experiment run.
+    void bundledExperimentsFitTheDefaultLimit()
+    {
+        setMemoryLimit(0);
+        qunsetenv("LTLENS_MEMORY_LIMIT");
+        const QDir dir(LTLENS_SOURCE_DIR "/resources/experiments");
+        const QStringList files = dir.entryList({"*.json"}, QDir::Files);
+        QVERIFY(files.size() >= 4);
+        for (const QString& name : files) {
+            const Experiment ex = loadExperiment(dir.filePath(name).toStdString());
+            std::optional<env::ctf::Map> map;
+            if (ex.environment.type == "ctf")
+                map = env::ctf::Map::load(ex.environment.map);
+            try {
+                search::requireRunMemory(ex, map ? &*map : nullptr);
+            } catch (const InputError& e) {
+                QFAIL(qPrintable(name + ": " + e.what()));
+            }
+        }
+    }
+
+private:
+    QTemporaryDir m_dir;
 };
 
 QTEST_APPLESS_MAIN(TestExperiment)

@@ -3,8 +3,11 @@
 
 #include <fstream>
 
+#include <QFile>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <sys/stat.h>
 
 using namespace ltlens;
 using namespace ltlens::env::ctf;
@@ -195,6 +198,67 @@ private slots:
             QCOMPARE(std::string(e.what()), bad + ":2:3: unknown cell code 10 (known: 0 to 8)");
         }
     }
+
+    // A FIFO is refused without being opened (open() would block until a writer comes), a
+    // device without being read, a folder without the "empty map file" it used to give.
+    void notRegularFilesAreRefusedUnread_data()
+    {
+        QTest::addColumn<QString>("path");
+        QTest::addColumn<QString>("message");
+        QVERIFY(m_dir.isValid());
+        const QString fifo = m_dir.filePath("board.fifo");
+        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
+        QTest::newRow("FIFO") << fifo << fifo + ": not a regular file (a FIFO)";
+        QTest::newRow("character device")
+            << QString("/dev/zero")
+            << QString("/dev/zero: not a regular file (a character device)");
+        QTest::newRow("folder") << m_dir.path() << m_dir.path() + ": not a regular file (a folder)";
+        const QString big = m_dir.filePath("big.txt");
+        {
+            QFile f(big);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            QVERIFY(f.resize(qint64(80) << 20)); // sparse: no 80 MiB written
+        }
+        QTest::newRow("too large")
+            << big << big + ": 80 MiB is larger than the 16 MiB limit for map files";
+    }
+
+    void notRegularFilesAreRefusedUnread()
+    {
+        QFETCH(QString, path);
+        QFETCH(QString, message);
+        try {
+            Map::load(path.toStdString());
+            QFAIL("expected an InputError");
+        } catch (const InputError& e) {
+            QCOMPARE(QString::fromStdString(e.what()), message);
+        }
+    }
+
+    // A file of another kind (a binary, a policy) named as the map: its bytes are not echoed
+    // beyond a short printable excerpt.
+    void foreignContentIsNotEchoed()
+    {
+        QVERIFY(m_dir.isValid());
+        const QString path = m_dir.filePath("foreign.bin");
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            QByteArray bytes("PK\x03\x04\x1b[31mred", 12);
+            bytes += QByteArray(200, 'x');
+            f.write(bytes);
+        }
+        try {
+            Map::load(path.toStdString());
+            QFAIL("expected an InputError");
+        } catch (const InputError& e) {
+            const QString what = QString::fromStdString(e.what());
+            QCOMPARE(what, path + ":1:1: 'PK???[31mredxxxxxxxx...' is not an integer cell code");
+        }
+    }
+
+private:
+    QTemporaryDir m_dir;
 };
 
 QTEST_APPLESS_MAIN(TestMap)

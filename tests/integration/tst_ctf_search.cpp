@@ -11,12 +11,19 @@
 #include "support/json_file.h"
 #include "support/run_cli.h"
 
+#include <chrono>
+#include <csignal>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include <QDir>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <sys/stat.h>
 
 using nlohmann::json;
 
@@ -385,7 +392,57 @@ private slots:
         const QString bigExp = writeExperiment("big.json", ex);
         QTest::newRow("map too large")
             << QStringList{"evaluate", bigExp, "--spec", kTarget}
-            << QStringList{bigMap + ": 32760 free cells is too many for the exact model"};
+            << QStringList{bigMap + ": the capture-the-flag model of this map (32,760 free cells) "
+                                    "needs about ",
+                           "; the memory limit is 8.0 GiB (set LTLENS_MEMORY_LIMIT or "
+                           "--memory-limit)"};
+        QTest::newRow("--memory-limit")
+            << QStringList{"evaluate", m_experiment, "--spec", kTarget, "--memory-limit", "64K"}
+            << QStringList{kTinyMap + QString(": the capture-the-flag model of this map (23 free "
+                                              "cells) needs about "),
+                           "; the memory limit is 64 KiB"};
+        // 1,000 layers of 4,096: refused before a single layer is initialised.
+        QStringList layers;
+        for (int k = 0; k < 1000; ++k)
+            layers << "4096";
+        QTest::newRow("ppo hidden")
+            << QStringList{"train-target", m_experiment,
+                           "--learner",    "ppo",
+                           "--spec",       kTarget,
+                           "--set",        "learner.ppo.hidden=[" + layers.join(',') + "]",
+                           "--out",        m_dir.filePath("deep.pt")}
+            << QStringList{m_experiment + ": learner.ppo.hidden: PPO training (mostly its "
+                                          "networks) needs about ",
+                           "the memory limit is 8.0 GiB"};
+
+        // Paths that are not regular files: refused by stat, never opened (a FIFO would block
+        // in open()) or read (a device never ends).
+        const QString fifo = m_dir.filePath("board.fifo");
+        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
+        const QString folder = m_dir.filePath("a_folder");
+        QVERIFY(QDir().mkpath(folder));
+        const QString foreign = m_dir.filePath("foreign.bin");
+        QVERIFY(writeText(foreign, QByteArray("\x7f"
+                                              "ELF\x02\x01\x01") +
+                                       QByteArray(100, 'A')));
+        const std::vector<std::pair<QString, QString>> notMaps{
+            {fifo, fifo + ": not a regular file (a FIFO)"},
+            {"/dev/zero", "/dev/zero: not a regular file (a character device)"},
+            {folder, folder + ": not a regular file (a folder)"},
+            {foreign, foreign + ":1:1: '?ELF???AAAAAAAAAAAAA...' is not an integer cell code"}};
+        const char* const kinds[] = {"FIFO", "device", "folder", "binary"};
+        for (size_t k = 0; k < notMaps.size(); ++k) {
+            ex = experimentJson();
+            ex["environment"]["map"] = notMaps[k].first.toStdString();
+            const QString exp = writeExperiment(QString("not_a_map_%1.json").arg(k), ex);
+            QTest::newRow(qPrintable(QString("map is a %1").arg(kinds[k])))
+                << QStringList{"evaluate", exp, "--spec", kTarget}
+                << QStringList{notMaps[k].second};
+            if (k < 3)
+                QTest::newRow(qPrintable(QString("experiment is a %1").arg(kinds[k])))
+                    << QStringList{"evaluate", notMaps[k].first, "--spec", kTarget}
+                    << QStringList{notMaps[k].second};
+        }
 
         QTest::newRow("train-target --spec")
             << QStringList{"train-target", m_experiment,
@@ -437,7 +494,93 @@ private slots:
         QVERIFY(r.out.isEmpty());
     }
 
+    // The environment variable sets the limit where no --memory-limit is given.
+    void memoryLimitFromTheEnvironment()
+    {
+        qputenv("LTLENS_MEMORY_LIMIT", "64K");
+        const auto limited = run({"evaluate", m_experiment, "--spec", kTarget});
+        qputenv("LTLENS_MEMORY_LIMIT", "nonsense");
+        const auto bad = run({"evaluate", m_experiment, "--spec", kTarget});
+        qunsetenv("LTLENS_MEMORY_LIMIT");
+        QCOMPARE(limited.code, 2);
+        QVERIFY2(limited.err.contains("; the memory limit is 64 KiB (set LTLENS_MEMORY_LIMIT"),
+                 qPrintable(limited.err));
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.startsWith("ltlens-cli: LTLENS_MEMORY_LIMIT: 'nonsense' is not a size"),
+                 qPrintable(bad.err));
+        const auto fine =
+            run({"evaluate", m_experiment, "--spec", kTarget, "--memory-limit", "1G"});
+        QVERIFY2(fine.code == 0, qPrintable(fine.err));
+    }
+
+    // A target whose distributions are uniform everywhere gives every candidate the same wKL:
+    // one warning line, and the evaluation still runs.
+    void uniformTargetIsWarnedAbout()
+    {
+        const QString uniform = m_dir.filePath("uniform_target.pt");
+        writePolicy(uniform, 5, 5, "torch.zeros([obs.size(0), 5])");
+        const auto r = run({"evaluate", m_experiment, "--policy", uniform, "--spec", kTarget});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const QString warning = "ltlens-cli: warning: the target policy is uniform in (nearly) "
+                                "every state; wKL cannot rank candidates with it\n";
+        QVERIFY2(r.err.contains(warning), qPrintable(r.err));
+        QCOMPARE(r.err.count("warning"), 1);
+        // A trained target is not uniform.
+        const auto trained = run({"evaluate", m_experiment, "--spec", kTarget});
+        QVERIFY2(trained.code == 0, qPrintable(trained.err));
+        QVERIFY2(!trained.err.contains("warning"), qPrintable(trained.err));
+    }
+
+    // SIGTERM during a slow set-up (large PPO networks being initialised, then training) ends
+    // the process with 128 + 15. The 2 s target is measured by bench/stop_latency.sh; the bound
+    // here is generous so that a loaded machine does not fail it.
+    void sigtermStopsASlowPhase()
+    {
+        QProcess p;
+        p.start(LTLENS_CLI_PATH,
+                {"train-target", m_experiment, "--learner", "ppo", "--spec", kTarget, "--set",
+                 "learner.ppo.hidden=[2048,2048,2048,2048]", "--set", "learner.ppo.steps=100000000",
+                 "--out", m_dir.filePath("stopped.pt")});
+        QVERIFY(p.waitForStarted());
+        // Loading LibTorch can take longer than a second on a loaded machine: wait until main()
+        // has blocked the signals, then a second into the set-up.
+        QVERIFY(waitForBlockedSigterm(p.processId(), ltlens::testing::scaledMs(60000)));
+        std::this_thread::sleep_for(std::chrono::seconds(1));
+        QCOMPARE(p.state(), QProcess::Running);
+        QCOMPARE(::kill(static_cast<pid_t>(p.processId()), SIGTERM), 0);
+        const bool finished = p.waitForFinished(ltlens::testing::scaledMs(10000));
+        if (!finished) {
+            p.kill();
+            p.waitForFinished();
+        }
+        QVERIFY2(finished, "still running 10 s after SIGTERM");
+        QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+        QCOMPARE(p.exitCode(), 128 + SIGTERM);
+        QVERIFY(!QFile::exists(m_dir.filePath("stopped.pt")));
+    }
+
 private:
+    // True once the process's main thread blocks SIGTERM (SigBlk in /proc/PID/status).
+    static bool waitForBlockedSigterm(qint64 pid, int timeoutMs)
+    {
+        QElapsedTimer t;
+        t.start();
+        while (t.elapsed() < timeoutMs) {
+            QFile status(QString("/proc/%1/status").arg(pid));
+            if (status.open(QIODevice::ReadOnly)) {
+                for (const QByteArray& line : status.readAll().split('\n')) {
+                    if (!line.startsWith("SigBlk:"))
+                        continue;
+                    const quint64 mask = line.mid(7).trimmed().toULongLong(nullptr, 16);
+                    if (mask & (quint64(1) << (SIGTERM - 1)))
+                        return true;
+                }
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        return false;
+    }
+
     ltlens::logic::CanonicalKey keyOf(const json& spec) const
     {
         return ltlens::logic::canonicalKey(

@@ -1,12 +1,11 @@
 #include "ctf_model.h"
 #include "util/errors.h"
+#include "util/input_file.h"
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
 namespace ltlens::env::ctf {
@@ -14,6 +13,9 @@ namespace ltlens::env::ctf {
 namespace {
 
 constexpr int kMaxCode = static_cast<int>(CellCode::Obstacle);
+// Larger map files are refused before they are read: a map the exact model can hold is far
+// smaller (32000 free cells of 25 characters at most).
+constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(16) << 20;
 
 struct Token {
     std::string_view text;
@@ -54,6 +56,21 @@ std::optional<int> integerOf(std::string_view text)
     return static_cast<int>(real);
 }
 
+// A token as it may appear in a message: a file of another kind (a binary, a policy) must not
+// have its bytes echoed to the terminal, so at most 20 printable ASCII characters.
+std::string excerpt(std::string_view text)
+{
+    constexpr size_t kMax = 20;
+    std::string out;
+    for (const char ch : text.substr(0, kMax)) {
+        const auto u = static_cast<unsigned char>(ch);
+        out += u >= 0x20 && u < 0x7f ? ch : '?';
+    }
+    if (text.size() > kMax)
+        out += "...";
+    return out;
+}
+
 std::string where(const std::string& fileName, int line, int column = 0)
 {
     std::string out = fileName + ":" + std::to_string(line);
@@ -66,12 +83,7 @@ std::string where(const std::string& fileName, int line, int column = 0)
 
 Map Map::load(const std::filesystem::path& file)
 {
-    std::ifstream in(file, std::ios::binary);
-    if (!in)
-        throw InputError(file.string() + ": cannot open the map file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse(text.str(), file.string());
+    return parse(readInputFile(file, "map", kMaxFileBytes), file.string());
 }
 
 Map Map::parse(const std::string& text, const std::string& fileName)
@@ -117,8 +129,8 @@ Map Map::parse(const std::string& text, const std::string& fileName)
             const Token& t = tokens[k];
             const std::optional<int> value = integerOf(t.text);
             if (!value)
-                throw InputError(where(fileName, lineNumber, t.column) + ": '" +
-                                 std::string(t.text) + "' is not an integer cell code");
+                throw InputError(where(fileName, lineNumber, t.column) + ": '" + excerpt(t.text) +
+                                 "' is not an integer cell code");
             if (*value < 0 || *value > kMaxCode)
                 throw InputError(where(fileName, lineNumber, t.column) + ": unknown cell code " +
                                  std::to_string(*value) + " (known: 0 to 8)");

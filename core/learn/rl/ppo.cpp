@@ -200,6 +200,9 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
             throw Cancelled();
         // Collect a rollout: one batched forward per step for all environments.
         for (int t = 0; t < T; ++t) {
+            // Every step: a rollout of many environments or long ones takes seconds.
+            if (stop.stop_requested())
+                throw Cancelled();
             auto f0 = Clock::now();
             torch::Tensor x, sampled, logp, value;
             {
@@ -301,6 +304,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         for (int epoch = 0; epoch < m_c.epochs; ++epoch) {
             std::shuffle(order.begin(), order.end(), rng);
             for (int first = 0; first + mb <= N; first += mb) {
+                if (stop.stop_requested())
+                    throw Cancelled();
                 const auto idx = torch::from_blob(order.data() + first, {mb}, torch::kInt64);
                 const auto x = obsT.index_select(0, idx);
                 const auto act = actT.index_select(0, idx);
