@@ -15,6 +15,12 @@ measure() {
     shift
     "$@" >/dev/null 2>"$out/err" &
     pid=$!
+    # Until main() has blocked the signals (loading LibTorch takes a while), then the wait.
+    while [ -r "/proc/$pid/status" ]; do
+        mask=$(awk '/^SigBlk:/ { print $2 }' "/proc/$pid/status")
+        [ $((0x${mask:-0} & 0x4000)) -ne 0 ] && break
+        sleep 0.05
+    done
     sleep "$wait_before"
     start=$(date +%s.%N)
     kill -TERM "$pid" 2>/dev/null

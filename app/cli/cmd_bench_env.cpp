@@ -6,6 +6,7 @@
 #include "learn/rl/navigation_task.h"
 #include "learn/rl/parking_task.h"
 #include "logic/parser.h"
+#include "run_common.h"
 #include "stop_signals.h"
 #include "util/errors.h"
 
@@ -151,7 +152,8 @@ Command addBenchEnvCommand(CLI::App& app)
         ->check(CLI::IsMember({"parking", "navigation"}));
     cmd->add_option("--steps", o->steps, "policy steps to time")
         ->check(CLI::Range(1000LL, 1000000000LL));
-    cmd->add_option("--seed", o->seed, "seed of the random actions and resets");
+    cmd->add_option("--seed", o->seed, "seed of the random actions and resets")
+        ->check(seedRange()); // an unsigned option would take -5 as 2^64 - 5
     return {cmd, [o]() {
                 std::mt19937_64 rng(o->seed);
                 if (o->env == "navigation")

@@ -38,7 +38,8 @@ logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& ex
 std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experiment,
                                                        std::stop_token stop = {});
 
-// True when at least 99% of the rows of a log-policy (states x actions) are uniform.
+// True when at least 99% of the rows of a log-policy (states x actions) are uniform (every
+// log-probability within 1e-4 of -log(actions)).
 bool isUniformPolicy(const Eigen::MatrixXd& logPolicy);
 
 // policyOverride replaces the experiment's target (the CLI's --policy). A spec target is trained

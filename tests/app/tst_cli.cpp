@@ -168,6 +168,9 @@ private slots:
             << QStringList{"train-target", kExperiment, "--out",
                            "o.pt",         "--seed",    "10000000000000000000"}
             << "--seed: 10000000000000000000 is too large; give a seed from 0 to 9e18";
+        QTest::newRow("bench-env --seed -5")
+            << QStringList{"bench-env", "parking", "--seed", "-5"}
+            << "ltlens-cli: --seed: -5 is negative; give a seed from 0 to 9e18";
         QTest::newRow("--seed not a number")
             << QStringList{"search", kExperiment, "--out", "o", "--seed", "x"}
             << "--seed: 'x' is not an integer; give a seed from 0 to 9e18";

@@ -34,6 +34,7 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
+#include <QStatusBar>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -618,6 +619,21 @@ private slots:
     }
 
     // What the explorer refuses, and why, without losing what is open.
+    // A target that cannot rank candidates is said so in the status bar; the experiment opens.
+    void uniformTargetIsShownInTheStatusBar()
+    {
+        gui::MainWindow w;
+        QSignalSpy loaded(w.controller(), &gui::SearchController::experimentLoaded);
+        w.controller()->loadExperiment(
+            kExperiment, {},
+            {"target={\"spec\": \"F(psi_ba_rf) & G(!psi_ba_ra)\"}", "learner.temperature=1000000"});
+        QVERIFY(waitFor([&] { return loaded.count() > 0; }, 120000));
+        QVERIFY(w.controller()->setup()->uniformTarget);
+        QVERIFY2(w.statusBar()->currentMessage().contains(
+                     "warning: the target policy is uniform in (nearly) every state"),
+                 qPrintable(w.statusBar()->currentMessage()));
+    }
+
     void refusalsSayWhyAndKeepTheSession()
     {
         QTemporaryDir dir;

@@ -128,8 +128,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     std::vector<int> criticSizes{D};
     criticSizes.insert(criticSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
     criticSizes.push_back(1);
-    nets::Mlp actor = nets::Mlp::create(actorSizes, relu, 0.01, rng);
-    nets::Mlp critic = nets::Mlp::create(criticSizes, relu, 1.0, rng);
+    nets::Mlp actor = nets::Mlp::create(actorSizes, relu, 0.01, rng, stop);
+    nets::Mlp critic = nets::Mlp::create(criticSizes, relu, 1.0, rng, stop);
     torch::Tensor logStdParam;
     std::vector<torch::Tensor> params = actor.parameters();
     for (auto& p : critic.parameters())

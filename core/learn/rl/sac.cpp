@@ -113,9 +113,9 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     criticSizes.insert(criticSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
     actorSizes.push_back(2 * A);
     criticSizes.push_back(1);
-    nets::Mlp actor = nets::Mlp::create(actorSizes, true, 0.01, rng);
-    nets::Mlp q1 = nets::Mlp::create(criticSizes, true, 1.0, rng);
-    nets::Mlp q2 = nets::Mlp::create(criticSizes, true, 1.0, rng);
+    nets::Mlp actor = nets::Mlp::create(actorSizes, true, 0.01, rng, stop);
+    nets::Mlp q1 = nets::Mlp::create(criticSizes, true, 1.0, rng, stop);
+    nets::Mlp q2 = nets::Mlp::create(criticSizes, true, 1.0, rng, stop);
     nets::Mlp q1Target = q1.clone(), q2Target = q2.clone();
     auto logAlpha =
         torch::full({1}, std::log(m_c.initialAlpha), torch::kFloat32).requires_grad_(true);

@@ -1,5 +1,7 @@
 #include "torch_nets.h"
 
+#include "util/errors.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <sstream>
@@ -33,11 +35,14 @@ torch::Tensor orthogonal(int in, int out, double gain, std::mt19937_64& rng)
 
 } // namespace
 
-Mlp Mlp::create(const std::vector<int>& sizes, bool relu, double outputGain, std::mt19937_64& rng)
+Mlp Mlp::create(const std::vector<int>& sizes, bool relu, double outputGain, std::mt19937_64& rng,
+                std::stop_token stop)
 {
     Mlp net;
     net.relu = relu;
     for (size_t k = 0; k + 1 < sizes.size(); ++k) {
+        if (stop.stop_requested())
+            throw Cancelled();
         const bool last = k + 2 == sizes.size();
         const double gain = last ? outputGain : std::sqrt(2.0);
         net.weights.push_back(orthogonal(sizes[k], sizes[k + 1], gain, rng).requires_grad_(true));

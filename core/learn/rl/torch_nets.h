@@ -2,6 +2,7 @@
 // Internal to core/learn and core/policy: includes torch. Never include from a public header.
 
 #include <random>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,9 @@ struct Mlp {
 
     // Orthogonal initialisation as Stable-Baselines3 does it: gain sqrt(2) for hidden layers,
     // `outputGain` for the last; biases 0.
+    // `stop` is checked before each layer (Cancelled): a 4096-wide layer's QR takes seconds.
     static Mlp create(const std::vector<int>& sizes, bool relu, double outputGain,
-                      std::mt19937_64& rng);
+                      std::mt19937_64& rng, std::stop_token stop = {});
     torch::Tensor forward(const torch::Tensor& x) const;
     std::vector<torch::Tensor> parameters() const;
     Mlp clone() const; // deep copy, detached
