@@ -101,7 +101,7 @@ Command addBenchLearnersCommand(CLI::App& app)
             }
             std::printf("BLAS: %s\n", loadedBlas().c_str());
             auto model = search::loadCtfModel(ex, stopToken());
-            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates, stopToken());
             const auto& c = ex.learner.ppo;
             std::string hidden;
             for (int h : c.hidden)

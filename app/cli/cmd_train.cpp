@@ -170,7 +170,7 @@ Command addTrainTargetCommand(CLI::App& app)
                     o->out, o->curve, o->run.quiet, start);
             }
             auto model = search::loadCtfModel(ex, stopToken());
-            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates, stopToken());
             const bool rl = ex.learner.type != "soft-vi";
             learn::ProgressCallback progress;
             if (rl && !o->run.quiet)

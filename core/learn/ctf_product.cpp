@@ -10,7 +10,8 @@ namespace ltlens::learn {
 
 using env::ctf::kActionCount;
 
-CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates)
+CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates,
+                       std::stop_token stop)
     : m_model(model)
     , m_cells(model.cellCount())
     , m_predicateCount(predicates.size())
@@ -29,10 +30,13 @@ CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSe
     }
     const int S = model.stateCount();
     m_rho.resize(static_cast<size_t>(S * m_predicateCount));
-    for (int s = 0; s < S; ++s)
+    for (int s = 0; s < S; ++s) {
+        if ((s & 0xffff) == 0 && stop.stop_requested())
+            throw Cancelled();
         for (int i = 0; i < m_predicateCount; ++i)
             m_rho[static_cast<size_t>(s * m_predicateCount + i)] =
                 predicates[i].robustness(model.feature(s, featureOf[static_cast<size_t>(i)]));
+    }
 
     const int F = m_cells;
     m_redStart.push_back(0);

@@ -38,7 +38,9 @@ struct EpisodeStats {
 class CtfProduct {
 public:
     // InputError when a predicate names a feature the environment does not have.
-    CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates);
+    // Cancelled when `stop` is requested while the per-state robustness is computed.
+    CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSet& predicates,
+               std::stop_token stop = {});
 
     const env::ctf::CtfModel& model() const { return m_model; }
     int stateCount() const { return m_model.stateCount(); }

@@ -38,7 +38,7 @@ std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experim
     if (stop.stop_requested())
         throw Cancelled();
     auto model = std::make_shared<const env::ctf::CtfModel>(std::move(map),
-                                                            ctfRules(experiment.environment));
+                                                            ctfRules(experiment.environment), stop);
     if (stop.stop_requested())
         throw Cancelled();
     return model;
@@ -70,7 +70,7 @@ CtfSetup prepareCtf(const Experiment& experiment,
             experiment.environment.type + "'");
     CtfSetup setup;
     auto model = loadCtfModel(experiment, stop);
-    auto product = std::make_shared<learn::CtfProduct>(*model, experiment.predicates);
+    auto product = std::make_shared<learn::CtfProduct>(*model, experiment.predicates, stop);
     if (stop.stop_requested())
         throw Cancelled();
     const std::string file = experiment.file.empty() ? "<experiment>" : experiment.file.string();

@@ -87,7 +87,7 @@ const std::vector<std::string>& actionNames()
     return names;
 }
 
-CtfModel::CtfModel(Map map, Rules rules)
+CtfModel::CtfModel(Map map, Rules rules, std::stop_token stop)
     : m_map(std::move(map))
     , m_rules(std::move(rules))
 {
@@ -132,7 +132,7 @@ CtfModel::CtfModel(Map map, Rules rules)
                                                 : 1.0 - m_rules.killProbability;
 
     buildRedMoves();
-    buildFeatures();
+    buildFeatures(stop);
 
     std::vector<int> blueStarts;
     std::vector<int> redStarts;
@@ -204,7 +204,7 @@ void CtfModel::buildRedMoves()
     }
 }
 
-void CtfModel::buildFeatures()
+void CtfModel::buildFeatures(std::stop_token stop)
 {
     const std::vector<Cell>& cells = m_map.freeCells();
     const int f = cellCount();
@@ -228,6 +228,8 @@ void CtfModel::buildFeatures()
     const size_t width = featureNames().size();
     m_features.resize(static_cast<size_t>(stateCount()) * width);
     for (int s = 0; s < stateCount(); ++s) {
+        if ((s & 0xffff) == 0 && stop.stop_requested())
+            throw Cancelled();
         const State st = state(s);
         const Cell blue = cells[static_cast<size_t>(st.blue)];
         const Cell red = cells[static_cast<size_t>(st.red)];

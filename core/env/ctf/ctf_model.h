@@ -5,6 +5,7 @@
 #include <optional>
 #include <random>
 #include <span>
+#include <stop_token>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -109,7 +110,9 @@ class CtfModel {
 public:
     static constexpr int kBlueDead = -1;
 
-    CtfModel(Map map, Rules rules); // InputError for an unknown red policy
+    // InputError for an unknown red policy; Cancelled when `stop` is requested while the
+    // per-state features are computed (seconds on a large map).
+    CtfModel(Map map, Rules rules, std::stop_token stop = {});
     const Map& map() const { return m_map; }
     const Rules& rules() const { return m_rules; }
 
@@ -150,7 +153,7 @@ public:
 
 private:
     void buildRedMoves();
-    void buildFeatures();
+    void buildFeatures(std::stop_token stop);
 
     Map m_map;
     Rules m_rules;
