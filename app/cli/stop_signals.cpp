@@ -22,7 +22,7 @@ std::atomic<int> g_signal{0};
 
 // How long a stop request may go unanswered before the process ends without finishing: the
 // phases check the stop token within a second or two (docs/cli.md), and this bounds the few
-// library calls that cannot be interrupted (a large orthogonal initialisation, a long solve).
+// calls that cannot be interrupted (labelling every state for a formula, a large layer's QR).
 constexpr int kGraceTicks = 25; // x 200 ms = 5 s
 
 void watch(sigset_t set)
