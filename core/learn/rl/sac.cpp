@@ -196,6 +196,9 @@ TrainedPolicy SacLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         if (step + 1 >= m_c.learningStarts && (step + 1) % m_c.trainFrequency == 0) {
             const auto u0 = Clock::now();
             for (int g = 0; g < m_c.gradientSteps; ++g) {
+                // Every update: with wide networks or large batches one takes a second or more.
+                if (stop.stop_requested())
+                    throw Cancelled();
                 std::uniform_int_distribution<std::int64_t> pick(buffer.oldest(), buffer.count - 1);
                 for (int b = 0; b < B; ++b) {
                     const std::int64_t t = pick(rng);
