@@ -7,6 +7,7 @@
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
+#include "search/memory_estimate.h"
 #include "search/navigation_evaluator.h"
 #include "search/parking_evaluator.h"
 #include "stop_signals.h"
@@ -73,6 +74,7 @@ int trainSampledTarget(
     const std::string& out, policy::TorchScriptPolicy::Format format, const std::string& curve,
     bool quiet, std::chrono::steady_clock::time_point start)
 {
+    search::requireRunMemory(ex, nullptr);
     const auto trained =
         search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
     savePolicyAtomically(out, [&](const std::string& path) {
@@ -138,7 +140,7 @@ Command addTrainTargetCommand(CLI::App& app)
                     "learner: soft-vi (exact), ppo or sac (default: the experiment's)");
     cmd->add_option("--seed", o->seed,
                     "seed of RL learners (default: learner.seed; soft-vi is exact)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(seedRange());
     cmd->add_option("--curve", o->curve, "write the learning curve as CSV");
     return {
         cmd, [o]() {
@@ -200,9 +202,8 @@ Command addTrainTargetCommand(CLI::App& app)
                     },
                     o->out, format, o->curve, o->run.quiet, start);
             }
-            auto model = std::make_shared<env::ctf::CtfModel>(
-                env::ctf::Map::load(ex.environment.map), search::ctfRules(ex.environment));
-            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates);
+            auto model = search::loadCtfModel(ex, stopToken());
+            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates, stopToken());
             const bool rl = ex.learner.type != "soft-vi";
             learn::ProgressCallback progress;
             if (rl && !o->run.quiet)

@@ -13,7 +13,8 @@
 
 namespace ltlens::cli {
 
-// Options shared by the commands that run an experiment.
+// Options shared by the commands that run an experiment. loadWithSettings applies
+// --memory-limit.
 struct RunOptions {
     std::string experiment;
     std::string policy;
@@ -21,9 +22,15 @@ struct RunOptions {
     int threads = 0; // 0: all cores
     bool quiet = false;
     bool trustPolicyCode = false; // run a TorchScript policy's code outside the allow-list
+    std::string memoryLimit; // --memory-limit, e.g. 8G; empty: LTLENS_MEMORY_LIMIT or 8 GiB
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o);
+// --seed's check: an integer from 0 to 9e18, refused with one short line (CLI11's own range
+// check prints its bound with all 309 digits of the largest double).
+CLI::Validator seedRange();
+// One line on stderr for a setup whose target cannot rank candidates (RunSetup::uniformTarget).
+void warnAboutTarget(const search::RunSetup& setup);
 
 // --store FILE.db / --no-store. Commands with --out default to DIR/store.db.
 struct StoreChoice {

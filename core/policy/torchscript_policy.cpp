@@ -7,6 +7,7 @@
 #include "script_check.h"
 #include "script_guard.h"
 #include "util/errors.h"
+#include "util/input_file.h"
 #include "util/sha256.h"
 #include "weights_policy.h"
 
@@ -17,7 +18,6 @@
 
 #include <ATen/Parallel.h>
 #include <caffe2/serialize/inline_container.h>
-#include <sys/stat.h>
 #include <torch/script.h>
 
 namespace ltlens::policy {
@@ -49,25 +49,7 @@ constexpr std::uintmax_t kMaxPolicyBytes = std::uintmax_t{1} << 30;
 
 std::string readPolicyBytes(const std::filesystem::path& path)
 {
-    const std::string file = path.string();
-    struct stat st {};
-    if (::stat(file.c_str(), &st) != 0)
-        throw InputError(file + ": cannot open the policy file");
-    if (S_ISDIR(st.st_mode))
-        throw InputError(file + ": not a regular file (a folder)");
-    if (!S_ISREG(st.st_mode))
-        throw InputError(file + ": not a regular file (a device, FIFO or socket)");
-    if (static_cast<std::uintmax_t>(st.st_size) > kMaxPolicyBytes)
-        throw InputError(file + ": " + std::to_string(st.st_size >> 20) +
-                         " MB is larger than the 1024 MB limit for policy files");
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw InputError(file + ": cannot open the policy file");
-    std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
-    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (in.gcount() != static_cast<std::streamsize>(bytes.size()))
-        throw InputError(file + ": cannot read the policy file");
-    return bytes;
+    return readInputFile(path, "policy", kMaxPolicyBytes);
 }
 
 bool isTrusted(const std::string& bytes)

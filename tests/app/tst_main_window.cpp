@@ -43,6 +43,7 @@
 #include <QtTest>
 
 #include <unistd.h>
+#include <sys/stat.h>
 
 using namespace ltlens;
 using ltlens::testing::readCsv;
@@ -677,6 +678,21 @@ private slots:
     }
 
     // What the explorer refuses, and why, without losing what is open.
+    // A target that cannot rank candidates is said so in the status bar; the experiment opens.
+    void uniformTargetIsShownInTheStatusBar()
+    {
+        gui::MainWindow w;
+        QSignalSpy loaded(w.controller(), &gui::SearchController::experimentLoaded);
+        w.controller()->loadExperiment(
+            kExperiment, {},
+            {"target={\"spec\": \"F(psi_ba_rf) & G(!psi_ba_ra)\"}", "learner.temperature=1000000"});
+        QVERIFY(waitFor([&] { return loaded.count() > 0; }, 120000));
+        QVERIFY(w.controller()->setup()->uniformTarget);
+        QVERIFY2(w.statusBar()->currentMessage().contains(
+                     "warning: the target policy is uniform in (nearly) every state"),
+                 qPrintable(w.statusBar()->currentMessage()));
+    }
+
     void refusalsSayWhyAndKeepTheSession()
     {
         QTemporaryDir dir;
@@ -689,6 +705,13 @@ private slots:
         const QString missing = dir.filePath("missing.json");
         QVERIFY(!w.openExperiment(missing, false));
         QCOMPARE(w.lastError(), missing + ": cannot open the file");
+        // A FIFO would block the window in open(); a folder is no experiment.
+        const QString fifo = dir.filePath("exp.fifo");
+        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
+        QVERIFY(!w.openExperiment(fifo, false));
+        QCOMPARE(w.lastError(), fifo + ": not a regular file (a FIFO)");
+        QVERIFY(!w.openExperiment(dir.path(), false));
+        QCOMPARE(w.lastError(), dir.path() + ": not a regular file (a folder)");
         const QString noStore = dir.filePath("missing.db");
         QVERIFY(!w.openStore(noStore, false));
         QCOMPARE(w.lastError(), noStore + ": no such run store");

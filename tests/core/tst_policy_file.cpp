@@ -226,9 +226,9 @@ private slots:
         const QString fifo = dir.filePath("fifo");
         QVERIFY(::mkfifo(fifo.toUtf8().constData(), 0600) == 0);
         QCOMPARE(errorOf([&] { TorchScriptPolicy::load(fifo.toStdString()); }),
-                 fifo + ": not a regular file (a device, FIFO or socket)");
+                 fifo + ": not a regular file (a FIFO)");
         QCOMPARE(errorOf([&] { TorchScriptPolicy::load("/dev/zero"); }),
-                 QString("/dev/zero: not a regular file (a device, FIFO or socket)"));
+                 QString("/dev/zero: not a regular file (a character device)"));
     }
 
     // TorchScript that does not compile: LibTorch's multi-line report becomes its first line.

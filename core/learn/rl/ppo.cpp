@@ -128,8 +128,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
     std::vector<int> criticSizes{D};
     criticSizes.insert(criticSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
     criticSizes.push_back(1);
-    nets::Mlp actor = nets::Mlp::create(actorSizes, relu, 0.01, rng);
-    nets::Mlp critic = nets::Mlp::create(criticSizes, relu, 1.0, rng);
+    nets::Mlp actor = nets::Mlp::create(actorSizes, relu, 0.01, rng, stop);
+    nets::Mlp critic = nets::Mlp::create(criticSizes, relu, 1.0, rng, stop);
     torch::Tensor logStdParam;
     std::vector<torch::Tensor> params = actor.parameters();
     for (auto& p : critic.parameters())
@@ -200,6 +200,9 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
             throw Cancelled();
         // Collect a rollout: one batched forward per step for all environments.
         for (int t = 0; t < T; ++t) {
+            // Every step: a rollout of many environments or long ones takes seconds.
+            if (stop.stop_requested())
+                throw Cancelled();
             auto f0 = Clock::now();
             torch::Tensor x, sampled, logp, value;
             {
@@ -301,6 +304,8 @@ TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::sto
         for (int epoch = 0; epoch < m_c.epochs; ++epoch) {
             std::shuffle(order.begin(), order.end(), rng);
             for (int first = 0; first + mb <= N; first += mb) {
+                if (stop.stop_requested())
+                    throw Cancelled();
                 const auto idx = torch::from_blob(order.data() + first, {mb}, torch::kInt64);
                 const auto x = obsT.index_select(0, idx);
                 const auto act = actT.index_select(0, idx);
