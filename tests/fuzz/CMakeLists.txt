@@ -15,7 +15,8 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
     ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
-    ${core}/policy/policy_save.cpp ${core}/util/sha256.cpp ${core}/util/input_file.cpp)
+    ${core}/policy/policy_save.cpp ${core}/util/sha256.cpp ${core}/util/input_file.cpp
+    ${core}/util/memory_limit.cpp)
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates
 # std::vector<IValue>'s constexpr members before IValue is complete); the policy loader is kept
 # free of C++20 and builds as C++17 here.
