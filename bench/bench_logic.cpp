@@ -1,5 +1,7 @@
-// Benchmarks of the logic core: space enumeration, neighbourhoods, robustness.
+// Benchmarks of the logic core: space enumeration, neighbourhoods, robustness, and the parser
+// on hostile input (the target: 10^6 nested parentheses refused in < 1 s).
 #include "automaton/fspa.h"
+#include "logic/parser.h"
 #include "logic/space.h"
 
 #include <benchmark/benchmark.h>
@@ -49,5 +51,38 @@ static void BM_FspaStep(benchmark::State& state)
     }
 }
 BENCHMARK(BM_FspaStep);
+
+// Parses `text` and counts the refusals (each case below is refused or parsed, never crashes).
+static void parseHostile(benchmark::State& state, const std::string& text)
+{
+    const auto predicates = PredicateSet::fromNames({"a", "b"});
+    int refused = 0;
+    for (auto _ : state) {
+        try {
+            benchmark::DoNotOptimize(parseExplanation(text, predicates));
+        } catch (const ParseError&) {
+            ++refused;
+        }
+    }
+    state.counters["refused"] = refused == state.iterations() ? 1 : 0;
+}
+
+static void BM_ParseMillionParentheses(benchmark::State& state)
+{
+    parseHostile(state, "F(" + std::string(500000, '(') + "a" + std::string(500000, ')') + ") & G(b)");
+}
+BENCHMARK(BM_ParseMillionParentheses)->Unit(benchmark::kMillisecond);
+
+static void BM_ParseDeepWithinTheLength(benchmark::State& state)
+{
+    parseHostile(state, "F(" + std::string(8000, '(') + "a" + std::string(8000, ')') + ") & G(b)");
+}
+BENCHMARK(BM_ParseDeepWithinTheLength)->Unit(benchmark::kMillisecond);
+
+static void BM_ParseNegationRun(benchmark::State& state)
+{
+    parseHostile(state, "F(" + std::string(16001, '!') + "a) & G(b)");
+}
+BENCHMARK(BM_ParseNegationRun)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
