@@ -12,6 +12,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/special_files.h"
+
 #include <sys/stat.h>
 
 using namespace ltlens;
@@ -386,24 +388,7 @@ private slots:
 
     void notRegularFilesAreRefusedUnread_data()
     {
-        QTest::addColumn<QString>("path");
-        QTest::addColumn<QString>("message");
-        QVERIFY(m_dir.isValid());
-        const QString fifo = m_dir.filePath("exp.fifo");
-        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
-        QTest::newRow("FIFO") << fifo << fifo + ": not a regular file (a FIFO)";
-        QTest::newRow("character device")
-            << QString("/dev/zero")
-            << QString("/dev/zero: not a regular file (a character device)");
-        QTest::newRow("folder") << m_dir.path() << m_dir.path() + ": not a regular file (a folder)";
-        const QString big = m_dir.filePath("big.json");
-        {
-            QFile f(big);
-            QVERIFY(f.open(QIODevice::WriteOnly));
-            QVERIFY(f.resize(qint64(80) << 20)); // sparse: no 80 MiB written
-        }
-        QTest::newRow("too large")
-            << big << big + ": 80 MiB is larger than the 16 MiB limit for experiment files";
+        testing::addSpecialFileRows(m_dir, "experiment", ".json");
     }
 
     void notRegularFilesAreRefusedUnread()

@@ -7,6 +7,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/special_files.h"
+
 #include <sys/stat.h>
 
 using namespace ltlens;
@@ -203,24 +205,7 @@ private slots:
     // device without being read, a folder without the "empty map file" it used to give.
     void notRegularFilesAreRefusedUnread_data()
     {
-        QTest::addColumn<QString>("path");
-        QTest::addColumn<QString>("message");
-        QVERIFY(m_dir.isValid());
-        const QString fifo = m_dir.filePath("board.fifo");
-        QCOMPARE(::mkfifo(fifo.toLocal8Bit().constData(), 0600), 0);
-        QTest::newRow("FIFO") << fifo << fifo + ": not a regular file (a FIFO)";
-        QTest::newRow("character device")
-            << QString("/dev/zero")
-            << QString("/dev/zero: not a regular file (a character device)");
-        QTest::newRow("folder") << m_dir.path() << m_dir.path() + ": not a regular file (a folder)";
-        const QString big = m_dir.filePath("big.txt");
-        {
-            QFile f(big);
-            QVERIFY(f.open(QIODevice::WriteOnly));
-            QVERIFY(f.resize(qint64(80) << 20)); // sparse: no 80 MiB written
-        }
-        QTest::newRow("too large")
-            << big << big + ": 80 MiB is larger than the 16 MiB limit for map files";
+        testing::addSpecialFileRows(m_dir, "map", ".txt");
     }
 
     void notRegularFilesAreRefusedUnread()
