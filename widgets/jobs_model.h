@@ -12,9 +12,10 @@
 
 namespace ltlens::widgets {
 
-// The evaluations of this session as jobs: queued, running, done, cached, failed or cancelled.
-// Search jobs are identified by (start, spec); on-demand jobs by the id the controller gave them.
-// Old finished rows are dropped beyond a cap so a long exhaustive run stays cheap to show.
+// The evaluations since the window opened, as jobs: queued, running, done, cached, failed or
+// cancelled. Search jobs are identified by (start, spec); on-demand jobs by the id the controller
+// gave them. Old finished rows are dropped beyond a cap so a long exhaustive run stays cheap to
+// show.
 class JobsModel : public QAbstractTableModel {
     Q_OBJECT
 public:

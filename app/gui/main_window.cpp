@@ -631,18 +631,20 @@ bool MainWindow::openExperiment(const QString& path, bool interactive)
 
 // A policy whose TorchScript code is outside the allow-list runs only once the user, who opened
 // it, says so; without a user to ask (screenshots, scripted runs) it is refused like bad input.
-void MainWindow::confirmPolicyCode(const QString& file, const QString& message)
+void MainWindow::confirmPolicyCode(const QString& file, const QString& problem,
+                                   const QString& message)
 {
     const bool interactive = property("interactive").toBool();
     if (interactive) {
-        const auto answer = QMessageBox::warning(
-            this, tr("Run the policy's code?"),
-            tr("%1\n\nA TorchScript file is a program. This one does more than compute with "
-               "tensors, so it could read or change your files. Run it only if you trust the "
-               "person who made it.")
-                .arg(message),
-            QMessageBox::Yes | QMessageBox::Cancel, QMessageBox::Cancel);
-        if (answer == QMessageBox::Yes) {
+        QMessageBox box(QMessageBox::Warning, tr("Run the policy's code?"),
+                        tr("%1\n\n%2.\n\nA TorchScript file is a program. This one does more "
+                           "than compute with tensors, so it could read or change your files. "
+                           "Run it only if you trust the person who made it.")
+                            .arg(QFileInfo(file).fileName(), problem),
+                        QMessageBox::Yes | QMessageBox::Cancel, this);
+        box.button(QMessageBox::Yes)->setText(tr("Run its code"));
+        box.setDefaultButton(QMessageBox::Cancel);
+        if (box.exec() == QMessageBox::Yes) {
             try {
                 policy::trustPolicyCodeOf(file.toStdString());
                 m_controller->retryLastLoad();

@@ -89,7 +89,7 @@ protected:
     void dropEvent(QDropEvent* event) override;
 
 private:
-    void confirmPolicyCode(const QString& file, const QString& message);
+    void confirmPolicyCode(const QString& file, const QString& problem, const QString& message);
     void createDocks();
     // Puts a finished (or partial) run into every view without recomputing anything.
     void showRun(const store::RunResult& run, const QString& source);

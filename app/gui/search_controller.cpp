@@ -120,8 +120,11 @@ void SearchController::loadExperiment(const QString& path, const QString& policy
             });
         } catch (const policy::UntrustedCodeError& e) {
             const QString untrusted = QString::fromStdString(e.file());
+            const QString problem = QString::fromStdString(e.problem());
             const QString message = QString::fromStdString(e.what());
-            post([this, untrusted, message] { emit untrustedPolicy(untrusted, message); });
+            post([this, untrusted, problem, message] {
+                emit untrustedPolicy(untrusted, problem, message);
+            });
         } catch (const std::exception& e) {
             const QString message = QString::fromStdString(e.what());
             post([this, message] { emit loadFailed(message); });

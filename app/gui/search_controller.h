@@ -82,8 +82,8 @@ signals:
     void experimentLoaded();
     void loadFailed(const QString& message);
     // The target policy's TorchScript code needs trust (policy::UntrustedCodeError): the window
-    // asks, and trusts the file or reports `message`.
-    void untrustedPolicy(const QString& file, const QString& message);
+    // asks about `problem`, and trusts the file or reports `message`.
+    void untrustedPolicy(const QString& file, const QString& problem, const QString& message);
     void runStarted(const QString& kind, int total);
     void evaluationStarted(int start, const QString& spec);
     void evaluationFinished(int start, const ltlens::search::CandidateEvaluation& e, bool cached);

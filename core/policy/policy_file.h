@@ -40,9 +40,12 @@ class UntrustedCodeError : public InputError {
 public:
     UntrustedCodeError(const std::string& file, const std::string& problem);
     const std::string& file() const { return m_file; }
+    // What the code does, without the file name and the advice.
+    const std::string& problem() const { return m_problem; }
 
 private:
     std::string m_file;
+    std::string m_problem;
 };
 
 // Trust in policy code: for every file (the command line's --trust-policy-code), or for files
