@@ -32,18 +32,23 @@ struct Allocation {
     std::shared_ptr<ForwardBudget::State> state;
 };
 
-std::mutex gMutex;
+// Never destroyed: a tensor counted by a budget may be freed during static destruction.
+std::mutex& allocationsMutex()
+{
+    static auto* mutex = new std::mutex;
+    return *mutex;
+}
 std::unordered_map<void*, Allocation>& allocations()
 {
-    static std::unordered_map<void*, Allocation> map;
-    return map;
+    static auto* map = new std::unordered_map<void*, Allocation>;
+    return *map;
 }
 
 void releaseCounted(void* data)
 {
     Allocation a;
     {
-        const std::lock_guard<std::mutex> lock(gMutex);
+        const std::lock_guard<std::mutex> lock(allocationsMutex());
         auto it = allocations().find(data);
         if (it == allocations().end())
             return;
@@ -89,7 +94,7 @@ public:
         inner.release_context();
         s->used += n;
         {
-            const std::lock_guard<std::mutex> lock(gMutex);
+            const std::lock_guard<std::mutex> lock(allocationsMutex());
             allocations()[data] = Allocation{deleter, n, tCurrent};
         }
         return c10::DataPtr(data, data, &releaseCounted, device);
