@@ -523,9 +523,10 @@ void MainWindow::connectController()
         m_experimentPanel->showError(message);
         showError(tr("Cannot open"), message, property("interactive").toBool());
     });
-    connect(
-        m_controller, &SearchController::untrustedPolicy, this,
-        [this](const QString& file, const QString& message) { confirmPolicyCode(file, message); });
+    connect(m_controller, &SearchController::untrustedPolicy, this,
+            [this](const QString& file, const QString& problem, const QString& message) {
+                confirmPolicyCode(file, problem, message);
+            });
     connect(m_controller, &SearchController::runStarted, this,
             [this](const QString& kind, int total) {
                 m_runClock.start();
