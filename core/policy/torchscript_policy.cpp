@@ -31,6 +31,7 @@ UntrustedCodeError::UntrustedCodeError(const std::string& file, const std::strin
     : InputError(file + ": " + problem +
                  "; run its code only if you trust the file's author (--trust-policy-code)")
     , m_file(file)
+    , m_problem(problem)
 {}
 
 namespace {
