@@ -801,34 +801,7 @@ private slots:
         QVERIFY(QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::ExeOwner |
                                                       QFile::ReadOther | QFile::ExeOther));
         // Root may write any file, so as root the open runs in a child as user "nobody".
-        QString e2;
-        if (geteuid() != 0) {
-            e2 = openError(file);
-        } else {
-            int fds[2];
-            QCOMPARE(pipe(fds), 0);
-            const pid_t child = fork();
-            if (child == 0) {
-                close(fds[0]);
-                if (setgid(65534) != 0 || setuid(65534) != 0)
-                    _exit(3);
-                const QByteArray m = openError(file).toUtf8();
-                if (write(fds[1], m.constData(), size_t(m.size())) < 0)
-                    _exit(4);
-                _exit(0);
-            }
-            close(fds[1]);
-            char buf[1024];
-            ssize_t n = 0;
-            QByteArray got;
-            while ((n = read(fds[0], buf, sizeof buf)) > 0)
-                got.append(buf, n);
-            close(fds[0]);
-            int status = 0;
-            waitpid(child, &status, 0);
-            QVERIFY2(WIFEXITED(status) && WEXITSTATUS(status) == 0, "the child could not run");
-            e2 = QString::fromUtf8(got);
-        }
+        const QString e2 = asUnprivileged([&] { return openError(file); });
         QFile::setPermissions(dir.path(), QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
         QVERIFY2(e2.startsWith(file + ": cannot write ("), qPrintable(e2));
         QVERIFY(fileBytes(file) == before);
