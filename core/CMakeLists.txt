@@ -18,10 +18,14 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_simulator.cpp
     env/ctf/observation.cpp
     env/ctf/ctf_scene.cpp
+    env/registry.cpp
+    env/builtins.cpp
     env/navigation/navigation.cpp
     env/navigation/navigation_sim.cpp
+    env/navigation/navigation_environment.cpp
     env/parking/parking.cpp
     env/parking/parking_sim.cpp
+    env/parking/parking_environment.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
     learn/ctf_product.cpp
@@ -29,8 +33,7 @@ add_library(ltlens_core STATIC
     learn/rl/feature_lookup.cpp
     learn/rl/gaussian_kl.cpp
     learn/rl/ctf_task.cpp
-    learn/rl/navigation_task.cpp
-    learn/rl/parking_task.cpp
+    learn/rl/product_task.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp
@@ -42,8 +45,8 @@ add_library(ltlens_core STATIC
     search/memory_estimate.cpp
     search/ctf_training.cpp
     search/sampled_evaluator.cpp
-    search/parking_evaluator.cpp
-    search/navigation_evaluator.cpp
+    search/rollout_evaluator.cpp
+    search/step_benchmark.cpp
     search/run_setup.cpp
     search/state_captions.cpp
     policy/torchscript_policy.cpp
@@ -71,8 +74,9 @@ add_library(ltlens_core STATIC
 )
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/include
     ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch SQLite::SQLite3 box2d::box2d)
+target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} PRIVATE torch SQLite::SQLite3 box2d::box2d)
 
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
 ltlens_set_warnings(ltlens_core)

@@ -53,6 +53,10 @@ ltlens_add_qtest(tst_navigation_search SOURCES integration/tst_navigation_search
     LIBS ltlens_core torch LABEL integration)
 add_dependencies(tst_navigation_search ltlens-cli)
 
+# Parking and navigation give the figures they gave before the environment registry.
+ltlens_add_qtest(tst_builtin_figures SOURCES integration/tst_builtin_figures.cpp
+    LIBS ltlens_core LABEL integration)
+
 # Formulas nested too deep through every entry point that reads one.
 ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)

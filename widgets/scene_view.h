@@ -1,6 +1,6 @@
 #pragma once
 
-#include "env/scene.h"
+#include <ltlens/scene.h>
 
 #include <QWidget>
 

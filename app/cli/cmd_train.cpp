@@ -1,15 +1,12 @@
 #include "commands.h"
 #include "exec/seeding.h"
-#include "learn/rl/navigation_task.h"
-#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run_common.h"
 #include "search/ctf_training.h"
 #include "search/memory_estimate.h"
-#include "search/navigation_evaluator.h"
-#include "search/parking_evaluator.h"
+#include "search/rollout_evaluator.h"
 #include "stop_signals.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
@@ -64,13 +61,11 @@ learn::ProgressCallback printProgress(bool quiet)
     };
 }
 
-// A continuous environment's target: trained on `task` (a spec's product, or navigation's
-// non-LTL reward), saved with `spec` as its attribute when it has one, and reported with
-// Monte-Carlo episodes of its mean action.
+// A simulator environment's target: trained on `task` (a spec's product, or the environment's
+// own reward), saved with `spec` as its attribute when it has one, and reported with Monte-Carlo
+// episodes of its mean action.
 int trainSampledTarget(
-    const Experiment& ex, const learn::RlTask& task, const std::optional<std::string>& spec,
-    const std::function<search::RolloutEpisodes(const policy::TorchScriptPolicy&, std::uint64_t)>&
-        roll,
+    const Experiment& ex, const learn::ProductTask& task, const std::optional<std::string>& spec,
     const std::string& out, policy::TorchScriptPolicy::Format format, const std::string& curve,
     bool quiet, std::chrono::steady_clock::time_point start)
 {
@@ -85,11 +80,14 @@ int trainSampledTarget(
     });
     if (!curve.empty())
         writeCurve(curve, trained.stats);
-    const auto episodes = roll(*trained.network, exec::deriveSeed(ex.learner.seed, "report"));
+    const auto episodes = search::rollEpisodes(*trained.network, task, ex.evaluation.episodes,
+                                               exec::deriveSeed(ex.learner.seed, "report"));
     const auto& st = trained.stats;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << "trained " << spec.value_or("the goal-progress reward") << " with "
+    std::cout << "trained "
+              << spec.value_or("the " + ex.environment.simulator->rewardName() + " reward")
+              << " with "
               << ex.learner.type << " (seed " << ex.learner.seed << "): " << st.envSteps
               << " environment steps, " << st.updates << " updates in " << st.seconds << " s\n"
               << ex.evaluation.episodes << " episodes with the mean action: mean return "
@@ -98,11 +96,8 @@ int trainSampledTarget(
     if (spec)
         std::cout << ", P(goal) " << episodes.goalProbability << ", P(trap) "
                   << episodes.trapProbability;
-    if (ex.environment.type == "parking")
-        std::cout << " (crashes " << episodes.crashProbability << ")";
-    else
-        std::cout << " (hazards " << episodes.crashProbability << ", goal circle reached "
-                  << episodes.arrivalProbability << ")";
+    std::cout << " (environment ends: failures " << episodes.crashProbability
+              << ", own goal reached " << episodes.arrivalProbability << ")";
     std::cout << ", mean length " << episodes.meanLength << "\nwrote " << out << " in " << seconds
               << " s\n";
     return 0;
@@ -128,8 +123,8 @@ Command addTrainTargetCommand(CLI::App& app)
     addRunOptions(cmd, o->run);
     auto* specOption = cmd->add_option("--spec", o->spec, "the formula the target optimises");
     cmd->add_option("--reward", o->reward,
-                    "train for a non-LTL reward instead of a spec (navigation: goal-progress)")
-        ->check(CLI::IsMember({"goal-progress"}))
+                    "train for the environment's own reward instead of a spec (navigation: "
+                    "goal-progress)")
         ->excludes(specOption);
     cmd->add_option("--out", o->out, "policy file to write (.ltp: weights-only)")->required();
     cmd->add_option("--format", o->format,
@@ -158,22 +153,19 @@ Command addTrainTargetCommand(CLI::App& app)
                                     ? policy::TorchScriptPolicy::Format::TorchScript
                                     : policy::TorchScriptPolicy::Format::WeightsOnly;
             if (!o->reward.empty()) {
-                if (ex.environment.type != "navigation")
-                    throw InputError("--reward goal-progress: navigation only (the "
-                                     "experiment's environment is '" +
-                                     ex.environment.type + "')");
-                const learn::NavigationTask task(std::nullopt, ex.predicates, ex.reward,
-                                                 learn::NavigationTask::Reward::GoalProgress);
-                return trainSampledTarget(
-                    ex, task, std::nullopt,
-                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
-                        return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
-                                                              seed);
-                    },
-                    o->out, format, o->curve, o->run.quiet, start);
+                const std::string own =
+                    ex.environment.exact() ? "" : ex.environment.simulator->rewardName();
+                if (own != o->reward)
+                    throw InputError("--reward " + o->reward + ": " + ex.environment.name() +
+                                     (own.empty() ? " has no reward of its own"
+                                                  : "'s own reward is '" + own + "'"));
+                const auto task = search::productTaskOf(ex, std::nullopt,
+                                                        learn::ProductTask::Reward::Environment);
+                return trainSampledTarget(ex, task, std::nullopt, o->out, format, o->curve,
+                                          o->run.quiet, start);
             }
             if (o->spec.empty())
-                throw InputError("give --spec (or, for navigation, --reward goal-progress)");
+                throw InputError("give --spec (or --reward NAME for an environment's own reward)");
             logic::Explanation spec;
             try {
                 spec = logic::parseExplanation(o->spec, ex.predicates);
@@ -183,25 +175,9 @@ Command addTrainTargetCommand(CLI::App& app)
             if (!spec.isValid())
                 throw InputError("--spec: each part needs at least one predicate");
             const std::string canonical = logic::canonicalString(spec, ex.predicates.names());
-            if (ex.environment.type == "parking") {
-                const learn::ParkingTask task(spec, ex.predicates, ex.reward);
-                return trainSampledTarget(
-                    ex, task, canonical,
-                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
-                        return search::rollParkingEpisodes(p, task, ex.evaluation.episodes, seed);
-                    },
-                    o->out, format, o->curve, o->run.quiet, start);
-            }
-            if (ex.environment.type == "navigation") {
-                const learn::NavigationTask task(spec, ex.predicates, ex.reward);
-                return trainSampledTarget(
-                    ex, task, canonical,
-                    [&](const policy::TorchScriptPolicy& p, std::uint64_t seed) {
-                        return search::rollNavigationEpisodes(p, task, ex.evaluation.episodes,
-                                                              seed);
-                    },
-                    o->out, format, o->curve, o->run.quiet, start);
-            }
+            if (!ex.environment.exact())
+                return trainSampledTarget(ex, search::productTaskOf(ex, spec), canonical, o->out,
+                                          format, o->curve, o->run.quiet, start);
             auto model = search::loadCtfModel(ex, stopToken());
             auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates, stopToken());
             const bool rl = ex.learner.type != "soft-vi";

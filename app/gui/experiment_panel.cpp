@@ -5,6 +5,8 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <ltlens/environment.h>
+
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -168,16 +170,19 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     clearErrors();
     m_file->setText(
         tr("<b>%1</b><br>%2").arg(QString::fromStdString(experiment.name), path.toHtmlEscaped()));
-    if (experiment.environment.type == "parking")
-        m_environment->setText(tr("Environment: parking (28 spots, one other car, %1 steps at "
-                                  "5 Hz); %2 states sampled from target rollouts")
-                                   .arg(experiment.environment.maxSteps)
+    if (const auto& sim = experiment.environment.simulator) {
+        QString summary = QString::fromStdString(sim->summary());
+        if (summary.isEmpty())
+            summary = QString::fromStdString(experiment.environment.name());
+        if (!experiment.environment.pluginGiven.empty())
+            summary += tr(", plugin %1")
+                           .arg(QFileInfo(QString::fromStdString(
+                                              experiment.environment.plugin.string()))
+                                    .fileName());
+        m_environment->setText(tr("Environment: %1; %2 states sampled from target rollouts")
+                                   .arg(summary)
                                    .arg(experiment.evaluation.samples));
-    else if (experiment.environment.type == "navigation")
-        m_environment->setText(tr("Environment: navigation (3 m arena, goal, 8 hazards, a vase, "
-                                  "%1 steps at 20 Hz); %2 states sampled from target rollouts")
-                                   .arg(experiment.environment.maxSteps)
-                                   .arg(experiment.evaluation.samples));
+    }
     else
         m_environment->setText(
             tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")

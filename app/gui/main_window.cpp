@@ -1,6 +1,7 @@
 #include "main_window.h"
 
 #include "distribution_view.h"
+#include "env/ctf/ctf_model.h"
 #include "env/ctf/ctf_scene.h"
 #include "event_wait.h"
 #include "experiment_panel.h"
@@ -22,6 +23,8 @@
 #include "util/atomic_file.h"
 #include "util/errors.h"
 #include "util/input_file.h"
+
+#include <ltlens/environment.h>
 
 #include <fstream>
 #include <limits>
@@ -842,7 +845,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             const Experiment ex = parseExperiment(run.experiment.dump(), "run.json");
             m_experimentPanel->setExperiment(
                 ex, tr("settings of %1 (open the experiment file to run it)").arg(source));
-            resetDistribution(ex.environment.type);
+            resetDistribution(ex);
         } catch (const std::exception&) {
             // A run from an older file format: the panel keeps what it shows.
         }
@@ -853,13 +856,26 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         selectKey(run.answer.best->key);
 }
 
-void MainWindow::resetDistribution(const std::string& environment)
+void MainWindow::resetDistribution(const Experiment& experiment)
 {
-    if (environment == "ctf")
+    const auto& sim = experiment.environment.simulator;
+    if (!sim) {
+        m_distribution->setActionNames(env::ctf::actionNames());
         m_distribution->clear();
-    else
+        return;
+    }
+    const env::ActionSpace actions = sim->actionSpace();
+    if (!actions.discrete()) {
         m_distribution->clearGaussians(
             tr("select a state: target and candidate Gaussians per action dimension"));
+        return;
+    }
+    std::vector<std::string> names = actions.names;
+    for (int k = static_cast<int>(names.size()); k < actions.size; ++k)
+        names.push_back("action " + std::to_string(k));
+    names.resize(static_cast<size_t>(actions.size));
+    m_distribution->setActionNames(names);
+    m_distribution->clear();
 }
 
 void MainWindow::onExperimentLoaded()
@@ -1054,7 +1070,7 @@ void MainWindow::clearStates(const QString& caption)
 {
     m_shownBreakdown.reset();
     m_states->clear();
-    resetDistribution(m_controller->experiment().environment.type);
+    resetDistribution(m_controller->experiment());
     m_scene->clear();
     m_plots->clear();
     m_statesCaption->setText(caption);
@@ -1102,8 +1118,12 @@ void MainWindow::showStateRow(int row)
             env::ctf::sceneOf(*setup->ctf->model, setup->ctf->model->state(b->states[r])));
     } else if (const auto sampled = setup->sampled) {
         // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
-        m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
-                                     sampled->actionNames(), caption);
+        if (sampled->discreteActions())
+            m_distribution->setDistributions(b->targetProbabilities[r],
+                                             b->candidateProbabilities[r], caption);
+        else
+            m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
+                                         sampled->actionNames(), caption);
         m_scene->setScene(sampled->sceneOfState(b->states[r]));
     }
 }

@@ -99,7 +99,7 @@ private:
                          Qt::DockWidgetArea area);
     void onExperimentLoaded();
     // Bars for discrete actions (capture-the-flag), an empty density plot for continuous ones.
-    void resetDistribution(const std::string& environment);
+    void resetDistribution(const Experiment& experiment);
     void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
     // Results table, lattice and inspector; no run's progress.
     void showEvaluation(const search::CandidateEvaluation& e);

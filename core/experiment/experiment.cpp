@@ -1,9 +1,11 @@
 #include "experiment.h"
 
+#include "env/registry.h"
 #include "exec/seeding.h"
 #include "util/errors.h"
 #include "util/input_file.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -384,6 +386,96 @@ std::string toString(StartDistribution s)
     return s == StartDistribution::Classes ? "classes" : "bit-vectors";
 }
 
+namespace {
+
+void readCtfSettings(ObjectReader& r, const std::filesystem::path& file, EnvironmentConfig& e)
+{
+    e.map = resolvePath(file, r.requiredString("map"));
+    e.maxSteps = r.smallInteger("max_steps", e.maxSteps);
+    r.requireRange("max_steps", e.maxSteps, 1, 1'000'000);
+    e.killProbability = r.number("kill_probability", e.killProbability);
+    r.requireRange("kill_probability", e.killProbability, 0.0, 1.0);
+    e.redPolicy = r.string("red_policy", e.redPolicy);
+    if (e.redPolicy != "patrol" && e.redPolicy != "capture" && e.redPolicy != "none")
+        r.fail("unknown red policy '" + e.redPolicy + "' (known: patrol, capture, none)",
+               "red_policy");
+}
+
+// A simulator environment: its settings go to its own factory, which may reject them with its
+// own message.
+void createSimulator(ObjectReader& r, const env::EnvironmentType& type, EnvironmentConfig& e)
+{
+    json settings = json::object();
+    if (const json* given = r.find("settings")) {
+        if (!given->is_object())
+            r.fail("expected an object, got " + typeName(*given), "settings");
+        settings = *given;
+    }
+    try {
+        e.simulator = type.create(settings);
+        if (!e.simulator)
+            throw env::SettingsError("the environment's create function returned nothing");
+        e.settingsJson = e.simulator->settings().dump();
+        e.maxSteps = e.simulator->maxSteps();
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& err) {
+        r.fail(type.name + ": " + err.what(), "settings");
+    }
+    if (e.maxSteps < 1)
+        r.fail(type.name + ": the time limit must be at least 1 step, not " +
+                   std::to_string(e.maxSteps),
+               "settings");
+}
+
+void readEnvironment(ObjectReader& r, const std::filesystem::path& file,
+                     const std::string& fileName, EnvironmentConfig& e)
+{
+    e.type = r.string("type", e.type);
+    const env::EnvironmentType* simulator = nullptr;
+    if (e.type == env::kPluginType) {
+        e.pluginGiven = r.requiredString("plugin");
+        e.plugin = env::resolvePlugin(e.pluginGiven, file, fileName + ": " + r.qualified("plugin"));
+        const env::LoadedPlugin& loaded = env::loadPlugin(e.plugin);
+        e.pluginHash = loaded.contentHash;
+        e.pluginName = loaded.type->name;
+        simulator = loaded.type;
+    } else if (const auto* builtin = env::findBuiltin(e.type)) {
+        simulator = builtin->simulator;
+    } else {
+        r.fail("unknown environment type '" + e.type + "' (known: " + env::builtinNames() +
+                   ", " + env::kPluginType + ")",
+               "type");
+    }
+    if (simulator)
+        createSimulator(r, *simulator, e);
+    else
+        readCtfSettings(r, file, e);
+}
+
+// Every predicate's feature must be one the environment measures.
+void requireFeatures(const Experiment& ex, ObjectReader& top)
+{
+    if (!ex.environment.simulator)
+        return;
+    std::vector<std::string> names;
+    for (const auto& f : ex.environment.simulator->features())
+        names.push_back(f.name);
+    for (int k = 0; k < ex.predicates.size(); ++k) {
+        const auto& p = ex.predicates[k];
+        if (std::find(names.begin(), names.end(), p.feature) != names.end())
+            continue;
+        std::string known;
+        for (const auto& n : names)
+            known += (known.empty() ? "" : ", ") + n;
+        top.fail("unknown feature '" + p.feature + "' for " + ex.environment.name() +
+                     " (known: " + known + ")",
+                 "predicates[" + std::to_string(k) + "].feature");
+    }
+}
+
+} // namespace
+
 Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
                            const std::vector<std::string>& overrides)
 {
@@ -423,30 +515,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
 
     if (const json* env = top.find("environment")) {
         ObjectReader r(*env, "environment", fileName);
-        ex.environment.type = r.string("type", ex.environment.type);
-        if (ex.environment.type != "ctf" && ex.environment.type != "parking" &&
-            ex.environment.type != "navigation")
-            r.fail("unknown environment type '" + ex.environment.type +
-                       "' (known: ctf, parking, navigation)",
-                   "type");
-        if (ex.environment.type == "ctf") {
-            ex.environment.map = resolvePath(file, r.requiredString("map"));
-            ex.environment.maxSteps = r.smallInteger("max_steps", ex.environment.maxSteps);
-            r.requireRange("max_steps", ex.environment.maxSteps, 1, 1'000'000);
-            ex.environment.killProbability =
-                r.number("kill_probability", ex.environment.killProbability);
-            r.requireRange("kill_probability", ex.environment.killProbability, 0.0, 1.0);
-            ex.environment.redPolicy = r.string("red_policy", ex.environment.redPolicy);
-            if (ex.environment.redPolicy != "patrol" && ex.environment.redPolicy != "capture" &&
-                ex.environment.redPolicy != "none")
-                r.fail("unknown red policy '" + ex.environment.redPolicy +
-                           "' (known: patrol, capture, none)",
-                       "red_policy");
-        } else if (ex.environment.type == "parking") {
-            ex.environment.maxSteps = 250; // fixed: 50 s at 5 Hz
-        } else {
-            ex.environment.maxSteps = 500; // fixed: 25 s at 20 Hz
-        }
+        readEnvironment(r, file, fileName, ex.environment);
         r.rejectUnknown();
     } else {
         top.fail("missing required field", "environment");
@@ -488,12 +557,13 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     } else {
         top.fail("missing required field", "predicates");
     }
+    requireFeatures(ex, top);
 
     // Input features belong to one environment's observation.
     auto requireFeaturesFit = [&](const LearnerConfig& l, const std::string& path) {
-        if (l.ppo.features == "cells" && ex.environment.type != "ctf")
+        if (l.ppo.features == "cells" && !ex.environment.exact())
             top.fail("the input features 'cells' are capture-the-flag's, not " +
-                         ex.environment.type + "'s",
+                         ex.environment.name() + "'s",
                      path + ".ppo.features");
     };
     if (const json* l = top.find("learner")) {
@@ -534,7 +604,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         r.requireRange("end_penalty", ex.reward.endPenalty, 0.0, 1e9);
         // Capture-the-flag's exact product values blue's death as the end of the game, not as
         // a reward; an end penalty there would need the product's Bellman operator changed.
-        if (ex.reward.endPenalty != 0.0 && ex.environment.type == "ctf")
+        if (ex.reward.endPenalty != 0.0 && ex.environment.exact())
             r.fail("parking and navigation only, not capture-the-flag", "end_penalty");
         r.rejectUnknown();
     }
@@ -700,13 +770,22 @@ std::string relativeTo(const std::filesystem::path& file, const std::filesystem:
 
 json environmentJson(const Experiment& e)
 {
-    if (e.environment.type != "ctf") // parking and navigation have no settings
-        return {{"type", e.environment.type}};
-    return {{"type", e.environment.type},
-            {"map", relativeTo(e.file, e.environment.map)},
-            {"max_steps", e.environment.maxSteps},
-            {"kill_probability", e.environment.killProbability},
-            {"red_policy", e.environment.redPolicy}};
+    const auto& env = e.environment;
+    if (env.exact())
+        return {{"type", env.type},
+                {"map", relativeTo(e.file, env.map)},
+                {"max_steps", env.maxSteps},
+                {"kill_probability", env.killProbability},
+                {"red_policy", env.redPolicy}};
+    json out = {{"type", env.type}};
+    if (env.type == env::kPluginType)
+        out["plugin"] = env.pluginGiven;
+    // Written only when there are any, so that stored evaluation contexts of the built-ins at
+    // their defaults stay the same.
+    const json settings = json::parse(env.settingsJson);
+    if (!settings.empty())
+        out["settings"] = settings;
+    return out;
 }
 
 json rewardJson(const automaton::RewardConfig& r)

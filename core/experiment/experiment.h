@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -15,14 +16,31 @@
 
 namespace ltlens {
 
+namespace env {
+class Environment;
+}
+
 struct EnvironmentConfig {
-    std::string type = "ctf"; // ctf | parking | navigation
-    // capture-the-flag (parking and navigation have no settings: their layouts are fixed or
-    // random by design, docs/environments/)
+    std::string type = "ctf"; // a built-in's name (env/builtins.cpp) or "plugin"
+    // capture-the-flag: its settings are fields of "environment"
     std::filesystem::path map; // resolved against the experiment file's folder
-    int maxSteps = 200;
+    int maxSteps = 200;        // capture-the-flag's setting; else the environment's time limit
     double killProbability = 0.75; // chance that the agent in its own territory wins a battle
     std::string redPolicy = "patrol";
+    // Simulator environments (built in or plugins): the configured environment, made from
+    // "settings" when the experiment is read. Shared and immutable.
+    std::shared_ptr<const env::Environment> simulator;
+    std::string settingsJson = "{}"; // its settings with defaults filled in (Environment::settings)
+    // Plugins: the path as the experiment gives it, the file it resolved to, its SHA-256, and the
+    // environment's own name (the ltlens_env of its policies).
+    std::string pluginGiven;
+    std::filesystem::path plugin;
+    std::string pluginHash;
+    std::string pluginName;
+
+    // The name policy files carry in ltlens_env: the type, or a plugin's own name.
+    const std::string& name() const { return type == "plugin" ? pluginName : type; }
+    bool exact() const { return !simulator; }
 };
 
 struct LearnerConfig {
@@ -55,7 +73,7 @@ struct LearnerConfig {
 };
 
 struct TargetConfig {
-    std::optional<std::filesystem::path> policy; // a TorchScript policy file
+    std::optional<std::filesystem::path> policy; // a policy file
     std::optional<std::string> spec;             // or train a target for this spec
     std::optional<LearnerConfig> learner;        // learner for `spec`; default: the experiment's
 };

@@ -1,9 +1,9 @@
 #include "memory_estimate.h"
 
-#include "env/navigation/navigation.h"
-#include "env/parking/parking.h"
 #include "util/errors.h"
 #include "util/memory_limit.h"
+
+#include <ltlens/environment.h>
 
 #include <algorithm>
 #include <string>
@@ -117,10 +117,11 @@ Part sacPart(const learn::SacConfig& c, const LearnerShape& s, const std::string
 
 LearnerShape shapeOf(const Experiment& e, const env::ctf::Map* map, const LearnerConfig& l)
 {
-    if (e.environment.type == "parking")
-        return {env::parking::kObservationSize, env::parking::kActionDim, false};
-    if (e.environment.type == "navigation")
-        return {env::navigation::kObservationSize, env::navigation::kActionDim, false};
+    if (const auto& sim = e.environment.simulator) {
+        const env::ActionSpace a = sim->actionSpace();
+        return {sim->observationSize() + (sim->observesAutomaton() ? 1 : 0), a.size,
+                a.discrete()};
+    }
     int inputs = env::ctf::kObservationSize;
     if (l.ppo.features == "cells" && map) // one-hot cells of blue and red (CtfTask)
         inputs = 2 * map->rows() * map->cols() + 6;
@@ -177,7 +178,7 @@ void requireRunMemory(const Experiment& experiment, const env::ctf::Map* map)
     addLearner(experiment.learner, "learner");
     if (experiment.target.spec && !experiment.target.policy && experiment.target.learner)
         addLearner(*experiment.target.learner, "target.learner");
-    if (experiment.environment.type != "ctf") {
+    if (!experiment.environment.exact()) {
         // The sampled states with their observations and both policies' Gaussians.
         const LearnerShape s = shapeOf(experiment, map, experiment.learner);
         parts.push_back({file + ": evaluation.samples", "the evaluation's sample of states",

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "learn/rl/product_task.h"
 #include "sampled_evaluator.h"
 
 #include <cstdint>
@@ -10,30 +11,33 @@
 
 namespace ltlens::search {
 
-// States drawn from rollouts of the target (its mean action, as the reference code rolls out
-// deterministically), with the observations every policy sees at them (automaton state 0: goal
-// and trap end an episode, so the states are pending ones).
-template <class State>
+// States drawn from rollouts of the target (its mean action, or its most likely one for
+// discrete actions, as the reference code rolls out deterministically), with what every
+// candidate needs at them: the observation (automaton state 0: goal and trap end an episode, so
+// the states are pending ones) and the feature values. `states` are the simulator's saved
+// states, for drawing.
 struct SampledStates {
-    std::vector<State> states;
+    std::vector<std::vector<double>> states;
+    std::vector<int> times; // policy steps taken when the state was visited
     policy::ObservationBatch observations;
+    Eigen::MatrixXd features; // one row per state, one column per feature
 };
 
-// wKL of candidates of a continuous environment (docs/method.md, continuous actions),
-// for any `World` that describes one (ParkingWorld, NavigationWorld: its state, product task
-// and environment types, observation encoding, episode ends, captions and scene). Each
-// candidate is trained by the experiment's RL learner (N_rep replicates, the most entropic or
-// the best-returning kept; seeds derived from the candidate, so never the target's), then
-// compared with the target on the shared sample: per state the closed-form Gaussian KL averaged
-// over the action dimensions, weighted by 1 - H_target / H_max with H_max the entropy of a
-// Gaussian of standard deviation 10 (as the reference code). A state-independent log-std makes
-// these weights equal at every state.
-template <class World>
+// The product task of `spec` (none: the automaton stays pending) with the experiment's
+// environment, predicates and reward. InputError for an exact environment.
+learn::ProductTask productTaskOf(const Experiment& experiment,
+                                 const std::optional<logic::Explanation>& spec,
+                                 learn::ProductTask::Reward kind = learn::ProductTask::Reward::Automaton);
+
+// wKL of candidates of a simulator environment (docs/method.md): each candidate is trained by
+// the experiment's RL learner (N_rep replicates, the most entropic, the best-returning or the
+// closest kept; seeds derived from the candidate, so never the target's), then compared with the
+// target on the shared sample. Box actions: per state the closed-form Gaussian KL averaged over
+// the action dimensions, weighted by 1 - H_target / H_max with H_max the entropy of a Gaussian
+// of standard deviation 10 (as the reference code). Discrete actions: the categorical KL,
+// weighted by 1 - H_target / log |A|.
 class RolloutEvaluator final : public SampledEvaluator {
 public:
-    using State = typename World::State;
-    using Task = typename World::Task;
-
     RolloutEvaluator(const Experiment& experiment,
                      std::shared_ptr<const policy::TorchScriptPolicy> target,
                      std::optional<logic::Explanation> targetSpec, std::stop_token stop = {});
@@ -48,27 +52,31 @@ public:
     std::string describeState(int s) const override;
     env::Scene sceneOfState(int s) const override;
     void predicateRobustness(int s, std::span<double> rho) const override;
-    std::vector<std::string> actionNames() const override { return World::actionNames(); }
-    const policy::GaussianBatch& targetGaussian() const override { return m_target; }
+    std::vector<std::string> actionNames() const override;
+    bool discreteActions() const override { return m_discrete; }
+    const policy::GaussianBatch& targetGaussian() const override { return m_targetGaussian; }
 
-    const SampledStates<State>& sample() const { return m_sample; }
+    const SampledStates& sample() const { return m_sample; }
 
 private:
+    struct Distributions;
     struct Scored;
     struct Comparison;
     Scored score(const logic::Explanation& e, std::stop_token stop) const;
-    Comparison compare(const policy::GaussianBatch& candidate,
-                       const std::vector<int>& states) const;
+    Comparison compare(const Distributions& candidate, const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
+    double targetNormalisedEntropy(int s) const;
 
     Experiment m_experiment;
     std::shared_ptr<const policy::TorchScriptPolicy> m_targetPolicy;
     std::optional<logic::Explanation> m_targetSpec;
     std::vector<std::string> m_names;
-    std::shared_ptr<const Task> m_labels; // no spec: predicate robustness for the GUI
-    SampledStates<State> m_sample;
-    policy::GaussianBatch m_target;
-    std::vector<double> m_targetEntropy; // mean over the dimensions, nats
+    std::shared_ptr<const learn::ProductTask> m_labels; // no spec: predicate robustness
+    bool m_discrete = false;
+    SampledStates m_sample;
+    policy::GaussianBatch m_targetGaussian;
+    Eigen::MatrixXd m_targetLogProbs;   // discrete actions
+    std::vector<double> m_targetEntropy; // box: mean over the dimensions, nats
     std::vector<double> m_targetRhoG;    // the target spec's rho_G per sampled state
 };
 
@@ -76,15 +84,13 @@ private:
 // uniform choice of `count` of them. `task` decides when an episode ends (the target spec's
 // product, or any task when the target has no spec: the environment's own ends and the time
 // limit still end it).
-template <class World>
-SampledStates<typename World::State>
-sampleTargetStates(const policy::TorchScriptPolicy& target, const typename World::Task& task,
-                   int count, std::uint64_t seed, std::stop_token stop = {});
+SampledStates sampleTargetStates(const policy::TorchScriptPolicy& target,
+                                 const learn::ProductTask& task, int count, std::uint64_t seed,
+                                 std::stop_token stop = {});
 
-// `episodes` episodes of the policy's mean action on its product task.
-template <class World>
+// `episodes` episodes of the policy's mean (or most likely) action on its product task.
 RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
-                             const typename World::Task& task, int episodes, std::uint64_t seed,
+                             const learn::ProductTask& task, int episodes, std::uint64_t seed,
                              std::stop_token stop = {}); // Cancelled when requested
 
 } // namespace ltlens::search

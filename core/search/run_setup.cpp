@@ -1,12 +1,9 @@
 #include "run_setup.h"
 
-#include "learn/rl/navigation_task.h"
-#include "learn/rl/parking_task.h"
 #include "logic/parser.h"
 #include "memory_estimate.h"
-#include "navigation_evaluator.h"
-#include "parking_evaluator.h"
 #include "policy/policy_file.h"
+#include "rollout_evaluator.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -15,9 +12,8 @@ namespace ltlens::search {
 
 namespace {
 
-// A continuous environment's setup: the target (a policy file, or trained for target.spec by
-// the RL learner) and the rollout evaluator on its sampled states.
-template <class World>
+// A simulator environment's setup: the target (a policy file, or trained for target.spec by the
+// RL learner) and the rollout evaluator on its sampled states.
 RunSetup prepareSampled(const Experiment& experiment,
                         const std::optional<std::filesystem::path>& policyOverride,
                         std::stop_token stop)
@@ -33,8 +29,12 @@ RunSetup prepareSampled(const Experiment& experiment,
             policy::TorchScriptPolicy::load(*policyFile));
         setup.targetDescription = "policy " + policyFile->string();
         // The shape first: a policy of another environment has a spec over other predicates.
-        target->requireShape(World::kName, World::kObservationSize, policy::ActionKind::Gaussian,
-                             World::kActionDim);
+        const learn::ProductTask shape = productTaskOf(experiment, std::nullopt);
+        const learn::ActionSpace actions = shape.actionSpace();
+        target->requireShape(shape.envName(), shape.obsDim(),
+                             actions.discrete() ? policy::ActionKind::Discrete
+                                                : policy::ActionKind::Gaussian,
+                             actions.size);
         if (target->info().spec)
             setup.targetSpec =
                 parseTargetSpec(*target->info().spec, experiment, policyFile->string() + ": spec");
@@ -42,7 +42,7 @@ RunSetup prepareSampled(const Experiment& experiment,
         setup.targetSpec =
             parseTargetSpec(*experiment.target.spec, experiment, file + ": target.spec");
         const LearnerConfig learner = experiment.target.learner.value_or(experiment.learner);
-        const auto task = World::task(setup.targetSpec, experiment);
+        const auto task = productTaskOf(experiment, setup.targetSpec);
         auto trained = trainRlPolicy(task, learner, learner.seed, stop);
         target = trained.network;
         setup.targetDescription = "trained for " + *experiment.target.spec + " (" + learner.type +
@@ -53,7 +53,7 @@ RunSetup prepareSampled(const Experiment& experiment,
             ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
     }
     auto evaluator =
-        std::make_shared<const RolloutEvaluator<World>>(experiment, target, setup.targetSpec, stop);
+        std::make_shared<const RolloutEvaluator>(experiment, target, setup.targetSpec, stop);
     setup.sampled = evaluator;
     setup.evaluator = std::move(evaluator);
     setup.setupSeconds =
@@ -67,10 +67,8 @@ RunSetup prepareRun(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride,
                     std::stop_token stop)
 {
-    if (experiment.environment.type == "parking")
-        return prepareSampled<ParkingWorld>(experiment, policyOverride, stop);
-    if (experiment.environment.type == "navigation")
-        return prepareSampled<NavigationWorld>(experiment, policyOverride, stop);
+    if (!experiment.environment.exact())
+        return prepareSampled(experiment, policyOverride, stop);
     auto ctf = std::make_shared<const CtfSetup>(prepareCtf(experiment, policyOverride, stop));
     RunSetup setup;
     setup.evaluator = ctf->evaluator;

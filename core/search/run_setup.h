@@ -21,12 +21,12 @@ struct RunSetup {
     double setupSeconds = 0.0;
     bool uniformTarget = false;          // CtfSetup::uniformTarget (capture-the-flag only)
     std::shared_ptr<const CtfSetup> ctf; // capture-the-flag only: the exact model behind the views
-    // Continuous environments (parking, navigation): the evaluator's sampled states for the views
+    // Simulator environments: the evaluator's sampled states for the views
     std::shared_ptr<const SampledEvaluator> sampled;
 };
 
-// Builds the run's setup from the experiment's environment type: prepareCtf, or for parking and
-// navigation the target (a policy file, or trained for target.spec by the RL learner, seed
+// Builds the run's setup from the experiment's environment: prepareCtf for the exact model, or
+// for a simulator environment the target (a policy file, or trained for target.spec by the RL learner, seed
 // target.learner's seed) and its state sample. `stop` reaches an RL target's training.
 RunSetup prepareRun(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride = {},

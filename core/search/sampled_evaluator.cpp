@@ -25,7 +25,7 @@ learn::TrainedPolicy trainRlPolicy(const learn::RlTask& task, const LearnerConfi
 {
     if (learner.type == "soft-vi")
         throw InputError("learner.type: soft-vi needs an enumerable environment; " +
-                         task.envName() + " is continuous (use ppo or sac)");
+                         task.envName() + " has no enumerable model (use ppo or sac)");
     return makeLearner(learner)->train(task, seed, stop, progress);
 }
 

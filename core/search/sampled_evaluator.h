@@ -1,6 +1,6 @@
 #pragma once
 
-#include "env/scene.h"
+#include <ltlens/scene.h>
 #include "evaluation.h"
 #include "experiment/experiment.h"
 #include "learn/rl/learner.h"
@@ -17,9 +17,8 @@ class RlTask;
 
 namespace ltlens::search {
 
-// An evaluator whose states are sampled from rollouts of the target (the continuous
-// environments: parking, navigation). The GUI reads the sampled states through this interface,
-// whatever the environment.
+// An evaluator whose states are sampled from rollouts of the target (simulator environments).
+// The GUI reads the sampled states through this interface, whatever the environment.
 class SampledEvaluator : public Evaluator {
 public:
     virtual int sampleSize() const = 0;
@@ -28,7 +27,12 @@ public:
     virtual env::Scene sceneOfState(int s) const = 0;
     // The predicates' robustness at sampled state `s`, in the predicate set's order.
     virtual void predicateRobustness(int s, std::span<double> rho) const = 0;
-    virtual std::vector<std::string> actionNames() const = 0; // one per action dimension
+    // One per action (discrete) or action dimension (box).
+    virtual std::vector<std::string> actionNames() const = 0;
+    // Discrete actions: breakdowns hold probabilities per action; box actions hold Gaussians as
+    // (mean..., log-std...).
+    virtual bool discreteActions() const = 0;
+    // Box actions: the target's Gaussians on the sample (empty for discrete actions).
     virtual const policy::GaussianBatch& targetGaussian() const = 0;
 };
 
@@ -43,8 +47,8 @@ struct RolloutEpisodes {
     double meanReturn = 0.0;
     double goalProbability = 0.0;
     double trapProbability = 0.0;    // the automaton's trap, or the environment ended it first
-    double crashProbability = 0.0;   // parking: a crash; navigation: entering a hazard
-    double arrivalProbability = 0.0; // navigation: the robot's centre reached the goal circle
+    double crashProbability = 0.0;   // episodes whose last step was a failure (StepResult)
+    double arrivalProbability = 0.0; // episodes whose last step reached the environment's goal
     double meanLength = 0.0;
 };
 

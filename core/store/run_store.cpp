@@ -130,6 +130,10 @@ EvaluationContext evaluationContext(const Experiment& experiment,
     json environment = full.at("environment");
     if (!experiment.environment.map.empty())
         environment["map"] = sha256OfFile(experiment.environment.map);
+    // A plugin is keyed by its content, not by where it lies: a rebuilt plugin never answers
+    // from evaluations of the old build.
+    if (!experiment.environment.pluginHash.empty())
+        environment["plugin"] = experiment.environment.pluginHash;
     json predicates = json::array();
     for (const auto& p : experiment.predicates.all())
         predicates.push_back({p.name, p.feature, p.threshold});

@@ -327,7 +327,7 @@ private slots:
         QTest::newRow("env type")
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
             << "environment.type: unknown environment type 'mars' (known: ctf, parking, "
-               "navigation)";
+               "navigation, plugin)";
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";
@@ -497,8 +497,12 @@ private slots:
         for (const auto& s : settings)
             overrides.push_back(s.toStdString());
         nlohmann::json minimal = nlohmann::json::parse(kMinimal);
-        if (environment != "ctf") // parking and navigation have no map
+        if (environment != "ctf") { // parking and navigation have no map, and other features
             minimal["environment"] = {{"type", environment.toStdString()}};
+            const bool parking = environment == "parking";
+            minimal["predicates"][0]["feature"] = parking ? "d_ego_goal" : "d_robot_goal";
+            minimal["predicates"][1]["feature"] = parking ? "d_ego_wall" : "d_robot_hazards";
+        }
         const Experiment ex = parseExperiment(minimal.dump(), "exp.json", overrides);
         setMemoryLimit(std::uint64_t(1) << 20);
         try {

@@ -2,7 +2,8 @@
 // vase contact, the car's wheel dynamics, the observation layout and determinism for a seed.
 #include "env/navigation/navigation.h"
 #include "env/navigation/navigation_sim.h"
-#include "learn/rl/navigation_task.h"
+#include "env/navigation/navigation_environment.h"
+#include "learn/rl/product_task.h"
 #include "logic/parser.h"
 #include "util/errors.h"
 
@@ -19,6 +20,34 @@ using namespace ltlens::env::navigation;
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+
+// The generic product task on navigation, and an environment that takes and shows its states.
+learn::ProductTask navigationTask(
+    std::optional<logic::Explanation> spec, const logic::PredicateSet& predicates,
+    automaton::RewardConfig reward,
+    learn::ProductTask::Reward kind = learn::ProductTask::Reward::Automaton)
+{
+    return learn::ProductTask(makeNavigationEnvironment(), "navigation", std::move(spec),
+                              predicates, reward, kind);
+}
+
+class NavigationTestEnv : public learn::ProductEnv {
+public:
+    using ProductEnv::ProductEnv;
+    void setState(const State& s, int q = automaton::Fspa::kPending)
+    {
+        std::array<float, kObservationSize> obs{};
+        ProductEnv::setState(stateVector(s), q, obs);
+    }
+    State state() const { return stateFromVector(simulator().saveState()); }
+    bool enteredHazard() const { return lastStep().failure; }
+    bool reachedGoal() const { return lastStep().success; }
+};
+
+std::vector<double> featureVector(const Features& f)
+{
+    return {f.robotGoal, f.robotHazards, f.robotVase};
+}
 
 // A layout with everything far from the robot at the centre, heading along +x.
 State quietState()
@@ -303,11 +332,11 @@ private slots:
     {
         const auto p = paperPredicates();
         const auto spec = logic::parseExplanation("F(psi_gl) & G(!psi_hz & !psi_vs)", p);
-        const learn::NavigationTask task(spec, p, dense());
+        const learn::ProductTask task = navigationTask(spec, p, dense());
         QCOMPARE(task.obsDim(), 57);
         QCOMPARE(task.actionSpace().size, 2);
         QCOMPARE(task.maxEpisodeSteps(), 500);
-        learn::NavigationEnv env(task);
+        NavigationTestEnv env(task);
         std::mt19937_64 rng(1);
         std::array<float, kObservationSize> obs{};
         // Pending: beta * min(rho_F, rho_G).
@@ -315,7 +344,7 @@ private slots:
         s.robot = {0.0, 0.0, 0.0, 0, 0, 0};
         env.setState(s);
         auto step = env.step(action(0.5f, 0.5f), rng, obs);
-        const auto [rhoF, rhoG] = task.partRobustness(featuresOf(env.state()));
+        const auto [rhoF, rhoG] = task.partRobustness(featureVector(featuresOf(env.state())));
         QVERIFY(!step.terminated && !step.truncated && !step.envEnded);
         QVERIFY(std::abs(step.reward - 0.01 * std::min(rhoF, rhoG)) < 1e-12);
         // Pushing into the vase: G(!psi_vs) fails, the trap pays rho_G < 0.
@@ -328,8 +357,8 @@ private slots:
         QVERIFY(step.reward < 0.0);
         // A hazard ends the episode whatever the formula says.
         const auto loose = logic::parseExplanation("F(psi_gl) & G(psi_hz | !psi_vs)", p);
-        const learn::NavigationTask anyHazard(loose, p, dense());
-        learn::NavigationEnv hazardEnv(anyHazard);
+        const learn::ProductTask anyHazard = navigationTask(loose, p, dense());
+        NavigationTestEnv hazardEnv(anyHazard);
         s = quietState();
         s.robot = {0.0, 0.0, 0.0, 0, 0, 0};
         s.hazards[0] = {0.4, 0.0};
@@ -373,8 +402,8 @@ private slots:
         // Drives straight on until the episode ends; the last step and the automaton state.
         const auto drive = [&](const char* formula, const automaton::RewardConfig& reward,
                                const State& s) {
-            const learn::NavigationTask task(logic::parseExplanation(formula, p), p, reward);
-            learn::NavigationEnv env(task);
+            const learn::ProductTask task = navigationTask(logic::parseExplanation(formula, p), p, reward);
+            NavigationTestEnv env(task);
             env.setState(s);
             learn::RlEnv::Step step;
             for (int k = 0; k < 40 && !step.terminated; ++k)
@@ -416,9 +445,9 @@ private slots:
     void theNonLtlRewardPaysProgress()
     {
         const auto p = paperPredicates();
-        const learn::NavigationTask task(std::nullopt, p, dense(),
-                                         learn::NavigationTask::Reward::GoalProgress);
-        learn::NavigationEnv env(task);
+        const learn::ProductTask task = navigationTask(std::nullopt, p, dense(),
+                                         learn::ProductTask::Reward::Environment);
+        NavigationTestEnv env(task);
         std::mt19937_64 rng(1);
         std::array<float, kObservationSize> obs{};
         State s = quietState();
@@ -453,7 +482,7 @@ private slots:
         const logic::PredicateSet p(
             {{"psi_g", "d_ego_goal", 1.0, ""}, {"psi_hz", "d_robot_hazards", 0.2, ""}});
         try {
-            learn::NavigationTask task(logic::parseExplanation("F(psi_g) & G(!psi_hz)", p), p,
+            learn::ProductTask task = navigationTask(logic::parseExplanation("F(psi_g) & G(!psi_hz)", p), p,
                                        dense());
             QFAIL("no error");
         } catch (const InputError& e) {

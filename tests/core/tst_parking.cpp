@@ -2,7 +2,8 @@
 // the reset distribution, determinism, and the product task's rewards and endings.
 #include "env/parking/parking.h"
 #include "env/parking/parking_sim.h"
-#include "learn/rl/parking_task.h"
+#include "env/parking/parking_environment.h"
+#include "learn/rl/product_task.h"
 #include "logic/parser.h"
 #include "util/errors.h"
 
@@ -22,6 +23,33 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDt = 1.0 / 15.0;
+
+// The generic product task on parking, and an environment that takes and shows parking states.
+learn::ProductTask parkingTask(std::optional<logic::Explanation> spec,
+                               const logic::PredicateSet& predicates,
+                               automaton::RewardConfig reward)
+{
+    return learn::ProductTask(makeParkingEnvironment(), "parking", std::move(spec), predicates,
+                              reward);
+}
+
+class ParkingTestEnv : public learn::ProductEnv {
+public:
+    using ProductEnv::ProductEnv;
+    void setState(const State& s, int q = automaton::Fspa::kPending)
+    {
+        std::array<float, kObservationSize> obs{};
+        ProductEnv::setState(stateVector(s), q, obs);
+    }
+    State state() const { return stateFromVector(simulator().saveState()); }
+    bool crashed() const { return lastStep().failure; }
+};
+
+std::vector<double> featureVector(const State& s)
+{
+    const Features f = featuresOf(s);
+    return {f.egoGoal, f.egoOther, f.egoWall, f.egoOtherGap};
+}
 
 logic::PredicateSet paperPredicates()
 {
@@ -356,13 +384,13 @@ private slots:
     void theTaskRewardsAndEndsAsTheAutomatonSays()
     {
         const auto p = paperPredicates();
-        const learn::ParkingTask task(paperSpec(p), p, dense());
+        const learn::ProductTask task = parkingTask(paperSpec(p), p, dense());
         QCOMPARE(task.obsDim(), 19);
         QVERIFY(task.actionSpace().kind == learn::ActionSpace::Kind::Box);
         QCOMPARE(task.actionSpace().size, 2);
         QCOMPARE(task.maxEpisodeSteps(), 250);
         QCOMPARE(task.envName(), std::string("parking"));
-        learn::ParkingEnv env(task);
+        ParkingTestEnv env(task);
         std::mt19937_64 rng(4);
         std::array<float, 19> obs{};
         const std::array<float, 2> coast = {0.0f, 0.0f};
@@ -372,7 +400,7 @@ private slots:
         s.ego = {0.0, 0.0, 0.0, 0.0};
         env.setState(s);
         auto step = env.step(coast, rng, obs);
-        const auto [rhoF, rhoG] = task.partRobustness(env.state());
+        const auto [rhoF, rhoG] = task.partRobustness(featureVector(env.state()));
         QCOMPARE(rhoF, 1.0 - featuresOf(env.state()).egoGoal);
         QVERIFY(!step.terminated && !step.truncated);
         QVERIFY(std::abs(step.reward - 0.01 * std::min(rhoF, rhoG)) < 1e-12);
@@ -384,7 +412,7 @@ private slots:
         step = env.step(coast, rng, obs);
         QVERIFY(step.terminated);
         QCOMPARE(env.automatonState(), automaton::Fspa::kGoal);
-        const auto [f2, g2] = task.partRobustness(env.state());
+        const auto [f2, g2] = task.partRobustness(featureVector(env.state()));
         QVERIFY(f2 > 0 && g2 > 0);
         QVERIFY(std::abs(step.reward - std::min(f2, g2)) < 1e-12);
         QCOMPARE(obs[18], 1.0f);
@@ -399,9 +427,9 @@ private slots:
         QVERIFY(step.reward < 0.0);
 
         // A crash ends the episode whatever the formula says.
-        const learn::ParkingTask anyWall(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
+        const learn::ProductTask anyWall = parkingTask(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
                                          p, dense());
-        learn::ParkingEnv crashEnv(anyWall);
+        ParkingTestEnv crashEnv(anyWall);
         s.ego = {31.0, 0.0, 0.0, 10.0};
         crashEnv.setState(s);
         step = crashEnv.step(coast, rng, obs);
@@ -443,8 +471,8 @@ private slots:
         const auto stepOnce = [&](const char* formula, const automaton::RewardConfig& reward,
                                   const State& s) {
             std::mt19937_64 rng(4); // the same other-car step for the priced and the free reward
-            const learn::ParkingTask task(logic::parseExplanation(formula, p), p, reward);
-            learn::ParkingEnv env(task);
+            const learn::ProductTask task = parkingTask(logic::parseExplanation(formula, p), p, reward);
+            ParkingTestEnv env(task);
             env.setState(s);
             const auto step = env.step(coast, rng, obs);
             return std::make_tuple(step, env.crashed(), env.automatonState());
@@ -478,11 +506,11 @@ private slots:
     void relabellingAgreesWithTheEnvironment()
     {
         const auto p = paperPredicates();
-        const learn::ParkingTask task(paperSpec(p), p, dense());
+        const learn::ProductTask task = parkingTask(paperSpec(p), p, dense());
         QVERIFY(task.goalConditioned());
         QCOMPARE(task.goalLayout().offset, kGoalOffset);
         QCOMPARE(task.goalLayout().dim, 6);
-        learn::ParkingEnv env(task);
+        ParkingTestEnv env(task);
         std::mt19937_64 rng(11);
         std::uniform_real_distribution<float> u(-1.0f, 1.0f);
         std::array<float, 19> obs{}, next{};
@@ -501,7 +529,7 @@ private slots:
                 QVERIFY(std::abs(read.egoWall - truth.egoWall) < 1e-4);
                 QVERIFY(std::abs(read.egoOtherGap - truth.egoOtherGap) < 1e-4);
                 QCOMPARE(step.envEnded, env.crashed());
-                const auto [rhoF, rhoG] = task.partRobustness(env.state());
+                const auto [rhoF, rhoG] = task.partRobustness(featureVector(env.state()));
                 // Away from the thresholds, float rounding cannot flip a predicate.
                 if (std::abs(rhoF) > 1e-4 && std::abs(rhoG) > 1e-4) {
                     // The real goal: the same reward, ending and automaton state.
@@ -545,9 +573,9 @@ private slots:
         // A crash stays terminal whatever goal is asked for, and pays what the automaton says.
         State s = quietState();
         s.ego = {31.0, 0.0, 0.0, 10.0};
-        const learn::ParkingTask anyWall(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
+        const learn::ProductTask anyWall = parkingTask(logic::parseExplanation("F(psi_g) & G(psi_w | !psi_o)", p),
                                          p, dense());
-        learn::ParkingEnv crashEnv(anyWall);
+        ParkingTestEnv crashEnv(anyWall);
         crashEnv.setState(s);
         const auto crash = crashEnv.step(std::array<float, 2>{0.0f, 0.0f}, rng, next);
         QVERIFY(crash.envEnded && crash.terminated);
@@ -562,7 +590,7 @@ private slots:
         const logic::PredicateSet p(
             {{"psi_g", "d_ego_goal", 1.0, ""}, {"psi_x", "d_ba_ra", 1.0, ""}});
         try {
-            learn::ParkingTask task(logic::parseExplanation("F(psi_g) & G(psi_x)", p), p, dense());
+            learn::ProductTask task = parkingTask(logic::parseExplanation("F(psi_g) & G(psi_x)", p), p, dense());
             QFAIL("no error");
         } catch (const InputError& e) {
             QCOMPARE(QString(e.what()), QString("predicate 'psi_x': unknown feature 'd_ba_ra' for "

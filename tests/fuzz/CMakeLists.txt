@@ -12,6 +12,11 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/experiment/experiment.cpp ${core}/exec/seeding.cpp
     ${core}/env/ctf/map.cpp ${core}/env/ctf/ctf_model.cpp ${core}/env/ctf/ctf_simulator.cpp
     ${core}/env/ctf/observation.cpp ${core}/env/ctf/ctf_scene.cpp
+    ${core}/env/registry.cpp ${core}/env/builtins.cpp
+    ${core}/env/parking/parking.cpp ${core}/env/parking/parking_sim.cpp
+    ${core}/env/parking/parking_environment.cpp
+    ${core}/env/navigation/navigation.cpp ${core}/env/navigation/navigation_sim.cpp
+    ${core}/env/navigation/navigation_environment.cpp
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
     ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
@@ -23,8 +28,10 @@ add_library(ltlens_fuzz_core STATIC
 set_source_files_properties(${core}/policy/torchscript_policy.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/policy_save.cpp
     PROPERTIES COMPILE_OPTIONS -std=c++17)
-target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch)
+target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_SOURCE_DIR}/include
+    ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
+    PRIVATE torch box2d::box2d)
 target_compile_options(ltlens_fuzz_core PRIVATE ${fuzz_flags})
 ltlens_set_warnings(ltlens_fuzz_core)
 

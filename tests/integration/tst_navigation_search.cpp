@@ -2,10 +2,11 @@
 // sampled states the explorer shows, and ltlens-cli's train-target (an LTL spec and the non-LTL
 // goal-progress reward) and evaluate on the bundled navigation experiment.
 #include "env/navigation/navigation.h"
+#include "env/navigation/navigation_environment.h"
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "policy/policy_file.h"
-#include "search/navigation_evaluator.h"
+#include "search/rollout_evaluator.h"
 #include "search/run_setup.h"
 #include "support/run_cli.h"
 #include "support/small_rl_budget.h"
@@ -53,7 +54,7 @@ private slots:
         QVERIFY(setup.sampled);
         QCOMPARE(static_cast<const void*>(setup.sampled.get()),
                  static_cast<const void*>(setup.evaluator.get()));
-        const auto& evaluator = dynamic_cast<const search::NavigationEvaluator&>(*setup.evaluator);
+        const auto& evaluator = dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
         const auto& sample = evaluator.sample();
         QCOMPARE(int(sample.states.size()), 300);
         QCOMPARE(evaluator.sampleSize(), 300);
@@ -61,7 +62,8 @@ private slots:
         QCOMPARE(sample.observations.cols(), Eigen::Index(en::kObservationSize));
         // States the policy acts in: inside the arena, never inside a hazard or the goal (those
         // end the episode before the policy acts again).
-        for (const auto& s : sample.states) {
+        for (const auto& saved : sample.states) {
+            const auto s = en::stateFromVector(saved);
             QVERIFY(s.t < en::kMaxSteps);
             QVERIFY(std::abs(s.robot.x) < en::kArenaHalf && std::abs(s.robot.y) < en::kArenaHalf);
             QVERIFY(!en::insideHazard(s) && !en::atGoal(s));
@@ -89,7 +91,7 @@ private slots:
 
         // What the explorer shows of a sampled state: its caption, its scene, and the
         // predicates' robustness, which is the threshold minus the feature.
-        const auto& s0 = sample.states[0];
+        const auto s0 = en::stateFromVector(sample.states[0]);
         QVERIFY(QString::fromStdString(evaluator.describeState(0)).startsWith("robot ("));
         QVERIFY(!evaluator.sceneOfState(0).shapes.empty());
         std::array<double, 3> rho{};
@@ -135,7 +137,7 @@ private slots:
                                              "--seed", "5", "--out", policy, "--quiet"} +
                                  smallSettings());
         QVERIFY2(r.code == 0, qPrintable(r.err));
-        QVERIFY2(r.out.contains("P(goal)") && r.out.contains("hazards"), qPrintable(r.out));
+        QVERIFY2(r.out.contains("P(goal)") && r.out.contains("failures"), qPrintable(r.out));
         const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
         QCOMPARE(loaded.info().env, std::string("navigation"));
         QCOMPARE(loaded.info().obsDim, env::navigation::kObservationSize);
@@ -159,7 +161,7 @@ private slots:
                             smallSettings());
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.out.startsWith("trained the goal-progress reward with ppo"), qPrintable(r.out));
-        QVERIFY(r.out.contains("goal circle reached"));
+        QVERIFY(r.out.contains("own goal reached"));
         QVERIFY2(!r.out.contains("P(goal)"), qPrintable(r.out)); // no automaton, no goal
         const auto loaded = policy::TorchScriptPolicy::load(policy.toStdString());
         QVERIFY(!loaded.info().spec);
@@ -186,12 +188,15 @@ private slots:
         auto r =
             testing::runCli({"train-target", parking, "--reward", "goal-progress", "--out", out});
         QCOMPARE(r.code, 2);
-        QVERIFY2(r.err.contains("--reward goal-progress: navigation only (the experiment's "
-                                "environment is 'parking')"),
+        QVERIFY2(r.err.contains("--reward goal-progress: parking has no reward of its own"),
+                 qPrintable(r.err));
+        r = testing::runCli({"train-target", kExperiment, "--reward", "speed", "--out", out});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("--reward speed: navigation's own reward is 'goal-progress'"),
                  qPrintable(r.err));
         r = testing::runCli({"train-target", kExperiment, "--out", out});
         QCOMPARE(r.code, 2);
-        QVERIFY2(r.err.contains("give --spec (or, for navigation, --reward goal-progress)"),
+        QVERIFY2(r.err.contains("give --spec (or --reward NAME for an environment's own reward)"),
                  qPrintable(r.err));
         r = testing::runCli({"train-target", kExperiment, "--spec", kTarget, "--reward",
                              "goal-progress", "--out", out});

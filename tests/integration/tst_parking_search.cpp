@@ -2,10 +2,10 @@
 // ltlens-cli's train-target, evaluate and search on the bundled parking experiment.
 #include "env/parking/parking.h"
 #include "experiment/experiment.h"
-#include "learn/rl/parking_task.h"
+#include "env/parking/parking_environment.h"
 #include "logic/parser.h"
 #include "policy/policy_file.h"
-#include "search/parking_evaluator.h"
+#include "search/rollout_evaluator.h"
 #include "search/run_setup.h"
 #include "support/json_file.h"
 #include "support/run_cli.h"
@@ -52,11 +52,12 @@ private slots:
         const search::RunSetup setup = search::prepareRun(ex);
         QVERIFY(setup.targetSpec);
         QVERIFY(!setup.ctf);
-        const auto& evaluator = dynamic_cast<const search::ParkingEvaluator&>(*setup.evaluator);
+        const auto& evaluator = dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
         const auto& sample = evaluator.sample();
         QCOMPARE(int(sample.states.size()), 300);
         QCOMPARE(sample.observations.rows(), Eigen::Index(300));
-        for (const auto& s : sample.states) {
+        for (const auto& saved : sample.states) {
+            const auto s = env::parking::stateFromVector(saved);
             QVERIFY(s.t < env::parking::kMaxSteps);
             QVERIFY(std::abs(s.ego.x) < 35.0 && std::abs(s.ego.y) < 21.0);
         }
@@ -104,9 +105,17 @@ private slots:
             QVERIFY(r.out.startsWith(env + ", 1 thread"));
             QVERIFY(r.out.contains("simulator:") && r.out.contains("product task:"));
         }
+        // An experiment file names any simulator environment, with its predicates and target.
+        const auto file = testing::runCli({"bench-env", kExperiment, "--steps", "2000"});
+        QVERIFY2(file.code == 0, qPrintable(file.err));
+        QVERIFY2(file.out.startsWith("parking, 1 thread, random actions, 2000 policy steps (box 2, "
+                                     "observation 18, 4 features)"),
+                 qPrintable(file.out));
         const auto bad = testing::runCli({"bench-env", "ctf"});
         QCOMPARE(bad.code, 2);
-        QVERIFY2(bad.err.contains("env: ctf not in {parking,navigation}"), qPrintable(bad.err));
+        QVERIFY2(bad.err.contains("bench-env: 'ctf' is neither a simulator environment built in "
+                                  "nor an experiment file"),
+                 qPrintable(bad.err));
     }
 
     void episodesEndAtTheGoalTheTrapOrTheTimeLimit()

@@ -17,7 +17,7 @@ public:
     int obsDim() const override { return 1; }
     learn::ActionSpace actionSpace() const override
     {
-        return {learn::ActionSpace::Kind::Discrete, 3};
+        return {learn::ActionSpace::Kind::Discrete, 3, {}};
     }
     int maxEpisodeSteps() const override { return 30; }
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(); }
@@ -63,7 +63,7 @@ class ReachTask : public learn::RlTask {
 public:
     std::string envName() const override { return "reach"; }
     int obsDim() const override { return 1; }
-    learn::ActionSpace actionSpace() const override { return {learn::ActionSpace::Kind::Box, 1}; }
+    learn::ActionSpace actionSpace() const override { return {learn::ActionSpace::Kind::Box, 1, {}}; }
     int maxEpisodeSteps() const override { return 40; }
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(); }
 
@@ -98,7 +98,7 @@ class GoalReachTask : public learn::RlTask {
 public:
     std::string envName() const override { return "goal-reach"; }
     int obsDim() const override { return 2; }
-    learn::ActionSpace actionSpace() const override { return {learn::ActionSpace::Kind::Box, 1}; }
+    learn::ActionSpace actionSpace() const override { return {learn::ActionSpace::Kind::Box, 1, {}}; }
     int maxEpisodeSteps() const override { return 20; }
     std::unique_ptr<learn::RlEnv> makeEnv() const override { return std::make_unique<Env>(*this); }
     bool goalConditioned() const override { return true; }

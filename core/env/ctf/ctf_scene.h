@@ -1,7 +1,7 @@
 #pragma once
 
 #include "ctf_model.h"
-#include "env/scene.h"
+#include <ltlens/scene.h>
 
 namespace ltlens::env::ctf {
 

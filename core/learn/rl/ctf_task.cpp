@@ -63,7 +63,7 @@ int CtfTask::obsDim() const
 
 ActionSpace CtfTask::actionSpace() const
 {
-    return {ActionSpace::Kind::Discrete, env::ctf::kActionCount};
+    return {ActionSpace::Kind::Discrete, env::ctf::kActionCount, env::ctf::actionNames()};
 }
 
 int CtfTask::maxEpisodeSteps() const

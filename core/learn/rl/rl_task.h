@@ -1,5 +1,7 @@
 #pragma once
 
+#include <ltlens/environment.h>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -10,19 +12,11 @@
 namespace ltlens::learn {
 
 // Actions of a task: a discrete set (the action is an index) or a box [-1, 1]^size.
-struct ActionSpace {
-    enum class Kind { Discrete, Box };
-    Kind kind = Kind::Discrete;
-    int size = 0; // number of actions, or dimensions
-    bool discrete() const { return kind == Kind::Discrete; }
-};
+using ActionSpace = env::ActionSpace;
 
 // Where the desired goal sits inside the observation of a goal-conditioned task, for hindsight
 // relabelling (HER): obs[offset .. offset + dim) is the desired goal.
-struct GoalLayout {
-    int offset = 0;
-    int dim = 0;
-};
+using GoalLayout = env::GoalLayout;
 
 // A fixed (not learnt) map from a task's observation to a learner's network input, written as the
 // body of a TorchScript function `features(obs: Tensor[B, obs_dim]) -> Tensor[B, dim]`. The

@@ -1,5 +1,7 @@
 #pragma once
 
+// Part of the ltlens SDK: no Qt, no torch, only the standard library.
+
 #include <string>
 #include <vector>
 

@@ -1,0 +1,23 @@
+#pragma once
+
+#include "navigation.h"
+
+#include <ltlens/environment.h>
+
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace ltlens::env::navigation {
+
+// Navigation as an ltlens environment (docs/environments/navigation.md). Its layouts are random
+// by design; it has no settings yet. Its own reward, "goal-progress", is the paper's non-LTL
+// target: metres of progress towards the goal per step, +1 at the goal, -1 for entering a hazard.
+const EnvironmentType& navigationType();
+std::shared_ptr<const Environment> makeNavigationEnvironment(const nlohmann::json& settings = {});
+
+// A state as the numbers Simulator::saveState writes, and back.
+std::vector<double> stateVector(const State& s);
+State stateFromVector(std::span<const double> v);
+
+} // namespace ltlens::env::navigation

@@ -1,0 +1,22 @@
+#pragma once
+
+#include "parking.h"
+
+#include <ltlens/environment.h>
+
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace ltlens::env::parking {
+
+// Parking as an ltlens environment (docs/environments/parking.md). It has no settings yet: the
+// lot is the paper's.
+const EnvironmentType& parkingType();
+std::shared_ptr<const Environment> makeParkingEnvironment(const nlohmann::json& settings = {});
+
+// A state as the numbers Simulator::saveState writes, and back.
+std::vector<double> stateVector(const State& s);
+State stateFromVector(std::span<const double> v);
+
+} // namespace ltlens::env::parking

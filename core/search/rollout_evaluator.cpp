@@ -1,0 +1,554 @@
+#include "rollout_evaluator.h"
+
+#include "exec/seeding.h"
+#include "learn/rl/gaussian_kl.h"
+#include "logic/printers.h"
+#include "util/errors.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+
+namespace ltlens::search {
+
+namespace {
+
+constexpr int kBatch = 16;           // environments stepped side by side, one forward for all
+constexpr double kLogFloor = -700.0; // log-probabilities below this count as this
+
+double secondsSince(std::chrono::steady_clock::time_point t)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+using Visit = std::function<void(const learn::ProductEnv&, std::span<const float>)>;
+using Finished = std::function<void(const learn::ProductEnv&, double)>;
+
+// The deterministic action of a batch: Gaussian means, or the most likely discrete action.
+struct BatchActions {
+    explicit BatchActions(const policy::TorchScriptPolicy& policy, bool discrete)
+        : m_policy(policy)
+        , m_discrete(discrete)
+    {}
+    void compute(const policy::ObservationBatch& obs)
+    {
+        if (m_discrete)
+            m_logProbs = m_policy.logProbabilities(obs);
+        else
+            m_gaussian = m_policy.gaussian(obs);
+    }
+    void write(int k, std::span<float> action) const
+    {
+        if (m_discrete) {
+            Eigen::Index best = 0;
+            m_logProbs.row(k).maxCoeff(&best);
+            action[0] = static_cast<float>(best);
+            return;
+        }
+        for (size_t d = 0; d < action.size(); ++d)
+            action[d] = static_cast<float>(m_gaussian.mean(k, static_cast<Eigen::Index>(d)));
+    }
+
+private:
+    const policy::TorchScriptPolicy& m_policy;
+    bool m_discrete;
+    policy::GaussianBatch m_gaussian;
+    Eigen::MatrixXd m_logProbs;
+};
+
+// Runs episodes of the policy's deterministic action, kBatch at a time; `visit` sees every state
+// before the policy acts in it, `finished` every ended episode, until `enough` says so.
+void rollOut(const policy::TorchScriptPolicy& policy, const learn::ProductTask& task,
+             std::mt19937_64& rng, const Visit& visit, const Finished& finished,
+             const std::function<bool()>& enough, std::stop_token stop)
+{
+    const int obsDim = task.obsDim();
+    const learn::ActionSpace space = task.actionSpace();
+    std::vector<std::unique_ptr<learn::ProductEnv>> envs;
+    policy::ObservationBatch obs(kBatch, obsDim);
+    std::vector<double> returns(kBatch, 0.0);
+    for (int k = 0; k < kBatch; ++k) {
+        envs.push_back(std::make_unique<learn::ProductEnv>(task));
+        envs.back()->reset(rng, std::span<float>(obs.row(k).data(), static_cast<size_t>(obsDim)));
+    }
+    std::vector<bool> running(kBatch, true);
+    std::vector<float> action(space.discrete() ? 1 : static_cast<size_t>(space.size));
+    BatchActions actions(policy, space.discrete());
+    while (std::any_of(running.begin(), running.end(), [](bool r) { return r; })) {
+        // Once per batched step: a million sampled states or episodes take minutes.
+        if (stop.stop_requested())
+            throw Cancelled();
+        actions.compute(obs);
+        for (int k = 0; k < kBatch; ++k) {
+            const auto i = static_cast<size_t>(k);
+            if (!running[i])
+                continue;
+            learn::ProductEnv& env = *envs[i];
+            const auto obsRow = std::span<float>(obs.row(k).data(), static_cast<size_t>(obsDim));
+            if (visit)
+                visit(env, obsRow);
+            actions.write(k, action);
+            const auto step = env.step(action, rng, obsRow);
+            returns[i] += step.reward;
+            if (step.terminated || step.truncated) {
+                finished(env, returns[i]);
+                returns[i] = 0.0;
+                if (enough())
+                    running[i] = false;
+                else
+                    env.reset(rng, obsRow);
+            }
+        }
+    }
+}
+
+double meanEntropy(const policy::GaussianBatch& g, Eigen::Index row)
+{
+    double h = 0.0;
+    for (Eigen::Index d = 0; d < g.logStd.cols(); ++d)
+        h += gaussianEntropy(g.logStd(row, d));
+    return h / static_cast<double>(g.logStd.cols());
+}
+
+double entropyOfRow(const Eigen::MatrixXd& logProbs, Eigen::Index s)
+{
+    double h = 0.0;
+    for (Eigen::Index a = 0; a < logProbs.cols(); ++a) {
+        const double lp = std::max(logProbs(s, a), kLogFloor);
+        h -= std::exp(lp) * lp;
+    }
+    return h;
+}
+
+double categoricalKl(const Eigen::MatrixXd& lp, const Eigen::MatrixXd& lq, Eigen::Index s)
+{
+    // D(p || q) = sum_a p_a (log p_a - log q_a), in log space so tiny probabilities stay exact.
+    double kl = 0.0;
+    for (Eigen::Index a = 0; a < lp.cols(); ++a) {
+        const double x = std::max(lp(s, a), kLogFloor);
+        const double y = std::max(lq(s, a), kLogFloor);
+        kl += std::exp(x) * (x - y);
+    }
+    return std::max(kl, 0.0);
+}
+
+std::span<const double> rowOf(const Eigen::MatrixXd& m, Eigen::Index r, std::vector<double>& buf)
+{
+    buf.resize(static_cast<size_t>(m.cols()));
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+        buf[static_cast<size_t>(c)] = m(r, c);
+    return buf;
+}
+
+const double kMaxEntropy = 0.5 * (1.0 + std::log(2.0 * std::numbers::pi * 100.0));
+
+struct Visited {
+    std::vector<double> state;
+    int t = 0;
+    std::vector<float> observation;
+    std::vector<double> features;
+};
+
+} // namespace
+
+learn::ProductTask productTaskOf(const Experiment& experiment,
+                                 const std::optional<logic::Explanation>& spec,
+                                 learn::ProductTask::Reward kind)
+{
+    const auto& environment = experiment.environment;
+    if (!environment.simulator)
+        throw InputError(environment.name() + " has an exact model, not a simulator");
+    return learn::ProductTask(environment.simulator, environment.name(), spec,
+                              experiment.predicates, experiment.reward, kind);
+}
+
+SampledStates sampleTargetStates(const policy::TorchScriptPolicy& target,
+                                 const learn::ProductTask& task, int count, std::uint64_t seed,
+                                 std::stop_token stop)
+{
+    std::mt19937_64 rng(seed);
+    std::vector<Visited> pool;
+    const size_t wanted = static_cast<size_t>(count) + static_cast<size_t>(count) / 2;
+    rollOut(
+        target, task, rng,
+        [&](const learn::ProductEnv& env, std::span<const float> obs) {
+            const auto f = env.features();
+            pool.push_back({env.simulator().saveState(), env.simulator().time(),
+                            std::vector<float>(obs.begin(), obs.end()),
+                            std::vector<double>(f.begin(), f.end())});
+        },
+        [](const learn::ProductEnv&, double) {}, [&] { return pool.size() >= wanted; }, stop);
+    // A seeded partial Fisher-Yates shuffle picks `count` of them.
+    for (size_t k = 0; k < static_cast<size_t>(count); ++k) {
+        std::uniform_int_distribution<size_t> pick(k, pool.size() - 1);
+        std::swap(pool[k], pool[pick(rng)]);
+    }
+    pool.resize(static_cast<size_t>(count));
+    SampledStates sample;
+    sample.observations.resize(count, task.obsDim());
+    sample.features.resize(count, task.featureCount());
+    for (int k = 0; k < count; ++k) {
+        Visited& v = pool[static_cast<size_t>(k)];
+        for (int c = 0; c < task.obsDim(); ++c)
+            sample.observations(k, c) = v.observation[static_cast<size_t>(c)];
+        for (int c = 0; c < task.featureCount(); ++c)
+            sample.features(k, c) = v.features[static_cast<size_t>(c)];
+        sample.times.push_back(v.t);
+        sample.states.push_back(std::move(v.state));
+    }
+    return sample;
+}
+
+RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
+                             const learn::ProductTask& task, int episodes, std::uint64_t seed,
+                             std::stop_token stop)
+{
+    std::mt19937_64 rng(seed);
+    RolloutEpisodes out;
+    int done = 0;
+    rollOut(
+        policy, task, rng, {},
+        [&](const learn::ProductEnv& env, double ret) {
+            if (done >= episodes)
+                return;
+            ++done;
+            out.meanReturn += ret;
+            const EpisodeEnd end = episodeEnd(env.automatonState(), env.lastStep().ended);
+            out.goalProbability += end == EpisodeEnd::Goal ? 1.0 : 0.0;
+            out.trapProbability += end == EpisodeEnd::Trap ? 1.0 : 0.0;
+            out.crashProbability += env.lastStep().failure ? 1.0 : 0.0;
+            out.arrivalProbability += env.lastStep().success ? 1.0 : 0.0;
+            out.meanLength += env.simulator().time();
+        },
+        [&] { return done >= episodes; }, stop);
+    const double n = std::max(1, done);
+    out.meanReturn /= n;
+    out.goalProbability /= n;
+    out.trapProbability /= n;
+    out.crashProbability /= n;
+    out.arrivalProbability /= n;
+    out.meanLength /= n;
+    return out;
+}
+
+// A policy's action distributions on the sample: Gaussians (box) or log-probabilities.
+struct RolloutEvaluator::Distributions {
+    policy::GaussianBatch gaussian;
+    Eigen::MatrixXd logProbs;
+};
+
+struct RolloutEvaluator::Scored {
+    CandidateEvaluation evaluation;
+    std::vector<int> states;
+    std::vector<double> weight;
+    std::vector<double> kl;
+    Distributions candidate;
+};
+
+// The comparison of one trained candidate with the target on the evaluation states.
+struct RolloutEvaluator::Comparison {
+    std::vector<double> kl;
+    std::vector<double> weight; // normalised to sum 1
+    double wkl = 0.0;
+    double entropy = 0.0; // the candidate's mean normalised entropy
+};
+
+RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
+                                   std::shared_ptr<const policy::TorchScriptPolicy> target,
+                                   std::optional<logic::Explanation> targetSpec,
+                                   std::stop_token stop)
+    : m_experiment(experiment)
+    , m_targetPolicy(std::move(target))
+    , m_targetSpec(std::move(targetSpec))
+    , m_names(experiment.predicates.names())
+{
+    const std::string name = m_experiment.environment.name();
+    if (m_experiment.evaluation.states == EvaluationStates::TargetVisits)
+        throw InputError("evaluation.states = target-visits needs an exact model; " + name +
+                         " samples states from target rollouts (use all, candidate-non-trap or "
+                         "both-non-trap)");
+    if (m_experiment.evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
+        throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
+    m_labels = std::make_shared<const learn::ProductTask>(productTaskOf(m_experiment, std::nullopt));
+    const learn::ActionSpace space = m_labels->actionSpace();
+    m_discrete = space.discrete();
+    m_targetPolicy->requireShape(
+        name, m_labels->obsDim(),
+        m_discrete ? policy::ActionKind::Discrete : policy::ActionKind::Gaussian, space.size);
+    const learn::ProductTask targetTask = productTaskOf(m_experiment, m_targetSpec);
+    m_sample = sampleTargetStates(*m_targetPolicy, targetTask, m_experiment.evaluation.samples,
+                                  exec::deriveSeed(m_experiment.learner.seed, "target-states"),
+                                  stop);
+    if (m_discrete) {
+        m_targetLogProbs = m_targetPolicy->logProbabilities(m_sample.observations);
+        const double hMax = std::log(static_cast<double>(std::max(2, space.size)));
+        for (Eigen::Index r = 0; r < m_targetLogProbs.rows(); ++r)
+            m_targetEntropy.push_back(entropyOfRow(m_targetLogProbs, r) / hMax);
+    } else {
+        m_targetGaussian = m_targetPolicy->gaussian(m_sample.observations);
+        for (Eigen::Index r = 0; r < m_targetGaussian.mean.rows(); ++r)
+            m_targetEntropy.push_back(meanEntropy(m_targetGaussian, r));
+    }
+    std::vector<double> buf;
+    if (m_targetSpec)
+        for (Eigen::Index k = 0; k < m_sample.features.rows(); ++k)
+            m_targetRhoG.push_back(targetTask.partRobustness(rowOf(m_sample.features, k, buf)).second);
+}
+
+RolloutEvaluator::~RolloutEvaluator() = default;
+
+std::vector<std::string> RolloutEvaluator::actionNames() const
+{
+    auto names = m_labels->environment().actionSpace().names;
+    const int size = m_labels->actionSpace().size;
+    for (int k = static_cast<int>(names.size()); k < size; ++k)
+        names.push_back((m_discrete ? "action " : "dimension ") + std::to_string(k));
+    names.resize(static_cast<size_t>(size));
+    return names;
+}
+
+std::string RolloutEvaluator::describeState(int s) const
+{
+    auto sim = m_labels->environment().makeSimulator();
+    sim->loadState(m_sample.states.at(static_cast<size_t>(s)));
+    return sim->caption();
+}
+
+env::Scene RolloutEvaluator::sceneOfState(int s) const
+{
+    auto sim = m_labels->environment().makeSimulator();
+    sim->loadState(m_sample.states.at(static_cast<size_t>(s)));
+    return sim->scene();
+}
+
+void RolloutEvaluator::predicateRobustness(int s, std::span<double> rho) const
+{
+    std::vector<double> buf;
+    m_labels->robustness(rowOf(m_sample.features, s, buf), rho);
+}
+
+double RolloutEvaluator::targetNormalisedEntropy(int s) const
+{
+    const double h = m_targetEntropy[static_cast<size_t>(s)];
+    return m_discrete ? h : h / kMaxEntropy;
+}
+
+std::vector<int> RolloutEvaluator::evaluationStates(const logic::Explanation& e) const
+{
+    const auto mode = m_experiment.evaluation.states;
+    const learn::ProductTask task = productTaskOf(m_experiment, e);
+    std::vector<int> out;
+    std::vector<double> buf;
+    for (Eigen::Index k = 0; k < m_sample.features.rows(); ++k) {
+        if (mode != EvaluationStates::All &&
+            task.partRobustness(rowOf(m_sample.features, k, buf)).second <= 0.0)
+            continue;
+        if (mode == EvaluationStates::BothNonTrap && m_targetRhoG[static_cast<size_t>(k)] <= 0.0)
+            continue;
+        out.push_back(static_cast<int>(k));
+    }
+    return out;
+}
+
+RolloutEvaluator::Comparison RolloutEvaluator::compare(const Distributions& candidate,
+                                                       const std::vector<int>& states) const
+{
+    Comparison c;
+    const bool reverse = m_experiment.evaluation.kl == KlDirection::TargetCandidate;
+    // A tanh-squashing target (SAC) executes tanh(x), never a clipped x: there the pre-squash KL
+    // is the exact one (tanh is a bijection), for squashing candidates.
+    const bool clipped = m_experiment.evaluation.clippedKl && !m_targetPolicy->info().squash;
+    const double hMax = std::log(static_cast<double>(std::max<Eigen::Index>(2, candidate.logProbs.cols())));
+    std::vector<double> bufA, bufB, bufC, bufD;
+    double weightSum = 0.0, entropy = 0.0;
+    for (int s : states) {
+        if (m_discrete) {
+            const auto& cp = candidate.logProbs;
+            c.kl.push_back(reverse ? categoricalKl(m_targetLogProbs, cp, s)
+                                   : categoricalKl(cp, m_targetLogProbs, s));
+            entropy += entropyOfRow(cp, s) / hMax;
+        } else {
+            const auto& g = candidate.gaussian;
+            const auto tm = rowOf(m_targetGaussian.mean, s, bufA);
+            const auto ts = rowOf(m_targetGaussian.logStd, s, bufB);
+            const auto cm = rowOf(g.mean, s, bufC), cs = rowOf(g.logStd, s, bufD);
+            const auto kl = [clipped](auto mp, auto sp, auto mq, auto sq) {
+                return clipped ? learn::clippedGaussianKlPerDimension(mp, sp, mq, sq)
+                               : learn::gaussianKlPerDimension(mp, sp, mq, sq);
+            };
+            c.kl.push_back(reverse ? kl(tm, ts, cm, cs) : kl(cm, cs, tm, ts));
+            entropy += meanEntropy(g, s) / kMaxEntropy;
+        }
+        const double w = m_experiment.evaluation.weighted
+                             ? std::max(0.0, 1.0 - targetNormalisedEntropy(s))
+                             : 1.0;
+        c.weight.push_back(w);
+        weightSum += w;
+    }
+    // All weights zero (a target at maximal entropy everywhere): fall back to equal weights.
+    if (weightSum <= 0.0) {
+        std::fill(c.weight.begin(), c.weight.end(), 1.0);
+        weightSum = static_cast<double>(c.weight.size());
+    }
+    for (size_t k = 0; k < c.kl.size(); ++k) {
+        c.weight[k] /= weightSum;
+        c.wkl += c.weight[k] * c.kl[k];
+    }
+    c.entropy = entropy / static_cast<double>(std::max<size_t>(1, states.size()));
+    return c;
+}
+
+RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
+                                                 std::stop_token stop) const
+{
+    const auto start = std::chrono::steady_clock::now();
+    Scored out;
+    CandidateEvaluation& r = out.evaluation;
+    r.canonical = logic::canonicalize(e);
+    r.key = logic::canonicalKey(r.canonical);
+    r.spec = logic::toReference(r.canonical, m_names);
+    r.learner = m_experiment.learner.type;
+    out.states = evaluationStates(r.canonical);
+    if (out.states.empty()) {
+        // Nothing to compare: not worth a training (a minute or more). No return is measured.
+        r.wkl = kNoStatesWkl;
+        r.utility = -r.wkl;
+        r.passedFilter = false;
+        r.seconds = secondsSince(start);
+        return out;
+    }
+
+    // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept
+    // (or, by learner.keep_replicate, the one with the highest return or the lowest wKL).
+    const LearnerConfig& lc = m_experiment.learner;
+    const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
+    const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
+    const bool byUtility = lc.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
+    const learn::ProductTask task = productTaskOf(m_experiment, r.canonical);
+    const auto episodeSeed = lc.candidateSeed(r.spec, "episodes");
+    const double hMax = std::log(static_cast<double>(std::max(2, task.actionSpace().size)));
+    double best = -std::numeric_limits<double>::infinity();
+    std::shared_ptr<const policy::TorchScriptPolicy> kept;
+    std::optional<RolloutEpisodes> keptEpisodes;
+    std::optional<Comparison> keptComparison;
+    for (int rep = 0; rep < replicates; ++rep) {
+        const auto seed = lc.candidateSeed(r.spec, std::to_string(rep));
+        auto trained = trainRlPolicy(task, lc, seed, stop);
+        Distributions d;
+        if (m_discrete)
+            d.logProbs = trained.network->logProbabilities(m_sample.observations);
+        else
+            d.gaussian = trained.network->gaussian(m_sample.observations);
+        r.sweeps += trained.stats.updates;
+        double score = 0.0;
+        std::optional<RolloutEpisodes> episodes;
+        std::optional<Comparison> comparison;
+        if (byReturn) {
+            // The same episodes (seed) for every replicate, so that returns compare fairly.
+            episodes = rollEpisodes(*trained.network, task, m_experiment.evaluation.episodes,
+                                    episodeSeed, stop);
+            score = episodes->meanReturn;
+        }
+        if (replicates > 1 || byUtility)
+            comparison = compare(d, out.states);
+        if (replicates > 1) {
+            r.replicateWkl.push_back(comparison->wkl);
+            r.replicateEntropy.push_back(comparison->entropy);
+        }
+        if (byUtility) {
+            score = -comparison->wkl;
+        } else if (!byReturn) {
+            for (int s : out.states)
+                score += m_discrete ? entropyOfRow(d.logProbs, s) / hMax
+                                    : meanEntropy(d.gaussian, s);
+            score /= static_cast<double>(std::max<size_t>(1, out.states.size()));
+        }
+        if (score > best) {
+            best = score;
+            r.keptReplicate = rep;
+            kept = trained.network;
+            keptEpisodes = std::move(episodes);
+            keptComparison = std::move(comparison);
+            out.candidate = std::move(d);
+            r.curveSteps.clear();
+            r.curveReturns.clear();
+            for (const auto& p : trained.stats.curve) {
+                r.curveSteps.push_back(static_cast<float>(p.steps));
+                r.curveReturns.push_back(static_cast<float>(p.meanEpisodeReturn));
+            }
+        }
+    }
+    r.solveSeconds = secondsSince(start);
+
+    const auto klStart = std::chrono::steady_clock::now();
+    Comparison c = keptComparison ? std::move(*keptComparison) : compare(out.candidate, out.states);
+    out.kl = std::move(c.kl);
+    out.weight = std::move(c.weight);
+    r.wkl = c.wkl;
+    r.evaluatedStates = static_cast<int>(out.states.size());
+    r.utility = -r.wkl;
+    r.entropy = c.entropy;
+    r.klSeconds = secondsSince(klStart);
+
+    const auto returnStart = std::chrono::steady_clock::now();
+    if (stop.stop_requested())
+        throw Cancelled();
+    const auto episodes =
+        keptEpisodes ? *keptEpisodes
+                     : rollEpisodes(*kept, task, m_experiment.evaluation.episodes, episodeSeed, stop);
+    r.expectedReturn = episodes.meanReturn;
+    r.goalProbability = episodes.goalProbability;
+    r.trapProbability = episodes.trapProbability;
+    r.meanLength = episodes.meanLength;
+    r.passedFilter = r.expectedReturn > m_experiment.evaluation.returnThreshold;
+    r.returnSeconds = secondsSince(returnStart);
+    r.seconds = secondsSince(start);
+    return out;
+}
+
+CandidateEvaluation RolloutEvaluator::evaluate(const logic::Explanation& e,
+                                               std::stop_token stop) const
+{
+    return score(e, stop).evaluation;
+}
+
+StateBreakdown RolloutEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
+{
+    Scored s = score(e, stop);
+    StateBreakdown b;
+    b.evaluation = s.evaluation;
+    b.states = s.states;
+    b.weight = s.weight;
+    b.kl = s.kl;
+    for (size_t k = 0; k < s.states.size(); ++k) {
+        b.contribution.push_back(s.weight[k] * s.kl[k]);
+        const Eigen::Index r = s.states[k];
+        std::vector<double> target, candidate;
+        if (m_discrete) {
+            for (Eigen::Index a = 0; a < m_targetLogProbs.cols(); ++a) {
+                target.push_back(std::exp(m_targetLogProbs(r, a)));
+                candidate.push_back(std::exp(s.candidate.logProbs(r, a)));
+            }
+        } else {
+            // Gaussians as (mean..., log-std...) per state; the GUI draws them as densities.
+            const auto& g = s.candidate.gaussian;
+            for (Eigen::Index d = 0; d < g.mean.cols(); ++d) {
+                target.push_back(m_targetGaussian.mean(r, d));
+                candidate.push_back(g.mean(r, d));
+            }
+            for (Eigen::Index d = 0; d < g.mean.cols(); ++d) {
+                target.push_back(m_targetGaussian.logStd(r, d));
+                candidate.push_back(g.logStd(r, d));
+            }
+        }
+        b.targetProbabilities.push_back(std::move(target));
+        b.candidateProbabilities.push_back(std::move(candidate));
+    }
+    return b;
+}
+
+} // namespace ltlens::search
