@@ -47,8 +47,21 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(SQLite3 3.31 REQUIRED)
 
 include(LtlensWarnings)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 configure_file(core/util/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ltlens/version.h @ONLY)
+
+# The SDK: the public headers environment plugins build against (no Qt, no torch), and
+# ltlens_add_environment, used in the tree exactly as installed.
+add_library(ltlens_sdk INTERFACE)
+add_library(ltlens::sdk ALIAS ltlens_sdk)
+target_include_directories(ltlens_sdk INTERFACE
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ltlens_sdk INTERFACE nlohmann_json::nlohmann_json)
+set_target_properties(ltlens_sdk PROPERTIES EXPORT_NAME sdk)
+include(LtlensEnvironment)
 
 add_subdirectory(core)
 add_subdirectory(widgets)
@@ -61,3 +74,20 @@ endif()
 if(LTLENS_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
+
+# cmake --install: the programs, the SDK's headers and find_package(ltlens CONFIG).
+file(STRINGS include/ltlens/environment.h sdk_line REGEX "kSdkVersion = [0-9]+;")
+string(REGEX MATCH "[0-9]+" LTLENS_SDK_VERSION "${sdk_line}")
+set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/ltlens)
+install(TARGETS ltlens_sdk EXPORT ltlensTargets)
+install(DIRECTORY include/ltlens DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ltlensTargets NAMESPACE ltlens:: DESTINATION ${config_dir})
+configure_package_config_file(cmake/ltlensConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/ltlensConfig.cmake
+    INSTALL_DESTINATION ${config_dir}
+    PATH_VARS CMAKE_INSTALL_INCLUDEDIR CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ltlensConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ltlensConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/ltlensConfigVersion.cmake cmake/LtlensEnvironment.cmake
+    DESTINATION ${config_dir})

@@ -19,3 +19,14 @@ add_executable(bench_window bench_window.cpp)
 target_link_libraries(bench_window PRIVATE ltlens_gui Qt6::Test)
 target_compile_definitions(bench_window PRIVATE LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ltlens_set_warnings(bench_window)
+
+# The point-mass example built into a program and loaded as a plugin, side by side.
+set(point_mass ${PROJECT_SOURCE_DIR}/examples/environments/point_mass/point_mass.cpp)
+ltlens_add_environment(NAME bench_point_mass SOURCES ${point_mass})
+add_executable(bench_plugin bench_plugin.cpp ${point_mass})
+target_link_libraries(bench_plugin PRIVATE ltlens_core)
+target_compile_definitions(bench_plugin PRIVATE
+    LTLENS_BENCH_PLUGIN="$<TARGET_FILE:bench_point_mass>")
+add_dependencies(bench_plugin bench_point_mass)
+ltlens_set_warnings(bench_plugin)
+ltlens_set_warnings(bench_point_mass)

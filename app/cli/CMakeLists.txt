@@ -2,3 +2,4 @@ add_executable(ltlens-cli main.cpp cmd_space.cpp cmd_canon.cpp cmd_run.cpp cmd_t
     stop_signals.cpp)
 target_link_libraries(ltlens-cli PRIVATE ltlens_core CLI11::CLI11)
 ltlens_set_warnings(ltlens-cli)
+install(TARGETS ltlens-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
