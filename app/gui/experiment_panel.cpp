@@ -1,5 +1,6 @@
 #include "experiment_panel.h"
 
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include <QCheckBox>
@@ -80,7 +81,7 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     layout->addWidget(m_file);
     layout->addWidget(m_environment);
 
-    auto* predicates = new QGroupBox(tr("Predicates (f(s) < threshold)"));
+    auto* predicates = new QGroupBox(tr("Predicates (f(s) < or > threshold)"));
     m_predicateForm = new QFormLayout(predicates);
     layout->addWidget(predicates);
 
@@ -194,12 +195,16 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     m_thresholds.clear();
     for (int i = 0; i < experiment.predicates.size(); ++i) {
         const auto& p = experiment.predicates[i];
+        const std::string field = "predicates[" + std::to_string(i) + "].threshold";
         auto* box = doubleBox(-1e6, 1e6, 3, 0.5);
         box->setValue(p.threshold);
         box->setToolTip(QString::fromStdString(p.description));
+        box->setObjectName(QString::fromStdString(field));
         m_thresholds.push_back(box);
-        addField(m_predicateForm, QString::fromStdString(p.name + ": " + p.feature + " <"),
-                 "predicates[" + std::to_string(i) + "].threshold", box);
+        addField(
+            m_predicateForm,
+            QString::fromStdString(p.name + ": " + p.feature + " " + logic::toString(p.comparison)),
+            field, box);
     }
     m_gamma->setValue(experiment.learner.gamma);
     m_temperature->setValue(experiment.learner.temperature);
@@ -236,15 +241,12 @@ std::vector<std::string> ExperimentPanel::overrides() const
             predicatesChanged ||
             m_thresholds[i]->value() != m_loaded.predicates[static_cast<int>(i)].threshold;
     if (predicatesChanged) {
-        std::string list = "[";
-        for (size_t i = 0; i < m_thresholds.size(); ++i) {
-            const auto& p = m_loaded.predicates[static_cast<int>(i)];
-            list += std::string(i ? "," : "") + "{\"name\":\"" + p.name + "\",\"feature\":\"" +
-                    p.feature + "\",\"threshold\":" + number(m_thresholds[i]->value()) +
-                    (p.description.empty() ? "" : ",\"description\":\"" + p.description + "\"") +
-                    "}";
-        }
-        out.push_back("predicates=" + list + "]");
+        // Written as the experiment writes them, so that every other field (the comparison,
+        // a description with quotes) comes back unchanged.
+        nlohmann::json list = toJson(m_loaded).at("predicates");
+        for (size_t i = 0; i < m_thresholds.size(); ++i)
+            list[i]["threshold"] = m_thresholds[i]->value();
+        out.push_back("predicates=" + list.dump());
     }
     add("learner.gamma", number(m_gamma->value()), m_gamma->value() != m_loaded.learner.gamma);
     add("learner.temperature", number(m_temperature->value()),

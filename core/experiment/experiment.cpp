@@ -306,6 +306,33 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     return c;
 }
 
+logic::Predicate readPredicate(const json& object, const std::string& path, const std::string& file,
+                               const std::vector<logic::Predicate>& earlier)
+{
+    ObjectReader r(object, path, file);
+    logic::Predicate p;
+    p.name = r.requiredString("name");
+    if (!logic::isValidPredicateName(p.name))
+        r.fail("'" + p.name +
+                   "' is not an identifier (letters, digits, '_'; not F, G, and, or, not)",
+               "name");
+    for (const auto& q : earlier)
+        if (q.name == p.name)
+            r.fail("predicate '" + p.name + "' is defined twice", "name");
+    p.feature = r.requiredString("feature");
+    if (!r.has("threshold"))
+        r.fail("missing required field", "threshold");
+    p.threshold = r.number("threshold", 0.0);
+    const std::string comparison = r.string("comparison", "<");
+    const auto parsed = logic::comparisonFromString(comparison);
+    if (!parsed)
+        r.fail("unknown comparison '" + comparison + "' (known: <, >)", "comparison");
+    p.comparison = *parsed;
+    p.description = r.string("description", "");
+    r.rejectUnknown();
+    return p;
+}
+
 std::filesystem::path resolvePath(const std::filesystem::path& file, const std::string& value)
 {
     std::filesystem::path p(value);
@@ -458,23 +485,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         std::vector<logic::Predicate> list;
         for (size_t k = 0; k < preds->size(); ++k) {
             const std::string path = "predicates[" + std::to_string(k) + "]";
-            ObjectReader r((*preds)[k], path, fileName);
-            logic::Predicate p;
-            p.name = r.requiredString("name");
-            if (!logic::isValidPredicateName(p.name))
-                r.fail("'" + p.name +
-                           "' is not an identifier (letters, digits, '_'; not F, G, and, or, not)",
-                       "name");
-            for (const auto& q : list)
-                if (q.name == p.name)
-                    r.fail("predicate '" + p.name + "' is defined twice", "name");
-            p.feature = r.requiredString("feature");
-            if (!r.has("threshold"))
-                r.fail("missing required field", "threshold");
-            p.threshold = r.number("threshold", 0.0);
-            p.description = r.string("description", "");
-            r.rejectUnknown();
-            list.push_back(std::move(p));
+            list.push_back(readPredicate((*preds)[k], path, fileName, list));
         }
         if (list.size() < 2)
             top.fail("at least 2 predicates are needed (one for each part), got " +
@@ -728,6 +739,9 @@ json toJson(const Experiment& e)
     json preds = json::array();
     for (const auto& p : e.predicates.all()) {
         json q = {{"name", p.name}, {"feature", p.feature}, {"threshold", p.threshold}};
+        // Written only for '>', so that the JSON of every experiment before it stays the same.
+        if (p.comparison != logic::Comparison::Less)
+            q["comparison"] = logic::toString(p.comparison);
         if (!p.description.empty())
             q["description"] = p.description;
         preds.push_back(q);

@@ -12,6 +12,25 @@ namespace {
 constexpr std::array<std::string_view, 5> kReserved = {"F", "G", "and", "or", "not"};
 }
 
+const char* toString(Comparison comparison)
+{
+    return comparison == Comparison::Greater ? ">" : "<";
+}
+
+std::optional<Comparison> comparisonFromString(std::string_view text)
+{
+    if (text == "<")
+        return Comparison::Less;
+    if (text == ">")
+        return Comparison::Greater;
+    return std::nullopt;
+}
+
+double Predicate::robustness(double featureValue) const
+{
+    return comparison == Comparison::Less ? threshold - featureValue : featureValue - threshold;
+}
+
 bool isValidPredicateName(std::string_view name)
 {
     if (name.empty())

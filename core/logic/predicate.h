@@ -7,15 +7,25 @@
 
 namespace ltlens::logic {
 
-// An atomic predicate psi = f(s) < c over a named environment feature f.
-// Robustness is c - f(s); the predicate holds iff the robustness is > 0.
+// The direction of a predicate's comparison. Less is the paper's only form and the default.
+enum class Comparison { Less, Greater };
+
+// "<" or ">", as written in experiment files and captions.
+const char* toString(Comparison comparison);
+// Nullopt for anything but "<" and ">".
+std::optional<Comparison> comparisonFromString(std::string_view text);
+
+// An atomic predicate psi = f(s) < c (or f(s) > c) over a named environment feature f.
+// Robustness is c - f(s) (or f(s) - c); the predicate holds iff the robustness is > 0.
 struct Predicate {
     std::string name;
     std::string feature;
     double threshold = 0.0;
     std::string description; // optional English phrase, e.g. "the blue agent is at the red flag"
+    // Last, so that the brace initialisers written before it existed keep their meaning.
+    Comparison comparison = Comparison::Less;
 
-    double robustness(double featureValue) const { return threshold - featureValue; }
+    double robustness(double featureValue) const;
 };
 
 // The ordered predicates of an experiment. The order fixes the bit positions of the encoding.

@@ -1,6 +1,7 @@
 #include "run_store.h"
 
 #include "logic/parser.h"
+#include "logic/predicate.h"
 #include "logic/printers.h"
 #include "run_json.h"
 #include "search/search_runner.h"
@@ -131,8 +132,14 @@ EvaluationContext evaluationContext(const Experiment& experiment,
     if (!experiment.environment.map.empty())
         environment["map"] = sha256OfFile(experiment.environment.map);
     json predicates = json::array();
-    for (const auto& p : experiment.predicates.all())
-        predicates.push_back({p.name, p.feature, p.threshold});
+    for (const auto& p : experiment.predicates.all()) {
+        json entry = {p.name, p.feature, p.threshold};
+        // Only '>' adds an element: the contexts of '<' predicates, which are all that stores
+        // from before '>' hold, keep their hashes.
+        if (p.comparison != logic::Comparison::Less)
+            entry.push_back(logic::toString(p.comparison));
+        predicates.push_back(entry);
+    }
     json evaluation = full.at("evaluation");
     evaluation.erase("near_tie_tolerance"); // changes the reported ties, not any evaluation
     const json context = {{"method", kMethodVersion},

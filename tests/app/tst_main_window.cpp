@@ -25,6 +25,7 @@
 
 #include <QComboBox>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QHeaderView>
 #include <QLabel>
@@ -309,6 +310,35 @@ private slots:
         panel->showError("exp.json: learner.gamma: value 1.5 is outside [0, 1)");
         QCOMPARE(panel->errorFor("learner.gamma"), QString("value 1.5 is outside [0, 1)"));
         QVERIFY(panel->errorFor("search.starts").isEmpty());
+    }
+
+    void experimentPanelKeepsTheComparison()
+    {
+        // Built, not written as a raw string: moc cannot read a raw string with \" in it.
+        const nlohmann::json less = {{"name", "a"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}};
+        const nlohmann::json greater = {{"name", "b"},
+                                        {"feature", "d_ra_bf"},
+                                        {"threshold", 2.0},
+                                        {"comparison", ">"},
+                                        {"description", "red is \"far\""}};
+        nlohmann::json experiment = {{"environment", {{"map", "m.txt"}}}};
+        experiment["predicates"] = {less, greater};
+        const std::string text = experiment.dump();
+        gui::ExperimentPanel panel;
+        panel.setExperiment(parseExperiment(text, "exp.json"), "exp.json");
+        QStringList captions;
+        for (const auto* label : panel.findChildren<QLabel*>())
+            captions << label->text();
+        QVERIFY2(captions.contains("a: d_ba_rf <"), qPrintable(captions.join('|')));
+        QVERIFY2(captions.contains("b: d_ra_bf >"), qPrintable(captions.join('|')));
+        auto* box = panel.findChild<QDoubleSpinBox*>("predicates[1].threshold");
+        QVERIFY(box);
+        box->setValue(2.5);
+        const auto edited = parseExperiment(text, "exp.json", panel.overrides());
+        QCOMPARE(edited.predicates[1].threshold, 2.5);
+        QVERIFY(edited.predicates[1].comparison == logic::Comparison::Greater);
+        QCOMPARE(edited.predicates[1].description, std::string("red is \"far\""));
+        QVERIFY(edited.predicates[0].comparison == logic::Comparison::Less);
     }
 
     void layoutRoundTrips()

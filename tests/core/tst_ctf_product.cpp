@@ -142,6 +142,19 @@ private slots:
         QCOMPARE(product.robustness(states[2], 0), 1.5 - 100.0);
     }
 
+    void greaterPredicatesMirrorTheRobustness()
+    {
+        std::vector<logic::Predicate> flipped = paperPredicates().all();
+        for (auto& p : flipped)
+            p.comparison = logic::Comparison::Greater;
+        const CtfProduct less(paperModel(), paperPredicates());
+        const CtfProduct greater(paperModel(), logic::PredicateSet(flipped));
+        // IEEE subtraction is exactly antisymmetric, so the comparison is exact.
+        for (int s = 0; s < less.stateCount(); ++s)
+            for (int i = 0; i < 4; ++i)
+                QCOMPARE(greater.robustness(s, i), -less.robustness(s, i));
+    }
+
     void labelsOfTheTargetSpec()
     {
         const CtfModel& model = paperModel();

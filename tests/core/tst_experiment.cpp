@@ -1,5 +1,6 @@
 #include "exec/seeding.h"
 #include "experiment/experiment.h"
+#include "logic/predicate.h"
 #include "logic/space.h"
 #include "search/memory_estimate.h"
 #include "util/errors.h"
@@ -24,6 +25,15 @@ const std::string kMinimal = R"({
   "predicates": [
     {"name": "a", "feature": "d_ba_rf", "threshold": 1.0},
     {"name": "b", "feature": "d_ra_bf", "threshold": 1.0}
+  ]
+})";
+
+// kMinimal with b as f(s) > c.
+const std::string kGreater = R"({
+  "environment": {"type": "ctf", "map": "maps/board.txt"},
+  "predicates": [
+    {"name": "a", "feature": "d_ba_rf", "threshold": 1.0},
+    {"name": "b", "feature": "d_ra_bf", "threshold": 1.0, "comparison": ">"}
   ]
 })";
 
@@ -226,6 +236,49 @@ private slots:
             errorOf(kMinimal, {"learner.temperature=1e99999"}).contains("the number is too large"));
     }
 
+    void comparisonsGiveMirroredRobustness()
+    {
+        const Experiment e = parseExperiment(kGreater, "exp.json");
+        const auto& less = e.predicates[0];
+        const auto& greater = e.predicates[1];
+        QVERIFY(less.comparison == logic::Comparison::Less);
+        QVERIFY(greater.comparison == logic::Comparison::Greater);
+        QCOMPARE(less.robustness(0.25), 0.75);
+        QCOMPARE(less.robustness(1.75), -0.75);
+        QCOMPARE(greater.robustness(0.25), -0.75);
+        QCOMPARE(greater.robustness(1.75), 0.75);
+        // At the threshold neither holds (the tie rule), for either direction.
+        QCOMPARE(greater.robustness(1.0), 0.0);
+        QCOMPARE(less.robustness(1.0), 0.0);
+    }
+
+    void comparisonRoundTripsAndIsWrittenOnlyForGreater()
+    {
+        const auto j = toJson(parseExperiment(kGreater, "dir/exp.json"));
+        QCOMPARE(j["predicates"][1]["comparison"], nlohmann::json(">"));
+        QVERIFY(!j["predicates"][0].contains("comparison"));
+        const Experiment again = parseExperiment(j.dump(), "dir/exp.json");
+        QVERIFY(again.predicates[1].comparison == logic::Comparison::Greater);
+        QVERIFY(again.predicates[0].comparison == logic::Comparison::Less);
+        QCOMPARE(toJson(again), j);
+        // An explicit "<" is the default and is not written back.
+        const std::string explicitLess = R"({
+          "environment": {"type": "ctf", "map": "maps/board.txt"},
+          "predicates": [{"name": "a", "feature": "d_ba_rf", "threshold": 1.0, "comparison": "<"},
+                         {"name": "b", "feature": "d_ra_bf", "threshold": 1.0}]})";
+        QCOMPARE(toJson(parseExperiment(explicitLess, "dir/exp.json")),
+                 toJson(parseExperiment(kMinimal, "dir/exp.json")));
+    }
+
+    void anOldExperimentWritesItsPredicatesAsBefore()
+    {
+        // The bytes that run stores and results.json files of experiments without a comparison
+        // hold; they must not change.
+        QCOMPARE(toJson(parseExperiment(kMinimal, "dir/exp.json")).at("predicates").dump(),
+                 std::string(R"([{"feature":"d_ba_rf","name":"a","threshold":1.0},)"
+                             R"({"feature":"d_ra_bf","name":"b","threshold":1.0}])"));
+    }
+
     void badInputNamesFileAndField_data()
     {
         QTest::addColumn<QString>("text");
@@ -362,6 +415,14 @@ private slots:
             << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f"},
                   {"name": "b", "feature": "g", "threshold": 1}]})"
             << "predicates[0].threshold: missing required field";
+        QTest::newRow("unknown comparison")
+            << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f", "threshold": 1},
+                  {"name": "b", "feature": "g", "threshold": 1, "comparison": ">="}]})"
+            << "exp.json: predicates[1].comparison: unknown comparison '>=' (known: <, >)";
+        QTest::newRow("comparison not a string")
+            << R"({"environment": {"map": "m"}, "predicates": [{"name": "a", "feature": "f", "threshold": 1,
+                  "comparison": 1}, {"name": "b", "feature": "g", "threshold": 1}]})"
+            << "exp.json: predicates[0].comparison: expected a string, got an integer";
         QTest::newRow("invalid json") << "{\n  \"name\": \"x\",\n  \"environment\": {,\n}"
                                       << "exp.json:3:19: invalid JSON";
         // Found by tests/fuzz/fuzz_experiment: was an uncaught json::out_of_range.

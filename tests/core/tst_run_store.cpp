@@ -284,6 +284,25 @@ private slots:
                 store::runHash("search", experiment(), base));
     }
 
+    void anOldExperimentKeepsItsContextHash()
+    {
+        // Written by ltlens before predicates had a comparison: stores of '<' experiments must
+        // keep serving their evaluations. A method version bump changes it on purpose.
+        const std::string before =
+            "36f9fe79f1b17a8110e761275155f4c7598c6633f38ad5066c1c01d8b2e73084";
+        QCOMPARE(store::evaluationContext(experiment()).contextHash, before);
+        auto explicitLess = nlohmann::json::parse(experimentText());
+        explicitLess["predicates"][0]["comparison"] = "<";
+        QCOMPARE(
+            store::evaluationContext(parseExperiment(explicitLess.dump(), "tiny.json")).contextHash,
+            before);
+        auto greater = explicitLess;
+        greater["predicates"][0]["comparison"] = ">";
+        const auto flipped = store::evaluationContext(parseExperiment(greater.dump(), "tiny.json"));
+        QVERIFY(flipped.contextHash != before);
+        QCOMPARE(flipped.learnerHash, store::evaluationContext(experiment()).learnerHash);
+    }
+
     void evaluationsTracesAndRunsRoundTrip()
     {
         QTemporaryDir dir;
