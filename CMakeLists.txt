@@ -28,6 +28,8 @@ if(LTLENS_FUZZ)
     find_package(Eigen3 3.4 REQUIRED NO_MODULE)
     find_package(Torch REQUIRED)
     find_package(nlohmann_json 3.10 REQUIRED)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(nettle REQUIRED IMPORTED_TARGET nettle) # SHA-256 (core/util/sha256.cpp)
     include(LtlensWarnings)
     configure_file(core/util/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ltlens/version.h @ONLY)
     enable_testing()
@@ -44,6 +46,10 @@ find_package(Torch REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(SQLite3 3.31 REQUIRED)
+# Nettle computes SHA-256 (run store keys, trusted policy files); it ships no CMake config,
+# only a pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(nettle REQUIRED IMPORTED_TARGET nettle)
 
 include(LtlensWarnings)
 

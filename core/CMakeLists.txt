@@ -72,7 +72,8 @@ add_library(ltlens_core STATIC
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
     ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch SQLite::SQLite3 box2d::box2d)
+target_link_libraries(ltlens_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+    PRIVATE torch SQLite::SQLite3 box2d::box2d PkgConfig::nettle)
 
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
 ltlens_set_warnings(ltlens_core)

@@ -242,12 +242,24 @@ private slots:
                  std::string("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"));
         QCOMPARE(sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
                  std::string("248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"));
-        QCOMPARE(sha256Hex(std::string(1000000, 'a')),
-                 std::string("cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0"));
+        QCOMPARE(sha256Hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmn"
+                           "opjklmnopqklmnopqrlmnopqrsmnopqrstnopqrstu"),
+                 std::string("cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1"));
+        const std::string millionA =
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
+        QCOMPARE(sha256Hex(std::string(1000000, 'a')), millionA);
         QTemporaryDir dir;
         const QString file = dir.filePath("abc.txt");
         writeBytes(file, "abc");
-        QCOMPARE(sha256OfFile(file.toStdString()), sha256Hex("abc"));
+        QCOMPARE(sha256OfFile(file.toStdString()),
+                 std::string("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"));
+        // Larger than the read buffer, so the file is hashed in pieces.
+        const QString large = dir.filePath("a.txt");
+        writeBytes(large, std::string(1000000, 'a'));
+        QCOMPARE(sha256OfFile(large.toStdString()), millionA);
+        const QString empty = dir.filePath("empty.txt");
+        writeBytes(empty, "");
+        QCOMPARE(sha256OfFile(empty.toStdString()), sha256Hex(""));
         QVERIFY_THROWS_EXCEPTION(InputError, sha256OfFile(dir.filePath("missing").toStdString()));
     }
 

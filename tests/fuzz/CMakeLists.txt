@@ -24,7 +24,7 @@ set_source_files_properties(${core}/policy/torchscript_policy.cpp ${core}/policy
     ${core}/policy/forward_budget.cpp ${core}/policy/policy_save.cpp
     PROPERTIES COMPILE_OPTIONS -std=c++17)
 target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch)
+target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE torch PkgConfig::nettle)
 target_compile_options(ltlens_fuzz_core PRIVATE ${fuzz_flags})
 ltlens_set_warnings(ltlens_fuzz_core)
 
