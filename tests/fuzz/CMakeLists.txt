@@ -31,7 +31,7 @@ set_source_files_properties(${core}/policy/torchscript_policy.cpp ${core}/policy
 target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_SOURCE_DIR}/include
     ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
-    PRIVATE torch box2d::box2d)
+    PRIVATE torch box2d::box2d PkgConfig::nettle)
 target_compile_options(ltlens_fuzz_core PRIVATE ${fuzz_flags})
 ltlens_set_warnings(ltlens_fuzz_core)
 
