@@ -57,6 +57,25 @@ add_dependencies(tst_navigation_search ltlens-cli)
 ltlens_add_qtest(tst_builtin_figures SOURCES integration/tst_builtin_figures.cpp
     LIBS ltlens_core LABEL integration)
 
+# Environment plugins: the point-mass example and plugins that are broken on purpose, built in
+# the tree the way ltlens_add_environment builds them outside it.
+ltlens_add_environment(NAME test_point_mass
+    SOURCES ${PROJECT_SOURCE_DIR}/examples/environments/point_mass/point_mass.cpp)
+ltlens_add_environment(NAME test_no_entry SOURCES data/plugins/no_entry.cpp)
+ltlens_add_environment(NAME test_other_sdk SOURCES data/plugins/other_sdk.cpp)
+ltlens_add_environment(NAME test_faulty SOURCES data/plugins/faulty.cpp)
+foreach(plugin test_point_mass test_no_entry test_other_sdk test_faulty)
+    ltlens_set_warnings(${plugin})
+endforeach()
+ltlens_add_qtest(tst_plugins SOURCES integration/tst_plugins.cpp LIBS ltlens_core SQLite::SQLite3
+    LABEL integration)
+target_compile_definitions(tst_plugins PRIVATE
+    LTLENS_TEST_POINT_MASS="$<TARGET_FILE:test_point_mass>"
+    LTLENS_TEST_NO_ENTRY="$<TARGET_FILE:test_no_entry>"
+    LTLENS_TEST_OTHER_SDK="$<TARGET_FILE:test_other_sdk>"
+    LTLENS_TEST_FAULTY="$<TARGET_FILE:test_faulty>")
+add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other_sdk test_faulty)
+
 # Formulas nested too deep through every entry point that reads one.
 ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)
@@ -92,3 +111,20 @@ target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FIL
 add_dependencies(tst_main_window ltlens)
 # Its responsiveness check measures the event loop: no other test competes for the cores.
 set_tests_properties(tst_main_window PROPERTIES RUN_SERIAL TRUE)
+
+# The SDK from outside the tree: each example plugin is built against a staged install of this
+# build, then trains a target, searches and is shown by the explorer.
+set(sdk_examples
+    "point_mass|F(psi_goal) & G(!psi_obs)"
+    "key_door|F(psi_goal) & G(!psi_lava)")
+foreach(entry ${sdk_examples})
+    string(REPLACE "|" ";" parts "${entry}")
+    list(GET parts 0 example)
+    list(GET parts 1 spec)
+    add_test(NAME sdk_example_${example}
+        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/example_plugin.sh ${PROJECT_BINARY_DIR}
+                ${PROJECT_SOURCE_DIR} ${example} ${CMAKE_CURRENT_BINARY_DIR}/sdk_${example}
+                "${spec}" "${spec}")
+    set_tests_properties(sdk_example_${example} PROPERTIES LABELS integration TIMEOUT 900
+        PROCESSORS 2)
+endforeach()

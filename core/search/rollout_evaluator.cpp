@@ -146,6 +146,27 @@ std::span<const double> rowOf(const Eigen::MatrixXd& m, Eigen::Index r, std::vec
 
 const double kMaxEntropy = 0.5 * (1.0 + std::log(2.0 * std::numbers::pi * 100.0));
 
+// A plugin's own exception (anything but bad input or a stop) becomes one line naming the plugin
+// file and what ltlens was doing, so that a user finds which code and which candidate broke. A
+// built-in's exception stays what it is: an internal error.
+template <class F>
+auto guarded(const EnvironmentConfig& environment, const std::string& doing, F&& work)
+    -> decltype(work())
+{
+    try {
+        return work();
+    } catch (const InputError&) {
+        throw;
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const std::exception& e) {
+        if (environment.plugin.empty())
+            throw;
+        throw InputError(environment.plugin.string() + ": environment " + environment.name() +
+                         " failed " + doing + ": " + e.what());
+    }
+}
+
 struct Visited {
     std::vector<double> state;
     int t = 0;
@@ -280,9 +301,11 @@ RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
         name, m_labels->obsDim(),
         m_discrete ? policy::ActionKind::Discrete : policy::ActionKind::Gaussian, space.size);
     const learn::ProductTask targetTask = productTaskOf(m_experiment, m_targetSpec);
-    m_sample = sampleTargetStates(*m_targetPolicy, targetTask, m_experiment.evaluation.samples,
+    m_sample = guarded(m_experiment.environment, "while sampling the target's states", [&] {
+        return sampleTargetStates(*m_targetPolicy, targetTask, m_experiment.evaluation.samples,
                                   exec::deriveSeed(m_experiment.learner.seed, "target-states"),
                                   stop);
+    });
     if (m_discrete) {
         m_targetLogProbs = m_targetPolicy->logProbabilities(m_sample.observations);
         const double hMax = std::log(static_cast<double>(std::max(2, space.size)));
@@ -513,12 +536,15 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
 CandidateEvaluation RolloutEvaluator::evaluate(const logic::Explanation& e,
                                                std::stop_token stop) const
 {
-    return score(e, stop).evaluation;
+    return guarded(m_experiment.environment, "on candidate " + logic::toReference(e, m_names),
+                   [&] { return score(e, stop).evaluation; });
 }
 
 StateBreakdown RolloutEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
 {
-    Scored s = score(e, stop);
+    Scored s = guarded(m_experiment.environment,
+                       "on candidate " + logic::toReference(e, m_names),
+                       [&] { return score(e, stop); });
     StateBreakdown b;
     b.evaluation = s.evaluation;
     b.states = s.states;
