@@ -128,3 +128,8 @@ foreach(entry ${sdk_examples})
     set_tests_properties(sdk_example_${example} PROPERTIES LABELS integration TIMEOUT 900
         PROCESSORS 2)
 endforeach()
+
+# No code outside core/env/<name>/ and the list of built-ins names an environment.
+add_test(NAME environment_names
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/environment_names.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(environment_names PROPERTIES LABELS core)

@@ -59,7 +59,7 @@ std::string benchFormula(const Experiment& ex, const std::string& given)
 Command addBenchEnvCommand(CLI::App& app)
 {
     struct Options {
-        std::string env = "parking";
+        std::string env;
         std::string spec;
         long long steps = 1000000;
         std::uint64_t seed = 1;
@@ -68,8 +68,10 @@ Command addBenchEnvCommand(CLI::App& app)
     auto* cmd = app.add_subcommand(
         "bench-env", "Environment steps per second on one thread, with random actions");
     cmd->add_option("env", o->env,
-                    "a simulator environment built in (parking, navigation) or an experiment "
-                    "file (any environment, plugins too)");
+                    "a simulator environment built in (" + env::builtinNames() +
+                        " without exact models) or an experiment file (any environment, plugins "
+                        "too)")
+        ->required();
     cmd->add_option("--spec", o->spec,
                     "the formula of the product task (default: the experiment's target.spec)");
     cmd->add_option("--steps", o->steps, "policy steps to time")

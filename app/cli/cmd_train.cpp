@@ -123,7 +123,7 @@ Command addTrainTargetCommand(CLI::App& app)
     addRunOptions(cmd, o->run);
     auto* specOption = cmd->add_option("--spec", o->spec, "the formula the target optimises");
     cmd->add_option("--reward", o->reward,
-                    "train for the environment's own reward instead of a spec (navigation: "
+                    "train for the environment's own reward instead of a spec (its name, e.g. "
                     "goal-progress)")
         ->excludes(specOption);
     cmd->add_option("--out", o->out, "policy file to write (.ltp: weights-only)")->required();

@@ -19,8 +19,8 @@ struct RewardConfig {
     // phi_G is as small as one step's change of a distance, so with fine time steps the paper's
     // trap reward hardly tells a formula's G part from its absence (docs/formulas.md).
     double trapPenalty = 0.0;
-    // Paid when the environment ends an episode while the formula is still pending (a crash on
-    // parking; a hazard or the goal circle on navigation): that trace never satisfied phi_F, a
+    // Paid when the environment ends an episode while the formula is still pending (a crash, a
+    // hazard or a goal region of the environment's own): that trace never satisfied phi_F, a
     // failure like the trap. 0 (the paper) leaves such ends free, and with a negative dense
     // reward ending early then pays (docs/formulas.md).
     double endPenalty = 0.0;

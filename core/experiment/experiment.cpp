@@ -616,7 +616,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         // Capture-the-flag's exact product values blue's death as the end of the game, not as
         // a reward; an end penalty there would need the product's Bellman operator changed.
         if (ex.reward.endPenalty != 0.0 && ex.environment.exact())
-            r.fail("parking and navigation only, not capture-the-flag", "end_penalty");
+            r.fail("simulator environments only, not capture-the-flag's exact model", "end_penalty");
         r.rejectUnknown();
     }
 

@@ -13,8 +13,11 @@ namespace ltlens::env {
 struct Shape {
     enum class Kind { Rect, Circle, Line, Text };
     Kind kind = Kind::Rect;
-    std::string role;    // wall, territory-blue, territory-red, obstacle, flag-blue, flag-red,
-                         // agent-blue, agent-red, agent-dead, goal, hazard, vase, grid, label
+    // What the shape is; the explorer picks its colour (unknown roles are drawn grey):
+    // territory-none (a floor), territory-blue, territory-red, wall, obstacle, spot, goal,
+    // hazard, vase, flag-blue, flag-red (rects drawn as pennants), agent-blue, agent-red,
+    // agent-dead, lidar-goal, lidar-hazard, label.
+    std::string role;
     double x = 0, y = 0; // rect: top-left; circle: centre; line: start; text: anchor
     double w = 0, h = 0; // rect: size; line: end point offset; circle: w = radius
     double heading = 0;  // radians, for agents with a direction

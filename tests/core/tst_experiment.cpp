@@ -352,7 +352,8 @@ private slots:
             << "exp.json: reward.end_penalty: value -2 is outside [0, 1e+09]";
         QTest::newRow("end penalty on capture-the-flag")
             << with(R"("reward": {"end_penalty": 2})")
-            << "exp.json: reward.end_penalty: parking and navigation only, not capture-the-flag";
+            << "exp.json: reward.end_penalty: simulator environments only, not "
+               "capture-the-flag's exact model";
         QTest::newRow("start distribution") << with(R"("search": {"start_distribution": "x"})")
                                             << "exp.json: search.start_distribution: unknown start "
                                                "distribution 'x' (known: bit-vectors, classes)";

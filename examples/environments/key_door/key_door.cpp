@@ -6,7 +6,10 @@
 // This file is an ltlens environment plugin: it includes only the SDK (<ltlens/...>) and the
 // standard library, and builds with ltlens_add_environment (see CMakeLists.txt).
 //
-// Map characters: '#' wall, '.' floor, 'S' start, 'G' goal, 'x' lava, 'a'..'h' keys, 'A'..'H'
+// Drawn as: walls dark, lava purple, the goal green, keys orange, closed doors red, the agent
+// blue.
+//
+// Map characters: '#' wall, '.' floor, 'S' start, 'G' goal, 'x' lava, 'a'..'f' keys, 'A'..'F'
 // the doors they open.
 
 #include <ltlens/plugin.h>
@@ -19,7 +22,7 @@ namespace {
 
 using namespace ltlens::env;
 
-constexpr int kKinds = 8; // keys 'a'..'h'
+constexpr int kKinds = 6; // keys 'a'..'f' (doors end at 'F': 'G' is the goal)
 constexpr std::array<std::array<int, 2>, 4> kMoves = {{{-1, 0}, {0, 1}, {1, 0}, {0, -1}}};
 
 struct Map {
@@ -32,9 +35,9 @@ struct Map {
 
 const std::vector<std::string> kDefaultMap = {
     "#########",
-    "#S..#...#",
-    "#...A.xG#",
-    "#.a.#...#",
+    "#S.a#...#",
+    "#...A..G#",
+    "#...#.x.#",
     "#########",
 };
 
@@ -66,7 +69,7 @@ Map readMap(const std::vector<std::string>& lines)
                 m.keyKinds = std::max(m.keyKinds, ch - 'a' + 1);
             } else if (!(ch >= 'A' && ch < 'A' + kKinds) && ch != '#' && ch != '.' && ch != 'x') {
                 throw SettingsError("map[" + std::to_string(r) + "]: unknown cell '" +
-                                    std::string(1, ch) + "' (known: # . S G x a-h A-H)");
+                                    std::string(1, ch) + "' (known: # . S G x a-f A-F)");
             }
         }
     }
@@ -216,10 +219,10 @@ private:
         else if (ch == 'x')
             scene.shapes.push_back({Shape::Kind::Circle, "hazard", x + 0.5, y + 0.5, 0.45, 0, 0, {}});
         else if (ch >= 'a' && ch < 'a' + kKinds && !((m_state.held >> (ch - 'a')) & 1u))
-            scene.shapes.push_back({Shape::Kind::Circle, "flag-blue", x + 0.5, y + 0.5, 0.25, 0, 0,
+            scene.shapes.push_back({Shape::Kind::Circle, "vase", x + 0.5, y + 0.5, 0.25, 0, 0,
                                     std::string(1, ch)});
         else if (ch >= 'A' && ch < 'A' + kKinds && !((m_state.opened >> (ch - 'A')) & 1u))
-            scene.shapes.push_back({Shape::Kind::Rect, "obstacle", x, y, 1, 1, 0,
+            scene.shapes.push_back({Shape::Kind::Rect, "territory-red", x, y, 1, 1, 0,
                                     std::string(1, ch)});
     }
 
