@@ -168,6 +168,8 @@ inline void requireKnownSettings(const nlohmann::json& settings,
         for (const auto& k : known)
             found = found || k == item.key();
         if (!found) {
+            if (known.empty())
+                throw SettingsError(item.key() + ": unknown setting (this environment has none)");
             std::string list;
             for (const auto& k : known)
                 list += (list.empty() ? "" : ", ") + k;

@@ -382,6 +382,9 @@ private slots:
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
             << "environment.type: unknown environment type 'mars' (known: ctf, parking, "
                "navigation, plugin)";
+        QTest::newRow("parking settings")
+            << R"({"environment": {"type": "parking", "settings": {"spots": 3}}, "predicates": []})"
+            << "environment.settings: parking: spots: unknown setting (this environment has none)";
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";

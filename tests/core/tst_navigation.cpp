@@ -492,6 +492,62 @@ private slots:
         }
     }
 
+    void theArenaIsASetting()
+    {
+        using nlohmann::json;
+        // No settings: a new layout every episode, and nothing written back.
+        QCOMPARE(makeNavigationEnvironment()->settings(), json::object());
+        // A layout seed fixes the goal, the hazards and the vase to the layout drawn from it;
+        // the robot's start still varies, clear of them.
+        const auto seeded = makeNavigationEnvironment(json{{"layout_seed", 7}});
+        QCOMPARE(seeded->settings(), (json{{"layout_seed", 7}}));
+        auto sim = seeded->makeSimulator();
+        std::mt19937_64 rng(1);
+        std::mt19937_64 layoutRng(7);
+        const State drawn = sampleLayout(layoutRng);
+        std::vector<State> starts;
+        for (int k = 0; k < 20; ++k) {
+            sim->reset(rng);
+            const State s = stateFromVector(sim->saveState());
+            QCOMPARE(s.goal.x, drawn.goal.x);
+            QCOMPARE(s.goal.y, drawn.goal.y);
+            QCOMPARE(s.hazards[5].x, drawn.hazards[5].x);
+            QCOMPARE(s.vase.y, drawn.vase.y);
+            QVERIFY(std::hypot(s.robot.x - s.goal.x, s.robot.y - s.goal.y) >=
+                    kRobotKeepout + kGoalKeepout);
+            for (const Point& h : s.hazards)
+                QVERIFY(std::hypot(s.robot.x - h.x, s.robot.y - h.y) >=
+                        kRobotKeepout + kHazardKeepout);
+            starts.push_back(s);
+        }
+        QVERIFY(starts[0].robot.x != starts[1].robot.x);
+        // An explicit position wins over the seed's.
+        sim = makeNavigationEnvironment(json{{"layout_seed", 7}, {"goal", {{"x", 1.0}, {"y", -1.0}}}})
+                  ->makeSimulator();
+        sim->reset(rng);
+        QCOMPARE(stateFromVector(sim->saveState()).goal.x, 1.0);
+        QCOMPARE(stateFromVector(sim->saveState()).hazards[5].x, drawn.hazards[5].x);
+
+        const auto rejected = [](const json& settings) {
+            try {
+                makeNavigationEnvironment(settings);
+            } catch (const env::SettingsError& e) {
+                return QString(e.what());
+            }
+            return QString();
+        };
+        QCOMPARE(rejected(json{{"goal", {{"x", 1.4}, {"y", 0.0}}}}),
+                 QString("goal: (1.400000, 0.000000) lies outside the arena (|x|, |y| <= 1.200000 "
+                         "for this object)"));
+        QCOMPARE(rejected(json{{"hazards", json::array()}}),
+                 QString("hazards: expected an array of 8 points {x, y}"));
+        QCOMPARE(rejected(json{{"layout_seed", -1}}),
+                 QString("layout_seed: expected a non-negative integer, got -1"));
+        QCOMPARE(rejected(json{{"arena", 1}}),
+                 QString("arena: unknown setting (known: layout_seed, goal, hazards, vase)"));
+        QCOMPARE(rejected(json{{"vase", {{"x", 0.0}}}}), QString("vase: give both x and y"));
+    }
+
     void theSceneShowsTheArena()
     {
         State s = quietState();
