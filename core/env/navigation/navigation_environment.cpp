@@ -90,6 +90,12 @@ nlohmann::json arenaJson(const Arena& a)
     return out;
 }
 
+// featuresOf(s).robotGoal without the other features: the reward needs it twice a step.
+double goalDistance(const State& s)
+{
+    return std::hypot(s.robot.x - s.goal.x, s.robot.y - s.goal.y);
+}
+
 // Keep-outs of the robot's start from the fixed objects, Safety-Gymnasium's as in sampleLayout.
 bool robotClear(const State& s)
 {
@@ -134,9 +140,9 @@ public:
 
     StepResult step(std::span<const float> action, std::mt19937_64& /*rng*/) override
     {
-        const double before = featuresOf(m_sim.state()).robotGoal;
+        const double before = goalDistance(m_sim.state());
         const auto r = m_sim.step(action);
-        const double after = featuresOf(m_sim.state()).robotGoal;
+        const double after = goalDistance(m_sim.state());
         StepResult out;
         out.ended = r.hazard || r.goal;
         out.failure = r.hazard;
