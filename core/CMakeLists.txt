@@ -38,6 +38,7 @@ add_library(ltlens_core STATIC
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp
     learn/rl/sac.cpp
+    search/categorical.cpp
     search/ctf_evaluator.cpp
     search/local_search.cpp
     search/search_runner.cpp

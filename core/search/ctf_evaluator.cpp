@@ -1,5 +1,6 @@
 #include "ctf_evaluator.h"
 
+#include "categorical.h"
 #include "ctf_training.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
@@ -10,34 +11,6 @@
 #include <limits>
 
 namespace ltlens::search {
-
-namespace {
-
-constexpr double kLogFloor = -700.0; // log-probabilities below this count as this (exp underflows)
-
-double entropyOfRow(const Eigen::MatrixXd& logPolicy, Eigen::Index s)
-{
-    double h = 0.0;
-    for (Eigen::Index a = 0; a < logPolicy.cols(); ++a) {
-        const double lp = std::max(logPolicy(s, a), kLogFloor);
-        h -= std::exp(lp) * lp;
-    }
-    return h;
-}
-
-double klOfRows(const Eigen::MatrixXd& lp, const Eigen::MatrixXd& lq, Eigen::Index s)
-{
-    // D(p || q) = sum_a p_a (log p_a - log q_a), in log space so tiny probabilities stay exact.
-    double kl = 0.0;
-    for (Eigen::Index a = 0; a < lp.cols(); ++a) {
-        const double x = std::max(lp(s, a), kLogFloor);
-        const double y = std::max(lq(s, a), kLogFloor);
-        kl += std::exp(x) * (x - y);
-    }
-    return std::max(kl, 0.0);
-}
-
-} // namespace
 
 learn::SoftViConfig softViConfig(const LearnerConfig& config)
 {
@@ -140,8 +113,8 @@ double CtfEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
     for (int s : states) {
         const double w = baseWeight(s);
         const double kl = m_evaluation.kl == KlDirection::CandidateTarget
-                              ? klOfRows(logPolicy, m_targetLogPolicy, s)
-                              : klOfRows(m_targetLogPolicy, logPolicy, s);
+                              ? categoricalKl(logPolicy, m_targetLogPolicy, s)
+                              : categoricalKl(m_targetLogPolicy, logPolicy, s);
         weightSum += w;
         weighted += w * kl;
     }
@@ -350,8 +323,8 @@ StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_to
         out.weight.push_back(w);
         weightSum += w;
         out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget
-                             ? klOfRows(lc, m_targetLogPolicy, s)
-                             : klOfRows(m_targetLogPolicy, lc, s));
+                             ? categoricalKl(lc, m_targetLogPolicy, s)
+                             : categoricalKl(m_targetLogPolicy, lc, s));
         std::vector<double> pt, pc;
         for (int a = 0; a < env::ctf::kActionCount; ++a) {
             pt.push_back(std::exp(m_targetLogPolicy(s, a)));

@@ -1,5 +1,6 @@
 #include "rollout_evaluator.h"
 
+#include "categorical.h"
 #include "exec/seeding.h"
 #include "learn/rl/gaussian_kl.h"
 #include "logic/printers.h"
@@ -17,8 +18,7 @@ namespace ltlens::search {
 
 namespace {
 
-constexpr int kBatch = 16;           // environments stepped side by side, one forward for all
-constexpr double kLogFloor = -700.0; // log-probabilities below this count as this
+constexpr int kBatch = 16; // environments stepped side by side, one forward for all
 
 double secondsSince(std::chrono::steady_clock::time_point t)
 {
@@ -112,28 +112,6 @@ double meanEntropy(const policy::GaussianBatch& g, Eigen::Index row)
     for (Eigen::Index d = 0; d < g.logStd.cols(); ++d)
         h += gaussianEntropy(g.logStd(row, d));
     return h / static_cast<double>(g.logStd.cols());
-}
-
-double entropyOfRow(const Eigen::MatrixXd& logProbs, Eigen::Index s)
-{
-    double h = 0.0;
-    for (Eigen::Index a = 0; a < logProbs.cols(); ++a) {
-        const double lp = std::max(logProbs(s, a), kLogFloor);
-        h -= std::exp(lp) * lp;
-    }
-    return h;
-}
-
-double categoricalKl(const Eigen::MatrixXd& lp, const Eigen::MatrixXd& lq, Eigen::Index s)
-{
-    // D(p || q) = sum_a p_a (log p_a - log q_a), in log space so tiny probabilities stay exact.
-    double kl = 0.0;
-    for (Eigen::Index a = 0; a < lp.cols(); ++a) {
-        const double x = std::max(lp(s, a), kLogFloor);
-        const double y = std::max(lq(s, a), kLogFloor);
-        kl += std::exp(x) * (x - y);
-    }
-    return std::max(kl, 0.0);
 }
 
 std::span<const double> rowOf(const Eigen::MatrixXd& m, Eigen::Index r, std::vector<double>& buf)
