@@ -106,11 +106,7 @@ foreach(unit lattice_view search_tree distribution_view inspector_widget scene_v
     ltlens_add_qtest(tst_${unit} SOURCES widgets/tst_${unit}.cpp LIBS ltlens_widgets LABEL widgets)
 endforeach()
 ltlens_add_qtest(tst_jobs_model SOURCES widgets/tst_jobs_model.cpp LIBS ltlens_widgets LABEL widgets)
-ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)
-target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FILE:ltlens>")
-add_dependencies(tst_main_window ltlens)
-# Its responsiveness check measures the event loop: no other test competes for the cores.
-set_tests_properties(tst_main_window PROPERTIES RUN_SERIAL TRUE)
+
 
 # The SDK from outside the tree: each example plugin is built against a staged install of this
 # build, then trains a target, searches and is shown by the explorer.
@@ -133,3 +129,15 @@ endforeach()
 add_test(NAME environment_names
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/environment_names.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(environment_names PROPERTIES LABELS core)
+
+# The explorer, with the example plugins among its environments.
+ltlens_add_environment(NAME test_key_door
+    SOURCES ${PROJECT_SOURCE_DIR}/examples/environments/key_door/key_door.cpp)
+ltlens_set_warnings(test_key_door)
+ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)
+target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FILE:ltlens>"
+    LTLENS_TEST_POINT_MASS="$<TARGET_FILE:test_point_mass>"
+    LTLENS_TEST_KEY_DOOR="$<TARGET_FILE:test_key_door>")
+add_dependencies(tst_main_window ltlens test_point_mass test_key_door)
+# Its responsiveness check measures the event loop: no other test competes for the cores.
+set_tests_properties(tst_main_window PROPERTIES RUN_SERIAL TRUE)

@@ -31,7 +31,13 @@ StateCaptions stateCaptions(const RunSetup& setup, int predicateCount)
             sampled->predicateRobustness(s, rho);
             return rho.at(static_cast<size_t>(i));
         };
+        // Discrete actions: one probability per action; box actions: each Gaussian's mean and
+        // log-std per dimension (the breakdown's layout).
         const auto actions = sampled->actionNames();
+        if (sampled->discreteActions()) {
+            out.distributionEntries = actions;
+            return out;
+        }
         for (const auto& a : actions)
             out.distributionEntries.push_back("mean " + a);
         for (const auto& a : actions)

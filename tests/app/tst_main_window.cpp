@@ -532,19 +532,22 @@ private slots:
                  w.controller()->setup()->targetDescription.c_str());
     }
 
-    // A parking experiment (small budgets): the states table lists sampled states, the
-    // distribution view draws Gaussians and the scene the lot.
-    // The continuous environments: states sampled from target rollouts, Gaussians, scenes.
+    // The simulator environments, built in and plugins (small budgets): the states table lists
+    // states sampled from target rollouts, the distribution view draws Gaussians (box actions)
+    // or bars (discrete ones), and the scene is the environment's own.
     void showsSampledStatesAndGaussians_data()
     {
-        QTest::addColumn<QString>("experiment");
+        QTest::addColumn<QString>("experiment"); // relative to the source folder
+        QTest::addColumn<QString>("plugin");     // the plugin to use instead of the file's
+        QTest::addColumn<int>("classes");
+        QTest::addColumn<bool>("discrete");
         QTest::addColumn<QString>("target");
         QTest::addColumn<QString>("candidate");
         QTest::addColumn<QString>("caption");
         QTest::addColumn<QString>("sceneFeature");
         QTest::addColumn<double>("sceneWidth");
         QTest::addColumn<QStringList>("statesColumns"); // of the exported states, after the six
-        QTest::newRow("parking") << "parking_paper.json"
+        QTest::newRow("parking") << "resources/experiments/parking_paper.json" << "" << 96 << false
                                  << "F(psi_g) & G(!psi_o & !psi_w)"
                                  << "F(psi_g) & G(!psi_w)"
                                  << "ego ("
@@ -560,8 +563,8 @@ private slots:
                                                 "candidate mean steering",
                                                 "candidate log_std acceleration",
                                                 "candidate log_std steering"};
-        QTest::newRow("navigation") << "navigation_ltl.json"
-                                    << "F(psi_gl) & G(!psi_hz & !psi_vs)"
+        QTest::newRow("navigation") << "resources/experiments/navigation_ltl.json" << "" << 96
+                                    << false << "F(psi_gl) & G(!psi_hz & !psi_vs)"
                                     << "F(psi_gl) & G(!psi_hz)"
                                     << "robot ("
                                     << "d_robot_goal" << 3.2
@@ -576,11 +579,32 @@ private slots:
                                                    "candidate mean right wheel",
                                                    "candidate log_std left wheel",
                                                    "candidate log_std right wheel"};
+        QTest::newRow("point-mass plugin")
+            << "examples/environments/point_mass/point_mass.json" << LTLENS_TEST_POINT_MASS << 640
+            << false << "F(psi_goal) & G(!psi_obs)" << "F(psi_goal) & G(!psi_wall)"
+            << "mass (" << "goal" << 2.0
+            << QStringList{"rho psi_goal",           "rho psi_obs",
+                           "rho psi_slow",           "rho psi_wall",
+                           "target mean push x",     "target mean push y",
+                           "target log_std push x",  "target log_std push y",
+                           "candidate mean push x",  "candidate mean push y",
+                           "candidate log_std push x", "candidate log_std push y"};
+        QTest::newRow("key-door plugin")
+            << "examples/environments/key_door/key_door.json" << LTLENS_TEST_KEY_DOOR << 640 << true
+            << "F(psi_goal) & G(!psi_lava)" << "F(psi_goal) & G(!psi_door)"
+            << "cell (" << "keys" << 9.0
+            << QStringList{"rho psi_goal",    "rho psi_lava",     "rho psi_key",
+                           "rho psi_door",    "target up",        "target right",
+                           "target down",     "target left",      "candidate up",
+                           "candidate right", "candidate down",   "candidate left"};
     }
 
     void showsSampledStatesAndGaussians()
     {
         QFETCH(QString, experiment);
+        QFETCH(QString, plugin);
+        QFETCH(int, classes);
+        QFETCH(bool, discrete);
         QFETCH(QString, target);
         QFETCH(QString, candidate);
         QFETCH(QString, caption);
@@ -588,9 +612,11 @@ private slots:
         QFETCH(double, sceneWidth);
         QFETCH(QStringList, statesColumns);
         QTemporaryDir dir;
-        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/" + experiment);
+        QFile in(LTLENS_SOURCE_DIR "/" + experiment);
         QVERIFY(in.open(QIODevice::ReadOnly));
         auto j = nlohmann::json::parse(in.readAll().toStdString());
+        if (!plugin.isEmpty())
+            j["environment"]["plugin"] = plugin.toStdString();
         j["learner"]["ppo"]["steps"] = 2048;
         j["learner"]["ppo"]["envs"] = 4;
         j["learner"]["ppo"]["epochs"] = 2;
@@ -600,16 +626,16 @@ private slots:
         j["evaluation"]["episodes"] = 8;
         // A small target trained on opening, not the shipped one.
         j["target"] = {{"spec", target.toStdString()}};
-        const QString file = dir.filePath(experiment);
+        const QString file = dir.filePath(QFileInfo(experiment).fileName());
         QVERIFY(writeJson(file, j));
 
         gui::MainWindow w;
         QVERIFY(w.openExperiment(file, false));
         QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
         QVERIFY2(w.controller()->isReady(), qPrintable(w.lastError()));
-        QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), 96);
-        // Continuous actions: no capture-the-flag bars before a state is shown.
-        QVERIFY(!w.findChild<widgets::DistributionView*>()->showsBars());
+        QCOMPARE(w.findChild<widgets::LatticeView*>()->nodeCount(), classes);
+        // Box actions: no bars before a state is shown.
+        QCOMPARE(w.findChild<widgets::DistributionView*>()->showsBars(), discrete);
         // Opening selects the target spec; select another and wait for its breakdown.
         w.selectCandidate(logic::parseExplanation(candidate.toStdString(),
                                                   w.controller()->experiment().predicates));
@@ -635,7 +661,8 @@ private slots:
                     ->text()
                     .contains(QString("%1 evaluated states").arg(table->rowCount())));
         auto* distribution = w.findChild<widgets::DistributionView*>();
-        QVERIFY(distribution->showsGaussians());
+        QCOMPARE(distribution->showsGaussians(), !discrete);
+        QCOMPARE(distribution->showsBars(), discrete);
         auto* scene = w.findChild<widgets::SceneView*>();
         QVERIFY(QString::fromStdString(scene->scene().caption).contains(sceneFeature));
         QCOMPARE(scene->scene().width, sceneWidth);
