@@ -12,7 +12,7 @@ namespace ltlens {
 
 namespace {
 
-// Nettle computes the digest; this only feeds it and spells the result as the store's keys are
+// Nettle computes the hash; this only feeds it and spells the result as the store's keys are
 // spelled (lower-case hex).
 class Sha256 {
 public:
