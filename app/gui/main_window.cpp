@@ -3,6 +3,7 @@
 #include "distribution_view.h"
 #include "env/ctf/ctf_model.h"
 #include "env/ctf/ctf_scene.h"
+#include "env/registry.h"
 #include "event_wait.h"
 #include "experiment_panel.h"
 #include "inspector_widget.h"
@@ -870,11 +871,7 @@ void MainWindow::resetDistribution(const Experiment& experiment)
             tr("select a state: target and candidate Gaussians per action dimension"));
         return;
     }
-    std::vector<std::string> names = actions.names;
-    for (int k = static_cast<int>(names.size()); k < actions.size; ++k)
-        names.push_back("action " + std::to_string(k));
-    names.resize(static_cast<size_t>(actions.size));
-    m_distribution->setActionNames(names);
+    m_distribution->setActionNames(env::actionLabels(actions));
     m_distribution->clear();
 }
 

@@ -7,6 +7,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -29,6 +30,15 @@ std::string builtinNames()
     for (const auto& t : builtinEnvironments())
         out += (out.empty() ? "" : ", ") + t.name;
     return out;
+}
+
+std::vector<std::string> actionLabels(const ActionSpace& space)
+{
+    auto names = space.names;
+    for (int k = static_cast<int>(names.size()); k < space.size; ++k)
+        names.push_back((space.discrete() ? "action " : "dimension ") + std::to_string(k));
+    names.resize(static_cast<size_t>(std::max(0, space.size)));
+    return names;
 }
 
 namespace {

@@ -23,6 +23,10 @@ const RegisteredType* findBuiltin(const std::string& name);
 // "ctf, parking, navigation", for error messages.
 std::string builtinNames();
 
+// One label per action (discrete) or dimension (box): the environment's names, completed with
+// "action k" or "dimension k" where it gives fewer.
+std::vector<std::string> actionLabels(const ActionSpace& space);
+
 // The environment name a policy file of this type carries in ltlens_env.
 inline const char* kPluginType = "plugin";
 

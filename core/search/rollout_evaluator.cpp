@@ -1,6 +1,7 @@
 #include "rollout_evaluator.h"
 
 #include "categorical.h"
+#include "env/registry.h"
 #include "exec/seeding.h"
 #include "learn/rl/gaussian_kl.h"
 #include "logic/printers.h"
@@ -304,12 +305,7 @@ RolloutEvaluator::~RolloutEvaluator() = default;
 
 std::vector<std::string> RolloutEvaluator::actionNames() const
 {
-    auto names = m_labels->environment().actionSpace().names;
-    const int size = m_labels->actionSpace().size;
-    for (int k = static_cast<int>(names.size()); k < size; ++k)
-        names.push_back((m_discrete ? "action " : "dimension ") + std::to_string(k));
-    names.resize(static_cast<size_t>(size));
-    return names;
+    return env::actionLabels(m_labels->actionSpace());
 }
 
 std::string RolloutEvaluator::describeState(int s) const
