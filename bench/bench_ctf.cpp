@@ -2,8 +2,9 @@
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "logic/space.h"
-#include "search/ctf_evaluator.h"
-#include "search/ctf_setup.h"
+#include "env/ctf/ctf_evaluator.h"
+#include "env/ctf/ctf_setup.h"
+#include "search/learner_factory.h"
 
 #include <benchmark/benchmark.h>
 

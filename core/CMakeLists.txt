@@ -18,6 +18,15 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_simulator.cpp
     env/ctf/observation.cpp
     env/ctf/ctf_scene.cpp
+    env/ctf/ctf_environment.cpp
+    env/ctf/ctf_hooks.cpp
+    env/ctf/ctf_learner_bench.cpp
+    env/ctf/ctf_product.cpp
+    env/ctf/ctf_task.cpp
+    env/ctf/ctf_evaluator.cpp
+    env/ctf/ctf_setup.cpp
+    env/ctf/ctf_training.cpp
+    env/ctf/ctf_policy.cpp
     env/registry.cpp
     env/builtins.cpp
     env/navigation/navigation.cpp
@@ -28,36 +37,32 @@ add_library(ltlens_core STATIC
     env/parking/parking_environment.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
-    learn/ctf_product.cpp
     learn/rl/gae.cpp
     learn/rl/feature_lookup.cpp
     learn/rl/gaussian_kl.cpp
-    learn/rl/ctf_task.cpp
     learn/rl/product_task.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp
     learn/rl/sac.cpp
     search/categorical.cpp
-    search/ctf_evaluator.cpp
     search/local_search.cpp
     search/search_runner.cpp
-    search/ctf_setup.cpp
     search/memory_estimate.cpp
-    search/ctf_training.cpp
     search/sampled_evaluator.cpp
     search/rollout_evaluator.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
+    search/learner_factory.cpp
     search/state_captions.cpp
     policy/torchscript_policy.cpp
-    policy/ctf_table_policy.cpp
     policy/pickle_guard.cpp
     policy/script_guard.cpp
     policy/script_check.cpp
     policy/forward_budget.cpp
     policy/weights_policy.cpp
     policy/policy_save.cpp
+    policy/table_script.cpp
     store/csv.cpp
     store/exporters.cpp
     store/states_csv.cpp
@@ -68,6 +73,7 @@ add_library(ltlens_core STATIC
     store/store_schema.cpp
     store/store_sql.cpp
     store/run_recorder.cpp
+    run/run_pipeline.cpp
     util/atomic_file.cpp
     util/input_file.cpp
     util/memory_limit.cpp

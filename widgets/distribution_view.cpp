@@ -1,6 +1,5 @@
 #include "distribution_view.h"
 
-#include "env/ctf/ctf_model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -55,10 +54,9 @@ DistributionView::DistributionView(QWidget* parent)
     m_plot->yAxis->setRange(0, 1.05);
     m_plot->yAxis->setLabel(tr("probability"));
     m_plot->legend->setVisible(true);
-    // Top left sits over "stay" and "left", the actions least often taken on this board.
+    // Top left: over the first actions (a grid's "stay" and "left" are the least often taken).
     m_plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignLeft);
     m_plot->setInteractions(QCP::iSelectPlottables);
-    setActionNames(env::ctf::actionNames());
     stylePlot(m_plot);
 }
 

@@ -60,11 +60,15 @@ Command addBenchCommand(CLI::App& app)
     return {
         cmd, [o]() {
             const Experiment ex = loadWithSettings(o->run);
+            if (!ex.environment.exact())
+                throw InputError(o->run.experiment + ": environment.type: bench times exact "
+                                 "candidates, and " + ex.environment.name() +
+                                 " has no exact model (see bench-env)");
             const double t0 = now();
-            const auto setup = search::prepareCtf(ex, policyOverride(o->run), stopToken());
+            const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
             const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
             std::printf("setup (model, product arrays, target on %d states): %.3f s\n",
-                        setup.product->stateCount(), now() - t0);
+                        setup.stateCount, now() - t0);
 
             // One thread: a seeded sample of classes.
             std::mt19937_64 rng(7);

@@ -29,13 +29,20 @@ automaton::RewardConfig denseReward()
 Experiment builtinExperiment(const std::string& name)
 {
     const env::RegisteredType* type = env::findBuiltin(name);
-    if (!type || !type->simulator)
+    if (!type)
         throw InputError("bench-env: '" + name +
-                         "' is neither a simulator environment built in nor an experiment file");
+                         "' is neither an environment built in nor an experiment file");
     Experiment ex;
     ex.name = name;
     ex.environment.type = name;
-    ex.environment.simulator = type->simulator->create(nlohmann::json::object());
+    ex.environment.builtin = type;
+    try {
+        ex.environment.simulator = type->type->create(nlohmann::json::object());
+    } catch (const env::SettingsError& e) {
+        throw InputError("bench-env: " + name + " has no default for a setting (" + e.what() +
+                         "): give an experiment file");
+    }
+    ex.environment.maxSteps = ex.environment.simulator->maxSteps();
     std::vector<logic::Predicate> predicates;
     for (const auto& f : ex.environment.simulator->features())
         predicates.push_back({"p_" + f.name, f.name, 1.0, ""});
@@ -68,9 +75,9 @@ Command addBenchEnvCommand(CLI::App& app)
     auto* cmd = app.add_subcommand(
         "bench-env", "Environment steps per second on one thread, with random actions");
     cmd->add_option("env", o->env,
-                    "a simulator environment built in (" + env::builtinNames() +
-                        " without exact models) or an experiment file (any environment, plugins "
-                        "too)")
+                    "an environment built in (" + env::builtinNames() +
+                        ") at its default settings, or an experiment file (any environment, "
+                        "plugins too)")
         ->required();
     cmd->add_option("--spec", o->spec,
                     "the formula of the product task (default: the experiment's target.spec)");
@@ -81,10 +88,6 @@ Command addBenchEnvCommand(CLI::App& app)
     return {cmd, [o]() {
                 const bool isFile = std::filesystem::path(o->env).extension() == ".json";
                 const Experiment ex = isFile ? loadExperiment(o->env) : builtinExperiment(o->env);
-                if (ex.environment.exact())
-                    throw InputError(o->env + ": " + ex.environment.name() +
-                                     " has an exact model, not a simulator (see ltlens-cli "
-                                     "bench-learners)");
                 logic::Explanation spec;
                 try {
                     spec = logic::parseExplanation(benchFormula(ex, o->spec), ex.predicates);

@@ -2,6 +2,7 @@
 #include "commands.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "run/run_pipeline.h"
 #include "run_common.h"
 #include "stop_signals.h"
 #include "store/run_json.h"
@@ -17,11 +18,6 @@
 namespace ltlens::cli {
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t)
-{
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 store::RunResult baseResult(const std::string& command, const Experiment& ex,
                             const search::RunSetup& setup, const logic::ExplanationSpace& space,
@@ -58,88 +54,54 @@ void printAnswer(const store::RunResult& run)
 
 // The store side of a run, when it has one: stored evaluations are re-used, new ones are
 // committed as they finish, and the run's status is recorded however it ends.
-class StoredRun {
-public:
-    StoredRun(const std::optional<std::filesystem::path>& file, const Experiment& ex,
-              const RunOptions& options, const store::RunResult& base,
-              search::EvaluationCache& cache, Progress& progress)
-    {
-        if (!file)
-            return;
-        auto st = std::make_shared<store::RunStore>(*file);
-        const auto context = store::evaluationContext(ex, policyOverride(options));
-        m_recorder = std::make_unique<store::RunRecorder>(
-            st, base, context, store::runHash(base.command, ex, context));
-        m_recorder->attach(cache);
-        progress.line((m_recorder->resumed() ? "resuming run " : "run ") +
-                      std::to_string(m_recorder->runId()) + " in " + file->string() + " (" +
-                      std::to_string(m_recorder->storedAtStart()) +
-                      " stored evaluations of these inputs)");
-    }
+void keepInStore(run::RunPipeline& pipeline, const std::optional<std::filesystem::path>& file,
+                 const Experiment& ex, const RunOptions& options, Progress& progress)
+{
+    if (!file)
+        return;
+    pipeline.recordIn(std::make_shared<store::RunStore>(*file),
+                      store::evaluationContext(ex, policyOverride(options)));
+    const auto& r = *pipeline.recorder();
+    progress.line((r.resumed() ? "resuming run " : "run ") + std::to_string(r.runId()) + " in " +
+                  file->string() + " (" + std::to_string(r.storedAtStart()) +
+                  " stored evaluations of these inputs)");
+}
 
-    search::SearchEvents wrap(search::SearchEvents events, const search::EvaluationCache& cache)
-    {
-        return m_recorder ? m_recorder->wrap(std::move(events), cache) : events;
+// The run is finished only once its files are in place: a run whose files could not be written
+// stays resumable, and the same command writes them from the store.
+void writeFilesAndFinish(run::RunPipeline& pipeline, const std::string& out)
+{
+    try {
+        store::writeRunFiles(pipeline.result(), out);
+    } catch (...) {
+        pipeline.failed();
+        throw;
     }
+    pipeline.finish();
+}
 
-    void finish(const search::EvaluationCache& cache, store::RunStatus status, double wall,
-                const std::optional<search::Landscape>& landscape = std::nullopt)
-    {
-        if (m_recorder)
-            m_recorder->finish(cache, status, wall, landscape);
-    }
+// The exit status after SIGINT/SIGTERM (the pipeline has recorded the run as stopped), with a
+// line saying what was kept.
+int stopped(const run::RunPipeline& pipeline)
+{
+    std::cerr << "ltlens-cli: stopped after " << pipeline.secondsSoFar() << " s; ";
+    if (const auto* r = pipeline.recorder())
+        std::cerr << r->computed() << " new evaluations are in " << r->store().file().string()
+                  << "; the same command continues the run\n";
+    else
+        std::cerr << "nothing was kept (no run store)\n";
+    const int sig = stopSignal();
+    return sig ? 128 + sig : 130;
+}
 
-    // The run is finished only once its files are in place: a run whose files could not be
-    // written stays resumable, and the same command writes them from the store.
-    void writeFilesAndFinish(const store::RunResult& run, const std::string& out,
-                             const search::EvaluationCache& cache)
-    {
-        try {
-            store::writeRunFiles(run, out);
-        } catch (...) {
-            failed(cache, run.wallSeconds);
-            throw;
-        }
-        finish(cache, store::RunStatus::Finished, run.wallSeconds, run.landscape);
-    }
-
-    // After a failure: records it when the store still can, without hiding the first error.
-    void failed(const search::EvaluationCache& cache, double wall) noexcept
-    {
-        try {
-            finish(cache, store::RunStatus::Failed, wall);
-        } catch (...) {
-        }
-    }
-
-    // The exit status after SIGINT/SIGTERM, with a line saying what was kept.
-    int stopped(const search::EvaluationCache& cache, double wall)
-    {
-        finish(cache, store::RunStatus::Stopped, wall);
-        std::cerr << "ltlens-cli: stopped after " << wall << " s; ";
-        if (m_recorder)
-            std::cerr << m_recorder->computed() << " new evaluations are in "
-                      << m_recorder->store().file().string()
-                      << "; the same command continues the run\n";
-        else
-            std::cerr << "nothing was kept (no run store)\n";
-        const int sig = stopSignal();
-        return sig ? 128 + sig : 130;
-    }
-
-    void printCounts(int total) const
-    {
-        if (!m_recorder)
-            return;
-        std::cout << "computed: " << m_recorder->computed()
-                  << ", from the store: " << total - m_recorder->computed() << " ("
-                  << m_recorder->store().file().string() << ", run " << m_recorder->runId()
-                  << ")\n";
-    }
-
-private:
-    std::unique_ptr<store::RunRecorder> m_recorder;
-};
+void printCounts(const run::RunPipeline& pipeline, int total)
+{
+    const auto* r = pipeline.recorder();
+    if (!r)
+        return;
+    std::cout << "computed: " << r->computed() << ", from the store: " << total - r->computed()
+              << " (" << r->store().file().string() << ", run " << r->runId() << ")\n";
+}
 
 } // namespace
 
@@ -208,33 +170,22 @@ Command addSearchCommand(CLI::App& app)
                 }
                 progress.line(line);
             };
-            store::RunResult run = baseResult("search", ex, setup, space, threads);
-            StoredRun stored(storeFile(o->store, o->out), ex, o->run, run, cache, progress);
-            search::SearchRunner runner(*setup.evaluator, pool, cache, stored.wrap(events, cache));
-            const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
-                                                   ex.search.startDistribution);
+            run::RunPipeline pipeline("search", ex, setup, space, threads, cache, started);
+            keepInStore(pipeline, storeFile(o->store, o->out), ex, o->run, progress);
             try {
-                run.searches =
-                    runner.runSearches(starts, search::localSearchOptions(ex), stopToken());
+                pipeline.execute(*setup.evaluator, pool, events, stopToken());
             } catch (const Cancelled&) {
-                return stored.stopped(cache, secondsSince(started));
-            } catch (...) {
-                stored.failed(cache, secondsSince(started));
-                throw;
+                return stopped(pipeline);
             }
-            run.evaluations = cache.ranked();
-            // The best over all starts' best-so-far candidates is the best of everything
-            // evaluated.
-            run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
-            run.wallSeconds = secondsSince(started);
-            stored.writeFilesAndFinish(run, o->out, cache);
+            writeFilesAndFinish(pipeline, o->out);
+            const store::RunResult& run = pipeline.result();
             printAnswer(run);
             int hits = 0;
             for (const auto& t : run.searches)
                 hits += run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
             std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
                       << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
-            stored.printCounts(cache.size());
+            printCounts(pipeline, cache.size());
             if (run.targetSpec)
                 std::cout << "starts ending at the target: " << hits << " of "
                           << run.searches.size() << "\n";
@@ -252,7 +203,7 @@ struct StopRequested {
 };
 
 store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& storeChoice,
-                               const std::string& command, bool landscape, const std::string& out)
+                               const std::string& command, const std::string& out)
 {
     requireOutputFolder(out);
     const Experiment ex = loadWithSettings(options);
@@ -269,28 +220,17 @@ store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& sto
     events.evaluationFinished = [&](int, const search::CandidateEvaluation& e, bool cached) {
         progress.evaluated(e, cached);
     };
-    store::RunResult run = baseResult(command, ex, setup, space, threads);
-    StoredRun stored(storeFile(storeChoice, out), ex, options, run, cache, progress);
-    search::SearchRunner runner(*setup.evaluator, pool, cache, stored.wrap(events, cache));
+    run::RunPipeline pipeline(command, ex, setup, space, threads, cache, started);
+    keepInStore(pipeline, storeFile(storeChoice, out), ex, options, progress);
     try {
-        runner.exhaustive(space, stopToken());
+        pipeline.execute(*setup.evaluator, pool, events, stopToken(),
+                         [&](const std::string& text) { progress.line(text); });
     } catch (const Cancelled&) {
-        throw StopRequested{stored.stopped(cache, secondsSince(started))};
-    } catch (...) {
-        stored.failed(cache, secondsSince(started));
-        throw;
+        throw StopRequested{stopped(pipeline)};
     }
-    run.evaluations = cache.ranked();
-    run.answer = search::answerOf(run.evaluations, ex.evaluation.nearTieTolerance);
-    if (landscape) {
-        progress.line("replaying the search from every start...");
-        run.landscape =
-            search::analyseLandscape(space, run.evaluations, search::localSearchOptions(ex), &pool);
-    }
-    run.wallSeconds = secondsSince(started);
-    stored.writeFilesAndFinish(run, out, cache);
-    stored.printCounts(cache.size());
-    return run;
+    writeFilesAndFinish(pipeline, out);
+    printCounts(pipeline, cache.size());
+    return pipeline.result();
 }
 
 void printRank(const store::RunResult& run)
@@ -326,7 +266,7 @@ Command addExhaustiveCommand(CLI::App& app)
     return {cmd, [o]() {
                 store::RunResult run;
                 try {
-                    run = runExhaustive(o->run, o->store, "exhaustive", false, o->out);
+                    run = runExhaustive(o->run, o->store, "exhaustive", o->out);
                 } catch (const StopRequested& s) {
                     return s.exitStatus;
                 }
@@ -354,7 +294,7 @@ Command addLandscapeCommand(CLI::App& app)
     return {cmd, [o]() {
                 store::RunResult run;
                 try {
-                    run = runExhaustive(o->run, o->store, "landscape", true, o->out);
+                    run = runExhaustive(o->run, o->store, "landscape", o->out);
                 } catch (const StopRequested& s) {
                     return s.exitStatus;
                 }

@@ -4,7 +4,7 @@
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run_common.h"
-#include "search/ctf_training.h"
+#include "search/exact_hooks.h"
 #include "search/memory_estimate.h"
 #include "search/rollout_evaluator.h"
 #include "stop_signals.h"
@@ -69,7 +69,7 @@ int trainSampledTarget(
     const std::string& out, policy::TorchScriptPolicy::Format format, const std::string& curve,
     bool quiet, std::chrono::steady_clock::time_point start)
 {
-    search::requireRunMemory(ex, nullptr);
+    search::requireRunMemory(ex);
     const auto trained =
         search::trainRlPolicy(task, ex.learner, ex.learner.seed, stopToken(), printProgress(quiet));
     savePolicyAtomically(out, [&](const std::string& path) {
@@ -153,8 +153,7 @@ Command addTrainTargetCommand(CLI::App& app)
                                     ? policy::TorchScriptPolicy::Format::TorchScript
                                     : policy::TorchScriptPolicy::Format::WeightsOnly;
             if (!o->reward.empty()) {
-                const std::string own =
-                    ex.environment.exact() ? "" : ex.environment.simulator->rewardName();
+                const std::string own = ex.environment.simulator->rewardName();
                 if (own != o->reward)
                     throw InputError("--reward " + o->reward + ": " + ex.environment.name() +
                                      (own.empty() ? " has no reward of its own"
@@ -178,8 +177,6 @@ Command addTrainTargetCommand(CLI::App& app)
             if (!ex.environment.exact())
                 return trainSampledTarget(ex, search::productTaskOf(ex, spec), canonical, o->out,
                                           format, o->curve, o->run.quiet, start);
-            auto model = search::loadCtfModel(ex, stopToken());
-            auto product = std::make_shared<learn::CtfProduct>(*model, ex.predicates, stopToken());
             const bool rl = ex.learner.type != "soft-vi";
             learn::ProgressCallback progress;
             if (rl && !o->run.quiet)
@@ -189,22 +186,17 @@ Command addTrainTargetCommand(CLI::App& app)
                               << "  length " << p.meanEpisodeLength << "  entropy " << p.entropy
                               << std::endl;
                 };
-            const auto trained = search::trainCtfPolicy(product, spec, ex.learner, ex.reward,
-                                                        ex.learner.seed, stopToken(), progress);
-            const auto episode = product->episodeStats(trained.labels, trained.logPolicy);
-            savePolicyAtomically(o->out, [&](const std::string& path) {
-                if (trained.trained.network)
-                    trained.trained.network->save(path, canonical, format);
-                else
-                    policy::saveCtfTablePolicy(path, *model, trained.logPolicy, canonical, format);
-            });
+            const auto trained = ex.environment.exactHooks()->trainTarget(
+                ex, spec, canonical, progress, stopToken());
+            savePolicyAtomically(
+                o->out, [&](const std::string& path) { trained.save(path, format); });
             if (!o->curve.empty())
-                writeCurve(o->curve, trained.trained.stats);
+                writeCurve(o->curve, trained.stats);
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            const auto& st = trained.trained.stats;
+            const auto& st = trained.stats;
             std::cout << "trained " << canonical << " with " << ex.learner.type;
-            if (rl)
+            if (trained.rl)
                 std::cout << " (seed " << ex.learner.seed << "): " << st.envSteps
                           << " environment steps, " << st.updates << " updates in " << st.seconds
                           << " s ("
@@ -215,9 +207,9 @@ Command addTrainTargetCommand(CLI::App& app)
                 std::cout << " (gamma " << ex.learner.gamma << ", temperature "
                           << ex.learner.temperature << "): " << st.updates << " sweeps, residual "
                           << (st.curve.empty() ? 0.0 : st.curve.back().valueLoss);
-            std::cout << "\nexpected return " << episode.expectedReturn << ", P(goal) "
-                      << episode.goalProbability << ", P(trap) " << episode.trapProbability
-                      << ", mean length " << episode.meanLength << "\nwrote " << o->out << " in "
+            std::cout << "\nexpected return " << trained.expectedReturn << ", P(goal) "
+                      << trained.goalProbability << ", P(trap) " << trained.trapProbability
+                      << ", mean length " << trained.meanLength << "\nwrote " << o->out << " in "
                       << seconds << " s\n";
             return 0;
         }};

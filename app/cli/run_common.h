@@ -1,7 +1,7 @@
 #pragma once
 
 #include "experiment/experiment.h"
-#include "search/ctf_setup.h"
+#include "search/run_setup.h"
 #include "search/run_setup.h"
 #include "search/search_runner.h"
 

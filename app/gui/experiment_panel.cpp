@@ -171,28 +171,20 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     clearErrors();
     m_file->setText(
         tr("<b>%1</b><br>%2").arg(QString::fromStdString(experiment.name), path.toHtmlEscaped()));
-    if (const auto& sim = experiment.environment.simulator) {
-        QString summary = QString::fromStdString(sim->summary());
-        if (summary.isEmpty())
-            summary = QString::fromStdString(experiment.environment.name());
-        if (!experiment.environment.pluginGiven.empty())
-            summary += tr(", plugin %1")
-                           .arg(QFileInfo(QString::fromStdString(
-                                              experiment.environment.plugin.string()))
-                                    .fileName());
+    const auto& environment = experiment.environment;
+    QString summary = QString::fromStdString(environment.simulator->summary());
+    if (summary.isEmpty())
+        summary = QString::fromStdString(environment.name());
+    if (!environment.pluginGiven.empty())
+        summary +=
+            tr(", plugin %1")
+                .arg(QFileInfo(QString::fromStdString(environment.plugin.string())).fileName());
+    if (environment.exact())
+        m_environment->setText(tr("Environment: %1; exact model, every state").arg(summary));
+    else
         m_environment->setText(tr("Environment: %1; %2 states sampled from target rollouts")
                                    .arg(summary)
                                    .arg(experiment.evaluation.samples));
-    }
-    else
-        m_environment->setText(
-            tr("Environment: %1, map %2, %3 steps, kill probability %4, red policy %5")
-                .arg(QString::fromStdString(experiment.environment.type),
-                     QFileInfo(QString::fromStdString(experiment.environment.map.string()))
-                         .fileName())
-                .arg(experiment.environment.maxSteps)
-                .arg(experiment.environment.killProbability)
-                .arg(QString::fromStdString(experiment.environment.redPolicy)));
     for (auto it = m_errors.begin(); it != m_errors.end();)
         it = it->first.rfind("predicates[", 0) == 0 ? m_errors.erase(it) : std::next(it);
     while (m_predicateForm->rowCount() > 0)

@@ -1,8 +1,6 @@
 #include "main_window.h"
 
 #include "distribution_view.h"
-#include "env/ctf/ctf_model.h"
-#include "env/ctf/ctf_scene.h"
 #include "env/registry.h"
 #include "event_wait.h"
 #include "experiment_panel.h"
@@ -859,13 +857,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
 
 void MainWindow::resetDistribution(const Experiment& experiment)
 {
-    const auto& sim = experiment.environment.simulator;
-    if (!sim) {
-        m_distribution->setActionNames(env::ctf::actionNames());
-        m_distribution->clear();
-        return;
-    }
-    const env::ActionSpace actions = sim->actionSpace();
+    const env::ActionSpace actions = experiment.environment.simulator->actionSpace();
     if (!actions.discrete()) {
         m_distribution->clearGaussians(
             tr("select a state: target and candidate Gaussians per action dimension"));
@@ -1079,7 +1071,7 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
     if (!m_selected || *m_selected != key)
         return;
     const auto setup = m_controller->setup();
-    if (!setup || (!setup->ctf && !setup->sampled))
+    if (!setup || !setup->views)
         return;
     // Captions and robustness are computed for the rows shown, not for all 18k states.
     const auto captions =
@@ -1108,21 +1100,15 @@ void MainWindow::showStateRow(int row)
     const auto r = static_cast<size_t>(row);
     const QString caption =
         tr("weight %1, KL %2").arg(b->weight[r], 0, 'e', 2).arg(b->kl[r], 0, 'e', 2);
-    if (setup->ctf) {
+    // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
+    const auto& views = *setup->views;
+    if (views.discreteActions())
         m_distribution->setDistributions(b->targetProbabilities[r], b->candidateProbabilities[r],
                                          caption);
-        m_scene->setScene(
-            env::ctf::sceneOf(*setup->ctf->model, setup->ctf->model->state(b->states[r])));
-    } else if (const auto sampled = setup->sampled) {
-        // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
-        if (sampled->discreteActions())
-            m_distribution->setDistributions(b->targetProbabilities[r],
-                                             b->candidateProbabilities[r], caption);
-        else
-            m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
-                                         sampled->actionNames(), caption);
-        m_scene->setScene(sampled->sceneOfState(b->states[r]));
-    }
+    else
+        m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
+                                     views.actionNames(), caption);
+    m_scene->setScene(views.sceneOfState(b->states[r]));
 }
 
 void MainWindow::updateStatus()

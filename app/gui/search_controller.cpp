@@ -1,5 +1,7 @@
 #include "search_controller.h"
 
+#include "run/run_pipeline.h"
+
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "store/run_recorder.h"
@@ -199,11 +201,7 @@ void SearchController::startSearch(int starts, std::uint64_t seed)
 {
     if (!isReady())
         return;
-    auto space = m_space;
     auto cache = m_cache;
-    const auto options = search::localSearchOptions(m_experiment);
-    const auto distribution = m_experiment.search.startDistribution;
-    const double tolerance = m_experiment.evaluation.nearTieTolerance;
     {
         std::lock_guard lock(m_resultMutex);
         m_result.command = "search";
@@ -237,13 +235,7 @@ void SearchController::startSearch(int starts, std::uint64_t seed)
         Experiment runExperiment = m_experiment;
         runExperiment.search.starts = starts;
         runExperiment.search.seed = seed;
-        auto recorder = makeRecorder("search", runExperiment, events);
-        search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
-        const auto startNodes = search::drawStarts(*space, starts, seed, distribution);
-        recordRun(recorder.get(), [&] { runner.runSearches(startNodes, options, stop); });
-        std::lock_guard lock(m_resultMutex);
-        m_result.evaluations = cache->ranked();
-        m_result.answer = search::answerOf(m_result.evaluations, tolerance);
+        runPipeline("search", runExperiment, std::move(events), stop);
     });
 }
 
@@ -251,26 +243,19 @@ void SearchController::startExhaustive()
 {
     if (!isReady())
         return;
-    auto space = m_space;
-    auto cache = m_cache;
-    const double tolerance = m_experiment.evaluation.nearTieTolerance;
+    const int classes = m_space->classCount();
     {
         std::lock_guard lock(m_resultMutex);
         m_result.command = "exhaustive";
         m_result.searches.clear();
     }
-    runInDriver("exhaustive", space->classCount(), [=, this](std::stop_token stop) {
+    runInDriver("exhaustive", classes, [this](std::stop_token stop) {
         search::SearchEvents events;
         events.evaluationFinished = [this](int start, const search::CandidateEvaluation& e,
                                            bool cached) {
             post([this, start, e, cached] { emit evaluationFinished(start, e, cached); });
         };
-        auto recorder = makeRecorder("exhaustive", m_experiment, events);
-        search::SearchRunner runner(*m_pausable, *m_pool, *cache, events);
-        recordRun(recorder.get(), [&] { runner.exhaustive(*space, stop); });
-        std::lock_guard lock(m_resultMutex);
-        m_result.evaluations = cache->ranked();
-        m_result.answer = search::answerOf(m_result.evaluations, tolerance);
+        runPipeline("exhaustive", m_experiment, std::move(events), stop);
     });
 }
 
@@ -283,51 +268,18 @@ void SearchController::setStore(std::shared_ptr<store::RunStore> runStore)
         m_cache->setFallback({});
 }
 
-std::unique_ptr<store::RunRecorder> SearchController::makeRecorder(const std::string& command,
-                                                                   const Experiment& experiment,
-                                                                   search::SearchEvents& events)
+void SearchController::runPipeline(const std::string& command, const Experiment& experiment,
+                                   search::SearchEvents events, std::stop_token stop)
 {
+    run::RunPipeline pipeline(command, experiment, *m_setup, *m_space, m_threads, *m_cache);
     // A read-only store is browsed, not written: the run is not recorded.
-    if (!m_store || !m_context || m_store->readOnly())
-        return nullptr;
-    store::RunResult base;
-    {
-        std::lock_guard lock(m_resultMutex);
-        base = m_result;
-    }
-    base.command = command;
-    auto recorder = std::make_unique<store::RunRecorder>(
-        m_store, base, *m_context, store::runHash(command, experiment, *m_context));
-    recorder->attach(*m_cache);
-    events = recorder->wrap(std::move(events), *m_cache);
-    return recorder;
-}
-
-void SearchController::recordRun(store::RunRecorder* recorder, const std::function<void()>& work,
-                                 std::optional<search::Landscape> landscape)
-{
-    const auto started = std::chrono::steady_clock::now();
-    auto seconds = [&] {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    };
-    try {
-        work();
-    } catch (const Cancelled&) {
-        if (recorder)
-            recorder->finish(*m_cache, store::RunStatus::Stopped, seconds());
-        throw;
-    } catch (...) {
-        if (recorder) {
-            try {
-                recorder->finish(*m_cache, store::RunStatus::Failed, seconds());
-            } catch (...) {
-                // The first error is the one to report.
-            }
-        }
-        throw;
-    }
-    if (recorder)
-        recorder->finish(*m_cache, store::RunStatus::Finished, seconds(), landscape);
+    if (m_store && m_context && !m_store->readOnly())
+        pipeline.recordIn(m_store, *m_context);
+    pipeline.execute(*m_pausable, *m_pool, std::move(events), stop);
+    pipeline.finish();
+    std::lock_guard lock(m_resultMutex);
+    m_result.evaluations = pipeline.result().evaluations;
+    m_result.answer = pipeline.result().answer;
 }
 
 void SearchController::setPaused(bool paused)

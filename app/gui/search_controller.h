@@ -105,13 +105,10 @@ private:
     void joinDriver();
     void stopWork();
     void runInDriver(const QString& kind, int total, std::function<void(std::stop_token)> work);
-    // The run's store side, when a store is open: `events` gain storing; run `work` through
-    // recordRun so that the run's end is recorded however it ends.
-    std::unique_ptr<store::RunRecorder> makeRecorder(const std::string& command,
-                                                     const Experiment& experiment,
-                                                     search::SearchEvents& events);
-    void recordRun(store::RunRecorder* recorder, const std::function<void()>& work,
-                   std::optional<search::Landscape> landscape = std::nullopt);
+    // Runs `command` through the run pipeline on the driver thread, recorded in the open store
+    // when it can be written; the answer goes into result().
+    void runPipeline(const std::string& command, const Experiment& experiment,
+                     search::SearchEvents events, std::stop_token stop);
     template <typename Fn>
     void post(Fn&& fn);
     // Runs `write` (a store write of on-demand work) when there is a store; a failure is

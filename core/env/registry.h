@@ -6,17 +6,31 @@
 #include <string>
 #include <vector>
 
+namespace ltlens::search {
+struct ExactHooks;
+}
+
 namespace ltlens::env {
 
-// An environment type ltlens knows: simulator-backed (an SDK descriptor, built in or from a
-// plugin), or exact (capture-the-flag's enumerated model, prepared by the search layer).
+// A built-in environment type: its SDK descriptor (settings, features, actions, simulator,
+// scene), and for an environment with an enumerated model the hooks of its exact path.
 struct RegisteredType {
     std::string name;
-    const EnvironmentType* simulator = nullptr;
-    bool exact = false;
+    const EnvironmentType* type = nullptr;
+    const search::ExactHooks* exact = nullptr;
+    // Settings given as fields of "environment" itself instead of inside "settings" (the older
+    // form of capture-the-flag's experiments, kept so that their files and stored keys stay).
+    std::vector<std::string> inlineSettings;
+    // Settings that name files: resolved against the experiment's folder, written back relative
+    // to it, and keyed in the run store by the file's content.
+    std::vector<std::string> fileSettings;
+    // Input features of the learners' networks besides the observation (learner.ppo.features),
+    // which the environment's own learner task computes.
+    std::vector<std::string> inputFeatures;
 };
 
 // The built-in environments, in the order users see them (builtins.cpp is the one list).
+// Plugins are loaded by loadPlugin.
 const std::vector<RegisteredType>& builtinEnvironments();
 // nullptr when no built-in has this name.
 const RegisteredType* findBuiltin(const std::string& name);

@@ -408,6 +408,11 @@ std::string toString(EvaluationStates s)
     return "all";
 }
 
+const search::ExactHooks* EnvironmentConfig::exactHooks() const
+{
+    return builtin ? builtin->exact : nullptr;
+}
+
 std::string toString(StartDistribution s)
 {
     return s == StartDistribution::Classes ? "classes" : "bit-vectors";
@@ -415,29 +420,49 @@ std::string toString(StartDistribution s)
 
 namespace {
 
-void readCtfSettings(ObjectReader& r, const std::filesystem::path& file, EnvironmentConfig& e)
-{
-    e.map = resolvePath(file, r.requiredString("map"));
-    e.maxSteps = r.smallInteger("max_steps", e.maxSteps);
-    r.requireRange("max_steps", e.maxSteps, 1, 1'000'000);
-    e.killProbability = r.number("kill_probability", e.killProbability);
-    r.requireRange("kill_probability", e.killProbability, 0.0, 1.0);
-    e.redPolicy = r.string("red_policy", e.redPolicy);
-    if (e.redPolicy != "patrol" && e.redPolicy != "capture" && e.redPolicy != "none")
-        r.fail("unknown red policy '" + e.redPolicy + "' (known: patrol, capture, none)",
-               "red_policy");
-}
-
-// A simulator environment: its settings go to its own factory, which may reject them with its
-// own message.
-void createSimulator(ObjectReader& r, const env::EnvironmentType& type, EnvironmentConfig& e)
+// The settings of the environment: the object "settings", or for a built-in with inline
+// settings the fields of "environment" itself. File settings are resolved against the
+// experiment's folder.
+json readSettings(ObjectReader& r, const std::filesystem::path& file,
+                  const env::RegisteredType* builtin)
 {
     json settings = json::object();
-    if (const json* given = r.find("settings")) {
+    if (builtin && !builtin->inlineSettings.empty()) {
+        for (const auto& name : builtin->inlineSettings)
+            if (const json* v = r.find(name))
+                settings[name] = *v;
+    } else if (const json* given = r.find("settings")) {
         if (!given->is_object())
             r.fail("expected an object, got " + typeName(*given), "settings");
         settings = *given;
     }
+    if (builtin)
+        for (const auto& name : builtin->fileSettings) {
+            const auto it = settings.find(name);
+            if (it != settings.end() && it->is_string())
+                *it = resolvePath(file, it->get<std::string>()).string();
+        }
+    return settings;
+}
+
+// Where the environment's own message about its settings is reported: an inline setting's
+// message ("max_steps: ...") names its field of "environment"; others name "settings".
+[[noreturn]] void failSettings(ObjectReader& r, const env::EnvironmentType& type,
+                               const env::RegisteredType* builtin, const std::string& message)
+{
+    if (builtin)
+        for (const auto& name : builtin->inlineSettings)
+            if (message.rfind(name + ": ", 0) == 0)
+                r.fail(message.substr(name.size() + 2), name);
+    r.fail(type.name + ": " + message, "settings");
+}
+
+// The environment, made by its own factory from its settings, which it may reject with its own
+// message.
+void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
+                       const std::filesystem::path& file, EnvironmentConfig& e)
+{
+    const json settings = readSettings(r, file, e.builtin);
     try {
         e.simulator = type.create(settings);
         if (!e.simulator)
@@ -447,7 +472,7 @@ void createSimulator(ObjectReader& r, const env::EnvironmentType& type, Environm
     } catch (const InputError&) {
         throw;
     } catch (const std::exception& err) {
-        r.fail(type.name + ": " + err.what(), "settings");
+        failSettings(r, type, e.builtin, err.what());
     }
     if (e.maxSteps < 1)
         r.fail(type.name + ": the time limit must be at least 1 step, not " +
@@ -458,33 +483,29 @@ void createSimulator(ObjectReader& r, const env::EnvironmentType& type, Environm
 void readEnvironment(ObjectReader& r, const std::filesystem::path& file,
                      const std::string& fileName, EnvironmentConfig& e)
 {
-    e.type = r.string("type", e.type);
-    const env::EnvironmentType* simulator = nullptr;
+    e.type = r.string("type", env::builtinEnvironments().front().name);
+    const env::EnvironmentType* type = nullptr;
     if (e.type == env::kPluginType) {
         e.pluginGiven = r.requiredString("plugin");
         e.plugin = env::resolvePlugin(e.pluginGiven, file, fileName + ": " + r.qualified("plugin"));
         const env::LoadedPlugin& loaded = env::loadPlugin(e.plugin);
         e.pluginHash = loaded.contentHash;
         e.pluginName = loaded.type->name;
-        simulator = loaded.type;
+        type = loaded.type;
     } else if (const auto* builtin = env::findBuiltin(e.type)) {
-        simulator = builtin->simulator;
+        e.builtin = builtin;
+        type = builtin->type;
     } else {
         r.fail("unknown environment type '" + e.type + "' (known: " + env::builtinNames() +
                    ", " + env::kPluginType + ")",
                "type");
     }
-    if (simulator)
-        createSimulator(r, *simulator, e);
-    else
-        readCtfSettings(r, file, e);
+    createEnvironment(r, *type, file, e);
 }
 
 // Every predicate's feature must be one the environment measures.
 void requireFeatures(const Experiment& ex, ObjectReader& top)
 {
-    if (!ex.environment.simulator)
-        return;
     std::vector<std::string> names;
     for (const auto& f : ex.environment.simulator->features())
         names.push_back(f.name);
@@ -572,10 +593,18 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
 
     // Input features belong to one environment's observation.
     auto requireFeaturesFit = [&](const LearnerConfig& l, const std::string& path) {
-        if (l.ppo.features == "cells" && !ex.environment.exact())
-            top.fail("the input features 'cells' are capture-the-flag's, not " +
-                         ex.environment.name() + "'s",
-                     path + ".ppo.features");
+        if (l.ppo.features == "observation")
+            return;
+        const auto* builtin = ex.environment.builtin;
+        const auto& own = builtin ? builtin->inputFeatures : std::vector<std::string>{};
+        if (std::find(own.begin(), own.end(), l.ppo.features) != own.end())
+            return;
+        std::string known = "observation";
+        for (const auto& f : own)
+            known += ", " + f;
+        top.fail(ex.environment.name() + " has no input features '" + l.ppo.features +
+                     "' (known: " + known + ")",
+                 path + ".ppo.features");
     };
     if (const json* l = top.find("learner")) {
         ex.learner = readLearner(*l, "learner", fileName, ex.learner);
@@ -613,10 +642,12 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         r.requireRange("trap_penalty", ex.reward.trapPenalty, 0.0, 1e9);
         ex.reward.endPenalty = r.number("end_penalty", ex.reward.endPenalty);
         r.requireRange("end_penalty", ex.reward.endPenalty, 0.0, 1e9);
-        // Capture-the-flag's exact product values blue's death as the end of the game, not as
-        // a reward; an end penalty there would need the product's Bellman operator changed.
+        // An exact product values the environment's end of an episode as the end of the game,
+        // not as a reward; an end penalty there would need its Bellman operator changed.
         if (ex.reward.endPenalty != 0.0 && ex.environment.exact())
-            r.fail("simulator environments only, not capture-the-flag's exact model", "end_penalty");
+            r.fail("simulator environments only, not " + ex.environment.name() +
+                       "'s exact model",
+                   "end_penalty");
         r.rejectUnknown();
     }
 
@@ -782,18 +813,21 @@ std::string relativeTo(const std::filesystem::path& file, const std::filesystem:
 json environmentJson(const Experiment& e)
 {
     const auto& env = e.environment;
-    if (env.exact())
-        return {{"type", env.type},
-                {"map", relativeTo(e.file, env.map)},
-                {"max_steps", env.maxSteps},
-                {"kill_probability", env.killProbability},
-                {"red_policy", env.redPolicy}};
     json out = {{"type", env.type}};
     if (env.type == env::kPluginType)
         out["plugin"] = env.pluginGiven;
+    json settings = json::parse(env.settingsJson);
+    if (env.builtin)
+        for (const auto& name : env.builtin->fileSettings)
+            if (const auto it = settings.find(name); it != settings.end() && it->is_string())
+                *it = relativeTo(e.file, it->get<std::string>());
+    if (env.builtin && !env.builtin->inlineSettings.empty()) {
+        for (const auto& item : settings.items())
+            out[item.key()] = item.value();
+        return out;
+    }
     // Written only when there are any, so that stored evaluation contexts of the built-ins at
     // their defaults stay the same.
-    const json settings = json::parse(env.settingsJson);
     if (!settings.empty())
         out["settings"] = settings;
     return out;

@@ -18,19 +18,24 @@ namespace ltlens {
 
 namespace env {
 class Environment;
+struct RegisteredType;
+} // namespace env
+
+namespace search {
+struct ExactHooks;
 }
 
 struct EnvironmentConfig {
-    std::string type = "ctf"; // a built-in's name (env/builtins.cpp) or "plugin"
-    // capture-the-flag: its settings are fields of "environment"
-    std::filesystem::path map; // resolved against the experiment file's folder
-    int maxSteps = 200;        // capture-the-flag's setting; else the environment's time limit
-    double killProbability = 0.75; // chance that the agent in its own territory wins a battle
-    std::string redPolicy = "patrol";
-    // Simulator environments (built in or plugins): the configured environment, made from
-    // "settings" when the experiment is read. Shared and immutable.
+    // A built-in's name (env/builtins.cpp; the first one when the experiment names none) or
+    // "plugin".
+    std::string type;
+    // The configured environment, made from its settings when the experiment is read. Shared and
+    // immutable.
     std::shared_ptr<const env::Environment> simulator;
     std::string settingsJson = "{}"; // its settings with defaults filled in (Environment::settings)
+    int maxSteps = 0;                // the environment's time limit (Environment::maxSteps)
+    // Built-ins: their registration (exact path, inline and file settings); nullptr for plugins.
+    const env::RegisteredType* builtin = nullptr;
     // Plugins: the path as the experiment gives it, the file it resolved to, its SHA-256, and the
     // environment's own name (the ltlens_env of its policies).
     std::string pluginGiven;
@@ -40,7 +45,9 @@ struct EnvironmentConfig {
 
     // The name policy files carry in ltlens_env: the type, or a plugin's own name.
     const std::string& name() const { return type == "plugin" ? pluginName : type; }
-    bool exact() const { return !simulator; }
+    // The hooks of an environment with an exact model, nullptr for simulator-only ones.
+    const search::ExactHooks* exactHooks() const;
+    bool exact() const { return exactHooks() != nullptr; }
 };
 
 struct LearnerConfig {

@@ -8,10 +8,6 @@
 #include <optional>
 #include <string>
 
-namespace ltlens::env::ctf {
-class CtfModel;
-}
-
 namespace torch::jit {
 struct Module;
 }
@@ -53,11 +49,6 @@ private:
 void trustAllPolicyCode(bool trust);
 void trustPolicyCodeOf(const std::filesystem::path& file);
 
-// The board a capture-the-flag table policy was made for.
-struct TableBoard {
-    int rows = 0, cols = 0, cells = 0;
-};
-
 using ObservationBatch = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // Gaussian policies: per observation and action dimension, before any tanh squashing.
@@ -79,8 +70,10 @@ public:
     ~TorchScriptPolicy();
 
     const PolicyInfo& info() const;
-    // The board of a capture-the-flag table policy, nullopt for other policies.
-    std::optional<TableBoard> tableBoard() const;
+    // An integer attribute of the policy's model in [0, 2^30], nullopt when it has none: a table
+    // policy records what it was made for this way (the board of a grid, a number of states), so
+    // that it is not applied to another.
+    std::optional<int> modelAttribute(const std::string& name) const;
     bool isWeightsOnly() const;
     // Throws InputError unless the policy is for `env` with this observation size, action kind
     // and action count.
@@ -111,17 +104,6 @@ private:
     struct Impl;
     std::unique_ptr<Impl> m_impl;
 };
-
-// Writes an exact tabular capture-the-flag policy: the log-probabilities of every state. In
-// TorchScript, forward decodes the observation to a state and returns that state's row
-// (loadable by Python's torch.jit.load too).
-void saveCtfTablePolicy(const std::filesystem::path& file, const env::ctf::CtfModel& model,
-                        const Eigen::MatrixXd& logPolicy, const std::string& spec,
-                        TorchScriptPolicy::Format format = TorchScriptPolicy::Format::WeightsOnly);
-
-// Log-probabilities of a policy file on every state of the capture-the-flag model. A table
-// policy made for another board is refused.
-Eigen::MatrixXd ctfLogPolicy(const TorchScriptPolicy& policy, const env::ctf::CtfModel& model);
 
 std::string toString(ActionKind kind);
 

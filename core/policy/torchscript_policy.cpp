@@ -275,25 +275,19 @@ bool TorchScriptPolicy::isWeightsOnly() const
     return m_impl->weights.has_value();
 }
 
-std::optional<TableBoard> TorchScriptPolicy::tableBoard() const
+std::optional<int> TorchScriptPolicy::modelAttribute(const std::string& name) const
 {
     if (m_impl->weights) {
-        const auto* t = m_impl->weights->ctfTable();
-        return t ? std::optional<TableBoard>(TableBoard{t->rows, t->cols, t->cells}) : std::nullopt;
+        const auto* model = m_impl->weights->model();
+        return model ? model->attribute(name) : std::nullopt;
     }
     const auto& m = m_impl->module;
-    const auto intAttr = [&](const char* name) -> std::optional<int> {
-        if (!m.hasattr(name) || !m.attr(name).isInt())
-            return std::nullopt;
-        const auto v = m.attr(name).toInt();
-        if (v < 0 || v > (1 << 30))
-            return std::nullopt;
-        return static_cast<int>(v);
-    };
-    const auto rows = intAttr("rows"), cols = intAttr("cols"), cells = intAttr("cells");
-    if (!rows || !cols || !cells || !m.hasattr("cell_index"))
+    if (!m.hasattr(name) || !m.attr(name).isInt())
         return std::nullopt;
-    return TableBoard{*rows, *cols, *cells};
+    const auto v = m.attr(name).toInt();
+    if (v < 0 || v > (1 << 30))
+        return std::nullopt;
+    return static_cast<int>(v);
 }
 
 void TorchScriptPolicy::requireShape(const std::string& env, int obsDim, ActionKind kind,

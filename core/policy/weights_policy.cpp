@@ -25,66 +25,6 @@ constexpr int kMaxLayers = 64;
     throw InputError(file + ": " + message);
 }
 
-struct Reader {
-    const std::string& file;
-    const json& tensors;
-    std::string_view data;
-
-    WeightsPolicy::Tensor tensor(const json& ref, const std::string& field) const
-    {
-        if (!ref.is_string())
-            fail(file, field + ": expected the name of a tensor");
-        const std::string name = ref.get<std::string>();
-        if (!tensors.contains(name))
-            fail(file, field + ": no tensor '" + name + "' in the header's tensors");
-        const json& t = tensors.at(name);
-        const std::string where = "tensors." + name;
-        if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("offset"))
-            fail(file, where + ": expected an object with dtype, shape and offset");
-        const json& dtype = t.at("dtype");
-        if (!dtype.is_string() || (dtype != "float32" && dtype != "int32"))
-            fail(file, where + ".dtype: expected 'float32' or 'int32'");
-        WeightsPolicy::Tensor out;
-        out.isIndex = dtype == "int32";
-        const json& shape = t.at("shape");
-        if (!shape.is_array() || shape.empty() || shape.size() > 2)
-            fail(file, where + ".shape: expected one or two sizes");
-        std::int64_t elements = 1;
-        for (const json& s : shape) {
-            if (!s.is_number_integer() || s.get<std::int64_t>() < 1 ||
-                s.get<std::int64_t>() > kMaxTensorElements)
-                fail(file, where + ".shape: sizes must be integers from 1 to " +
-                               std::to_string(kMaxTensorElements));
-            elements *= s.get<std::int64_t>();
-            if (elements > kMaxTensorElements)
-                fail(file, where + ".shape: more than " + std::to_string(kMaxTensorElements) +
-                               " elements");
-            out.shape.push_back(static_cast<int>(s.get<std::int64_t>()));
-        }
-        const json& offset = t.at("offset");
-        if (!offset.is_number_unsigned())
-            fail(file, where + ".offset: expected a byte offset (a non-negative integer)");
-        const auto begin = offset.get<std::uint64_t>();
-        const auto bytes = static_cast<std::uint64_t>(elements) * 4u;
-        if (begin > data.size() || bytes > data.size() - begin)
-            fail(file, where + ": its " + std::to_string(bytes) + " bytes at offset " +
-                           std::to_string(begin) + " run past the end of the file's " +
-                           std::to_string(data.size()) + " bytes of tensor data");
-        const char* p = data.data() + begin;
-        if (out.isIndex) {
-            out.indices.resize(static_cast<std::size_t>(elements));
-            std::memcpy(out.indices.data(), p, bytes);
-        } else {
-            out.values.resize(static_cast<std::size_t>(elements));
-            std::memcpy(out.values.data(), p, bytes);
-            for (float v : out.values)
-                if (!std::isfinite(v))
-                    fail(file, where + ": holds a value that is not finite");
-        }
-        return out;
-    }
-};
-
 template <class T>
 T field(const json& j, const char* name, const std::string& file, const std::string& where)
 {
@@ -135,6 +75,64 @@ json tensorJson(const WeightsPolicy::Tensor& t, std::uint64_t offset)
 
 } // namespace
 
+WeightsTensor WeightsTensorReader::tensor(const json* refPtr, const std::string& field) const
+{
+    const std::string& file = m_file;
+    const json& tensors = m_tensors;
+    const std::string_view data = m_data;
+    const json ref = refPtr ? *refPtr : json();
+    if (!ref.is_string())
+        fail(file, field + ": expected the name of a tensor");
+    const std::string name = ref.get<std::string>();
+    if (!tensors.contains(name))
+        fail(file, field + ": no tensor '" + name + "' in the header's tensors");
+    const json& t = tensors.at(name);
+    const std::string where = "tensors." + name;
+    if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("offset"))
+        fail(file, where + ": expected an object with dtype, shape and offset");
+    const json& dtype = t.at("dtype");
+    if (!dtype.is_string() || (dtype != "float32" && dtype != "int32"))
+        fail(file, where + ".dtype: expected 'float32' or 'int32'");
+    WeightsTensor out;
+    out.isIndex = dtype == "int32";
+    const json& shape = t.at("shape");
+    if (!shape.is_array() || shape.empty() || shape.size() > 2)
+        fail(file, where + ".shape: expected one or two sizes");
+    std::int64_t elements = 1;
+    for (const json& s : shape) {
+        if (!s.is_number_integer() || s.get<std::int64_t>() < 1 ||
+            s.get<std::int64_t>() > kMaxTensorElements)
+            fail(file, where + ".shape: sizes must be integers from 1 to " +
+                           std::to_string(kMaxTensorElements));
+        elements *= s.get<std::int64_t>();
+        if (elements > kMaxTensorElements)
+            fail(file, where + ".shape: more than " + std::to_string(kMaxTensorElements) +
+                           " elements");
+        out.shape.push_back(static_cast<int>(s.get<std::int64_t>()));
+    }
+    const json& offset = t.at("offset");
+    if (!offset.is_number_unsigned())
+        fail(file, where + ".offset: expected a byte offset (a non-negative integer)");
+    const auto begin = offset.get<std::uint64_t>();
+    const auto bytes = static_cast<std::uint64_t>(elements) * 4u;
+    if (begin > data.size() || bytes > data.size() - begin)
+        fail(file, where + ": its " + std::to_string(bytes) + " bytes at offset " +
+                       std::to_string(begin) + " run past the end of the file's " +
+                       std::to_string(data.size()) + " bytes of tensor data");
+    const char* p = data.data() + begin;
+    if (out.isIndex) {
+        out.indices.resize(static_cast<std::size_t>(elements));
+        std::memcpy(out.indices.data(), p, bytes);
+    } else {
+        out.values.resize(static_cast<std::size_t>(elements));
+        std::memcpy(out.values.data(), p, bytes);
+        for (float v : out.values)
+            if (!std::isfinite(v))
+                fail(file, where + ": holds a value that is not finite");
+    }
+    return out;
+}
+
 bool WeightsPolicy::hasMagic(std::string_view firstBytes)
 {
     return firstBytes.substr(0, kMagic.size()) == kMagic;
@@ -170,11 +168,10 @@ WeightsPolicy WeightsPolicy::parse(std::string_view bytes, const std::string& fi
         fail(file, "the header needs the objects 'model' and 'tensors'");
     WeightsPolicy p;
     p.m_info = readInfo(h, file);
-    const Reader reader{file, h.at("tensors"), rest.substr(headerSize)};
+    const WeightsTensorReader reader(file, h.at("tensors"), rest.substr(headerSize));
     const json& m = h.at("model");
     const auto type = field<std::string>(m, "type", file, "model");
     if (type == "mlp") {
-        p.m_kind = Kind::Mlp;
         auto& mlp = p.m_mlp;
         mlp.activation = field<std::string>(m, "activation", file, "model");
         const json& layers = m.contains("layers") ? m.at("layers") : json();
@@ -185,13 +182,13 @@ WeightsPolicy WeightsPolicy::parse(std::string_view bytes, const std::string& fi
             const std::string where = "model.layers[" + std::to_string(k) + "]";
             if (!layers[k].is_array() || layers[k].size() != 2)
                 fail(file, where + ": expected [weight, bias]");
-            mlp.weights.push_back(reader.tensor(layers[k][0], where));
-            mlp.biases.push_back(reader.tensor(layers[k][1], where));
+            mlp.weights.push_back(reader.tensor(&layers[k][0], where));
+            mlp.biases.push_back(reader.tensor(&layers[k][1], where));
         }
-        mlp.obsMean =
-            reader.tensor(m.contains("obs_mean") ? m.at("obs_mean") : json(), "model.obs_mean");
+        mlp.obsMean = reader.tensor(m.contains("obs_mean") ? &m.at("obs_mean") : nullptr,
+                                    "model.obs_mean");
         mlp.obsStd =
-            reader.tensor(m.contains("obs_std") ? m.at("obs_std") : json(), "model.obs_std");
+            reader.tensor(m.contains("obs_std") ? &m.at("obs_std") : nullptr, "model.obs_std");
         if (m.contains("obs_clip"))
             mlp.obsClip = field<double>(m, "obs_clip", file, "model");
         if (m.contains("cells")) {
@@ -208,20 +205,18 @@ WeightsPolicy WeightsPolicy::parse(std::string_view bytes, const std::string& fi
                 mlp.logStdMin = field<double>(ls, "min", file, "model.log_std");
                 mlp.logStdMax = field<double>(ls, "max", file, "model.log_std");
             } else {
-                mlp.logStd = reader.tensor(ls, "model.log_std");
+                mlp.logStd = reader.tensor(&ls, "model.log_std");
             }
         }
-    } else if (type == "ctf-table") {
-        p.m_kind = Kind::CtfTable;
-        auto& t = p.m_table;
-        t.rows = positiveInt(m, "rows", file, "model", 1024);
-        t.cols = positiveInt(m, "cols", file, "model", 1024);
-        t.cells = positiveInt(m, "cells", file, "model", 1 << 20);
-        t.logits = reader.tensor(m.contains("logits") ? m.at("logits") : json(), "model.logits");
-        t.cellIndex = reader.tensor(m.contains("cell_index") ? m.at("cell_index") : json(),
-                                    "model.cell_index");
     } else {
-        fail(file, "model.type: unknown model '" + type + "' (known: mlp, ctf-table)");
+        std::string known = "mlp";
+        for (const auto& kind : weightsModelKinds()) {
+            known += ", " + kind.type;
+            if (kind.type == type)
+                p.m_model = kind.parse(m, reader, file);
+        }
+        if (!p.m_model)
+            fail(file, "model.type: unknown model '" + type + "' (known: " + known + ")");
     }
     p.validate(file);
     return p;
@@ -249,20 +244,8 @@ void requireShape(const WeightsPolicy::Tensor& t, std::vector<int> shape, bool i
 void WeightsPolicy::validate(const std::string& file) const
 {
     const int d = m_info.actionDim;
-    if (m_kind == Kind::CtfTable) {
-        const auto& t = m_table;
-        if (m_info.actionKind != ActionKind::Discrete || m_info.obsDim != 5)
-            fail(file, "a ctf-table model has discrete actions and obs_dim 5");
-        if (static_cast<std::int64_t>(t.cells) * t.cells * 2 > kMaxTensorElements ||
-            t.cells > t.rows * t.cols)
-            fail(file, "model.cells: " + std::to_string(t.cells) + " cells do not fit the " +
-                           std::to_string(t.rows) + " x " + std::to_string(t.cols) + " board");
-        requireShape(t.logits, {2 * t.cells * t.cells, d}, false, file, "model.logits");
-        requireShape(t.cellIndex, {t.rows * t.cols}, true, file, "model.cell_index");
-        for (std::int32_t c : t.cellIndex.indices)
-            if (c < 0 || c >= t.cells)
-                fail(file, "model.cell_index: holds " + std::to_string(c) + ", outside [0, " +
-                               std::to_string(t.cells) + ")");
+    if (m_model) {
+        m_model->validate(m_info, file);
         return;
     }
     const auto& m = m_mlp;
@@ -379,25 +362,9 @@ Eigen::MatrixXd WeightsPolicy::logits(const ObservationBatch& obs) const
     if (obs.cols() != m_info.obsDim)
         fail(m_info.file, "observations have " + std::to_string(obs.cols()) +
                               " columns, the policy expects " + std::to_string(m_info.obsDim));
-    if (m_kind == Kind::Mlp)
-        return mlpOutput(obs).cast<double>();
-    const auto& t = m_table;
-    const int d = m_info.actionDim;
-    Eigen::MatrixXd out(obs.rows(), d);
-    const float rows1 = static_cast<float>(t.rows - 1), cols1 = static_cast<float>(t.cols - 1);
-    for (Eigen::Index i = 0; i < obs.rows(); ++i) {
-        const int br = gridIndex(obs(i, 0), rows1, t.rows),
-                  bc = gridIndex(obs(i, 1), cols1, t.cols);
-        const int rr = gridIndex(obs(i, 2), rows1, t.rows),
-                  rc = gridIndex(obs(i, 3), cols1, t.cols);
-        const std::int64_t bi = t.cellIndex.indices[static_cast<std::size_t>(br * t.cols + bc)];
-        const std::int64_t ri = t.cellIndex.indices[static_cast<std::size_t>(rr * t.cols + rc)];
-        const std::int64_t dead = obs(i, 4) < 0.5F ? 1 : 0;
-        const std::int64_t state = dead * t.cells * t.cells + bi * t.cells + ri;
-        for (int a = 0; a < d; ++a)
-            out(i, a) = t.logits.values[static_cast<std::size_t>(state * d + a)];
-    }
-    return out;
+    if (m_model)
+        return m_model->logits(obs);
+    return mlpOutput(obs).cast<double>();
 }
 
 GaussianBatch WeightsPolicy::gaussian(const ObservationBatch& obs) const
@@ -428,18 +395,16 @@ WeightsPolicy WeightsPolicy::fromMlp(PolicyInfo info, Mlp mlp)
 {
     WeightsPolicy p;
     p.m_info = std::move(info);
-    p.m_kind = Kind::Mlp;
     p.m_mlp = std::move(mlp);
     p.validate(p.m_info.file);
     return p;
 }
 
-WeightsPolicy WeightsPolicy::fromCtfTable(PolicyInfo info, CtfTable table)
+WeightsPolicy WeightsPolicy::fromModel(PolicyInfo info, std::shared_ptr<const WeightsModel> model)
 {
     WeightsPolicy p;
     p.m_info = std::move(info);
-    p.m_kind = Kind::CtfTable;
-    p.m_table = std::move(table);
+    p.m_model = std::move(model);
     p.validate(p.m_info.file);
     return p;
 }
@@ -456,13 +421,8 @@ std::string WeightsPolicy::serialise() const
         return name;
     };
     json model;
-    if (m_kind == Kind::CtfTable) {
-        model = {{"type", "ctf-table"},
-                 {"rows", m_table.rows},
-                 {"cols", m_table.cols},
-                 {"cells", m_table.cells},
-                 {"logits", add("logits", m_table.logits)},
-                 {"cell_index", add("cell_index", m_table.cellIndex)}};
+    if (m_model) {
+        model = m_model->header(add);
     } else {
         const auto& m = m_mlp;
         json layers = json::array();

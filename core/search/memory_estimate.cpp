@@ -41,15 +41,6 @@ double hiddenUnits(const std::vector<int>& hidden)
     return n;
 }
 
-// "30,976"
-std::string withCommas(long long n)
-{
-    std::string digits = std::to_string(n);
-    for (int k = static_cast<int>(digits.size()) - 3; k > 0; k -= 3)
-        digits.insert(static_cast<size_t>(k), ",");
-    return digits;
-}
-
 struct Part {
     std::string where; // "exp.json: learner.ppo.hidden"
     std::string what;  // "PPO training (mostly the networks)"
@@ -115,35 +106,17 @@ Part sacPart(const learn::SacConfig& c, const LearnerShape& s, const std::string
     return p;
 }
 
-LearnerShape shapeOf(const Experiment& e, const env::ctf::Map* map, const LearnerConfig& l)
+LearnerShape shapeOf(const Experiment& e, const LearnerConfig& l,
+                     const std::function<int(const LearnerConfig&)>& learnerInputs)
 {
-    if (const auto& sim = e.environment.simulator) {
-        const env::ActionSpace a = sim->actionSpace();
-        return {sim->observationSize() + (sim->observesAutomaton() ? 1 : 0), a.size,
-                a.discrete()};
-    }
-    int inputs = env::ctf::kObservationSize;
-    if (l.ppo.features == "cells" && map) // one-hot cells of blue and red (CtfTask)
-        inputs = 2 * map->rows() * map->cols() + 6;
-    return {inputs, env::ctf::kActionCount, true};
+    const auto& env = *e.environment.simulator;
+    const env::ActionSpace a = env.actionSpace();
+    const int inputs = learnerInputs ? learnerInputs(l)
+                                     : env.observationSize() + (env.observesAutomaton() ? 1 : 0);
+    return {inputs, a.size, a.discrete()};
 }
 
 } // namespace
-
-double ctfModelBytes(int freeCells, int predicates, int andersonMemory)
-{
-    const double f = freeCells;
-    const double states = 2.0 * f * f;
-    // Per state: the model's 6 features; the product's robustness (one per predicate) and its
-    // battle flags (F^2 bytes); the target's log-policy, entropy and visits (5 + 2 doubles).
-    const double shared = kDouble * (6.0 + predicates + 7.0) + 0.5;
-    // Per state, one candidate's solve: arrival labels (1 byte + reward), values, Q and log-pi
-    // (5 each), the workspace (arrival value, two F^2 arrays, max and sum), Anderson's 2 m
-    // history vectors and the episode statistics' distributions and visits (3).
-    const double solve =
-        1.0 + kDouble * (1.0 + 1.0 + 5.0 + 5.0 + 1.0 + 1.0 + 2.0 + 2.0 * andersonMemory + 3.0);
-    return states * (shared + solve);
-}
 
 double ppoBytes(const learn::PpoConfig& c, int inputs, int actions, bool discrete)
 {
@@ -155,21 +128,16 @@ double sacBytes(const learn::SacConfig& c, int inputs, int actions)
     return sacPart(c, {inputs, actions, false}, "").bytes;
 }
 
-void requireRunMemory(const Experiment& experiment, const env::ctf::Map* map)
+void requireRunMemory(const Experiment& experiment, const std::vector<MemoryPart>& exactParts,
+                      const std::function<int(const LearnerConfig&)>& learnerInputs)
 {
     const std::string file =
         experiment.file.empty() ? std::string("<experiment>") : experiment.file.string();
     std::vector<Part> parts;
-    if (map) {
-        const int f = static_cast<int>(map->freeCells().size());
-        parts.push_back(
-            {map->fileName(),
-             "the capture-the-flag model of this map (" + withCommas(f) + " free cells)",
-             ctfModelBytes(f, static_cast<int>(experiment.predicates.size()),
-                           experiment.learner.andersonMemory)});
-    }
+    for (const MemoryPart& m : exactParts)
+        parts.push_back({m.where, m.what, m.bytes});
     const auto addLearner = [&](const LearnerConfig& l, const std::string& path) {
-        const LearnerShape shape = shapeOf(experiment, map, l);
+        const LearnerShape shape = shapeOf(experiment, l, learnerInputs);
         if (l.type == "ppo")
             parts.push_back(ppoPart(l.ppo, shape, file + ": " + path));
         else if (l.type == "sac")
@@ -180,7 +148,7 @@ void requireRunMemory(const Experiment& experiment, const env::ctf::Map* map)
         addLearner(*experiment.target.learner, "target.learner");
     if (!experiment.environment.exact()) {
         // The sampled states with their observations and both policies' Gaussians.
-        const LearnerShape s = shapeOf(experiment, map, experiment.learner);
+        const LearnerShape s = shapeOf(experiment, experiment.learner, learnerInputs);
         parts.push_back({file + ": evaluation.samples", "the evaluation's sample of states",
                          kDouble * experiment.evaluation.samples * (s.inputs + 4.0 * s.actions)});
     }

@@ -1,7 +1,10 @@
 #pragma once
 
-#include "env/ctf/ctf_model.h"
 #include "experiment/experiment.h"
+
+#include <functional>
+#include <string>
+#include <vector>
 
 namespace ltlens::search {
 
@@ -9,10 +12,6 @@ namespace ltlens::search {
 // refused before anything is built (docs/experiment.md, "Memory limit"). They count the arrays
 // that grow with the input and leave out what stays small (code, a few megabytes of buffers).
 
-// The exact capture-the-flag model of a map with `freeCells` free cells (2 F^2 states), its
-// product with `predicates` predicates, the target's table and one candidate's soft value
-// iteration with Anderson memory `andersonMemory`.
-double ctfModelBytes(int freeCells, int predicates, int andersonMemory);
 // One PPO training: both networks with their gradients and Adam moments, the rollout buffers
 // and a minibatch's activations. `inputs` is the networks' input size.
 double ppoBytes(const learn::PpoConfig& c, int inputs, int actions, bool discrete);
@@ -20,9 +19,18 @@ double ppoBytes(const learn::PpoConfig& c, int inputs, int actions, bool discret
 // batch's activations.
 double sacBytes(const learn::SacConfig& c, int inputs, int actions);
 
-// InputError over memoryLimit(), naming the file and the field: the capture-the-flag model of
-// `map` (ctf only; nullptr: no model is built), the RL learners' networks and buffers (the
-// candidates' learner and the target's) and the evaluation's state samples.
-void requireRunMemory(const Experiment& experiment, const env::ctf::Map* map);
+// A part of a run that an environment's exact path allocates (its model, the product, a solve).
+struct MemoryPart {
+    std::string where; // the file or field a user changes to shrink it
+    std::string what;
+    double bytes = 0.0;
+};
+
+// InputError over memoryLimit(), naming the file and the field: an exact model's parts
+// (`exactParts`), the RL learners' networks and buffers (the candidates' learner and the
+// target's) and the evaluation's state samples. `learnerInputs` (optional) gives a learner's
+// network input size where its input features are not the observation.
+void requireRunMemory(const Experiment& experiment, const std::vector<MemoryPart>& exactParts = {},
+                      const std::function<int(const LearnerConfig&)>& learnerInputs = {});
 
 } // namespace ltlens::search

@@ -1,5 +1,7 @@
 #include "run_setup.h"
 
+#include "env/registry.h"
+#include "exact_hooks.h"
 #include "logic/parser.h"
 #include "memory_estimate.h"
 #include "policy/policy_file.h"
@@ -20,7 +22,7 @@ RunSetup prepareSampled(const Experiment& experiment,
 {
     const auto start = std::chrono::steady_clock::now();
     const std::string file = experiment.file.empty() ? "<experiment>" : experiment.file.string();
-    requireRunMemory(experiment, nullptr);
+    requireRunMemory(experiment);
     RunSetup setup;
     std::shared_ptr<const policy::TorchScriptPolicy> target;
     const auto policyFile = policyOverride ? policyOverride : experiment.target.policy;
@@ -55,6 +57,8 @@ RunSetup prepareSampled(const Experiment& experiment,
     auto evaluator =
         std::make_shared<const RolloutEvaluator>(experiment, target, setup.targetSpec, stop);
     setup.sampled = evaluator;
+    setup.views = evaluator;
+    setup.stateCount = evaluator->sampleSize();
     setup.evaluator = std::move(evaluator);
     setup.setupSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -63,21 +67,23 @@ RunSetup prepareSampled(const Experiment& experiment,
 
 } // namespace
 
+logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
+                                   const std::string& where)
+{
+    try {
+        return logic::parseExplanation(spec, experiment.predicates);
+    } catch (const logic::ParseError& e) {
+        throw InputError(where + ": " + e.what());
+    }
+}
+
 RunSetup prepareRun(const Experiment& experiment,
                     const std::optional<std::filesystem::path>& policyOverride,
                     std::stop_token stop)
 {
-    if (!experiment.environment.exact())
-        return prepareSampled(experiment, policyOverride, stop);
-    auto ctf = std::make_shared<const CtfSetup>(prepareCtf(experiment, policyOverride, stop));
-    RunSetup setup;
-    setup.evaluator = ctf->evaluator;
-    setup.targetSpec = ctf->targetSpec;
-    setup.targetDescription = ctf->targetDescription;
-    setup.setupSeconds = ctf->setupSeconds;
-    setup.uniformTarget = ctf->uniformTarget;
-    setup.ctf = std::move(ctf);
-    return setup;
+    if (const ExactHooks* exact = experiment.environment.exactHooks())
+        return exact->prepare(experiment, policyOverride, stop);
+    return prepareSampled(experiment, policyOverride, stop);
 }
 
 } // namespace ltlens::search

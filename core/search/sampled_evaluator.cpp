@@ -1,7 +1,7 @@
 #include "sampled_evaluator.h"
 
 #include "automaton/fspa.h"
-#include "ctf_training.h"
+#include "learner_factory.h"
 #include "learn/rl/rl_task.h"
 #include "util/errors.h"
 

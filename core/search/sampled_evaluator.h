@@ -5,6 +5,7 @@
 #include "experiment/experiment.h"
 #include "learn/rl/learner.h"
 #include "policy/policy_file.h"
+#include "state_views.h"
 
 #include <span>
 #include <stop_token>
@@ -17,21 +18,11 @@ class RlTask;
 
 namespace ltlens::search {
 
-// An evaluator whose states are sampled from rollouts of the target (simulator environments).
-// The GUI reads the sampled states through this interface, whatever the environment.
-class SampledEvaluator : public Evaluator {
+// An evaluator whose states are sampled from rollouts of the target (simulator environments);
+// its views show the sampled states.
+class SampledEvaluator : public Evaluator, public StateViews {
 public:
     virtual int sampleSize() const = 0;
-    // A one-line caption of sampled state `s` (positions, speed) for the states table.
-    virtual std::string describeState(int s) const = 0;
-    virtual env::Scene sceneOfState(int s) const = 0;
-    // The predicates' robustness at sampled state `s`, in the predicate set's order.
-    virtual void predicateRobustness(int s, std::span<double> rho) const = 0;
-    // One per action (discrete) or action dimension (box).
-    virtual std::vector<std::string> actionNames() const = 0;
-    // Discrete actions: breakdowns hold probabilities per action; box actions hold Gaussians as
-    // (mean..., log-std...).
-    virtual bool discreteActions() const = 0;
     // Box actions: the target's Gaussians on the sample (empty for discrete actions).
     virtual const policy::GaussianBatch& targetGaussian() const = 0;
 };

@@ -14,12 +14,12 @@ namespace ltlens::search {
 struct StateCaptions {
     std::function<std::string(int state)> describe;
     std::function<double(int state, int predicate)> robustness;
-    // Capture-the-flag: one probability per action ("stay", "left", ...). Continuous
-    // environments: the Gaussian as "mean <action>"... then "log_std <action>"...
+    // Discrete actions: one probability per action ("stay", "left", ...). Box actions:
+    // the Gaussian as "mean <action>"... then "log_std <action>"...
     std::vector<std::string> distributionEntries;
 };
 
-// Computed on demand per state (18k capture-the-flag states are never captioned at once).
+// Computed on demand per state (an exact model's 18k states are never captioned at once).
 // InputError when the setup has no evaluator to describe.
 StateCaptions stateCaptions(const RunSetup& setup, int predicateCount);
 

@@ -1,5 +1,7 @@
 #include "run_store.h"
 
+#include "env/registry.h"
+
 #include "logic/parser.h"
 #include "logic/predicate.h"
 #include "logic/printers.h"
@@ -129,8 +131,16 @@ EvaluationContext evaluationContext(const Experiment& experiment,
 {
     const json full = toJson(experiment);
     json environment = full.at("environment");
-    if (!experiment.environment.map.empty())
-        environment["map"] = sha256OfFile(experiment.environment.map);
+    // A file setting (capture-the-flag's map) is keyed by its content.
+    if (const auto* builtin = experiment.environment.builtin) {
+        const json settings = json::parse(experiment.environment.settingsJson);
+        json& where = builtin->inlineSettings.empty() ? environment["settings"] : environment;
+        for (const auto& name : builtin->fileSettings)
+            if (settings.contains(name) && settings.at(name).is_string())
+                where[name] = sha256OfFile(settings.at(name).get<std::string>());
+        if (where.is_null())
+            environment.erase("settings");
+    }
     // A plugin is keyed by its content, not by where it lies: a rebuilt plugin never answers
     // from evaluations of the old build.
     if (!experiment.environment.pluginHash.empty())

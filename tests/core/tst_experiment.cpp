@@ -1,3 +1,6 @@
+#include "env/ctf/ctf_environment.h"
+#include "env/ctf/ctf_setup.h"
+#include "env/registry.h"
 #include "exec/seeding.h"
 #include "experiment/experiment.h"
 #include "logic/predicate.h"
@@ -58,7 +61,7 @@ private slots:
         QCOMPARE(e.name, std::string("ctf-paper"));
         QCOMPARE(e.predicates.size(), 4);
         QCOMPARE(e.predicates[0].threshold, 1.5);
-        QVERIFY(std::filesystem::exists(e.environment.map));
+        QVERIFY(std::filesystem::exists(env::ctf::ctfEnvironment(e.environment).mapFile()));
         QCOMPARE(e.search.starts, 10);
         QVERIFY(e.search.clauses);
         QCOMPARE(e.learner.temperature, 0.003);
@@ -71,7 +74,8 @@ private slots:
         const Experiment e =
             loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json");
         QCOMPARE(e.environment.type, std::string("parking"));
-        QVERIFY(e.environment.map.empty());
+        QVERIFY(!e.environment.exact());
+        QVERIFY(!e.environment.builtin->exact);
         QCOMPARE(e.predicates.size(), 3);
         QCOMPARE(e.predicates[1].feature, std::string("d_ego_other"));
         QCOMPARE(e.predicates[2].threshold, 4.0);
@@ -177,7 +181,9 @@ private slots:
     void defaults()
     {
         const Experiment e = parseExperiment(kMinimal, "dir/exp.json");
-        QCOMPARE(e.environment.map, std::filesystem::path("dir/maps/board.txt"));
+        QCOMPARE(env::ctf::ctfEnvironment(e.environment).mapFile(),
+                 std::filesystem::path("dir/maps/board.txt"));
+        QVERIFY(e.environment.exact());
         QCOMPARE(e.environment.maxSteps, 200);
         QCOMPARE(e.learner.gamma, 0.99);
         QCOMPARE(e.evaluation.returnThreshold, 0.05);
@@ -340,8 +346,8 @@ private slots:
                   {"name": "a", "feature": "d_ego_goal", "threshold": 1},
                   {"name": "b", "feature": "d_ego_wall", "threshold": 4}],
                   "target": {"spec": "F(a) & G(!b)", "learner": {"ppo": {"features": "cells"}}}})x"
-            << "exp.json: target.learner.ppo.features: the input features 'cells' are "
-               "capture-the-flag's, not parking's";
+            << "exp.json: target.learner.ppo.features: parking has no input features 'cells' "
+               "(known: observation)";
         QTest::newRow("reward kind")
             << with(R"("reward": {"kind": "shaped"})") << "exp.json: reward.kind:";
         QTest::newRow("trap penalty")
@@ -352,8 +358,8 @@ private slots:
             << "exp.json: reward.end_penalty: value -2 is outside [0, 1e+09]";
         QTest::newRow("end penalty on capture-the-flag")
             << with(R"("reward": {"end_penalty": 2})")
-            << "exp.json: reward.end_penalty: simulator environments only, not "
-               "capture-the-flag's exact model";
+            << "exp.json: reward.end_penalty: simulator environments only, not ctf's exact "
+               "model";
         QTest::newRow("start distribution") << with(R"("search": {"start_distribution": "x"})")
                                             << "exp.json: search.start_distribution: unknown start "
                                                "distribution 'x' (known: bit-vectors, classes)";
@@ -571,7 +577,7 @@ private slots:
         const Experiment ex = parseExperiment(minimal.dump(), "exp.json", overrides);
         setMemoryLimit(std::uint64_t(1) << 20);
         try {
-            search::requireRunMemory(ex, nullptr);
+            search::requireRunMemory(ex);
             setMemoryLimit(0);
             QFAIL("expected an InputError");
         } catch (const InputError& e) {
@@ -592,11 +598,12 @@ private slots:
         QVERIFY(files.size() >= 4);
         for (const QString& name : files) {
             const Experiment ex = loadExperiment(dir.filePath(name).toStdString());
-            std::optional<env::ctf::Map> map;
-            if (ex.environment.type == "ctf")
-                map = env::ctf::Map::load(ex.environment.map);
             try {
-                search::requireRunMemory(ex, map ? &*map : nullptr);
+                if (ex.environment.exact())
+                    search::requireCtfRunMemory(
+                        ex, env::ctf::Map::load(env::ctf::ctfEnvironment(ex.environment).mapFile()));
+                else
+                    search::requireRunMemory(ex);
             } catch (const InputError& e) {
                 QFAIL(qPrintable(name + ": " + e.what()));
             }

@@ -6,11 +6,12 @@
 
 #include "env/ctf/ctf_model.h"
 #include "experiment/experiment.h"
-#include "learn/ctf_product.h"
+#include "env/ctf/ctf_product.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "env/ctf/ctf_policy.h"
 #include "policy/policy_file.h"
-#include "search/ctf_evaluator.h"
+#include "env/ctf/ctf_evaluator.h"
 #include "util/errors.h"
 
 #include <cmath>
@@ -143,8 +144,8 @@ private slots:
 
         const TorchScriptPolicy policy = TorchScriptPolicy::load(file);
         QCOMPARE(policy.isWeightsOnly(), weightsOnly);
-        QVERIFY(policy.tableBoard().has_value());
-        QCOMPARE(policy.tableBoard()->cells, model.cellCount());
+        QVERIFY(policy.modelAttribute("cells").has_value());
+        QCOMPARE(*policy.modelAttribute("cells"), model.cellCount());
         const PolicyInfo& info = policy.info();
         QCOMPARE(info.file, file);
         QCOMPARE(info.env, std::string("ctf"));

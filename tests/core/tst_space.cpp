@@ -54,7 +54,7 @@ private slots:
 
     void paperVectorCount()
     {
-        // exact-learner-notes: 14,336 valid 3N+2 bit vectors for the paper's four predicates.
+        // 14,336 valid 3N+2 bit vectors for the paper's four predicates.
         const ExplanationSpace space({4, true, false}, names(4));
         QCOMPARE(space.bitVectorCount(), qint64(14336));
     }

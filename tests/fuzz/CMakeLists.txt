@@ -12,6 +12,8 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/experiment/experiment.cpp ${core}/exec/seeding.cpp
     ${core}/env/ctf/map.cpp ${core}/env/ctf/ctf_model.cpp ${core}/env/ctf/ctf_simulator.cpp
     ${core}/env/ctf/observation.cpp ${core}/env/ctf/ctf_scene.cpp
+    ${core}/env/ctf/ctf_environment.cpp ${core}/env/ctf/ctf_policy.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/no_exact_paths.cpp
     ${core}/env/registry.cpp ${core}/env/builtins.cpp
     ${core}/env/parking/parking.cpp ${core}/env/parking/parking_sim.cpp
     ${core}/env/parking/parking_environment.cpp
@@ -20,13 +22,14 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
     ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
-    ${core}/policy/policy_save.cpp ${core}/util/sha256.cpp ${core}/util/input_file.cpp
+    ${core}/policy/policy_save.cpp ${core}/policy/table_script.cpp
+    ${core}/util/sha256.cpp ${core}/util/input_file.cpp
     ${core}/util/memory_limit.cpp)
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates
 # std::vector<IValue>'s constexpr members before IValue is complete); the policy loader is kept
 # free of C++20 and builds as C++17 here.
 set_source_files_properties(${core}/policy/torchscript_policy.cpp ${core}/policy/script_check.cpp
-    ${core}/policy/forward_budget.cpp ${core}/policy/policy_save.cpp
+    ${core}/policy/forward_budget.cpp ${core}/policy/policy_save.cpp ${core}/policy/table_script.cpp
     PROPERTIES COMPILE_OPTIONS -std=c++17)
 target_include_directories(ltlens_fuzz_core PUBLIC ${core} ${PROJECT_SOURCE_DIR}/include
     ${PROJECT_BINARY_DIR}/generated)

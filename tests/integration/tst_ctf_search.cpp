@@ -323,7 +323,7 @@ private slots:
         const QString featureExp = writeExperiment("feature.json", ex);
         QTest::newRow("unknown feature")
             << QStringList{"search", featureExp, "--out", m_dir.filePath("x1"), "--quiet"}
-            << QStringList{"'psi_x'", "unknown feature 'd_zz'"};
+            << QStringList{"feature.json: predicates[4].feature: unknown feature 'd_zz' for ctf"};
 
         QTest::newRow("unknown predicate in --spec")
             << QStringList{"evaluate", m_experiment, "--spec", "F(psi_ba_rf) & G(!psi_zz)"}

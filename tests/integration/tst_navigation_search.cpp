@@ -50,7 +50,7 @@ private slots:
         QCOMPARE(ex.environment.maxSteps, 500);
         const search::RunSetup setup = search::prepareRun(ex);
         QVERIFY(setup.targetSpec);
-        QVERIFY(!setup.ctf);
+        QVERIFY(setup.views.get() == static_cast<const search::StateViews*>(setup.sampled.get()));
         QVERIFY(setup.sampled);
         QCOMPARE(static_cast<const void*>(setup.sampled.get()),
                  static_cast<const void*>(setup.evaluator.get()));

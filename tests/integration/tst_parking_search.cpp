@@ -51,7 +51,7 @@ private slots:
         const Experiment ex = loadExperiment(kExperiment, kSmall);
         const search::RunSetup setup = search::prepareRun(ex);
         QVERIFY(setup.targetSpec);
-        QVERIFY(!setup.ctf);
+        QVERIFY(setup.views.get() == static_cast<const search::StateViews*>(setup.sampled.get()));
         const auto& evaluator = dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
         const auto& sample = evaluator.sample();
         QCOMPARE(int(sample.states.size()), 300);
@@ -111,10 +111,23 @@ private slots:
         QVERIFY2(file.out.startsWith("parking, 1 thread, random actions, 2000 policy steps (box 2, "
                                      "observation 18, 4 features)"),
                  qPrintable(file.out));
-        const auto bad = testing::runCli({"bench-env", "ctf"});
+        // Capture-the-flag's simulator needs its map: an experiment names it.
+        const auto noMap = testing::runCli({"bench-env", "ctf"});
+        QCOMPARE(noMap.code, 2);
+        QVERIFY2(noMap.err.contains("bench-env: ctf has no default for a setting (map: missing "
+                                    "required field): give an experiment file"),
+                 qPrintable(noMap.err));
+        const auto ctf = testing::runCli(
+            {"bench-env", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", "--steps",
+             "2000"});
+        QVERIFY2(ctf.code == 0, qPrintable(ctf.err));
+        QVERIFY2(ctf.out.startsWith("ctf, 1 thread, random actions, 2000 policy steps (discrete 5, "
+                                    "observation 5, 6 features)"),
+                 qPrintable(ctf.out));
+        const auto bad = testing::runCli({"bench-env", "mars"});
         QCOMPARE(bad.code, 2);
-        QVERIFY2(bad.err.contains("bench-env: 'ctf' is neither a simulator environment built in "
-                                  "nor an experiment file"),
+        QVERIFY2(bad.err.contains("bench-env: 'mars' is neither an environment built in nor an "
+                                  "experiment file"),
                  qPrintable(bad.err));
     }
 
@@ -247,8 +260,8 @@ private slots:
         const auto bench = testing::runCli({"bench", kExperiment});
         QCOMPARE(bench.code, 2);
         QVERIFY2(bench.err.trimmed() ==
-                     QString("ltlens-cli: %1: environment.type: this supports capture-the-flag "
-                             "only, not 'parking'")
+                     QString("ltlens-cli: %1: environment.type: bench times exact candidates, "
+                             "and parking has no exact model (see bench-env)")
                          .arg(kExperiment),
                  qPrintable(bench.err));
         // A capture-the-flag policy is refused with what differs.

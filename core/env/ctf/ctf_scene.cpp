@@ -40,4 +40,13 @@ Scene sceneOf(const CtfModel& model, const State& s)
     return scene;
 }
 
+std::string stateCaption(const CtfModel& model, const State& s)
+{
+    const auto& cells = model.map().freeCells();
+    const auto b = cells[static_cast<size_t>(s.blue)];
+    const auto r = cells[static_cast<size_t>(s.red)];
+    return "b(" + std::to_string(b.row) + "," + std::to_string(b.col) + ") r(" +
+           std::to_string(r.row) + "," + std::to_string(r.col) + ")" + (s.redAlive ? "" : " dead");
+}
+
 } // namespace ltlens::env::ctf

@@ -34,8 +34,8 @@ public:
                                 const ProgressCallback& progress = {}) const = 0;
 };
 
-struct SoftViConfig;
-// Exact soft value iteration (capture-the-flag only): the table of the soft-optimal policy.
+// Exact soft value iteration on tasks with an enumerable product (RlTask::solveExactly): the
+// table of the soft-optimal policy.
 std::unique_ptr<Learner> makeSoftViLearner(const SoftViConfig& config);
 std::unique_ptr<Learner> makePpoLearner(const PpoConfig& config, double gamma);
 std::unique_ptr<Learner> makeSacLearner(const SacConfig& config, double gamma);

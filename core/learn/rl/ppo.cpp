@@ -14,19 +14,6 @@
 
 namespace ltlens::learn {
 
-PpoConfig paperCtfPpo()
-{
-    PpoConfig c;
-    c.steps = 500000;
-    c.envs = 25;
-    c.rolloutSteps = 2000;
-    c.minibatch = 50000;
-    c.epochs = 10;
-    c.entropyCoef = 0.1;
-    c.replicates = 3;
-    return c;
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

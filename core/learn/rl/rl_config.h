@@ -8,8 +8,8 @@
 namespace ltlens::learn {
 
 // PPO settings (docs/learners.md). Defaults are chosen for speed on one CPU thread: few large
-// minibatches instead of Stable-Baselines3's many of 64. The paper's capture-the-flag settings
-// are available with learner.ppo = paperCtfPpo().
+// minibatches instead of Stable-Baselines3's many of 64. The paper's settings for its grid game
+// are in docs/learners.md (and `bench-learners --paper`).
 struct PpoConfig {
     std::int64_t steps = 300000; // environment steps in total
     int envs = 16;               // environments stepped side by side, one batched forward
@@ -79,6 +79,5 @@ struct TrainStats {
     std::vector<TrainProgress> curve;
 };
 
-PpoConfig paperCtfPpo(); // the paper's: 25 envs, full batch of 50,000, ent 0.1, 500k steps
 
 } // namespace ltlens::learn

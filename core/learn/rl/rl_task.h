@@ -2,11 +2,14 @@
 
 #include <ltlens/environment.h>
 
+#include "learn/soft_vi.h"
+
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <random>
 #include <span>
+#include <stop_token>
 #include <string>
 
 namespace ltlens::learn {
@@ -64,6 +67,14 @@ public:
     virtual std::unique_ptr<RlEnv> makeEnv() const = 0;
     // Input features a learner may ask for by name (learner.ppo.features); none by default.
     virtual std::optional<InputFeatures> inputFeatures(const std::string& /*name*/) const
+    {
+        return std::nullopt;
+    }
+
+    // Tasks over an enumerable product solve soft value iteration on it exactly (the soft-vi
+    // learner); the others return nothing, and soft-vi refuses them.
+    virtual std::optional<SoftViSolution> solveExactly(const SoftViConfig& /*config*/,
+                                                       std::stop_token /*stop*/) const
     {
         return std::nullopt;
     }

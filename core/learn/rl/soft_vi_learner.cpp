@@ -1,6 +1,5 @@
-// Exact soft value iteration behind the Learner interface (no torch): capture-the-flag only,
-// since it needs the enumerable product.
-#include "ctf_task.h"
+// Exact soft value iteration behind the Learner interface (no torch), for tasks whose product
+// is enumerable (RlTask::solveExactly).
 #include "learner.h"
 #include "util/errors.h"
 
@@ -20,14 +19,14 @@ public:
     TrainedPolicy train(const RlTask& task, std::uint64_t /*seed: exact*/, std::stop_token stop,
                         const ProgressCallback& progress) const override
     {
-        const auto* ctf = dynamic_cast<const CtfTask*>(&task);
-        if (!ctf)
+        const auto start = std::chrono::steady_clock::now();
+        auto solved = task.solveExactly(m_config, stop);
+        if (!solved)
             throw InputError("learner soft-vi needs an enumerable environment; '" + task.envName() +
                              "' is not (use ppo or sac)");
-        const auto start = std::chrono::steady_clock::now();
-        auto solution = ctf->product().solve(ctf->labels(), m_config, stop);
         if (stop.stop_requested())
             throw Cancelled();
+        SoftViSolution& solution = *solved;
         TrainedPolicy out;
         out.table = std::move(solution.logPolicy);
         out.stats.updates = solution.stats.iterations;

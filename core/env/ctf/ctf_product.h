@@ -2,10 +2,10 @@
 
 #include "automaton/reward.h"
 #include "env/ctf/ctf_model.h"
-#include "fixed_point.h"
+#include "learn/fixed_point.h"
 #include "logic/explanation.h"
 #include "logic/predicate.h"
-#include "soft_vi.h"
+#include "learn/soft_vi.h"
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,9 +1,12 @@
-#include "ctf_setup.h"
+#include "env/ctf/ctf_setup.h"
 
-#include "ctf_training.h"
+#include "env/ctf/ctf_training.h"
 #include "logic/parser.h"
-#include "memory_estimate.h"
+#include "search/memory_estimate.h"
+#include "env/ctf/ctf_environment.h"
+#include "env/ctf/ctf_policy.h"
 #include "policy/policy_file.h"
+#include "search/run_setup.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -11,34 +14,50 @@
 
 namespace ltlens::search {
 
-env::ctf::Rules ctfRules(const EnvironmentConfig& config)
+double ctfModelBytes(int freeCells, int predicates, int andersonMemory)
 {
-    env::ctf::Rules rules;
-    rules.maxSteps = config.maxSteps;
-    rules.killProbability = config.killProbability;
-    rules.redPolicy = config.redPolicy;
-    return rules;
+    constexpr double kDouble = 8.0;
+    const double f = freeCells;
+    const double states = 2.0 * f * f;
+    // Per state: the model's 6 features; the product's robustness (one per predicate) and its
+    // battle flags (F^2 bytes); the target's log-policy, entropy and visits (5 + 2 doubles).
+    const double shared = kDouble * (6.0 + predicates + 7.0) + 0.5;
+    // Per state, one candidate's solve: arrival labels (1 byte + reward), values, Q and log-pi
+    // (5 each), the workspace (arrival value, two F^2 arrays, max and sum), Anderson's 2 m
+    // history vectors and the episode statistics' distributions and visits (3).
+    const double solve =
+        1.0 + kDouble * (1.0 + 1.0 + 5.0 + 5.0 + 1.0 + 1.0 + 2.0 + 2.0 * andersonMemory + 3.0);
+    return states * (shared + solve);
 }
 
-logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
-                                   const std::string& where)
+void requireCtfRunMemory(const Experiment& experiment, const env::ctf::Map& map)
 {
-    try {
-        return logic::parseExplanation(spec, experiment.predicates);
-    } catch (const logic::ParseError& e) {
-        throw InputError(where + ": " + e.what());
-    }
+    const int f = static_cast<int>(map.freeCells().size());
+    std::string cells = std::to_string(f);
+    for (int k = static_cast<int>(cells.size()) - 3; k > 0; k -= 3)
+        cells.insert(static_cast<size_t>(k), ",");
+    const MemoryPart model{map.fileName(),
+                           "the capture-the-flag model of this map (" + cells + " free cells)",
+                           ctfModelBytes(f, static_cast<int>(experiment.predicates.size()),
+                                         experiment.learner.andersonMemory)};
+    // PPO's "cells" input features: the one-hot cells of blue and red, and six more.
+    const auto inputs = [&map](const LearnerConfig& l) {
+        return l.ppo.features == "cells" ? 2 * map.rows() * map.cols() + 6
+                                         : env::ctf::kObservationSize;
+    };
+    requireRunMemory(experiment, {model}, inputs);
 }
 
 std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experiment,
                                                        std::stop_token stop)
 {
-    env::ctf::Map map = env::ctf::Map::load(experiment.environment.map);
-    requireRunMemory(experiment, &map);
+    const auto& environment = env::ctf::ctfEnvironment(experiment.environment);
+    env::ctf::Map map = env::ctf::Map::load(environment.mapFile());
+    requireCtfRunMemory(experiment, map);
     if (stop.stop_requested())
         throw Cancelled();
-    auto model = std::make_shared<const env::ctf::CtfModel>(std::move(map),
-                                                            ctfRules(experiment.environment), stop);
+    auto model =
+        std::make_shared<const env::ctf::CtfModel>(std::move(map), environment.rules(), stop);
     if (stop.stop_requested())
         throw Cancelled();
     return model;
@@ -63,11 +82,6 @@ CtfSetup prepareCtf(const Experiment& experiment,
                     std::stop_token stop)
 {
     const auto start = std::chrono::steady_clock::now();
-    if (experiment.environment.type != "ctf")
-        throw InputError(
-            (experiment.file.empty() ? std::string("<experiment>") : experiment.file.string()) +
-            ": environment.type: this supports capture-the-flag only, not '" +
-            experiment.environment.type + "'");
     CtfSetup setup;
     auto model = loadCtfModel(experiment, stop);
     auto product = std::make_shared<learn::CtfProduct>(*model, experiment.predicates, stop);

@@ -1,7 +1,7 @@
 #pragma once
 
-#include "learn/ctf_product.h"
-#include "rl_task.h"
+#include "env/ctf/ctf_product.h"
+#include "learn/rl/rl_task.h"
 
 #include <memory>
 
@@ -22,6 +22,11 @@ public:
     std::unique_ptr<RlEnv> makeEnv() const override;
     // "cells": the one-hot cells of blue and of red, red alive, and red's offset from blue.
     std::optional<InputFeatures> inputFeatures(const std::string& name) const override;
+    std::optional<SoftViSolution> solveExactly(const SoftViConfig& config,
+                                               std::stop_token stop) const override
+    {
+        return m_product->solve(m_labels, config, stop);
+    }
 
     const CtfProduct& product() const { return *m_product; }
     const ArrivalLabels& labels() const { return m_labels; }

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "ctf_evaluator.h"
+#include "env/ctf/ctf_evaluator.h"
 #include "env/ctf/ctf_model.h"
 #include "experiment/experiment.h"
 
@@ -26,12 +26,14 @@ struct CtfSetup {
     bool uniformTarget = false;
 };
 
-env::ctf::Rules ctfRules(const EnvironmentConfig& config);
+// The exact capture-the-flag model of a map with `freeCells` free cells (2 F^2 states), its
+// product with `predicates` predicates, the target's table and one candidate's soft value
+// iteration with Anderson memory `andersonMemory`.
+double ctfModelBytes(int freeCells, int predicates, int andersonMemory);
 
-// Parses a target's spec over the experiment's predicates; a ParseError becomes an InputError
-// that starts with `where` (e.g. "exp.json: target.spec" or "p.pt: spec").
-logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
-                                   const std::string& where);
+// InputError over the memory limit for the run of `experiment` on `map`: the model and the
+// learners (search/memory_estimate.h).
+void requireCtfRunMemory(const Experiment& experiment, const env::ctf::Map& map);
 
 // The map of the experiment, checked against the memory limit (search/memory_estimate.h), and
 // its exact model; `stop` is checked between the phases (Cancelled).

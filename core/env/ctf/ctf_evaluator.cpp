@@ -1,7 +1,8 @@
-#include "ctf_evaluator.h"
+#include "env/ctf/ctf_evaluator.h"
 
-#include "categorical.h"
-#include "ctf_training.h"
+#include "search/categorical.h"
+#include "env/ctf/ctf_training.h"
+#include "search/learner_factory.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
 #include "util/errors.h"
@@ -11,17 +12,6 @@
 #include <limits>
 
 namespace ltlens::search {
-
-learn::SoftViConfig softViConfig(const LearnerConfig& config)
-{
-    learn::SoftViConfig c;
-    c.gamma = config.gamma;
-    c.temperature = config.temperature;
-    c.solver.tolerance = config.tolerance;
-    c.solver.maxIterations = config.maxSweeps;
-    c.solver.andersonMemory = config.andersonMemory;
-    return c;
-}
 
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,

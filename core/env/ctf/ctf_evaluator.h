@@ -1,8 +1,8 @@
 #pragma once
 
-#include "evaluation.h"
+#include "search/evaluation.h"
 #include "experiment/experiment.h"
-#include "learn/ctf_product.h"
+#include "env/ctf/ctf_product.h"
 
 #include <Eigen/Core>
 #include <chrono>
@@ -63,8 +63,6 @@ private:
     std::optional<logic::Explanation> m_targetSpec;
     std::vector<std::string> m_names;
 };
-
-learn::SoftViConfig softViConfig(const LearnerConfig& config);
 
 // Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
 Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,

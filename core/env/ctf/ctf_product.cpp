@@ -1,4 +1,4 @@
-#include "ctf_product.h"
+#include "env/ctf/ctf_product.h"
 
 #include "automaton/fspa.h"
 #include "logic/formula.h"

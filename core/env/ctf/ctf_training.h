@@ -1,7 +1,8 @@
 #pragma once
 
 #include "experiment/experiment.h"
-#include "learn/ctf_product.h"
+#include "env/ctf/ctf_product.h"
+#include "search/learner_factory.h"
 #include "learn/rl/learner.h"
 
 #include <Eigen/Core>
@@ -9,9 +10,6 @@
 #include <stop_token>
 
 namespace ltlens::search {
-
-// The learner an experiment's learner settings describe (soft-vi, ppo or sac).
-std::unique_ptr<learn::Learner> makeLearner(const LearnerConfig& config);
 
 struct CtfTrained {
     Eigen::MatrixXd logPolicy;    // log pi(a|s) for every environment state (states x 5)

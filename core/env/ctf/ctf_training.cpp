@@ -1,23 +1,12 @@
-#include "ctf_training.h"
+#include "env/ctf/ctf_training.h"
 
-#include "ctf_evaluator.h"
-#include "learn/rl/ctf_task.h"
-#include "policy/policy_file.h"
+#include "env/ctf/ctf_evaluator.h"
+#include "env/ctf/ctf_task.h"
+#include "env/ctf/ctf_policy.h"
+#include "search/learner_factory.h"
 #include "util/errors.h"
 
 namespace ltlens::search {
-
-std::unique_ptr<learn::Learner> makeLearner(const LearnerConfig& config)
-{
-    if (config.type == "soft-vi")
-        return learn::makeSoftViLearner(softViConfig(config));
-    if (config.type == "ppo")
-        return learn::makePpoLearner(config.ppo, config.gamma);
-    if (config.type == "sac")
-        return learn::makeSacLearner(config.sac, config.gamma);
-    throw InputError("learner.type: unknown learner '" + config.type +
-                     "' (known: soft-vi, ppo, sac)");
-}
 
 CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,
                           const logic::Explanation& spec, const LearnerConfig& learner,
@@ -29,7 +18,7 @@ CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,
     const learn::CtfTask task(product, out.labels);
     out.trained = makeLearner(learner)->train(task, seed, stop, progress);
     if (out.trained.network)
-        out.logPolicy = policy::ctfLogPolicy(*out.trained.network, product->model());
+        out.logPolicy = ctfLogPolicy(*out.trained.network, product->model());
     else
         out.logPolicy = out.trained.table;
     return out;

@@ -1,4 +1,4 @@
-#include "ctf_task.h"
+#include "env/ctf/ctf_task.h"
 
 #include <algorithm>
 #include <sstream>

@@ -1,0 +1,47 @@
+#pragma once
+
+#include "env/ctf/ctf_model.h"
+#include <ltlens/environment.h>
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+namespace ltlens {
+struct EnvironmentConfig;
+}
+
+namespace ltlens::env::ctf {
+
+// Capture-the-flag as an SDK environment: its settings (the map file and the rules), features,
+// actions, a simulator and its scene. Its exact path (the enumerated model and soft value
+// iteration on the product) is registered beside it (ctf_hooks.cpp).
+class CtfEnvironment final : public Environment {
+public:
+    CtfEnvironment(std::filesystem::path map, Rules rules);
+
+    const std::filesystem::path& mapFile() const { return m_map; }
+    const Rules& rules() const { return m_rules; }
+
+    nlohmann::json settings() const override;
+    std::vector<Feature> features() const override;
+    int observationSize() const override { return kObservationSize; }
+    ActionSpace actionSpace() const override;
+    int maxSteps() const override { return m_rules.maxSteps; }
+    // The simulator steps the exact model's rules; the model is built on first use.
+    std::unique_ptr<Simulator> makeSimulator() const override;
+    std::string summary() const override;
+
+private:
+    std::filesystem::path m_map;
+    Rules m_rules;
+    mutable std::once_flag m_modelOnce;
+    mutable std::shared_ptr<const CtfModel> m_model;
+};
+
+const EnvironmentType& ctfType();
+
+// The capture-the-flag environment of an experiment (InputError when it is another).
+const CtfEnvironment& ctfEnvironment(const EnvironmentConfig& config);
+
+} // namespace ltlens::env::ctf
