@@ -26,6 +26,7 @@ add_library(ltlens_core STATIC
     env/parking/parking.cpp
     env/parking/parking_sim.cpp
     env/parking/parking_environment.cpp
+    env/parking/parking_settings.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
     learn/ctf_product.cpp

@@ -430,7 +430,8 @@ void readCtfSettings(ObjectReader& r, const std::filesystem::path& file, Environ
 
 // A simulator environment: its settings go to its own factory, which may reject them with its
 // own message.
-void createSimulator(ObjectReader& r, const env::EnvironmentType& type, EnvironmentConfig& e)
+void createSimulator(ObjectReader& r, const env::EnvironmentType& type, bool builtin,
+                     EnvironmentConfig& e)
 {
     json settings = json::object();
     if (const json* given = r.find("settings")) {
@@ -443,6 +444,8 @@ void createSimulator(ObjectReader& r, const env::EnvironmentType& type, Environm
         if (!e.simulator)
             throw env::SettingsError("the environment's create function returned nothing");
         e.settingsJson = e.simulator->settings().dump();
+        if (builtin)
+            e.defaultSettingsJson = type.create(json::object())->settings().dump();
         e.maxSteps = e.simulator->maxSteps();
     } catch (const InputError&) {
         throw;
@@ -475,7 +478,7 @@ void readEnvironment(ObjectReader& r, const std::filesystem::path& file,
                "type");
     }
     if (simulator)
-        createSimulator(r, *simulator, e);
+        createSimulator(r, *simulator, e.type != env::kPluginType, e);
     else
         readCtfSettings(r, file, e);
 }
@@ -791,10 +794,11 @@ json environmentJson(const Experiment& e)
     json out = {{"type", env.type}};
     if (env.type == env::kPluginType)
         out["plugin"] = env.pluginGiven;
-    // Written only when there are any, so that stored evaluation contexts of the built-ins at
-    // their defaults stay the same.
+    // Written only when there are any that differ from a built-in's defaults, so that stored
+    // evaluation contexts of the built-ins at their defaults stay the same (parking writes every
+    // default, and wrote nothing before its lot became settings).
     const json settings = json::parse(env.settingsJson);
-    if (!settings.empty())
+    if (!settings.empty() && env.settingsJson != env.defaultSettingsJson)
         out["settings"] = settings;
     return out;
 }

@@ -31,6 +31,8 @@ struct EnvironmentConfig {
     // "settings" when the experiment is read. Shared and immutable.
     std::shared_ptr<const env::Environment> simulator;
     std::string settingsJson = "{}"; // its settings with defaults filled in (Environment::settings)
+    // A built-in's settings when none are given; toJson writes settings only when they differ.
+    std::string defaultSettingsJson = "{}";
     // Plugins: the path as the experiment gives it, the file it resolved to, its SHA-256, and the
     // environment's own name (the ltlens_env of its policies).
     std::string pluginGiven;

@@ -294,6 +294,24 @@ private slots:
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains(path + ": predicates: at least 2 predicates"), qPrintable(r.err));
     }
+
+    // An environment's own settings error comes after the file and the field, exit 2.
+    void badEnvironmentSettings()
+    {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("lot.json");
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(R"({"environment": {"type": "parking", "settings": {"start": {"x": [-40, 0]}}},
+                   "predicates": [{"name": "a", "feature": "d_ego_goal", "threshold": 1},
+                                  {"name": "b", "feature": "d_ego_wall", "threshold": 4}]})");
+        f.close();
+        const auto r = run({"space", path});
+        QCOMPARE(r.code, 2);
+        QCOMPARE(r.err, "ltlens-cli: " + path +
+                            ": environment.settings: parking: start.x: must lie inside the walls "
+                            "(|x| < 34.5, their inner faces), got [-40, 0]\n");
+    }
 };
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -88,6 +88,29 @@ private slots:
         QCOMPARE(toJson(parseExperiment(j.dump(), e.file)), j);
     }
 
+    // Parking's settings() gives every default; they are written back (and so key the run
+    // store) only where they differ, so that explicit defaults and none share stored results
+    // with the runs made before the lot became settings.
+    void parkingSettingsAreWrittenWhereTheyDiffer()
+    {
+        const std::string none = R"x({"environment": {"type": "parking"}, "predicates": [
+            {"name": "a", "feature": "d_ego_goal", "threshold": 1},
+            {"name": "b", "feature": "d_ego_wall", "threshold": 4}]})x";
+        const Experiment paper = parseExperiment(none, "dir/exp.json");
+        QCOMPARE(toJson(paper).at("environment"), nlohmann::json({{"type", "parking"}}));
+        const nlohmann::json defaults = nlohmann::json::parse(paper.environment.settingsJson);
+        QCOMPARE(defaults.at("walls").at("x"), nlohmann::json(35.0));
+        nlohmann::json text = nlohmann::json::parse(none);
+        text["environment"]["settings"] = defaults;
+        QCOMPARE(toJson(parseExperiment(text.dump(), "dir/exp.json")), toJson(paper));
+        text["environment"]["settings"] = {{"goal_spot", 3}};
+        const Experiment moved = parseExperiment(text.dump(), "dir/exp.json");
+        const auto written = toJson(moved).at("environment").at("settings");
+        QCOMPARE(written.at("goal_spot"), nlohmann::json(3));
+        QCOMPARE(written.at("walls"), defaults.at("walls"));
+        QCOMPARE(toJson(parseExperiment(toJson(moved).dump(), "dir/exp.json")), toJson(moved));
+    }
+
     void bundledNavigationExperiments()
     {
         for (const char* name : {"navigation_ltl.json", "navigation_reward.json"}) {
@@ -382,9 +405,35 @@ private slots:
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
             << "environment.type: unknown environment type 'mars' (known: ctf, parking, "
                "navigation, plugin)";
+        const auto parking = [](const char* settings) {
+            return R"({"environment": {"type": "parking", "settings": )" + QString(settings) +
+                   R"(}, "predicates": []})";
+        };
         QTest::newRow("parking settings")
-            << R"({"environment": {"type": "parking", "settings": {"spots": 3}}, "predicates": []})"
-            << "environment.settings: parking: spots: unknown setting (this environment has none)";
+            << parking(R"({"spot": {}})")
+            << "exp.json: environment.settings: parking: spot: unknown setting (known: spots, "
+               "goal_spot, walls, start, other_car)";
+        QTest::newRow("parking spots not an object")
+            << parking(R"({"spots": 3})")
+            << "exp.json: environment.settings: parking: spots: expected an object, got 3";
+        QTest::newRow("parking spot width")
+            << parking(R"({"spots": {"width": -1}})")
+            << "exp.json: environment.settings: parking: spots.width: must be positive (m), got -1";
+        QTest::newRow("parking wall type")
+            << parking(R"({"walls": {"x": "far"}})")
+            << "exp.json: environment.settings: parking: walls.x: expected a number, got \"far\"";
+        QTest::newRow("parking start outside the walls")
+            << parking(R"({"start": {"x": [-40, 0]}})")
+            << "exp.json: environment.settings: parking: start.x: must lie inside the walls (|x| "
+               "< 34.5, their inner faces), got [-40, 0]";
+        QTest::newRow("parking goal spot")
+            << parking(R"({"goal_spot": 28})")
+            << "exp.json: environment.settings: parking: goal_spot: expected null (a uniform spot "
+               "every episode) or a spot index from 0 to 27, got 28";
+        QTest::newRow("parking other car")
+            << parking(R"({"other_car": {"starts": [{"x": 1, "y": 2}]}})")
+            << "exp.json: environment.settings: parking: other_car.starts[0]: give x, y and "
+               "heading";
         QTest::newRow("map for parking")
             << R"({"environment": {"type": "parking", "map": "x"}, "predicates": []})"
             << "environment.map: unknown field";

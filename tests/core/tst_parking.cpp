@@ -1,11 +1,15 @@
 // Parking on Box2D: the bicycle model against its equations, contacts, the observation layout,
-// the reset distribution, determinism, and the product task's rewards and endings.
+// the reset distribution, determinism, the lot's settings, and the product task's rewards and
+// endings.
 #include "env/parking/parking.h"
-#include "env/parking/parking_sim.h"
 #include "env/parking/parking_environment.h"
+#include "env/parking/parking_settings.h"
+#include "env/parking/parking_sim.h"
 #include "learn/rl/product_task.h"
 #include "logic/parser.h"
 #include "util/errors.h"
+
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cmath>
@@ -379,6 +383,269 @@ private slots:
         };
         QCOMPARE(episode(5), episode(5));
         QVERIFY(episode(5) != episode(6));
+    }
+
+    // The defaults are the paper's lot, drawn as before: the heading, then the goal, then the
+    // other car's start, and nothing for the fixed ego position.
+    void theDefaultLotIsThePapers()
+    {
+        using nlohmann::json;
+        const json settings = makeParkingEnvironment()->settings();
+        QCOMPARE(settings, layoutJson(paperLayout()));
+        QCOMPARE(settings.at("walls"), (json{{"x", 35.0}, {"y", 21.0}, {"thickness", 1.0}}));
+        QCOMPARE(settings.at("spots"), (json{{"per_side", 14},
+                                             {"first_x", -26.0},
+                                             {"spacing", 4.0},
+                                             {"width", 4.0},
+                                             {"inner_y", 10.0},
+                                             {"outer_y", 18.0}}));
+        QVERIFY(settings.at("goal_spot").is_null());
+        QCOMPARE(settings.at("start").at("x"), json::array({0.0, 0.0}));
+        QCOMPARE(settings.at("start").at("heading"), json::array({0.0, 2 * kPi}));
+        QCOMPARE(settings.at("other_car").at("starts").size(), size_t(4));
+        QCOMPARE(settings.at("other_car").at("starts")[2],
+                 (json{{"x", 30.0}, {"y", -4.0}, {"heading", kPi}}));
+        QCOMPARE(settings.at("other_car").at("speed"), json(5.0));
+        // Round trip, also through text (the run store keeps the dump).
+        QCOMPARE(makeParkingEnvironment(settings)->settings(), settings);
+        QCOMPARE(makeParkingEnvironment(json::parse(settings.dump()))->settings(), settings);
+        QCOMPARE(makeParkingEnvironment(json{{"walls", json::object()}})->settings(), settings);
+
+        const auto sim = makeParkingEnvironment(settings)->makeSimulator();
+        std::mt19937_64 rng(9), paper(9);
+        for (int k = 0; k < 50; ++k) {
+            sim->reset(rng);
+            const State s = stateFromVector(sim->saveState());
+            const double heading = std::uniform_real_distribution<double>(0.0, 2 * kPi)(paper);
+            const int goal = std::uniform_int_distribution<int>(0, 27)(paper);
+            const size_t other = std::uniform_int_distribution<size_t>(0, 3)(paper);
+            QCOMPARE(s.ego.heading, heading);
+            QCOMPARE(s.ego.x, 0.0);
+            QCOMPARE(s.ego.y, 0.0);
+            QCOMPARE(s.goal, goal);
+            QCOMPARE(s.other.x, other < 2 ? -30.0 : 30.0);
+            QCOMPARE(s.other.y, other == 0 || other == 3 ? 4.0 : -4.0);
+        }
+        QCOMPARE(rng(), paper());
+    }
+
+    void theSpotsAreASetting()
+    {
+        using nlohmann::json;
+        const json moved = {{"spots",
+                             {{"per_side", 5},
+                              {"first_x", -10.0},
+                              {"spacing", 5.0},
+                              {"width", 3.0},
+                              {"inner_y", 6.0},
+                              {"outer_y", 12.0}}},
+                            {"goal_spot", 7}};
+        const Layout lot = readLayout(moved);
+        QCOMPARE(lot.spotCount(), 10);
+        const Spot s7 = spot(7, lot); // the third spot of the row below the lane
+        QCOMPARE(s7.x, 0.0);
+        QCOMPARE(s7.y, -9.0);
+        QCOMPARE(s7.heading, -kPi / 2);
+        QVERIFY_THROWS_EXCEPTION(InputError, spot(10, lot));
+
+        const auto env = makeParkingEnvironment(moved);
+        QCOMPARE(env->settings().at("goal_spot"), json(7));
+        QCOMPARE(makeParkingEnvironment(env->settings())->settings(), env->settings());
+        const auto sim = env->makeSimulator();
+        const auto paperSim = makeParkingEnvironment()->makeSimulator();
+        std::mt19937_64 rng(3);
+        std::array<float, kObservationSize - 1> obs{};
+        std::array<double, 4> f{}, paperF{};
+        for (int k = 0; k < 20; ++k) {
+            sim->reset(rng);
+            QCOMPARE(stateFromVector(sim->saveState()).goal, 7);
+            sim->observe(obs);
+            QCOMPARE(obs[kGoalOffset], 0.0f);
+            QCOMPARE(obs[kGoalOffset + 1], -9.0f);
+            sim->features(f);
+            const State s = stateFromVector(sim->saveState());
+            QCOMPARE(f[0], std::hypot(s.ego.x - 0.0, s.ego.y + 9.0));
+            // The same state in the paper's lot measures to the paper's spot 7, (2, 14).
+            paperSim->loadState(sim->saveState());
+            paperSim->features(paperF);
+            QCOMPARE(paperF[0], std::hypot(s.ego.x - 2.0, s.ego.y - 14.0));
+            QCOMPARE(paperF[2], f[2]); // the walls did not move
+        }
+        // The scene draws the lot's spots.
+        int spots = 0;
+        for (const auto& shape : sim->scene().shapes)
+            if (shape.role == "spot" || shape.role == "goal") {
+                ++spots;
+                QCOMPARE(shape.w, 3.0);
+                QCOMPARE(shape.h, 6.0);
+            }
+        QCOMPARE(spots, 10);
+    }
+
+    void theWallsAreASetting()
+    {
+        using nlohmann::json;
+        const json small = {
+            {"walls", {{"x", 30.0}, {"y", 20.0}, {"thickness", 2.0}}},
+            {"other_car", {{"starts", {{{"x", -25.0}, {"y", 4.0}, {"heading", 0.0}}}}}}};
+        const Layout lot = readLayout(small);
+        ParkingSim sim(lot), paperSim;
+        State s = quietState();
+        s.other = {-25.0, -4.0, 0.0, 0.0};
+        // The inner face is at x = 29 now (34.5 in the paper's lot); the car reaches 2.5 ahead.
+        s.ego = {26.4, 0.0, 0.0, 0.0};
+        QVERIFY(!sim.contacts(s).egoWall);
+        s.ego = {26.6, 0.0, 0.0, 0.0};
+        QVERIFY(sim.contacts(s).egoWall);
+        QVERIFY(!paperSim.contacts(s).egoWall);
+        s.ego = {0.0, 17.9, kPi / 2, 0.0}; // the top wall's inner face is at y = 19
+        QVERIFY(sim.contacts(s).egoWall);
+        QVERIFY(!paperSim.contacts(s).egoWall);
+        // d_ego_wall measures to the lot's centre lines.
+        s.ego = {1.0, 2.0, 0.0, 0.0};
+        QCOMPARE(featuresOf(s, lot).egoWall, 18.0);
+        QCOMPARE(featuresOf(s).egoWall, 19.0);
+        std::array<float, kObservationSize> obs{};
+        encodeObservation(s, 0, obs, lot);
+        QCOMPARE(featuresOfObservation(obs, lot).egoWall, 18.0);
+        // And so does the environment's reading of stored observations.
+        const auto env = makeParkingEnvironment(small);
+        std::array<double, 4> read{};
+        env->featuresOfObservation(std::span<const float>(obs.data(), kObservationSize - 1), read);
+        QCOMPARE(read[2], 18.0);
+        const env::Scene scene = sceneOf(s, lot);
+        QCOMPARE(scene.width, 62.0);
+        QCOMPARE(scene.height, 42.0);
+        // The cars are drawn shifted by the lot's outer faces, (31, 21) here.
+        int found = 0;
+        for (const auto& shape : scene.shapes)
+            if (shape.kind == env::Shape::Kind::Circle && shape.label == "ego") {
+                QCOMPARE(shape.x, 1.0 + 31.0);
+                QCOMPARE(shape.y, 2.0 + 21.0);
+                ++found;
+            } else if (shape.kind == env::Shape::Kind::Circle && shape.label == "other") {
+                QCOMPARE(shape.x, -25.0 + 31.0);
+                ++found;
+            }
+        QCOMPARE(found, 2);
+    }
+
+    void theStartsAreASetting()
+    {
+        using nlohmann::json;
+        const json given = {
+            {"start", {{"x", {-6.0, 4.0}}, {"y", {-3.0, -1.0}}, {"heading", {0.5, 1.0}}}},
+            {"other_car",
+             {{"starts", {{{"x", 10.0}, {"y", 5.0}, {"heading", 1.0}}}},
+              {"speed", 0.0},
+              {"max_acceleration", 0.0}}}};
+        const auto env = makeParkingEnvironment(given);
+        QCOMPARE(env->settings().at("start").at("y"), json::array({-3.0, -1.0}));
+        QCOMPARE(makeParkingEnvironment(env->settings())->settings(), env->settings());
+        const auto sim = env->makeSimulator();
+        std::mt19937_64 rng(8);
+        std::vector<double> xs;
+        double lowX = 1e9, highX = -1e9;
+        const std::array<float, 2> drive = {0.2f, 0.1f};
+        for (int k = 0; k < 300; ++k) {
+            sim->reset(rng);
+            const State s = stateFromVector(sim->saveState());
+            QVERIFY(s.ego.x >= -6.0 && s.ego.x <= 4.0);
+            QVERIFY(s.ego.y >= -3.0 && s.ego.y <= -1.0);
+            QVERIFY(s.ego.heading >= 0.5 && s.ego.heading <= 1.0);
+            QCOMPARE(s.ego.speed, 0.0);
+            lowX = std::min(lowX, s.ego.x);
+            highX = std::max(highX, s.ego.x);
+            // The other car is parked: it stays where it starts.
+            QCOMPARE(s.other.x, 10.0);
+            QCOMPARE(s.other.y, 5.0);
+            QCOMPARE(s.other.heading, 1.0);
+            sim->step(drive, rng);
+            const State n = stateFromVector(sim->saveState());
+            QCOMPARE(n.other.x, 10.0);
+            QCOMPARE(n.other.speed, 0.0);
+        }
+        QVERIFY(lowX < -5.0 && highX > 3.0); // drawn over the whole range
+        // A number fixes the value.
+        const auto fixed = makeParkingEnvironment(json{{"start", {{"x", 3.0}, {"heading", 0.25}}}});
+        QCOMPARE(fixed->settings().at("start").at("x"), json::array({3.0, 3.0}));
+        const auto fixedSim = fixed->makeSimulator();
+        fixedSim->reset(rng);
+        QCOMPARE(stateFromVector(fixedSim->saveState()).ego.x, 3.0);
+        QCOMPARE(stateFromVector(fixedSim->saveState()).ego.heading, 0.25);
+    }
+
+    void badLotSettingsAreNamed_data()
+    {
+        using nlohmann::json;
+        QTest::addColumn<QString>("settings");
+        QTest::addColumn<QString>("message");
+        const auto row = [](const char* name, const json& settings, const char* message) {
+            QTest::newRow(name) << QString::fromStdString(settings.dump()) << QString(message);
+        };
+        row("unknown", {{"spot", 1}},
+            "spot: unknown setting (known: spots, goal_spot, walls, start, other_car)");
+        row("unknown nested", {{"walls", {{"z", 1}}}},
+            "walls.z: unknown setting (known: x, y, thickness)");
+        row("not an object", {{"spots", 3}}, "spots: expected an object, got 3");
+        row("a string", {{"walls", {{"x", "far"}}}}, "walls.x: expected a number, got \"far\"");
+        row("a boolean", {{"spots", {{"width", true}}}},
+            "spots.width: expected a number, got true");
+        row("zero width", {{"spots", {{"width", 0}}}}, "spots.width: must be positive (m), got 0");
+        row("negative thickness", {{"walls", {{"thickness", -1}}}},
+            "walls.thickness: must be positive (m), got -1");
+        row("per side", {{"spots", {{"per_side", 2.5}}}},
+            "spots.per_side: expected an integer from 1 to 1000, got 2.5");
+        row("overlapping spots", {{"spots", {{"spacing", 3}}}},
+            "spots.spacing: must be at least the width (4 m), so that spots do not overlap, got 3");
+        row("outer below inner", {{"spots", {{"outer_y", 9}}}},
+            "spots.outer_y: must exceed inner_y (10 m), got 9");
+        row("spots past the walls", {{"spots", {{"per_side", 16}}}},
+            "spots: the rows span x from -28 to 36, but the spots must lie inside the walls "
+            "(|x| <= 34.5, their inner faces)");
+        row("spots past small walls", {{"walls", {{"y", 15}}}},
+            "spots.outer_y: the spots must lie inside the walls (|y| <= 14.5, their inner faces), "
+            "got 18");
+        row("goal out of range", {{"goal_spot", 28}},
+            "goal_spot: expected null (a uniform spot every episode) or a spot index from 0 to "
+            "27, got 28");
+        row("goal of fewer spots", {{"spots", {{"per_side", 3}}}, {"goal_spot", -1}},
+            "goal_spot: expected null (a uniform spot every episode) or a spot index from 0 to "
+            "5, got -1");
+        row("start outside", {{"start", {{"x", {-40, 0}}}}},
+            "start.x: must lie inside the walls (|x| < 34.5, their inner faces), got [-40, 0]");
+        row("start on a wall", {{"start", {{"y", 20.5}}}},
+            "start.y: must lie inside the walls (|y| < 20.5, their inner faces), got 20.5");
+        row("reversed range", {{"start", {{"heading", {2, 1}}}}},
+            "start.heading: the range's min exceeds its max, got [2, 1]");
+        row("not a range", {{"start", {{"x", {1, 2, 3}}}}},
+            "start.x: expected a number or a range [min, max], got [1,2,3]");
+        row("no other car", {{"other_car", nullptr}},
+            "other_car: expected an object, got null (the lot always has the other car; a "
+            "parked one has one start, speed 0 and max_acceleration 0)");
+        row("no starts", {{"other_car", {{"starts", json::array()}}}},
+            "other_car.starts: expected a non-empty array of {x, y, heading}, got []");
+        row("start without heading", {{"other_car", {{"starts", {{{"x", 1}, {"y", 2}}}}}}},
+            "other_car.starts[0]: give x, y and heading");
+        row("other start outside", {{"walls", {{"x", 30}}}},
+            "other_car.starts[0].x: must lie inside the walls (|x| < 29.5, their inner faces), "
+            "got -30");
+        row("other speed", {{"other_car", {{"speed", 50}}}},
+            "other_car.speed: must lie in [-40, 40] m/s, got 50");
+        row("negative acceleration", {{"other_car", {{"max_acceleration", -1}}}},
+            "other_car.max_acceleration: must not be negative (m/s^2), got -1");
+    }
+
+    void badLotSettingsAreNamed()
+    {
+        QFETCH(QString, settings);
+        QFETCH(QString, message);
+        try {
+            makeParkingEnvironment(nlohmann::json::parse(settings.toStdString()));
+            QFAIL("accepted");
+        } catch (const env::SettingsError& e) {
+            QCOMPARE(QString(e.what()), message);
+        }
     }
 
     void theTaskRewardsAndEndsAsTheAutomatonSays()

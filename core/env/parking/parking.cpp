@@ -9,15 +9,23 @@
 
 namespace ltlens::env::parking {
 
-Spot spot(int k)
+const Layout& paperLayout()
 {
-    if (k < 0 || k >= kSpotCount)
+    static const Layout lot;
+    return lot;
+}
+
+Spot spot(int k, const Layout& lot)
+{
+    if (k < 0 || k >= lot.spotCount())
         throw InputError("parking: no spot " + std::to_string(k) + " (0 to " +
-                         std::to_string(kSpotCount - 1) + ")");
-    const int column = k % kSpotsPerSide;
-    const bool above = k < kSpotsPerSide;
-    const double middle = 0.5 * (kSpotInner + kSpotOuter);
-    return {(column - 6) * kSpotWidth - 2.0, above ? middle : -middle,
+                         std::to_string(lot.spotCount() - 1) + ")");
+    const int column = k % lot.spotsPerSide;
+    const bool above = k < lot.spotsPerSide;
+    const double middle = 0.5 * (lot.spotInner + lot.spotOuter);
+    // In the paper's lot every term is a small integer, so this gives the same doubles as the
+    // fixed lot's (column - 6) * 4 - 2.
+    return {lot.spotFirstX + column * lot.spotSpacing, above ? middle : -middle,
             above ? std::numbers::pi / 2 : -std::numbers::pi / 2};
 }
 
@@ -110,10 +118,10 @@ Pose poseOf(const Vehicle& v)
     return {v.x, v.y, std::cos(v.heading), std::sin(v.heading)};
 }
 
-double wallDistance(double x, double y)
+double wallDistance(double x, double y, const Layout& lot)
 {
-    return std::min(
-        {std::abs(x + kWallX), std::abs(x - kWallX), std::abs(y + kWallY), std::abs(y - kWallY)});
+    return std::min({std::abs(x + lot.wallX), std::abs(x - lot.wallX), std::abs(y + lot.wallY),
+                     std::abs(y - lot.wallY)});
 }
 
 } // namespace
@@ -123,18 +131,18 @@ double carGap(const Vehicle& a, const Vehicle& b)
     return gap(poseOf(a), poseOf(b));
 }
 
-Features featuresOf(const State& s)
+Features featuresOf(const State& s, const Layout& lot)
 {
-    const Spot g = spot(s.goal);
+    const Spot g = spot(s.goal, lot);
     Features f;
     f.egoGoal = std::hypot(s.ego.x - g.x, s.ego.y - g.y);
     f.egoOther = std::hypot(s.other.x - s.ego.x, s.other.y - s.ego.y);
-    f.egoWall = wallDistance(s.ego.x, s.ego.y);
+    f.egoWall = wallDistance(s.ego.x, s.ego.y, lot);
     f.egoOtherGap = carGap(s.ego, s.other);
     return f;
 }
 
-Features featuresOfObservation(std::span<const float> obs)
+Features featuresOfObservation(std::span<const float> obs, const Layout& lot)
 {
     if (obs.size() != static_cast<size_t>(kObservationSize))
         throw InputError("parking: an observation has " + std::to_string(kObservationSize) +
@@ -144,7 +152,7 @@ Features featuresOfObservation(std::span<const float> obs)
     f.egoGoal =
         std::hypot(at(kEgoOffset) - at(kGoalOffset), at(kEgoOffset + 1) - at(kGoalOffset + 1));
     f.egoOther = std::hypot(at(kOtherOffset), at(kOtherOffset + 1));
-    f.egoWall = wallDistance(at(kEgoOffset), at(kEgoOffset + 1));
+    f.egoWall = wallDistance(at(kEgoOffset), at(kEgoOffset + 1), lot);
     const Pose ego{at(kEgoOffset), at(kEgoOffset + 1), at(kEgoOffset + 4), at(kEgoOffset + 5)};
     f.egoOtherGap = gap(ego, {ego.x + at(kOtherOffset), ego.y + at(kOtherOffset + 1),
                               at(kOtherOffset + 4), at(kOtherOffset + 5)});
@@ -174,7 +182,8 @@ double featureValue(const Features& f, int index)
     }
 }
 
-void encodeObservation(const State& s, double automatonState, std::span<float> out)
+void encodeObservation(const State& s, double automatonState, std::span<float> out,
+                       const Layout& lot)
 {
     if (out.size() != static_cast<size_t>(kObservationSize))
         throw InputError("parking: an observation has " + std::to_string(kObservationSize) +
@@ -192,17 +201,31 @@ void encodeObservation(const State& s, double automatonState, std::span<float> o
                        (vy(o) - vy(e)) / kVelocityScale, std::cos(o.heading), std::sin(o.heading)});
     put(kEgoOffset, {e.x, e.y, vx(e) / kVelocityScale, vy(e) / kVelocityScale, std::cos(e.heading),
                      std::sin(e.heading)});
-    const Spot g = spot(s.goal);
+    const Spot g = spot(s.goal, lot);
     put(kGoalOffset, {g.x, g.y, 0.0, 0.0, std::cos(g.heading), std::sin(g.heading)});
     out[kAutomatonOffset] = static_cast<float>(automatonState);
 }
 
 namespace {
 
-// Scene coordinates: x + 36, y + 22, so that the lot with its walls starts at (0, 0). The
-// GUI's y grows downwards, so the lot is drawn mirrored; spots above the lane appear below it.
-constexpr double kOffsetX = kWallX + 0.5 * kWallThickness;
-constexpr double kOffsetY = kWallY + 0.5 * kWallThickness;
+// Scene coordinates: shifted by the walls' outer faces (35.5, 21.5 in the paper's lot), so that
+// the lot with its walls starts at (0, 0). The GUI's y grows downwards, so the lot is drawn
+// mirrored; spots above the lane appear below it.
+struct Offset {
+    double x, y;
+};
+
+Offset offsetOf(const Layout& lot)
+{
+    return {lot.wallX + 0.5 * lot.wallThickness, lot.wallY + 0.5 * lot.wallThickness};
+}
+
+// addCar draws in the paper lot's scene coordinates, and sceneOf moves the cars to another
+// lot's: with the offset a compile-time constant the compiler contracts the outline's
+// arithmetic into FMAs as it did before the lot had settings, so the paper's drawing keeps its
+// last bits.
+constexpr double kPaperOffsetX = kWallX + 0.5 * kWallThickness;
+constexpr double kPaperOffsetY = kWallY + 0.5 * kWallThickness;
 
 void addCar(Scene& scene, const Vehicle& v, const char* role, const char* label)
 {
@@ -219,42 +242,49 @@ void addCar(Scene& scene, const Vehicle& v, const char* role, const char* label)
         const double bx = v.x + b[0] * c - b[1] * s, by = v.y + b[0] * s + b[1] * c;
         scene.shapes.push_back({Shape::Kind::Line,
                                 role,
-                                ax + kOffsetX,
-                                ay + kOffsetY,
+                                ax + kPaperOffsetX,
+                                ay + kPaperOffsetY,
                                 bx - ax,
                                 by - ay,
                                 v.heading,
                                 {}});
     }
-    scene.shapes.push_back(
-        {Shape::Kind::Circle, role, v.x + kOffsetX, v.y + kOffsetY, 0.9, 0.0, v.heading, label});
+    scene.shapes.push_back({Shape::Kind::Circle, role, v.x + kPaperOffsetX, v.y + kPaperOffsetY,
+                            0.9, 0.0, v.heading, label});
 }
 
 } // namespace
 
-Scene sceneOf(const State& s)
+Scene sceneOf(const State& s, const Layout& lot)
 {
+    const Offset offset = offsetOf(lot);
     Scene scene;
-    scene.width = 2 * kOffsetX;
-    scene.height = 2 * kOffsetY;
-    const double t = kWallThickness;
+    scene.width = 2 * offset.x;
+    scene.height = 2 * offset.y;
+    const double t = lot.wallThickness;
     scene.shapes.push_back(
         {Shape::Kind::Rect, "territory-none", 0, 0, scene.width, scene.height, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, scene.width, t, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, scene.height - t, scene.width, t, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", 0, 0, t, scene.height, 0, {}});
     scene.shapes.push_back({Shape::Kind::Rect, "wall", scene.width - t, 0, t, scene.height, 0, {}});
-    for (int k = 0; k < kSpotCount; ++k) {
-        const Spot p = spot(k);
+    const double depth = lot.spotOuter - lot.spotInner;
+    for (int k = 0; k < lot.spotCount(); ++k) {
+        const Spot p = spot(k, lot);
         const bool goal = k == s.goal;
         scene.shapes.push_back({Shape::Kind::Rect, goal ? "goal" : "spot",
-                                p.x - 0.5 * kSpotWidth + kOffsetX,
-                                p.y - 0.5 * (kSpotOuter - kSpotInner) + kOffsetY, kSpotWidth,
-                                kSpotOuter - kSpotInner, p.heading, goal ? "goal" : ""});
+                                p.x - 0.5 * lot.spotWidth + offset.x, p.y - 0.5 * depth + offset.y,
+                                lot.spotWidth, depth, p.heading, goal ? "goal" : ""});
     }
+    const size_t cars = scene.shapes.size();
     addCar(scene, s.other, "agent-red", "other");
     addCar(scene, s.ego, "agent-blue", "ego");
-    const Features f = featuresOf(s);
+    if (offset.x != kPaperOffsetX || offset.y != kPaperOffsetY)
+        for (size_t k = cars; k < scene.shapes.size(); ++k) {
+            scene.shapes[k].x += offset.x - kPaperOffsetX;
+            scene.shapes[k].y += offset.y - kPaperOffsetY;
+        }
+    const Features f = featuresOf(s, lot);
     char caption[160];
     std::snprintf(caption, sizeof caption,
                   "step %d, ego (%.1f, %.1f) %.1f m/s; d_ego_goal %.2f, d_ego_other %.2f, "

@@ -3,6 +3,8 @@
 #include <ltlens/scene.h>
 
 #include <array>
+#include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -10,15 +12,18 @@
 // The paper's parking experiment: a car parks in one of 28 spots of a walled lot
 // while another car drives along the lane. World coordinates in metres, as highway-env's parking
 // scenario: the lane runs along y = 0, the spots are above (y in [10, 18]) and below
-// (y in [-18, -10]), walls at y = +-21 and x = +-35.
+// (y in [-18, -10]), walls at y = +-21 and x = +-35. That is the default Layout; the
+// environment's settings change it.
 namespace ltlens::env::parking {
 
+// The paper's lot, the defaults of Layout.
 constexpr int kSpotsPerSide = 14;
 constexpr int kSpotCount = 2 * kSpotsPerSide;
 constexpr double kSpotWidth = 4.0;
-constexpr double kSpotInner = 10.0; // |y| where a spot begins
-constexpr double kSpotOuter = 18.0; // |y| where it ends
-constexpr double kWallX = 35.0;     // centre lines of the four 1 m thick walls
+constexpr double kSpotFirstX = -26.0; // centre of the leftmost spot of each row
+constexpr double kSpotInner = 10.0;   // |y| where a spot begins
+constexpr double kSpotOuter = 18.0;   // |y| where it ends
+constexpr double kWallX = 35.0;       // centre lines of the four 1 m thick walls
 constexpr double kWallY = 21.0;
 constexpr double kWallThickness = 1.0;
 constexpr double kCarLength = 5.0;
@@ -61,17 +66,68 @@ struct Spot {
     double heading = 0.0;
 };
 
+// A start value's interval, drawn uniformly; min == max fixes it and draws nothing, so that the
+// paper's fixed ego position consumes no random numbers.
+struct Range {
+    double min = 0.0;
+    double max = 0.0;
+};
+
+struct OtherStart {
+    double x = 0.0;
+    double y = 0.0;
+    double heading = 0.0;
+};
+
+// The lot as environment.settings describe it (docs/environments/parking.md); the defaults are
+// the paper's lot, and each computation at them is the one the fixed lot made.
+struct Layout {
+    // Two rows of spotsPerSide spots, centred at x = spotFirstX + column * spotSpacing: k below
+    // spotsPerSide above the lane (heading +pi/2), the rest below it (heading -pi/2); each is
+    // spotWidth wide and spans |y| from spotInner to spotOuter.
+    int spotsPerSide = kSpotsPerSide;
+    double spotFirstX = kSpotFirstX;
+    double spotSpacing = kSpotWidth;
+    double spotWidth = kSpotWidth;
+    double spotInner = kSpotInner;
+    double spotOuter = kSpotOuter;
+    std::optional<int> goalSpot; // none: a uniform spot every episode
+    // The four walls' centre lines at x = +-wallX and y = +-wallY.
+    double wallX = kWallX;
+    double wallY = kWallY;
+    double wallThickness = kWallThickness;
+    // The ego car's start, standing.
+    Range startX;
+    Range startY;
+    Range startHeading{0.0, 2.0 * std::numbers::pi};
+    // The other car starts at one of these, uniformly, at otherSpeed, and draws its acceleration
+    // uniformly in [-otherMaxAcceleration, otherMaxAcceleration] every frame. The reference code
+    // lists (30, -4) twice and never starts at (30, 4); taken as a slip, the four lane ends are
+    // used once each.
+    std::vector<OtherStart> otherStarts = {{-30.0, 4.0, 0.0},
+                                           {-30.0, -4.0, 0.0},
+                                           {30.0, -4.0, std::numbers::pi},
+                                           {30.0, 4.0, std::numbers::pi}};
+    double otherSpeed = kOtherSpeed;
+    double otherMaxAcceleration = kOtherMaxAcceleration;
+
+    int spotCount() const { return 2 * spotsPerSide; }
+};
+
+// The paper's lot: the defaults of every function that takes a Layout.
+const Layout& paperLayout();
+
 struct State {
     Vehicle ego;
     Vehicle other;
-    int goal = 0;              // spot index, 0 .. kSpotCount - 1
+    int goal = 0;              // spot index, 0 .. Layout::spotCount() - 1
     int t = 0;                 // policy steps taken
     bool otherCrashed = false; // the other car hit a wall: it brakes to a stop, as in highway-env
 };
 
-// Spot k: k < 14 above the lane (heading +pi/2), k >= 14 below it (heading -pi/2), both from
-// x = -26 to 26 in steps of 4.
-Spot spot(int k);
+// Spot k of the lot; in the paper's, k < 14 above the lane (heading +pi/2), k >= 14 below it
+// (heading -pi/2), both from x = -26 to 26 in steps of 4.
+Spot spot(int k, const Layout& lot = paperLayout());
 
 // One frame of highway-env's kinematic bicycle model: slip angle beta = atan(tan(delta) / 2),
 // position += v [cos(h + beta), sin(h + beta)] dt, heading += v sin(beta) / (L / 2) dt, then
@@ -94,17 +150,18 @@ struct Features {
     double egoWall = 0.0;
     double egoOtherGap = 0.0;
 };
-Features featuresOf(const State& s);
+Features featuresOf(const State& s, const Layout& lot = paperLayout());
 // The same features read back from an observation (hindsight relabelling changes the goal block
 // of stored observations); equal to featuresOf up to the observation's float rounding.
-Features featuresOfObservation(std::span<const float> obs);
+Features featuresOfObservation(std::span<const float> obs, const Layout& lot = paperLayout());
 // d_ego_goal, d_ego_other, d_ego_wall, d_ego_other_gap
 const std::vector<std::string>& featureNames();
 double featureValue(const Features& f, int index);
 
-void encodeObservation(const State& s, double automatonState, std::span<float> out);
+void encodeObservation(const State& s, double automatonState, std::span<float> out,
+                       const Layout& lot = paperLayout());
 
 // Drawing of a state for the GUI: walls, spots, the goal, both cars with their headings.
-Scene sceneOf(const State& s);
+Scene sceneOf(const State& s, const Layout& lot = paperLayout());
 
 } // namespace ltlens::env::parking

@@ -1,11 +1,13 @@
 #include "parking_environment.h"
 
+#include "parking_settings.h"
 #include "parking_sim.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace ltlens::env::parking {
 
@@ -16,6 +18,10 @@ constexpr int kOwnObservation = kObservationSize - 1; // the automaton's slot is
 
 class ParkingSimulator final : public Simulator {
 public:
+    explicit ParkingSimulator(const Layout& lot)
+        : m_sim(lot)
+    {}
+
     void reset(std::mt19937_64& rng) override { m_state = m_sim.reset(rng); }
 
     StepResult step(std::span<const float> action, std::mt19937_64& rng) override
@@ -32,20 +38,20 @@ public:
     void observe(std::span<float> obs) const override
     {
         std::array<float, kObservationSize> full{};
-        encodeObservation(m_state, 0.0, full);
+        encodeObservation(m_state, 0.0, full, m_sim.layout());
         std::copy_n(full.begin(), kOwnObservation, obs.begin());
     }
 
     void features(std::span<double> values) const override
     {
-        const Features f = featuresOf(m_state);
+        const Features f = featuresOf(m_state, m_sim.layout());
         for (int i = 0; i < static_cast<int>(featureNames().size()); ++i)
             values[static_cast<size_t>(i)] = featureValue(f, i);
     }
 
     std::vector<double> saveState() const override { return stateVector(m_state); }
     void loadState(std::span<const double> state) override { m_state = stateFromVector(state); }
-    Scene scene() const override { return sceneOf(m_state); }
+    Scene scene() const override { return sceneOf(m_state, m_sim.layout()); }
 
     std::string caption() const override
     {
@@ -76,7 +82,11 @@ private:
 
 class ParkingEnvironment final : public Environment {
 public:
-    nlohmann::json settings() const override { return nlohmann::json::object(); }
+    explicit ParkingEnvironment(Layout lot)
+        : m_lot(std::move(lot))
+    {}
+
+    nlohmann::json settings() const override { return layoutJson(m_lot); }
 
     std::vector<Feature> features() const override
     {
@@ -94,12 +104,14 @@ public:
     int maxSteps() const override { return kMaxSteps; }
     std::unique_ptr<Simulator> makeSimulator() const override
     {
-        return std::make_unique<ParkingSimulator>();
+        return std::make_unique<ParkingSimulator>(m_lot);
     }
     std::string summary() const override
     {
-        return "parking (28 spots, one other car, " + std::to_string(kMaxSteps) +
-               " steps at 5 Hz)";
+        const std::string goal =
+            m_lot.goalSpot ? "goal spot " + std::to_string(*m_lot.goalSpot) : "a random goal spot";
+        return "parking (" + std::to_string(m_lot.spotCount()) + " spots, " + goal +
+               ", one other car, " + std::to_string(kMaxSteps) + " steps at 5 Hz)";
     }
     bool observesAutomaton() const override { return true; }
     std::optional<GoalLayout> goalLayout() const override
@@ -111,10 +123,13 @@ public:
     {
         std::array<float, kObservationSize> full{};
         std::copy_n(obs.begin(), kOwnObservation, full.begin());
-        const Features f = parking::featuresOfObservation(full);
+        const Features f = parking::featuresOfObservation(full, m_lot);
         for (int i = 0; i < static_cast<int>(featureNames().size()); ++i)
             values[static_cast<size_t>(i)] = featureValue(f, i);
     }
+
+private:
+    Layout m_lot;
 };
 
 std::shared_ptr<const Environment> create(const nlohmann::json& settings)
@@ -127,14 +142,13 @@ std::shared_ptr<const Environment> create(const nlohmann::json& settings)
 const EnvironmentType& parkingType()
 {
     static const EnvironmentType type{
-        "parking", "a car parks in one of 28 spots while another car drives by", &create};
+        "parking", "a car parks in a spot of a walled lot while another car drives by", &create};
     return type;
 }
 
 std::shared_ptr<const Environment> makeParkingEnvironment(const nlohmann::json& settings)
 {
-    requireKnownSettings(settings.is_null() ? nlohmann::json::object() : settings, {});
-    return std::make_shared<const ParkingEnvironment>();
+    return std::make_shared<const ParkingEnvironment>(readLayout(settings));
 }
 
 std::vector<double> stateVector(const State& s)

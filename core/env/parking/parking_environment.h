@@ -10,8 +10,8 @@
 
 namespace ltlens::env::parking {
 
-// Parking as an ltlens environment (docs/environments/parking.md). It has no settings yet: the
-// lot is the paper's.
+// Parking as an ltlens environment (docs/environments/parking.md). Its settings are the lot's
+// layout (parking_settings.h); without them it is the paper's.
 const EnvironmentType& parkingType();
 std::shared_ptr<const Environment> makeParkingEnvironment(const nlohmann::json& settings = {});
 

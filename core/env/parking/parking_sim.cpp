@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
 
 namespace ltlens::env::parking {
 
@@ -13,15 +12,12 @@ namespace {
 
 constexpr double kFrameSeconds = 1.0 / kSimulationHz;
 
-struct Start {
-    double x, y, heading;
-};
-// The reference code lists (30, -4) twice and never starts at (30, 4); taken as a slip, the four
-// lane ends are used once each.
-constexpr std::array<Start, 4> kOtherStarts = {{{-30.0, 4.0, 0.0},
-                                                {-30.0, -4.0, 0.0},
-                                                {30.0, -4.0, std::numbers::pi},
-                                                {30.0, 4.0, std::numbers::pi}}};
+double draw(const Range& r, std::mt19937_64& rng)
+{
+    if (r.min == r.max)
+        return r.min;
+    return std::uniform_real_distribution<double>(r.min, r.max)(rng);
+}
 
 b2Body* addWall(b2World& world, double x, double y, double w, double h)
 {
@@ -78,12 +74,11 @@ struct ParkingSim::World {
     b2Body* ego = nullptr;
     b2Body* other = nullptr;
 
-    World()
+    explicit World(const Layout& lot)
     {
-        const double t = kWallThickness;
-        walls = {addWall(world, 0.0, kWallY, 2 * kWallX, t),
-                 addWall(world, 0.0, -kWallY, 2 * kWallX, t),
-                 addWall(world, kWallX, 0.0, t, 2 * kWallY), addWall(world, -kWallX, 0.0, t, 2 * kWallY)};
+        const double t = lot.wallThickness, x = lot.wallX, y = lot.wallY;
+        walls = {addWall(world, 0.0, y, 2 * x, t), addWall(world, 0.0, -y, 2 * x, t),
+                 addWall(world, x, 0.0, t, 2 * y), addWall(world, -x, 0.0, t, 2 * y)};
         ego = addCar(world);
         other = addCar(world);
     }
@@ -99,8 +94,9 @@ struct ParkingSim::World {
     }
 };
 
-ParkingSim::ParkingSim()
-    : m_world(std::make_unique<World>())
+ParkingSim::ParkingSim(const Layout& lot)
+    : m_lot(lot)
+    , m_world(std::make_unique<World>(m_lot))
 {}
 
 ParkingSim::~ParkingSim() = default;
@@ -108,11 +104,16 @@ ParkingSim::~ParkingSim() = default;
 State ParkingSim::reset(std::mt19937_64& rng)
 {
     State s;
-    std::uniform_real_distribution<double> heading(0.0, 2.0 * std::numbers::pi);
-    s.ego.heading = heading(rng);
-    s.goal = std::uniform_int_distribution<int>(0, kSpotCount - 1)(rng);
-    const Start& o = kOtherStarts[std::uniform_int_distribution<size_t>(0, kOtherStarts.size() - 1)(rng)];
-    s.other = {o.x, o.y, o.heading, kOtherSpeed};
+    s.ego.x = draw(m_lot.startX, rng);
+    s.ego.y = draw(m_lot.startY, rng);
+    s.ego.heading = draw(m_lot.startHeading, rng);
+    s.goal = m_lot.goalSpot ? *m_lot.goalSpot
+                            : std::uniform_int_distribution<int>(0, m_lot.spotCount() - 1)(rng);
+    const auto& starts = m_lot.otherStarts;
+    const size_t k =
+        starts.size() == 1 ? 0 : std::uniform_int_distribution<size_t>(0, starts.size() - 1)(rng);
+    const OtherStart& o = starts[k];
+    s.other = {o.x, o.y, o.heading, m_lot.otherSpeed};
     return s;
 }
 
@@ -121,8 +122,8 @@ ParkingSim::StepResult ParkingSim::step(const State& s, std::span<const float> a
 {
     const double a0 = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
     const double a1 = std::clamp(static_cast<double>(action[1]), -1.0, 1.0);
-    std::uniform_real_distribution<double> otherAcceleration(-kOtherMaxAcceleration,
-                                                             kOtherMaxAcceleration);
+    std::uniform_real_distribution<double> otherAcceleration(-m_lot.otherMaxAcceleration,
+                                                             m_lot.otherMaxAcceleration);
     StepResult r;
     r.next = s;
     State& n = r.next;

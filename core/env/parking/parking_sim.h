@@ -14,14 +14,16 @@ namespace ltlens::env::parking {
 // and every random draw comes from the caller's generator.
 class ParkingSim {
 public:
-    ParkingSim();
+    explicit ParkingSim(const Layout& lot = paperLayout());
     ~ParkingSim();
     ParkingSim(const ParkingSim&) = delete;
     ParkingSim& operator=(const ParkingSim&) = delete;
 
-    // Ego at (0, 0), heading uniform in [0, 2 pi), standing; the goal a uniform spot; the other car
-    // from one of four starts: (-30, 4) and (-30, -4) driving right, (30, -4) and (30, 4) driving
-    // left, at 5 m/s.
+    // The ego car standing at a uniform pose of the lot's start ranges (the paper's: (0, 0),
+    // heading uniform in [0, 2 pi)); the goal the lot's goal spot or a uniform one; the other car
+    // at one of the lot's other-car starts (the paper's: (-30, 4) and (-30, -4) driving right,
+    // (30, -4) and (30, 4) driving left), at its speed (5 m/s). Draws in that order, and only
+    // for what is not fixed.
     State reset(std::mt19937_64& rng);
 
     struct StepResult {
@@ -43,7 +45,10 @@ public:
     // What touches what in this state, from Box2D.
     Contacts contacts(const State& s);
 
+    const Layout& layout() const { return m_lot; }
+
 private:
+    Layout m_lot;
     struct World;
     std::unique_ptr<World> m_world;
 };
