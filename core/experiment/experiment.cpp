@@ -468,6 +468,10 @@ void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
         if (!e.simulator)
             throw env::SettingsError("the environment's create function returned nothing");
         e.settingsJson = e.simulator->settings().dump();
+        // Inline settings (capture-the-flag's) are always written; others only when they
+        // differ from the defaults.
+        if (e.builtin && e.builtin->inlineSettings.empty())
+            e.defaultSettingsJson = type.create(json::object())->settings().dump();
         e.maxSteps = e.simulator->maxSteps();
     } catch (const InputError&) {
         throw;
@@ -826,9 +830,10 @@ json environmentJson(const Experiment& e)
             out[item.key()] = item.value();
         return out;
     }
-    // Written only when there are any, so that stored evaluation contexts of the built-ins at
-    // their defaults stay the same.
-    if (!settings.empty())
+    // Written only when there are any that differ from a built-in's defaults, so that stored
+    // evaluation contexts of the built-ins at their defaults stay the same (parking writes every
+    // default, and wrote nothing before its lot became settings).
+    if (!settings.empty() && env.settingsJson != env.defaultSettingsJson)
         out["settings"] = settings;
     return out;
 }

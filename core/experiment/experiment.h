@@ -36,6 +36,8 @@ struct EnvironmentConfig {
     int maxSteps = 0;                // the environment's time limit (Environment::maxSteps)
     // Built-ins: their registration (exact path, inline and file settings); nullptr for plugins.
     const env::RegisteredType* builtin = nullptr;
+    // A built-in's settings when none are given; toJson writes settings only when they differ.
+    std::string defaultSettingsJson = "{}";
     // Plugins: the path as the experiment gives it, the file it resolved to, its SHA-256, and the
     // environment's own name (the ltlens_env of its policies).
     std::string pluginGiven;
