@@ -2,7 +2,7 @@
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "logic/space.h"
-#include "env/ctf/ctf_evaluator.h"
+#include "search/exact_evaluator.h"
 #include "env/ctf/ctf_setup.h"
 #include "search/learner_factory.h"
 

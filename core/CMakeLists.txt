@@ -23,7 +23,6 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_learner_bench.cpp
     env/ctf/ctf_product.cpp
     env/ctf/ctf_task.cpp
-    env/ctf/ctf_evaluator.cpp
     env/ctf/ctf_setup.cpp
     env/ctf/ctf_training.cpp
     env/ctf/ctf_policy.cpp
@@ -38,6 +37,8 @@ add_library(ltlens_core STATIC
     env/parking/parking_settings.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
+    learn/exact_product.cpp
+    learn/finite_product.cpp
     learn/rl/gae.cpp
     learn/rl/feature_lookup.cpp
     learn/rl/gaussian_kl.cpp
@@ -52,6 +53,7 @@ add_library(ltlens_core STATIC
     search/memory_estimate.cpp
     search/sampled_evaluator.cpp
     search/rollout_evaluator.cpp
+    search/exact_evaluator.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

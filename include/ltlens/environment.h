@@ -7,6 +7,7 @@
 // ltlens owns the automaton, the rewards of a formula, the learners and the comparison with the
 // target. The environment owns its dynamics, its observation, its features and its drawing.
 
+#include <ltlens/finite_model.h>
 #include <ltlens/scene.h>
 
 #include <nlohmann/json.hpp>
@@ -22,7 +23,7 @@
 namespace ltlens::env {
 
 // Raised when a plugin and the ltlens that loads it were built from different SDKs.
-inline constexpr int kSdkVersion = 1;
+inline constexpr int kSdkVersion = 2;
 
 // One measured quantity of a state; predicates compare it with a threshold
 // ("d_goal < 0.5"). The unit and the description are shown to users.
@@ -122,6 +123,11 @@ public:
     {
         throw std::logic_error("featuresOfObservation: not a goal-conditioned environment");
     }
+
+    // An environment whose states can be enumerated gives its finite model (features in
+    // features() order): ltlens then solves candidates exactly instead of training them.
+    // Built once and shared; nullptr (the default) for simulator-only environments.
+    virtual std::shared_ptr<const FiniteModel> finiteModel() const { return nullptr; }
 };
 
 // Settings an environment rejects. ltlens reports the message after the experiment's file and

@@ -3,7 +3,7 @@
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "logic/space.h"
-#include "env/ctf/ctf_evaluator.h"
+#include "search/exact_evaluator.h"
 #include "env/ctf/ctf_setup.h"
 
 #include <cmath>
@@ -19,7 +19,7 @@ const char* const kTargetSpec = "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_
 
 } // namespace
 
-class TestCtfEvaluator : public QObject {
+class TestExactEvaluator : public QObject {
     Q_OBJECT
 private slots:
     void rankingsDoNotMoveWithATighterTolerance()
@@ -90,5 +90,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestCtfEvaluator)
+QTEST_GUILESS_MAIN(TestExactEvaluator)
 #include "tst_ctf_evaluator.moc"

@@ -338,9 +338,9 @@ private slots:
                     qPrintable(
                         QString("%1: %2 vs %3").arg(text).arg(stats.expectedReturn).arg(exact)));
                 QVERIFY(stats.goalProbability >= 0.0 && stats.trapProbability >= 0.0);
-                QVERIFY(stats.blueDeathProbability >= 0.0);
+                QVERIFY(stats.endedProbability >= 0.0);
                 QVERIFY(stats.goalProbability + stats.trapProbability +
-                            stats.blueDeathProbability <=
+                            stats.endedProbability <=
                         1.0 + 1e-12);
                 QVERIFY(stats.meanLength >= 1.0 && stats.meanLength <= horizon);
 
@@ -365,7 +365,7 @@ private slots:
                     expectedReturn(perStep, *policy, model.initialDistribution(), horizon);
                 QVERIFY(std::abs(stats.meanLength - length) < 1e-9 * horizon);
                 if (policy == &uniform)
-                    QVERIFY(stats.blueDeathProbability > 0.01); // a random blue runs into red
+                    QVERIFY(stats.endedProbability > 0.01); // a random blue runs into red
             }
         }
     }

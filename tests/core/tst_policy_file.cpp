@@ -11,7 +11,7 @@
 #include "logic/printers.h"
 #include "env/ctf/ctf_policy.h"
 #include "policy/policy_file.h"
-#include "env/ctf/ctf_evaluator.h"
+#include "search/exact_evaluator.h"
 #include "util/errors.h"
 
 #include <cmath>

@@ -133,8 +133,8 @@ private slots:
             << QString::fromStdString(kNoEntry) + ": no entry point ltlens_environment_plugin";
         QTest::newRow("other SDK")
             << QString::fromStdString(kOtherSdk) << "{}" << "d_goal"
-            << QString::fromStdString(kOtherSdk) + ": built for ltlens SDK version 2, this ltlens "
-                                                   "has version 1 (rebuild the plugin)";
+            << QString::fromStdString(kOtherSdk) + ": built for ltlens SDK version 3, this ltlens "
+                                                   "has version 2 (rebuild the plugin)";
         QTest::newRow("rejected setting")
             << pm << R"({"goal": {"radius": -1}})" << "d_goal"
             << "exp.json: environment.settings: point-mass: goal.radius: must be positive, got "

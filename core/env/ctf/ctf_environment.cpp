@@ -185,6 +185,43 @@ std::string CtfEnvironment::summary() const
     return out.str();
 }
 
+std::shared_ptr<const FiniteModel> finiteModelOf(std::shared_ptr<const CtfModel> model)
+{
+    auto out = std::make_shared<FiniteModel>();
+    FiniteModel& m = *out;
+    m.stateCount = model->stateCount();
+    m.actionCount = kActionCount;
+    m.actionNames = actionNames();
+    m.rowStart.reserve(static_cast<size_t>(m.stateCount) * kActionCount + 1);
+    m.rowStart.push_back(0);
+    std::vector<std::pair<int, double>> successors;
+    for (int s = 0; s < m.stateCount; ++s)
+        for (int a = 0; a < kActionCount; ++a) {
+            model->successors(s, a, successors);
+            for (const auto& [next, p] : successors) {
+                m.next.push_back(next == CtfModel::kBlueDead ? -1 : next);
+                m.probability.push_back(p);
+            }
+            m.rowStart.push_back(static_cast<std::int64_t>(m.next.size()));
+        }
+    for (const auto& [s, p] : model->initialDistribution())
+        m.initial.emplace_back(s, p);
+    m.terminal.assign(static_cast<size_t>(m.stateCount), 0);
+    m.horizon = model->rules().maxSteps;
+    m.featureCount = static_cast<int>(featureNames().size());
+    m.featureValues.resize(static_cast<size_t>(m.stateCount) * featureNames().size());
+    for (int s = 0; s < m.stateCount; ++s)
+        for (int k = 0; k < m.featureCount; ++k)
+            m.featureValues[static_cast<size_t>(s) * featureNames().size() +
+                            static_cast<size_t>(k)] = model->feature(s, k);
+    m.caption = [model](int s) { return stateCaption(*model, model->state(s)); };
+    m.scene = [model](int s) { return sceneOf(*model, model->state(s)); };
+    m.observe = [model](int s, std::span<float> obs) {
+        encodeObservation(*model, model->state(s), obs);
+    };
+    return out;
+}
+
 const EnvironmentType& ctfType()
 {
     static const EnvironmentType type{

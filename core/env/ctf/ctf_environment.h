@@ -41,6 +41,11 @@ private:
 
 const EnvironmentType& ctfType();
 
+// The model as the SDK's generic finite model: its successors row by row, blue's death as -1
+// (the episode ends without a state), the features in featureNames() order, its captions and
+// scenes. The generic exact path on it must agree with the factored one.
+std::shared_ptr<const FiniteModel> finiteModelOf(std::shared_ptr<const CtfModel> model);
+
 // The capture-the-flag environment of an experiment (InputError when it is another).
 const CtfEnvironment& ctfEnvironment(const EnvironmentConfig& config);
 

@@ -60,28 +60,6 @@ CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSe
         m_blueWin[static_cast<size_t>(b)] = model.blueWinProbability(b);
 }
 
-ArrivalLabels CtfProduct::label(const logic::Explanation& e,
-                                const automaton::RewardConfig& reward) const
-{
-    const int S = stateCount();
-    ArrivalLabels out;
-    out.arrival.resize(static_cast<size_t>(S));
-    out.reward.resize(S);
-    for (int s = 0; s < S; ++s) {
-        const std::span<const double> rho(robustnessRow(s), static_cast<size_t>(m_predicateCount));
-        const double rhoF = logic::partRobustness(e, logic::Part::F, rho);
-        const double rhoG = logic::partRobustness(e, logic::Part::G, rho);
-        const int q = automaton::Fspa::stepFromParts(automaton::Fspa::kPending, rhoF, rhoG);
-        out.arrival[static_cast<size_t>(s)] =
-            q == automaton::Fspa::kGoal
-                ? Arrival::Goal
-                : (q == automaton::Fspa::kTrap ? Arrival::Trap : Arrival::Continue);
-        out.reward(s) =
-            automaton::transitionReward(reward, automaton::Fspa::kPending, q, rhoF, rhoG);
-    }
-    return out;
-}
-
 void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
                          Eigen::MatrixXd& q) const
 {
@@ -141,34 +119,6 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
     }
 }
 
-namespace {
-
-// V = tau log mean exp(Q/tau) and log pi, vectorised over states.
-void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
-                Eigen::MatrixXd* logPolicy, CtfProduct::Workspace& work)
-{
-    const Eigen::Index S = q.rows();
-    // Column-wise max keeps the loop vectorised (q is column-major).
-    Eigen::ArrayXd& m = work.maxQ;
-    m = q.col(0).array();
-    for (Eigen::Index a = 1; a < q.cols(); ++a)
-        m = m.max(q.col(a).array());
-    Eigen::ArrayXd& sum = work.sumExp;
-    sum.setZero(S);
-    for (Eigen::Index a = 0; a < q.cols(); ++a)
-        sum += ((q.col(a).array() - m) / tau).exp();
-    // lse = m + tau log(sum), kept in m.
-    m += tau * sum.log();
-    v.resize(S);
-    v.array() = m - tau * std::log(static_cast<double>(q.cols()));
-    if (logPolicy) {
-        logPolicy->resize(S, q.cols());
-        for (Eigen::Index a = 0; a < q.cols(); ++a)
-            logPolicy->col(a) = ((q.col(a).array() - m) / tau).matrix();
-    }
-}
-
-} // namespace
 
 SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config,
                                  std::stop_token stop, const Eigen::VectorXd* initial) const
@@ -180,20 +130,12 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
     Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
         qValues(labels, config.gamma, v, q, work);
-        softBackup(q, config.temperature, tv, nullptr, work);
+        softBackup(q, config.temperature, tv, nullptr, work.maxQ, work.sumExp);
     };
     out.stats = solveFixedPoint(out.values, T, config.solver, stop);
     qValues(labels, config.gamma, out.values, q, work);
     Eigen::VectorXd unused;
-    softBackup(q, config.temperature, unused, &out.logPolicy, work);
-    return out;
-}
-
-ArrivalLabels CtfProduct::gameLabels() const
-{
-    ArrivalLabels out;
-    out.arrival.assign(static_cast<size_t>(stateCount()), Arrival::Continue);
-    out.reward = Eigen::VectorXd::Zero(stateCount());
+    softBackup(q, config.temperature, unused, &out.logPolicy, work.maxQ, work.sumExp);
     return out;
 }
 
@@ -249,7 +191,7 @@ EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::
                     if (m_battle[static_cast<size_t>(cell)]) {
                         const double win = m_blueWin[static_cast<size_t>(b)];
                         arrived(FF + cell) += m * win;
-                        stats.blueDeathProbability += m * (1.0 - win);
+                        stats.endedProbability += m * (1.0 - win);
                     } else {
                         arrived(cell) += m;
                     }

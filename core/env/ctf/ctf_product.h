@@ -2,6 +2,7 @@
 
 #include "automaton/reward.h"
 #include "env/ctf/ctf_model.h"
+#include "learn/exact_product.h"
 #include "learn/fixed_point.h"
 #include "logic/explanation.h"
 #include "logic/predicate.h"
@@ -14,28 +15,10 @@
 
 namespace ltlens::learn {
 
-// What a candidate's automaton does when the environment arrives in a state: the product MDP
-// only ever sits in the automaton's pending state, because reaching goal or trap ends the episode.
-enum class Arrival : std::uint8_t { Continue = 0, Goal = 1, Trap = 2 };
-
-struct ArrivalLabels {
-    std::vector<Arrival> arrival; // per environment state
-    Eigen::VectorXd reward;       // reward paid on arrival (sparse: 0 while continuing)
-};
-
-// Statistics of a policy's episodes over the horizon, computed exactly.
-struct EpisodeStats {
-    double expectedReturn = 0.0; // undiscounted, over at most maxSteps steps
-    double goalProbability = 0.0;
-    double trapProbability = 0.0;
-    double blueDeathProbability = 0.0;
-    double meanLength = 0.0;
-};
-
 // Capture-the-flag with a predicate set: everything a candidate does not change, built once and
 // shared read-only by all candidates (the red kernel in sparse form, blue's moves, battles,
 // predicate robustness per state).
-class CtfProduct {
+class CtfProduct final : public ExactProduct {
 public:
     // InputError when a predicate names a feature the environment does not have.
     // Cancelled when `stop` is requested while the per-state robustness is computed.
@@ -43,20 +26,15 @@ public:
                std::stop_token stop = {});
 
     const env::ctf::CtfModel& model() const { return m_model; }
-    int stateCount() const { return m_model.stateCount(); }
+    int stateCount() const override { return m_model.stateCount(); }
+    int actionCount() const override { return env::ctf::kActionCount; }
     int cellCount() const { return m_cells; }
-    int predicateCount() const { return m_predicateCount; }
-    // Robustness of predicate i at state s (threshold - feature).
-    double robustness(int s, int i) const
-    {
-        return m_rho[static_cast<size_t>(s * m_predicateCount + i)];
-    }
-    const double* robustnessRow(int s) const
+    int predicateCount() const override { return m_predicateCount; }
+    // Robustness of every predicate at state s (threshold - feature).
+    const double* robustnessRow(int s) const override
     {
         return &m_rho[static_cast<size_t>(s * m_predicateCount)];
     }
-
-    ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward) const;
 
     // Buffers of one solve, allocated once: vectors of this size come from mmap, and fresh
     // pages on every sweep cost more than the sweep itself.
@@ -76,15 +54,14 @@ public:
     // Soft value iteration on the product; returns V and log pi.
     // `initial` (optional) warm-starts the values.
     SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
-                         std::stop_token stop = {}, const Eigen::VectorXd* initial = nullptr) const;
+                         std::stop_token stop = {},
+                         const Eigen::VectorXd* initial = nullptr) const override;
 
     // Exact episode statistics of a policy (log-probabilities, states x 5) from the initial
     // distribution, over the model's horizon. Stops early once the remaining mass is negligible.
     // visits (optional): expected number of visits of each state before the episode ends.
     EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
-                              Eigen::VectorXd* visits = nullptr) const;
-    // Labels of the bare game: no automaton, only blue's death or the horizon ends an episode.
-    ArrivalLabels gameLabels() const;
+                              Eigen::VectorXd* visits = nullptr) const override;
 
     // The same product as an explicit TabularMdp (for tests and cross-checks; slow).
     TabularMdp toTabular(const ArrivalLabels& labels) const;

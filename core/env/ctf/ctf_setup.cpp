@@ -122,7 +122,8 @@ CtfSetup prepareCtf(const Experiment& experiment,
     }
     setup.uniformTarget = isUniformPolicy(target);
     setup.evaluator =
-        std::make_shared<CtfEvaluator>(experiment, product, std::move(target), setup.targetSpec);
+        std::make_shared<ExactEvaluator>(experiment, product, std::move(target), setup.targetSpec,
+                                         ctfRlTrainer(product));
     setup.model = std::move(model);
     setup.product = std::move(product);
     setup.setupSeconds =

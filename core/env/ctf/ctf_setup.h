@@ -1,6 +1,7 @@
 #pragma once
 
-#include "env/ctf/ctf_evaluator.h"
+#include "env/ctf/ctf_product.h"
+#include "search/exact_evaluator.h"
 #include "env/ctf/ctf_model.h"
 #include "experiment/experiment.h"
 
@@ -17,7 +18,7 @@ namespace ltlens::search {
 struct CtfSetup {
     std::shared_ptr<const env::ctf::CtfModel> model;
     std::shared_ptr<const learn::CtfProduct> product;
-    std::shared_ptr<const CtfEvaluator> evaluator;
+    std::shared_ptr<const ExactEvaluator> evaluator;
     std::optional<logic::Explanation> targetSpec;
     std::string targetDescription; // where the target came from, for reports
     double setupSeconds = 0.0;

@@ -1,6 +1,6 @@
 #include "env/ctf/ctf_training.h"
 
-#include "env/ctf/ctf_evaluator.h"
+#include "search/exact_evaluator.h"
 #include "env/ctf/ctf_task.h"
 #include "env/ctf/ctf_policy.h"
 #include "search/learner_factory.h"
@@ -22,6 +22,16 @@ CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,
     else
         out.logPolicy = out.trained.table;
     return out;
+}
+
+ExactRlTrainer ctfRlTrainer(std::shared_ptr<const learn::CtfProduct> product)
+{
+    return [product](const logic::Explanation& spec, const LearnerConfig& learner,
+                     const automaton::RewardConfig& reward, std::uint64_t seed,
+                     std::stop_token stop) {
+        auto trained = trainCtfPolicy(product, spec, learner, reward, seed, stop);
+        return ExactTrained{std::move(trained.logPolicy), std::move(trained.trained.stats)};
+    };
 }
 
 } // namespace ltlens::search

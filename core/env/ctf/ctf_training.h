@@ -2,6 +2,7 @@
 
 #include "experiment/experiment.h"
 #include "env/ctf/ctf_product.h"
+#include "search/exact_evaluator.h"
 #include "search/learner_factory.h"
 #include "learn/rl/learner.h"
 
@@ -23,5 +24,8 @@ CtfTrained trainCtfPolicy(std::shared_ptr<const learn::CtfProduct> product,
                           const logic::Explanation& spec, const LearnerConfig& learner,
                           const automaton::RewardConfig& reward, std::uint64_t seed,
                           std::stop_token stop = {}, const learn::ProgressCallback& progress = {});
+
+// RL candidates of the exact evaluator on this product (trainCtfPolicy).
+ExactRlTrainer ctfRlTrainer(std::shared_ptr<const learn::CtfProduct> product);
 
 } // namespace ltlens::search

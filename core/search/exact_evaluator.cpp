@@ -1,8 +1,7 @@
-#include "env/ctf/ctf_evaluator.h"
+#include "exact_evaluator.h"
 
-#include "search/categorical.h"
-#include "env/ctf/ctf_training.h"
-#include "search/learner_factory.h"
+#include "categorical.h"
+#include "learner_factory.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
 #include "util/errors.h"
@@ -13,7 +12,7 @@
 
 namespace ltlens::search {
 
-Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
+Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats, std::stop_token stop)
@@ -27,7 +26,7 @@ Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic
     return std::move(solution.logPolicy);
 }
 
-struct CtfEvaluator::Solved {
+struct ExactEvaluator::Solved {
     Eigen::MatrixXd logPolicy;
     learn::ArrivalLabels labels;
     int iterations = 0; // soft VI sweeps (all solves), RL updates
@@ -39,28 +38,33 @@ struct CtfEvaluator::Solved {
     int keptReplicate = 0;
 };
 
-CtfEvaluator::CtfEvaluator(const Experiment& experiment,
-                           std::shared_ptr<const learn::CtfProduct> product,
-                           Eigen::MatrixXd targetLogPolicy,
-                           std::optional<logic::Explanation> targetSpec)
+ExactEvaluator::ExactEvaluator(const Experiment& experiment,
+                               std::shared_ptr<const learn::ExactProduct> product,
+                               Eigen::MatrixXd targetLogPolicy,
+                               std::optional<logic::Explanation> targetSpec, ExactRlTrainer trainRl)
     : m_evaluation(experiment.evaluation)
     , m_learnerConfig(experiment.learner)
     , m_learner(softViConfig(experiment.learner))
     , m_reward(experiment.reward)
     , m_product(std::move(product))
+    , m_trainRl(std::move(trainRl))
     , m_targetLogPolicy(std::move(targetLogPolicy))
     , m_targetSpec(std::move(targetSpec))
     , m_names(experiment.predicates.names())
 {
     if (m_targetLogPolicy.rows() != m_product->stateCount() ||
-        m_targetLogPolicy.cols() != env::ctf::kActionCount)
+        m_targetLogPolicy.cols() != m_product->actionCount())
         throw InputError("target policy: expected action distributions for " +
-                         std::to_string(m_product->stateCount()) + " states x 5 actions");
+                         std::to_string(m_product->stateCount()) + " states x " +
+                         std::to_string(m_product->actionCount()) + " actions");
+    if (m_learnerConfig.type != "soft-vi" && !m_trainRl)
+        throw InputError("learner.type: " + m_learnerConfig.type +
+                         ": this environment's exact model has no RL task (use soft-vi)");
     if (m_targetLogPolicy.array().isNaN().any())
         throw InputError("target policy: its action distributions contain NaN");
     if (m_evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
         throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
-    const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
+    const double hMax = std::log(static_cast<double>(m_product->actionCount()));
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
         m_targetEntropy(s) = entropyOfRow(m_targetLogPolicy, s) / hMax;
@@ -76,7 +80,7 @@ CtfEvaluator::CtfEvaluator(const Experiment& experiment,
     }
 }
 
-double CtfEvaluator::baseWeight(int s) const
+double ExactEvaluator::baseWeight(int s) const
 {
     double w = m_evaluation.weighted ? std::max(0.0, 1.0 - m_targetEntropy(s)) : 1.0;
     if (m_evaluation.states == EvaluationStates::TargetVisits)
@@ -84,7 +88,7 @@ double CtfEvaluator::baseWeight(int s) const
     return w;
 }
 
-double CtfEvaluator::targetMeanEntropy(const std::vector<int>& states) const
+double ExactEvaluator::targetMeanEntropy(const std::vector<int>& states) const
 {
     const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
     double sum = 0.0, mass = 0.0;
@@ -96,7 +100,7 @@ double CtfEvaluator::targetMeanEntropy(const std::vector<int>& states) const
     return mass > 0.0 ? sum / mass : 0.0;
 }
 
-double CtfEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
+double ExactEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
                                 const std::vector<int>& states) const
 {
     double weightSum = 0.0, weighted = 0.0;
@@ -111,11 +115,11 @@ double CtfEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
     return weightSum > 0.0 ? weighted / weightSum : 0.0;
 }
 
-double CtfEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
+double ExactEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
                                           const std::vector<int>& states) const
 {
     const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
-    const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
+    const double hMax = std::log(static_cast<double>(m_product->actionCount()));
     double sum = 0.0, mass = 0.0;
     for (int s : states) {
         const double m = visits ? m_targetVisits(s) : 1.0;
@@ -125,7 +129,7 @@ double CtfEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
     return mass > 0.0 ? sum / mass : 0.0;
 }
 
-std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) const
+std::vector<int> ExactEvaluator::evaluationStates(const logic::Explanation& e) const
 {
     const int S = m_product->stateCount();
     const int n = m_product->predicateCount();
@@ -149,7 +153,7 @@ std::vector<int> CtfEvaluator::evaluationStates(const logic::Explanation& e) con
     return states;
 }
 
-CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
+ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& e,
                                                   const std::vector<int>& states,
                                                   std::stop_token stop) const
 {
@@ -168,7 +172,7 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
         double best = -std::numeric_limits<double>::infinity();
         for (int rep = 0; rep < replicates; ++rep) {
             const auto seed = m_learnerConfig.candidateSeed(key, std::to_string(rep));
-            auto trained = trainCtfPolicy(m_product, e, m_learnerConfig, m_reward, seed, stop);
+            auto trained = m_trainRl(e, m_learnerConfig, m_reward, seed, stop);
             const double wkl =
                 replicates > 1 || byUtility ? weightedKl(trained.logPolicy, states) : 0.0;
             const double entropy = candidateMeanEntropy(trained.logPolicy, states);
@@ -180,12 +184,12 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
                 byReturn    ? m_product->episodeStats(out.labels, trained.logPolicy).expectedReturn
                 : byUtility ? -wkl
                             : entropy;
-            out.iterations += trained.trained.stats.updates;
+            out.iterations += trained.stats.updates;
             if (score > best) {
                 best = score;
                 out.keptReplicate = rep;
                 out.logPolicy = std::move(trained.logPolicy);
-                out.rlStats = std::move(trained.trained.stats);
+                out.rlStats = std::move(trained.stats);
             }
         }
         return out;
@@ -241,7 +245,7 @@ CtfEvaluator::Solved CtfEvaluator::solveCandidate(const logic::Explanation& e,
     return out;
 }
 
-CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::stop_token stop) const
+CandidateEvaluation ExactEvaluator::evaluate(const logic::Explanation& e, std::stop_token stop) const
 {
     const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
@@ -249,7 +253,7 @@ CandidateEvaluation CtfEvaluator::evaluate(const logic::Explanation& e, std::sto
     return scored(c, states, solveCandidate(c, states, stop), start);
 }
 
-CandidateEvaluation CtfEvaluator::scored(const logic::Explanation& c,
+CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
                                          const std::vector<int>& states, const Solved& solved,
                                          std::chrono::steady_clock::time_point start) const
 {
@@ -281,7 +285,7 @@ CandidateEvaluation CtfEvaluator::scored(const logic::Explanation& c,
     r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 
     const auto& lc = solved.logPolicy;
-    const double hMax = std::log(static_cast<double>(env::ctf::kActionCount));
+    const double hMax = std::log(static_cast<double>(m_product->actionCount()));
     double entropy = 0.0;
     for (int s : states)
         entropy += entropyOfRow(lc, s) / hMax;
@@ -296,7 +300,7 @@ CandidateEvaluation CtfEvaluator::scored(const logic::Explanation& c,
     return r;
 }
 
-StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
+StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
 {
     const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
@@ -316,7 +320,7 @@ StateBreakdown CtfEvaluator::breakdown(const logic::Explanation& e, std::stop_to
                              ? categoricalKl(lc, m_targetLogPolicy, s)
                              : categoricalKl(m_targetLogPolicy, lc, s));
         std::vector<double> pt, pc;
-        for (int a = 0; a < env::ctf::kActionCount; ++a) {
+        for (int a = 0; a < m_product->actionCount(); ++a) {
             pt.push_back(std::exp(m_targetLogPolicy(s, a)));
             pc.push_back(std::exp(lc(s, a)));
         }

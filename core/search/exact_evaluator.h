@@ -1,34 +1,51 @@
 #pragma once
 
-#include "search/evaluation.h"
+#include "evaluation.h"
 #include "experiment/experiment.h"
-#include "env/ctf/ctf_product.h"
+#include "learn/exact_product.h"
+#include "learn/rl/rl_config.h"
 
 #include <Eigen/Core>
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stop_token>
 
 namespace ltlens::search {
 
+// A policy an RL learner trained on an exact product, judged on every state.
+struct ExactTrained {
+    Eigen::MatrixXd logPolicy; // states x actions
+    learn::TrainStats stats;
+};
+// Trains a candidate with an RL learner on the environment's exact model (its RL task).
+using ExactRlTrainer = std::function<ExactTrained(const logic::Explanation& spec,
+                                                  const LearnerConfig& learner,
+                                                  const automaton::RewardConfig& reward,
+                                                  std::uint64_t seed, std::stop_token stop)>;
+
 // The experiment's learner (soft value iteration by default, optionally with its temperature
-// calibrated to the target's entropy; or PPO replicates, keeping the most entropic) on a
-// candidate's product, then wKL against the target's action
-// distributions on the configured evaluation states (docs/method.md).
-class CtfEvaluator : public Evaluator {
+// calibrated to the target's entropy; or RL replicates, keeping the most entropic) on a
+// candidate's exact product, then wKL against the target's action distributions on the
+// configured evaluation states (docs/method.md). Any enumerated environment: capture-the-flag's
+// factored product or a finite model's.
+class ExactEvaluator : public Evaluator {
 public:
-    // targetLogPolicy: log pi_target(a|s) for every environment state (states x 5).
+    // targetLogPolicy: log pi_target(a|s) for every environment state (states x actions).
     // targetSpec: the target's explanation when known (needed for states = both-non-trap).
-    CtfEvaluator(const Experiment& experiment, std::shared_ptr<const learn::CtfProduct> product,
-                 Eigen::MatrixXd targetLogPolicy, std::optional<logic::Explanation> targetSpec);
+    // trainRl: RL candidates (learner.type ppo); without it only soft-vi is accepted.
+    ExactEvaluator(const Experiment& experiment, std::shared_ptr<const learn::ExactProduct> product,
+                   Eigen::MatrixXd targetLogPolicy, std::optional<logic::Explanation> targetSpec,
+                   ExactRlTrainer trainRl = {});
 
     CandidateEvaluation evaluate(const logic::Explanation& e,
                                  std::stop_token stop = {}) const override;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
 
-    const learn::CtfProduct& product() const { return *m_product; }
+    const learn::ExactProduct& product() const { return *m_product; }
     const Eigen::MatrixXd& targetLogPolicy() const { return m_targetLogPolicy; }
     // Normalised entropy H/H_max of the target per state.
     const Eigen::VectorXd& targetEntropy() const { return m_targetEntropy; }
@@ -56,7 +73,8 @@ private:
     LearnerConfig m_learnerConfig;
     learn::SoftViConfig m_learner;
     automaton::RewardConfig m_reward;
-    std::shared_ptr<const learn::CtfProduct> m_product;
+    std::shared_ptr<const learn::ExactProduct> m_product;
+    ExactRlTrainer m_trainRl;
     Eigen::MatrixXd m_targetLogPolicy;
     Eigen::VectorXd m_targetEntropy;
     Eigen::VectorXd m_targetVisits; // normalised expected visits (states = target-visits only)
@@ -65,7 +83,7 @@ private:
 };
 
 // Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
-Eigen::MatrixXd trainTabularPolicy(const learn::CtfProduct& product, const logic::Explanation& spec,
+Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats = nullptr,

@@ -1,0 +1,69 @@
+#pragma once
+
+#include "automaton/reward.h"
+#include "logic/explanation.h"
+#include "soft_vi.h"
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <stop_token>
+#include <vector>
+
+namespace ltlens::learn {
+
+// What a candidate's automaton does when the environment arrives in a state: the product MDP
+// only ever sits in the automaton's pending state, because reaching goal or trap ends the episode.
+enum class Arrival : std::uint8_t { Continue = 0, Goal = 1, Trap = 2 };
+
+struct ArrivalLabels {
+    std::vector<Arrival> arrival; // per environment state
+    Eigen::VectorXd reward;       // reward paid on arrival (sparse: 0 while continuing)
+};
+
+// Statistics of a policy's episodes over the horizon, computed exactly.
+struct EpisodeStats {
+    double expectedReturn = 0.0; // undiscounted, over at most the horizon's steps
+    double goalProbability = 0.0;
+    double trapProbability = 0.0;
+    // Episodes the environment ended without a goal or a trap (capture-the-flag: blue died).
+    double endedProbability = 0.0;
+    double meanLength = 0.0;
+};
+
+// An enumerated environment with a predicate set, shared read-only by every candidate: the
+// predicates' robustness per state, and the product with a candidate's automaton solved and
+// rolled out exactly. Capture-the-flag's factored product and the generic finite-model product
+// implement it; the exact evaluator works on either.
+class ExactProduct {
+public:
+    virtual ~ExactProduct() = default;
+    virtual int stateCount() const = 0;
+    virtual int actionCount() const = 0;
+    virtual int predicateCount() const = 0;
+    // Robustness of every predicate at state s (predicateCount() values).
+    virtual const double* robustnessRow(int s) const = 0;
+    double robustness(int s, int i) const { return robustnessRow(s)[i]; }
+
+    // What arriving in each state does under the candidate's automaton.
+    ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward) const;
+    // Labels of the bare environment: no automaton, only the environment or the horizon ends an
+    // episode.
+    ArrivalLabels gameLabels() const;
+
+    // Soft value iteration on the product; `initial` (optional) warm-starts the values.
+    virtual SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
+                                 std::stop_token stop = {},
+                                 const Eigen::VectorXd* initial = nullptr) const = 0;
+    // Exact episode statistics of a policy (log-probabilities, states x actions) from the initial
+    // distribution over the horizon. visits (optional): the expected visits of each state.
+    virtual EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
+                                      Eigen::VectorXd* visits = nullptr) const = 0;
+};
+
+// The soft Bellman backup of Q (states x actions, column-major): V = tau log mean_a exp(Q/tau)
+// and, when asked, log pi = (Q - tau log sum_a exp(Q/tau)) / tau. `maxQ` and `sumExp` are
+// buffers of the caller's (one allocation per solve).
+void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
+                Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& maxQ, Eigen::ArrayXd& sumExp);
+
+} // namespace ltlens::learn

@@ -1,0 +1,53 @@
+#pragma once
+
+#include "exact_product.h"
+#include "logic/predicate.h"
+
+#include <ltlens/finite_model.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ltlens::learn {
+
+// The product of any finite model with a candidate's automaton: the generic exact path. Soft
+// value iteration backs up over the model's sparse rows; episode statistics propagate the state
+// distribution over the horizon. A successor -1 ends the episode without a state (the
+// environment ended it, as capture-the-flag's blue dying); arriving in a terminal state ends it
+// after the automaton has read the state.
+class FiniteProduct final : public ExactProduct {
+public:
+    // featureNames: the model's feature columns by name. InputError when a predicate names a
+    // feature the model does not have.
+    FiniteProduct(std::shared_ptr<const env::FiniteModel> model,
+                  const std::vector<std::string>& featureNames,
+                  const logic::PredicateSet& predicates);
+
+    const env::FiniteModel& model() const { return *m_model; }
+    int stateCount() const override { return m_model->stateCount; }
+    int actionCount() const override { return m_model->actionCount; }
+    int predicateCount() const override { return m_predicateCount; }
+    const double* robustnessRow(int s) const override
+    {
+        return &m_rho[static_cast<size_t>(s) * static_cast<size_t>(m_predicateCount)];
+    }
+
+    SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
+                         std::stop_token stop = {},
+                         const Eigen::VectorXd* initial = nullptr) const override;
+    EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
+                              Eigen::VectorXd* visits = nullptr) const override;
+
+private:
+    // Q (states x actions) from V: sum over each row of p(s') g(s'), where g(s') is what
+    // arriving in s' is worth.
+    void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                 Eigen::VectorXd& g, Eigen::MatrixXd& q) const;
+
+    std::shared_ptr<const env::FiniteModel> m_model;
+    int m_predicateCount = 0;
+    std::vector<double> m_rho;
+};
+
+} // namespace ltlens::learn
