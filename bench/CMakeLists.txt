@@ -30,3 +30,9 @@ target_compile_definitions(bench_plugin PRIVATE
 add_dependencies(bench_plugin bench_point_mass)
 ltlens_set_warnings(bench_plugin)
 ltlens_set_warnings(bench_point_mass)
+
+# The generic finite-model path against capture-the-flag's factored product, side by side.
+add_executable(bench_finite_path bench_finite_path.cpp)
+target_link_libraries(bench_finite_path PRIVATE ltlens_core torch)
+target_compile_definitions(bench_finite_path PRIVATE LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ltlens_set_warnings(bench_finite_path)

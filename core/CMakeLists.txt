@@ -54,6 +54,7 @@ add_library(ltlens_core STATIC
     search/sampled_evaluator.cpp
     search/rollout_evaluator.cpp
     search/exact_evaluator.cpp
+    search/finite_setup.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

@@ -64,7 +64,8 @@ ltlens_add_environment(NAME test_point_mass
 ltlens_add_environment(NAME test_no_entry SOURCES data/plugins/no_entry.cpp)
 ltlens_add_environment(NAME test_other_sdk SOURCES data/plugins/other_sdk.cpp)
 ltlens_add_environment(NAME test_faulty SOURCES data/plugins/faulty.cpp)
-foreach(plugin test_point_mass test_no_entry test_other_sdk test_faulty)
+ltlens_add_environment(NAME test_chain SOURCES data/plugins/chain.cpp)
+foreach(plugin test_point_mass test_no_entry test_other_sdk test_faulty test_chain)
     ltlens_set_warnings(${plugin})
 endforeach()
 ltlens_add_qtest(tst_plugins SOURCES integration/tst_plugins.cpp LIBS ltlens_core SQLite::SQLite3
@@ -73,8 +74,10 @@ target_compile_definitions(tst_plugins PRIVATE
     LTLENS_TEST_POINT_MASS="$<TARGET_FILE:test_point_mass>"
     LTLENS_TEST_NO_ENTRY="$<TARGET_FILE:test_no_entry>"
     LTLENS_TEST_OTHER_SDK="$<TARGET_FILE:test_other_sdk>"
-    LTLENS_TEST_FAULTY="$<TARGET_FILE:test_faulty>")
-add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other_sdk test_faulty)
+    LTLENS_TEST_FAULTY="$<TARGET_FILE:test_faulty>"
+    LTLENS_TEST_CHAIN="$<TARGET_FILE:test_chain>")
+add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other_sdk test_faulty
+    test_chain)
 
 # Formulas nested too deep through every entry point that reads one.
 ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core

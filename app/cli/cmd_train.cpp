@@ -177,6 +177,12 @@ Command addTrainTargetCommand(CLI::App& app)
             if (!ex.environment.exact())
                 return trainSampledTarget(ex, search::productTaskOf(ex, spec), canonical, o->out,
                                           format, o->curve, o->run.quiet, start);
+            const search::ExactHooks& exact = *ex.environment.exactHooks();
+            if (!exact.trainTarget)
+                throw InputError(o->run.experiment + ": environment.type: " +
+                                 ex.environment.name() +
+                                 "'s finite model writes no policy files yet; give the experiment "
+                                 "a target.spec instead");
             const bool rl = ex.learner.type != "soft-vi";
             learn::ProgressCallback progress;
             if (rl && !o->run.quiet)
@@ -186,8 +192,7 @@ Command addTrainTargetCommand(CLI::App& app)
                               << "  length " << p.meanEpisodeLength << "  entropy " << p.entropy
                               << std::endl;
                 };
-            const auto trained = ex.environment.exactHooks()->trainTarget(
-                ex, spec, canonical, progress, stopToken());
+            const auto trained = exact.trainTarget(ex, spec, canonical, progress, stopToken());
             savePolicyAtomically(
                 o->out, [&](const std::string& path) { trained.save(path, format); });
             if (!o->curve.empty())

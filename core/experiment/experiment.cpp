@@ -1,6 +1,7 @@
 #include "experiment.h"
 
 #include "env/registry.h"
+#include "search/finite_setup.h"
 #include "exec/seeding.h"
 #include "util/errors.h"
 #include "util/input_file.h"
@@ -410,7 +411,9 @@ std::string toString(EvaluationStates s)
 
 const search::ExactHooks* EnvironmentConfig::exactHooks() const
 {
-    return builtin ? builtin->exact : nullptr;
+    if (builtin && builtin->exact)
+        return builtin->exact;
+    return finite ? &search::finiteModelHooks() : nullptr;
 }
 
 std::string toString(StartDistribution s)
@@ -473,6 +476,8 @@ void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
         if (e.builtin && e.builtin->inlineSettings.empty())
             e.defaultSettingsJson = type.create(json::object())->settings().dump();
         e.maxSteps = e.simulator->maxSteps();
+        if (!(e.builtin && e.builtin->exact))
+            e.finite = e.simulator->finiteModel();
     } catch (const InputError&) {
         throw;
     } catch (const std::exception& err) {

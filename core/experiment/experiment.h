@@ -18,6 +18,7 @@ namespace ltlens {
 
 namespace env {
 class Environment;
+struct FiniteModel;
 struct RegisteredType;
 } // namespace env
 
@@ -38,6 +39,9 @@ struct EnvironmentConfig {
     const env::RegisteredType* builtin = nullptr;
     // A built-in's settings when none are given; toJson writes settings only when they differ.
     std::string defaultSettingsJson = "{}";
+    // An environment without exact hooks of its own that gives a finite model
+    // (Environment::finiteModel): it takes the generic exact path.
+    std::shared_ptr<const env::FiniteModel> finite;
     // Plugins: the path as the experiment gives it, the file it resolved to, its SHA-256, and the
     // environment's own name (the ltlens_env of its policies).
     std::string pluginGiven;

@@ -334,4 +334,18 @@ StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_
     return out;
 }
 
+bool isUniformPolicy(const Eigen::MatrixXd& logPolicy)
+{
+    if (logPolicy.rows() == 0 || logPolicy.cols() == 0)
+        return false;
+    const double uniform = -std::log(static_cast<double>(logPolicy.cols()));
+    Eigen::Index count = 0;
+    for (Eigen::Index s = 0; s < logPolicy.rows(); ++s)
+        count += (logPolicy.row(s).array() - uniform).abs().maxCoeff() < 1e-4 ? 1 : 0;
+    // "Nearly": log-probabilities within 1e-4 of uniform (a soft-VI target at a huge
+    // temperature) rank candidates by noise; and a handful of states where a table policy was
+    // left untrained should not hide the warning.
+    return static_cast<double>(count) >= 0.99 * static_cast<double>(logPolicy.rows());
+}
+
 } // namespace ltlens::search

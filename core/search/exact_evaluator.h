@@ -82,6 +82,10 @@ private:
     std::vector<std::string> m_names;
 };
 
+// True when at least 99% of the rows of a log-policy (states x actions) are uniform (every
+// log-probability within 1e-4 of -log(actions)).
+bool isUniformPolicy(const Eigen::MatrixXd& logPolicy);
+
 // Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
 Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product, const logic::Explanation& spec,
                                    const LearnerConfig& learner,

@@ -9,6 +9,7 @@
 #include "logic/printers.h"
 #include "logic/space.h"
 #include "search/exact_evaluator.h"
+#include "search/finite_setup.h"
 #include "util/errors.h"
 
 #include <algorithm>
@@ -140,6 +141,54 @@ private slots:
                  QString::fromStdString(logic::toReference(
                      logic::canonicalize(logic::parseExplanation(*ex.target.spec, ex.predicates)),
                      ex.predicates.names())));
+    }
+
+    // A plugin's model that is not one is refused with the field or index.
+    void badModelsAreNamed_data()
+    {
+        QTest::addColumn<int>("fault");
+        QTest::addColumn<QString>("message");
+        QTest::newRow("row sum") << 0 << "state 0, action 0: the probabilities sum to 0.9";
+        QTest::newRow("negative") << 1 << "state 0, action 0: probability -0.5";
+        QTest::newRow("successor") << 2 << "state 0, action 0: successor 9 is outside [-1, 3)";
+        QTest::newRow("terminal mass") << 3 << "state 2, action 0: a terminal state has outgoing mass";
+        QTest::newRow("nan feature") << 4 << "feature 0 of state 1 is NaN";
+        QTest::newRow("sizes") << 5 << "rowStart has 6 entries, expected 7 starting at 0";
+        QTest::newRow("initial") << 6 << "initial: the probabilities sum to 0.5";
+    }
+    void badModelsAreNamed()
+    {
+        QFETCH(int, fault);
+        QFETCH(QString, message);
+        // 3 states, 2 actions: 0 -> 1 -> 2 (terminal).
+        env::FiniteModel m;
+        m.stateCount = 3;
+        m.actionCount = 2;
+        m.rowStart = {0, 1, 2, 3, 4, 4, 4};
+        m.next = {1, 0, 2, 1};
+        m.probability = {1.0, 1.0, 1.0, 1.0};
+        m.initial = {{0, 1.0}};
+        m.terminal = {0, 0, 1};
+        m.horizon = 10;
+        m.featureCount = 1;
+        m.featureValues = {2.0, 1.0, 0.0};
+        search::validateFiniteModel(m, 1, "chain"); // the sound model passes
+        switch (fault) {
+        case 0: m.probability[0] = 0.9; break;
+        case 1: m.probability[0] = -0.5; break;
+        case 2: m.next[0] = 9; break;
+        case 3: m.rowStart = {0, 1, 2, 3, 4, 5, 5}, m.next.push_back(0), m.probability.push_back(1.0); break;
+        case 4: m.featureValues[1] = std::nan(""); break;
+        case 5: m.rowStart.pop_back(); break;
+        case 6: m.initial = {{0, 0.5}}; break;
+        }
+        try {
+            search::validateFiniteModel(m, 1, "chain");
+            QFAIL("a bad model was accepted");
+        } catch (const InputError& e) {
+            const QString what = QString::fromStdString(e.what());
+            QVERIFY2(what.startsWith("chain: finite model: " + message), qPrintable(what));
+        }
     }
 
     void anUnknownFeatureIsNamed()

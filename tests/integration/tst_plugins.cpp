@@ -3,6 +3,7 @@
 #include "env/registry.h"
 #include "experiment/experiment.h"
 #include "logic/parser.h"
+#include "logic/space.h"
 #include "policy/policy_file.h"
 #include "search/rollout_evaluator.h"
 #include "search/run_setup.h"
@@ -12,6 +13,8 @@
 
 #include <ltlens/environment.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -28,6 +31,18 @@ const std::string kPointMass = LTLENS_TEST_POINT_MASS;
 const std::string kNoEntry = LTLENS_TEST_NO_ENTRY;
 const std::string kOtherSdk = LTLENS_TEST_OTHER_SDK;
 const std::string kFaulty = LTLENS_TEST_FAULTY;
+const std::string kChain = LTLENS_TEST_CHAIN;
+
+json chainExperiment(const json& target)
+{
+    return {{"name", "chain"},
+            {"environment", {{"type", "plugin"}, {"plugin", kChain}}},
+            {"predicates",
+             {{{"name", "psi_goal"}, {"feature", "d_goal"}, {"threshold", 0.5}},
+              {{"name", "psi_pit"}, {"feature", "d_pit"}, {"threshold", 0.5}},
+              {{"name", "psi_near"}, {"feature", "d_pit"}, {"threshold", 1.5}}}},
+            {"target", target}};
+}
 
 json pointMassExperiment(const std::string& plugin, const json& settings = json::object())
 {
@@ -64,6 +79,74 @@ QString errorOf(const json& experiment, const std::string& file = "exp.json")
 class TestPlugins : public QObject {
     Q_OBJECT
 private slots:
+    // A plugin that gives a finite model takes the exact path: every state, soft value
+    // iteration per candidate, and the target's formula ranks first.
+    void aFinitePluginIsSolvedExactly()
+    {
+        const Experiment ex = parseExperiment(
+            chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"}}).dump(), "chain.json");
+        QVERIFY(ex.environment.exact());
+        QVERIFY(ex.environment.finite);
+        const search::RunSetup setup = search::prepareRun(ex);
+        QCOMPARE(setup.stateCount, 8);
+        QVERIFY(!setup.sampled);
+        QCOMPARE(setup.views->describeState(3), std::string("cell 3"));
+        QCOMPARE(setup.views->actionNames(), (std::vector<std::string>{"left", "stay", "right"}));
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        std::vector<search::CandidateEvaluation> ranked;
+        for (const auto& c : space.classes())
+            ranked.push_back(setup.evaluator->evaluate(c.canonical));
+        std::sort(ranked.begin(), ranked.end(),
+                  [](const auto& a, const auto& b) { return a.wkl < b.wkl; });
+        // The target's formula is among the best, with its exact twins (formulas that differ only
+        // where the agent never is: psi_near at the goal).
+        const auto target = logic::parseExplanation(*ex.target.spec, ex.predicates);
+        const auto own = setup.evaluator->evaluate(target);
+        QVERIFY(ranked.front().wkl < 1e-9);
+        QVERIFY(std::abs(own.wkl - ranked.front().wkl) < 1e-12);
+        QVERIFY(own.goalProbability > 0.5);
+        QVERIFY(std::abs(ranked.back().wkl - own.wkl) > 1e-3); // and the others are not
+        // Exact: evaluating again gives the same numbers to the last bit.
+        QCOMPARE(setup.evaluator->evaluate(target).wkl, own.wkl);
+        // RL learners have no task on a finite model of a plugin.
+        QVERIFY(errorOf(chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"},
+                                         {"learner", {{"type", "ppo"}}}}))
+                    .isEmpty());
+        try {
+            search::prepareRun(parseExperiment(
+                chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"},
+                                 {"learner", {{"type", "ppo"}}}})
+                    .dump(),
+                "chain.json"));
+            QFAIL("an RL target was trained on a finite model");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("solved by soft-vi, not ppo"), e.what());
+        }
+    }
+
+    void aFinitePluginRunsFromTheCli()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("chain.json");
+        QFile f(file);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(QByteArray::fromStdString(
+            chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"}}).dump()));
+        f.close();
+        const auto r = testing::runCli(
+            {"exhaustive", file, "--out", dir.filePath("out"), "--quiet", "--no-store"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("best: F(psi_goal") && r.out.contains("& G(!psi_pit)\n"),
+                 qPrintable(r.out));
+        QVERIFY2(r.out.contains("wkl: 0.000e+00"), qPrintable(r.out));
+        const auto train = testing::runCli({"train-target", file, "--spec",
+                                            "F(psi_goal) & G(!psi_pit)", "--out",
+                                            dir.filePath("t.ltp")});
+        QCOMPARE(train.code, 2);
+        QVERIFY2(train.err.contains("chain's finite model writes no policy files yet"),
+                 qPrintable(train.err));
+    }
+
     void initTestCase() { QVERIFY(m_dir.isValid()); }
 
     void aPluginIsAnEnvironment()

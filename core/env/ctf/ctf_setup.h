@@ -41,10 +41,6 @@ void requireCtfRunMemory(const Experiment& experiment, const env::ctf::Map& map)
 std::shared_ptr<const env::ctf::CtfModel> loadCtfModel(const Experiment& experiment,
                                                        std::stop_token stop = {});
 
-// True when at least 99% of the rows of a log-policy (states x actions) are uniform (every
-// log-probability within 1e-4 of -log(actions)).
-bool isUniformPolicy(const Eigen::MatrixXd& logPolicy);
-
 // policyOverride replaces the experiment's target (the CLI's --policy). A spec target is trained
 // with target.learner (default: the experiment's learner); `stop` reaches the model's build and
 // the target's training (Cancelled).
