@@ -222,10 +222,8 @@ WeightsPolicy WeightsPolicy::parse(std::string_view bytes, const std::string& fi
     return p;
 }
 
-namespace {
-
-void requireShape(const WeightsPolicy::Tensor& t, std::vector<int> shape, bool index,
-                  const std::string& file, const std::string& what)
+void WeightsTensor::requireShape(const std::vector<int>& expected, bool index,
+                                 const std::string& file, const std::string& what) const
 {
     const auto text = [](const std::vector<int>& s) {
         std::string out = "[";
@@ -233,10 +231,18 @@ void requireShape(const WeightsPolicy::Tensor& t, std::vector<int> shape, bool i
             out += (k ? ", " : "") + std::to_string(s[k]);
         return out + "]";
     };
-    if (t.shape != shape)
-        fail(file, what + " has shape " + text(t.shape) + ", expected " + text(shape));
-    if (t.isIndex != index)
+    if (shape != expected)
+        fail(file, what + " has shape " + text(shape) + ", expected " + text(expected));
+    if (isIndex != index)
         fail(file, what + " must be " + (index ? "int32" : "float32"));
+}
+
+namespace {
+
+void requireShape(const WeightsPolicy::Tensor& t, const std::vector<int>& shape, bool index,
+                  const std::string& file, const std::string& what)
+{
+    t.requireShape(shape, index, file, what);
 }
 
 } // namespace

@@ -21,6 +21,10 @@ struct WeightsTensor {
     std::vector<float> values;         // float32 tensors
     std::vector<std::int32_t> indices; // int32 tensors
     bool isIndex = false;
+
+    // InputError naming `file` and `what` unless the tensor has this shape and type.
+    void requireShape(const std::vector<int>& expected, bool index, const std::string& file,
+                      const std::string& what) const;
 };
 
 // Reads the tensors a model header names ("logits": "t3"), checked against the file's data.

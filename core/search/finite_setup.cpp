@@ -174,9 +174,7 @@ RunSetup prepare(const Experiment& ex, const std::optional<std::filesystem::path
         setup.targetDescription = "trained for " + *ex.target.spec + " (soft-vi, temperature " +
                                   std::to_string(learner.temperature) + ")";
     } else {
-        throw InputError(
-            file +
-            ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
+        throw noTargetError(ex);
     }
     setup.uniformTarget = isUniformPolicy(target);
     setup.evaluator =

@@ -50,9 +50,7 @@ RunSetup prepareSampled(const Experiment& experiment,
         setup.targetDescription = "trained for " + *experiment.target.spec + " (" + learner.type +
                                   ", seed " + std::to_string(learner.seed) + ")";
     } else {
-        throw InputError(
-            file +
-            ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
+        throw noTargetError(experiment);
     }
     auto evaluator =
         std::make_shared<const RolloutEvaluator>(experiment, target, setup.targetSpec, stop);
@@ -66,6 +64,13 @@ RunSetup prepareSampled(const Experiment& experiment,
 }
 
 } // namespace
+
+InputError noTargetError(const Experiment& experiment)
+{
+    return InputError(
+        (experiment.file.empty() ? std::string("<experiment>") : experiment.file.string()) +
+        ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
+}
 
 logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
                                    const std::string& where)

@@ -5,6 +5,7 @@
 #include "logic/explanation.h"
 #include "sampled_evaluator.h"
 #include "state_views.h"
+#include "util/errors.h"
 
 #include <filesystem>
 #include <memory>
@@ -34,6 +35,9 @@ struct RunSetup {
 // that starts with `where` (e.g. "exp.json: target.spec" or "p.pt: spec").
 logic::Explanation parseTargetSpec(const std::string& spec, const Experiment& experiment,
                                    const std::string& where);
+
+// The error for an experiment that names no target, naming its file.
+InputError noTargetError(const Experiment& experiment);
 
 // Builds the run's setup from the experiment's environment: its exact path when it has one
 // (ExactHooks::prepare), else the target (a policy file, or trained for target.spec by the RL

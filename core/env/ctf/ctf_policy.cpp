@@ -56,8 +56,8 @@ public:
         if (static_cast<std::int64_t>(cells) * cells * 2 > kMaxTableEntries || cells > rows * cols)
             fail(file, "model.cells: " + std::to_string(cells) + " cells do not fit the " +
                            std::to_string(rows) + " x " + std::to_string(cols) + " board");
-        requireShape(table, {2 * cells * cells, info.actionDim}, false, file, "model.logits");
-        requireShape(cellIndex, {rows * cols}, true, file, "model.cell_index");
+        table.requireShape({2 * cells * cells, info.actionDim}, false, file, "model.logits");
+        cellIndex.requireShape({rows * cols}, true, file, "model.cell_index");
         for (std::int32_t c : cellIndex.indices)
             if (c < 0 || c >= cells)
                 fail(file, "model.cell_index: holds " + std::to_string(c) + ", outside [0, " +
@@ -105,21 +105,6 @@ public:
 
 private:
     std::size_t logitsColumns() const { return table.shape.size() == 2 ? table.shape[1] : 0; }
-
-    static void requireShape(const WeightsTensor& t, const std::vector<int>& shape, bool index,
-                             const std::string& file, const std::string& what)
-    {
-        const auto text = [](const std::vector<int>& s) {
-            std::string out = "[";
-            for (std::size_t k = 0; k < s.size(); ++k)
-                out += (k ? ", " : "") + std::to_string(s[k]);
-            return out + "]";
-        };
-        if (t.shape != shape)
-            fail(file, what + " has shape " + text(t.shape) + ", expected " + text(shape));
-        if (t.isIndex != index)
-            fail(file, what + " must be " + (index ? "int32" : "float32"));
-    }
 };
 
 std::vector<std::int64_t> cellIndexOf(const env::ctf::Map& map)

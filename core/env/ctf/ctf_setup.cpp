@@ -102,9 +102,7 @@ CtfSetup prepareCtf(const Experiment& experiment,
                                       learner.type + ", seed " + std::to_string(learner.seed) + ")";
         }
     } else {
-        throw InputError(
-            file +
-            ": target: give a policy file (target.policy or --policy) or a spec (target.spec)");
+        throw noTargetError(experiment);
     }
     setup.uniformTarget = isUniformPolicy(target);
     setup.evaluator =
