@@ -289,19 +289,20 @@ void WeightsPolicy::validate(const std::string& file) const
         fail(file, "model.log_std: min must be below max");
 }
 
-namespace {
-
-using MatrixRowF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// torch.round: halves to even, as nearbyint in the default rounding mode.
 int gridIndex(float coordinate, float scale, int count)
 {
+    // torch.round: halves to even, as nearbyint in the default rounding mode.
     const float r = std::nearbyint(coordinate * scale);
     if (std::isnan(r))
         return 0;
     return std::clamp(static_cast<int>(std::clamp(r, -1.0F, static_cast<float>(count))), 0,
                       count - 1);
 }
+
+namespace {
+
+using MatrixRowF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 
 Eigen::Map<const MatrixRowF> view(const WeightsPolicy::Tensor& t)
 {

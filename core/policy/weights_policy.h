@@ -27,6 +27,10 @@ struct WeightsTensor {
                       const std::string& what) const;
 };
 
+// A coordinate scaled to [0, 1] by (count - 1) back to its grid index, rounded as TorchScript's
+// torch.round does (halves to even) and clamped to [0, count).
+int gridIndex(float coordinate, float scale, int count);
+
 // Reads the tensors a model header names ("logits": "t3"), checked against the file's data.
 class WeightsTensorReader {
 public:

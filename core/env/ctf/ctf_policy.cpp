@@ -32,17 +32,6 @@ int positiveInt(const json& m, const char* name, const std::string& file, int ma
     return static_cast<int>(v.get<std::int64_t>());
 }
 
-// A coordinate scaled to [0, 1] back to its grid index. torch.round rounds halves to even, as
-// nearbyint does in the default rounding mode.
-int gridIndex(float coordinate, float scale, int count)
-{
-    const float r = std::nearbyint(coordinate * scale);
-    if (std::isnan(r))
-        return 0;
-    return std::clamp(static_cast<int>(std::clamp(r, -1.0F, static_cast<float>(count))), 0,
-                      count - 1);
-}
-
 class CtfTableModel : public WeightsModel {
 public:
     int rows = 0, cols = 0, cells = 0;
