@@ -1,7 +1,8 @@
 // The fuzz harnesses read experiments and policy files; they run no search. Their build links the
-// built-in environments' descriptors without the exact paths (which pull in the learners and the
-// whole search layer), so the list of built-ins finds no hooks to run here.
+// environments' descriptors without the exact paths (which pull in the learners and the whole
+// search layer), so neither the list of built-ins nor a finite model finds hooks to run here.
 #include "env/ctf/ctf_hooks.h"
+#include "search/finite_setup.h"
 
 namespace ltlens::env::ctf {
 
@@ -12,3 +13,13 @@ const search::ExactHooks& ctfHooks()
 }
 
 } // namespace ltlens::env::ctf
+
+namespace ltlens::search {
+
+const ExactHooks& finiteModelHooks()
+{
+    static const ExactHooks none{};
+    return none;
+}
+
+} // namespace ltlens::search
