@@ -16,7 +16,7 @@ add_library(ltlens_fuzz_core STATIC
     ${CMAKE_CURRENT_SOURCE_DIR}/no_exact_paths.cpp
     ${core}/env/registry.cpp ${core}/env/builtins.cpp
     ${core}/env/parking/parking.cpp ${core}/env/parking/parking_sim.cpp
-    ${core}/env/parking/parking_environment.cpp
+    ${core}/env/parking/parking_environment.cpp ${core}/env/parking/parking_settings.cpp
     ${core}/env/navigation/navigation.cpp ${core}/env/navigation/navigation_sim.cpp
     ${core}/env/navigation/navigation_environment.cpp
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
