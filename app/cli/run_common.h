@@ -2,7 +2,6 @@
 
 #include "experiment/experiment.h"
 #include "search/run_setup.h"
-#include "search/run_setup.h"
 #include "search/search_runner.h"
 
 #include <CLI/CLI.hpp>
