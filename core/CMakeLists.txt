@@ -27,6 +27,9 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_training.cpp
     env/ctf/ctf_policy.cpp
     env/registry.cpp
+    env/finite_model_check.cpp
+    env/finite_mdp/finite_mdp_file.cpp
+    env/finite_mdp/finite_mdp_environment.cpp
     env/builtins.cpp
     env/navigation/navigation.cpp
     env/navigation/navigation_sim.cpp
@@ -67,6 +70,7 @@ add_library(ltlens_core STATIC
     policy/weights_policy.cpp
     policy/policy_save.cpp
     policy/table_script.cpp
+    policy/state_table.cpp
     store/csv.cpp
     store/exporters.cpp
     store/states_csv.cpp

@@ -79,6 +79,11 @@ target_compile_definitions(tst_plugins PRIVATE
 add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other_sdk test_faulty
     test_chain)
 
+# Finite-MDP files: the format, its malformed files, table policies, the exact path end to end.
+ltlens_add_qtest(tst_finite_mdp SOURCES integration/tst_finite_mdp.cpp LIBS ltlens_core
+    LABEL integration)
+add_dependencies(tst_finite_mdp ltlens-cli)
+
 # Formulas nested too deep through every entry point that reads one.
 ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)

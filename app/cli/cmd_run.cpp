@@ -43,6 +43,11 @@ void printAnswer(const store::RunResult& run)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)
                   << (logic::canonicalKey(*run.targetSpec) == b.key ? "  (found)" : "  (not found)")
                   << "\n";
+    if (run.answer.twins.size() > 1) {
+        std::cout << "exact twins (the same wKL to 1e-12; the answer has the fewest literals):\n";
+        for (const auto& t : run.answer.twins)
+            std::cout << "  " << t.spec << "\n";
+    }
     if (run.answer.nearTies.size() > 1) {
         std::cout << "near ties (within tolerance of the best wKL):\n";
         for (const auto& t : run.answer.nearTies) {

@@ -4,8 +4,10 @@
 #include "env/ctf/ctf_environment.h"
 #include "env/ctf/ctf_hooks.h"
 #include "env/ctf/ctf_policy.h"
+#include "env/finite_mdp/finite_mdp_environment.h"
 #include "env/navigation/navigation_environment.h"
 #include "env/parking/parking_environment.h"
+#include "policy/state_table.h"
 #include "policy/weights_policy.h"
 #include "registry.h"
 
@@ -19,6 +21,7 @@ const std::vector<RegisteredType>& builtinEnvironments()
          {"map", "max_steps", "kill_probability", "red_policy"}, {"map"}, {"cells"}},
         {"parking", &parking::parkingType(), nullptr, {}, {}, {}},
         {"navigation", &navigation::navigationType(), nullptr, {}, {}, {}},
+        {"finite-mdp", &finite_mdp::finiteMdpType(), nullptr, {}, {"file"}, {}},
     };
     return list;
 }
@@ -29,7 +32,8 @@ namespace ltlens::policy {
 
 const std::vector<WeightsModelKind>& weightsModelKinds()
 {
-    static const std::vector<WeightsModelKind> kinds = {{"ctf-table", &parseCtfTableModel}};
+    static const std::vector<WeightsModelKind> kinds = {{"ctf-table", &parseCtfTableModel},
+                                                                {kStateTableKind, &parseStateTableModel}};
     return kinds;
 }
 

@@ -460,6 +460,16 @@ json readSettings(ObjectReader& r, const std::filesystem::path& file,
     r.fail(type.name + ": " + message, "settings");
 }
 
+// A built-in's settings at their defaults; empty when it has a required setting (a file).
+std::string defaultSettingsOf(const env::EnvironmentType& type)
+{
+    try {
+        return type.create(json::object())->settings().dump();
+    } catch (const env::SettingsError&) {
+        return {};
+    }
+}
+
 // The environment, made by its own factory from its settings, which it may reject with its own
 // message.
 void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
@@ -474,7 +484,7 @@ void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
         // Inline settings (capture-the-flag's) are always written; others only when they
         // differ from the defaults.
         if (e.builtin && e.builtin->inlineSettings.empty())
-            e.defaultSettingsJson = type.create(json::object())->settings().dump();
+            e.defaultSettingsJson = defaultSettingsOf(type);
         e.maxSteps = e.simulator->maxSteps();
         if (!(e.builtin && e.builtin->exact))
             e.finite = e.simulator->finiteModel();

@@ -1,10 +1,12 @@
 #include "finite_setup.h"
 
+#include "env/finite_model_check.h"
 #include "env/registry.h"
 #include "exact_evaluator.h"
 #include "learn/finite_product.h"
 #include "memory_estimate.h"
 #include "policy/policy_file.h"
+#include "policy/state_table.h"
 #include "run_setup.h"
 #include "util/errors.h"
 
@@ -14,80 +16,6 @@
 #include <cmath>
 
 namespace ltlens::search {
-
-namespace {
-
-[[noreturn]] void fail(const std::string& where, const std::string& message)
-{
-    throw InputError(where + ": finite model: " + message);
-}
-
-void validateRows(const env::FiniteModel& m, const std::string& where)
-{
-    for (size_t r = 0; r + 1 < m.rowStart.size(); ++r) {
-        const auto s = static_cast<int>(r / static_cast<size_t>(m.actionCount));
-        const std::string row = "state " + std::to_string(s) + ", action " +
-                                std::to_string(r % static_cast<size_t>(m.actionCount));
-        const auto begin = m.rowStart[r], end = m.rowStart[r + 1];
-        if (begin > end || end > static_cast<std::int64_t>(m.next.size()))
-            fail(where, "rowStart[" + std::to_string(r) + "]: offsets must grow within next");
-        if (m.terminal[static_cast<size_t>(s)] && end > begin)
-            fail(where, row + ": a terminal state has outgoing mass");
-        if (!m.terminal[static_cast<size_t>(s)] && end == begin)
-            fail(where, row + ": a state that is not terminal has no successors");
-        double sum = 0.0;
-        for (auto k = begin; k < end; ++k) {
-            const double p = m.probability[static_cast<size_t>(k)];
-            const auto next = m.next[static_cast<size_t>(k)];
-            if (!(p >= 0.0))
-                fail(where, row + ": probability " + std::to_string(p) + " is negative or NaN");
-            if (next < -1 || next >= m.stateCount)
-                fail(where, row + ": successor " + std::to_string(next) + " is outside [-1, " +
-                                std::to_string(m.stateCount) + ")");
-            sum += p;
-        }
-        if (end > begin && std::abs(sum - 1.0) > 1e-9)
-            fail(where, row + ": the probabilities sum to " + std::to_string(sum) + ", not 1");
-    }
-}
-
-} // namespace
-
-void validateFiniteModel(const env::FiniteModel& m, int featureCount, const std::string& where)
-{
-    if (m.stateCount < 1 || m.actionCount < 1)
-        fail(where, "stateCount and actionCount must be positive");
-    const auto rows = static_cast<size_t>(m.stateCount) * static_cast<size_t>(m.actionCount);
-    if (m.rowStart.size() != rows + 1 || m.rowStart.front() != 0)
-        fail(where, "rowStart has " + std::to_string(m.rowStart.size()) + " entries, expected " +
-                        std::to_string(rows + 1) + " starting at 0");
-    if (m.next.size() != m.probability.size())
-        fail(where, "next and probability differ in size");
-    if (m.terminal.size() != static_cast<size_t>(m.stateCount))
-        fail(where, "terminal has " + std::to_string(m.terminal.size()) + " entries, expected " +
-                        std::to_string(m.stateCount));
-    if (m.featureCount != featureCount ||
-        m.featureValues.size() != static_cast<size_t>(m.stateCount) * featureCount)
-        fail(where, "featureValues must hold " + std::to_string(featureCount) +
-                        " features per state (the environment's features)");
-    for (size_t k = 0; k < m.featureValues.size(); ++k)
-        if (std::isnan(m.featureValues[k]))
-            fail(where, "feature " + std::to_string(k % static_cast<size_t>(featureCount)) +
-                            " of state " + std::to_string(k / static_cast<size_t>(featureCount)) +
-                            " is NaN");
-    if (m.horizon < 1)
-        fail(where, "horizon must be at least 1");
-    double initial = 0.0;
-    for (const auto& [s, p] : m.initial) {
-        if (s < 0 || s >= m.stateCount || !(p >= 0.0))
-            fail(where, "initial: state " + std::to_string(s) + " with probability " +
-                            std::to_string(p));
-        initial += p;
-    }
-    if (std::abs(initial - 1.0) > 1e-9)
-        fail(where, "initial: the probabilities sum to " + std::to_string(initial) + ", not 1");
-    validateRows(m, where);
-}
 
 namespace {
 
@@ -128,6 +56,9 @@ Eigen::MatrixXd policyOnEveryState(const policy::TorchScriptPolicy& policy,
                                    const env::Environment& environment,
                                    const env::FiniteModel& model, const std::string& name)
 {
+    // A table made for a finite model is read by state index, whatever the observation.
+    if (policy::stateTableStates(policy))
+        return policy::stateTableLogPolicy(policy, name, model.stateCount, model.actionCount);
     policy.requireShape(name, environment.observationSize(), policy::ActionKind::Discrete,
                         model.actionCount);
     if (!model.observe)
@@ -140,6 +71,24 @@ Eigen::MatrixXd policyOnEveryState(const policy::TorchScriptPolicy& policy,
     return policy.logProbabilities(obs);
 }
 
+// The model checked, and its product with the experiment's predicates.
+std::shared_ptr<const learn::FiniteProduct> productOf(const Experiment& ex)
+{
+    const auto& environment = *ex.environment.simulator;
+    const auto model = ex.environment.finite;
+    std::vector<std::string> features;
+    for (const auto& f : environment.features())
+        features.push_back(f.name);
+    env::validateFiniteModel(*model, static_cast<int>(features.size()), ex.environment.name());
+    const double states = model->stateCount, rows = states * model->actionCount;
+    // Q, the policy and the solver's buffers per row; values, labels and visits per state.
+    requireRunMemory(ex, {{(ex.file.empty() ? std::string("<experiment>") : ex.file.string()) +
+                               ": environment",
+                           "soft value iteration on the finite model",
+                           8.0 * (6.0 * rows + 8.0 * states)}});
+    return std::make_shared<const learn::FiniteProduct>(model, features, ex.predicates);
+}
+
 RunSetup prepare(const Experiment& ex, const std::optional<std::filesystem::path>& policyOverride,
                  std::stop_token stop)
 {
@@ -148,12 +97,7 @@ RunSetup prepare(const Experiment& ex, const std::optional<std::filesystem::path
     const auto& environment = *ex.environment.simulator;
     const std::string& name = ex.environment.name();
     const auto model = ex.environment.finite;
-    std::vector<std::string> features;
-    for (const auto& f : environment.features())
-        features.push_back(f.name);
-    validateFiniteModel(*model, static_cast<int>(features.size()), name);
-    requireRunMemory(ex);
-    auto product = std::make_shared<const learn::FiniteProduct>(model, features, ex.predicates);
+    auto product = productOf(ex);
     RunSetup setup;
     Eigen::MatrixXd target;
     const auto policyFile = policyOverride ? policyOverride : ex.target.policy;
@@ -187,11 +131,44 @@ RunSetup prepare(const Experiment& ex, const std::optional<std::filesystem::path
     return setup;
 }
 
+// train-target: the exact soft-optimal policy of the spec, written as a table policy.
+ExactTarget trainTarget(const Experiment& ex, const logic::Explanation& spec,
+                        const std::string& canonical, const learn::ProgressCallback& /*progress*/,
+                        std::stop_token stop)
+{
+    const auto start = std::chrono::steady_clock::now();
+    const std::string& name = ex.environment.name();
+    if (ex.learner.type != "soft-vi")
+        throw InputError((ex.file.empty() ? std::string("<experiment>") : ex.file.string()) +
+                         ": learner.type: " + name + "'s finite model is solved by soft-vi, not " +
+                         ex.learner.type);
+    const auto product = productOf(ex);
+    learn::FixedPointStats solveStats;
+    auto logPolicy = std::make_shared<const Eigen::MatrixXd>(
+        trainTabularPolicy(*product, spec, ex.learner, ex.reward, &solveStats, stop));
+    const auto episode = product->episodeStats(product->label(spec, ex.reward), *logPolicy);
+    ExactTarget out;
+    out.stats.updates = solveStats.iterations;
+    out.stats.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.stats.curve.emplace_back();
+    out.stats.curve.back().valueLoss = solveStats.residual;
+    out.expectedReturn = episode.expectedReturn;
+    out.goalProbability = episode.goalProbability;
+    out.trapProbability = episode.trapProbability;
+    out.meanLength = episode.meanLength;
+    out.save = [name, logPolicy, canonical](const std::filesystem::path& file,
+                                            policy::TorchScriptPolicy::Format format) {
+        policy::saveStateTablePolicy(file, name, *logPolicy, canonical, format);
+    };
+    return out;
+}
+
 } // namespace
 
 const ExactHooks& finiteModelHooks()
 {
-    static const ExactHooks hooks{&prepare, nullptr, nullptr};
+    static const ExactHooks hooks{&prepare, &trainTarget, nullptr};
     return hooks;
 }
 

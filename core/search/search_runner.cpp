@@ -4,7 +4,9 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <set>
 #include <random>
 
 namespace ltlens::search {
@@ -221,6 +223,16 @@ std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space,
     return starts;
 }
 
+int literalCount(const CandidateEvaluation& e)
+{
+    return e.canonical.countIn(logic::Part::F) + e.canonical.countIn(logic::Part::G);
+}
+
+bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b)
+{
+    return std::abs(a.wkl - b.wkl) <= kTwinTolerance;
+}
+
 Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance)
 {
     Answer answer;
@@ -229,11 +241,26 @@ Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double rela
             answer.best = e;
     if (!answer.best)
         return answer;
+    // The twins of the lowest wKL are one answer; the simplest formula among them stands for it.
+    std::set<logic::CanonicalKey> seen;
+    for (const auto& e : evaluations)
+        if (e.passedFilter && isTwin(e, *answer.best) && seen.insert(e.key).second)
+            answer.twins.push_back(e);
+    std::sort(answer.twins.begin(), answer.twins.end(),
+              [](const CandidateEvaluation& a, const CandidateEvaluation& b) {
+                  if (literalCount(a) != literalCount(b))
+                      return literalCount(a) < literalCount(b);
+                  return a.spec < b.spec;
+              });
+    answer.best = answer.twins.front();
     const double limit = answer.best->wkl * (1.0 + relativeTolerance) + 1e-15;
     for (const auto& e : evaluations)
         if (e.passedFilter && e.wkl <= limit)
             answer.nearTies.push_back(e);
     std::sort(answer.nearTies.begin(), answer.nearTies.end(), betterCandidate);
+    const auto answerTie = std::find_if(answer.nearTies.begin(), answer.nearTies.end(),
+                                        [&](const auto& e) { return e.key == answer.best->key; });
+    std::rotate(answer.nearTies.begin(), answerTie, answerTie + 1);
     return answer;
 }
 
@@ -318,7 +345,7 @@ Landscape analyseLandscape(const logic::ExplanationSpace& space,
             opt.spec = e.spec;
             opt.wkl = e.wkl;
             (vectors ? opt.vectorStarts : opt.classStarts) += 1;
-            if (out.best && *o.best == out.best->key)
+            if (out.best && isTwin(e, *out.best))
                 hits += 1.0;
         }
         return outcomes.empty() ? 0.0 : hits / static_cast<double>(outcomes.size());

@@ -96,10 +96,19 @@ LocalSearchOptions localSearchOptions(const Experiment& experiment);
 std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count,
                                            std::uint64_t seed, StartDistribution distribution);
 
-// The answer of a run: the best candidate that passed the filter, and every candidate within the
-// relative tolerance of its wKL (the near-tie set, best first).
+// Candidates whose wKL differ by at most this are exact twins: the same answer to the method.
+inline constexpr double kTwinTolerance = 1e-12;
+// Predicates a candidate's canonical formula uses.
+int literalCount(const CandidateEvaluation& e);
+bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b);
+
+// The answer of a run among the candidates that passed the filter: of the exact twins with the
+// lowest wKL (`twins`, the answer first), the one with the fewest literals, ties broken by the
+// canonical string; and every candidate within the relative tolerance of its wKL (the near-tie
+// set, best first).
 struct Answer {
     std::optional<CandidateEvaluation> best;
+    std::vector<CandidateEvaluation> twins;
     std::vector<CandidateEvaluation> nearTies;
 };
 Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance);

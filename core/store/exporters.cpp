@@ -125,6 +125,10 @@ json toResultsJson(const RunResult& run)
     for (const auto& e : run.answer.nearTies)
         ties.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
     out["near_ties"] = ties;
+    json twins = json::array();
+    for (const auto& e : run.answer.twins)
+        twins.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
+    out["twins"] = twins;
     const EvaluationLookup lookup =
         [&](const logic::CanonicalKey& k) -> const CandidateEvaluation* {
         const auto it = index.find(k);

@@ -9,6 +9,7 @@
 #include "logic/printers.h"
 #include "logic/space.h"
 #include "search/exact_evaluator.h"
+#include "env/finite_model_check.h"
 #include "search/finite_setup.h"
 #include "util/errors.h"
 
@@ -172,7 +173,7 @@ private slots:
         m.horizon = 10;
         m.featureCount = 1;
         m.featureValues = {2.0, 1.0, 0.0};
-        search::validateFiniteModel(m, 1, "chain"); // the sound model passes
+        env::validateFiniteModel(m, 1, "chain"); // the sound model passes
         switch (fault) {
         case 0: m.probability[0] = 0.9; break;
         case 1: m.probability[0] = -0.5; break;
@@ -183,7 +184,7 @@ private slots:
         case 6: m.initial = {{0, 0.5}}; break;
         }
         try {
-            search::validateFiniteModel(m, 1, "chain");
+            env::validateFiniteModel(m, 1, "chain");
             QFAIL("a bad model was accepted");
         } catch (const InputError& e) {
             const QString what = QString::fromStdString(e.what());

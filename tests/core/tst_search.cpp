@@ -517,6 +517,31 @@ private slots:
         QVERIFY(!answerOf({}, 0.01).best.has_value());
     }
 
+    void exactTwinsAnswerWithTheFewestLiterals()
+    {
+        // The three-literal formula is better by less than the twin tolerance: the same answer.
+        const auto longer = makeEvaluation(parse("F(a & b) & G(!c)"), 0.1);
+        const auto shorter = makeEvaluation(parse("F(a) & G(!c)"), 0.1 + 5e-13);
+        const auto apart = makeEvaluation(parse("F(b) & G(!c)"), 0.1 + 1e-9);
+        const Answer answer = answerOf({apart, longer, shorter}, 0.0);
+        QVERIFY(answer.best.has_value());
+        QCOMPARE(answer.best->spec, shorter.spec);
+        QCOMPARE(literalCount(*answer.best), 2);
+        QCOMPARE(int(answer.twins.size()), 2);
+        QCOMPARE(answer.twins[0].spec, shorter.spec);
+        QCOMPARE(answer.twins[1].spec, longer.spec);
+        QCOMPARE(answer.nearTies.front().spec, shorter.spec);
+        // Twins of equal length: the canonical string decides, whatever the input order.
+        const auto other = makeEvaluation(parse("F(b) & G(!c)"), 0.1);
+        const Answer equalLength = answerOf({other, shorter}, 0.0);
+        QCOMPARE(equalLength.best->spec, std::min(other.spec, shorter.spec));
+        QCOMPARE(answerOf({shorter, other}, 0.0).best->spec, std::min(other.spec, shorter.spec));
+        // Without twins the lowest wKL is the answer, alone.
+        const Answer single = answerOf({apart, longer}, 0.0);
+        QCOMPARE(single.best->spec, longer.spec);
+        QCOMPARE(int(single.twins.size()), 1);
+    }
+
     void landscapeOfTheUnimodalTable()
     {
         const Table table = unimodalTable();

@@ -19,10 +19,13 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/env/parking/parking_environment.cpp ${core}/env/parking/parking_settings.cpp
     ${core}/env/navigation/navigation.cpp ${core}/env/navigation/navigation_sim.cpp
     ${core}/env/navigation/navigation_environment.cpp
+    ${core}/env/finite_model_check.cpp ${core}/env/finite_mdp/finite_mdp_file.cpp
+    ${core}/env/finite_mdp/finite_mdp_environment.cpp
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
     ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
     ${core}/policy/policy_save.cpp ${core}/policy/table_script.cpp
+    ${core}/policy/state_table.cpp
     ${core}/util/sha256.cpp ${core}/util/input_file.cpp
     ${core}/util/memory_limit.cpp)
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates

@@ -139,12 +139,26 @@ private slots:
         QVERIFY2(r.out.contains("best: F(psi_goal") && r.out.contains("& G(!psi_pit)\n"),
                  qPrintable(r.out));
         QVERIFY2(r.out.contains("wkl: 0.000e+00"), qPrintable(r.out));
+        // train-target writes a table policy, read back by state index (not through the
+        // plugin's observation) and found again by the search.
         const auto train = testing::runCli({"train-target", file, "--spec",
-                                            "F(psi_goal) & G(!psi_pit)", "--out",
+                                            "F(psi_goal) & G(!psi_pit)", "--set",
+                                            "learner.temperature=0.01", "--out",
                                             dir.filePath("t.ltp")});
-        QCOMPARE(train.code, 2);
-        QVERIFY2(train.err.contains("chain's finite model writes no policy files yet"),
-                 qPrintable(train.err));
+        QVERIFY2(train.code == 0, qPrintable(train.err));
+        QVERIFY2(train.out.contains("P(goal) "), qPrintable(train.out));
+        const auto search = testing::runCli({"exhaustive", file, "--policy", dir.filePath("t.ltp"),
+                                             "--set", "search.unused_predicates=true", "--out",
+                                             dir.filePath("out2"), "--quiet", "--no-store"});
+        QVERIFY2(search.code == 0, qPrintable(search.err));
+        QVERIFY2(search.out.contains("target: F(psi_goal") && search.out.contains("(found)"),
+                 qPrintable(search.out));
+        const auto rl = testing::runCli({"train-target", file, "--spec", "F(psi_goal) & G(!psi_pit)",
+                                         "--set", "learner.type=ppo", "--out",
+                                         dir.filePath("t2.ltp")});
+        QCOMPARE(rl.code, 2);
+        QVERIFY2(rl.err.contains("learner.type: chain's finite model is solved by soft-vi, not ppo"),
+                 qPrintable(rl.err));
     }
 
     void initTestCase() { QVERIFY(m_dir.isValid()); }

@@ -7,18 +7,20 @@
 set -euo pipefail
 cd "$1"
 fail=0
-names=$(sed -n 's/^ *{"\([a-z_]*\)", &.*/\1/p' core/env/builtins.cpp)
+names=$(sed -n 's/^ *{"\([a-z_-]*\)", &.*/\1/p' core/env/builtins.cpp)
 if [ -z "$names" ]; then
     echo "no built-in environments found in core/env/builtins.cpp" >&2
     exit 1
 fi
 for name in $names; do
-    camel="$(tr '[:lower:]' '[:upper:]' <<< "${name:0:1}")${name:1}"
-    hits=$(grep -rlE "\"$name\"|env/$name/|$name::|$camel[A-Z]" core app widgets \
+    # finite-mdp: folder and namespace finite_mdp, types FiniteMdp...
+    ident=${name//-/_}
+    camel=$(sed -E 's/(^|_)([a-z])/\U\2/g' <<< "$ident")
+    hits=$(grep -rlE "\"$name\"|env/$ident/|$ident::|$camel[A-Z]" core app widgets \
                --include='*.cpp' --include='*.h' |
-           grep -vE "^core/env/$name/|^core/env/builtins.cpp$" || true)
+           grep -vE "^core/env/$ident/|^core/env/builtins.cpp$" || true)
     if [ -n "$hits" ]; then
-        echo "these files name the environment '$name' outside core/env/$name/ (use the registry):" >&2
+        echo "these files name the environment '$name' outside core/env/$ident/ (use the registry):" >&2
         echo "$hits" >&2
         fail=1
     fi
