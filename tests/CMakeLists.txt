@@ -94,6 +94,17 @@ ltlens_add_qtest(tst_python_policy SOURCES integration/tst_python_policy.cpp LIB
     LABEL integration)
 add_dependencies(tst_python_policy ltlens-cli)
 
+# The Python tools for finite MDPs (tools/export_finite_mdp.py, tools/export_tabular_policy.py)
+# and the toy-text tables of examples/finite-mdp, as unittest scripts. Debian's interpreter, as
+# in tst_python_policy: a python3 earlier on PATH may not have Debian's NumPy. They need no
+# build output and no Gymnasium.
+foreach(unit toy_text export_finite_mdp export_tabular_policy)
+    add_test(NAME python_${unit}
+        COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${unit}.py)
+    set_tests_properties(python_${unit} PROPERTIES LABELS tools TIMEOUT 300
+        ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endforeach()
+
 # Kills, interrupts and races ltlens-cli over one run store.
 ltlens_add_qtest(tst_store_faults SOURCES integration/tst_store_faults.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)
