@@ -84,6 +84,11 @@ ltlens_add_qtest(tst_finite_mdp SOURCES integration/tst_finite_mdp.cpp LIBS ltle
     LABEL integration)
 add_dependencies(tst_finite_mdp ltlens-cli)
 
+# The bundled FrozenLake and CliffWalking examples explain targets of ten formulas.
+ltlens_add_qtest(tst_finite_examples SOURCES integration/tst_finite_examples.cpp LIBS ltlens_core
+    LABEL integration)
+add_dependencies(tst_finite_examples ltlens-cli)
+
 # Formulas nested too deep through every entry point that reads one.
 ltlens_add_qtest(tst_deep_input SOURCES integration/tst_deep_input.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)

@@ -3,6 +3,7 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "run/run_pipeline.h"
+#include "search/search_runner.h"
 #include "run_common.h"
 #include "stop_signals.h"
 #include "store/run_json.h"
@@ -11,6 +12,7 @@
 #include "store/states_csv.h"
 #include "util/errors.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -27,6 +29,42 @@ store::RunResult baseResult(const std::string& command, const Experiment& ex,
                                threads);
 }
 
+// Starts whose best is the target's formula, or an exact twin of it (when the target was
+// evaluated, so that its wKL is known).
+int startsEndingAtTheTarget(const store::RunResult& run)
+{
+    if (!run.targetSpec)
+        return 0;
+    const auto key = logic::canonicalKey(*run.targetSpec);
+    const auto find = [&](const logic::CanonicalKey& k) -> const search::CandidateEvaluation* {
+        for (const auto& e : run.evaluations)
+            if (e.key == k)
+                return &e;
+        return nullptr;
+    };
+    const auto* target = find(key);
+    int hits = 0;
+    for (const auto& t : run.searches) {
+        if (!t.best)
+            continue;
+        const auto* best = find(*t.best);
+        hits += *t.best == key || (target && best && search::isTwin(*best, *target)) ? 1 : 0;
+    }
+    return hits;
+}
+
+// Whether the answer is the target's formula, or an exact twin of it.
+std::string targetVerdict(const store::RunResult& run)
+{
+    const auto key = logic::canonicalKey(*run.targetSpec);
+    if (key == run.answer.best->key)
+        return "  (found)";
+    for (const auto& t : run.answer.twins)
+        if (t.key == key)
+            return "  (found: an exact twin of the answer)";
+    return "  (not found)";
+}
+
 void printAnswer(const store::RunResult& run)
 {
     if (!run.answer.best) {
@@ -41,8 +79,7 @@ void printAnswer(const store::RunResult& run)
               << "wkl: " << wkl << "  return: " << b.expectedReturn << "\n";
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)
-                  << (logic::canonicalKey(*run.targetSpec) == b.key ? "  (found)" : "  (not found)")
-                  << "\n";
+                  << targetVerdict(run) << "\n";
     if (run.answer.twins.size() > 1) {
         std::cout << "exact twins (the same wKL to 1e-12; the answer has the fewest literals):\n";
         for (const auto& t : run.answer.twins)
@@ -185,14 +222,12 @@ Command addSearchCommand(CLI::App& app)
             writeFilesAndFinish(pipeline, o->out);
             const store::RunResult& run = pipeline.result();
             printAnswer(run);
-            int hits = 0;
-            for (const auto& t : run.searches)
-                hits += run.targetSpec && t.best && *t.best == logic::canonicalKey(*run.targetSpec);
+            const int hits = startsEndingAtTheTarget(run);
             std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
                       << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
             printCounts(pipeline, cache.size());
             if (run.targetSpec)
-                std::cout << "starts ending at the target: " << hits << " of "
+                std::cout << "starts ending at the target or an exact twin of it: " << hits << " of "
                           << run.searches.size() << "\n";
             std::cout << "wall: " << run.wallSeconds << " s on " << threads
                       << " threads; results in " << o->out << "\n";
@@ -243,14 +278,20 @@ void printRank(const store::RunResult& run)
     if (!run.targetSpec)
         return;
     const auto key = logic::canonicalKey(*run.targetSpec);
-    int rank = 0;
-    for (const auto& e : run.evaluations) {
-        ++rank;
-        if (e.key == key) {
-            std::cout << "target rank: " << rank << " of " << run.evaluations.size() << "\n";
-            return;
-        }
+    const auto target = std::find_if(run.evaluations.begin(), run.evaluations.end(),
+                                     [&](const auto& e) { return e.key == key; });
+    if (target == run.evaluations.end())
+        return;
+    if (!target->passedFilter) {
+        std::cout << "target rank: none (its return " << target->expectedReturn
+                  << " does not pass the return filter)\n";
+        return;
     }
+    // Exact twins share a rank: one more than the candidates that are better by more than that.
+    int better = 0;
+    for (const auto& e : run.evaluations)
+        better += e.wkl < target->wkl && !search::isTwin(e, *target) ? 1 : 0;
+    std::cout << "target rank: " << better + 1 << " of " << run.evaluations.size() << "\n";
 }
 
 } // namespace

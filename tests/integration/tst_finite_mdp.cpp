@@ -117,6 +117,8 @@ json lakeExperiment(const std::string& file, const json& target)
               {{"name", "psi_hole"}, {"feature", "d_hole"}, {"threshold", 0.5}},
               {{"name", "psi_near"}, {"feature", "d_hole"}, {"threshold", 1.5}}}},
             {"target", target},
+            // The targets are trained at another temperature than the candidates.
+            {"learner", {{"type", "soft-vi"}, {"calibrate_temperature", true}}},
             {"search", {{"unused_predicates", true}}}};
 }
 
@@ -377,7 +379,8 @@ private slots:
         const QString policy = m_dir.filePath("lake.ltp");
         const auto train = testing::runCli({"train-target", experiment, "--spec",
                                             "F(psi_goal) & G(!psi_hole)", "--set",
-                                            "learner.temperature=0.01", "--out", policy});
+                                            "learner.temperature=0.01", "--set",
+                                            "learner.calibrate_temperature=false", "--out", policy});
         QVERIFY2(train.code == 0, qPrintable(train.err));
         QVERIFY2(train.out.contains("P(goal) "), qPrintable(train.out));
         const auto p = policy::TorchScriptPolicy::load(policy.toStdString());
