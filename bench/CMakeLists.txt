@@ -36,3 +36,8 @@ add_executable(bench_finite_path bench_finite_path.cpp)
 target_link_libraries(bench_finite_path PRIVATE ltlens_core torch)
 target_compile_definitions(bench_finite_path PRIVATE LTLENS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ltlens_set_warnings(bench_finite_path)
+
+# Finite-MDP files at scale: reading 10^6 transitions and one exact candidate on 10^5 states.
+add_executable(bench_finite_mdp bench_finite_mdp.cpp)
+target_link_libraries(bench_finite_mdp PRIVATE ltlens_core)
+ltlens_set_warnings(bench_finite_mdp)

@@ -29,6 +29,23 @@ FiniteProduct::FiniteProduct(std::shared_ptr<const env::FiniteModel> model,
             m_rho[static_cast<size_t>(s) * static_cast<size_t>(m_predicateCount) +
                   static_cast<size_t>(i)] =
                 predicates[i].robustness(m.feature(s, column[static_cast<size_t>(i)]));
+    m_successor.resize(m.next.size());
+    for (size_t k = 0; k < m.next.size(); ++k)
+        m_successor[k] = m.next[k] < 0 ? m.stateCount : m.next[k];
+    m_inStart.assign(static_cast<size_t>(m.stateCount) + 2, 0);
+    for (const std::int32_t n : m_successor)
+        ++m_inStart[static_cast<size_t>(n) + 1];
+    for (size_t n = 1; n < m_inStart.size(); ++n)
+        m_inStart[n] += m_inStart[n - 1];
+    m_inRow.resize(m.next.size());
+    m_inProbability.resize(m.next.size());
+    std::vector<std::int64_t> fill(m_inStart.begin(), m_inStart.end() - 1);
+    for (size_t row = 0; row + 1 < m.rowStart.size(); ++row)
+        for (auto k = m.rowStart[row]; k < m.rowStart[row + 1]; ++k) {
+            const auto at = static_cast<size_t>(fill[static_cast<size_t>(m_successor[static_cast<size_t>(k)])]++);
+            m_inRow[at] = static_cast<std::int64_t>(row);
+            m_inProbability[at] = m.probability[static_cast<size_t>(k)];
+        }
 }
 
 void FiniteProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
@@ -36,24 +53,26 @@ void FiniteProduct::qValues(const ArrivalLabels& labels, double gamma, const Eig
 {
     const env::FiniteModel& m = *m_model;
     const int S = m.stateCount, A = m.actionCount;
-    g.resize(S);
+    g.resize(S + 1);
     for (int s = 0; s < S; ++s) {
         const bool continues = labels.arrival[static_cast<size_t>(s)] == Arrival::Continue &&
                                !m.terminal[static_cast<size_t>(s)];
         g(s) = labels.reward(s) + (continues ? gamma * v(s) : 0.0);
     }
+    g(S) = 0.0;
     q.resize(S, A);
-    for (int s = 0; s < S; ++s)
-        for (int a = 0; a < A; ++a) {
-            const auto row = static_cast<size_t>(s) * static_cast<size_t>(A) +
-                             static_cast<size_t>(a);
+    const std::int64_t* rowStart = m.rowStart.data();
+    const std::int32_t* successor = m_successor.data();
+    const double* probability = m.probability.data();
+    const double* worth = g.data();
+    double* out = q.data();
+    for (std::int64_t s = 0; s < S; ++s)
+        for (std::int64_t a = 0; a < A; ++a) {
+            const std::int64_t row = s * A + a;
             double sum = 0.0;
-            for (auto k = m.rowStart[row]; k < m.rowStart[row + 1]; ++k) {
-                const auto next = m.next[static_cast<size_t>(k)];
-                if (next >= 0)
-                    sum += m.probability[static_cast<size_t>(k)] * g(next);
-            }
-            q(s, a) = sum;
+            for (std::int64_t k = rowStart[row], end = rowStart[row + 1]; k < end; ++k)
+                sum += probability[k] * worth[successor[k]];
+            out[a * S + s] = sum;
         }
 }
 
@@ -88,9 +107,15 @@ EpisodeStats FiniteProduct::episodeStats(const ArrivalLabels& labels,
     for (const auto& [s, p] : m.initial)
         d(s) += p;
     EpisodeStats stats;
-    Eigen::VectorXd arrived(S);
+    // Mass moved to the sink (successor -1) lands in arrived(S).
+    Eigen::VectorXd arrived(S + 1);
+    // The mass that takes each row this step: d(s) pi(a|s), row s * A + a.
+    Eigen::MatrixXd rowMass(A, S);
     if (visits)
         visits->setZero(S);
+    const std::int64_t* inStart = m_inStart.data();
+    const std::int64_t* inRow = m_inRow.data();
+    const double* inProbability = m_inProbability.data();
     for (int t = 0; t < m.horizon; ++t) {
         const double alive = d.sum();
         if (alive < 1e-13)
@@ -98,24 +123,15 @@ EpisodeStats FiniteProduct::episodeStats(const ArrivalLabels& labels,
         if (visits)
             *visits += d;
         stats.meanLength += alive;
-        arrived.setZero();
-        for (int s = 0; s < S; ++s) {
-            if (d(s) == 0.0)
-                continue;
-            for (int a = 0; a < A; ++a) {
-                const double mass = d(s) * policy(s, a);
-                const auto row = static_cast<size_t>(s) * static_cast<size_t>(A) +
-                                 static_cast<size_t>(a);
-                for (auto k = m.rowStart[row]; k < m.rowStart[row + 1]; ++k) {
-                    const double moved = mass * m.probability[static_cast<size_t>(k)];
-                    const auto next = m.next[static_cast<size_t>(k)];
-                    if (next < 0)
-                        stats.endedProbability += moved;
-                    else
-                        arrived(next) += moved;
-                }
-            }
+        rowMass = (policy.array().colwise() * d.array()).matrix().transpose();
+        const double* taken = rowMass.data();
+        for (std::int64_t n = 0; n <= S; ++n) {
+            double sum = 0.0;
+            for (std::int64_t k = inStart[n], end = inStart[n + 1]; k < end; ++k)
+                sum += inProbability[k] * taken[inRow[k]];
+            arrived(n) = sum;
         }
+        stats.endedProbability += arrived(S);
         for (int s = 0; s < S; ++s) {
             const double mass = arrived(s);
             d(s) = 0.0;

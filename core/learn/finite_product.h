@@ -48,6 +48,16 @@ private:
     std::shared_ptr<const env::FiniteModel> m_model;
     int m_predicateCount = 0;
     std::vector<double> m_rho;
+    // The model's successors with -1 (the episode ends) replaced by stateCount, a sink whose
+    // value is 0: the inner loops then run without a branch.
+    std::vector<std::int32_t> m_successor;
+    // The transitions by successor (the sink last): incoming entry k of state n comes from row
+    // m_inRow[k] (s * actions + a) with probability m_inProbability[k]. Episode statistics
+    // gather over these instead of scattering over the rows, which keeps the additions of one
+    // step independent of each other.
+    std::vector<std::int64_t> m_inStart; // stateCount + 2 offsets
+    std::vector<std::int64_t> m_inRow;
+    std::vector<double> m_inProbability;
 };
 
 } // namespace ltlens::learn
