@@ -325,7 +325,8 @@ private slots:
         QCOMPARE(scene.shapes[5].role, std::string("hazard"));
         QCOMPARE(scene.shapes.back().x, 1.5);
         QCOMPARE(scene.shapes.back().y, 1.5);
-        QCOMPARE(model->caption(5), std::string("state 5 at (1, 1), terminal"));
+        QCOMPARE(model->caption(5), std::string("state 5, row 1, column 1, terminal"));
+        QCOMPARE(model->caption(6), std::string("state 6, row 1, column 2"));
         // The simulator follows the rows: from the start, "down" on ice never reaches state 2.
         auto sim = environment->makeSimulator();
         std::mt19937_64 rng(7);

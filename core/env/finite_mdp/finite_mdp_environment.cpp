@@ -31,7 +31,9 @@ public:
             return m_stateNames[static_cast<size_t>(s)];
         std::ostringstream out;
         out << "state " << s;
-        if (!m_position.empty())
+        if (!m_position.empty() && !m_gridRows.empty())
+            out << ", row " << y(s) << ", column " << x(s);
+        else if (!m_position.empty())
             out << " at (" << x(s) << ", " << y(s) << ")";
         if (m_terminal[static_cast<size_t>(s)])
             out << ", terminal";
@@ -197,7 +199,7 @@ public:
         std::int64_t transitions = static_cast<std::int64_t>(m_model->next.size());
         out << m_model->stateCount << " states, " << m_model->actionCount << " actions, "
             << transitions << " transitions, at most " << m_model->horizon
-            << " steps per episode.";
+            << " steps per episode";
         return out.str();
     }
     std::shared_ptr<const FiniteModel> finiteModel() const override { return m_model; }
