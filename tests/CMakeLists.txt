@@ -115,6 +115,10 @@ foreach(unit toy_text export_finite_mdp export_tabular_policy)
         ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 
+# FrozenLake exported and a Q-table converted with Debian's NumPy, explained by ltlens.
+ltlens_add_qtest(tst_python_finite SOURCES integration/tst_python_finite.cpp LABEL integration)
+add_dependencies(tst_python_finite ltlens-cli)
+
 # Kills, interrupts and races ltlens-cli over one run store.
 ltlens_add_qtest(tst_store_faults SOURCES integration/tst_store_faults.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)
