@@ -41,7 +41,7 @@ target_link_libraries(ltlens_fuzz_core PUBLIC Eigen3::Eigen nlohmann_json::nlohm
 target_compile_options(ltlens_fuzz_core PRIVATE ${fuzz_flags})
 ltlens_set_warnings(ltlens_fuzz_core)
 
-foreach(target formula map experiment policy policy_archive weights_policy)
+foreach(target formula map experiment policy policy_archive weights_policy finite_mdp)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE ltlens_fuzz_core)
     target_compile_options(fuzz_${target} PRIVATE ${fuzz_flags})

@@ -85,6 +85,14 @@ private:
     const json& m_header;
 };
 
+// A string field of an object; empty when it is missing or not a string (json::value throws for
+// a field of another type).
+std::string stringField(const json& object, const char* key)
+{
+    const auto it = object.find(key);
+    return it != object.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
 bool isIdentifier(const std::string& name)
 {
     if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0])))
@@ -107,8 +115,11 @@ std::vector<Feature> readFeatures(const HeaderReader& h)
         const std::string field = "features[" + std::to_string(k) + "]";
         if (!f.is_object() || !f.contains("name") || !f.at("name").is_string())
             h.fail(field, "expected an object with a string \"name\"");
-        Feature feature{f.at("name").get<std::string>(), f.value("unit", std::string()),
-                        f.value("description", std::string())};
+        for (const char* key : {"unit", "description"})
+            if (f.contains(key) && !f.at(key).is_string())
+                h.fail(field + "." + key, "expected a string, got " + f.at(key).dump());
+        Feature feature{f.at("name").get<std::string>(), stringField(f, "unit"),
+                        stringField(f, "description")};
         if (!isIdentifier(feature.name))
             h.fail(field + ".name", "'" + feature.name +
                                         "' is not a name (letters, digits and _, not first a digit)");
@@ -159,7 +170,7 @@ ArraySlot arraySlot(const HeaderReader& h, const std::string& name, const std::s
     const auto it = arrays->find(name);
     if (it == arrays->end() || !it->is_object())
         h.fail(field, "missing");
-    if (it->value("dtype", std::string()) != dtype)
+    if (stringField(*it, "dtype") != dtype)
         h.fail(field + ".dtype", "expected \"" + dtype + "\", got " +
                                      (it->contains("dtype") ? it->at("dtype").dump() : "nothing"));
     const json& c = it->contains("count") ? it->at("count") : json();
@@ -179,10 +190,11 @@ ArraySlot arraySlot(const HeaderReader& h, const std::string& name, const std::s
 }
 
 template <class T>
-void readArray(std::ifstream& in, std::int64_t dataStart, const ArraySlot& slot,
+void readArray(std::istream& in, std::int64_t dataStart, const ArraySlot& slot,
                std::vector<T>& out, const std::string& file, const std::string& name)
 {
     out.resize(static_cast<size_t>(slot.bytes) / sizeof(T));
+    in.clear();
     in.seekg(dataStart + slot.offset);
     if (!in.read(reinterpret_cast<char*>(out.data()), slot.bytes))
         throw InputError(file + ": arrays." + name + ": the file ends inside the array");
@@ -200,7 +212,7 @@ double modelBytes(const Sizes& n)
            (n.position ? 16.0 * n.states : 0.0);
 }
 
-json readHeader(std::ifstream& in, const std::string& file)
+json readHeader(std::istream& in, const std::string& file)
 {
     std::string magic, sizeLine;
     if (!std::getline(in, magic) || magic.rfind("ltlens-finite-mdp ", 0) != 0)
@@ -231,10 +243,14 @@ json readHeader(std::ifstream& in, const std::string& file)
 
 FiniteMdpData readFiniteMdpFile(const std::filesystem::path& path)
 {
-    const std::string file = path.string();
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        throw InputError(file + ": cannot be read");
+        throw InputError(path.string() + ": cannot be read");
+    return readFiniteMdp(in, path.string());
+}
+
+FiniteMdpData readFiniteMdp(std::istream& in, const std::string& file)
+{
     const json header = readHeader(in, file);
     const std::int64_t dataStart = in.tellg();
     in.seekg(0, std::ios::end);

@@ -6,6 +6,7 @@
 #include <ltlens/environment.h>
 
 #include <filesystem>
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <string>
@@ -31,6 +32,8 @@ struct FiniteMdpData {
 // Reads and checks a file: InputError naming the file and the field, array or index for anything
 // malformed, and for a model larger than the memory limit. Nothing is kept of a refused file.
 FiniteMdpData readFiniteMdpFile(const std::filesystem::path& file);
+// The same from a stream; `file` names it in messages.
+FiniteMdpData readFiniteMdp(std::istream& in, const std::string& file);
 
 // Writes `data` in the format (for tests, benchmarks and converters written in C++). InputError
 // naming the file when it cannot be written.
