@@ -97,7 +97,7 @@ int main(int argc, char** argv)
 
     const nlohmann::json experiment = {
         {"name", "random"},
-        {"environment", {{"type", "finite-mdp"}, {"settings", {{"file", file.string()}}}}},
+        {"environment", {{"type", "finite-mdp"}, {"file", file.string()}}},
         {"predicates",
          {{{"name", "psi_goal"}, {"feature", "d_goal"}, {"threshold", 0.5}},
           {{"name", "psi_bad"}, {"feature", "safe"}, {"threshold", 0.5}},

@@ -21,7 +21,7 @@ const std::vector<RegisteredType>& builtinEnvironments()
          {"map", "max_steps", "kill_probability", "red_policy"}, {"map"}, {"cells"}},
         {"parking", &parking::parkingType(), nullptr, {}, {}, {}},
         {"navigation", &navigation::navigationType(), nullptr, {}, {}, {}},
-        {"finite-mdp", &finite_mdp::finiteMdpType(), nullptr, {}, {"file"}, {}},
+        {"finite-mdp", &finite_mdp::finiteMdpType(), nullptr, {"file"}, {"file"}, {}},
     };
     return list;
 }

@@ -431,6 +431,14 @@ json readSettings(ObjectReader& r, const std::filesystem::path& file,
 {
     json settings = json::object();
     if (builtin && !builtin->inlineSettings.empty()) {
+        if (r.find("settings")) {
+            std::string names;
+            for (const auto& name : builtin->inlineSettings)
+                names += (names.empty() ? "" : ", ") + name;
+            r.fail(builtin->name + " takes its settings as fields of \"environment\" itself (" +
+                       names + ")",
+                   "settings");
+        }
         for (const auto& name : builtin->inlineSettings)
             if (const json* v = r.find(name))
                 settings[name] = *v;

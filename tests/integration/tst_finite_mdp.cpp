@@ -111,7 +111,7 @@ FiniteMdpData copyOf(const FiniteMdpData& d)
 json lakeExperiment(const std::string& file, const json& target)
 {
     return {{"name", "lake"},
-            {"environment", {{"type", "finite-mdp"}, {"settings", {{"file", file}}}}},
+            {"environment", {{"type", "finite-mdp"}, {"file", file}}},
             {"predicates",
              {{{"name", "psi_goal"}, {"feature", "d_goal"}, {"threshold", 0.5}},
               {{"name", "psi_hole"}, {"feature", "d_hole"}, {"threshold", 0.5}},
@@ -412,6 +412,16 @@ private slots:
                                 ": finite model: state 0, action 0: the probabilities sum to"),
                  qPrintable(r.err));
         QVERIFY(!QFile::exists(m_dir.filePath("o2/results.json")));
+        // The file is a field of "environment" itself, not of a settings object.
+        json inSettings = lakeExperiment("broken.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}});
+        inSettings["environment"] = {{"type", "finite-mdp"}, {"settings", {{"file", "broken.ltmdp"}}}};
+        std::ofstream(experiment.toStdString()) << inSettings.dump(2);
+        const auto s = testing::runCli({"exhaustive", experiment, "--out", m_dir.filePath("o3"),
+                                        "--quiet", "--no-store"});
+        QCOMPARE(s.code, 2);
+        QVERIFY2(s.err.contains("environment.settings: finite-mdp takes its settings as fields of "
+                                "\"environment\" itself (file)"),
+                 qPrintable(s.err));
     }
 };
 

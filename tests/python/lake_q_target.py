@@ -50,7 +50,7 @@ def main(out):
                                        export_tabular_policy.from_q(q, 0.01))
     experiment = {
         "name": "lake4-q",
-        "environment": {"type": "finite-mdp", "settings": {"file": "lake4.ltmdp"}},
+        "environment": {"type": "finite-mdp", "file": "lake4.ltmdp"},
         "predicates": [
             {"name": "psi_goal", "feature": "at_goal", "threshold": 0.5, "comparison": ">"},
             {"name": "psi_hole", "feature": "in_hole", "threshold": 0.5, "comparison": ">"},
