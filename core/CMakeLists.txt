@@ -58,6 +58,7 @@ add_library(ltlens_core STATIC
     search/rollout_evaluator.cpp
     search/exact_evaluator.cpp
     search/finite_setup.cpp
+    search/screen.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

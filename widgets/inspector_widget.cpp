@@ -6,6 +6,8 @@
 #include "logic/printers.h"
 #include "logic/space.h"
 
+#include <cmath>
+
 #include <QAbstractItemView>
 #include <QApplication>
 #include <QClipboard>
@@ -236,6 +238,19 @@ QString replicatesRow(const search::CandidateEvaluation& e)
         .arg(values.join(", "));
 }
 
+// How often episodes satisfy the formula with the target acting and with a random policy
+// acting, where they were computed (exact models).
+QString fidelityRow(const search::CandidateEvaluation& e)
+{
+    if (std::isnan(e.targetSatisfaction))
+        return {};
+    return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1%, this "
+                               "policy %2%, a random policy %3%</td></tr>")
+        .arg(QString::number(100.0 * e.targetSatisfaction, 'f', 1),
+             QString::number(100.0 * e.goalProbability, 'f', 1),
+             QString::number(100.0 * e.uniformSatisfaction, 'f', 1));
+}
+
 } // namespace
 
 void InspectorWidget::refresh(int rank)
@@ -253,7 +268,7 @@ void InspectorWidget::refresh(int rank)
                "<tr><td>entropy</td><td>%7</td><td>&nbsp;&nbsp;rank</td><td>%8</td></tr>"
                "<tr><td>learner</td><td>%9</td><td>&nbsp;&nbsp;time</td><td>%10 ms, %11 "
                "sweeps</td></tr>"
-               "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13</table>")
+               "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13%14</table>")
                 .arg(formatWkl(eval->wkl, 3), QString::number(eval->utility, 'e', 3),
                      QString::number(eval->expectedReturn, 'f', 4),
                      eval->passedFilter ? tr("passed")
@@ -266,6 +281,7 @@ void InspectorWidget::refresh(int rank)
                 .arg(QString::number(eval->seconds * 1e3, 'f', 1))
                 .arg(eval->sweeps)
                 .arg(eval->evaluatedStates)
+                .arg(fidelityRow(*eval))
                 .arg(replicatesRow(*eval)));
         m_evaluate->setEnabled(false);
     } else {

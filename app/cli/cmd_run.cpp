@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -27,6 +28,20 @@ store::RunResult baseResult(const std::string& command, const Experiment& ex,
 {
     return store::newRunResult(command, ex, setup.targetSpec, setup.targetDescription, space,
                                threads);
+}
+
+// How often episodes satisfy the answer's formula, when it was computed (exact models).
+void printFidelity(const search::CandidateEvaluation& e)
+{
+    if (std::isnan(e.targetSatisfaction))
+        return;
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "fidelity: episodes satisfy it %.1f%% of the time with the target acting, %.1f%% "
+                  "with the candidate's policy, %.1f%% with a uniform random policy\n",
+                  100.0 * e.targetSatisfaction, 100.0 * e.goalProbability,
+                  100.0 * e.uniformSatisfaction);
+    std::cout << line;
 }
 
 // Starts whose best is the target's formula, or an exact twin of it (when the target was
@@ -77,6 +92,7 @@ void printAnswer(const store::RunResult& run)
     std::cout << "best: " << b.spec << "\n"
               << "      " << logic::toUnicode(b.canonical, run.predicateNames) << "\n"
               << "wkl: " << wkl << "  return: " << b.expectedReturn << "\n";
+    printFidelity(b);
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)
                   << targetVerdict(run) << "\n";
@@ -474,6 +490,10 @@ Command addEvaluateCommand(CLI::App& app)
                                 {"from_store", fromStore},
                                 {"target", setup.targetDescription}};
             store::addReplicates(j, r);
+            if (!std::isnan(r.targetSatisfaction)) {
+                j["target_satisfaction"] = r.targetSatisfaction;
+                j["uniform_satisfaction"] = r.uniformSatisfaction;
+            }
             if (o->json) {
                 std::cout << j.dump(2) << "\n";
                 return 0;

@@ -24,6 +24,7 @@ Command addBenchCommand(CLI::App& app);
 Command addBenchLearnersCommand(CLI::App& app);
 Command addBenchEnvCommand(CLI::App& app);
 Command addRunsCommand(CLI::App& app);
+Command addScreenCommand(CLI::App& app);
 
 // "a,b,c" -> {"a","b","c"}; InputError on an empty name.
 std::vector<std::string> splitNames(const std::string& list);

@@ -25,7 +25,7 @@ int main(int argc, char** argv)
         ltlens::cli::addSearchCommand(app),        ltlens::cli::addExhaustiveCommand(app),
         ltlens::cli::addLandscapeCommand(app),     ltlens::cli::addBenchCommand(app),
         ltlens::cli::addBenchLearnersCommand(app), ltlens::cli::addRunsCommand(app),
-        ltlens::cli::addBenchEnvCommand(app),
+        ltlens::cli::addBenchEnvCommand(app),      ltlens::cli::addScreenCommand(app),
     };
 
     try {

@@ -717,6 +717,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         ex.evaluation.nearTieTolerance =
             r.number("near_tie_tolerance", ex.evaluation.nearTieTolerance);
         r.requireRange("near_tie_tolerance", ex.evaluation.nearTieTolerance, 0.0, 10.0);
+        ex.evaluation.fidelity = r.boolean("fidelity", ex.evaluation.fidelity);
         r.rejectUnknown();
     }
 
@@ -909,7 +910,8 @@ json toJson(const Experiment& e)
           {"continuous_kl", e.evaluation.clippedKl ? "clipped" : "pre-clip"},
           {"episodes", e.evaluation.episodes},
           {"return_threshold", e.evaluation.returnThreshold},
-          {"near_tie_tolerance", e.evaluation.nearTieTolerance}}},
+          {"near_tie_tolerance", e.evaluation.nearTieTolerance},
+          {"fidelity", e.evaluation.fidelity}}},
         {"search",
          {{"starts", e.search.starts},
           {"max_steps", e.search.maxSteps},

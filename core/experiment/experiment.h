@@ -107,6 +107,9 @@ struct EvaluationConfig {
     bool clippedKl = true;
     double returnThreshold = 0.05;  // R_th: candidates with mean return <= R_th are filtered out
     double nearTieTolerance = 0.01; // relative wKL band reported as near ties of the best
+    // Exact models: the target's and a uniform policy's satisfaction of each candidate's formula
+    // (two more propagations per candidate; CandidateEvaluation::targetSatisfaction).
+    bool fidelity = true;
 };
 
 enum class StartDistribution { BitVectors, Classes };

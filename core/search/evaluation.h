@@ -2,6 +2,7 @@
 
 #include "logic/explanation.h"
 
+#include <limits>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -26,6 +27,13 @@ struct CandidateEvaluation {
     double trapProbability = 0.0;
     double meanLength = 0.0;
     bool passedFilter = false; // expectedReturn > R_th
+    // Behavioural fidelity: the probability that an episode satisfies the candidate's formula
+    // (F reached before any G violation, within the horizon) when the target acts, and when a
+    // uniform random policy acts (how much the formula rules out). The candidate's own policy
+    // satisfies it with goalProbability. Exact on enumerated models; NaN when not computed
+    // (simulator environments, evaluations stored before these were).
+    double targetSatisfaction = std::numeric_limits<double>::quiet_NaN();
+    double uniformSatisfaction = std::numeric_limits<double>::quiet_NaN();
     double entropy = 0.0;      // candidate's mean normalised entropy over the evaluated states
     int evaluatedStates = 0;
     int sweeps = 0; // learner iterations (soft VI: Bellman applications)

@@ -65,6 +65,8 @@ ExactEvaluator::ExactEvaluator(const Experiment& experiment,
     if (m_evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
         throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
     const double hMax = std::log(static_cast<double>(m_product->actionCount()));
+    m_uniformLogPolicy = Eigen::MatrixXd::Constant(m_product->stateCount(),
+                                                   m_product->actionCount(), -hMax);
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
         m_targetEntropy(s) = entropyOfRow(m_targetLogPolicy, s) / hMax;
@@ -281,6 +283,12 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
     r.trapProbability = episode.trapProbability;
     r.meanLength = episode.meanLength;
     r.passedFilter = r.expectedReturn > m_evaluation.returnThreshold;
+    if (m_evaluation.fidelity) {
+        r.targetSatisfaction =
+            m_product->episodeStats(solved.labels, m_targetLogPolicy).goalProbability;
+        r.uniformSatisfaction =
+            m_product->episodeStats(solved.labels, m_uniformLogPolicy).goalProbability;
+    }
     const auto returnAt = std::chrono::steady_clock::now();
     r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 

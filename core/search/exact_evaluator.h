@@ -76,6 +76,7 @@ private:
     std::shared_ptr<const learn::ExactProduct> m_product;
     ExactRlTrainer m_trainRl;
     Eigen::MatrixXd m_targetLogPolicy;
+    Eigen::MatrixXd m_uniformLogPolicy; // every action equally likely, for fidelity
     Eigen::VectorXd m_targetEntropy;
     Eigen::VectorXd m_targetVisits; // normalised expected visits (states = target-visits only)
     std::optional<logic::Explanation> m_targetSpec;

@@ -1,5 +1,7 @@
 #include "csv.h"
 
+#include <cmath>
+
 #include <cstdio>
 
 namespace ltlens::store {
@@ -19,6 +21,11 @@ std::string csvNumber(double v)
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.10g", v);
     return buf;
+}
+
+std::string csvOptional(double v)
+{
+    return std::isnan(v) ? std::string() : csvNumber(v);
 }
 
 } // namespace ltlens::store

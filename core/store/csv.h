@@ -8,5 +8,7 @@ namespace ltlens::store {
 std::string csvField(const std::string& s);
 // A number with ten significant digits, as every CSV export writes them.
 std::string csvNumber(double v);
+// A number, or an empty field for NaN (a figure that was not computed).
+std::string csvOptional(double v);
 
 } // namespace ltlens::store

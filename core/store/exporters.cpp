@@ -155,7 +155,8 @@ std::string evaluationsCsv(const RunResult& run)
     std::ostringstream out;
     out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,"
            "entropy,"
-           "passed_filter,evaluated_states,sweeps,seconds,is_target\n";
+           "passed_filter,evaluated_states,sweeps,seconds,is_target,target_satisfaction,"
+           "uniform_satisfaction\n";
     int rank = 0;
     for (const auto& e : run.evaluations)
         out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << csvNumber(e.wkl)
@@ -164,6 +165,7 @@ std::string evaluationsCsv(const RunResult& run)
             << csvNumber(e.meanLength) << ',' << csvNumber(e.entropy) << ','
             << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps
             << ',' << csvNumber(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false")
+            << ',' << csvOptional(e.targetSatisfaction) << ',' << csvOptional(e.uniformSatisfaction)
             << '\n';
     return out.str();
 }

@@ -4,6 +4,9 @@
 #include "logic/printers.h"
 #include "util/errors.h"
 
+#include <cmath>
+#include <limits>
+
 namespace ltlens::store {
 
 using nlohmann::json;
@@ -38,6 +41,19 @@ double percentOf(int evaluated, int classes)
     return classes > 0 ? 100.0 * evaluated / classes : 0.0;
 }
 
+// Fidelity figures that were not computed are NaN in memory and null in files.
+json numberOrNull(double v)
+{
+    return std::isnan(v) ? json() : json(v);
+}
+
+double numberOrNan(const json& e, const char* key)
+{
+    const auto it = e.find(key);
+    return it != e.end() && it->is_number() ? it->get<double>()
+                                            : std::numeric_limits<double>::quiet_NaN();
+}
+
 } // namespace
 
 json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
@@ -53,6 +69,8 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
                 {"mean_length", e.meanLength},
                 {"entropy", e.entropy},
                 {"passed_filter", e.passedFilter},
+                {"target_satisfaction", numberOrNull(e.targetSatisfaction)},
+                {"uniform_satisfaction", numberOrNull(e.uniformSatisfaction)},
                 {"evaluated_states", e.evaluatedStates},
                 {"sweeps", e.sweeps},
                 {"converged", e.converged},
@@ -89,6 +107,8 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
     c.expectedReturn = field<double>(e, "return", where);
     c.passedFilter = field<bool>(e, "passed_filter", where);
     c.goalProbability = e.value("goal_probability", 0.0);
+    c.targetSatisfaction = numberOrNan(e, "target_satisfaction");
+    c.uniformSatisfaction = numberOrNan(e, "uniform_satisfaction");
     c.trapProbability = e.value("trap_probability", 0.0);
     c.meanLength = e.value("mean_length", 0.0);
     c.entropy = e.value("entropy", 0.0);

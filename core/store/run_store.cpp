@@ -156,6 +156,9 @@ EvaluationContext evaluationContext(const Experiment& experiment,
     }
     json evaluation = full.at("evaluation");
     evaluation.erase("near_tie_tolerance"); // changes the reported ties, not any evaluation
+    // Adds figures beside the wKL without changing it: a stored evaluation without them is
+    // re-used, and shows them as not computed.
+    evaluation.erase("fidelity");
     const json context = {{"method", kMethodVersion},
                           {"environment", environment},
                           {"predicates", predicates},

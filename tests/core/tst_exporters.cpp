@@ -227,16 +227,17 @@ private slots:
             rows[0],
             std::string(
                 "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,"
-                "mean_length,entropy,passed_filter,evaluated_states,sweeps,seconds,is_target"));
+                "mean_length,entropy,passed_filter,evaluated_states,sweeps,seconds,is_target,"
+                "target_satisfaction,uniform_satisfaction"));
         QVERIFY(rows[1].rfind("1," + f.target.spec + "," + f.target.key.toHex() + ",8e-08,", 0) ==
                 0);
-        QVERIFY(contains(rows[1], ",true,1000,42,0.25,true"));
+        QVERIFY(contains(rows[1], ",true,1000,42,0.25,true,,"));
         QVERIFY(rows[2].rfind("2," + f.other.spec + ",", 0) == 0);
-        QVERIFY(contains(rows[2], ",false") && rows[2].substr(rows[2].size() - 6) == ",false");
-        // The comma and the quotes are quoted, so the row still has 15 fields.
+        QVERIFY(contains(rows[2], ",false") && rows[2].substr(rows[2].size() - 8) == ",false,,");
+        // The comma and the quotes are quoted, so the row still has 17 fields.
         QVERIFY2(rows[3].rfind("3,\"F(psi_b) & G(psi_a, \"\"psi_c\"\")\",", 0) == 0,
                  rows[3].c_str());
-        QVERIFY(contains(rows[3], ",false,1000,42,0.125,false"));
+        QVERIFY(contains(rows[3], ",false,1000,42,0.125,false,,"));
 
         const auto searchRows = lines(store::searchesCsv(f.run));
         QCOMPARE(int(searchRows.size()), 3);

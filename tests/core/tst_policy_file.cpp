@@ -280,7 +280,7 @@ private slots:
             << "tensors.m: its 8 bytes at offset 36 run past the end of the file's 40 bytes";
         QTest::newRow("unknown model")
             << "{" + info + R"("model":{"type":"cnn"},)" + tensors + "}" << 52
-            << "model.type: unknown model 'cnn' (known: mlp, ctf-table)";
+            << "model.type: unknown model 'cnn' (known: mlp, ctf-table, state-table)";
         QByteArray gelu = mlp;
         gelu.replace("tanh", "gelu");
         QTest::newRow("unknown activation") << "{" + info + gelu + tensors + "}" << 52

@@ -133,6 +133,26 @@ void writeBytes(const std::string& path, const std::string& bytes)
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
+// A fork: from the start, action 0 reaches the goal and action 1 a hole; both end the episode.
+FiniteMdpData forkModel()
+{
+    auto m = std::make_shared<env::FiniteModel>();
+    m->stateCount = 3;
+    m->actionCount = 2;
+    m->horizon = 5;
+    m->initial = {{0, 1.0}};
+    m->rowStart = {0, 1, 2, 2, 2, 2, 2};
+    m->next = {1, 2};
+    m->probability = {1.0, 1.0};
+    m->terminal = {0, 1, 1};
+    m->featureCount = 2;
+    m->featureValues = {1.0, 1.0, 0.0, 1.0, 1.0, 0.0}; // d_goal, d_hole
+    FiniteMdpData data;
+    data.model = m;
+    data.features = {{"d_goal", "", ""}, {"d_hole", "", ""}};
+    return data;
+}
+
 } // namespace
 
 class TestFiniteMdp : public QObject {
@@ -394,6 +414,40 @@ private slots:
         QVERIFY2(search.out.contains("(found)"), qPrintable(search.out));
         const json results = testing::readJson(m_dir.filePath("out/results.json"));
         QVERIFY(results.at("twins").is_array() && !results.at("twins").empty());
+    }
+
+    void fidelityIsExactAndScreenRanksByIt()
+    {
+        env::finite_mdp::writeFiniteMdpFile(path("fork.ltmdp"), forkModel());
+        const QString experiment = m_dir.filePath("fork.json");
+        json fork = lakeExperiment("fork.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}});
+        fork["predicates"].erase(2);
+        std::ofstream(experiment.toStdString()) << fork.dump(2);
+        const auto r = testing::runCli(
+            {"evaluate", experiment, "--spec", "F(psi_goal) & G(!psi_hole)", "--json"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const json e = json::parse(r.out.toStdString());
+        // A random policy takes the goal's branch half of the time; the target nearly always.
+        QVERIFY(std::abs(e.at("uniform_satisfaction").get<double>() - 0.5) < 1e-12);
+        QVERIFY(e.at("target_satisfaction").get<double>() > 0.99);
+        QVERIFY(std::abs(e.at("target_satisfaction").get<double>() -
+                         e.at("goal_probability").get<double>()) < 1e-9);
+        const QString csv = m_dir.filePath("screen.csv");
+        const auto screen = testing::runCli({"screen", experiment, "--csv", csv});
+        QVERIFY2(screen.code == 0, qPrintable(screen.err));
+        const QStringList lines = screen.out.split('\n');
+        // Ranked first with the one other formula the fork cannot tell apart from it.
+        QVERIFY2(lines.size() > 3 && lines[1].contains("100.0%") && lines[1].contains("50.0%") &&
+                     lines[2].contains("100.0%") && lines[2].contains("50.0%") &&
+                     (lines[1] + lines[2]).contains("F(psi_goal) & G(!psi_hole)") &&
+                     !lines[3].contains("100.0%"),
+                 qPrintable(screen.out));
+        QVERIFY(QFile::exists(csv));
+        const auto parking = testing::runCli(
+            {"screen", LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json"});
+        QCOMPARE(parking.code, 2);
+        QVERIFY2(parking.err.contains("parking has no enumerated model; screen needs one"),
+                 qPrintable(parking.err));
     }
 
     void aBadModelFileStopsTheCommandWithOneLine()

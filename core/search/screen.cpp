@@ -1,0 +1,44 @@
+#include "screen.h"
+
+#include "exec/worker_pool.h"
+#include "logic/printers.h"
+
+#include <algorithm>
+
+namespace ltlens::search {
+
+std::vector<ScreenRow> screenExact(const ExactEvaluator& evaluator,
+                                   const logic::ExplanationSpace& space,
+                                   const std::vector<std::string>& predicateNames,
+                                   const automaton::RewardConfig& reward, exec::WorkerPool& pool)
+{
+    const learn::ExactProduct& product = evaluator.product();
+    const Eigen::MatrixXd uniform =
+        Eigen::MatrixXd::Constant(product.stateCount(), product.actionCount(),
+                                  -std::log(static_cast<double>(product.actionCount())));
+    auto rows = exec::parallelMap(
+        pool, space.classes(), [&](const logic::ExplanationClass& c, const exec::JobContext&) {
+            const auto labels = product.label(c.canonical, reward);
+            ScreenRow row;
+            row.key = c.key;
+            row.spec = logic::toReference(c.canonical, predicateNames);
+            row.literals =
+                c.canonical.countIn(logic::Part::F) + c.canonical.countIn(logic::Part::G);
+            row.targetSatisfaction =
+                product.episodeStats(labels, evaluator.targetLogPolicy()).goalProbability;
+            row.uniformSatisfaction = product.episodeStats(labels, uniform).goalProbability;
+            return row;
+        });
+    std::sort(rows.begin(), rows.end(), [](const ScreenRow& a, const ScreenRow& b) {
+        if (a.lift() != b.lift())
+            return a.lift() > b.lift();
+        if (a.targetSatisfaction != b.targetSatisfaction)
+            return a.targetSatisfaction > b.targetSatisfaction;
+        if (a.literals != b.literals)
+            return a.literals < b.literals;
+        return a.spec < b.spec;
+    });
+    return rows;
+}
+
+} // namespace ltlens::search
