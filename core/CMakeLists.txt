@@ -59,6 +59,7 @@ add_library(ltlens_core STATIC
     search/exact_evaluator.cpp
     search/finite_setup.cpp
     search/screen.cpp
+    search/start_statistics.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

@@ -4,6 +4,7 @@
 #include "logic/printers.h"
 #include "run/run_pipeline.h"
 #include "search/search_runner.h"
+#include "search/start_statistics.h"
 #include "run_common.h"
 #include "stop_signals.h"
 #include "store/run_json.h"
@@ -66,6 +67,26 @@ int startsEndingAtTheTarget(const store::RunResult& run)
         hits += *t.best == key || (target && best && search::isTwin(*best, *target)) ? 1 : 0;
     }
     return hits;
+}
+
+// What the search did, and what its starts say about the answer.
+void printStrategy(const store::RunResult& run)
+{
+    std::cout << "strategy: " << run.strategy << "\n";
+    if (static_cast<int>(run.evaluations.size()) >= run.spaceClasses) {
+        std::cout << "every class evaluated: no better formula was missed\n";
+        return;
+    }
+    if (run.searches.empty() || !run.answer.best)
+        return;
+    const auto s = search::startStatistics(run.searches, run.answer, run.evaluations);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "starts: %d of %d ended at the answer; %d end points, %d reached once: a further "
+                  "start ends somewhere no start has with probability about %.2f\n",
+                  s.atAnswer, static_cast<int>(run.searches.size()), s.endPoints, s.singletons,
+                  s.missEstimate);
+    std::cout << line;
 }
 
 // Whether the answer is the target's formula, or an exact twin of it.
@@ -245,6 +266,7 @@ Command addSearchCommand(CLI::App& app)
             if (run.targetSpec)
                 std::cout << "starts ending at the target or an exact twin of it: " << hits << " of "
                           << run.searches.size() << "\n";
+            printStrategy(run);
             std::cout << "wall: " << run.wallSeconds << " s on " << threads
                       << " threads; results in " << o->out << "\n";
             return 0;

@@ -7,6 +7,7 @@
 #include "util/input_file.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -416,6 +417,19 @@ const search::ExactHooks* EnvironmentConfig::exactHooks() const
     return finite ? &search::finiteModelHooks() : nullptr;
 }
 
+std::string toString(SearchStrategy s)
+{
+    switch (s) {
+    case SearchStrategy::Paper:
+        return "paper";
+    case SearchStrategy::Exhaustive:
+        return "exhaustive";
+    case SearchStrategy::Auto:
+        break;
+    }
+    return "auto";
+}
+
 std::string toString(StartDistribution s)
 {
     return s == StartDistribution::Classes ? "classes" : "bit-vectors";
@@ -724,6 +738,22 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
     if (const json* s = top.find("search")) {
         ObjectReader r(*s, "search", fileName);
         auto& c = ex.search;
+        const std::string strategy = r.string("strategy", toString(c.strategy));
+        if (strategy == "paper")
+            c.strategy = SearchStrategy::Paper;
+        else if (strategy == "exhaustive")
+            c.strategy = SearchStrategy::Exhaustive;
+        else if (strategy == "auto")
+            c.strategy = SearchStrategy::Auto;
+        else
+            r.fail("unknown strategy '" + strategy + "' (known: paper, exhaustive, auto)",
+                   "strategy");
+        c.budgetSeconds = r.number("budget_seconds", c.budgetSeconds);
+        if (!(c.budgetSeconds > 0.0) || !std::isfinite(c.budgetSeconds))
+            r.fail("must be a positive number of seconds, got " + std::to_string(c.budgetSeconds),
+                   "budget_seconds");
+        c.confirmations = r.smallInteger("confirmations", c.confirmations);
+        r.requireRange("confirmations", c.confirmations, 1, 1000);
         c.starts = r.smallInteger("starts", c.starts);
         r.requireRange("starts", c.starts, 1, 100'000);
         c.maxSteps = r.smallInteger("max_steps", c.maxSteps);
@@ -913,7 +943,10 @@ json toJson(const Experiment& e)
           {"near_tie_tolerance", e.evaluation.nearTieTolerance},
           {"fidelity", e.evaluation.fidelity}}},
         {"search",
-         {{"starts", e.search.starts},
+         {{"strategy", toString(e.search.strategy)},
+          {"budget_seconds", e.search.budgetSeconds},
+          {"confirmations", e.search.confirmations},
+          {"starts", e.search.starts},
           {"max_steps", e.search.maxSteps},
           {"extension_steps", e.search.extensionSteps},
           {"expansion", e.search.expansion},

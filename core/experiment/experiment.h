@@ -114,7 +114,18 @@ struct EvaluationConfig {
 
 enum class StartDistribution { BitVectors, Classes };
 
+// How `search` looks for the answer (docs/method.md, "Choosing the search").
+enum class SearchStrategy {
+    Paper,      // the paper's multi-start search with search.starts starts
+    Exhaustive, // every class
+    Auto        // every class when its estimated cost fits the budget, else adaptive starts
+};
+std::string toString(SearchStrategy s);
+
 struct SearchConfig {
+    SearchStrategy strategy = SearchStrategy::Auto;
+    double budgetSeconds = 600.0; // auto: the wall time the search may plan for
+    int confirmations = 3;        // auto: starts that must end at the best before it stops
     int starts = 10;
     int maxSteps = 10;      // N_max
     int extensionSteps = 3; // N_ext

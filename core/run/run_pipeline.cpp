@@ -1,8 +1,12 @@
 #include "run_pipeline.h"
 
 #include "search/local_search.h"
+#include "search/start_statistics.h"
 #include "store/run_recorder.h"
 #include "util/errors.h"
+
+#include <algorithm>
+#include <cstdio>
 
 namespace ltlens::run {
 
@@ -37,19 +41,98 @@ double RunPipeline::secondsSoFar() const
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
 }
 
+namespace {
+
+// At most this many starts times search.starts: a lattice whose best no two starts agree on
+// stops somewhere.
+constexpr int kMaxStartsFactor = 100;
+
+std::string seconds(double s)
+{
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g s", s);
+    return text;
+}
+
+} // namespace
+
+double RunPipeline::exhaustiveSecondsLeft() const
+{
+    double computed = 0.0;
+    int count = 0;
+    for (const auto& e : m_cache.ranked()) {
+        computed += e.seconds;
+        ++count;
+    }
+    if (count == 0)
+        return -1.0;
+    const int left = m_space.classCount() - m_cache.size();
+    return left * (computed / count) / std::max(1, m_result.threads);
+}
+
+// search.strategy = auto: every class when the estimate from the candidates measured so far fits
+// the budget, else starts until the best has been reached by search.confirmations of them.
+void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token stop,
+                                const std::function<void(const std::string&)>& note)
+{
+    const auto& c = m_experiment.search;
+    const auto options = search::localSearchOptions(m_experiment);
+    const int maxStarts = c.starts * kMaxStartsFactor;
+    const auto starts = search::drawStarts(m_space, maxStarts, c.seed, c.startDistribution);
+    for (int k = 0; k < maxStarts; ++k) {
+        const double left = exhaustiveSecondsLeft();
+        if (left >= 0.0 && secondsSoFar() + left <= c.budgetSeconds) {
+            if (note)
+                note("evaluating every class: about " + seconds(left) + " left, within the " +
+                     seconds(c.budgetSeconds) + " budget");
+            runner.exhaustive(m_space, stop);
+            m_result.strategy = "auto: every class (after " + std::to_string(k) +
+                                " starts, the rest estimated at " + seconds(left) + " of the " +
+                                seconds(c.budgetSeconds) + " budget)";
+            return;
+        }
+        if (k >= c.starts) {
+            const auto answer = search::answerOf(m_cache.ranked(), 0.0);
+            const auto stats =
+                search::startStatistics(m_result.searches, answer, m_cache.ranked());
+            if (stats.atAnswer >= c.confirmations) {
+                m_result.strategy = "auto: " + std::to_string(k) + " starts, the best reached by " +
+                                    std::to_string(stats.atAnswer) + " (every class estimated at " +
+                                    seconds(secondsSoFar() + left) + ")";
+                return;
+            }
+            if (secondsSoFar() >= c.budgetSeconds) {
+                m_result.strategy = "auto: " + std::to_string(k) + " starts, stopped by the " +
+                                    seconds(c.budgetSeconds) + " budget with the best reached by " +
+                                    std::to_string(stats.atAnswer);
+                return;
+            }
+        }
+        m_result.searches.push_back(runner.runStart(k, starts[static_cast<size_t>(k)], options, stop));
+    }
+    m_result.strategy = "auto: " + std::to_string(maxStarts) + " starts (the most it makes)";
+}
+
 void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPool& pool,
                              const search::SearchEvents& events, std::stop_token stop,
                              const std::function<void(const std::string&)>& note)
 {
     search::SearchRunner runner(evaluator, pool, m_cache, events);
     if (m_result.command == "search") {
-        const auto starts = search::drawStarts(m_space, m_experiment.search.starts,
-                                               m_experiment.search.seed,
-                                               m_experiment.search.startDistribution);
+        const auto& c = m_experiment.search;
+        if (c.strategy == SearchStrategy::Auto)
+            return runAutoSearch(runner, stop, note);
+        m_result.strategy = toString(c.strategy);
+        if (c.strategy == SearchStrategy::Exhaustive) {
+            runner.exhaustive(m_space, stop);
+            return;
+        }
+        const auto starts = search::drawStarts(m_space, c.starts, c.seed, c.startDistribution);
         m_result.searches =
             runner.runSearches(starts, search::localSearchOptions(m_experiment), stop);
         return;
     }
+    m_result.strategy = m_result.command;
     runner.exhaustive(m_space, stop);
     if (m_result.command == "landscape") {
         if (note)

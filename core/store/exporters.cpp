@@ -2,6 +2,7 @@
 #include "logic/printers.h"
 #include "run_json.h"
 #include "run_result.h"
+#include "search/start_statistics.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
 
@@ -129,6 +130,16 @@ json toResultsJson(const RunResult& run)
     for (const auto& e : run.answer.twins)
         twins.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
     out["twins"] = twins;
+    out["strategy"] = run.strategy;
+    out["every_class_evaluated"] = static_cast<int>(run.evaluations.size()) >= run.spaceClasses;
+    if (!run.searches.empty()) {
+        const auto stats = search::startStatistics(run.searches, run.answer, run.evaluations);
+        out["start_statistics"] = {{"starts", stats.starts},
+                                   {"at_answer", stats.atAnswer},
+                                   {"end_points", stats.endPoints},
+                                   {"singletons", stats.singletons},
+                                   {"miss_estimate", stats.missEstimate}};
+    }
     const EvaluationLookup lookup =
         [&](const logic::CanonicalKey& k) -> const CandidateEvaluation* {
         const auto it = index.find(k);

@@ -28,6 +28,8 @@ struct RunResult {
     std::optional<search::Landscape> landscape;
     double wallSeconds = 0.0;
     int threads = 1;
+    // What the search did (search.strategy): "paper", "exhaustive", or auto's choice and why.
+    std::string strategy;
 };
 
 // A result with the run's context filled in; searches, evaluations and answer come later.

@@ -84,7 +84,10 @@ private slots:
         QVERIFY2(twins.count(target) == 1,
                  qPrintable("exhaustive answered " +
                             QString::fromStdString(all.at("best").at("spec").get<std::string>())));
-        const json search = run({"search", file, "--policy", policy}, m_dir.filePath("search"));
+        const json search = run({"search", file, "--policy", policy, "--set",
+                                 "search.strategy=paper"},
+                                m_dir.filePath("search"));
+        QCOMPARE(search.at("strategy").get<std::string>(), std::string("paper"));
         QVERIFY(!search.is_null());
         const std::string answer = search.at("best").at("canonical").get<std::string>();
         QVERIFY2(twins.count(answer) == 1,
