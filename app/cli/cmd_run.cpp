@@ -72,7 +72,8 @@ int startsEndingAtTheTarget(const store::RunResult& run)
 // What the search did, and what its starts say about the answer.
 void printStrategy(const store::RunResult& run)
 {
-    std::cout << "strategy: " << run.strategy << "\n";
+    std::cout << "strategy: " << (run.strategy.empty() ? store::strategySummary(run) : run.strategy)
+              << "\n";
     if (static_cast<int>(run.evaluations.size()) >= run.spaceClasses) {
         std::cout << "every class evaluated: no better formula was missed\n";
         return;

@@ -104,6 +104,23 @@ RunResult newRunResult(const std::string& command, const Experiment& experiment,
     return run;
 }
 
+std::string strategySummary(const RunResult& run)
+{
+    if (run.command != "search")
+        return run.command;
+    // Runs stored before search.strategy existed were all the paper's search.
+    std::string strategy = "paper";
+    if (const auto search = run.experiment.find("search");
+        search != run.experiment.end() && search->is_object())
+        if (const auto it = search->find("strategy"); it != search->end() && it->is_string())
+            strategy = it->get<std::string>();
+    if (strategy != "auto")
+        return strategy;
+    if (static_cast<int>(run.evaluations.size()) >= run.spaceClasses)
+        return "auto: every class";
+    return "auto: " + std::to_string(run.searches.size()) + " starts";
+}
+
 json toResultsJson(const RunResult& run)
 {
     const Index index = indexOf(run);
@@ -130,7 +147,7 @@ json toResultsJson(const RunResult& run)
     for (const auto& e : run.answer.twins)
         twins.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
     out["twins"] = twins;
-    out["strategy"] = run.strategy;
+    out["strategy"] = strategySummary(run);
     out["every_class_evaluated"] = static_cast<int>(run.evaluations.size()) >= run.spaceClasses;
     if (!run.searches.empty()) {
         const auto stats = search::startStatistics(run.searches, run.answer, run.evaluations);

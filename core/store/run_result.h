@@ -28,7 +28,8 @@ struct RunResult {
     std::optional<search::Landscape> landscape;
     double wallSeconds = 0.0;
     int threads = 1;
-    // What the search did (search.strategy): "paper", "exhaustive", or auto's choice and why.
+    // What the search did and why, as the run that made it says (auto's estimates); a run read
+    // back from a store has none (strategySummary gives what it keeps).
     std::string strategy;
 };
 
@@ -38,6 +39,10 @@ RunResult newRunResult(const std::string& command, const Experiment& experiment,
                        const std::string& targetDescription, const logic::ExplanationSpace& space,
                        int threads);
 
+// What the search did, from what the run keeps (results.json's "strategy"): the command for
+// exhaustive and landscape runs; for a search its strategy, and for auto whether it evaluated
+// every class or how many starts it made.
+std::string strategySummary(const RunResult& run);
 nlohmann::json toResultsJson(const RunResult& run);
 std::string evaluationsCsv(const RunResult& run);
 std::string searchesCsv(const RunResult& run);

@@ -404,6 +404,15 @@ private slots:
                                         << "learner.ppo.activation: unknown activation 'gelu'";
         QTest::newRow("sac range") << with(R"("learner": {"sac": {"tau": 0}})")
                                    << "learner.sac.tau: value 0 is outside (0, 1]";
+        QTest::newRow("strategy") << with(R"("search": {"strategy": "racing"})")
+                                  << "search.strategy: unknown strategy 'racing' (known: paper, "
+                                     "exhaustive, auto)";
+        QTest::newRow("budget") << with(R"("search": {"budget_seconds": 0})")
+                                << "search.budget_seconds: must be a positive number of seconds";
+        QTest::newRow("confirmations") << with(R"("search": {"confirmations": 0})")
+                                       << "search.confirmations: value 0 is outside";
+        QTest::newRow("fidelity") << with(R"("evaluation": {"fidelity": "yes"})")
+                                  << "evaluation.fidelity: expected";
         QTest::newRow("states") << with(R"("evaluation": {"states": "visited"})")
                                 << "unknown state set 'visited' (known: all, candidate-non-trap, "
                                    "both-non-trap, target-visits)";

@@ -55,7 +55,7 @@ json experimentJson()
           {{"name", "psi_ra_bf"}, {"feature", "d_ra_bf"}, {"threshold", 1.0}}}},
         {"target", {{"spec", kTarget}}},
         {"learner", {{"type", "soft-vi"}, {"gamma", 0.99}, {"temperature", 0.003}}},
-        {"search", {{"starts", 4}, {"clauses", false}, {"seed", 5}}},
+        {"search", {{"strategy", "paper"}, {"starts", 4}, {"clauses", false}, {"seed", 5}}},
     };
 }
 

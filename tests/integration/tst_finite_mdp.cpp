@@ -414,6 +414,28 @@ private slots:
         QVERIFY2(search.out.contains("(found)"), qPrintable(search.out));
         const json results = testing::readJson(m_dir.filePath("out/results.json"));
         QVERIFY(results.at("twins").is_array() && !results.at("twins").empty());
+        // search.strategy = auto (the default): 120 classes in milliseconds fit any budget.
+        const auto automatic = testing::runCli({"search", experiment, "--policy", policy, "--out",
+                                                m_dir.filePath("auto"), "--quiet", "--no-store"});
+        QVERIFY2(automatic.code == 0, qPrintable(automatic.err));
+        QVERIFY2(automatic.out.contains("every class evaluated: no better formula was missed"),
+                 qPrintable(automatic.out));
+        const json a = testing::readJson(m_dir.filePath("auto/results.json"));
+        QCOMPARE(a.at("strategy").get<std::string>(), std::string("auto: every class"));
+        QVERIFY(a.at("every_class_evaluated").get<bool>());
+        // With no budget to speak of it keeps starting until three starts agree on the best.
+        const auto starts = testing::runCli(
+            {"search", experiment, "--policy", policy, "--set", "search.budget_seconds=1e-9",
+             "--set", "search.starts=2", "--out", m_dir.filePath("starts"), "--quiet",
+             "--no-store"});
+        QVERIFY2(starts.code == 0, qPrintable(starts.err));
+        const json b = testing::readJson(m_dir.filePath("starts/results.json"));
+        QCOMPARE(b.at("strategy").get<std::string>(), std::string("auto: 2 starts"));
+        QVERIFY2(starts.out.contains("stopped by the 1e-09 s budget"), qPrintable(starts.out));
+        QCOMPARE(b.at("searches").size(), size_t(2));
+        const json stats = b.at("start_statistics");
+        QVERIFY(stats.at("miss_estimate").get<double>() >= 0.0 &&
+                stats.at("miss_estimate").get<double>() <= 1.0);
     }
 
     void fidelityIsExactAndScreenRanksByIt()
