@@ -986,10 +986,15 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
     setRunning(false);
     m_pauseAction->setChecked(false);
     m_jobs->model()->cancelUnfinished();
-    statusBar()->showMessage(cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
-                                       : tr("Finished in %1 s").arg(seconds, 0, 'f', 1));
-    updateSummary();
     const auto run = m_controller->result();
+    // The search's strategy says whether the answer is the optimum or the best of some starts.
+    const QString strategy = QString::fromStdString(run.strategy);
+    statusBar()->showMessage(
+        cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
+                  : (strategy.isEmpty() ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
+                                        : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1)
+                                              .arg(strategy)));
+    updateSummary();
     if (!cancelled && run.answer.best)
         selectKey(run.answer.best->key);
 }

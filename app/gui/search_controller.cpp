@@ -280,6 +280,7 @@ void SearchController::runPipeline(const std::string& command, const Experiment&
     std::lock_guard lock(m_resultMutex);
     m_result.evaluations = pipeline.result().evaluations;
     m_result.answer = pipeline.result().answer;
+    m_result.strategy = pipeline.result().strategy;
 }
 
 void SearchController::setPaused(bool paused)

@@ -54,6 +54,11 @@ std::string seconds(double s)
     return text;
 }
 
+std::string startsText(int n)
+{
+    return std::to_string(n) + (n == 1 ? " start" : " starts");
+}
+
 } // namespace
 
 double RunPipeline::exhaustiveSecondsLeft() const
@@ -86,8 +91,10 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
                 note("evaluating every class: about " + seconds(left) + " left, within the " +
                      seconds(c.budgetSeconds) + " budget");
             runner.exhaustive(m_space, stop);
-            m_result.strategy = "auto: every class (after " + std::to_string(k) +
-                                " starts, the rest estimated at " + seconds(left) + " of the " +
+            m_result.strategy = "auto: every class (" +
+                                (k == 0 ? std::string("before any start")
+                                        : "after " + startsText(k)) +
+                                ", the rest estimated at " + seconds(left) + " of the " +
                                 seconds(c.budgetSeconds) + " budget)";
             return;
         }
@@ -96,13 +103,13 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
             const auto stats =
                 search::startStatistics(m_result.searches, answer, m_cache.ranked());
             if (stats.atAnswer >= c.confirmations) {
-                m_result.strategy = "auto: " + std::to_string(k) + " starts, the best reached by " +
+                m_result.strategy = "auto: " + startsText(k) + ", the best reached by " +
                                     std::to_string(stats.atAnswer) + " (every class estimated at " +
                                     seconds(secondsSoFar() + left) + ")";
                 return;
             }
             if (secondsSoFar() >= c.budgetSeconds) {
-                m_result.strategy = "auto: " + std::to_string(k) + " starts, stopped by the " +
+                m_result.strategy = "auto: " + startsText(k) + ", stopped by the " +
                                     seconds(c.budgetSeconds) + " budget with the best reached by " +
                                     std::to_string(stats.atAnswer);
                 return;
