@@ -3,6 +3,8 @@
 import os
 import subprocess
 import sys
+import tempfile
+import unittest
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 TOOLS = os.path.join(REPO, "tools")
@@ -31,3 +33,14 @@ def assert_refused(test, result, prefix, folder, files_before):
     test.assertEqual(len(lines), 1, result.stderr)
     test.assertTrue(lines[0].startswith(prefix), f"{lines[0]!r} does not start with {prefix!r}")
     test.assertEqual(sorted(os.listdir(folder)), sorted(files_before))
+
+
+class FolderTestCase(unittest.TestCase):
+    """A test with its own temporary folder, self.dir, removed afterwards."""
+
+    def setUp(self):
+        self._dir = tempfile.TemporaryDirectory()
+        self.dir = self._dir.name
+
+    def tearDown(self):
+        self._dir.cleanup()

@@ -248,13 +248,7 @@ class BadFiles(unittest.TestCase):
         self.assert_refused(self.reencoded(initial_probability=ip), "initial_probability")
 
 
-class CommandLine(unittest.TestCase):
-    def setUp(self):
-        self._dir = tempfile.TemporaryDirectory()
-        self.dir = self._dir.name
-
-    def tearDown(self):
-        self._dir.cleanup()
+class CommandLine(support.FolderTestCase):
 
     def write(self, name, text):
         with open(os.path.join(self.dir, name), "w") as f:

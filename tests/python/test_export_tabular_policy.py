@@ -56,13 +56,7 @@ class Conversions(unittest.TestCase):
         self.assertTrue(np.allclose(np.exp(logs[1]), [0.25, 0.75]))
 
 
-class CommandLine(unittest.TestCase):
-    def setUp(self):
-        self._dir = tempfile.TemporaryDirectory()
-        self.dir = self._dir.name
-
-    def tearDown(self):
-        self._dir.cleanup()
+class CommandLine(support.FolderTestCase):
 
     def save(self, name, array, **kwargs):
         np.save(os.path.join(self.dir, name), array, **kwargs)
