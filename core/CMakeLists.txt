@@ -75,6 +75,7 @@ add_library(ltlens_core STATIC
     policy/state_table.cpp
     store/csv.cpp
     store/exporters.cpp
+    store/run_compare.cpp
     store/states_csv.cpp
     store/results_reader.cpp
     store/run_json.cpp

@@ -2,16 +2,21 @@
 #include "commands.h"
 #include "logic/printers.h"
 #include "run_common.h"
+#include "store/run_compare.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
 #include "util/errors.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 namespace ltlens::cli {
 
 namespace {
+
+using store::RunResult;
 
 std::string sci(double v)
 {
@@ -79,6 +84,55 @@ void show(const store::RunStore& st, std::int64_t id, int top)
     }
 }
 
+std::string percent(const RunResult& run)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f",
+                  100.0 * static_cast<double>(run.evaluations.size()) /
+                      std::max(1, run.spaceClasses));
+    return buf;
+}
+
+// Runs side by side: one row per run in the paper's layout, then each pair's agreement.
+void compare(const store::RunStore& st, const std::vector<std::int64_t>& ids, bool force)
+{
+    std::vector<RunResult> runs;
+    for (const auto id : ids)
+        runs.push_back(st.loadRun(id));
+    for (size_t k = 1; k < runs.size(); ++k)
+        if (const auto diff = store::experimentDifference(runs[0], runs[k]);
+            !diff.empty() && !force)
+            throw InputError(st.file().string() + ": runs " + std::to_string(ids[0]) + " and " +
+                             std::to_string(ids[k]) + " are not of one experiment: " + diff +
+                             " (give --force to compare them anyway)");
+    std::cout << "| Run | Explanation | wKL div. | Searched specs [%] | Plausible |\n"
+                 "|---|---|---|---|---|\n";
+    for (size_t k = 0; k < runs.size(); ++k) {
+        const auto& r = runs[k];
+        std::cout << "| " << ids[k] << " | "
+                  << (r.answer.best ? logic::toUnicode(r.answer.best->canonical, r.predicateNames)
+                                    : std::string("none passed the filter"))
+                  << " | " << (r.answer.best ? sci(r.answer.best->wkl) : "-") << " | "
+                  << percent(r) << " | " << store::plausibleSet(r).size() << " |\n";
+    }
+    const auto comparison = store::compareRuns(runs);
+    std::cout << "\n| Runs | Common candidates | Kendall's tau | max abs wKL diff. | mean abs wKL "
+                 "diff. | answers in each other's plausible sets |\n|---|---|---|---|---|---|\n";
+    for (const auto& p : comparison.pairs) {
+        char tau[32];
+        std::snprintf(tau, sizeof tau, "%.3f", p.tau);
+        std::cout << "| " << ids[static_cast<size_t>(p.first)] << " - "
+                  << ids[static_cast<size_t>(p.second)] << " | " << p.common << " | "
+                  << (std::isnan(p.tau) ? std::string("-") : std::string(tau)) << " | "
+                  << sci(p.maxDifference) << " | " << sci(p.meanDifference) << " | "
+                  << (p.firstInSecond && p.secondInFirst ? "both"
+                      : p.firstInSecond                  ? "first's in second's"
+                      : p.secondInFirst                  ? "second's in first's"
+                                                         : "neither")
+                  << " |\n";
+    }
+}
+
 } // namespace
 
 Command addRunsCommand(CLI::App& app)
@@ -88,6 +142,8 @@ Command addRunsCommand(CLI::App& app)
         std::int64_t run = 0;
         int top = 10;
         std::string out;
+        std::vector<std::int64_t> compared;
+        bool force = false;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand("runs", "List the runs of a run store, show one, export one");
@@ -99,13 +155,21 @@ Command addRunsCommand(CLI::App& app)
         "export", "Write the run's results.json, CSV, Markdown and LaTeX again");
     exportCmd->add_option("run", o->run, "run number (from the list)")->required();
     exportCmd->add_option("--out", o->out, "output folder")->required();
-    return {cmd, [o, showCmd, exportCmd]() {
+    auto* compareCmd = cmd->add_subcommand(
+        "compare", "Runs of one experiment side by side: answers, plausible sets, rank agreement");
+    compareCmd->add_option("runs", o->compared, "two or more run numbers")
+        ->required()
+        ->expected(2, 1000);
+    compareCmd->add_flag("--force", o->force, "compare runs of different experiments");
+    return {cmd, [o, showCmd, exportCmd, compareCmd]() {
                 if (exportCmd->parsed())
                     requireOutputFolder(o->out);
                 store::StoreOptions options;
                 options.readOnly = true;
                 const store::RunStore st(o->store, options);
-                if (showCmd->parsed()) {
+                if (compareCmd->parsed()) {
+                    compare(st, o->compared, o->force);
+                } else if (showCmd->parsed()) {
                     show(st, o->run, o->top);
                 } else if (exportCmd->parsed()) {
                     const store::RunResult run = st.loadRun(o->run);

@@ -10,6 +10,8 @@
 #include "store_sql.h"
 #include "util/sha256.h"
 
+#include <limits>
+
 #include <unistd.h>
 
 namespace ltlens::store {
@@ -505,6 +507,54 @@ std::optional<search::StateBreakdown> RunStore::breakdown(const EvaluationContex
     }
 }
 
+namespace {
+
+// The run's answer among the exact twins of its lowest wKL (search::answerOf's rule: fewest
+// literals, then the canonical string); `fallback` when the stored specs do not parse.
+std::string simplestTwin(const RunStore::Db& db, std::int64_t run, double wkl,
+                         const std::string& fallback)
+{
+    Statement names(db,
+                    "SELECT x.json FROM runs r JOIN experiments x ON x.id = r.experiment_id "
+                    "WHERE r.id = ?",
+                    "listing the runs");
+    names.bind(1, run);
+    if (!names.step())
+        return fallback;
+    std::vector<std::string> predicates;
+    try {
+        // Kept in a variable: a range-for over a member of a temporary would dangle.
+        const json experiment = json::parse(names.text(0));
+        for (const auto& p : experiment.at("predicates"))
+            predicates.push_back(p.at("name").get<std::string>());
+    } catch (const json::exception&) {
+        return fallback;
+    }
+    Statement twins(db,
+                    "SELECT e.spec FROM run_evaluations re JOIN evaluations e ON e.id = "
+                    "re.evaluation_id WHERE re.run_id = ? AND e.passed_filter = 1 AND e.wkl <= ?",
+                    "listing the runs");
+    twins.bind(1, run).bind(2, wkl + search::kTwinTolerance);
+    std::string best = fallback;
+    int fewest = std::numeric_limits<int>::max();
+    const auto set = logic::PredicateSet::fromNames(predicates);
+    while (twins.step()) {
+        const std::string spec = twins.text(0);
+        try {
+            const auto e = logic::parseExplanation(spec, set);
+            const int literals = e.countIn(logic::Part::F) + e.countIn(logic::Part::G);
+            if (literals < fewest || (literals == fewest && spec < best)) {
+                fewest = literals;
+                best = spec;
+            }
+        } catch (const logic::ParseError&) {
+        }
+    }
+    return best;
+}
+
+} // namespace
+
 std::vector<RunSummary> RunStore::runs() const
 {
     std::lock_guard lock(m_mutex);
@@ -542,6 +592,8 @@ std::vector<RunSummary> RunStore::runs() const
         r.searches = static_cast<int>(s.integer(12));
         r.best = s.text(13);
         r.bestWkl = s.real(14);
+        if (!r.best.empty())
+            r.best = simplestTwin(*m_db, r.id, r.bestWkl, r.best);
         out.push_back(std::move(r));
     }
     return out;

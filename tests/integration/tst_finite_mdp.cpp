@@ -6,6 +6,7 @@
 #include "experiment/experiment.h"
 #include "policy/policy_file.h"
 #include "policy/state_table.h"
+#include "store/run_compare.h"
 #include "support/json_file.h"
 #include "support/run_cli.h"
 #include "util/errors.h"
@@ -470,6 +471,45 @@ private slots:
         QCOMPARE(parking.code, 2);
         QVERIFY2(parking.err.contains("parking has no enumerated model; screen needs one"),
                  qPrintable(parking.err));
+    }
+
+    void runsOfOneExperimentAreCompared()
+    {
+        QCOMPARE(store::kendallTau({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0);
+        QCOMPARE(store::kendallTau({1, 2, 3}, {3, 2, 1}), -1.0);
+        QVERIFY(std::abs(store::kendallTau({1, 2, 3, 4}, {1, 3, 2, 4}) - 2.0 / 3.0) < 1e-12);
+        QVERIFY(std::isnan(store::kendallTau({1}, {1})));
+        env::finite_mdp::writeFiniteMdpFile(path("lake.ltmdp"), frozenLake());
+        const QString experiment = m_dir.filePath("cmp.json");
+        std::ofstream(experiment.toStdString())
+            << lakeExperiment("lake.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}}).dump(2);
+        const QString db = m_dir.filePath("cmp.db");
+        for (const char* seed : {"1", "2"})
+            QCOMPARE(testing::runCli({"search", experiment, "--set", "search.strategy=paper",
+                                      "--seed", seed, "--store", db, "--out",
+                                      m_dir.filePath(QString("cmp") + seed), "--quiet"})
+                         .code,
+                     0);
+        json other = lakeExperiment("lake.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}});
+        other["predicates"][2]["threshold"] = 2.5;
+        const QString otherFile = m_dir.filePath("other.json");
+        std::ofstream(otherFile.toStdString()) << other.dump(2);
+        QCOMPARE(testing::runCli({"exhaustive", otherFile, "--store", db, "--out",
+                                  m_dir.filePath("cmp3"), "--quiet"})
+                     .code,
+                 0);
+        const auto r = testing::runCli({"runs", db, "compare", "1", "2"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("| Run | Explanation | wKL div. | Searched specs [%] | Plausible |") &&
+                     r.out.contains("| 1 - 2 |") && r.out.contains("| both |"),
+                 qPrintable(r.out));
+        const auto refused = testing::runCli({"runs", db, "compare", "1", "3"});
+        QCOMPARE(refused.code, 2);
+        QVERIFY2(refused.err.contains("runs 1 and 3 are not of one experiment: the predicates "
+                                      "differ (give --force to compare them anyway)"),
+                 qPrintable(refused.err));
+        QCOMPARE(testing::runCli({"runs", db, "compare", "1", "3", "--force"}).code, 0);
+        QCOMPARE(testing::runCli({"runs", db, "compare", "1"}).code, 2);
     }
 
     void aBadModelFileStopsTheCommandWithOneLine()
