@@ -61,17 +61,16 @@ std::string startsText(int n)
 
 } // namespace
 
-double RunPipeline::exhaustiveSecondsLeft() const
+double RunPipeline::exhaustiveSecondsLeft(
+    const std::vector<search::CandidateEvaluation>& evaluated) const
 {
     double computed = 0.0;
-    int count = 0;
-    for (const auto& e : m_cache.ranked()) {
+    for (const auto& e : evaluated)
         computed += e.seconds;
-        ++count;
-    }
+    const auto count = static_cast<int>(evaluated.size());
     if (count == 0)
         return -1.0;
-    const int left = m_space.classCount() - m_cache.size();
+    const int left = m_space.classCount() - count;
     return left * (computed / count) / std::max(1, m_result.threads);
 }
 
@@ -85,7 +84,9 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
     const int maxStarts = c.starts * kMaxStartsFactor;
     const auto starts = search::drawStarts(m_space, maxStarts, c.seed, c.startDistribution);
     for (int k = 0; k < maxStarts; ++k) {
-        const double left = exhaustiveSecondsLeft();
+        // One ranked copy per start serves the estimate, the answer and the start statistics.
+        const auto evaluated = m_cache.ranked();
+        const double left = exhaustiveSecondsLeft(evaluated);
         if (left >= 0.0 && secondsSoFar() + left <= c.budgetSeconds) {
             if (note)
                 note("evaluating every class: about " + seconds(left) + " left, within the " +
@@ -99,9 +100,8 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
             return;
         }
         if (k >= c.starts) {
-            const auto answer = search::answerOf(m_cache.ranked(), 0.0);
-            const auto stats =
-                search::startStatistics(m_result.searches, answer, m_cache.ranked());
+            const auto answer = search::answerOf(evaluated, 0.0);
+            const auto stats = search::startStatistics(m_result.searches, answer, evaluated);
             if (stats.atAnswer >= c.confirmations) {
                 m_result.strategy = "auto: " + startsText(k) + ", the best reached by " +
                                     std::to_string(stats.atAnswer) + " (every class estimated at " +

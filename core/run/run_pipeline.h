@@ -61,8 +61,8 @@ private:
     void runAutoSearch(search::SearchRunner& runner, std::stop_token stop,
                        const std::function<void(const std::string&)>& note);
     // The estimated wall time of evaluating the classes not yet evaluated, from the mean time
-    // of those that were; negative before any was.
-    double exhaustiveSecondsLeft() const;
+    // of those that were (`evaluated`, the cache's); negative before any was.
+    double exhaustiveSecondsLeft(const std::vector<search::CandidateEvaluation>& evaluated) const;
     void runCommand(const search::Evaluator& evaluator, exec::WorkerPool& pool,
                     const search::SearchEvents& events, std::stop_token stop,
                     const std::function<void(const std::string&)>& note);
