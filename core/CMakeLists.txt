@@ -56,10 +56,14 @@ add_library(ltlens_core STATIC
     search/memory_estimate.cpp
     search/sampled_evaluator.cpp
     search/rollout_evaluator.cpp
+    search/rollouts.cpp
+    search/recorded_episodes.cpp
     search/exact_evaluator.cpp
     search/finite_setup.cpp
     search/screen.cpp
     search/start_statistics.cpp
+    search/replicate_statistics.cpp
+    search/plausible_set.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

@@ -5,6 +5,8 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "logic/space.h"
+#include "search/replicate_statistics.h"
+#include "util/proportion.h"
 
 #include <cmath>
 
@@ -234,21 +236,38 @@ QString replicatesRow(const search::CandidateEvaluation& e)
         const QString v = QString::number(e.replicateWkl[k], 'e', 3);
         values << (static_cast<int>(k) == e.keptReplicate ? "<b>" + v + "</b>" : v);
     }
-    return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>wKL %1</td></tr>")
-        .arg(values.join(", "));
+    const auto summary = search::replicateSummary(e);
+    const QString spread =
+        summary.hasSpread()
+            ? InspectorWidget::tr("; mean %1 ± %2 (standard error)")
+                  .arg(QString::number(summary.mean, 'e', 3),
+                       QString::number(summary.standardError, 'e', 1))
+            : QString();
+    return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>wKL %1%2</td></tr>")
+        .arg(values.join(", "), spread);
 }
 
 // How often episodes satisfy the formula with the target acting and with a random policy
-// acting, where they were computed (exact models).
+// acting, where they were computed; Monte Carlo figures with their 95% Wilson intervals.
 QString fidelityRow(const search::CandidateEvaluation& e)
 {
     if (std::isnan(e.targetSatisfaction))
         return {};
-    return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1%, this "
-                               "policy %2%, a random policy %3%</td></tr>")
-        .arg(QString::number(100.0 * e.targetSatisfaction, 'f', 1),
-             QString::number(100.0 * e.goalProbability, 'f', 1),
-             QString::number(100.0 * e.uniformSatisfaction, 'f', 1));
+    const int n = e.fidelityEpisodes;
+    const auto figure = [n](double p) {
+        const QString value = QString::number(100.0 * p, 'f', 1) + QStringLiteral("%");
+        if (n <= 0)
+            return value;
+        const auto [lo, hi] = wilsonInterval(p, n);
+        return value + QStringLiteral(" [%1, %2]").arg(QString::number(100.0 * lo, 'f', 1),
+                                                       QString::number(100.0 * hi, 'f', 1));
+    };
+    const QString episodes =
+        n > 0 ? InspectorWidget::tr(" (%1 episodes each, 95% intervals)").arg(n) : QString();
+    return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1, this "
+                               "policy %2, a random policy %3%4</td></tr>")
+        .arg(figure(e.targetSatisfaction), figure(e.goalProbability),
+             figure(e.uniformSatisfaction), episodes);
 }
 
 } // namespace

@@ -52,6 +52,7 @@ void LatticeView::setSpace(std::shared_ptr<const logic::ExplanationSpace> space)
     rebuildBlockLabels();
     m_paths.clear();
     m_target.reset();
+    m_plausible.clear();
     m_selected.reset();
     m_hovered.reset();
     m_evaluatedCount = 0;
@@ -160,6 +161,18 @@ void LatticeView::setTarget(std::optional<logic::CanonicalKey> target)
     if (target)
         if (const int index = indexOf(*target); index >= 0)
             m_target = index;
+    update();
+}
+
+void LatticeView::setPlausible(const std::vector<logic::CanonicalKey>& keys)
+{
+    std::vector<int> indices;
+    for (const auto& key : keys)
+        if (const int index = indexOf(key); index >= 0)
+            indices.push_back(index);
+    if (indices == m_plausible)
+        return;
+    m_plausible = std::move(indices);
     update();
 }
 
@@ -544,6 +557,14 @@ void LatticeView::paintMarkers(QPainter& painter) const
     if (m_hovered && m_hovered != m_selected) {
         painter.setPen(QPen(text, 1.0));
         painter.drawRect(v.toWidget(m_layout.nodeRect(*m_hovered)).adjusted(-1.5, -1.5, 1.5, 1.5));
+    }
+    for (const int p : m_plausible) {
+        const QPointF centre = v.toWidget(m_layout.nodeCentre(p));
+        const double r = std::max(5.0, v.scale() * 0.6);
+        painter.setPen(QPen(canvas, 3.5));
+        painter.drawEllipse(centre, r, r);
+        painter.setPen(QPen(text, 1.4, Qt::DashLine));
+        painter.drawEllipse(centre, r, r);
     }
     if (m_target) {
         const QPointF centre = v.toWidget(m_layout.nodeCentre(*m_target));

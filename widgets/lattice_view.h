@@ -41,6 +41,8 @@ public:
     void setSearchPath(int start, const std::vector<logic::CanonicalKey>& path);
     void clearSearchPaths();
     void setTarget(std::optional<logic::CanonicalKey> target);
+    // Candidates not significantly worse than the best, drawn with a dashed ring.
+    void setPlausible(const std::vector<logic::CanonicalKey>& keys);
 
     void select(const logic::CanonicalKey& key);
     void clearSelection();
@@ -138,6 +140,7 @@ private:
     mutable QColor m_greyFor;                // palette grey the node colours were computed with
     std::map<int, std::vector<int>> m_paths; // start -> node indices
     std::optional<int> m_target;
+    std::vector<int> m_plausible;
     std::optional<int> m_selected;
     std::optional<int> m_hovered;
     int m_evaluatedCount = 0;

@@ -2,8 +2,11 @@
 
 #include "colormap.h"
 #include "logic/printers.h"
+#include "search/search_runner.h"
+#include "util/proportion.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <QBrush>
 #include <QFont>
@@ -28,8 +31,24 @@ void ResultsTableModel::setTarget(std::optional<logic::CanonicalKey> target)
         emit dataChanged(index(0, 0), index(rowCount() - 1, ColumnCount - 1));
 }
 
+void ResultsTableModel::setNearTieTolerance(double tolerance)
+{
+    m_nearTieTolerance = tolerance;
+    m_plausible.reset();
+    if (!m_rows.empty())
+        emit dataChanged(index(0, Plausible), index(rowCount() - 1, Plausible));
+}
+
+const search::PlausibleSet& ResultsTableModel::plausible() const
+{
+    if (!m_plausible)
+        m_plausible = search::answerOf(m_rows, m_nearTieTolerance).plausible;
+    return *m_plausible;
+}
+
 void ResultsTableModel::upsert(const search::CandidateEvaluation& e)
 {
+    m_plausible.reset();
     auto it = m_index.find(e.key);
     if (it != m_index.end()) {
         m_rows[static_cast<size_t>(it->second)] = e;
@@ -41,8 +60,8 @@ void ResultsTableModel::upsert(const search::CandidateEvaluation& e)
     m_rows.push_back(e);
     m_index.emplace(e.key, row);
     endInsertRows();
-    // Ranks of the others may change.
-    emit dataChanged(index(0, Rank), index(rowCount() - 1, Rank));
+    // Ranks and the plausible set may change.
+    emit dataChanged(index(0, Rank), index(rowCount() - 1, Plausible));
 }
 
 void ResultsTableModel::clear()
@@ -50,6 +69,7 @@ void ResultsTableModel::clear()
     beginResetModel();
     m_rows.clear();
     m_index.clear();
+    m_plausible.reset();
     endResetModel();
 }
 
@@ -92,6 +112,46 @@ int ResultsTableModel::columnCount(const QModelIndex& parent) const
     return parent.isValid() ? 0 : ColumnCount;
 }
 
+QString ResultsTableModel::wklText(const search::CandidateEvaluation& e) const
+{
+    const auto r = search::replicateSummary(e);
+    if (!r.hasSpread())
+        return formatWkl(e.wkl, 3);
+    return formatWkl(e.wkl, 3) + QStringLiteral(" (") + formatWkl(r.mean, 2) +
+           QStringLiteral(" ± ") + formatWkl(r.standardError, 1) + QStringLiteral(")");
+}
+
+QString ResultsTableModel::toolTip(const search::CandidateEvaluation& e, int column,
+                                   bool target) const
+{
+    QString text = QString::fromStdString(e.spec) +
+                   (target ? tr("\n(the target's explanation)") : QString());
+    if (column == Wkl && search::replicateSummary(e).hasSpread())
+        text += tr("\nthe kept replicate's wKL (the replicates' mean ± standard error, %1 "
+                   "replicates)")
+                    .arg(e.replicateWkl.size());
+    if (column == Plausible)
+        text += plausible().rule == search::PlausibleRule::Replicates
+                    ? tr("\nplausible: not significantly worse than the lowest mean wKL (Welch's t "
+                         "on the replicates, Holm-corrected, alpha 0.05)")
+                    : tr("\nplausible: within the near-tie band of the best wKL");
+    if (column == Fidelity && !std::isnan(e.targetSatisfaction)) {
+        text += tr("\nepisodes satisfying the formula: the target %1%, this policy %2%, a random "
+                   "policy %3%")
+                    .arg(100.0 * e.targetSatisfaction, 0, 'f', 1)
+                    .arg(100.0 * e.goalProbability, 0, 'f', 1)
+                    .arg(100.0 * e.uniformSatisfaction, 0, 'f', 1);
+        if (e.fidelityEpisodes > 0) {
+            const auto [lo, hi] = wilsonInterval(e.targetSatisfaction, e.fidelityEpisodes);
+            text += tr("\n%1 episodes each; the target's 95% interval %2-%3%")
+                        .arg(e.fidelityEpisodes)
+                        .arg(100.0 * lo, 0, 'f', 1)
+                        .arg(100.0 * hi, 0, 'f', 1);
+        }
+    }
+    return text;
+}
+
 QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
 {
     if (!index.isValid())
@@ -111,10 +171,14 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(e.spec);
         case Wkl:
             return e.wkl;
+        case Plausible:
+            return plausible().contains(e.key) ? 0 : 1;
         case Return:
             return e.expectedReturn;
         case Goal:
             return e.goalProbability;
+        case Fidelity:
+            return std::isnan(e.targetSatisfaction) ? -1.0 : e.targetSatisfaction;
         case Filter:
             return e.passedFilter ? 1 : 0;
         case Entropy:
@@ -134,11 +198,17 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(m_names.empty() ? e.spec
                                                           : logic::toUnicode(e.canonical, m_names));
         case Wkl:
-            return formatWkl(e.wkl, 3);
+            return wklText(e);
+        case Plausible:
+            return plausible().contains(e.key) ? QStringLiteral("●") : QString();
         case Return:
             return QString::number(e.expectedReturn, 'f', 4);
         case Goal:
             return QString::number(e.goalProbability, 'f', 3);
+        case Fidelity:
+            return std::isnan(e.targetSatisfaction)
+                       ? QStringLiteral("–")
+                       : QString::number(100.0 * e.targetSatisfaction, 'f', 1) + QStringLiteral("%");
         case Filter:
             return e.passedFilter ? tr("passed") : tr("filtered out");
         case Entropy:
@@ -149,8 +219,7 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return {};
         }
     case Qt::ToolTipRole:
-        return QString::fromStdString(e.spec) +
-               (target ? tr("\n(the target's explanation)") : QString());
+        return toolTip(e, index.column(), target);
     case Qt::FontRole:
         if (target) {
             QFont f;
@@ -183,8 +252,12 @@ QVariant ResultsTableModel::headerData(int section, Qt::Orientation orientation,
         return tr("wKL");
     case Return:
         return tr("Return");
+    case Plausible:
+        return tr("Plausible");
     case Goal:
         return tr("P(goal)");
+    case Fidelity:
+        return tr("Target sat.");
     case Filter:
         return tr("Filter");
     case Entropy:

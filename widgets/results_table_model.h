@@ -1,6 +1,7 @@
 #pragma once
 
 #include "search/evaluation.h"
+#include "search/plausible_set.h"
 
 #include <optional>
 #include <unordered_map>
@@ -14,12 +15,27 @@ namespace ltlens::widgets {
 class ResultsTableModel : public QAbstractTableModel {
     Q_OBJECT
 public:
-    enum Column { Rank, Formula, Wkl, Return, Goal, Filter, Entropy, Seconds, ColumnCount };
+    enum Column {
+        Rank,
+        Formula,
+        Wkl, // with the replicates' mean +- standard error when there are several
+        Plausible,
+        Return,
+        Goal,
+        Fidelity, // how often the target's episodes satisfy the formula
+        Filter,
+        Entropy,
+        Seconds,
+        ColumnCount
+    };
     enum Role { KeyRole = Qt::UserRole + 1, SortRole };
 
     explicit ResultsTableModel(QObject* parent = nullptr);
     void setNames(std::vector<std::string> names);
     void setTarget(std::optional<logic::CanonicalKey> target);
+    // The relative near-tie band of the experiment (evaluation.near_tie_tolerance), which is the
+    // plausible set for candidates trained once.
+    void setNearTieTolerance(double tolerance);
     // Adds or updates one candidate (cheap: one row insert or change).
     void upsert(const search::CandidateEvaluation& e);
     void clear();
@@ -27,6 +43,9 @@ public:
     std::optional<int> rowOf(const logic::CanonicalKey& key) const;
     // Rank among evaluated candidates that passed the filter (1 = best); 0 when filtered out.
     int rankOf(const logic::CanonicalKey& key) const;
+    // The candidates not significantly worse than the best (search::PlausibleSet), recomputed
+    // after changes when asked for.
+    const search::PlausibleSet& plausible() const;
 
     int rowCount(const QModelIndex& parent = {}) const override;
     int columnCount(const QModelIndex& parent = {}) const override;
@@ -34,10 +53,15 @@ public:
     QVariant headerData(int section, Qt::Orientation orientation, int role) const override;
 
 private:
+    QString wklText(const search::CandidateEvaluation& e) const;
+    QString toolTip(const search::CandidateEvaluation& e, int column, bool target) const;
+
     std::vector<search::CandidateEvaluation> m_rows;
     std::unordered_map<logic::CanonicalKey, int, logic::CanonicalKeyHash> m_index;
     std::vector<std::string> m_names;
     std::optional<logic::CanonicalKey> m_target;
+    double m_nearTieTolerance = 0.01;
+    mutable std::optional<search::PlausibleSet> m_plausible;
 };
 
 } // namespace ltlens::widgets

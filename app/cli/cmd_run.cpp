@@ -12,6 +12,7 @@
 #include "store/run_result.h"
 #include "store/states_csv.h"
 #include "util/errors.h"
+#include "util/proportion.h"
 
 #include <algorithm>
 #include <chrono>
@@ -31,18 +32,31 @@ store::RunResult baseResult(const std::string& command, const Experiment& ex,
                                threads);
 }
 
-// How often episodes satisfy the answer's formula, when it was computed (exact models).
+// How often episodes satisfy the answer's formula, when it was computed; Monte Carlo figures
+// carry their 95% Wilson intervals.
 void printFidelity(const search::CandidateEvaluation& e)
 {
     if (std::isnan(e.targetSatisfaction))
         return;
-    char line[200];
-    std::snprintf(line, sizeof line,
-                  "fidelity: episodes satisfy it %.1f%% of the time with the target acting, %.1f%% "
-                  "with the candidate's policy, %.1f%% with a uniform random policy\n",
-                  100.0 * e.targetSatisfaction, 100.0 * e.goalProbability,
-                  100.0 * e.uniformSatisfaction);
-    std::cout << line;
+    const int n = e.fidelityEpisodes;
+    const auto figure = [n](double p) {
+        char text[64];
+        if (n <= 0) {
+            std::snprintf(text, sizeof text, "%.1f%%", 100.0 * p);
+        } else {
+            const auto [lo, hi] = wilsonInterval(p, n);
+            std::snprintf(text, sizeof text, "%.1f%% [%.1f, %.1f]", 100.0 * p, 100.0 * lo,
+                          100.0 * hi);
+        }
+        return std::string(text);
+    };
+    std::cout << "fidelity: episodes satisfy it " << figure(e.targetSatisfaction)
+              << " of the time with the target acting, " << figure(e.goalProbability)
+              << " with the candidate's policy, " << figure(e.uniformSatisfaction)
+              << " with a uniform random policy";
+    if (n > 0)
+        std::cout << " (" << n << " episodes each, 95% intervals)";
+    std::cout << '\n';
 }
 
 // Starts whose best is the target's formula, or an exact twin of it (when the target was
@@ -102,6 +116,33 @@ std::string targetVerdict(const store::RunResult& run)
     return "  (not found)";
 }
 
+// Under the replicate rule: the candidates not significantly worse than the lowest mean wKL.
+void printPlausibleSet(const store::RunResult& run)
+{
+    const auto& set = run.answer.plausible;
+    if (set.rule != search::PlausibleRule::Replicates)
+        return;
+    const auto& b = *run.answer.best;
+    const auto answer = search::replicateSummary(b);
+    char line[160];
+    std::snprintf(line, sizeof line, "replicates: mean wKL %.3e +- %.1e (s.e., %d replicates)\n",
+                  answer.mean, answer.standardError, answer.count);
+    std::cout << line;
+    std::cout << "plausible set (not worse than the lowest mean by Welch's t, Holm, alpha "
+              << search::kPlausibleAlpha << "): " << set.members.size() << " candidates"
+              << (set.contains(b.key) ? "" : "; the answer is not among them") << "\n";
+    for (const auto& m : set.members) {
+        std::snprintf(line, sizeof line, "  %.3e +- %.1e  ", m.replicates.mean,
+                      m.replicates.standardError);
+        std::cout << line << m.evaluation.spec;
+        if (std::isfinite(m.p)) {
+            std::snprintf(line, sizeof line, "  (p = %.2f)", m.p);
+            std::cout << line;
+        }
+        std::cout << "\n";
+    }
+}
+
 void printAnswer(const store::RunResult& run)
 {
     if (!run.answer.best) {
@@ -130,6 +171,7 @@ void printAnswer(const store::RunResult& run)
             std::cout << "  " << wkl << "  " << t.spec << "\n";
         }
     }
+    printPlausibleSet(run);
 }
 
 // The store side of a run, when it has one: stored evaluations are re-used, new ones are
@@ -516,6 +558,8 @@ Command addEvaluateCommand(CLI::App& app)
             if (!std::isnan(r.targetSatisfaction)) {
                 j["target_satisfaction"] = r.targetSatisfaction;
                 j["uniform_satisfaction"] = r.uniformSatisfaction;
+                if (r.fidelityEpisodes > 0)
+                    j["fidelity_episodes"] = r.fidelityEpisodes;
             }
             if (o->json) {
                 std::cout << j.dump(2) << "\n";

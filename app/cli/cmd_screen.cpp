@@ -52,23 +52,29 @@ Command addScreenCommand(CLI::App& app)
     return {cmd, [o]() {
                 const auto start = std::chrono::steady_clock::now();
                 const Experiment ex = loadWithSettings(o->run);
-                if (!ex.environment.exact())
-                    throw InputError(o->run.experiment + ": environment.type: " +
+                if (!ex.environment.exact() && !ex.evaluation.fidelity)
+                    throw InputError(o->run.experiment + ": evaluation.fidelity: screen on " +
                                      ex.environment.name() +
-                                     " has no enumerated model; screen needs one (it propagates "
-                                     "the state distribution exactly)");
+                                     " needs the fidelity episodes (set it to true)");
                 if (!o->csv.empty())
                     requireWritable(o->csv, "--csv");
                 const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
                 warnAboutTarget(setup);
-                const auto* exact =
-                    dynamic_cast<const search::ExactEvaluator*>(setup.evaluator.get());
-                if (!exact)
-                    throw InputError(o->run.experiment + ": screen needs an exact evaluator");
                 const auto& names = ex.predicates.names();
                 const logic::ExplanationSpace space(ex.spaceOptions(), names);
                 exec::WorkerPool pool(threadCount(o->run));
-                const auto rows = search::screenExact(*exact, space, names, ex.reward, pool);
+                std::vector<search::ScreenRow> rows;
+                std::string how = "exact";
+                if (const auto* exact =
+                        dynamic_cast<const search::ExactEvaluator*>(setup.evaluator.get())) {
+                    rows = search::screenExact(*exact, space, names, ex.reward, pool);
+                } else {
+                    const auto& sampled =
+                        dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
+                    rows = search::screenSampled(sampled, ex, space, pool);
+                    how = "Monte Carlo, " + std::to_string(sampled.targetEpisodes().size()) +
+                          " episodes each";
+                }
                 if (!o->csv.empty())
                     writeScreenCsv(rows, o->csv);
                 std::printf("%4s  %7s  %7s  %7s  %s\n", "rank", "target", "random", "lift",
@@ -81,8 +87,8 @@ Command addScreenCommand(CLI::App& app)
                 const double seconds = std::chrono::duration<double>(
                                            std::chrono::steady_clock::now() - start)
                                            .count();
-                std::printf("%d classes screened in %.2f s on %d threads (target: %s)\n",
-                            space.classCount(), seconds, threadCount(o->run),
+                std::printf("%d classes screened in %.2f s on %d threads (%s; target: %s)\n",
+                            space.classCount(), seconds, threadCount(o->run), how.c_str(),
                             setup.targetDescription.c_str());
                 return 0;
             }};

@@ -802,10 +802,14 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         target = logic::canonicalKey(*run.targetSpec);
     m_results->setTarget(target);
     m_lattice->setTarget(target);
+    if (run.experiment.contains("evaluation"))
+        m_results->setNearTieTolerance(
+            run.experiment["evaluation"].value("near_tie_tolerance", 0.01));
     for (const auto& e : run.evaluations) {
         m_results->upsert(e);
         m_lattice->setEvaluation(e);
     }
+    refreshPlausible();
     m_tree->clear();
     m_tree->setNames(run.predicateNames);
     std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
@@ -886,6 +890,7 @@ void MainWindow::onExperimentLoaded()
     m_results->clear();
     m_results->setNames(ex.predicates.names());
     m_results->setTarget(target);
+    m_results->setNearTieTolerance(ex.evaluation.nearTieTolerance);
     m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
         return m_controller->evaluation(k);
     });
@@ -950,10 +955,24 @@ void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, b
     showEvaluation(e);
 }
 
+void MainWindow::refreshPlausible()
+{
+    m_plausiblePending = false;
+    std::vector<logic::CanonicalKey> keys;
+    for (const auto& m : m_results->plausible().members)
+        keys.push_back(m.evaluation.key);
+    m_lattice->setPlausible(keys);
+}
+
 void MainWindow::showEvaluation(const search::CandidateEvaluation& e)
 {
     m_results->upsert(e);
     m_lattice->setEvaluation(e);
+    // Once per flush, not per evaluation: the set is recomputed over every row.
+    if (!m_plausiblePending) {
+        m_plausiblePending = true;
+        defer([this] { refreshPlausible(); });
+    }
     if (m_selected && *m_selected == e.key)
         m_inspector->refresh(m_results->rankOf(e.key));
 }

@@ -103,6 +103,7 @@ private:
     void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
     // Results table, lattice and inspector; no run's progress.
     void showEvaluation(const search::CandidateEvaluation& e);
+    void refreshPlausible();
     void onStep(int start, const search::StepRecord& step,
                 const std::vector<search::CandidateEvaluation>& c);
     void onRunFinished(bool cancelled, double seconds);
@@ -156,6 +157,7 @@ private:
     QAction* m_darkAction = nullptr;
     QTimer* m_flushTimer = nullptr;
     std::vector<std::function<void()>> m_deferred;
+    bool m_plausiblePending = false;
     QByteArray m_defaultState;
     std::function<void()> m_defaultSizes;
     bool m_restoredLayout = false;

@@ -30,10 +30,13 @@ struct CandidateEvaluation {
     // Behavioural fidelity: the probability that an episode satisfies the candidate's formula
     // (F reached before any G violation, within the horizon) when the target acts, and when a
     // uniform random policy acts (how much the formula rules out). The candidate's own policy
-    // satisfies it with goalProbability. Exact on enumerated models; NaN when not computed
-    // (simulator environments, evaluations stored before these were).
+    // satisfies it with goalProbability. Exact on enumerated models, Monte Carlo on simulators;
+    // NaN when not computed (evaluation.fidelity off, evaluations stored before these were).
     double targetSatisfaction = std::numeric_limits<double>::quiet_NaN();
     double uniformSatisfaction = std::numeric_limits<double>::quiet_NaN();
+    // Monte Carlo estimates (simulator environments): the episodes behind each of the three
+    // satisfaction figures, for their confidence intervals. 0: exact.
+    int fidelityEpisodes = 0;
     double entropy = 0.0;      // candidate's mean normalised entropy over the evaluated states
     int evaluatedStates = 0;
     int sweeps = 0; // learner iterations (soft VI: Bellman applications)

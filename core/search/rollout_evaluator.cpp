@@ -1,6 +1,7 @@
 #include "rollout_evaluator.h"
 
 #include "categorical.h"
+#include "rollouts.h"
 #include "env/registry.h"
 #include "exec/seeding.h"
 #include "learn/rl/gaussian_kl.h"
@@ -19,92 +20,9 @@ namespace ltlens::search {
 
 namespace {
 
-constexpr int kBatch = 16; // environments stepped side by side, one forward for all
-
 double secondsSince(std::chrono::steady_clock::time_point t)
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-using Visit = std::function<void(const learn::ProductEnv&, std::span<const float>)>;
-using Finished = std::function<void(const learn::ProductEnv&, double)>;
-
-// The deterministic action of a batch: Gaussian means, or the most likely discrete action.
-struct BatchActions {
-    explicit BatchActions(const policy::TorchScriptPolicy& policy, bool discrete)
-        : m_policy(policy)
-        , m_discrete(discrete)
-    {}
-    void compute(const policy::ObservationBatch& obs)
-    {
-        if (m_discrete)
-            m_logProbs = m_policy.logProbabilities(obs);
-        else
-            m_gaussian = m_policy.gaussian(obs);
-    }
-    void write(int k, std::span<float> action) const
-    {
-        if (m_discrete) {
-            Eigen::Index best = 0;
-            m_logProbs.row(k).maxCoeff(&best);
-            action[0] = static_cast<float>(best);
-            return;
-        }
-        for (size_t d = 0; d < action.size(); ++d)
-            action[d] = static_cast<float>(m_gaussian.mean(k, static_cast<Eigen::Index>(d)));
-    }
-
-private:
-    const policy::TorchScriptPolicy& m_policy;
-    bool m_discrete;
-    policy::GaussianBatch m_gaussian;
-    Eigen::MatrixXd m_logProbs;
-};
-
-// Runs episodes of the policy's deterministic action, kBatch at a time; `visit` sees every state
-// before the policy acts in it, `finished` every ended episode, until `enough` says so.
-void rollOut(const policy::TorchScriptPolicy& policy, const learn::ProductTask& task,
-             std::mt19937_64& rng, const Visit& visit, const Finished& finished,
-             const std::function<bool()>& enough, std::stop_token stop)
-{
-    const int obsDim = task.obsDim();
-    const learn::ActionSpace space = task.actionSpace();
-    std::vector<std::unique_ptr<learn::ProductEnv>> envs;
-    policy::ObservationBatch obs(kBatch, obsDim);
-    std::vector<double> returns(kBatch, 0.0);
-    for (int k = 0; k < kBatch; ++k) {
-        envs.push_back(std::make_unique<learn::ProductEnv>(task));
-        envs.back()->reset(rng, std::span<float>(obs.row(k).data(), static_cast<size_t>(obsDim)));
-    }
-    std::vector<bool> running(kBatch, true);
-    std::vector<float> action(space.discrete() ? 1 : static_cast<size_t>(space.size));
-    BatchActions actions(policy, space.discrete());
-    while (std::any_of(running.begin(), running.end(), [](bool r) { return r; })) {
-        // Once per batched step: a million sampled states or episodes take minutes.
-        if (stop.stop_requested())
-            throw Cancelled();
-        actions.compute(obs);
-        for (int k = 0; k < kBatch; ++k) {
-            const auto i = static_cast<size_t>(k);
-            if (!running[i])
-                continue;
-            learn::ProductEnv& env = *envs[i];
-            const auto obsRow = std::span<float>(obs.row(k).data(), static_cast<size_t>(obsDim));
-            if (visit)
-                visit(env, obsRow);
-            actions.write(k, action);
-            const auto step = env.step(action, rng, obsRow);
-            returns[i] += step.reward;
-            if (step.terminated || step.truncated) {
-                finished(env, returns[i]);
-                returns[i] = 0.0;
-                if (enough())
-                    running[i] = false;
-                else
-                    env.reset(rng, obsRow);
-            }
-        }
-    }
 }
 
 double meanEntropy(const policy::GaussianBatch& g, Eigen::Index row)
@@ -173,15 +91,16 @@ SampledStates sampleTargetStates(const policy::TorchScriptPolicy& target,
     std::mt19937_64 rng(seed);
     std::vector<Visited> pool;
     const size_t wanted = static_cast<size_t>(count) + static_cast<size_t>(count) / 2;
+    PolicyActions actions(target, task.actionSpace().discrete());
     rollOut(
-        target, task, rng,
-        [&](const learn::ProductEnv& env, std::span<const float> obs) {
+        actions, task, rng,
+        [&](int, const learn::ProductEnv& env, std::span<const float> obs) {
             const auto f = env.features();
             pool.push_back({env.simulator().saveState(), env.simulator().time(),
                             std::vector<float>(obs.begin(), obs.end()),
                             std::vector<double>(f.begin(), f.end())});
         },
-        [](const learn::ProductEnv&, double) {}, [&] { return pool.size() >= wanted; }, stop);
+        [](int, const learn::ProductEnv&, double) {}, [&] { return pool.size() >= wanted; }, stop);
     // A seeded partial Fisher-Yates shuffle picks `count` of them.
     for (size_t k = 0; k < static_cast<size_t>(count); ++k) {
         std::uniform_int_distribution<size_t> pick(k, pool.size() - 1);
@@ -210,9 +129,10 @@ RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
     std::mt19937_64 rng(seed);
     RolloutEpisodes out;
     int done = 0;
+    PolicyActions actions(policy, task.actionSpace().discrete());
     rollOut(
-        policy, task, rng, {},
-        [&](const learn::ProductEnv& env, double ret) {
+        actions, task, rng, {},
+        [&](int, const learn::ProductEnv& env, double ret) {
             if (done >= episodes)
                 return;
             ++done;
@@ -299,6 +219,36 @@ RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
     if (m_targetSpec)
         for (Eigen::Index k = 0; k < m_sample.features.rows(); ++k)
             m_targetRhoG.push_back(targetTask.partRobustness(rowOf(m_sample.features, k, buf)).second);
+    if (m_experiment.evaluation.fidelity)
+        recordFidelityEpisodes(targetTask, stop);
+}
+
+void RolloutEvaluator::recordFidelityEpisodes(const learn::ProductTask& targetTask,
+                                              std::stop_token stop)
+{
+    // The target sees what it was trained to see: its own formula's automaton state where the
+    // environment shows it (episodes then end at that formula's verdict too); elsewhere episodes
+    // run until the environment ends them or the time limit, whatever any formula says.
+    const learn::ProductTask& task =
+        m_labels->environment().observesAutomaton() && m_targetSpec ? targetTask : *m_labels;
+    const int episodes = m_experiment.evaluation.episodes;
+    const auto seed = m_experiment.learner.seed;
+    guarded(m_experiment.environment, "while rolling out fidelity episodes", [&] {
+        m_targetEpisodes = recordPolicyEpisodes(*m_targetPolicy, task, episodes,
+                                                exec::deriveSeed(seed, "fidelity-target"), stop);
+        m_uniformEpisodes = recordUniformEpisodes(*m_labels, episodes,
+                                                  exec::deriveSeed(seed, "fidelity-uniform"), stop);
+        return 0;
+    });
+}
+
+void RolloutEvaluator::addFidelity(CandidateEvaluation& r, const learn::ProductTask& task) const
+{
+    if (m_targetEpisodes.size() == 0)
+        return;
+    r.targetSatisfaction = satisfactionRate(m_targetEpisodes, task);
+    r.uniformSatisfaction = satisfactionRate(m_uniformEpisodes, task);
+    r.fidelityEpisodes = m_targetEpisodes.size();
 }
 
 RolloutEvaluator::~RolloutEvaluator() = default;
@@ -410,6 +360,8 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = m_experiment.learner.type;
     out.states = evaluationStates(r.canonical);
+    const learn::ProductTask task = productTaskOf(m_experiment, r.canonical);
+    addFidelity(r, task);
     if (out.states.empty()) {
         // Nothing to compare: not worth a training (a minute or more). No return is measured.
         r.wkl = kNoStatesWkl;
@@ -425,7 +377,6 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
     const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
     const bool byUtility = lc.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
-    const learn::ProductTask task = productTaskOf(m_experiment, r.canonical);
     const auto episodeSeed = lc.candidateSeed(r.spec, "episodes");
     const double hMax = std::log(static_cast<double>(std::max(2, task.actionSpace().size)));
     double best = -std::numeric_limits<double>::infinity();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "learn/rl/product_task.h"
+#include "recorded_episodes.h"
 #include "sampled_evaluator.h"
 
 #include <cstdint>
@@ -57,6 +58,16 @@ public:
     const policy::GaussianBatch& targetGaussian() const override { return m_targetGaussian; }
 
     const SampledStates& sample() const { return m_sample; }
+    const std::shared_ptr<const policy::TorchScriptPolicy>& targetPolicy() const
+    {
+        return m_targetPolicy;
+    }
+    // Behavioural fidelity's episodes (evaluation.fidelity; empty without it): the target's and
+    // a uniform random policy's, evaluation.episodes each.
+    const RecordedEpisodes& targetEpisodes() const { return m_targetEpisodes; }
+    const RecordedEpisodes& uniformEpisodes() const { return m_uniformEpisodes; }
+    // The candidate's fidelity figures from the recorded episodes (nothing when not recorded).
+    void addFidelity(CandidateEvaluation& r, const learn::ProductTask& task) const;
 
 private:
     struct Distributions;
@@ -66,6 +77,7 @@ private:
     Comparison compare(const Distributions& candidate, const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double targetNormalisedEntropy(int s) const;
+    void recordFidelityEpisodes(const learn::ProductTask& targetTask, std::stop_token stop);
 
     Experiment m_experiment;
     std::shared_ptr<const policy::TorchScriptPolicy> m_targetPolicy;
@@ -78,6 +90,8 @@ private:
     Eigen::MatrixXd m_targetLogProbs;   // discrete actions
     std::vector<double> m_targetEntropy; // box: mean over the dimensions, nats
     std::vector<double> m_targetRhoG;    // the target spec's rho_G per sampled state
+    RecordedEpisodes m_targetEpisodes;
+    RecordedEpisodes m_uniformEpisodes;
 };
 
 // Rolls the target out until 1.5 * count non-terminal states are collected, then keeps a seeded

@@ -2,10 +2,28 @@
 
 #include "exec/worker_pool.h"
 #include "logic/printers.h"
+#include "util/errors.h"
 
 #include <algorithm>
 
 namespace ltlens::search {
+
+namespace {
+
+void sortScreenRows(std::vector<ScreenRow>& rows)
+{
+    std::sort(rows.begin(), rows.end(), [](const ScreenRow& a, const ScreenRow& b) {
+        if (a.lift() != b.lift())
+            return a.lift() > b.lift();
+        if (a.targetSatisfaction != b.targetSatisfaction)
+            return a.targetSatisfaction > b.targetSatisfaction;
+        if (a.literals != b.literals)
+            return a.literals < b.literals;
+        return a.spec < b.spec;
+    });
+}
+
+} // namespace
 
 std::vector<ScreenRow> screenExact(const ExactEvaluator& evaluator,
                                    const logic::ExplanationSpace& space,
@@ -29,15 +47,30 @@ std::vector<ScreenRow> screenExact(const ExactEvaluator& evaluator,
             row.uniformSatisfaction = product.episodeStats(labels, uniform).goalProbability;
             return row;
         });
-    std::sort(rows.begin(), rows.end(), [](const ScreenRow& a, const ScreenRow& b) {
-        if (a.lift() != b.lift())
-            return a.lift() > b.lift();
-        if (a.targetSatisfaction != b.targetSatisfaction)
-            return a.targetSatisfaction > b.targetSatisfaction;
-        if (a.literals != b.literals)
-            return a.literals < b.literals;
-        return a.spec < b.spec;
-    });
+    sortScreenRows(rows);
+    return rows;
+}
+
+std::vector<ScreenRow> screenSampled(const RolloutEvaluator& evaluator,
+                                     const Experiment& experiment,
+                                     const logic::ExplanationSpace& space, exec::WorkerPool& pool)
+{
+    if (evaluator.targetEpisodes().size() == 0)
+        throw InputError("screen needs the fidelity episodes (evaluation.fidelity = true)");
+    const auto names = experiment.predicates.names();
+    auto rows = exec::parallelMap(
+        pool, space.classes(), [&](const logic::ExplanationClass& c, const exec::JobContext&) {
+            const learn::ProductTask task = productTaskOf(experiment, c.canonical);
+            ScreenRow row;
+            row.key = c.key;
+            row.spec = logic::toReference(c.canonical, names);
+            row.literals =
+                c.canonical.countIn(logic::Part::F) + c.canonical.countIn(logic::Part::G);
+            row.targetSatisfaction = satisfactionRate(evaluator.targetEpisodes(), task);
+            row.uniformSatisfaction = satisfactionRate(evaluator.uniformEpisodes(), task);
+            return row;
+        });
+    sortScreenRows(rows);
     return rows;
 }
 

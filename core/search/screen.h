@@ -3,10 +3,12 @@
 // A first look before any training: every class of the space ranked by how much more often the
 // target's episodes satisfy its formula than a uniform random policy's (behavioural fidelity,
 // docs/method.md). Exact on enumerated models: the state distribution is propagated, nothing is
-// solved or trained.
+// solved or trained. On simulators, Monte Carlo: every class is judged on the rollout
+// evaluator's recorded episodes (the target's and a random policy's).
 
 #include "automaton/reward.h"
 #include "exact_evaluator.h"
+#include "rollout_evaluator.h"
 #include "logic/space.h"
 
 #include <string>
@@ -33,5 +35,11 @@ std::vector<ScreenRow> screenExact(const ExactEvaluator& evaluator,
                                    const logic::ExplanationSpace& space,
                                    const std::vector<std::string>& predicateNames,
                                    const automaton::RewardConfig& reward, exec::WorkerPool& pool);
+
+// The same from the recorded episodes of a simulator's rollout evaluator; InputError when it
+// recorded none (evaluation.fidelity = false).
+std::vector<ScreenRow> screenSampled(const RolloutEvaluator& evaluator,
+                                     const Experiment& experiment,
+                                     const logic::ExplanationSpace& space, exec::WorkerPool& pool);
 
 } // namespace ltlens::search

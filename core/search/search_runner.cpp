@@ -261,6 +261,7 @@ Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double rela
     const auto answerTie = std::find_if(answer.nearTies.begin(), answer.nearTies.end(),
                                         [&](const auto& e) { return e.key == answer.best->key; });
     std::rotate(answer.nearTies.begin(), answerTie, answerTie + 1);
+    answer.plausible = plausibleSetOf(evaluations, answer.nearTies);
     return answer;
 }
 

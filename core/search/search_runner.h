@@ -1,6 +1,7 @@
 #pragma once
 
 #include "evaluation.h"
+#include "plausible_set.h"
 #include "exec/worker_pool.h"
 #include "experiment/experiment.h"
 #include "local_search.h"
@@ -105,11 +106,12 @@ bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b);
 // The answer of a run among the candidates that passed the filter: of the exact twins with the
 // lowest wKL (`twins`, the answer first), the one with the fewest literals, ties broken by the
 // canonical string; and every candidate within the relative tolerance of its wKL (the near-tie
-// set, best first).
+// set, best first); and the plausible set.
 struct Answer {
     std::optional<CandidateEvaluation> best;
     std::vector<CandidateEvaluation> twins;
     std::vector<CandidateEvaluation> nearTies;
+    PlausibleSet plausible; // plausibleSetOf(evaluations, nearTies)
 };
 Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance);
 

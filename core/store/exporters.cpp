@@ -85,6 +85,46 @@ std::vector<SearchRow> searchRows(const RunResult& run, const Index& index)
     return rows;
 }
 
+bool replicateRule(const RunResult& run)
+{
+    return run.answer.plausible.rule == search::PlausibleRule::Replicates;
+}
+
+// "mean ± s.e. (n)" of a candidate's replicate wKLs, for tables under the replicate rule.
+std::string replicateCell(const CandidateEvaluation& e, bool latex)
+{
+    const auto r = search::replicateSummary(e);
+    if (!r.hasSpread())
+        return "-";
+    if (latex)
+        return latexScientific(r.mean) + " $\\pm$ " + latexScientific(r.standardError, 1) + " (" +
+               std::to_string(r.count) + ")";
+    return scientific(r.mean) + " ± " + scientific(r.standardError, 1) + " (" +
+           std::to_string(r.count) + ")";
+}
+
+json plausibleJson(const search::PlausibleSet& set)
+{
+    json members = json::array();
+    for (const auto& m : set.members) {
+        json j = {{"spec", m.evaluation.spec},
+                  {"canonical", m.evaluation.key.toHex()},
+                  {"wkl", m.evaluation.wkl}};
+        if (m.replicates.hasSpread()) {
+            j["mean_wkl"] = m.replicates.mean;
+            j["wkl_se"] = m.replicates.standardError;
+            j["replicates"] = m.replicates.count;
+        }
+        if (std::isfinite(m.p))
+            j["p"] = m.p;
+        members.push_back(std::move(j));
+    }
+    json out = {{"rule", search::plausibleRuleName(set.rule)}, {"members", members}};
+    if (set.rule == search::PlausibleRule::Replicates)
+        out["alpha"] = search::kPlausibleAlpha;
+    return out;
+}
+
 } // namespace
 
 RunResult newRunResult(const std::string& command, const Experiment& experiment,
@@ -147,6 +187,7 @@ json toResultsJson(const RunResult& run)
     for (const auto& e : run.answer.twins)
         twins.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
     out["twins"] = twins;
+    out["plausible"] = plausibleJson(run.answer.plausible);
     out["strategy"] = strategySummary(run);
     out["every_class_evaluated"] = static_cast<int>(run.evaluations.size()) >= run.spaceClasses;
     if (!run.searches.empty()) {
@@ -178,13 +219,25 @@ json toResultsJson(const RunResult& run)
     return out;
 }
 
+namespace {
+
+std::string replicateColumns(const CandidateEvaluation& e)
+{
+    const auto r = search::replicateSummary(e);
+    if (!r.hasSpread())
+        return "1,,";
+    return std::to_string(r.count) + ',' + csvNumber(r.mean) + ',' + csvNumber(r.standardError);
+}
+
+} // namespace
+
 std::string evaluationsCsv(const RunResult& run)
 {
     std::ostringstream out;
     out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,"
            "entropy,"
            "passed_filter,evaluated_states,sweeps,seconds,is_target,target_satisfaction,"
-           "uniform_satisfaction\n";
+           "uniform_satisfaction,fidelity_episodes,replicates,mean_wkl,wkl_se,plausible\n";
     int rank = 0;
     for (const auto& e : run.evaluations)
         out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << csvNumber(e.wkl)
@@ -194,7 +247,8 @@ std::string evaluationsCsv(const RunResult& run)
             << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps
             << ',' << csvNumber(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false")
             << ',' << csvOptional(e.targetSatisfaction) << ',' << csvOptional(e.uniformSatisfaction)
-            << '\n';
+            << ',' << e.fidelityEpisodes << ',' << replicateColumns(e) << ','
+            << (run.answer.plausible.contains(e.key) ? "true" : "false") << '\n';
     return out.str();
 }
 
@@ -218,14 +272,17 @@ std::string tableMarkdown(const RunResult& run, int topRows)
     const Index index = indexOf(run);
     std::ostringstream out;
     if (!run.searches.empty()) {
-        out << "| Search | Explanation | wKL div. | Searched specs [%] |\n|---:|---|---:|---:|\n";
+        const bool extra = replicateRule(run);
+        out << "| Search | Explanation | wKL div. | Searched specs [%] |"
+            << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "") << "\n|---:|---|---:|---:|"
+            << (extra ? "---:|---|" : "") << "\n";
         int n = 0;
         for (const auto& row : searchRows(run, index)) {
             ++n;
             if (!row.best) {
                 out << "| " << n << " | (no candidate passed the filter) | - | "
                     << csvNumber(std::round(percentOf(row.evaluated, run.spaceClasses) * 100) / 100)
-                    << " |\n";
+                    << " |" << (extra ? " - | - |" : "") << "\n";
                 continue;
             }
             const bool bold = isTarget(run, row.best->key);
@@ -234,11 +291,18 @@ std::string tableMarkdown(const RunResult& run, int topRows)
             std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
             out << "| " << b << n << b << " | " << b
                 << logic::toUnicode(row.best->canonical, run.predicateNames) << b << " | " << b
-                << scientific(row.best->wkl) << b << " | " << b << pct << b << " |\n";
+                << scientific(row.best->wkl) << b << " | " << b << pct << b << " |";
+            if (extra)
+                out << ' ' << replicateCell(*row.best, false) << " | "
+                    << (run.answer.plausible.contains(row.best->key) ? "yes" : "no") << " |";
+            out << "\n";
         }
         return out.str();
     }
-    out << "| Rank | Explanation | wKL div. | Return | Filter |\n|---:|---|---:|---:|---|\n";
+    const bool extra = replicateRule(run);
+    out << "| Rank | Explanation | wKL div. | Return | Filter |"
+        << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "") << "\n|---:|---|---:|---:|---|"
+        << (extra ? "---:|---|" : "") << "\n";
     int rank = 0;
     for (const auto& e : run.evaluations) {
         if (++rank > topRows)
@@ -249,7 +313,11 @@ std::string tableMarkdown(const RunResult& run, int topRows)
         out << "| " << b << rank << b << " | " << b
             << logic::toUnicode(e.canonical, run.predicateNames) << b << " | " << b
             << scientific(e.wkl) << b << " | " << ret << " | "
-            << (e.passedFilter ? "passed" : "filtered out") << " |\n";
+            << (e.passedFilter ? "passed" : "filtered out") << " |";
+        if (extra)
+            out << ' ' << replicateCell(e, false) << " | "
+                << (run.answer.plausible.contains(e.key) ? "yes" : "no") << " |";
+        out << "\n";
     }
     return out.str();
 }
@@ -264,16 +332,18 @@ std::string tableLatex(const RunResult& run, int topRows)
         return math ? "\\pmb{" + s + "}" : "\\textbf{" + s + "}";
     };
     if (!run.searches.empty()) {
+        const bool extra = replicateRule(run);
         out << "% ltlens: one row per search, sorted by wKL; the target's rows in bold\n"
-               "\\begin{tabular}{c|lcc}\n"
-               "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs "
-               "[\\%] \\end{tabular} \\\\\n"
-               "\\hline\n";
+            << (extra ? "\\begin{tabular}{c|lcccc}\n" : "\\begin{tabular}{c|lcc}\n")
+            << "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs "
+               "[\\%] \\end{tabular}"
+            << (extra ? " & Mean $\\pm$ s.e. (replicates) & Plausible" : "") << " \\\\\n"
+            << "\\hline\n";
         int n = 0;
         for (const auto& row : searchRows(run, index)) {
             ++n;
             if (!row.best) {
-                out << n << " & - & - & - \\\\\n";
+                out << n << " & - & - & -" << (extra ? " & - & -" : "") << " \\\\\n";
                 continue;
             }
             const bool t = isTarget(run, row.best->key);
@@ -283,13 +353,20 @@ std::string tableLatex(const RunResult& run, int topRows)
             out << bold(t, std::to_string(n), false) << " & $"
                 << bold(t, logic::toLatex(row.best->canonical, run.predicateNames), true) << "$ & "
                 << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & "
-                << bold(t, pct, false) << " \\\\\n";
+                << bold(t, pct, false);
+            if (extra)
+                out << " & " << replicateCell(*row.best, true) << " & "
+                    << (run.answer.plausible.contains(row.best->key) ? "yes" : "no");
+            out << " \\\\\n";
         }
         out << "\\end{tabular}\n";
         return out.str();
     }
+    const bool extra = replicateRule(run);
     out << "% ltlens: exhaustive evaluation, best first; the target's row in bold\n"
-           "\\begin{tabular}{c|lcc}\nRank & Explanations & wKL div. [-] & Return \\\\\n\\hline\n";
+        << (extra ? "\\begin{tabular}{c|lcccc}\n" : "\\begin{tabular}{c|lcc}\n")
+        << "Rank & Explanations & wKL div. [-] & Return"
+        << (extra ? " & Mean $\\pm$ s.e. (replicates) & Plausible" : "") << " \\\\\n\\hline\n";
     int rank = 0;
     for (const auto& e : run.evaluations) {
         if (++rank > topRows)
@@ -300,8 +377,11 @@ std::string tableLatex(const RunResult& run, int topRows)
         const std::string wkl = latexScientific(e.wkl);
         out << bold(t, std::to_string(rank), false) << " & $"
             << bold(t, logic::toLatex(e.canonical, run.predicateNames), true) << "$ & "
-            << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret
-            << " \\\\\n";
+            << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret;
+        if (extra)
+            out << " & " << replicateCell(e, true) << " & "
+                << (run.answer.plausible.contains(e.key) ? "yes" : "no");
+        out << " \\\\\n";
     }
     out << "\\end{tabular}\n";
     return out.str();

@@ -35,8 +35,8 @@ double kendallTau(const std::vector<double>& a, const std::vector<double>& b)
 std::vector<logic::CanonicalKey> plausibleSet(const RunResult& run)
 {
     std::vector<logic::CanonicalKey> keys;
-    for (const auto& e : run.answer.nearTies)
-        keys.push_back(e.key);
+    for (const auto& m : run.answer.plausible.members)
+        keys.push_back(m.evaluation.key);
     if (keys.empty() && run.answer.best)
         keys.push_back(run.answer.best->key);
     return keys;

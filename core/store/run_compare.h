@@ -29,8 +29,8 @@ struct RunComparison {
     std::vector<RunPair> pairs;
 };
 
-// The plausible set of a run: its near ties (the candidates within the near-tie tolerance of the
-// best wKL, with the best), as keys.
+// The plausible set of a run as keys (search::PlausibleSet: the near ties of the best wKL, or the
+// candidates not significantly worse by their replicates); the answer when the set is empty.
 std::vector<logic::CanonicalKey> plausibleSet(const RunResult& run);
 
 RunComparison compareRuns(const std::vector<RunResult>& runs);

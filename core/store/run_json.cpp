@@ -1,9 +1,13 @@
 #include "run_json.h"
 
+#include <algorithm>
+
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "search/replicate_statistics.h"
 #include "util/errors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -80,6 +84,9 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
                 {"solve_seconds", e.solveSeconds},
                 {"return_seconds", e.returnSeconds},
                 {"kl_seconds", e.klSeconds}};
+    // Written only for Monte Carlo figures, so that exact records keep their shape.
+    if (e.fidelityEpisodes > 0)
+        out["fidelity_episodes"] = e.fidelityEpisodes;
     addReplicates(out, e);
     return out;
 }
@@ -92,6 +99,10 @@ void addReplicates(json& out, const CandidateEvaluation& e)
     out["replicate_wkl"] = e.replicateWkl;
     out["replicate_entropy"] = e.replicateEntropy;
     out["kept_replicate"] = e.keptReplicate;
+    // Derived, for readers of results.json; recomputed from replicate_wkl when read back.
+    const auto summary = search::replicateSummary(e);
+    out["mean_wkl"] = summary.mean;
+    out["wkl_se"] = summary.standardError;
 }
 
 CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::string>& names,
@@ -109,6 +120,8 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
     c.goalProbability = e.value("goal_probability", 0.0);
     c.targetSatisfaction = numberOrNan(e, "target_satisfaction");
     c.uniformSatisfaction = numberOrNan(e, "uniform_satisfaction");
+    if (e.contains("fidelity_episodes"))
+        c.fidelityEpisodes = std::max(0, field<int>(e, "fidelity_episodes", where));
     c.trapProbability = e.value("trap_probability", 0.0);
     c.meanLength = e.value("mean_length", 0.0);
     c.entropy = e.value("entropy", 0.0);

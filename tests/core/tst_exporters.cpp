@@ -228,13 +228,16 @@ private slots:
             std::string(
                 "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,"
                 "mean_length,entropy,passed_filter,evaluated_states,sweeps,seconds,is_target,"
-                "target_satisfaction,uniform_satisfaction"));
+                "target_satisfaction,uniform_satisfaction,fidelity_episodes,replicates,mean_wkl,"
+                "wkl_se,plausible"));
         QVERIFY(rows[1].rfind("1," + f.target.spec + "," + f.target.key.toHex() + ",8e-08,", 0) ==
                 0);
         QVERIFY(contains(rows[1], ",true,1000,42,0.25,true,,"));
         QVERIFY(rows[2].rfind("2," + f.other.spec + ",", 0) == 0);
-        QVERIFY(contains(rows[2], ",false") && rows[2].substr(rows[2].size() - 8) == ",false,,");
-        // The comma and the quotes are quoted, so the row still has 17 fields.
+        // One training each: the near-tie rule, and only the target is within 1% of the best.
+        QVERIFY2(rows[1].ends_with(",true,,,0,1,,,true"), rows[1].c_str());
+        QVERIFY2(rows[2].ends_with(",false,,,0,1,,,false"), rows[2].c_str());
+        // The comma and the quotes are quoted, so the row still has 22 fields.
         QVERIFY2(rows[3].rfind("3,\"F(psi_b) & G(psi_a, \"\"psi_c\"\")\",", 0) == 0,
                  rows[3].c_str());
         QVERIFY(contains(rows[3], ",false,1000,42,0.125,false,,"));
@@ -295,6 +298,50 @@ private slots:
         QVERIFY(contains(data[0], "\\textbf{3.00}"));
         QVERIFY(!contains(data[1], "\\textbf") && !contains(data[1], "\\pmb"));
         QVERIFY(contains(data[1], "$3.10\\times10^{-3}$"));
+    }
+
+    // Replicates on every candidate: mean +- s.e. and the plausible set in every export.
+    void replicateStatisticsInTheExports()
+    {
+        Fixture f = makeRun();
+        for (auto& e : f.run.evaluations) {
+            e.replicateWkl = {e.wkl, e.wkl * 1.2, e.wkl * 0.8};
+            e.replicateEntropy = {0.5, 0.5, 0.5};
+        }
+        // The other candidate's replicates overlap the target's: both plausible.
+        f.run.evaluations[1].replicateWkl = {3.1e-3, 1e-8, 5e-9};
+        f.run.answer = answerOf(f.run.evaluations, 0.01);
+        QCOMPARE(f.run.answer.plausible.rule, PlausibleRule::Replicates);
+        QCOMPARE(int(f.run.answer.plausible.members.size()), 2);
+
+        const json j = store::toResultsJson(f.run);
+        QCOMPARE(j.at("plausible").at("rule"), json("replicates"));
+        QCOMPARE(j.at("plausible").at("alpha"), json(0.05));
+        const json& first = j.at("plausible").at("members").at(0);
+        QCOMPARE(first.at("spec"), json(f.target.spec));
+        QCOMPARE(first.at("replicates"), json(3));
+        QVERIFY(std::abs(first.at("mean_wkl").get<double>() - 8.0e-8) < 1e-20);
+        QVERIFY(first.at("wkl_se").get<double>() > 0.0 && !first.contains("p"));
+        QVERIFY(j.at("plausible").at("members").at(1).at("p").get<double>() > 0.05);
+        QVERIFY(j.at("best").contains("mean_wkl") && j.at("best").contains("wkl_se"));
+
+        const auto rows = lines(store::evaluationsCsv(f.run));
+        QVERIFY2(rows[1].ends_with(",true"), rows[1].c_str());
+        QVERIFY(contains(rows[1], ",0,3,8e-08,"));
+        QVERIFY2(rows[2].ends_with(",true"), rows[2].c_str());
+        QVERIFY2(rows[3].ends_with(",false"), rows[3].c_str());
+
+        const auto md = lines(store::tableMarkdown(f.run));
+        QVERIFY2(contains(md[0], "Mean wKL ± s.e. (replicates) | Plausible |"), md[0].c_str());
+        QVERIFY2(contains(md[2], "8.00e-08 ± 9.2e-09 (3) | yes |"), md[2].c_str());
+        const std::string tex = store::tableLatex(f.run);
+        QVERIFY(contains(tex, "\\begin{tabular}{c|lcccc}"));
+        QVERIFY2(contains(tex, "$8.00\\times10^{-8}$ $\\pm$ $9.2\\times10^{-9}$ (3) & yes"), tex.c_str());
+
+        // One training per candidate (as makeRun has): the paper's layout, no extra columns.
+        const Fixture plain = makeRun();
+        QVERIFY(!contains(store::tableMarkdown(plain.run), "Plausible"));
+        QCOMPARE(store::toResultsJson(plain.run).at("plausible").at("rule"), json("near-ties"));
     }
 
     void numberFormats()

@@ -466,11 +466,22 @@ private slots:
                      !lines[3].contains("100.0%"),
                  qPrintable(screen.out));
         QVERIFY(QFile::exists(csv));
-        const auto parking = testing::runCli(
-            {"screen", LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json"});
-        QCOMPARE(parking.code, 2);
-        QVERIFY2(parking.err.contains("parking has no enumerated model; screen needs one"),
-                 qPrintable(parking.err));
+        // Simulators are screened on recorded episodes, which evaluation.fidelity turns off.
+        const char* const parkingExperiment =
+            LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json";
+        const auto off = testing::runCli(
+            {"screen", parkingExperiment, "--set", "evaluation.fidelity=false"});
+        QCOMPARE(off.code, 2);
+        QVERIFY2(off.err.contains("parking_paper.json: evaluation.fidelity: screen on parking "
+                                  "needs the fidelity episodes (set it to true)"),
+                 qPrintable(off.err));
+        const auto parking = testing::runCli({"screen", parkingExperiment, "--set",
+                                              "evaluation.episodes=32", "--set",
+                                              "evaluation.samples=200", "--top", "3"});
+        QVERIFY2(parking.code == 0, qPrintable(parking.err));
+        QVERIFY2(parking.out.contains("classes screened") &&
+                     parking.out.contains("(Monte Carlo, 32 episodes each;"),
+                 qPrintable(parking.out));
     }
 
     void runsOfOneExperimentAreCompared()

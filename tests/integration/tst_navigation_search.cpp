@@ -12,6 +12,7 @@
 #include "support/small_rl_budget.h"
 #include "util/errors.h"
 
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -107,6 +108,62 @@ private slots:
         const auto n = evaluator.evaluate(never);
         QCOMPARE(n.evaluatedStates, 0);
         QCOMPARE(n.wkl, search::kNoStatesWkl);
+    }
+
+    // Behavioural fidelity on a simulator: the automaton is run over recorded feature rows, and
+    // the figures are Monte Carlo estimates over evaluation.episodes episodes.
+    void fidelityIsReadOffRecordedEpisodes()
+    {
+        const Experiment ex = loadExperiment(kExperiment, kSmall);
+        const auto spec = logic::parseExplanation(kTarget, ex.predicates);
+        const learn::ProductTask task = search::productTaskOf(ex, spec);
+
+        // Rows are (d_robot_goal, d_robot_hazards, d_robot_vase) after each step.
+        search::RecordedEpisodes crafted;
+        const auto episode = [&](std::vector<std::array<double, 3>> rows) {
+            Eigen::MatrixXd m(Eigen::Index(rows.size()), 3);
+            for (size_t r = 0; r < rows.size(); ++r)
+                for (int c = 0; c < 3; ++c)
+                    m(Eigen::Index(r), c) = rows[r][size_t(c)];
+            crafted.steps.push_back(m);
+        };
+        episode({{1.0, 1.0, 1.0}, {0.1, 1.0, 1.0}}); // goal
+        episode({{1.0, 0.1, 1.0}, {0.1, 1.0, 1.0}}); // a hazard first: trap
+        episode({{1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}}); // never at the goal
+        episode({{0.1, 0.1, 1.0}});                  // goal and hazard in one step: trap
+        episode({{0.1, 1.0, 1.0}, {1.0, 0.1, 1.0}}); // goal, then a hazard: already decided
+        QCOMPARE(search::satisfactionRate(crafted, task), 0.4);
+
+        // Recorded episodes and rolled-out episodes are the same episodes for the same seed.
+        const search::RunSetup setup = search::prepareRun(ex);
+        const auto& evaluator = dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
+        const auto& target = *evaluator.targetPolicy();
+        const auto recorded = search::recordPolicyEpisodes(target, task, 24, 7);
+        QCOMPARE(recorded.size(), 24);
+        QCOMPARE(search::satisfactionRate(recorded, task),
+                 search::rollEpisodes(target, task, 24, 7).goalProbability);
+
+        QCOMPARE(evaluator.targetEpisodes().size(), ex.evaluation.episodes);
+        QCOMPARE(evaluator.uniformEpisodes().size(), ex.evaluation.episodes);
+        const auto e = evaluator.evaluate(spec);
+        QCOMPARE(e.fidelityEpisodes, ex.evaluation.episodes);
+        QCOMPARE(e.targetSatisfaction, search::satisfactionRate(evaluator.targetEpisodes(), task));
+        QCOMPARE(e.uniformSatisfaction, search::satisfactionRate(evaluator.uniformEpisodes(), task));
+        // The target was trained for this formula; wheels driven at random rarely reach the goal.
+        QVERIFY2(e.targetSatisfaction > e.uniformSatisfaction,
+                 qPrintable(QString("%1 vs %2").arg(e.targetSatisfaction).arg(e.uniformSatisfaction)));
+
+        // A G part that fails at once is never satisfied, by anyone; no training is needed.
+        const auto never = evaluator.evaluate(logic::parseExplanation("F(psi_gl) & G(psi_hz)", ex.predicates));
+        QCOMPARE(never.targetSatisfaction, 0.0);
+        QCOMPARE(never.uniformSatisfaction, 0.0);
+
+        // evaluation.fidelity = false records nothing.
+        auto off = ex;
+        off.evaluation.fidelity = false;
+        const search::RolloutEvaluator quiet(off, evaluator.targetPolicy(), setup.targetSpec);
+        QCOMPARE(quiet.targetEpisodes().size(), 0);
+        QVERIFY(std::isnan(quiet.evaluate(never.canonical).targetSatisfaction));
     }
 
     // Without a target spec a candidate is compared only where its own G part holds; one that
