@@ -74,6 +74,7 @@ void SearchTreeView::setNames(std::vector<std::string> predicateNames)
 
 void SearchTreeView::clear()
 {
+    m_plausible.clear();
     m_trees.clear();
     m_selected.reset();
     m_scale.reset();
@@ -149,6 +150,15 @@ void SearchTreeView::setMove(int start, const logic::CanonicalKey& from,
     if (it == m_trees.end() || !it->second.tree.markMove(from, to))
         return;
     it->second.tree.layout(m_metrics); // chosen edges move to the thick path
+    update();
+}
+
+void SearchTreeView::setPlausible(const std::vector<logic::CanonicalKey>& keys)
+{
+    std::unordered_set<logic::CanonicalKey, logic::CanonicalKeyHash> set(keys.begin(), keys.end());
+    if (set == m_plausible)
+        return;
+    m_plausible = std::move(set);
     update();
 }
 
@@ -296,6 +306,7 @@ void SearchTreeView::rebuildLegend()
         {LegendEntry::Symbol::Line, kExtensionColour, tr("extension step")},
         {LegendEntry::Symbol::ThickLine, canvasTextColour(pal), tr("chosen move")},
         {LegendEntry::Symbol::Star, canvasTextColour(pal), tr("best (bold border)")},
+        {LegendEntry::Symbol::DashedLine, canvasTextColour(pal), tr("plausible (dashed frame)")},
         {LegendEntry::Symbol::Filled, notEvaluatedColour(pal), tr("not evaluated")},
         {LegendEntry::Symbol::Hollow, viridis(0.5), tr("failed return filter")},
         {LegendEntry::Symbol::Outline, pal.color(QPalette::Highlight), tr("selected class")},
@@ -406,6 +417,13 @@ void SearchTreeView::paintTree(QPainter& painter, const Tree& tree, const QRectF
             painter.setPen(border);
             painter.drawRect(node.box);
         }
+        if (m_plausible.contains(node.key)) {
+            QPen dashed(text, 1.3, Qt::DashLine);
+            dashed.setCosmetic(true);
+            painter.setPen(dashed);
+            const double out = 5.0 / scale;
+            painter.drawRect(node.box.adjusted(-out, -out, out, out));
+        }
         if (!drawText)
             continue;
         const QColor ink =
@@ -465,6 +483,8 @@ QString SearchTreeView::tooltipFor(const Hit& hit) const
         tip += tr("<br>the search moved here");
     if (node.best)
         tip += tr("<br><b>best of this start</b>");
+    if (m_plausible.contains(node.key))
+        tip += tr("<br>plausible: not significantly worse than the run's best");
     return tip;
 }
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include <QStaticText>
@@ -42,6 +43,8 @@ public:
     // Emphasises a move explicitly (addStep already infers moves from consecutive steps).
     void setMove(int start, const logic::CanonicalKey& from, const logic::CanonicalKey& to);
     void setBest(int start, const logic::CanonicalKey& key);
+    // Candidates not significantly worse than the run's best: a dashed frame on their nodes.
+    void setPlausible(const std::vector<logic::CanonicalKey>& keys);
 
     void select(const logic::CanonicalKey& key);
     void clearSelection();
@@ -106,6 +109,7 @@ private:
     std::map<int, Tree> m_trees;
     int m_currentStart = kAllStarts;
     std::optional<logic::CanonicalKey> m_selected;
+    std::unordered_set<logic::CanonicalKey, logic::CanonicalKeyHash> m_plausible;
     QRectF m_bounds;
     WklColourScale m_scale;
     SearchTree::Metrics m_metrics;

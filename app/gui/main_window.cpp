@@ -809,7 +809,6 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         m_results->upsert(e);
         m_lattice->setEvaluation(e);
     }
-    refreshPlausible();
     m_tree->clear();
     m_tree->setNames(run.predicateNames);
     std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
@@ -832,6 +831,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             visited.push_back(logic::canonicalKey(p));
         m_lattice->setSearchPath(t.start, visited);
     }
+    refreshPlausible();
     logic::PredicateSet names = logic::PredicateSet::fromNames(run.predicateNames);
     m_inspector->setContext(
         names, options,
@@ -962,6 +962,7 @@ void MainWindow::refreshPlausible()
     for (const auto& m : m_results->plausible().members)
         keys.push_back(m.evaluation.key);
     m_lattice->setPlausible(keys);
+    m_tree->setPlausible(keys);
 }
 
 void MainWindow::showEvaluation(const search::CandidateEvaluation& e)

@@ -342,6 +342,51 @@ private slots:
         QVERIFY(a != other);
     }
 
+    // Racing continues trainings: in pieces or in one call, the same policy.
+    void sessionsContinueWhereTheyStopped()
+    {
+        const testing::ChainTask chain;
+        PpoConfig c = smallPpo();
+        c.steps = 2048; // 4 rollouts of 8 x 64
+        const auto ppo = makePpoLearner(c, 0.95);
+        QCOMPARE(ppo->configuredSteps(), std::int64_t(2048));
+        const auto obs = column({0.0f, 0.4f, 0.8f});
+        const auto whole = ppo->train(chain, 11);
+        auto session = ppo->start(chain, 11);
+        QCOMPARE(session->stepsDone(), std::int64_t(0));
+        session->trainTo(600); // whole rollouts: 1024
+        QCOMPARE(session->stepsDone(), std::int64_t(1024));
+        const auto half = session->policy();
+        QCOMPARE(half.stats.envSteps, std::int64_t(1024));
+        session->trainTo(1024); // nothing left to do
+        QCOMPARE(session->stepsDone(), std::int64_t(1024));
+        session->trainTo(2048);
+        const auto pieces = session->policy();
+        QCOMPARE(pieces.network->logProbabilities(obs), whole.network->logProbabilities(obs));
+        QVERIFY(half.network->logProbabilities(obs) != whole.network->logProbabilities(obs));
+        QCOMPARE(pieces.stats.updates, whole.stats.updates);
+        QCOMPARE(pieces.stats.curve.size(), whole.stats.curve.size());
+
+        const testing::ReachTask reach;
+        SacConfig s = smallSac();
+        s.steps = 1200;
+        const auto sac = makeSacLearner(s, 0.95);
+        ObservationBatch at(3, 1);
+        at << -0.5f, 0.0f, 0.5f;
+        const auto sacWhole = sac->train(reach, 4);
+        auto sacSession = sac->start(reach, 4);
+        sacSession->trainTo(250); // before learning starts
+        sacSession->trainTo(777);
+        QCOMPARE(sacSession->stepsDone(), std::int64_t(777));
+        sacSession->trainTo(1200);
+        QCOMPARE(sacSession->policy().network->gaussian(at).mean,
+                 sacWhole.network->gaussian(at).mean);
+        QCOMPARE(sacSession->policy().stats.curve.size(), sacWhole.stats.curve.size());
+
+        // Exact soft VI solves in one piece.
+        QVERIFY_THROWS_EXCEPTION(InputError, makeSoftViLearner({})->start(chain, 1));
+    }
+
     void cancellationStopsTraining()
     {
         const testing::ChainTask task;

@@ -6,6 +6,7 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -64,6 +65,373 @@ struct RunningNorm {
     }
 };
 
+// One PPO training, continued rollout by rollout: the state a training keeps between its
+// rollouts (networks, optimiser, environments, random streams, observation statistics) lives
+// here, so that training to N steps in one call or in several gives the same policy.
+class PpoSession final : public TrainingSession {
+public:
+    PpoSession(const PpoConfig& config, double gamma, const RlTask& task, std::uint64_t seed,
+               std::stop_token stop);
+    void trainTo(std::int64_t steps, std::stop_token stop,
+                 const ProgressCallback& progress) override;
+    std::int64_t stepsDone() const override { return m_stepsDone; }
+    TrainedPolicy policy() const override;
+
+private:
+    std::pair<torch::Tensor, torch::Tensor> heads(const torch::Tensor& x);
+    torch::Tensor logProbOf(const torch::Tensor& a, const torch::Tensor& b,
+                            const torch::Tensor& act) const;
+    torch::Tensor input(const float* raw, int rows) const;
+    torch::Tensor normalise(const torch::Tensor& t) const;
+    torch::Tensor normalised(const float* raw, int rows) const { return normalise(input(raw, rows)); }
+    void collectRollout(std::stop_token stop);
+    TrainProgress update(std::stop_token stop);
+
+    const PpoConfig m_c;
+    const double m_gamma;
+    const RlTask& m_task;
+    const Clock::time_point m_started;
+    std::mt19937_64 m_rng;
+    bool m_discrete;
+    int m_obsDim;
+    std::optional<nets::FeatureMap> m_featureMap;
+    std::optional<InputFeatures> m_features;
+    int m_D, m_A, m_E, m_T, m_N, m_actCols;
+    nets::Mlp m_actor, m_critic;
+    torch::Tensor m_logStdParam;
+    std::vector<torch::Tensor> m_params;
+    std::unique_ptr<torch::optim::Adam> m_optimizer;
+    std::vector<std::unique_ptr<RlEnv>> m_envs;
+    std::vector<std::mt19937_64> m_envRng;
+    RunningNorm m_norm;
+    std::vector<float> m_rawObs, m_obsBuf, m_actBuf, m_logpBuf, m_valBuf, m_rewBuf, m_advBuf,
+        m_retBuf, m_lastObs, m_envAction;
+    std::vector<std::uint8_t> m_doneBuf;
+    std::vector<double> m_episodeReturn;
+    std::vector<int> m_episodeLength;
+    std::deque<std::pair<double, int>> m_recent;
+    int m_episodes = 0;
+    std::vector<int64_t> m_order;
+    std::int64_t m_stepsDone = 0;
+    TrainStats m_stats;
+};
+
+PpoSession::PpoSession(const PpoConfig& config, double gamma, const RlTask& task,
+                       std::uint64_t seed, std::stop_token stop)
+    : m_c(config)
+    , m_gamma(gamma)
+    , m_task(task)
+    , m_started(Clock::now())
+    , m_rng(seed)
+    , m_norm(1)
+{
+    at::set_num_threads(1);
+    const ActionSpace space = task.actionSpace();
+    m_discrete = space.discrete();
+    m_obsDim = task.obsDim();
+    if (m_c.features != "observation") {
+        m_features = task.inputFeatures(m_c.features);
+        if (!m_features)
+            throw InputError("learner.ppo.features: '" + m_c.features +
+                             "' is not defined for the environment '" + task.envName() + "'");
+        m_featureMap.emplace(m_features->body);
+    }
+    m_D = m_features ? m_features->dim : m_obsDim; // the networks' input size
+    m_A = space.size;
+    m_E = m_c.envs;
+    m_T = m_c.rolloutSteps;
+    m_N = m_E * m_T;
+    const bool relu = m_c.activation == "relu";
+
+    std::vector<int> actorSizes{m_D};
+    actorSizes.insert(actorSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
+    actorSizes.push_back(m_discrete ? m_A : (m_c.stateDependentStd ? 2 * m_A : m_A));
+    std::vector<int> criticSizes{m_D};
+    criticSizes.insert(criticSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
+    criticSizes.push_back(1);
+    m_actor = nets::Mlp::create(actorSizes, relu, 0.01, m_rng, stop);
+    m_critic = nets::Mlp::create(criticSizes, relu, 1.0, m_rng, stop);
+    m_params = m_actor.parameters();
+    for (auto& p : m_critic.parameters())
+        m_params.push_back(p);
+    if (!m_discrete && !m_c.stateDependentStd) {
+        m_logStdParam = torch::full({m_A}, m_c.logStdInit, torch::kFloat32).requires_grad_(true);
+        m_params.push_back(m_logStdParam);
+    }
+    m_optimizer = std::make_unique<torch::optim::Adam>(
+        m_params, torch::optim::AdamOptions(m_c.learningRate).eps(1e-5));
+
+    for (int e = 0; e < m_E; ++e) {
+        m_envs.push_back(task.makeEnv());
+        m_envRng.emplace_back(m_rng());
+    }
+    m_norm = RunningNorm(m_D);
+    m_actCols = m_discrete ? 1 : m_A;
+    const auto n = static_cast<size_t>(m_N);
+    m_rawObs.resize(static_cast<size_t>(m_E * m_obsDim));
+    m_obsBuf.resize(n * static_cast<size_t>(m_D));
+    m_actBuf.resize(n * static_cast<size_t>(m_actCols));
+    m_logpBuf.resize(n);
+    m_valBuf.resize(n);
+    m_rewBuf.resize(n);
+    m_advBuf.resize(n);
+    m_retBuf.resize(n);
+    m_lastObs.resize(static_cast<size_t>(m_obsDim));
+    m_envAction.resize(static_cast<size_t>(m_A));
+    m_doneBuf.resize(n);
+    for (int e = 0; e < m_E; ++e)
+        m_envs[static_cast<size_t>(e)]->reset(
+            m_envRng[static_cast<size_t>(e)],
+            std::span<float>(m_rawObs.data() + e * m_obsDim, static_cast<size_t>(m_obsDim)));
+    m_episodeReturn.assign(static_cast<size_t>(m_E), 0.0);
+    m_episodeLength.assign(static_cast<size_t>(m_E), 0);
+    m_order.resize(n);
+    std::iota(m_order.begin(), m_order.end(), 0);
+}
+
+// Actor head: logits, or (mean, log-std) of the pre-clip Gaussian.
+std::pair<torch::Tensor, torch::Tensor> PpoSession::heads(const torch::Tensor& x)
+{
+    auto out = m_actor.forward(x);
+    if (m_discrete)
+        return {out, {}};
+    if (m_c.stateDependentStd)
+        return {out.narrow(1, 0, m_A), torch::clamp(out.narrow(1, m_A, m_A), -20.0, 2.0)};
+    return {out, m_logStdParam.expand({out.size(0), m_A})};
+}
+
+torch::Tensor PpoSession::logProbOf(const torch::Tensor& a, const torch::Tensor& b,
+                                    const torch::Tensor& act) const
+{
+    if (m_discrete)
+        return torch::log_softmax(a, 1).gather(1, act.to(torch::kLong)).squeeze(1);
+    return nets::gaussianLogProb(a, b, act);
+}
+
+// The networks' input before normalisation: the observation, or its features.
+torch::Tensor PpoSession::input(const float* raw, int rows) const
+{
+    auto t = torch::from_blob(const_cast<float*>(raw), {rows, m_obsDim}, torch::kFloat32);
+    return m_featureMap ? (*m_featureMap)(t).contiguous() : t.clone();
+}
+
+torch::Tensor PpoSession::normalise(const torch::Tensor& t) const
+{
+    if (!m_c.normalizeObservations)
+        return t;
+    return torch::clamp((t - m_norm.meanTensor()) / m_norm.stdTensor(), -10.0, 10.0);
+}
+
+// One rollout: one batched forward per step for all environments.
+void PpoSession::collectRollout(std::stop_token stop)
+{
+    const int E = m_E, A = m_A, D = m_D, actCols = m_actCols, obsDim = m_obsDim;
+    for (int t = 0; t < m_T; ++t) {
+        // Every step: a rollout of many environments or long ones takes seconds.
+        if (stop.stop_requested())
+            throw Cancelled();
+        auto f0 = Clock::now();
+        torch::Tensor x, sampled, logp, value;
+        {
+            torch::NoGradGuard noGrad;
+            const auto in = input(m_rawObs.data(), E);
+            if (m_c.normalizeObservations)
+                m_norm.update(in.data_ptr<float>(), E, D);
+            x = normalise(in);
+            auto [a, b] = heads(x);
+            value = m_critic.forward(x).squeeze(1);
+            if (m_discrete) {
+                const auto probs = torch::softmax(a.to(torch::kFloat64), 1).contiguous();
+                const double* p = probs.data_ptr<double>();
+                sampled = torch::empty({E, 1}, torch::kFloat32);
+                std::uniform_real_distribution<double> uniform(0.0, 1.0);
+                for (int e = 0; e < E; ++e) {
+                    double u = uniform(m_rng), acc = 0.0;
+                    int k = 0;
+                    for (; k < A - 1; ++k) {
+                        acc += p[e * A + k];
+                        if (u < acc)
+                            break;
+                    }
+                    sampled[e][0] = static_cast<float>(k);
+                }
+            } else {
+                sampled = a + torch::exp(b) * nets::standardNormal(E, A, m_rng);
+            }
+            logp = logProbOf(a, b, sampled);
+        }
+        std::memcpy(m_obsBuf.data() + t * E * D, x.data_ptr<float>(),
+                    sizeof(float) * static_cast<size_t>(E * D));
+        std::memcpy(m_actBuf.data() + t * E * actCols, sampled.contiguous().data_ptr<float>(),
+                    sizeof(float) * static_cast<size_t>(E * actCols));
+        std::memcpy(m_logpBuf.data() + t * E, logp.contiguous().data_ptr<float>(),
+                    sizeof(float) * static_cast<size_t>(E));
+        std::memcpy(m_valBuf.data() + t * E, value.contiguous().data_ptr<float>(),
+                    sizeof(float) * static_cast<size_t>(E));
+        auto e0 = Clock::now();
+        m_stats.forwardSeconds += std::chrono::duration<double>(e0 - f0).count();
+        for (int e = 0; e < E; ++e) {
+            const float* act = m_actBuf.data() + (t * E + e) * actCols;
+            for (int j = 0; j < actCols; ++j)
+                m_envAction[static_cast<size_t>(j)] =
+                    m_discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
+            auto* env = m_envs[static_cast<size_t>(e)].get();
+            std::span<float> obs(m_rawObs.data() + e * obsDim, static_cast<size_t>(obsDim));
+            const auto step = env->step(
+                std::span<const float>(m_envAction.data(), static_cast<size_t>(actCols)),
+                m_envRng[static_cast<size_t>(e)], obs);
+            const size_t k = static_cast<size_t>(t * E + e);
+            m_rewBuf[k] = static_cast<float>(step.reward);
+            m_doneBuf[k] = (step.terminated || step.truncated) ? 1 : 0;
+            m_episodeReturn[static_cast<size_t>(e)] += step.reward;
+            m_episodeLength[static_cast<size_t>(e)] += 1;
+            if (step.truncated) {
+                // Time limits are not part of the task: bootstrap from the last observation.
+                torch::NoGradGuard noGrad;
+                std::copy(obs.begin(), obs.end(), m_lastObs.begin());
+                const auto v = m_critic.forward(normalised(m_lastObs.data(), 1)).item<float>();
+                m_rewBuf[k] += static_cast<float>(m_gamma * v);
+            }
+            if (m_doneBuf[k]) {
+                m_recent.emplace_back(m_episodeReturn[static_cast<size_t>(e)],
+                                      m_episodeLength[static_cast<size_t>(e)]);
+                if (m_recent.size() > 100)
+                    m_recent.pop_front();
+                ++m_episodes;
+                m_episodeReturn[static_cast<size_t>(e)] = 0.0;
+                m_episodeLength[static_cast<size_t>(e)] = 0;
+                env->reset(m_envRng[static_cast<size_t>(e)], obs);
+            }
+        }
+        m_stats.envSeconds += since(e0);
+    }
+    m_stepsDone += m_N;
+}
+
+// The epochs of minibatch updates on the last rollout; its point of the learning curve.
+TrainProgress PpoSession::update(std::stop_token stop)
+{
+    const int E = m_E, T = m_T, N = m_N, D = m_D, actCols = m_actCols;
+    const auto u0 = Clock::now();
+    std::vector<float> nextValues(static_cast<size_t>(E));
+    {
+        torch::NoGradGuard noGrad;
+        const auto v = m_critic.forward(normalised(m_rawObs.data(), E)).squeeze(1).contiguous();
+        std::memcpy(nextValues.data(), v.data_ptr<float>(), sizeof(float) * static_cast<size_t>(E));
+    }
+    computeGae(T, E, m_rewBuf, m_valBuf, m_doneBuf, nextValues, m_gamma, m_c.gaeLambda, m_advBuf,
+               m_retBuf);
+
+    const auto obsT = torch::from_blob(m_obsBuf.data(), {N, D}, torch::kFloat32);
+    const auto actT = torch::from_blob(m_actBuf.data(), {N, actCols}, torch::kFloat32);
+    const auto logpT = torch::from_blob(m_logpBuf.data(), {N}, torch::kFloat32);
+    const auto advT = torch::from_blob(m_advBuf.data(), {N}, torch::kFloat32);
+    const auto retT = torch::from_blob(m_retBuf.data(), {N}, torch::kFloat32);
+    double pgSum = 0.0, vSum = 0.0, entSum = 0.0, clipSum = 0.0;
+    int batches = 0;
+    const int mb = std::min(m_c.minibatch, N);
+    for (int epoch = 0; epoch < m_c.epochs; ++epoch) {
+        std::shuffle(m_order.begin(), m_order.end(), m_rng);
+        for (int first = 0; first + mb <= N; first += mb) {
+            if (stop.stop_requested())
+                throw Cancelled();
+            const auto idx = torch::from_blob(m_order.data() + first, {mb}, torch::kInt64);
+            const auto x = obsT.index_select(0, idx);
+            const auto act = actT.index_select(0, idx);
+            auto adv = advT.index_select(0, idx);
+            if (m_c.normalizeAdvantages && mb > 1)
+                adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+            auto [a, b] = heads(x);
+            const auto logp = logProbOf(a, b, act);
+            const auto ratio = torch::exp(logp - logpT.index_select(0, idx));
+            const auto pg =
+                -torch::min(ratio * adv, torch::clamp(ratio, 1.0 - m_c.clip, 1.0 + m_c.clip) * adv)
+                     .mean();
+            const auto v = m_critic.forward(x).squeeze(1);
+            const auto vl = torch::mse_loss(v, retT.index_select(0, idx));
+            const auto ent =
+                m_discrete ? nets::categoricalEntropy(a).mean() : nets::gaussianEntropy(b).mean();
+            const auto loss = pg + m_c.valueCoef * vl - m_c.entropyCoef * ent;
+            m_optimizer->zero_grad();
+            loss.backward();
+            torch::nn::utils::clip_grad_norm_(m_params, m_c.maxGradNorm);
+            m_optimizer->step();
+            pgSum += pg.item<double>();
+            vSum += vl.item<double>();
+            entSum += ent.item<double>();
+            clipSum += ((ratio - 1.0).abs() > m_c.clip).to(torch::kFloat32).mean().item<double>();
+            ++batches;
+            ++m_stats.updates;
+        }
+    }
+    m_stats.updateSeconds += since(u0);
+
+    TrainProgress point;
+    point.steps = m_stepsDone;
+    point.totalSteps = m_c.steps;
+    point.episodes = m_episodes;
+    for (const auto& [ret, len] : m_recent) {
+        point.meanEpisodeReturn += ret / static_cast<double>(m_recent.size());
+        point.meanEpisodeLength += len / static_cast<double>(m_recent.size());
+    }
+    if (batches > 0) {
+        point.policyLoss = pgSum / batches;
+        point.valueLoss = vSum / batches;
+        point.entropy = entSum / batches;
+        point.extra = clipSum / batches;
+    }
+    return point;
+}
+
+void PpoSession::trainTo(std::int64_t steps, std::stop_token stop, const ProgressCallback& progress)
+{
+    at::set_num_threads(1);
+    while (m_stepsDone < steps) {
+        if (stop.stop_requested())
+            throw Cancelled();
+        collectRollout(stop);
+        if (stop.stop_requested())
+            throw Cancelled();
+        const TrainProgress point = update(stop);
+        m_stats.curve.push_back(point);
+        if (progress)
+            progress(point);
+    }
+    m_stats.envSteps = m_stepsDone;
+}
+
+TrainedPolicy PpoSession::policy() const
+{
+    nets::ActorExport ex;
+    ex.env = m_task.envName();
+    ex.obsDim = m_obsDim;
+    if (m_features) {
+        ex.featuresName = m_features->name;
+        ex.featuresBody = m_features->body;
+        ex.cellsRows = m_features->cellsRows;
+        ex.cellsCols = m_features->cellsCols;
+    }
+    ex.discrete = m_discrete;
+    ex.actionDim = m_A;
+    ex.squash = false;
+    ex.learner = "ppo";
+    ex.actor = m_actor.clone();
+    ex.stateDependentStd = m_c.stateDependentStd;
+    if (m_logStdParam.defined())
+        ex.logStd = m_logStdParam.detach().clone();
+    if (m_c.normalizeObservations) {
+        ex.obsMean = m_norm.meanTensor();
+        ex.obsStd = m_norm.stdTensor();
+        ex.obsClip = 10.0;
+    }
+    TrainedPolicy result;
+    result.network = std::make_shared<policy::TorchScriptPolicy>(
+        policy::TorchScriptPolicy::fromModule(nets::exportActor(ex), "<trained ppo policy>"));
+    result.stats = m_stats;
+    result.stats.seconds = since(m_started);
+    return result;
+}
+
 class PpoLearner : public Learner {
 public:
     PpoLearner(PpoConfig config, double gamma)
@@ -76,303 +444,17 @@ public:
                              "hidden must be positive");
     }
     std::string name() const override { return "ppo"; }
-    TrainedPolicy train(const RlTask& task, std::uint64_t seed, std::stop_token stop,
-                        const ProgressCallback& progress) const override;
+    std::unique_ptr<TrainingSession> start(const RlTask& task, std::uint64_t seed,
+                                           std::stop_token stop) const override
+    {
+        return std::make_unique<PpoSession>(m_c, m_gamma, task, seed, stop);
+    }
+    std::int64_t configuredSteps() const override { return m_c.steps; }
 
 private:
     PpoConfig m_c;
     double m_gamma;
 };
-
-TrainedPolicy PpoLearner::train(const RlTask& task, std::uint64_t seed, std::stop_token stop,
-                                const ProgressCallback& progress) const
-{
-    at::set_num_threads(1);
-    const auto started = Clock::now();
-    std::mt19937_64 rng(seed);
-    const ActionSpace space = task.actionSpace();
-    const bool discrete = space.discrete();
-    const int obsDim = task.obsDim();
-    std::optional<nets::FeatureMap> featureMap;
-    std::optional<InputFeatures> features;
-    if (m_c.features != "observation") {
-        features = task.inputFeatures(m_c.features);
-        if (!features)
-            throw InputError("learner.ppo.features: '" + m_c.features +
-                             "' is not defined for the environment '" + task.envName() + "'");
-        featureMap.emplace(features->body);
-    }
-    const int D = features ? features->dim : obsDim; // the networks' input size
-    const int A = space.size;
-    const int E = m_c.envs;
-    const int T = m_c.rolloutSteps;
-    const int N = E * T;
-    const bool relu = m_c.activation == "relu";
-
-    std::vector<int> actorSizes{D};
-    actorSizes.insert(actorSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
-    actorSizes.push_back(discrete ? A : (m_c.stateDependentStd ? 2 * A : A));
-    std::vector<int> criticSizes{D};
-    criticSizes.insert(criticSizes.end(), m_c.hidden.begin(), m_c.hidden.end());
-    criticSizes.push_back(1);
-    nets::Mlp actor = nets::Mlp::create(actorSizes, relu, 0.01, rng, stop);
-    nets::Mlp critic = nets::Mlp::create(criticSizes, relu, 1.0, rng, stop);
-    torch::Tensor logStdParam;
-    std::vector<torch::Tensor> params = actor.parameters();
-    for (auto& p : critic.parameters())
-        params.push_back(p);
-    if (!discrete && !m_c.stateDependentStd) {
-        logStdParam = torch::full({A}, m_c.logStdInit, torch::kFloat32).requires_grad_(true);
-        params.push_back(logStdParam);
-    }
-    torch::optim::Adam optimizer(params, torch::optim::AdamOptions(m_c.learningRate).eps(1e-5));
-
-    // Actor head: logits, or (mean, log-std) of the pre-clip Gaussian.
-    auto heads = [&](const torch::Tensor& x) -> std::pair<torch::Tensor, torch::Tensor> {
-        auto out = actor.forward(x);
-        if (discrete)
-            return {out, {}};
-        if (m_c.stateDependentStd)
-            return {out.narrow(1, 0, A), torch::clamp(out.narrow(1, A, A), -20.0, 2.0)};
-        return {out, logStdParam.expand({out.size(0), A})};
-    };
-    auto logProbOf = [&](const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& act) {
-        if (discrete)
-            return torch::log_softmax(a, 1).gather(1, act.to(torch::kLong)).squeeze(1);
-        return nets::gaussianLogProb(a, b, act);
-    };
-
-    std::vector<std::unique_ptr<RlEnv>> envs;
-    std::vector<std::mt19937_64> envRng;
-    for (int e = 0; e < E; ++e) {
-        envs.push_back(task.makeEnv());
-        envRng.emplace_back(rng());
-    }
-    RunningNorm norm(D);
-    const int actCols = discrete ? 1 : A;
-    std::vector<float> rawObs(static_cast<size_t>(E * obsDim)), obsBuf(static_cast<size_t>(N * D)),
-        actBuf(static_cast<size_t>(N * actCols)), logpBuf(static_cast<size_t>(N)),
-        valBuf(static_cast<size_t>(N)), rewBuf(static_cast<size_t>(N)),
-        advBuf(static_cast<size_t>(N)), retBuf(static_cast<size_t>(N)),
-        lastObs(static_cast<size_t>(obsDim)), envAction(static_cast<size_t>(A));
-    std::vector<std::uint8_t> doneBuf(static_cast<size_t>(N));
-    for (int e = 0; e < E; ++e)
-        envs[static_cast<size_t>(e)]->reset(
-            envRng[static_cast<size_t>(e)],
-            std::span<float>(rawObs.data() + e * obsDim, static_cast<size_t>(obsDim)));
-    std::vector<double> episodeReturn(static_cast<size_t>(E), 0.0);
-    std::vector<int> episodeLength(static_cast<size_t>(E), 0);
-    std::deque<std::pair<double, int>> recent;
-    int episodes = 0;
-
-    // The networks' input before normalisation: the observation, or its features.
-    auto input = [&](const float* raw, int rows) {
-        auto t = torch::from_blob(const_cast<float*>(raw), {rows, obsDim}, torch::kFloat32);
-        return featureMap ? (*featureMap)(t).contiguous() : t.clone();
-    };
-    auto normalise = [&](const torch::Tensor& t) {
-        if (!m_c.normalizeObservations)
-            return t;
-        return torch::clamp((t - norm.meanTensor()) / norm.stdTensor(), -10.0, 10.0);
-    };
-    auto normalised = [&](const float* raw, int rows) { return normalise(input(raw, rows)); };
-
-    TrainedPolicy result;
-    auto& stats = result.stats;
-    std::vector<int64_t> order(static_cast<size_t>(N));
-    std::iota(order.begin(), order.end(), 0);
-    std::int64_t stepsDone = 0;
-    while (stepsDone < m_c.steps) {
-        if (stop.stop_requested())
-            throw Cancelled();
-        // Collect a rollout: one batched forward per step for all environments.
-        for (int t = 0; t < T; ++t) {
-            // Every step: a rollout of many environments or long ones takes seconds.
-            if (stop.stop_requested())
-                throw Cancelled();
-            auto f0 = Clock::now();
-            torch::Tensor x, sampled, logp, value;
-            {
-                torch::NoGradGuard noGrad;
-                const auto in = input(rawObs.data(), E);
-                if (m_c.normalizeObservations)
-                    norm.update(in.data_ptr<float>(), E, D);
-                x = normalise(in);
-                auto [a, b] = heads(x);
-                value = critic.forward(x).squeeze(1);
-                if (discrete) {
-                    const auto probs = torch::softmax(a.to(torch::kFloat64), 1).contiguous();
-                    const double* p = probs.data_ptr<double>();
-                    sampled = torch::empty({E, 1}, torch::kFloat32);
-                    std::uniform_real_distribution<double> uniform(0.0, 1.0);
-                    for (int e = 0; e < E; ++e) {
-                        double u = uniform(rng), acc = 0.0;
-                        int k = 0;
-                        for (; k < A - 1; ++k) {
-                            acc += p[e * A + k];
-                            if (u < acc)
-                                break;
-                        }
-                        sampled[e][0] = static_cast<float>(k);
-                    }
-                } else {
-                    sampled = a + torch::exp(b) * nets::standardNormal(E, A, rng);
-                }
-                logp = logProbOf(a, b, sampled);
-            }
-            std::memcpy(obsBuf.data() + t * E * D, x.data_ptr<float>(),
-                        sizeof(float) * static_cast<size_t>(E * D));
-            std::memcpy(actBuf.data() + t * E * actCols, sampled.contiguous().data_ptr<float>(),
-                        sizeof(float) * static_cast<size_t>(E * actCols));
-            std::memcpy(logpBuf.data() + t * E, logp.contiguous().data_ptr<float>(),
-                        sizeof(float) * static_cast<size_t>(E));
-            std::memcpy(valBuf.data() + t * E, value.contiguous().data_ptr<float>(),
-                        sizeof(float) * static_cast<size_t>(E));
-            auto e0 = Clock::now();
-            stats.forwardSeconds += std::chrono::duration<double>(e0 - f0).count();
-            for (int e = 0; e < E; ++e) {
-                const float* act = actBuf.data() + (t * E + e) * actCols;
-                for (int j = 0; j < actCols; ++j)
-                    envAction[static_cast<size_t>(j)] =
-                        discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
-                auto* env = envs[static_cast<size_t>(e)].get();
-                std::span<float> obs(rawObs.data() + e * obsDim, static_cast<size_t>(obsDim));
-                const auto step = env->step(
-                    std::span<const float>(envAction.data(), static_cast<size_t>(actCols)),
-                    envRng[static_cast<size_t>(e)], obs);
-                const size_t k = static_cast<size_t>(t * E + e);
-                rewBuf[k] = static_cast<float>(step.reward);
-                doneBuf[k] = (step.terminated || step.truncated) ? 1 : 0;
-                episodeReturn[static_cast<size_t>(e)] += step.reward;
-                episodeLength[static_cast<size_t>(e)] += 1;
-                if (step.truncated) {
-                    // Time limits are not part of the task: bootstrap from the last observation.
-                    torch::NoGradGuard noGrad;
-                    std::copy(obs.begin(), obs.end(), lastObs.begin());
-                    const auto v = critic.forward(normalised(lastObs.data(), 1)).item<float>();
-                    rewBuf[k] += static_cast<float>(m_gamma * v);
-                }
-                if (doneBuf[k]) {
-                    recent.emplace_back(episodeReturn[static_cast<size_t>(e)],
-                                        episodeLength[static_cast<size_t>(e)]);
-                    if (recent.size() > 100)
-                        recent.pop_front();
-                    ++episodes;
-                    episodeReturn[static_cast<size_t>(e)] = 0.0;
-                    episodeLength[static_cast<size_t>(e)] = 0;
-                    env->reset(envRng[static_cast<size_t>(e)], obs);
-                }
-            }
-            stats.envSeconds += since(e0);
-        }
-        stepsDone += N;
-        if (stop.stop_requested())
-            throw Cancelled();
-
-        const auto u0 = Clock::now();
-        std::vector<float> nextValues(static_cast<size_t>(E));
-        {
-            torch::NoGradGuard noGrad;
-            const auto v = critic.forward(normalised(rawObs.data(), E)).squeeze(1).contiguous();
-            std::memcpy(nextValues.data(), v.data_ptr<float>(),
-                        sizeof(float) * static_cast<size_t>(E));
-        }
-        computeGae(T, E, rewBuf, valBuf, doneBuf, nextValues, m_gamma, m_c.gaeLambda, advBuf,
-                   retBuf);
-
-        const auto obsT = torch::from_blob(obsBuf.data(), {N, D}, torch::kFloat32);
-        const auto actT = torch::from_blob(actBuf.data(), {N, actCols}, torch::kFloat32);
-        const auto logpT = torch::from_blob(logpBuf.data(), {N}, torch::kFloat32);
-        const auto advT = torch::from_blob(advBuf.data(), {N}, torch::kFloat32);
-        const auto retT = torch::from_blob(retBuf.data(), {N}, torch::kFloat32);
-        double pgSum = 0.0, vSum = 0.0, entSum = 0.0, clipSum = 0.0;
-        int batches = 0;
-        const int mb = std::min(m_c.minibatch, N);
-        for (int epoch = 0; epoch < m_c.epochs; ++epoch) {
-            std::shuffle(order.begin(), order.end(), rng);
-            for (int first = 0; first + mb <= N; first += mb) {
-                if (stop.stop_requested())
-                    throw Cancelled();
-                const auto idx = torch::from_blob(order.data() + first, {mb}, torch::kInt64);
-                const auto x = obsT.index_select(0, idx);
-                const auto act = actT.index_select(0, idx);
-                auto adv = advT.index_select(0, idx);
-                if (m_c.normalizeAdvantages && mb > 1)
-                    adv = (adv - adv.mean()) / (adv.std() + 1e-8);
-                auto [a, b] = heads(x);
-                const auto logp = logProbOf(a, b, act);
-                const auto ratio = torch::exp(logp - logpT.index_select(0, idx));
-                const auto pg =
-                    -torch::min(ratio * adv,
-                                torch::clamp(ratio, 1.0 - m_c.clip, 1.0 + m_c.clip) * adv)
-                         .mean();
-                const auto v = critic.forward(x).squeeze(1);
-                const auto vl = torch::mse_loss(v, retT.index_select(0, idx));
-                const auto ent =
-                    discrete ? nets::categoricalEntropy(a).mean() : nets::gaussianEntropy(b).mean();
-                const auto loss = pg + m_c.valueCoef * vl - m_c.entropyCoef * ent;
-                optimizer.zero_grad();
-                loss.backward();
-                torch::nn::utils::clip_grad_norm_(params, m_c.maxGradNorm);
-                optimizer.step();
-                pgSum += pg.item<double>();
-                vSum += vl.item<double>();
-                entSum += ent.item<double>();
-                clipSum +=
-                    ((ratio - 1.0).abs() > m_c.clip).to(torch::kFloat32).mean().item<double>();
-                ++batches;
-                ++stats.updates;
-            }
-        }
-        stats.updateSeconds += since(u0);
-
-        TrainProgress point;
-        point.steps = stepsDone;
-        point.totalSteps = m_c.steps;
-        point.episodes = episodes;
-        for (const auto& [ret, len] : recent) {
-            point.meanEpisodeReturn += ret / static_cast<double>(recent.size());
-            point.meanEpisodeLength += len / static_cast<double>(recent.size());
-        }
-        if (batches > 0) {
-            point.policyLoss = pgSum / batches;
-            point.valueLoss = vSum / batches;
-            point.entropy = entSum / batches;
-            point.extra = clipSum / batches;
-        }
-        stats.curve.push_back(point);
-        if (progress)
-            progress(point);
-    }
-    stats.envSteps = stepsDone;
-
-    nets::ActorExport ex;
-    ex.env = task.envName();
-    ex.obsDim = obsDim;
-    if (features) {
-        ex.featuresName = features->name;
-        ex.featuresBody = features->body;
-        ex.cellsRows = features->cellsRows;
-        ex.cellsCols = features->cellsCols;
-    }
-    ex.discrete = discrete;
-    ex.actionDim = A;
-    ex.squash = false;
-    ex.learner = "ppo";
-    ex.actor = actor.clone();
-    ex.stateDependentStd = m_c.stateDependentStd;
-    if (logStdParam.defined())
-        ex.logStd = logStdParam.detach().clone();
-    if (m_c.normalizeObservations) {
-        ex.obsMean = norm.meanTensor();
-        ex.obsStd = norm.stdTensor();
-        ex.obsClip = 10.0;
-    }
-    result.network = std::make_shared<policy::TorchScriptPolicy>(
-        policy::TorchScriptPolicy::fromModule(nets::exportActor(ex), "<trained ppo policy>"));
-    stats.seconds = since(started);
-    return result;
-}
 
 } // namespace
 
