@@ -65,6 +65,7 @@ add_library(ltlens_core STATIC
     search/start_statistics.cpp
     search/replicate_statistics.cpp
     search/plausible_set.cpp
+    search/racing.cpp
     search/step_benchmark.cpp
     search/run_setup.cpp
     search/learner_factory.cpp

@@ -49,6 +49,11 @@ void paintSymbol(QPainter& p, const QRectF& box, const LegendEntry& entry, const
         p.setPen(QPen(entry.colour, 2.0));
         p.drawEllipse(box.adjusted(1, 1, -1, -1));
         break;
+    case LegendEntry::Symbol::DashedRing:
+        p.setRenderHint(QPainter::Antialiasing);
+        p.setPen(QPen(entry.colour, 1.4, Qt::DashLine));
+        p.drawEllipse(box.adjusted(1, 1, -1, -1));
+        break;
     case LegendEntry::Symbol::Outline:
         p.fillRect(square, notEvaluatedColour(palette));
         p.setPen(QPen(entry.colour, 2.5));

@@ -15,7 +15,7 @@ class WklColourScale;
 
 // One entry of a view's legend: a small symbol and what it means.
 struct LegendEntry {
-    enum class Symbol { Filled, Hollow, Ring, Outline, Line, DashedLine, ThickLine, Star };
+    enum class Symbol { Filled, Hollow, Ring, DashedRing, Outline, Line, DashedLine, ThickLine, Star };
     Symbol symbol = Symbol::Filled;
     QColor colour;
     QString text;

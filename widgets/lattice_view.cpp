@@ -346,6 +346,7 @@ void LatticeView::rebuildLegend()
         {LegendEntry::Symbol::Hollow, viridis(0.5), tr("failed return filter")},
         {LegendEntry::Symbol::Outline, pal.color(QPalette::Highlight), tr("selected")},
         {LegendEntry::Symbol::Ring, canvasTextColour(pal), tr("target")},
+        {LegendEntry::Symbol::DashedRing, canvasTextColour(pal), tr("plausible")},
         {LegendEntry::Symbol::Line, canvasTextColour(pal), tr("neighbours")},
     };
     constexpr int kMaxListedPaths = 6;

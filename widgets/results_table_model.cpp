@@ -112,13 +112,13 @@ int ResultsTableModel::columnCount(const QModelIndex& parent) const
     return parent.isValid() ? 0 : ColumnCount;
 }
 
-QString ResultsTableModel::wklText(const search::CandidateEvaluation& e) const
+QString ResultsTableModel::replicatesText(const search::CandidateEvaluation& e) const
 {
     const auto r = search::replicateSummary(e);
     if (!r.hasSpread())
-        return formatWkl(e.wkl, 3);
-    return formatWkl(e.wkl, 3) + QStringLiteral(" (") + formatWkl(r.mean, 2) +
-           QStringLiteral(" ± ") + formatWkl(r.standardError, 1) + QStringLiteral(")");
+        return QStringLiteral("–");
+    return formatWkl(r.mean, 2) + QStringLiteral(" ± ") + formatWkl(r.standardError, 1) +
+           QStringLiteral(" (%1)").arg(r.count);
 }
 
 QString ResultsTableModel::toolTip(const search::CandidateEvaluation& e, int column,
@@ -126,9 +126,9 @@ QString ResultsTableModel::toolTip(const search::CandidateEvaluation& e, int col
 {
     QString text = QString::fromStdString(e.spec) +
                    (target ? tr("\n(the target's explanation)") : QString());
-    if (column == Wkl && search::replicateSummary(e).hasSpread())
-        text += tr("\nthe kept replicate's wKL (the replicates' mean ± standard error, %1 "
-                   "replicates)")
+    if (column == Replicates && search::replicateSummary(e).hasSpread())
+        text += tr("\nthe mean wKL of %1 replicates ± its standard error; the wKL column is the "
+                   "kept replicate's")
                     .arg(e.replicateWkl.size());
     if (column == Plausible)
         text += plausible().rule == search::PlausibleRule::Replicates
@@ -171,6 +171,8 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(e.spec);
         case Wkl:
             return e.wkl;
+        case Replicates:
+            return search::replicateSummary(e).mean;
         case Plausible:
             return plausible().contains(e.key) ? 0 : 1;
         case Return:
@@ -198,7 +200,9 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(m_names.empty() ? e.spec
                                                           : logic::toUnicode(e.canonical, m_names));
         case Wkl:
-            return wklText(e);
+            return formatWkl(e.wkl, 3);
+        case Replicates:
+            return replicatesText(e);
         case Plausible:
             return plausible().contains(e.key) ? QStringLiteral("●") : QString();
         case Return:
@@ -252,6 +256,8 @@ QVariant ResultsTableModel::headerData(int section, Qt::Orientation orientation,
         return tr("wKL");
     case Return:
         return tr("Return");
+    case Replicates:
+        return tr("Mean ± s.e. (n)");
     case Plausible:
         return tr("Plausible");
     case Goal:

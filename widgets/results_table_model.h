@@ -18,7 +18,8 @@ public:
     enum Column {
         Rank,
         Formula,
-        Wkl, // with the replicates' mean +- standard error when there are several
+        Wkl,
+        Replicates, // the replicates' mean wKL +- standard error (count), with several
         Plausible,
         Return,
         Goal,
@@ -53,7 +54,7 @@ public:
     QVariant headerData(int section, Qt::Orientation orientation, int role) const override;
 
 private:
-    QString wklText(const search::CandidateEvaluation& e) const;
+    QString replicatesText(const search::CandidateEvaluation& e) const;
     QString toolTip(const search::CandidateEvaluation& e, int column, bool target) const;
 
     std::vector<search::CandidateEvaluation> m_rows;

@@ -88,6 +88,15 @@ void printStrategy(const store::RunResult& run)
 {
     std::cout << "strategy: " << (run.strategy.empty() ? store::strategySummary(run) : run.strategy)
               << "\n";
+    if (!run.raceRounds.empty()) {
+        for (const auto& r : run.raceRounds)
+            std::cout << "  " << r.candidates << " candidates trained for " << r.steps
+                      << " steps, " << r.survivors << " went on\n";
+        std::cout << "every class raced: " << run.evaluations.size()
+                  << " trained for the full budget, " << run.raceEliminated.size()
+                  << " dropped on the way (results.json: race)\n";
+        return;
+    }
     if (static_cast<int>(run.evaluations.size()) >= run.spaceClasses) {
         std::cout << "every class evaluated: no better formula was missed\n";
         return;
@@ -303,6 +312,13 @@ Command addSearchCommand(CLI::App& app)
             const store::RunResult& run = pipeline.result();
             printAnswer(run);
             const int hits = startsEndingAtTheTarget(run);
+            if (!run.raceRounds.empty()) {
+                // Racing scores every class, most of them at fractions of the budget.
+                printStrategy(run);
+                std::cout << "wall: " << run.wallSeconds << " s on " << threads
+                          << " threads; results in " << o->out << "\n";
+                return 0;
+            }
             std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
                       << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
             printCounts(pipeline, cache.size());

@@ -295,6 +295,8 @@ void MainWindow::createDocks()
     m_resultsTable->setAlternatingRowColors(true);
     m_resultsTable->horizontalHeader()->setSectionResizeMode(widgets::ResultsTableModel::Formula,
                                                              QHeaderView::Stretch);
+    m_resultsTable->horizontalHeader()->setSectionResizeMode(
+        widgets::ResultsTableModel::Replicates, QHeaderView::ResizeToContents);
     rb->addWidget(m_resultsTable, 3);
     m_summary = new QTextBrowser(resultsBox);
     m_summary->setMinimumHeight(80);
@@ -1014,6 +1016,14 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
                   : (strategy.isEmpty() ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
                                         : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1)
                                               .arg(strategy)));
+    if (!cancelled && !run.raceRounds.empty()) {
+        // The table showed every scoring of the race as it came; it ends with the finalists,
+        // which the answer and the plausible set are made of.
+        m_results->clear();
+        for (const auto& e : run.evaluations)
+            showEvaluation(e);
+        flushDeferred();
+    }
     updateSummary();
     if (!cancelled && run.answer.best)
         selectKey(run.answer.best->key);

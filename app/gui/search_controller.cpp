@@ -271,6 +271,11 @@ void SearchController::setStore(std::shared_ptr<store::RunStore> runStore)
 void SearchController::runPipeline(const std::string& command, const Experiment& experiment,
                                    search::SearchEvents events, std::stop_token stop)
 {
+    {
+        std::lock_guard lock(m_resultMutex);
+        m_result.raceRounds.clear();
+        m_result.raceEliminated.clear();
+    }
     run::RunPipeline pipeline(command, experiment, *m_setup, *m_space, m_threads, *m_cache);
     // A read-only store is browsed, not written: the run is not recorded.
     if (m_store && m_context && !m_store->readOnly())
@@ -281,6 +286,8 @@ void SearchController::runPipeline(const std::string& command, const Experiment&
     m_result.evaluations = pipeline.result().evaluations;
     m_result.answer = pipeline.result().answer;
     m_result.strategy = pipeline.result().strategy;
+    m_result.raceRounds = pipeline.result().raceRounds;
+    m_result.raceEliminated = pipeline.result().raceEliminated;
 }
 
 void SearchController::setPaused(bool paused)
@@ -419,8 +426,13 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
     auto context = m_context;
     const auto names = m_experiment.predicates.names();
     auto inFlight = std::make_shared<InFlight>(m_breakdownsInFlight);
+    bool raced = false; // a race's finalist keeps its replicates in the table and inspector
+    {
+        std::lock_guard lock(m_resultMutex);
+        raced = !m_result.raceRounds.empty();
+    }
     m_breakdownJob = m_pool->submit([this, setup, cache, e, key, runStore, context, names,
-                                     inFlight](const exec::JobContext& ctx) {
+                                     inFlight, raced](const exec::JobContext& ctx) {
         try {
             std::optional<search::StateBreakdown> stored;
             if (runStore)
@@ -431,7 +443,7 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
                 // The training behind an RL breakdown scored the candidate too: keep that
                 // score, so the inspector and the results table show it without a second
                 // training.
-                if (stored->evaluation && cache && !cache->find(key)) {
+                if (stored->evaluation && cache && !cache->find(key) && !raced) {
                     scored = *stored->evaluation;
                     cache->insert(*scored);
                 }
@@ -463,6 +475,14 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
 std::optional<search::CandidateEvaluation>
 SearchController::evaluation(const logic::CanonicalKey& key) const
 {
+    {
+        // A race's finalists live in its result, not in the cache.
+        std::lock_guard lock(m_resultMutex);
+        if (!m_result.raceRounds.empty())
+            for (const auto& e : m_result.evaluations)
+                if (e.key == key)
+                    return e;
+    }
     if (!m_cache)
         return std::nullopt;
     return m_cache->find(key);
@@ -477,7 +497,8 @@ store::RunResult SearchController::result() const
 {
     std::lock_guard lock(m_resultMutex);
     store::RunResult r = m_result;
-    if (m_cache) {
+    // A race's finalists are its evaluations; the cache holds none of its trainings.
+    if (m_cache && r.raceRounds.empty()) {
         r.evaluations = m_cache->ranked();
         r.answer = search::answerOf(r.evaluations, m_experiment.evaluation.nearTieTolerance);
     }

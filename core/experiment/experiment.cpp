@@ -280,6 +280,8 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     else
         r.fail("unknown choice '" + keep + "' (known: most-entropic, best-return, best-utility)",
                "keep_replicate");
+    c.maxReplicates = r.smallInteger("max_replicates", c.maxReplicates);
+    r.requireRange("max_replicates", c.maxReplicates, 1, 100);
     const std::string seeds = r.string(
         "candidate_seeds",
         c.candidateSeeds == LearnerConfig::CandidateSeeds::Shared ? "shared" : "per-formula");
@@ -424,6 +426,8 @@ std::string toString(SearchStrategy s)
         return "paper";
     case SearchStrategy::Exhaustive:
         return "exhaustive";
+    case SearchStrategy::Racing:
+        return "racing";
     case SearchStrategy::Auto:
         break;
     }
@@ -745,8 +749,10 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             c.strategy = SearchStrategy::Exhaustive;
         else if (strategy == "auto")
             c.strategy = SearchStrategy::Auto;
+        else if (strategy == "racing")
+            c.strategy = SearchStrategy::Racing;
         else
-            r.fail("unknown strategy '" + strategy + "' (known: paper, exhaustive, auto)",
+            r.fail("unknown strategy '" + strategy + "' (known: paper, exhaustive, auto, racing)",
                    "strategy");
         c.budgetSeconds = r.number("budget_seconds", c.budgetSeconds);
         if (!(c.budgetSeconds > 0.0) || !std::isfinite(c.budgetSeconds))
@@ -754,6 +760,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
                    "budget_seconds");
         c.confirmations = r.smallInteger("confirmations", c.confirmations);
         r.requireRange("confirmations", c.confirmations, 1, 1000);
+        c.racingRounds = r.smallInteger("racing_rounds", c.racingRounds);
+        r.requireRange("racing_rounds", c.racingRounds, 1, 10);
         c.starts = r.smallInteger("starts", c.starts);
         r.requireRange("starts", c.starts, 1, 100'000);
         c.maxSteps = r.smallInteger("max_steps", c.maxSteps);
@@ -848,6 +856,8 @@ json learnerJson(const LearnerConfig& l)
         out["keep_replicate"] = keepReplicateName(l.keepReplicate);
     if (l.candidateSeeds == LearnerConfig::CandidateSeeds::Shared)
         out["candidate_seeds"] = "shared";
+    if (l.maxReplicates != 3)
+        out["max_replicates"] = l.maxReplicates;
     // Only the settings of the learner in use, so that results files stay readable.
     if (l.type == "ppo")
         out["ppo"] = ppoJson(l.ppo);
@@ -946,6 +956,7 @@ json toJson(const Experiment& e)
          {{"strategy", toString(e.search.strategy)},
           {"budget_seconds", e.search.budgetSeconds},
           {"confirmations", e.search.confirmations},
+          {"racing_rounds", e.search.racingRounds},
           {"starts", e.search.starts},
           {"max_steps", e.search.maxSteps},
           {"extension_steps", e.search.extensionSteps},

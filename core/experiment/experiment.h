@@ -71,6 +71,8 @@ struct LearnerConfig {
     // says nothing about it), or the highest utility, i.e. the lowest wKL (Algorithm 2).
     enum class KeepReplicate { MostEntropic, BestReturn, BestUtility };
     KeepReplicate keepReplicate = KeepReplicate::MostEntropic;
+    // Racing: the most replicates a candidate in contention gets before the race stops.
+    int maxReplicates = 3;
     learn::PpoConfig ppo;   // type "ppo"
     learn::SacConfig sac;   // type "sac"
     std::uint64_t seed = 1; // RL learners: the seed of target training (candidates derive theirs)
@@ -118,7 +120,8 @@ enum class StartDistribution { BitVectors, Classes };
 enum class SearchStrategy {
     Paper,      // the paper's multi-start search with search.starts starts
     Exhaustive, // every class
-    Auto        // every class when its estimated cost fits the budget, else adaptive starts
+    Auto,       // every class when its estimated cost fits the budget, else adaptive starts
+    Racing      // RL candidates: successive halving over every class, then replicates
 };
 std::string toString(SearchStrategy s);
 
@@ -126,6 +129,7 @@ struct SearchConfig {
     SearchStrategy strategy = SearchStrategy::Auto;
     double budgetSeconds = 600.0; // auto: the wall time the search may plan for
     int confirmations = 3;        // auto: starts that must end at the best before it stops
+    int racingRounds = 4;         // racing: halving rounds; the first trains 1/2^(rounds-1)
     int starts = 10;
     int maxSteps = 10;      // N_max
     int extensionSteps = 3; // N_ext

@@ -1,6 +1,7 @@
 #include "run_pipeline.h"
 
 #include "search/local_search.h"
+#include "search/racing.h"
 #include "search/start_statistics.h"
 #include "store/run_recorder.h"
 #include "util/errors.h"
@@ -20,6 +21,7 @@ RunPipeline::RunPipeline(std::string command, const Experiment& experiment,
     , m_result(store::newRunResult(command, experiment, setup.targetSpec,
                                    setup.targetDescription, space, threads))
     , m_started(started)
+    , m_sampled(setup.sampled)
 {
     if (command != "search" && command != "exhaustive" && command != "landscape")
         throw std::invalid_argument("RunPipeline: unknown command '" + command + "'");
@@ -120,6 +122,35 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
     m_result.strategy = "auto: " + std::to_string(maxStarts) + " starts (the most it makes)";
 }
 
+// search.strategy = racing. Its trainings at fractions of the budget and its extra replicates
+// are not the experiment's evaluations of a candidate, so they stay out of the cache and the
+// store; the run keeps its finalists and what was dropped.
+void RunPipeline::runRacing(const search::Evaluator& evaluator, exec::WorkerPool& pool,
+                            const search::SearchEvents& events, std::stop_token stop)
+{
+    const auto* sampled = dynamic_cast<const search::RolloutEvaluator*>(&evaluator);
+    if (!sampled)
+        sampled = dynamic_cast<const search::RolloutEvaluator*>(m_sampled.get());
+    if (!sampled)
+        throw InputError("search.strategy = racing needs RL candidates on a simulator; " +
+                         m_experiment.environment.name() +
+                         " is evaluated on its exact model (use auto)");
+    std::vector<logic::Explanation> candidates;
+    for (const auto& c : m_space.classes())
+        candidates.push_back(c.canonical);
+    auto outcome = search::race(*sampled, m_experiment, candidates, pool, stop,
+                                [&](const search::CandidateEvaluation& e) {
+                                    if (events.evaluationFinished)
+                                        events.evaluationFinished(-1, e, false);
+                                });
+    std::sort(outcome.finalists.begin(), outcome.finalists.end(), search::betterCandidate);
+    m_result.evaluations = std::move(outcome.finalists);
+    m_result.raceRounds = std::move(outcome.rounds);
+    m_result.raceEliminated = std::move(outcome.eliminated);
+    m_result.strategy = outcome.summary;
+    m_raced = true;
+}
+
 void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPool& pool,
                              const search::SearchEvents& events, std::stop_token stop,
                              const std::function<void(const std::string&)>& note)
@@ -129,6 +160,8 @@ void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPoo
         const auto& c = m_experiment.search;
         if (c.strategy == SearchStrategy::Auto)
             return runAutoSearch(runner, stop, note);
+        if (c.strategy == SearchStrategy::Racing)
+            return runRacing(evaluator, pool, events, stop);
         m_result.strategy = toString(c.strategy);
         if (c.strategy == SearchStrategy::Exhaustive) {
             runner.exhaustive(m_space, stop);
@@ -167,7 +200,8 @@ void RunPipeline::execute(const search::Evaluator& evaluator, exec::WorkerPool& 
         throw;
     }
     // The best over all starts' best-so-far candidates is the best of everything evaluated.
-    m_result.evaluations = m_cache.ranked();
+    if (!m_raced)
+        m_result.evaluations = m_cache.ranked();
     m_result.answer =
         search::answerOf(m_result.evaluations, m_experiment.evaluation.nearTieTolerance);
     m_result.wallSeconds = secondsSoFar();

@@ -60,6 +60,8 @@ public:
 private:
     void runAutoSearch(search::SearchRunner& runner, std::stop_token stop,
                        const std::function<void(const std::string&)>& note);
+    void runRacing(const search::Evaluator& evaluator, exec::WorkerPool& pool,
+                   const search::SearchEvents& events, std::stop_token stop);
     // The estimated wall time of evaluating the classes not yet evaluated, from the mean time
     // of those that were (`evaluated`, the cache's); negative before any was.
     double exhaustiveSecondsLeft(const std::vector<search::CandidateEvaluation>& evaluated) const;
@@ -73,6 +75,10 @@ private:
     store::RunResult m_result;
     std::unique_ptr<store::RunRecorder> m_recorder;
     std::chrono::steady_clock::time_point m_started;
+    // The rollout evaluator itself (simulators), which racing scores with: the evaluator a run
+    // is given may wrap it (the explorer's pausable one).
+    std::shared_ptr<const search::SampledEvaluator> m_sampled;
+    bool m_raced = false; // racing's evaluations are the finalists, not the cache's
 };
 
 } // namespace ltlens::run

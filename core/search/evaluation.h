@@ -2,6 +2,7 @@
 
 #include "logic/explanation.h"
 
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <stop_token>
@@ -47,6 +48,9 @@ struct CandidateEvaluation {
     double klSeconds = 0.0;     // weights and KL over the evaluation states
     std::string learner;
     double temperature = 0.0; // soft VI: the temperature used (calibrated or configured)
+    // RL learners: the environment steps the kept replicate was trained for (racing scores
+    // candidates at fractions of the budget); 0 when not known.
+    std::int64_t trainedSteps = 0;
     // RL candidates with several replicates: every replicate's wKL and mean normalised entropy
     // on the evaluation states, in training order, and which one was kept. Training noise is
     // often as large as the gap between neighbouring formulas, so users see it next to the

@@ -15,6 +15,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace ltlens::search {
 
@@ -349,10 +350,10 @@ RolloutEvaluator::Comparison RolloutEvaluator::compare(const Distributions& cand
     return c;
 }
 
-RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
-                                                 std::stop_token stop) const
+// The candidate's canonical form, evaluation states and fidelity; kNoStatesWkl without states.
+RolloutEvaluator::Scored RolloutEvaluator::prepare(const logic::Explanation& e,
+                                                   const learn::ProductTask& task) const
 {
-    const auto start = std::chrono::steady_clock::now();
     Scored out;
     CandidateEvaluation& r = out.evaluation;
     r.canonical = logic::canonicalize(e);
@@ -360,21 +361,71 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     r.spec = logic::toReference(r.canonical, m_names);
     r.learner = m_experiment.learner.type;
     out.states = evaluationStates(r.canonical);
-    const learn::ProductTask task = productTaskOf(m_experiment, r.canonical);
     addFidelity(r, task);
     if (out.states.empty()) {
         // Nothing to compare: not worth a training (a minute or more). No return is measured.
         r.wkl = kNoStatesWkl;
         r.utility = -r.wkl;
         r.passedFilter = false;
-        r.seconds = secondsSince(start);
+    }
+    return out;
+}
+
+RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
+                                                 std::stop_token stop) const
+{
+    const auto start = std::chrono::steady_clock::now();
+    const learn::ProductTask task = productTaskOf(m_experiment, logic::canonicalize(e));
+    Scored out = prepare(e, task);
+    if (out.states.empty()) {
+        out.evaluation.seconds = secondsSince(start);
         return out;
     }
-
-    // The paper's pipeline: N_rep replicates, the most entropic on the evaluation states kept
-    // (or, by learner.keep_replicate, the one with the highest return or the lowest wKL).
+    // The paper's pipeline: N_rep replicates, seeds derived from the formula.
     const LearnerConfig& lc = m_experiment.learner;
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
+    std::vector<learn::TrainedPolicy> trained;
+    for (int rep = 0; rep < replicates; ++rep)
+        trained.push_back(
+            trainRlPolicy(task, lc, lc.candidateSeed(out.evaluation.spec, std::to_string(rep)), stop));
+    out.evaluation.solveSeconds = secondsSince(start);
+    judgeInto(out, task, trained, stop);
+    out.evaluation.seconds = secondsSince(start);
+    return out;
+}
+
+CandidateEvaluation RolloutEvaluator::judge(const logic::Explanation& e,
+                                            const std::vector<learn::TrainedPolicy>& replicates,
+                                            std::stop_token stop) const
+{
+    return guarded(m_experiment.environment, "on candidate " + logic::toReference(e, m_names), [&] {
+        const auto start = std::chrono::steady_clock::now();
+        const learn::ProductTask task = productTaskOf(m_experiment, logic::canonicalize(e));
+        Scored out = prepare(e, task);
+        if (!out.states.empty()) {
+            if (replicates.empty())
+                throw std::invalid_argument("RolloutEvaluator::judge: no replicate to score");
+            // The trainings' own time: a session's wall time since it started would count the
+            // other candidates' rounds too.
+            for (const auto& t : replicates)
+                out.evaluation.solveSeconds +=
+                    t.stats.envSeconds + t.stats.forwardSeconds + t.stats.updateSeconds;
+            judgeInto(out, task, replicates, stop);
+        }
+        out.evaluation.seconds = out.evaluation.solveSeconds + secondsSince(start);
+        return out.evaluation;
+    });
+}
+
+// Keeps one of the trained replicates (the most entropic on the evaluation states, or by
+// learner.keep_replicate the one with the highest return or the lowest wKL) and scores it.
+void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
+                                 const std::vector<learn::TrainedPolicy>& trainedReplicates,
+                                 std::stop_token stop) const
+{
+    CandidateEvaluation& r = out.evaluation;
+    const LearnerConfig& lc = m_experiment.learner;
+    const int replicates = static_cast<int>(trainedReplicates.size());
     const bool byReturn = lc.keepReplicate == LearnerConfig::KeepReplicate::BestReturn;
     const bool byUtility = lc.keepReplicate == LearnerConfig::KeepReplicate::BestUtility;
     const auto episodeSeed = lc.candidateSeed(r.spec, "episodes");
@@ -384,8 +435,7 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     std::optional<RolloutEpisodes> keptEpisodes;
     std::optional<Comparison> keptComparison;
     for (int rep = 0; rep < replicates; ++rep) {
-        const auto seed = lc.candidateSeed(r.spec, std::to_string(rep));
-        auto trained = trainRlPolicy(task, lc, seed, stop);
+        const auto& trained = trainedReplicates[static_cast<size_t>(rep)];
         Distributions d;
         if (m_discrete)
             d.logProbs = trained.network->logProbabilities(m_sample.observations);
@@ -428,9 +478,9 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
                 r.curveSteps.push_back(static_cast<float>(p.steps));
                 r.curveReturns.push_back(static_cast<float>(p.meanEpisodeReturn));
             }
+            r.trainedSteps = trained.stats.envSteps;
         }
     }
-    r.solveSeconds = secondsSince(start);
 
     const auto klStart = std::chrono::steady_clock::now();
     Comparison c = keptComparison ? std::move(*keptComparison) : compare(out.candidate, out.states);
@@ -454,8 +504,6 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     r.meanLength = episodes.meanLength;
     r.passedFilter = r.expectedReturn > m_experiment.evaluation.returnThreshold;
     r.returnSeconds = secondsSince(returnStart);
-    r.seconds = secondsSince(start);
-    return out;
 }
 
 CandidateEvaluation RolloutEvaluator::evaluate(const logic::Explanation& e,

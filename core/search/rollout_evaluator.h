@@ -46,6 +46,16 @@ public:
 
     CandidateEvaluation evaluate(const logic::Explanation& e,
                                  std::stop_token stop = {}) const override;
+    // The sampled states a candidate is compared on (evaluation.states); 0: it needs no training.
+    int evaluationStateCount(const logic::Explanation& e) const
+    {
+        return static_cast<int>(evaluationStates(logic::canonicalize(e)).size());
+    }
+    // Scores policies trained elsewhere (racing's sessions) as evaluate scores its own
+    // replicates: the kept one's wKL, return and fidelity, every replicate's wKL with several.
+    CandidateEvaluation judge(const logic::Explanation& e,
+                              const std::vector<learn::TrainedPolicy>& replicates,
+                              std::stop_token stop = {}) const;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
 
@@ -73,7 +83,11 @@ private:
     struct Distributions;
     struct Scored;
     struct Comparison;
+    Scored prepare(const logic::Explanation& e, const learn::ProductTask& task) const;
     Scored score(const logic::Explanation& e, std::stop_token stop) const;
+    void judgeInto(Scored& out, const learn::ProductTask& task,
+                   const std::vector<learn::TrainedPolicy>& trainedReplicates,
+                   std::stop_token stop) const;
     Comparison compare(const Distributions& candidate, const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double targetNormalisedEntropy(int s) const;

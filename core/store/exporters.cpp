@@ -189,6 +189,19 @@ json toResultsJson(const RunResult& run)
     out["twins"] = twins;
     out["plausible"] = plausibleJson(run.answer.plausible);
     out["strategy"] = strategySummary(run);
+    if (!run.raceRounds.empty()) {
+        json rounds = json::array();
+        for (const auto& r : run.raceRounds)
+            rounds.push_back(
+                {{"steps", r.steps}, {"candidates", r.candidates}, {"survivors", r.survivors}});
+        json dropped = json::array();
+        for (const auto& e : run.raceEliminated)
+            dropped.push_back({{"spec", e.spec},
+                               {"canonical", e.key.toHex()},
+                               {"wkl", e.wkl},
+                               {"trained_steps", e.trainedSteps}});
+        out["race"] = {{"rounds", rounds}, {"eliminated", dropped}};
+    }
     out["every_class_evaluated"] = static_cast<int>(run.evaluations.size()) >= run.spaceClasses;
     if (!run.searches.empty()) {
         const auto stats = search::startStatistics(run.searches, run.answer, run.evaluations);

@@ -84,6 +84,8 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
                 {"solve_seconds", e.solveSeconds},
                 {"return_seconds", e.returnSeconds},
                 {"kl_seconds", e.klSeconds}};
+    if (e.trainedSteps > 0)
+        out["trained_steps"] = e.trainedSteps;
     // Written only for Monte Carlo figures, so that exact records keep their shape.
     if (e.fidelityEpisodes > 0)
         out["fidelity_episodes"] = e.fidelityEpisodes;
@@ -120,6 +122,8 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
     c.goalProbability = e.value("goal_probability", 0.0);
     c.targetSatisfaction = numberOrNan(e, "target_satisfaction");
     c.uniformSatisfaction = numberOrNan(e, "uniform_satisfaction");
+    if (e.contains("trained_steps"))
+        c.trainedSteps = std::max<std::int64_t>(0, field<std::int64_t>(e, "trained_steps", where));
     if (e.contains("fidelity_episodes"))
         c.fidelityEpisodes = std::max(0, field<int>(e, "fidelity_episodes", where));
     c.trapProbability = e.value("trap_probability", 0.0);

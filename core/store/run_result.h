@@ -3,6 +3,7 @@
 #include "experiment/experiment.h"
 #include "search/evaluation.h"
 #include "search/local_search.h"
+#include "search/racing.h"
 #include "search/search_runner.h"
 
 #include <filesystem>
@@ -31,6 +32,10 @@ struct RunResult {
     // What the search did and why, as the run that made it says (auto's estimates); a run read
     // back from a store has none (strategySummary gives what it keeps).
     std::string strategy;
+    // search.strategy = racing: the halving rounds and the candidates dropped on the way, at
+    // the steps they were trained for (never an answer: `evaluations` holds the finalists).
+    std::vector<search::RaceRound> raceRounds;
+    std::vector<search::CandidateEvaluation> raceEliminated;
 };
 
 // A result with the run's context filled in; searches, evaluations and answer come later.

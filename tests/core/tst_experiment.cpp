@@ -404,9 +404,13 @@ private slots:
                                         << "learner.ppo.activation: unknown activation 'gelu'";
         QTest::newRow("sac range") << with(R"("learner": {"sac": {"tau": 0}})")
                                    << "learner.sac.tau: value 0 is outside (0, 1]";
-        QTest::newRow("strategy") << with(R"("search": {"strategy": "racing"})")
-                                  << "search.strategy: unknown strategy 'racing' (known: paper, "
-                                     "exhaustive, auto)";
+        QTest::newRow("strategy") << with(R"("search": {"strategy": "race"})")
+                                  << "search.strategy: unknown strategy 'race' (known: paper, "
+                                     "exhaustive, auto, racing)";
+        QTest::newRow("racing rounds") << with(R"("search": {"racing_rounds": 0})")
+                                       << "search.racing_rounds: value 0 is outside [1, 10]";
+        QTest::newRow("max replicates") << with(R"("learner": {"max_replicates": 0})")
+                                        << "learner.max_replicates: value 0 is outside [1, 100]";
         QTest::newRow("budget") << with(R"("search": {"budget_seconds": 0})")
                                 << "search.budget_seconds: must be a positive number of seconds";
         QTest::newRow("confirmations") << with(R"("search": {"confirmations": 0})")

@@ -475,9 +475,10 @@ private slots:
         QVERIFY2(off.err.contains("parking_paper.json: evaluation.fidelity: screen on parking "
                                   "needs the fidelity episodes (set it to true)"),
                  qPrintable(off.err));
-        const auto parking = testing::runCli({"screen", parkingExperiment, "--set",
-                                              "evaluation.episodes=32", "--set",
-                                              "evaluation.samples=200", "--top", "3"});
+        const auto parking = testing::runCli(
+            {"screen", parkingExperiment, "--policy",
+             LTLENS_SOURCE_DIR "/resources/policies/parking_target.pt", "--set",
+             "evaluation.episodes=32", "--set", "evaluation.samples=200", "--top", "3"});
         QVERIFY2(parking.code == 0, qPrintable(parking.err));
         QVERIFY2(parking.out.contains("classes screened") &&
                      parking.out.contains("(Monte Carlo, 32 episodes each;"),

@@ -7,6 +7,9 @@
 #include "logic/parser.h"
 #include "policy/policy_file.h"
 #include "search/rollout_evaluator.h"
+#include "logic/space.h"
+#include "exec/worker_pool.h"
+#include "search/racing.h"
 #include "search/run_setup.h"
 #include "support/run_cli.h"
 #include "support/small_rl_budget.h"
@@ -164,6 +167,69 @@ private slots:
         const search::RolloutEvaluator quiet(off, evaluator.targetPolicy(), setup.targetSpec);
         QCOMPARE(quiet.targetEpisodes().size(), 0);
         QVERIFY(std::isnan(quiet.evaluate(never.canonical).targetSatisfaction));
+    }
+
+    // Racing: halving rounds whose trainings continue, then replicates for the contenders; the
+    // same for any thread count, and a finalist's first replicate is the paper path's training.
+    void racingHalvesThenAddsReplicates()
+    {
+        auto settings = kSmall;
+        settings.insert(settings.end(), {"learner.ppo.steps=2048", "search.racing_rounds=2",
+                                         "learner.max_replicates=2", "evaluation.episodes=4",
+                                         "search.strategy=\"racing\""});
+        const Experiment ex = loadExperiment(kExperiment, settings);
+        QVERIFY(ex.search.strategy == SearchStrategy::Racing);
+        const search::RunSetup setup = search::prepareRun(ex);
+        const auto& evaluator = dynamic_cast<const search::RolloutEvaluator&>(*setup.evaluator);
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        std::vector<logic::Explanation> candidates;
+        for (size_t k = 0; k < space.classes().size() && candidates.size() < 10; k += 9)
+            candidates.push_back(space.classes()[k].canonical);
+        candidates.push_back(logic::parseExplanation(kTarget, ex.predicates));
+        candidates.push_back(candidates.front()); // a repeat runs once
+
+        exec::WorkerPool two(2), one(1);
+        int scored = 0;
+        const auto a = search::race(evaluator, ex, candidates, two, {},
+                                    [&](const search::CandidateEvaluation&) { ++scored; });
+        QCOMPARE(int(a.rounds.size()), 2);
+        QCOMPARE(a.rounds[0].steps, std::int64_t(1024));
+        QCOMPARE(a.rounds[1].steps, std::int64_t(2048));
+        const int trained = a.rounds[0].candidates;
+        QCOMPARE(a.rounds[0].survivors, (trained + 1) / 2);
+        QCOMPARE(a.rounds[1].candidates, (trained + 1) / 2);
+        QCOMPARE(int(a.finalists.size() + a.eliminated.size()), int(candidates.size()) - 1);
+        QVERIFY(scored >= trained + a.rounds[1].candidates);
+        for (const auto& f : a.finalists) {
+            QCOMPARE(f.trainedSteps, std::int64_t(2048));
+            QCOMPARE(int(f.replicateWkl.size()), 2);
+        }
+        int droppedAfterTraining = 0;
+        for (const auto& e : a.eliminated)
+            if (e.evaluatedStates > 0) {
+                QCOMPARE(e.trainedSteps, std::int64_t(1024));
+                ++droppedAfterTraining;
+            }
+        QCOMPARE(droppedAfterTraining, trained - a.rounds[1].candidates);
+        // Trained 1024 steps, then continued to 2048: the paper path's one training of 2048.
+        const auto& f = a.finalists.front();
+        QCOMPARE(f.replicateWkl[0], evaluator.evaluate(f.canonical).wkl);
+        QVERIFY2(a.summary.rfind("racing: ", 0) == 0, a.summary.c_str());
+
+        const auto b = search::race(evaluator, ex, candidates, one, {});
+        QCOMPARE(b.finalists.size(), a.finalists.size());
+        for (size_t k = 0; k < a.finalists.size(); ++k) {
+            QCOMPARE(b.finalists[k].spec, a.finalists[k].spec);
+            QCOMPARE(b.finalists[k].replicateWkl, a.finalists[k].replicateWkl);
+        }
+
+        // Through the command line: the run's strategy, and racing refused on an exact model.
+        const auto ctf = testing::runCli(
+            {"search", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", "--set",
+             "search.strategy=\"racing\"", "--no-store", "--out", m_dir.filePath("ctf-race")});
+        QCOMPARE(ctf.code, 2);
+        QVERIFY2(ctf.err.contains("search.strategy = racing needs RL candidates on a simulator"),
+                 qPrintable(ctf.err));
     }
 
     // Without a target spec a candidate is compared only where its own G part holds; one that

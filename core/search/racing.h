@@ -1,0 +1,49 @@
+#pragma once
+
+// search.strategy = racing (docs/method.md, "Racing"): RL candidates by successive halving.
+// Every class is trained for a fraction of the learner's budget, the better half by wKL goes on
+// from where its training stopped to twice the steps, and so on until the full budget; then the
+// candidates still in contention get more replicates until Welch's t separates them from the
+// best or they reach learner.max_replicates.
+
+#include "evaluation.h"
+#include "rollout_evaluator.h"
+
+#include <cstdint>
+#include <functional>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+namespace ltlens::exec {
+class WorkerPool;
+}
+
+namespace ltlens::search {
+
+struct RaceRound {
+    std::int64_t steps = 0; // environment steps every candidate of the round was trained for
+    int candidates = 0;
+    int survivors = 0;
+};
+
+struct RaceOutcome {
+    // The candidates trained for the full budget, with every replicate they got.
+    std::vector<CandidateEvaluation> finalists;
+    // Every other candidate as last scored, at its round's steps (trainedSteps); not comparable
+    // with the finalists' full-budget wKLs, so never an answer.
+    std::vector<CandidateEvaluation> eliminated;
+    std::vector<RaceRound> rounds;
+    int replicateRounds = 0; // rounds of added replicates
+    std::string summary;     // one line for the strategy field
+};
+
+// `onScored` sees every evaluation as it is made (for progress), from the calling thread.
+// Results do not depend on the pool's thread count: every training has its own seed and the
+// order of the halving is by (wKL, canonical string).
+RaceOutcome race(const RolloutEvaluator& evaluator, const Experiment& experiment,
+                 const std::vector<logic::Explanation>& candidates, exec::WorkerPool& pool,
+                 std::stop_token stop,
+                 const std::function<void(const CandidateEvaluation&)>& onScored = {});
+
+} // namespace ltlens::search
