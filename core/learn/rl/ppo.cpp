@@ -1,6 +1,7 @@
 // PPO (clipped objective, GAE, value head, entropy bonus) on one CPU thread. Includes torch.
 #include "gae.h"
 #include "learner.h"
+#include "session_learner.h"
 #include "policy/policy_file.h"
 #include "torch_nets.h"
 #include "util/errors.h"
@@ -432,35 +433,15 @@ TrainedPolicy PpoSession::policy() const
     return result;
 }
 
-class PpoLearner : public Learner {
-public:
-    PpoLearner(PpoConfig config, double gamma)
-        : m_c(std::move(config))
-        , m_gamma(gamma)
-    {
-        if (m_c.envs < 1 || m_c.rolloutSteps < 1 || m_c.minibatch < 1 || m_c.epochs < 1 ||
-            m_c.steps < 1 || m_c.hidden.empty())
-            throw InputError("learner.ppo: steps, envs, rollout_steps, minibatch, epochs and "
-                             "hidden must be positive");
-    }
-    std::string name() const override { return "ppo"; }
-    std::unique_ptr<TrainingSession> start(const RlTask& task, std::uint64_t seed,
-                                           std::stop_token stop) const override
-    {
-        return std::make_unique<PpoSession>(m_c, m_gamma, task, seed, stop);
-    }
-    std::int64_t configuredSteps() const override { return m_c.steps; }
-
-private:
-    PpoConfig m_c;
-    double m_gamma;
-};
-
 } // namespace
 
 std::unique_ptr<Learner> makePpoLearner(const PpoConfig& config, double gamma)
 {
-    return std::make_unique<PpoLearner>(config, gamma);
+    if (config.envs < 1 || config.rolloutSteps < 1 || config.minibatch < 1 || config.epochs < 1 ||
+        config.steps < 1 || config.hidden.empty())
+        throw InputError("learner.ppo: steps, envs, rollout_steps, minibatch, epochs and "
+                         "hidden must be positive");
+    return std::make_unique<SessionLearner<PpoConfig, PpoSession>>("ppo", config, gamma);
 }
 
 } // namespace ltlens::learn

@@ -1,6 +1,7 @@
 // SAC (twin critics with target networks, automatic entropy tuning, tanh-squashed Gaussian
 // actor, replay buffer) with optional hindsight relabelling ("future" strategy). Includes torch.
 #include "learner.h"
+#include "session_learner.h"
 #include "policy/policy_file.h"
 #include "torch_nets.h"
 #include "util/errors.h"
@@ -383,35 +384,15 @@ TrainedPolicy SacSession::policy() const
     return result;
 }
 
-class SacLearner : public Learner {
-public:
-    SacLearner(SacConfig config, double gamma)
-        : m_c(std::move(config))
-        , m_gamma(gamma)
-    {
-        if (m_c.steps < 1 || m_c.batch < 1 || m_c.bufferSize < 1 || m_c.hidden.empty() ||
-            m_c.trainFrequency < 1 || m_c.gradientSteps < 0)
-            throw InputError("learner.sac: steps, batch, buffer_size, train_frequency and hidden "
-                             "must be positive");
-    }
-    std::string name() const override { return "sac"; }
-    std::unique_ptr<TrainingSession> start(const RlTask& task, std::uint64_t seed,
-                                           std::stop_token stop) const override
-    {
-        return std::make_unique<SacSession>(m_c, m_gamma, task, seed, stop);
-    }
-    std::int64_t configuredSteps() const override { return m_c.steps; }
-
-private:
-    SacConfig m_c;
-    double m_gamma;
-};
-
 } // namespace
 
 std::unique_ptr<Learner> makeSacLearner(const SacConfig& config, double gamma)
 {
-    return std::make_unique<SacLearner>(config, gamma);
+    if (config.steps < 1 || config.batch < 1 || config.bufferSize < 1 || config.hidden.empty() ||
+        config.trainFrequency < 1 || config.gradientSteps < 0)
+        throw InputError("learner.sac: steps, batch, buffer_size, train_frequency and hidden "
+                         "must be positive");
+    return std::make_unique<SessionLearner<SacConfig, SacSession>>("sac", config, gamma);
 }
 
 } // namespace ltlens::learn
