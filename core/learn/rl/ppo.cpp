@@ -1,15 +1,15 @@
 // PPO (clipped objective, GAE, value head, entropy bonus) on one CPU thread. Includes torch.
 #include "gae.h"
 #include "learner.h"
-#include "session_learner.h"
 #include "policy/policy_file.h"
+#include "session_learner.h"
 #include "torch_nets.h"
 #include "util/errors.h"
 
 #include <algorithm>
-#include <cstring>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <numeric>
 #include <optional>
@@ -84,7 +84,10 @@ private:
                             const torch::Tensor& act) const;
     torch::Tensor input(const float* raw, int rows) const;
     torch::Tensor normalise(const torch::Tensor& t) const;
-    torch::Tensor normalised(const float* raw, int rows) const { return normalise(input(raw, rows)); }
+    torch::Tensor normalised(const float* raw, int rows) const
+    {
+        return normalise(input(raw, rows));
+    }
     void collectRollout(std::stop_token stop);
     TrainProgress update(std::stop_token stop);
 
@@ -278,9 +281,9 @@ void PpoSession::collectRollout(std::stop_token stop)
                     m_discrete ? act[j] : std::clamp(act[j], -1.0f, 1.0f);
             auto* env = m_envs[static_cast<size_t>(e)].get();
             std::span<float> obs(m_rawObs.data() + e * obsDim, static_cast<size_t>(obsDim));
-            const auto step = env->step(
-                std::span<const float>(m_envAction.data(), static_cast<size_t>(actCols)),
-                m_envRng[static_cast<size_t>(e)], obs);
+            const auto step =
+                env->step(std::span<const float>(m_envAction.data(), static_cast<size_t>(actCols)),
+                          m_envRng[static_cast<size_t>(e)], obs);
             const size_t k = static_cast<size_t>(t * E + e);
             m_rewBuf[k] = static_cast<float>(step.reward);
             m_doneBuf[k] = (step.terminated || step.truncated) ? 1 : 0;

@@ -1,8 +1,8 @@
 // SAC (twin critics with target networks, automatic entropy tuning, tanh-squashed Gaussian
 // actor, replay buffer) with optional hindsight relabelling ("future" strategy). Includes torch.
 #include "learner.h"
-#include "session_learner.h"
 #include "policy/policy_file.h"
+#include "session_learner.h"
 #include "torch_nets.h"
 #include "util/errors.h"
 
@@ -160,16 +160,15 @@ SacSession::SacSession(const SacConfig& config, double gamma, const RlTask& task
     m_q2 = nets::Mlp::create(criticSizes, true, 1.0, m_rng, stop);
     m_q1Target = m_q1.clone();
     m_q2Target = m_q2.clone();
-    m_logAlpha =
-        torch::full({1}, std::log(m_c.initialAlpha), torch::kFloat32).requires_grad_(true);
+    m_logAlpha = torch::full({1}, std::log(m_c.initialAlpha), torch::kFloat32).requires_grad_(true);
     m_targetEntropy = -static_cast<double>(A);
     m_actorOpt = std::make_unique<torch::optim::Adam>(m_actor.parameters(),
                                                       torch::optim::AdamOptions(m_c.learningRate));
     auto criticParams = m_q1.parameters();
     for (auto& p : m_q2.parameters())
         criticParams.push_back(p);
-    m_criticOpt =
-        std::make_unique<torch::optim::Adam>(criticParams, torch::optim::AdamOptions(m_c.learningRate));
+    m_criticOpt = std::make_unique<torch::optim::Adam>(criticParams,
+                                                       torch::optim::AdamOptions(m_c.learningRate));
     m_alphaOpt = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{m_logAlpha},
                                                       torch::optim::AdamOptions(m_c.learningRate));
 
@@ -209,8 +208,8 @@ void SacSession::act()
         torch::NoGradGuard noGrad;
         const auto x = torch::from_blob(m_obs.data(), {1, m_D}, torch::kFloat32);
         const auto [mean, logStd] = heads(x);
-        const auto a =
-            torch::tanh(mean + torch::exp(logStd) * nets::standardNormal(1, m_A, m_rng)).contiguous();
+        const auto a = torch::tanh(mean + torch::exp(logStd) * nets::standardNormal(1, m_A, m_rng))
+                           .contiguous();
         std::copy(a.data_ptr<float>(), a.data_ptr<float>() + m_A, m_action.begin());
     }
     const auto e0 = Clock::now();
@@ -261,9 +260,10 @@ void SacSession::sampleBatch()
             const float* newGoal = m_buffer.achieved.data() + m_buffer.slot(f) * G;
             std::copy_n(newGoal, G, m_bObs.begin() + b * D + m_goal.offset);
             std::copy_n(newGoal, G, m_bNext.begin() + b * D + m_goal.offset);
-            const auto r = m_task.relabel(
-                std::span<float>(m_bNext.data() + static_cast<size_t>(b * D), static_cast<size_t>(D)),
-                m_buffer.envEnded[k] != 0);
+            const auto r =
+                m_task.relabel(std::span<float>(m_bNext.data() + static_cast<size_t>(b * D),
+                                                static_cast<size_t>(D)),
+                               m_buffer.envEnded[k] != 0);
             m_bRew[static_cast<size_t>(b)] = static_cast<float>(r.reward);
             m_bTerm[static_cast<size_t>(b)] = r.terminated ? 1.0f : 0.0f;
         }
