@@ -72,6 +72,7 @@ include(LtlensEnvironment)
 add_subdirectory(core)
 add_subdirectory(widgets)
 add_subdirectory(app)
+include(LtlensInstall)
 
 if(LTLENS_BUILD_TESTS)
     enable_testing()

@@ -93,6 +93,7 @@ add_library(ltlens_core STATIC
     run/run_pipeline.cpp
     util/atomic_file.cpp
     util/input_file.cpp
+    util/install_paths.cpp
     util/memory_limit.cpp
     util/sha256.cpp
 )
@@ -103,4 +104,7 @@ target_link_libraries(ltlens_core PUBLIC ltlens_sdk Eigen3::Eigen nlohmann_json:
     ${CMAKE_DL_LIBS} PRIVATE torch SQLite::SQLite3 box2d::box2d PkgConfig::nettle)
 
 set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CODE ON)
+# A program run from its build tree finds the bundled data in the sources it was built from.
+set_source_files_properties(util/install_paths.cpp PROPERTIES
+    COMPILE_DEFINITIONS "LTLENS_SOURCE_RESOURCES=\"${PROJECT_SOURCE_DIR}/resources\"")
 ltlens_set_warnings(ltlens_core)

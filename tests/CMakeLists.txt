@@ -154,6 +154,12 @@ foreach(entry ${sdk_examples})
         PROCESSORS 2)
 endforeach()
 
+# The Debian package, built with CPack, unpacked with dpkg -x and run from there (ltlens-cli on a
+# bundled experiment and an example plugin, an offscreen screenshot, desktop-file-validate).
+add_test(NAME package_deb
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_deb.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 900 PROCESSORS 2)
+
 # No code outside core/env/<name>/ and the list of built-ins names an environment.
 add_test(NAME environment_names
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/environment_names.sh ${PROJECT_SOURCE_DIR})

@@ -3,9 +3,9 @@
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "run/run_pipeline.h"
+#include "run_common.h"
 #include "search/search_runner.h"
 #include "search/start_statistics.h"
-#include "run_common.h"
 #include "stop_signals.h"
 #include "store/run_json.h"
 #include "store/run_recorder.h"
@@ -90,8 +90,8 @@ void printStrategy(const store::RunResult& run)
               << "\n";
     if (!run.raceRounds.empty()) {
         for (const auto& r : run.raceRounds)
-            std::cout << "  " << r.candidates << " candidates trained for " << r.steps
-                      << " steps, " << r.survivors << " went on\n";
+            std::cout << "  " << r.candidates << " candidates trained for " << r.steps << " steps, "
+                      << r.survivors << " went on\n";
         std::cout << "every class raced: " << run.evaluations.size()
                   << " trained for the full budget, " << run.raceEliminated.size()
                   << " dropped on the way (results.json: race)\n";
@@ -261,75 +261,78 @@ Command addSearchCommand(CLI::App& app)
     cmd->add_flag("--no-expansion", o->noExpansion, "ablation: never evaluate the expansion set");
     cmd->add_flag("--no-extension", o->noExtension, "ablation: N_ext = 0");
     cmd->add_flag("--unweighted", o->unweighted, "ablation: w_i = 1");
-    return {
-        cmd, [o]() {
-            std::vector<std::string> extra;
-            if (o->starts > 0)
-                extra.push_back("search.starts=" + std::to_string(o->starts));
-            if (o->seed >= 0)
-                extra.push_back("search.seed=" + std::to_string(o->seed));
-            if (o->noExpansion)
-                extra.push_back("search.expansion=false");
-            if (o->noExtension)
-                extra.push_back("search.extension_steps=0");
-            if (o->unweighted)
-                extra.push_back("evaluation.weighted=false");
-            // Before the search, not after it: its result must have somewhere to go.
-            requireOutputFolder(o->out);
-            const Experiment ex = loadWithSettings(o->run, extra);
-            const auto started = std::chrono::steady_clock::now();
-            const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
-            warnAboutTarget(setup);
-            const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-            const int threads = threadCount(o->run);
-            exec::WorkerPool pool(threads);
-            search::EvaluationCache cache;
-            Progress progress(o->run.quiet);
-            search::SearchEvents events;
-            events.evaluationFinished = [&](int, const search::CandidateEvaluation& e,
-                                            bool cached) { progress.evaluated(e, cached); };
-            events.searchFinished = [&](const search::SearchTrace& t) {
-                std::string line = "search " + std::to_string(t.start + 1) + ": ";
-                if (t.best) {
-                    const auto e = cache.find(*t.best);
-                    char wkl[32];
-                    std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
-                    line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
-                            " candidates)";
-                } else {
-                    line += "no candidate passed the filter";
+    return {cmd, [o]() {
+                std::vector<std::string> extra;
+                if (o->starts > 0)
+                    extra.push_back("search.starts=" + std::to_string(o->starts));
+                if (o->seed >= 0)
+                    extra.push_back("search.seed=" + std::to_string(o->seed));
+                if (o->noExpansion)
+                    extra.push_back("search.expansion=false");
+                if (o->noExtension)
+                    extra.push_back("search.extension_steps=0");
+                if (o->unweighted)
+                    extra.push_back("evaluation.weighted=false");
+                // Before the search, not after it: its result must have somewhere to go.
+                requireOutputFolder(o->out);
+                const Experiment ex = loadWithSettings(o->run, extra);
+                const auto started = std::chrono::steady_clock::now();
+                const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
+                warnAboutTarget(setup);
+                const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+                const int threads = threadCount(o->run);
+                exec::WorkerPool pool(threads);
+                search::EvaluationCache cache;
+                Progress progress(o->run.quiet);
+                search::SearchEvents events;
+                events.evaluationFinished = [&](int, const search::CandidateEvaluation& e,
+                                                bool cached) { progress.evaluated(e, cached); };
+                events.searchFinished = [&](const search::SearchTrace& t) {
+                    std::string line = "search " + std::to_string(t.start + 1) + ": ";
+                    if (t.best) {
+                        const auto e = cache.find(*t.best);
+                        char wkl[32];
+                        std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
+                        line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
+                                " candidates)";
+                    } else {
+                        line += "no candidate passed the filter";
+                    }
+                    progress.line(line);
+                };
+                run::RunPipeline pipeline("search", ex, setup, space, threads, cache, started);
+                keepInStore(pipeline, storeFile(o->store, o->out), ex, o->run, progress);
+                try {
+                    pipeline.execute(*setup.evaluator, pool, events, stopToken());
+                } catch (const Cancelled&) {
+                    return stopped(pipeline);
                 }
-                progress.line(line);
-            };
-            run::RunPipeline pipeline("search", ex, setup, space, threads, cache, started);
-            keepInStore(pipeline, storeFile(o->store, o->out), ex, o->run, progress);
-            try {
-                pipeline.execute(*setup.evaluator, pool, events, stopToken());
-            } catch (const Cancelled&) {
-                return stopped(pipeline);
-            }
-            writeFilesAndFinish(pipeline, o->out);
-            const store::RunResult& run = pipeline.result();
-            printAnswer(run);
-            const int hits = startsEndingAtTheTarget(run);
-            if (!run.raceRounds.empty()) {
-                // Racing scores every class, most of them at fractions of the budget.
+                writeFilesAndFinish(pipeline, o->out);
+                const store::RunResult& run = pipeline.result();
+                printAnswer(run);
+                const int hits = startsEndingAtTheTarget(run);
+                if (!run.raceRounds.empty()) {
+                    // Racing scores every class, most of them at fractions of the budget.
+                    printStrategy(run);
+                    if (const auto* r = pipeline.recorder())
+                        std::cout << "race phases computed: " << run.racePhasesComputed
+                                  << ", from the store: " << run.racePhasesRecalled << " ("
+                                  << r->store().file().string() << ", run " << r->runId() << ")\n";
+                    std::cout << "wall: " << run.wallSeconds << " s on " << threads
+                              << " threads; results in " << o->out << "\n";
+                    return 0;
+                }
+                std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
+                          << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
+                printCounts(pipeline, cache.size());
+                if (run.targetSpec)
+                    std::cout << "starts ending at the target or an exact twin of it: " << hits
+                              << " of " << run.searches.size() << "\n";
                 printStrategy(run);
                 std::cout << "wall: " << run.wallSeconds << " s on " << threads
                           << " threads; results in " << o->out << "\n";
                 return 0;
-            }
-            std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
-                      << " candidates (" << 100.0 * cache.size() / space.classCount() << "%)\n";
-            printCounts(pipeline, cache.size());
-            if (run.targetSpec)
-                std::cout << "starts ending at the target or an exact twin of it: " << hits << " of "
-                          << run.searches.size() << "\n";
-            printStrategy(run);
-            std::cout << "wall: " << run.wallSeconds << " s on " << threads
-                      << " threads; results in " << o->out << "\n";
-            return 0;
-        }};
+            }};
 }
 
 namespace {

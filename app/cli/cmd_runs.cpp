@@ -105,15 +105,19 @@ void compare(const store::RunStore& st, const std::vector<std::int64_t>& ids, bo
             throw InputError(st.file().string() + ": runs " + std::to_string(ids[0]) + " and " +
                              std::to_string(ids[k]) + " are not of one experiment: " + diff +
                              " (give --force to compare them anyway)");
-    std::cout << "| Run | Explanation | wKL div. | Searched specs [%] | Plausible |\n"
-                 "|---|---|---|---|---|\n";
+    std::cout << "| Run | Explanation | wKL div. | Searched specs [%] | Plausible | Settings |\n"
+                 "|---|---|---|---|---|---|\n";
     for (size_t k = 0; k < runs.size(); ++k) {
         const auto& r = runs[k];
+        std::string settings = k == 0 ? "(the first run)" : "";
+        for (const auto& d : store::settingDifferences(runs[0], r))
+            settings += (settings.empty() ? "" : "; ") + d;
         std::cout << "| " << ids[k] << " | "
                   << (r.answer.best ? logic::toUnicode(r.answer.best->canonical, r.predicateNames)
                                     : std::string("none passed the filter"))
-                  << " | " << (r.answer.best ? sci(r.answer.best->wkl) : "-") << " | "
-                  << percent(r) << " | " << store::plausibleSet(r).size() << " |\n";
+                  << " | " << (r.answer.best ? sci(r.answer.best->wkl) : "-") << " | " << percent(r)
+                  << " | " << store::plausibleSet(r).size() << " | "
+                  << (settings.empty() ? std::string("none") : settings) << " |\n";
     }
     const auto comparison = store::compareRuns(runs);
     std::cout << "\n| Runs | Common candidates | Kendall's tau | max abs wKL diff. | mean abs wKL "

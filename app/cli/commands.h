@@ -25,6 +25,11 @@ Command addBenchLearnersCommand(CLI::App& app);
 Command addBenchEnvCommand(CLI::App& app);
 Command addRunsCommand(CLI::App& app);
 Command addScreenCommand(CLI::App& app);
+Command addExamplesCommand(CLI::App& app);
+
+// The experiment file a command was given: the path itself, or, when no such file exists and
+// it is a bare name, the bundled experiment of that name (ltlens-cli examples lists them).
+std::string experimentFile(const std::string& given);
 
 // "a,b,c" -> {"a","b","c"}; InputError on an empty name.
 std::vector<std::string> splitNames(const std::string& list);

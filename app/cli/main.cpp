@@ -26,6 +26,7 @@ int main(int argc, char** argv)
         ltlens::cli::addLandscapeCommand(app),     ltlens::cli::addBenchCommand(app),
         ltlens::cli::addBenchLearnersCommand(app), ltlens::cli::addRunsCommand(app),
         ltlens::cli::addBenchEnvCommand(app),      ltlens::cli::addScreenCommand(app),
+        ltlens::cli::addExamplesCommand(app),
     };
 
     try {

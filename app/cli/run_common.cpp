@@ -1,8 +1,10 @@
 #include "run_common.h"
 
+#include "commands.h"
 #include "policy/policy_file.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
+#include "util/install_paths.h"
 #include "util/memory_limit.h"
 
 #include <chrono>
@@ -97,7 +99,16 @@ Experiment loadWithSettings(const RunOptions& o, const std::vector<std::string>&
         setMemoryLimit(parseByteSize(o.memoryLimit, "--memory-limit"));
     std::vector<std::string> all = o.settings;
     all.insert(all.end(), extra.begin(), extra.end());
-    return loadExperiment(o.experiment, all);
+    return loadExperiment(experimentFile(o.experiment), all);
+}
+
+std::string experimentFile(const std::string& given)
+{
+    std::error_code ec;
+    if (std::filesystem::exists(given, ec))
+        return given;
+    const auto bundled = bundledExperiment(given);
+    return bundled.empty() ? given : bundled.string();
 }
 
 std::optional<std::filesystem::path> policyOverride(const RunOptions& o)

@@ -3,6 +3,7 @@ add_library(ltlens_gui STATIC
     main_window.cpp main_window.h
     search_controller.cpp search_controller.h
     experiment_panel.cpp experiment_panel.h
+    run_compare_dialog.cpp run_compare_dialog.h
     runs_dialog.cpp runs_dialog.h
     latency_probe.cpp latency_probe.h
     event_wait.cpp event_wait.h)
@@ -13,5 +14,8 @@ ltlens_set_warnings(ltlens_gui)
 
 add_executable(ltlens main.cpp)
 target_link_libraries(ltlens PRIVATE ltlens_gui)
+# The window icon (the launcher's comes from the icon theme).
+qt_add_resources(ltlens "icon" PREFIX "/" BASE ${PROJECT_SOURCE_DIR}/resources/desktop
+    FILES ${PROJECT_SOURCE_DIR}/resources/desktop/ltlens.svg)
 ltlens_set_warnings(ltlens)
 install(TARGETS ltlens RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

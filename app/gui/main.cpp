@@ -6,14 +6,17 @@
 #include "main_window.h"
 #include "policy/policy_file.h"
 #include "search_controller.h"
+#include "util/install_paths.h"
 
 #include <cstdio>
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDialog>
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileInfo>
+#include <QIcon>
 #include <QSettings>
 #include <QTimer>
 
@@ -66,6 +69,8 @@ int main(int argc, char** argv)
     QApplication::setApplicationName("ltlens");
     QApplication::setOrganizationName("ltlens");
     QApplication::setApplicationVersion(ltlens::kVersion);
+    QApplication::setWindowIcon(QIcon(":/ltlens.svg"));
+    QGuiApplication::setDesktopFileName("ltlens");
 
     QCommandLineParser parser;
     parser.setApplicationDescription(
@@ -98,11 +103,13 @@ int main(int argc, char** argv)
     QCommandLineOption storeOption(
         "store", "run store (.db, created when missing): runs re-use and write to it", "STORE");
     QCommandLineOption showRun("show-run", "with --store: show run N of the store", "N");
+    QCommandLineOption compareRuns(
+        "compare", "with --store: show runs side by side (comma-separated numbers)", "RUNS");
     QCommandLineOption trustCode("trust-policy-code",
                                  "run a TorchScript policy's code even where it uses operations "
                                  "outside the allow-list, without asking");
     parser.addOptions({screenshot, open, policy, select, search, dark, size, latency, exhaustive,
-                       traceSlow, raise, storeOption, showRun, trustCode});
+                       traceSlow, raise, storeOption, showRun, compareRuns, trustCode});
     parser.process(app);
     ltlens::policy::trustAllPolicyCode(parser.isSet(trustCode));
     if (parser.isSet(traceSlow))
@@ -134,10 +141,16 @@ int main(int argc, char** argv)
     if (parser.isSet(storeOption) && !window.openStore(parser.value(storeOption), false, 0, true) &&
         shot)
         return fail(window.lastError());
-    if (!args.isEmpty()) {
-        const bool opened = args.front().endsWith(".db")
-                                ? window.openStore(args.front(), interactive)
-                                : window.openExperiment(args.front(), interactive);
+    // Nothing to open: the bundled example, so that a first start shows the method at work.
+    const bool nothingGiven = args.isEmpty() && !parser.isSet(open) && !parser.isSet(storeOption);
+    const auto example = ltlens::bundledExperiment("ctf_paper");
+    const QString first = !args.isEmpty() ? args.front()
+                          : nothingGiven && !example.empty()
+                              ? QString::fromStdString(example.string())
+                              : QString();
+    if (!first.isEmpty()) {
+        const bool opened = first.endsWith(".db") ? window.openStore(first, interactive)
+                                                  : window.openExperiment(first, interactive);
         if (!opened && shot)
             return fail(window.lastError());
         window.waitUntilIdle(120000);
@@ -179,6 +192,21 @@ int main(int argc, char** argv)
     if (parser.isSet(showRun) &&
         !window.showStoredRun(parser.value(showRun).toLongLong(), interactive) && shot)
         return fail(window.lastError());
+    if (parser.isSet(compareRuns)) {
+        std::vector<std::int64_t> ids;
+        for (const auto& part : parser.value(compareRuns).split(',', Qt::SkipEmptyParts))
+            ids.push_back(part.trimmed().toLongLong());
+        if (!window.compareStoredRuns(ids, interactive, shot) && shot)
+            return fail(window.lastError());
+        if (shot) {
+            // The side-by-side view is its own window: the screenshot is of it.
+            auto* dialog = window.findChild<QDialog*>("runCompare");
+            QApplication::processEvents();
+            if (!dialog || !dialog->grab().save(parser.value(screenshot)))
+                return fail(QString("cannot write %1").arg(parser.value(screenshot)));
+            return 0;
+        }
+    }
     if (parser.isSet(select)) {
         try {
             const auto& ex = window.controller()->experiment();

@@ -12,18 +12,18 @@
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "results_table_model.h"
+#include "run_compare_dialog.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
 #include "store/results_reader.h"
+#include "store/run_compare.h"
 #include "store/states_csv.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
 #include "util/input_file.h"
-
-#include <ltlens/environment.h>
 
 #include <fstream>
 #include <limits>
@@ -60,6 +60,8 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 #include <qcustomplot.h>
+
+#include <ltlens/environment.h>
 
 namespace ltlens::gui {
 
@@ -295,8 +297,8 @@ void MainWindow::createDocks()
     m_resultsTable->setAlternatingRowColors(true);
     m_resultsTable->horizontalHeader()->setSectionResizeMode(widgets::ResultsTableModel::Formula,
                                                              QHeaderView::Stretch);
-    m_resultsTable->horizontalHeader()->setSectionResizeMode(
-        widgets::ResultsTableModel::Replicates, QHeaderView::ResizeToContents);
+    m_resultsTable->horizontalHeader()->setSectionResizeMode(widgets::ResultsTableModel::Replicates,
+                                                             QHeaderView::ResizeToContents);
     rb->addWidget(m_resultsTable, 3);
     m_summary = new QTextBrowser(resultsBox);
     m_summary->setMinimumHeight(80);
@@ -401,6 +403,16 @@ void MainWindow::createActions()
             openStore(p);
     });
     openStoreAction->setShortcut(tr("Ctrl+Shift+S"));
+    file->addAction(tr("&Compare runs..."), this, [this] {
+        const auto st = m_controller->runStore();
+        if (!st) {
+            showError(tr("No run store"), tr("Open a run store first."), true);
+            return;
+        }
+        RunsDialog dialog(QString::fromStdString(st->file().filename().string()), st->runs(), this);
+        if (dialog.exec() == QDialog::Accepted && dialog.selectedRuns().size() >= 2)
+            compareStoredRuns(dialog.selectedRuns());
+    });
     file->addAction(tr("&New run store..."), this, [this] {
         const QString p = QFileDialog::getSaveFileName(this, tr("New run store"), "runs.db",
                                                        tr("Run stores (*.db)"));
@@ -755,11 +767,62 @@ bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t r
             : tr("Run store %1: %2 runs; new runs are stored in it").arg(path).arg(runs.size()));
     if (interactive && !runs.empty()) {
         RunsDialog dialog(QFileInfo(path).fileName(), runs, this);
-        if (dialog.exec() == QDialog::Accepted && dialog.selectedRun() > 0)
+        if (dialog.exec() != QDialog::Accepted)
+            return true;
+        if (dialog.compareChosen())
+            return compareStoredRuns(dialog.selectedRuns(), interactive);
+        if (dialog.selectedRun() > 0)
             return showStoredRun(dialog.selectedRun(), interactive);
         return true;
     }
     return run > 0 ? showStoredRun(run, interactive) : true;
+}
+
+bool MainWindow::compareStoredRuns(const std::vector<std::int64_t>& ids, bool interactive,
+                                   bool force)
+{
+    const auto st = m_controller->runStore();
+    if (!st) {
+        showError(tr("No run store"), tr("Open a run store first."), interactive);
+        return false;
+    }
+    if (ids.size() < 2) {
+        showError(tr("Cannot compare runs"), tr("Select two or more runs to compare."),
+                  interactive);
+        return false;
+    }
+    std::vector<store::RunResult> runs;
+    QString note;
+    try {
+        for (const auto id : ids)
+            runs.push_back(st->loadRun(id));
+        for (size_t k = 1; k < runs.size() && note.isEmpty(); ++k)
+            if (const auto diff = store::experimentDifference(runs[0], runs[k]); !diff.empty())
+                note = tr("Runs %1 and %2 are not of one experiment: %3.")
+                           .arg(ids[0])
+                           .arg(ids[k])
+                           .arg(QString::fromStdString(diff));
+    } catch (const std::exception& e) {
+        showError(tr("Cannot compare runs"), QString::fromStdString(e.what()), interactive);
+        return false;
+    }
+    if (!note.isEmpty() && !force) {
+        const bool anyway =
+            interactive &&
+            QMessageBox::question(this, tr("Compare runs"), note + tr(" Compare them anyway?")) ==
+                QMessageBox::Yes;
+        if (!anyway) {
+            showError(tr("Cannot compare runs"), note, false);
+            return false;
+        }
+    }
+    const QString storeName = QString::fromStdString(st->file().filename().string());
+    auto* dialog = new RunCompareDialog(storeName, ids, runs, note, this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->show();
+    m_lastError.clear();
+    statusBar()->showMessage(tr("%1 runs of %2 side by side").arg(ids.size()).arg(storeName));
+    return true;
 }
 
 bool MainWindow::showStoredRun(std::int64_t id, bool interactive)
@@ -1013,9 +1076,9 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
     const QString strategy = QString::fromStdString(run.strategy);
     statusBar()->showMessage(
         cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
-                  : (strategy.isEmpty() ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
-                                        : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1)
-                                              .arg(strategy)));
+                  : (strategy.isEmpty()
+                         ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
+                         : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1).arg(strategy)));
     if (!cancelled && !run.raceRounds.empty()) {
         // The table showed every scoring of the race as it came; it ends with the finalists,
         // which the answer and the plausible set are made of.

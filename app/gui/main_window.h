@@ -62,6 +62,10 @@ public:
                    bool create = false);
     // Shows a run of the open store.
     bool showStoredRun(std::int64_t run, bool interactive = true);
+    // Opens runs of the open store side by side (RunCompareDialog). Runs of different
+    // experiments are refused unless `force`, or, interactively, the user agrees.
+    bool compareStoredRuns(const std::vector<std::int64_t>& runs, bool interactive = true,
+                           bool force = false);
     void startSearch();
     void startExhaustive();
     void cancelRun();

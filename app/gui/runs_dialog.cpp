@@ -1,7 +1,10 @@
 #include "runs_dialog.h"
 
+#include <algorithm>
+
 #include <QDialogButtonBox>
 #include <QHeaderView>
+#include <QItemSelectionModel>
 #include <QLabel>
 #include <QPushButton>
 #include <QTableWidget>
@@ -19,7 +22,7 @@ RunsDialog::RunsDialog(const QString& storeName, const std::vector<store::RunSum
                                         tr("Experiment"), tr("Candidates"), tr("Wall [s]"),
                                         tr("Best (wKL)")});
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
-    m_table->setSelectionMode(QAbstractItemView::SingleSelection);
+    m_table->setSelectionMode(QAbstractItemView::ExtendedSelection);
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
     m_table->verticalHeader()->hide();
     m_table->horizontalHeader()->setStretchLastSection(true);
@@ -51,16 +54,31 @@ RunsDialog::RunsDialog(const QString& storeName, const std::vector<store::RunSum
         m_table->selectRow(static_cast<int>(runs.size()) - 1); // the newest
 
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Open | QDialogButtonBox::Cancel, this);
-    buttons->button(QDialogButtonBox::Open)->setEnabled(!runs.empty());
+    auto* open = buttons->button(QDialogButtonBox::Open);
+    auto* compare = buttons->addButton(tr("&Compare"), QDialogButtonBox::ActionRole);
+    compare->setObjectName("compareRuns");
+    compare->setToolTip(tr("Show the selected runs side by side (select two or more)"));
+    const auto updateButtons = [this, open, compare] {
+        const auto chosen = selectedRuns().size();
+        open->setEnabled(chosen == 1);
+        compare->setEnabled(chosen >= 2);
+    };
+    updateButtons();
+    connect(m_table->selectionModel(), &QItemSelectionModel::selectionChanged, this, updateButtons);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    connect(compare, &QPushButton::clicked, this, [this] {
+        m_compare = true;
+        accept();
+    });
     connect(m_table, &QTableWidget::cellDoubleClicked, this, &QDialog::accept);
 
     auto* layout = new QVBoxLayout(this);
-    auto* hint = new QLabel(
-        runs.empty() ? tr("No runs yet: searches you start now are stored here.")
-                     : tr("Pick a run to browse. Searches you start now are stored here too."),
-        this);
+    auto* hint =
+        new QLabel(runs.empty() ? tr("No runs yet: searches you start now are stored here.")
+                                : tr("Pick a run to browse, or select several (Ctrl or Shift) and "
+                                     "Compare them. Searches you start now are stored here too."),
+                   this);
     hint->setWordWrap(true);
     layout->addWidget(hint);
     layout->addWidget(m_table);
@@ -74,6 +92,17 @@ std::int64_t RunsDialog::selectedRun() const
     if (rows.isEmpty())
         return 0;
     return m_table->item(rows.front().row(), 0)->data(Qt::UserRole).toLongLong();
+}
+
+std::vector<std::int64_t> RunsDialog::selectedRuns() const
+{
+    std::vector<std::int64_t> out;
+    auto rows = m_table->selectionModel()->selectedRows();
+    std::sort(rows.begin(), rows.end(),
+              [](const QModelIndex& a, const QModelIndex& b) { return a.row() < b.row(); });
+    for (const auto& r : rows)
+        out.push_back(m_table->item(r.row(), 0)->data(Qt::UserRole).toLongLong());
+    return out;
 }
 
 } // namespace ltlens::gui

@@ -1,11 +1,8 @@
 #include "registry.h"
 
 #include "util/errors.h"
+#include "util/install_paths.h"
 #include "util/sha256.h"
-
-#include <ltlens/plugin.h>
-
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -13,6 +10,9 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+
+#include <dlfcn.h>
+#include <ltlens/plugin.h>
 
 namespace ltlens::env {
 
@@ -43,17 +43,20 @@ std::vector<std::string> actionLabels(const ActionSpace& space)
 
 namespace {
 
+// LTLENS_PLUGIN_PATH's folders, then the installed package's plugin folder (which error
+// messages list with them).
 std::vector<std::filesystem::path> pluginPath()
 {
     std::vector<std::filesystem::path> out;
-    const char* value = std::getenv("LTLENS_PLUGIN_PATH");
-    if (!value)
-        return out;
-    std::stringstream in(value);
-    std::string folder;
-    while (std::getline(in, folder, ':'))
-        if (!folder.empty())
-            out.emplace_back(folder);
+    if (const char* value = std::getenv("LTLENS_PLUGIN_PATH")) {
+        std::stringstream in(value);
+        std::string folder;
+        while (std::getline(in, folder, ':'))
+            if (!folder.empty())
+                out.emplace_back(folder);
+    }
+    if (auto installed = installedPluginDirectory(); !installed.empty())
+        out.push_back(std::move(installed));
     return out;
 }
 

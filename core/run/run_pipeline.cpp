@@ -18,8 +18,8 @@ RunPipeline::RunPipeline(std::string command, const Experiment& experiment,
     : m_experiment(experiment)
     , m_space(space)
     , m_cache(cache)
-    , m_result(store::newRunResult(command, experiment, setup.targetSpec,
-                                   setup.targetDescription, space, threads))
+    , m_result(store::newRunResult(command, experiment, setup.targetSpec, setup.targetDescription,
+                                   space, threads))
     , m_started(started)
     , m_sampled(setup.sampled)
 {
@@ -63,8 +63,8 @@ std::string startsText(int n)
 
 } // namespace
 
-double RunPipeline::exhaustiveSecondsLeft(
-    const std::vector<search::CandidateEvaluation>& evaluated) const
+double
+RunPipeline::exhaustiveSecondsLeft(const std::vector<search::CandidateEvaluation>& evaluated) const
 {
     double computed = 0.0;
     for (const auto& e : evaluated)
@@ -94,11 +94,11 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
                 note("evaluating every class: about " + seconds(left) + " left, within the " +
                      seconds(c.budgetSeconds) + " budget");
             runner.exhaustive(m_space, stop);
-            m_result.strategy = "auto: every class (" +
-                                (k == 0 ? std::string("before any start")
-                                        : "after " + startsText(k)) +
-                                ", the rest estimated at " + seconds(left) + " of the " +
-                                seconds(c.budgetSeconds) + " budget)";
+            m_result.strategy =
+                "auto: every class (" +
+                (k == 0 ? std::string("before any start") : "after " + startsText(k)) +
+                ", the rest estimated at " + seconds(left) + " of the " + seconds(c.budgetSeconds) +
+                " budget)";
             return;
         }
         if (k >= c.starts) {
@@ -117,17 +117,20 @@ void RunPipeline::runAutoSearch(search::SearchRunner& runner, std::stop_token st
                 return;
             }
         }
-        m_result.searches.push_back(runner.runStart(k, starts[static_cast<size_t>(k)], options, stop));
+        m_result.searches.push_back(
+            runner.runStart(k, starts[static_cast<size_t>(k)], options, stop));
     }
     m_result.strategy = "auto: " + std::to_string(maxStarts) + " starts (the most it makes)";
 }
 
 // search.strategy = racing. Its trainings at fractions of the budget and its extra replicates
-// are not the experiment's evaluations of a candidate, so they stay out of the cache and the
-// store; the run keeps its finalists and what was dropped.
+// are not the experiment's evaluations of a candidate, so they stay out of the cache; the store
+// keeps them as the race's phases, so that a stopped race continues, and the run lists its
+// finalists.
 void RunPipeline::runRacing(const search::Evaluator& evaluator, exec::WorkerPool& pool,
-                            const search::SearchEvents& events, std::stop_token stop)
+                            std::stop_token stop)
 {
+    const search::SearchEvents& events = m_unstoredEvents;
     const auto* sampled = dynamic_cast<const search::RolloutEvaluator*>(&evaluator);
     if (!sampled)
         sampled = dynamic_cast<const search::RolloutEvaluator*>(m_sampled.get());
@@ -138,12 +141,19 @@ void RunPipeline::runRacing(const search::Evaluator& evaluator, exec::WorkerPool
     std::vector<logic::Explanation> candidates;
     for (const auto& c : m_space.classes())
         candidates.push_back(c.canonical);
-    auto outcome = search::race(*sampled, m_experiment, candidates, pool, stop,
-                                [&](const search::CandidateEvaluation& e) {
-                                    if (events.evaluationFinished)
-                                        events.evaluationFinished(-1, e, false);
-                                });
+    const search::RacePhases phases = m_recorder ? m_recorder->racePhases() : search::RacePhases{};
+    auto outcome = search::race(
+        *sampled, m_experiment, candidates, pool, stop,
+        [&](const search::CandidateEvaluation& e) {
+            if (events.evaluationFinished)
+                events.evaluationFinished(-1, e, false);
+        },
+        phases);
     std::sort(outcome.finalists.begin(), outcome.finalists.end(), search::betterCandidate);
+    if (m_recorder && !outcome.rounds.empty())
+        m_recorder->linkFinalists(outcome.finalists, outcome.rounds.back().steps);
+    m_result.racePhasesComputed = outcome.phasesComputed;
+    m_result.racePhasesRecalled = outcome.phasesRecalled;
     m_result.evaluations = std::move(outcome.finalists);
     m_result.raceRounds = std::move(outcome.rounds);
     m_result.raceEliminated = std::move(outcome.eliminated);
@@ -161,7 +171,7 @@ void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPoo
         if (c.strategy == SearchStrategy::Auto)
             return runAutoSearch(runner, stop, note);
         if (c.strategy == SearchStrategy::Racing)
-            return runRacing(evaluator, pool, events, stop);
+            return runRacing(evaluator, pool, stop);
         m_result.strategy = toString(c.strategy);
         if (c.strategy == SearchStrategy::Exhaustive) {
             runner.exhaustive(m_space, stop);
@@ -177,9 +187,8 @@ void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPoo
     if (m_result.command == "landscape") {
         if (note)
             note("replaying the search from every start...");
-        m_result.landscape = search::analyseLandscape(m_space, m_cache.ranked(),
-                                                      search::localSearchOptions(m_experiment),
-                                                      &pool);
+        m_result.landscape = search::analyseLandscape(
+            m_space, m_cache.ranked(), search::localSearchOptions(m_experiment), &pool);
     }
 }
 
@@ -187,6 +196,8 @@ void RunPipeline::execute(const search::Evaluator& evaluator, exec::WorkerPool& 
                           search::SearchEvents events, std::stop_token stop,
                           const std::function<void(const std::string&)>& note)
 {
+    // Racing reports its phases through the events as they come, never as evaluations to store.
+    m_unstoredEvents = events;
     if (m_recorder)
         events = m_recorder->wrap(std::move(events), m_cache);
     try {

@@ -61,7 +61,7 @@ private:
     void runAutoSearch(search::SearchRunner& runner, std::stop_token stop,
                        const std::function<void(const std::string&)>& note);
     void runRacing(const search::Evaluator& evaluator, exec::WorkerPool& pool,
-                   const search::SearchEvents& events, std::stop_token stop);
+                   std::stop_token stop);
     // The estimated wall time of evaluating the classes not yet evaluated, from the mean time
     // of those that were (`evaluated`, the cache's); negative before any was.
     double exhaustiveSecondsLeft(const std::vector<search::CandidateEvaluation>& evaluated) const;
@@ -74,6 +74,7 @@ private:
     search::EvaluationCache& m_cache;
     store::RunResult m_result;
     std::unique_ptr<store::RunRecorder> m_recorder;
+    search::SearchEvents m_unstoredEvents; // the front end's events, without the storing
     std::chrono::steady_clock::time_point m_started;
     // The rollout evaluator itself (simulators), which racing scores with: the evaluator a run
     // is given may wrap it (the explorer's pausable one).

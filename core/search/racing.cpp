@@ -8,6 +8,7 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <set>
 
@@ -18,6 +19,7 @@ namespace {
 // One candidate in the race: its task (which its trainings refer to) and its trainings.
 struct Runner {
     logic::Explanation formula;
+    logic::CanonicalKey key;
     std::string spec;
     std::unique_ptr<learn::ProductTask> task;
     std::vector<std::unique_ptr<learn::TrainingSession>> sessions; // replicate r at index r
@@ -42,21 +44,25 @@ std::string stepsText(std::int64_t steps)
 class Race {
 public:
     Race(const RolloutEvaluator& evaluator, const Experiment& experiment, exec::WorkerPool& pool,
-         std::stop_token stop, const std::function<void(const CandidateEvaluation&)>& onScored)
+         std::stop_token stop, const std::function<void(const CandidateEvaluation&)>& onScored,
+         const RacePhases& phases)
         : m_evaluator(evaluator)
         , m_experiment(experiment)
         , m_learner(makeLearner(experiment.learner))
         , m_pool(pool)
         , m_stop(std::move(stop))
         , m_onScored(onScored)
+        , m_phases(phases)
     {}
 
     RaceOutcome run(const std::vector<logic::Explanation>& candidates);
 
 private:
     // Trains every runner's replicates 0..replicates-1 to `steps` (continuing where they
-    // stopped, starting the missing ones) and scores it; side by side on the pool.
+    // stopped, starting the missing ones) and scores it; side by side on the pool. A phase
+    // `m_phases` recalls is taken as it is.
     void advance(std::vector<Runner*>& runners, std::int64_t steps, int replicates);
+    CandidateEvaluation trainAndJudge(Runner& r, std::int64_t steps, int replicates);
 
     const RolloutEvaluator& m_evaluator;
     const Experiment& m_experiment;
@@ -64,23 +70,40 @@ private:
     exec::WorkerPool& m_pool;
     std::stop_token m_stop;
     const std::function<void(const CandidateEvaluation&)>& m_onScored;
+    const RacePhases& m_phases;
+    std::atomic<int> m_computed{0};
+    std::atomic<int> m_recalled{0};
 };
+
+CandidateEvaluation Race::trainAndJudge(Runner& r, std::int64_t steps, int replicates)
+{
+    if (m_phases.recall)
+        if (auto kept = m_phases.recall(r.key, steps, replicates)) {
+            ++m_recalled;
+            return std::move(*kept);
+        }
+    const LearnerConfig& lc = m_experiment.learner;
+    std::vector<learn::TrainedPolicy> trained;
+    for (int rep = 0; rep < replicates; ++rep) {
+        if (rep >= static_cast<int>(r.sessions.size()))
+            r.sessions.push_back(
+                m_learner->start(*r.task, lc.candidateSeed(r.spec, std::to_string(rep)), m_stop));
+        r.sessions[static_cast<size_t>(rep)]->trainTo(steps, m_stop);
+        trained.push_back(r.sessions[static_cast<size_t>(rep)]->policy());
+    }
+    auto judged = m_evaluator.judge(r.formula, trained, m_stop);
+    ++m_computed;
+    if (m_phases.keep)
+        m_phases.keep(judged, steps, replicates);
+    return judged;
+}
 
 void Race::advance(std::vector<Runner*>& runners, std::int64_t steps, int replicates)
 {
-    const LearnerConfig& lc = m_experiment.learner;
     auto scored = exec::parallelMap(m_pool, runners, [&](Runner* r, const exec::JobContext&) {
         if (!r->trainable)
             return r->last;
-        std::vector<learn::TrainedPolicy> trained;
-        for (int rep = 0; rep < replicates; ++rep) {
-            if (rep >= static_cast<int>(r->sessions.size()))
-                r->sessions.push_back(m_learner->start(
-                    *r->task, lc.candidateSeed(r->spec, std::to_string(rep)), m_stop));
-            r->sessions[static_cast<size_t>(rep)]->trainTo(steps, m_stop);
-            trained.push_back(r->sessions[static_cast<size_t>(rep)]->policy());
-        }
-        return m_evaluator.judge(r->formula, trained, m_stop);
+        return trainAndJudge(*r, steps, replicates);
     });
     for (size_t k = 0; k < runners.size(); ++k) {
         runners[k]->last = std::move(scored[k]);
@@ -104,6 +127,7 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
             continue;
         Runner r;
         r.formula = canonical;
+        r.key = logic::canonicalKey(canonical);
         r.spec = logic::toReference(canonical, m_experiment.predicates.names());
         r.task = std::make_unique<learn::ProductTask>(productTaskOf(m_experiment, canonical));
         // A candidate with no evaluation state is scored at once and never trained.
@@ -165,6 +189,8 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
                 stepsText(round.steps);
     out.summary = "racing: " + path + " steps; up to " + std::to_string(replicates) +
                   " replicates for the candidates in contention";
+    out.phasesComputed = m_computed;
+    out.phasesRecalled = m_recalled;
     return out;
 }
 
@@ -173,9 +199,10 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
 RaceOutcome race(const RolloutEvaluator& evaluator, const Experiment& experiment,
                  const std::vector<logic::Explanation>& candidates, exec::WorkerPool& pool,
                  std::stop_token stop,
-                 const std::function<void(const CandidateEvaluation&)>& onScored)
+                 const std::function<void(const CandidateEvaluation&)>& onScored,
+                 const RacePhases& phases)
 {
-    return Race(evaluator, experiment, pool, std::move(stop), onScored).run(candidates);
+    return Race(evaluator, experiment, pool, std::move(stop), onScored, phases).run(candidates);
 }
 
 } // namespace ltlens::search

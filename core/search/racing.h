@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -36,6 +37,20 @@ struct RaceOutcome {
     std::vector<RaceRound> rounds;
     int replicateRounds = 0; // rounds of added replicates
     std::string summary;     // one line for the strategy field
+    int phasesComputed = 0;  // judgements trained and scored by this call
+    int phasesRecalled = 0;  // judgements taken from `RacePhases`
+};
+
+// Where a race keeps its phases, so that a stopped race continues: every judgement of a
+// candidate after `steps` with `replicates` trainings. `recall` and `keep` are called from the
+// pool's threads. A recalled phase is not trained again; a later phase of the same candidate
+// trains from its seed to the later steps, which gives the same policies as continuing would
+// (a session's trainings in pieces equal one training, bit for bit).
+struct RacePhases {
+    std::function<std::optional<CandidateEvaluation>(const logic::CanonicalKey& candidate,
+                                                     std::int64_t steps, int replicates)>
+        recall;
+    std::function<void(const CandidateEvaluation& judged, std::int64_t steps, int replicates)> keep;
 };
 
 // `onScored` sees every evaluation as it is made (for progress), from the calling thread.
@@ -44,6 +59,7 @@ struct RaceOutcome {
 RaceOutcome race(const RolloutEvaluator& evaluator, const Experiment& experiment,
                  const std::vector<logic::Explanation>& candidates, exec::WorkerPool& pool,
                  std::stop_token stop,
-                 const std::function<void(const CandidateEvaluation&)>& onScored = {});
+                 const std::function<void(const CandidateEvaluation&)>& onScored = {},
+                 const RacePhases& phases = {});
 
 } // namespace ltlens::search

@@ -195,11 +195,14 @@ json toResultsJson(const RunResult& run)
             rounds.push_back(
                 {{"steps", r.steps}, {"candidates", r.candidates}, {"survivors", r.survivors}});
         json dropped = json::array();
+        const auto orNull = [](double v) { return std::isnan(v) ? json() : json(v); };
         for (const auto& e : run.raceEliminated)
             dropped.push_back({{"spec", e.spec},
                                {"canonical", e.key.toHex()},
                                {"wkl", e.wkl},
-                               {"trained_steps", e.trainedSteps}});
+                               {"trained_steps", e.trainedSteps},
+                               {"target_satisfaction", orNull(e.targetSatisfaction)},
+                               {"uniform_satisfaction", orNull(e.uniformSatisfaction)}});
         out["race"] = {{"rounds", rounds}, {"eliminated", dropped}};
     }
     out["every_class_evaluated"] = static_cast<int>(run.evaluations.size()) >= run.spaceClasses;
@@ -287,8 +290,8 @@ std::string tableMarkdown(const RunResult& run, int topRows)
     if (!run.searches.empty()) {
         const bool extra = replicateRule(run);
         out << "| Search | Explanation | wKL div. | Searched specs [%] |"
-            << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "") << "\n|---:|---|---:|---:|"
-            << (extra ? "---:|---|" : "") << "\n";
+            << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "")
+            << "\n|---:|---|---:|---:|" << (extra ? "---:|---|" : "") << "\n";
         int n = 0;
         for (const auto& row : searchRows(run, index)) {
             ++n;
@@ -314,8 +317,8 @@ std::string tableMarkdown(const RunResult& run, int topRows)
     }
     const bool extra = replicateRule(run);
     out << "| Rank | Explanation | wKL div. | Return | Filter |"
-        << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "") << "\n|---:|---|---:|---:|---|"
-        << (extra ? "---:|---|" : "") << "\n";
+        << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "")
+        << "\n|---:|---|---:|---:|---|" << (extra ? "---:|---|" : "") << "\n";
     int rank = 0;
     for (const auto& e : run.evaluations) {
         if (++rank > topRows)

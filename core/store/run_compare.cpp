@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <unordered_map>
 
 namespace ltlens::store {
@@ -101,6 +102,87 @@ std::string experimentDifference(const RunResult& a, const RunResult& b)
         return "the targets differ ('" + a.targetDescription + "' and '" + b.targetDescription +
                "')";
     return {};
+}
+
+namespace {
+
+// Leaves of a JSON object by dotted path; arrays are leaves (their elements have no names).
+void flatten(const nlohmann::json& j, const std::string& path,
+             std::map<std::string, nlohmann::json>& out)
+{
+    if (j.is_object() && !j.empty()) {
+        for (auto it = j.begin(); it != j.end(); ++it)
+            flatten(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
+        return;
+    }
+    out[path] = j;
+}
+
+} // namespace
+
+std::vector<std::string> settingDifferences(const RunResult& reference, const RunResult& run)
+{
+    std::map<std::string, nlohmann::json> a, b;
+    flatten(reference.experiment, "", a);
+    flatten(run.experiment, "", b);
+    a.erase("name");
+    b.erase("name");
+    std::vector<std::string> out;
+    for (const auto& [path, value] : b) {
+        const auto it = a.find(path);
+        if (it == a.end() || it->second != value)
+            out.push_back(path + " = " + value.dump());
+    }
+    for (const auto& [path, value] : a)
+        if (!b.count(path))
+            out.push_back(path + " unset");
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::vector<CandidateAcrossRuns> candidatesAcrossRuns(const std::vector<RunResult>& runs)
+{
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::unordered_map<logic::CanonicalKey, size_t, logic::CanonicalKeyHash> row;
+    std::vector<CandidateAcrossRuns> out;
+    for (size_t r = 0; r < runs.size(); ++r) {
+        const auto plausible = plausibleSet(runs[r]);
+        for (const auto& e : runs[r].evaluations) {
+            auto [it, added] = row.emplace(e.key, out.size());
+            if (added) {
+                CandidateAcrossRuns c;
+                c.key = e.key;
+                c.canonical = e.canonical;
+                c.spec = e.spec;
+                c.wkl.assign(runs.size(), nan);
+                c.plausible.assign(runs.size(), false);
+                out.push_back(std::move(c));
+            }
+            auto& c = out[it->second];
+            c.wkl[r] = e.wkl;
+            c.plausible[r] = contains(plausible, e.key);
+        }
+    }
+    for (auto& c : out) {
+        double sum = 0.0, low = std::numeric_limits<double>::infinity(), high = -low;
+        int n = 0;
+        for (const double w : c.wkl)
+            if (!std::isnan(w)) {
+                sum += w;
+                low = std::min(low, w);
+                high = std::max(high, w);
+                ++n;
+            }
+        c.meanWkl = sum / n;
+        c.spread = high - low;
+    }
+    std::sort(out.begin(), out.end(),
+              [](const CandidateAcrossRuns& x, const CandidateAcrossRuns& y) {
+                  if (x.meanWkl != y.meanWkl)
+                      return x.meanWkl < y.meanWkl;
+                  return x.spec < y.spec;
+              });
+    return out;
 }
 
 } // namespace ltlens::store

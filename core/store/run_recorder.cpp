@@ -2,7 +2,9 @@
 
 #include "run_json.h"
 #include "util/errors.h"
+#include "util/sha256.h"
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -173,6 +175,37 @@ void RunRecorder::saveTrace(const search::SearchTrace& trace, bool finished,
     };
     m_store->saveTrace(m_run.id, trace.start, static_cast<int>(trace.steps.size()), finished,
                        traceJson(trace, lookup, m_names, m_spaceClasses, m_target).dump());
+}
+
+EvaluationContext RunRecorder::phaseContext(std::int64_t steps, int replicates) const
+{
+    EvaluationContext c = m_context;
+    c.learnerHash = sha256Hex(m_context.learnerHash + " race " + std::to_string(steps) + " x" +
+                              std::to_string(replicates));
+    return c;
+}
+
+search::RacePhases RunRecorder::racePhases()
+{
+    search::RacePhases phases;
+    phases.recall = [this](const logic::CanonicalKey& key, std::int64_t steps,
+                           int replicates) -> std::optional<CandidateEvaluation> {
+        return m_store->evaluation(phaseContext(steps, replicates), key, m_names);
+    };
+    phases.keep = [this](const CandidateEvaluation& e, std::int64_t steps, int replicates) {
+        m_store->keepEvaluation(phaseContext(steps, replicates), e, m_names);
+        ++m_computed;
+    };
+    return phases;
+}
+
+void RunRecorder::linkFinalists(const std::vector<CandidateEvaluation>& finalists,
+                                std::int64_t steps)
+{
+    for (const auto& e : finalists) {
+        const int replicates = std::max(1, static_cast<int>(e.replicateWkl.size()));
+        m_store->linkEvaluations(m_run.id, phaseContext(steps, replicates), {e.key});
+    }
 }
 
 void RunRecorder::finish(const search::EvaluationCache& cache, RunStatus status, double wallSeconds,

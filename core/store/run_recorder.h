@@ -1,6 +1,7 @@
 #pragma once
 
 #include "run_store.h"
+#include "search/racing.h"
 #include "search/search_runner.h"
 
 #include <atomic>
@@ -32,6 +33,14 @@ public:
     void attach(search::EvaluationCache& cache);
     // `events` with storing added in front of each callback.
     search::SearchEvents wrap(search::SearchEvents events, const search::EvaluationCache& cache);
+    // A race's phases (search.strategy = racing), kept under the run's context with the learner
+    // hash extended by the steps and replicates, so that no other run takes them for its
+    // evaluations; a resumed race recalls them. The run lists only its finalists
+    // (linkFinalists), each at the full budget `steps` with its replicates.
+    search::RacePhases racePhases();
+    void linkFinalists(const std::vector<search::CandidateEvaluation>& finalists,
+                       std::int64_t steps);
+
     // Records every candidate in `cache` as part of the run, and its status.
     void finish(const search::EvaluationCache& cache, RunStatus status, double wallSeconds,
                 const std::optional<search::Landscape>& landscape = std::nullopt);
@@ -49,6 +58,7 @@ private:
                                                     std::stop_token stop,
                                                     const search::ComputeEvaluation& compute);
     void renewWhileRunning(std::stop_token stop);
+    EvaluationContext phaseContext(std::int64_t steps, int replicates) const;
 
     std::shared_ptr<RunStore> m_store;
     EvaluationContext m_context;

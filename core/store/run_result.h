@@ -36,6 +36,10 @@ struct RunResult {
     // the steps they were trained for (never an answer: `evaluations` holds the finalists).
     std::vector<search::RaceRound> raceRounds;
     std::vector<search::CandidateEvaluation> raceEliminated;
+    // Of the race's judgements (every candidate at every round and replicate count): those this
+    // process trained, and those a stopped run of the same inputs had kept in the store.
+    int racePhasesComputed = 0;
+    int racePhasesRecalled = 0;
 };
 
 // A result with the run's context filled in; searches, evaluations and answer come later.

@@ -75,6 +75,45 @@ private slots:
         QCOMPARE(valueOf(r.out, "classes"), classes);
     }
 
+    // A program run from its build tree finds the bundled experiments in the sources, and every
+    // command takes them by name; a name that is neither a file nor bundled is refused as a file.
+    void bundledExperimentsByName()
+    {
+        const auto listed = run({"examples"});
+        QVERIFY2(listed.code == 0, qPrintable(listed.err));
+        const QString data = QDir(LTLENS_SOURCE_DIR "/resources").canonicalPath();
+        QVERIFY2(listed.out.startsWith("bundled data: " + data + "\n"), qPrintable(listed.out));
+        QVERIFY2(listed.out.contains("  ctf_paper  " + data +
+                                     "/experiments/ctf_paper.json  (ctf-paper, ctf, 4 predicates)"),
+                 qPrintable(listed.out));
+        QVERIFY(listed.out.contains("  parking_paper  "));
+        for (const QString name : {"ctf_paper", "ctf_paper.json"}) {
+            const auto r = run({"space", name});
+            QVERIFY2(r.code == 0, qPrintable(r.err));
+            QCOMPARE(valueOf(r.out, "classes"), QString("1408"));
+        }
+        const auto missing = run({"space", "no_such_experiment"});
+        QCOMPARE(missing.code, 2);
+        QVERIFY2(missing.err.contains("no_such_experiment: cannot open the experiment file"),
+                 qPrintable(missing.err));
+        // A different data folder, and one that does not exist.
+        QTemporaryDir dir;
+        QVERIFY(QDir(dir.path()).mkpath("experiments") && QDir(dir.path()).mkpath("maps"));
+        QVERIFY(QFile::copy(kExperiment, dir.filePath("experiments/mine.json")));
+        QVERIFY(QFile::copy(LTLENS_SOURCE_DIR "/resources/maps/ctf_board_0002_obj.txt",
+                            dir.filePath("maps/ctf_board_0002_obj.txt")));
+        qputenv("LTLENS_DATA_DIR", dir.path().toUtf8());
+        const auto other = run({"examples"});
+        QVERIFY2(other.code == 0 && other.out.contains("  mine  ") &&
+                     !other.out.contains("ctf_paper"),
+                 qPrintable(other.out + other.err));
+        qputenv("LTLENS_DATA_DIR", dir.filePath("nowhere").toUtf8());
+        const auto none = run({"examples"});
+        qunsetenv("LTLENS_DATA_DIR");
+        QCOMPARE(none.code, 2);
+        QVERIFY2(none.err.contains("no bundled data found"), qPrintable(none.err));
+    }
+
     void spaceList()
     {
         const auto r = run({"space", "--predicates", "a,b,c", "--clauses", "--list"});

@@ -10,8 +10,10 @@
 #include "lattice_view.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
+#include "logic/space.h"
 #include "main_window.h"
 #include "results_table_model.h"
+#include "run_compare_dialog.h"
 #include "scene_view.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
@@ -38,12 +40,13 @@
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTableView>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <QtTest>
 
-#include <unistd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 using namespace ltlens;
 using ltlens::testing::readCsv;
@@ -546,8 +549,8 @@ private slots:
         QTest::addColumn<QString>("sceneFeature");
         QTest::addColumn<double>("sceneWidth");
         QTest::addColumn<QStringList>("statesColumns"); // of the exported states, after the six
-        QTest::newRow("parking") << "resources/experiments/parking_paper.json" << "" << 96 << false
-                                 << "F(psi_g) & G(!psi_o & !psi_w)"
+        QTest::newRow("parking") << "resources/experiments/parking_paper.json"
+                                 << "" << 96 << false << "F(psi_g) & G(!psi_o & !psi_w)"
                                  << "F(psi_g) & G(!psi_w)"
                                  << "ego ("
                                  << "d_ego_goal" << 71.0
@@ -562,8 +565,8 @@ private slots:
                                                 "candidate mean steering",
                                                 "candidate log_std acceleration",
                                                 "candidate log_std steering"};
-        QTest::newRow("navigation") << "resources/experiments/navigation_ltl.json" << "" << 96
-                                    << false << "F(psi_gl) & G(!psi_hz & !psi_vs)"
+        QTest::newRow("navigation") << "resources/experiments/navigation_ltl.json"
+                                    << "" << 96 << false << "F(psi_gl) & G(!psi_hz & !psi_vs)"
                                     << "F(psi_gl) & G(!psi_hz)"
                                     << "robot ("
                                     << "d_robot_goal" << 3.2
@@ -580,22 +583,31 @@ private slots:
                                                    "candidate log_std right wheel"};
         QTest::newRow("point-mass plugin")
             << "examples/environments/point_mass/point_mass.json" << LTLENS_TEST_POINT_MASS << 640
-            << false << "F(psi_goal) & G(!psi_obs)" << "F(psi_goal) & G(!psi_wall)"
-            << "mass (" << "goal" << 2.0
-            << QStringList{"rho psi_goal",           "rho psi_obs",
-                           "rho psi_slow",           "rho psi_wall",
-                           "target mean push x",     "target mean push y",
-                           "target log_std push x",  "target log_std push y",
-                           "candidate mean push x",  "candidate mean push y",
-                           "candidate log_std push x", "candidate log_std push y"};
+            << false << "F(psi_goal) & G(!psi_obs)"
+            << "F(psi_goal) & G(!psi_wall)"
+            << "mass ("
+            << "goal" << 2.0
+            << QStringList{"rho psi_goal",
+                           "rho psi_obs",
+                           "rho psi_slow",
+                           "rho psi_wall",
+                           "target mean push x",
+                           "target mean push y",
+                           "target log_std push x",
+                           "target log_std push y",
+                           "candidate mean push x",
+                           "candidate mean push y",
+                           "candidate log_std push x",
+                           "candidate log_std push y"};
         QTest::newRow("key-door plugin")
             << "examples/environments/key_door/key_door.json" << LTLENS_TEST_KEY_DOOR << 640 << true
-            << "F(psi_goal) & G(!psi_lava)" << "F(psi_goal) & G(!psi_door)"
-            << "cell (" << "keys" << 9.0
-            << QStringList{"rho psi_goal",    "rho psi_lava",     "rho psi_key",
-                           "rho psi_door",    "target up",        "target right",
-                           "target down",     "target left",      "candidate up",
-                           "candidate right", "candidate down",   "candidate left"};
+            << "F(psi_goal) & G(!psi_lava)"
+            << "F(psi_goal) & G(!psi_door)"
+            << "cell ("
+            << "keys" << 9.0
+            << QStringList{"rho psi_goal", "rho psi_lava",    "rho psi_key",    "rho psi_door",
+                           "target up",    "target right",    "target down",    "target left",
+                           "candidate up", "candidate right", "candidate down", "candidate left"};
     }
 
     void showsSampledStatesAndGaussians()
@@ -947,6 +959,82 @@ private slots:
         for (const auto& args : computed)
             QVERIFY2(args.at(2).toBool(), "a stored candidate was computed again");
         QCOMPARE(w.controller()->runStore()->runs().size(), size_t(2));
+    }
+
+    // Two runs of one experiment (search seeds 1 and 2, different wKLs) and one of another
+    // target, opened side by side from the store.
+    void runsAreComparedSideBySide()
+    {
+        QTemporaryDir dir;
+        const QString file = dir.filePath("cmp.db");
+        const Experiment first = loadExperiment(kExperiment.toStdString(), {"search.seed=1"});
+        const Experiment second = loadExperiment(kExperiment.toStdString(), {"search.seed=2"});
+        const Experiment other = loadExperiment(kExperiment.toStdString(), {"search.seed=3"});
+        const logic::ExplanationSpace space(first.spaceOptions(), first.predicates.names());
+        {
+            store::RunStore st(file.toStdString());
+            int n = 0;
+            // Run n scores the classes 0..5 with wKL (k + 1) * (n == 2 ? the reverse : 1).
+            for (const Experiment* ex : {&first, &second, &other}) {
+                ++n;
+                store::EvaluationContext ctx{"context" + std::to_string(n), "l",
+                                             n == 3 ? "t3" : "t", 0};
+                const auto run = st.beginRun(
+                    store::newRunResult("search", *ex, std::nullopt,
+                                        n == 3 ? "another target" : "a target", space, 2),
+                    ctx, "h" + std::to_string(n));
+                for (int k = 0; k < 6; ++k) {
+                    search::CandidateEvaluation e;
+                    e.canonical = space.classes()[static_cast<size_t>(k)].canonical;
+                    e.key = logic::canonicalKey(e.canonical);
+                    e.spec = logic::toReference(e.canonical, ex->predicates.names());
+                    e.wkl = n == 2 ? 6.0 - k : 1.0 + k;
+                    e.utility = -e.wkl;
+                    e.passedFilter = true;
+                    e.learner = "soft-vi";
+                    st.addEvaluation(run.id, ctx, e, ex->predicates.names());
+                }
+                st.finishRun(run.id, store::RunStatus::Finished, 1.0);
+            }
+        }
+        gui::MainWindow w;
+        QVERIFY(w.openStore(file, false));
+        QVERIFY(!w.compareStoredRuns({1}, false));
+        QVERIFY(w.lastError().contains("two or more"));
+        QVERIFY(!w.compareStoredRuns({1, 9}, false));
+        QVERIFY2(w.lastError().contains("no run 9"), qPrintable(w.lastError()));
+        QVERIFY(!w.compareStoredRuns({1, 3}, false));
+        QVERIFY2(w.lastError().contains("not of one experiment: the targets differ"),
+                 qPrintable(w.lastError()));
+        QVERIFY(w.findChildren<gui::RunCompareDialog*>().isEmpty());
+
+        QVERIFY(w.compareStoredRuns({1, 2}, false));
+        auto* d = w.findChild<gui::RunCompareDialog*>();
+        QVERIFY(d);
+        QCOMPARE(d->runsTable()->rowCount(), 2);
+        QCOMPARE(d->runsTable()->item(1, 0)->text(), QString("2"));
+        QCOMPARE(d->runsTable()->item(1, 6)->text(), QString("search.seed = 2"));
+        QCOMPARE(d->runsTable()->item(0, 6)->text(), QString("(the first run)"));
+        QVERIFY(d->runsMarkdown().contains("| 2 | "));
+        QCOMPARE(d->pairsTable()->rowCount(), 1);
+        QCOMPARE(d->pairsTable()->item(0, 1)->text(), QString("6"));
+        QCOMPARE(d->pairsTable()->item(0, 2)->text(), QString("-1.000")); // reversed rankings
+        QCOMPARE(d->pairsTable()->item(0, 5)->text(), QString("neither"));
+        QCOMPARE(d->candidatesTable()->rowCount(), 6);
+        // Every candidate has mean wKL 3.5; its spread is |(6 - k) - (1 + k)|.
+        for (int row = 0; row < 6; ++row)
+            QCOMPARE(d->candidatesTable()->item(row, 3)->data(Qt::UserRole).toDouble(), 3.5);
+        bool boldFound = false;
+        for (int row = 0; row < 6; ++row)
+            boldFound = boldFound || d->candidatesTable()->item(row, 1)->font().bold();
+        QVERIFY(boldFound); // run 1's answer is in its own plausible set
+        d->close();         // deleted on close
+        QTRY_VERIFY(w.findChildren<gui::RunCompareDialog*>().isEmpty());
+
+        QVERIFY(w.compareStoredRuns({1, 3}, false, true));
+        auto* forced = w.findChild<gui::RunCompareDialog*>();
+        QVERIFY(forced);
+        QVERIFY(forced->findChild<QLabel*>("compareWarning"));
     }
 
     // Cancel stops every job of a running exhaustive run (bench/bench_window measures how fast

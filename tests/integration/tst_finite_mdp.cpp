@@ -12,12 +12,11 @@
 #include "util/errors.h"
 #include "util/memory_limit.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -43,7 +42,9 @@ FiniteMdpData frozenLake(bool slippery = true)
     m->horizon = 100;
     m->initial = {{0, 1.0}};
     m->featureCount = 2;
-    const auto cell = [&](int s) { return kLake[static_cast<size_t>(s / n)][static_cast<size_t>(s % n)]; };
+    const auto cell = [&](int s) {
+        return kLake[static_cast<size_t>(s / n)][static_cast<size_t>(s % n)];
+    };
     const auto move = [&](int s, int a) {
         int r = s / n, c = s % n;
         if (a == 0)
@@ -286,9 +287,10 @@ private slots:
     {
         QVERIFY(withHeader([](json&) {}).empty());
         std::string m = withHeader([](json& h) { h["states"] = 17; });
-        QVERIFY2(m.find("arrays.row_start.count: 65 disagrees with the header's sizes, which give 69") !=
-                     std::string::npos,
-                 m.c_str());
+        QVERIFY2(
+            m.find("arrays.row_start.count: 65 disagrees with the header's sizes, which give 69") !=
+                std::string::npos,
+            m.c_str());
         m = withHeader([](json& h) { h["arrays"]["next"]["dtype"] = "int64"; });
         QVERIFY2(m.find("arrays.next.dtype: expected \"int32\"") != std::string::npos, m.c_str());
         m = withHeader([](json& h) { h["arrays"]["features"]["offset"] = 1 << 20; });
@@ -388,7 +390,8 @@ private slots:
         } catch (const InputError& err) {
             message = err.what();
         }
-        QCOMPARE(message, file + ": the table policy has 3 states x 4 actions; the model has 16 x 4");
+        QCOMPARE(message,
+                 file + ": the table policy has 3 states x 4 actions; the model has 16 x 4");
     }
 
     void theCommandLineExplainsAFiniteMdp()
@@ -399,18 +402,17 @@ private slots:
         std::ofstream(experiment.toStdString())
             << lakeExperiment("lake.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}}).dump(2);
         const QString policy = m_dir.filePath("lake.ltp");
-        const auto train = testing::runCli({"train-target", experiment, "--spec",
-                                            "F(psi_goal) & G(!psi_hole)", "--set",
-                                            "learner.temperature=0.01", "--set",
-                                            "learner.calibrate_temperature=false", "--out", policy});
+        const auto train =
+            testing::runCli({"train-target", experiment, "--spec", "F(psi_goal) & G(!psi_hole)",
+                             "--set", "learner.temperature=0.01", "--set",
+                             "learner.calibrate_temperature=false", "--out", policy});
         QVERIFY2(train.code == 0, qPrintable(train.err));
         QVERIFY2(train.out.contains("P(goal) "), qPrintable(train.out));
         const auto p = policy::TorchScriptPolicy::load(policy.toStdString());
         QCOMPARE(p.info().env, std::string("finite-mdp"));
         QCOMPARE(policy::stateTableStates(p).value_or(0), 16);
-        const auto search = testing::runCli({"exhaustive", experiment, "--policy", policy,
-                                             "--out", m_dir.filePath("out"), "--quiet",
-                                             "--no-store"});
+        const auto search = testing::runCli({"exhaustive", experiment, "--policy", policy, "--out",
+                                             m_dir.filePath("out"), "--quiet", "--no-store"});
         QVERIFY2(search.code == 0, qPrintable(search.err));
         QVERIFY2(search.out.contains("(found)"), qPrintable(search.out));
         const json results = testing::readJson(m_dir.filePath("out/results.json"));
@@ -425,10 +427,10 @@ private slots:
         QCOMPARE(a.at("strategy").get<std::string>(), std::string("auto: every class"));
         QVERIFY(a.at("every_class_evaluated").get<bool>());
         // With no budget to speak of it keeps starting until three starts agree on the best.
-        const auto starts = testing::runCli(
-            {"search", experiment, "--policy", policy, "--set", "search.budget_seconds=1e-9",
-             "--set", "search.starts=2", "--out", m_dir.filePath("starts"), "--quiet",
-             "--no-store"});
+        const auto starts =
+            testing::runCli({"search", experiment, "--policy", policy, "--set",
+                             "search.budget_seconds=1e-9", "--set", "search.starts=2", "--out",
+                             m_dir.filePath("starts"), "--quiet", "--no-store"});
         QVERIFY2(starts.code == 0, qPrintable(starts.err));
         const json b = testing::readJson(m_dir.filePath("starts/results.json"));
         QCOMPARE(b.at("strategy").get<std::string>(), std::string("auto: 2 starts"));
@@ -469,8 +471,8 @@ private slots:
         // Simulators are screened on recorded episodes, which evaluation.fidelity turns off.
         const char* const parkingExperiment =
             LTLENS_SOURCE_DIR "/resources/experiments/parking_paper.json";
-        const auto off = testing::runCli(
-            {"screen", parkingExperiment, "--set", "evaluation.fidelity=false"});
+        const auto off =
+            testing::runCli({"screen", parkingExperiment, "--set", "evaluation.fidelity=false"});
         QCOMPARE(off.code, 2);
         QVERIFY2(off.err.contains("parking_paper.json: evaluation.fidelity: screen on parking "
                                   "needs the fidelity episodes (set it to true)"),
@@ -512,8 +514,11 @@ private slots:
                  0);
         const auto r = testing::runCli({"runs", db, "compare", "1", "2"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
-        QVERIFY2(r.out.contains("| Run | Explanation | wKL div. | Searched specs [%] | Plausible |") &&
-                     r.out.contains("| 1 - 2 |") && r.out.contains("| both |"),
+        QVERIFY2(r.out.contains("| Run | Explanation | wKL div. | Searched specs [%] | Plausible "
+                                "| Settings |") &&
+                     r.out.contains("| (the first run) |") &&
+                     r.out.contains("| search.seed = 2 |") && r.out.contains("| 1 - 2 |") &&
+                     r.out.contains("| both |"),
                  qPrintable(r.out));
         const auto refused = testing::runCli({"runs", db, "compare", "1", "3"});
         QCOMPARE(refused.code, 2);
@@ -532,8 +537,8 @@ private slots:
         const QString experiment = m_dir.filePath("broken.json");
         std::ofstream(experiment.toStdString())
             << lakeExperiment("broken.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}}).dump(2);
-        const auto r = testing::runCli({"exhaustive", experiment, "--out", m_dir.filePath("o2"),
-                                        "--quiet", "--no-store"});
+        const auto r = testing::runCli(
+            {"exhaustive", experiment, "--out", m_dir.filePath("o2"), "--quiet", "--no-store"});
         QCOMPARE(r.code, 2);
         QCOMPARE(r.err.trimmed().count('\n'), 0);
         QVERIFY2(r.err.contains(QString::fromStdString(path("broken.ltmdp")) +
@@ -542,10 +547,11 @@ private slots:
         QVERIFY(!QFile::exists(m_dir.filePath("o2/results.json")));
         // The file is a field of "environment" itself, not of a settings object.
         json inSettings = lakeExperiment("broken.ltmdp", {{"spec", "F(psi_goal) & G(!psi_hole)"}});
-        inSettings["environment"] = {{"type", "finite-mdp"}, {"settings", {{"file", "broken.ltmdp"}}}};
+        inSettings["environment"] = {{"type", "finite-mdp"},
+                                     {"settings", {{"file", "broken.ltmdp"}}}};
         std::ofstream(experiment.toStdString()) << inSettings.dump(2);
-        const auto s = testing::runCli({"exhaustive", experiment, "--out", m_dir.filePath("o3"),
-                                        "--quiet", "--no-store"});
+        const auto s = testing::runCli(
+            {"exhaustive", experiment, "--out", m_dir.filePath("o3"), "--quiet", "--no-store"});
         QCOMPARE(s.code, 2);
         QVERIFY2(s.err.contains("environment.settings: finite-mdp takes its settings as fields of "
                                 "\"environment\" itself (file)"),

@@ -3,21 +3,26 @@
 // goal-progress reward) and evaluate on the bundled navigation experiment.
 #include "env/navigation/navigation.h"
 #include "env/navigation/navigation_environment.h"
+#include "exec/worker_pool.h"
 #include "experiment/experiment.h"
 #include "logic/parser.h"
-#include "policy/policy_file.h"
-#include "search/rollout_evaluator.h"
 #include "logic/space.h"
-#include "exec/worker_pool.h"
+#include "policy/policy_file.h"
 #include "search/racing.h"
+#include "search/rollout_evaluator.h"
 #include "search/run_setup.h"
+#include "support/json_file.h"
 #include "support/run_cli.h"
 #include "support/small_rl_budget.h"
 #include "util/errors.h"
 
 #include <array>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stop_token>
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -151,13 +156,16 @@ private slots:
         const auto e = evaluator.evaluate(spec);
         QCOMPARE(e.fidelityEpisodes, ex.evaluation.episodes);
         QCOMPARE(e.targetSatisfaction, search::satisfactionRate(evaluator.targetEpisodes(), task));
-        QCOMPARE(e.uniformSatisfaction, search::satisfactionRate(evaluator.uniformEpisodes(), task));
+        QCOMPARE(e.uniformSatisfaction,
+                 search::satisfactionRate(evaluator.uniformEpisodes(), task));
         // The target was trained for this formula; wheels driven at random rarely reach the goal.
-        QVERIFY2(e.targetSatisfaction > e.uniformSatisfaction,
-                 qPrintable(QString("%1 vs %2").arg(e.targetSatisfaction).arg(e.uniformSatisfaction)));
+        QVERIFY2(
+            e.targetSatisfaction > e.uniformSatisfaction,
+            qPrintable(QString("%1 vs %2").arg(e.targetSatisfaction).arg(e.uniformSatisfaction)));
 
         // A G part that fails at once is never satisfied, by anyone; no training is needed.
-        const auto never = evaluator.evaluate(logic::parseExplanation("F(psi_gl) & G(psi_hz)", ex.predicates));
+        const auto never =
+            evaluator.evaluate(logic::parseExplanation("F(psi_gl) & G(psi_hz)", ex.predicates));
         QCOMPARE(never.targetSatisfaction, 0.0);
         QCOMPARE(never.uniformSatisfaction, 0.0);
 
@@ -223,6 +231,44 @@ private slots:
             QCOMPARE(b.finalists[k].replicateWkl, a.finalists[k].replicateWkl);
         }
 
+        // Stopped after three judgements were kept, then run again with what was kept: the
+        // kept phases are not trained again, and the race ends as the uninterrupted one did.
+        std::map<std::string, search::CandidateEvaluation> kept;
+        std::mutex keptMutex;
+        std::stop_source stopAfterThree;
+        search::RacePhases phases;
+        const auto phaseKey = [](const logic::CanonicalKey& k, std::int64_t steps, int reps) {
+            return k.toHex() + " " + std::to_string(steps) + " " + std::to_string(reps);
+        };
+        phases.recall = [&](const logic::CanonicalKey& k, std::int64_t steps,
+                            int reps) -> std::optional<search::CandidateEvaluation> {
+            std::lock_guard lock(keptMutex);
+            const auto it = kept.find(phaseKey(k, steps, reps));
+            return it == kept.end() ? std::nullopt : std::optional(it->second);
+        };
+        phases.keep = [&](const search::CandidateEvaluation& e, std::int64_t steps, int reps) {
+            std::lock_guard lock(keptMutex);
+            kept.emplace(phaseKey(e.key, steps, reps), e);
+            if (kept.size() == 3)
+                stopAfterThree.request_stop();
+        };
+        QVERIFY_THROWS_EXCEPTION(Cancelled, search::race(evaluator, ex, candidates, two,
+                                                         stopAfterThree.get_token(), {}, phases));
+        const int keptBefore = static_cast<int>(kept.size());
+        QVERIFY(keptBefore >= 3 && keptBefore < a.phasesComputed);
+        const auto resumed = search::race(evaluator, ex, candidates, two, {}, {}, phases);
+        QCOMPARE(resumed.phasesRecalled, keptBefore);
+        QCOMPARE(resumed.phasesComputed + resumed.phasesRecalled, a.phasesComputed);
+        QCOMPARE(int(kept.size()), a.phasesComputed);
+        QCOMPARE(resumed.finalists.size(), a.finalists.size());
+        for (size_t k = 0; k < a.finalists.size(); ++k) {
+            QCOMPARE(resumed.finalists[k].spec, a.finalists[k].spec);
+            QCOMPARE(resumed.finalists[k].replicateWkl, a.finalists[k].replicateWkl);
+        }
+        QCOMPARE(resumed.eliminated.size(), a.eliminated.size());
+        for (size_t k = 0; k < a.eliminated.size(); ++k)
+            QCOMPARE(resumed.eliminated[k].wkl, a.eliminated[k].wkl);
+
         // Through the command line: the run's strategy, and racing refused on an exact model.
         const auto ctf = testing::runCli(
             {"search", LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json", "--set",
@@ -230,6 +276,52 @@ private slots:
         QCOMPARE(ctf.code, 2);
         QVERIFY2(ctf.err.contains("search.strategy = racing needs RL candidates on a simulator"),
                  qPrintable(ctf.err));
+    }
+
+    // A race with a store keeps its phases there, apart from the experiment's evaluations: a
+    // second run takes every phase from the store, and an exhaustive run of the same inputs
+    // computes every class (no phase at a fraction of the budget passes for an evaluation).
+    void aRaceKeepsItsPhasesInTheStore()
+    {
+        json ex = testing::readJson(kExperiment);
+        ex["predicates"].erase(2); // psi_gl and psi_hz: 8 classes
+        ex["target"] = {{"spec", "F(psi_gl) & G(!psi_hz)"}};
+        const QString file = m_dir.filePath("nav2.json");
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(QByteArray::fromStdString(ex.dump()));
+        }
+        const QString store = m_dir.filePath("race.db");
+        QStringList race = {"search",  file,
+                            "--store", store,
+                            "--set",   "search.strategy=\"racing\"",
+                            "--set",   "search.racing_rounds=2"};
+        race << smallSettings();
+        auto first = testing::runCli(race + QStringList{"--out", m_dir.filePath("race1")});
+        QVERIFY2(first.code == 0, qPrintable(first.err));
+        QVERIFY2(first.out.contains(", from the store: 0 ("), qPrintable(first.out));
+        auto second = testing::runCli(race + QStringList{"--out", m_dir.filePath("race2")});
+        QVERIFY2(second.code == 0, qPrintable(second.err));
+        QVERIFY2(second.out.contains("race phases computed: 0, from the store: "),
+                 qPrintable(second.out));
+        const json a = testing::readJson(m_dir.filePath("race1/results.json"));
+        const json b = testing::readJson(m_dir.filePath("race2/results.json"));
+        QCOMPARE(b["best"]["spec"], a["best"]["spec"]);
+        QCOMPARE(b["best"]["replicate_wkl"], a["best"]["replicate_wkl"]);
+        QCOMPARE(b["plausible"], a["plausible"]);
+        QCOMPARE(b["race"], a["race"]);
+        // The stored run lists the finalists.
+        const auto shown = testing::runCli({"runs", store, "show", "1"});
+        QVERIFY2(shown.code == 0, qPrintable(shown.err));
+        QVERIFY2(shown.out.contains(QString::fromStdString(a["best"]["spec"].get<std::string>())),
+                 qPrintable(shown.out));
+
+        QStringList exhaustive = {"exhaustive", file, "--store", store};
+        exhaustive << smallSettings();
+        const auto all = testing::runCli(exhaustive + QStringList{"--out", m_dir.filePath("all")});
+        QVERIFY2(all.code == 0, qPrintable(all.err));
+        QVERIFY2(all.out.contains("computed: 8, from the store: 0"), qPrintable(all.out));
     }
 
     // Without a target spec a candidate is compared only where its own G part holds; one that
