@@ -214,7 +214,8 @@ void RunPipeline::execute(const search::Evaluator& evaluator, exec::WorkerPool& 
     if (!m_raced)
         m_result.evaluations = m_cache.ranked();
     m_result.answer =
-        search::answerOf(m_result.evaluations, m_experiment.evaluation.nearTieTolerance);
+        search::answerOf(m_result.evaluations, m_experiment.evaluation.nearTieTolerance,
+                         m_raced ? search::AnswerScore::ReplicateMean : search::AnswerScore::Kept);
     m_result.wallSeconds = secondsSoFar();
 }
 

@@ -1,13 +1,15 @@
 #include "search_runner.h"
 
 #include "exec/seeding.h"
+#include "replicate_statistics.h"
 #include "util/errors.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <random>
+#include <set>
+#include <unordered_map>
 
 namespace ltlens::search {
 
@@ -233,8 +235,39 @@ bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b)
     return std::abs(a.wkl - b.wkl) <= kTwinTolerance;
 }
 
-Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance)
+namespace {
+
+// The answer chosen by the replicates' mean wKLs, reported with the evaluations as they are.
+Answer answerByReplicateMean(const std::vector<CandidateEvaluation>& evaluations,
+                             double relativeTolerance)
 {
+    std::vector<CandidateEvaluation> byMean = evaluations;
+    std::unordered_map<logic::CanonicalKey, const CandidateEvaluation*, logic::CanonicalKeyHash>
+        original;
+    for (size_t k = 0; k < byMean.size(); ++k) {
+        byMean[k].wkl = replicateSummary(byMean[k]).mean;
+        byMean[k].utility = -byMean[k].wkl; // what betterCandidate ranks by
+        original.emplace(byMean[k].key, &evaluations[k]);
+    }
+    Answer answer = answerOf(byMean, relativeTolerance);
+    const auto restore = [&](CandidateEvaluation& e) { e = *original.at(e.key); };
+    if (answer.best)
+        restore(*answer.best);
+    for (auto& e : answer.twins)
+        restore(e);
+    for (auto& e : answer.nearTies)
+        restore(e);
+    answer.plausible = plausibleSetOf(evaluations, answer.nearTies);
+    return answer;
+}
+
+} // namespace
+
+Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance,
+                AnswerScore score)
+{
+    if (score == AnswerScore::ReplicateMean)
+        return answerByReplicateMean(evaluations, relativeTolerance);
     Answer answer;
     for (const auto& e : evaluations)
         if (e.passedFilter && (!answer.best || betterCandidate(e, *answer.best)))

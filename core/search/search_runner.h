@@ -1,11 +1,11 @@
 #pragma once
 
 #include "evaluation.h"
-#include "plausible_set.h"
 #include "exec/worker_pool.h"
 #include "experiment/experiment.h"
 #include "local_search.h"
 #include "logic/space.h"
+#include "plausible_set.h"
 
 #include <functional>
 #include <mutex>
@@ -113,7 +113,12 @@ struct Answer {
     std::vector<CandidateEvaluation> nearTies;
     PlausibleSet plausible; // plausibleSetOf(evaluations, nearTies)
 };
-Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance);
+// What the answer is chosen by: the wKL each evaluation carries (with several replicates, the
+// kept one's: the paper's rule), or the mean of its replicates' wKLs (a race, whose finalists
+// all have replicates: the answer is then the plausible set's reference).
+enum class AnswerScore { Kept, ReplicateMean };
+Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double relativeTolerance,
+                AnswerScore score = AnswerScore::Kept);
 
 // Single-start reliability: with every class evaluated, replay Algorithm 1 from every start.
 struct LandscapeOptimum {

@@ -161,6 +161,19 @@ std::string strategySummary(const RunResult& run)
     return "auto: " + std::to_string(run.searches.size()) + " starts";
 }
 
+search::Answer answerOfRead(const RunResult& run)
+{
+    double tolerance = 0.01;
+    bool raced = false;
+    if (const auto e = run.experiment.find("evaluation");
+        e != run.experiment.end() && e->is_object())
+        tolerance = e->value("near_tie_tolerance", 0.01);
+    if (const auto s = run.experiment.find("search"); s != run.experiment.end() && s->is_object())
+        raced = s->value("strategy", std::string()) == "racing";
+    return search::answerOf(run.evaluations, tolerance,
+                            raced ? search::AnswerScore::ReplicateMean : search::AnswerScore::Kept);
+}
+
 json toResultsJson(const RunResult& run)
 {
     const Index index = indexOf(run);

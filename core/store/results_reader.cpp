@@ -90,10 +90,7 @@ RunResult readResultsJson(const std::filesystem::path& path)
     for (size_t k = 0; k < searches.size(); ++k)
         run.searches.push_back(traceFromJson(searches[k], run.predicateNames,
                                              file + ": searches[" + std::to_string(k) + "]"));
-    const double tolerance = run.experiment.contains("evaluation")
-                                 ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
-                                 : 0.01;
-    run.answer = search::answerOf(run.evaluations, tolerance);
+    run.answer = answerOfRead(run);
     if (j.contains("landscape") && j.at("landscape").is_object()) {
         run.landscape =
             landscapeFromJson(j.at("landscape"), run.predicateNames, file + ": landscape");

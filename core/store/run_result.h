@@ -52,6 +52,10 @@ RunResult newRunResult(const std::string& command, const Experiment& experiment,
 // exhaustive and landscape runs; for a search its strategy, and for auto whether it evaluated
 // every class or how many starts it made.
 std::string strategySummary(const RunResult& run);
+
+// The answer of a run read back (a store, results.json) from its evaluations, by the rule its
+// experiment's settings name: its near-tie tolerance, and a race's answer by replicate means.
+search::Answer answerOfRead(const RunResult& run);
 nlohmann::json toResultsJson(const RunResult& run);
 std::string evaluationsCsv(const RunResult& run);
 std::string searchesCsv(const RunResult& run);

@@ -1,7 +1,6 @@
 #include "run_store.h"
 
 #include "env/registry.h"
-
 #include "logic/parser.h"
 #include "logic/predicate.h"
 #include "logic/printers.h"
@@ -660,10 +659,7 @@ RunResult RunStore::loadRun(std::int64_t id) const
             return traceFromJson(json::parse(traces.text(1)), run.predicateNames, at + ": data");
         }));
     }
-    const double tolerance = run.experiment.contains("evaluation")
-                                 ? run.experiment["evaluation"].value("near_tie_tolerance", 0.01)
-                                 : 0.01;
-    run.answer = search::answerOf(run.evaluations, tolerance);
+    run.answer = answerOfRead(run);
     if (!landscape.empty()) {
         run.landscape = fromStored(
             where,

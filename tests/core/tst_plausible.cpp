@@ -98,9 +98,9 @@ private slots:
     {
         const std::vector<CandidateEvaluation> all{
             candidate("F(psi_a) & G(psi_b)", {1.0, 1.1, 0.9}),
-            candidate("F(psi_b) & G(psi_c)", {1.1, 0.9, 1.05}), // overlaps: plausible
-            candidate("F(psi_c) & G(psi_b)", {1.2, 1.3, 1.1}),  // p = 0.035: kept by Holm
-            candidate("F(psi_a) & G(psi_c)", {2.0, 2.1, 1.9}),  // far worse
+            candidate("F(psi_b) & G(psi_c)", {1.1, 0.9, 1.05}),       // overlaps: plausible
+            candidate("F(psi_c) & G(psi_b)", {1.2, 1.3, 1.1}),        // p = 0.035: kept by Holm
+            candidate("F(psi_a) & G(psi_c)", {2.0, 2.1, 1.9}),        // far worse
             candidate("F(psi_c) & G(psi_a)", {0.1, 0.1, 0.1}, false), // filtered out: ignored
         };
         const Answer answer = answerOf(all, 0.01);
@@ -118,6 +118,26 @@ private slots:
         // Tested alone against the reference, the same candidate falls (one test at 0.05).
         const Answer two = answerOf({all[0], all[2]}, 0.01);
         QCOMPARE(specsOf(two.plausible), (std::vector<std::string>{all[0].spec}));
+    }
+
+    // The paper's rule answers the lowest kept wKL; a race answers the lowest mean, which is
+    // then the plausible set's reference; the evaluations are reported as they are.
+    void aRaceAnswersByTheReplicateMean()
+    {
+        const std::vector<CandidateEvaluation> all{
+            candidate("F(psi_a) & G(psi_b)", {0.8, 2.6, 2.6}), // lowest kept, mean 2.0
+            candidate("F(psi_b) & G(psi_c)", {1.3, 1.1, 1.2}), // lowest mean, 1.2
+            candidate("F(psi_c) & G(psi_b)", {1.6, 1.5, 1.4}),
+        };
+        const Answer kept = answerOf(all, 0.01);
+        QCOMPARE(kept.best->spec, all[0].spec);
+        const Answer byMean = answerOf(all, 0.01, AnswerScore::ReplicateMean);
+        QCOMPARE(byMean.best->spec, all[1].spec);
+        QCOMPARE(byMean.best->wkl, 1.3); // its kept wKL, as evaluated
+        QCOMPARE(byMean.plausible.members.front().evaluation.spec, all[1].spec);
+        QCOMPARE(kept.plausible.members.front().evaluation.spec, all[1].spec);
+        QCOMPARE(int(byMean.twins.size()), 1);
+        QCOMPARE(byMean.nearTies.front().spec, all[1].spec);
     }
 
     void oneReplicateFallsBackToNearTies()

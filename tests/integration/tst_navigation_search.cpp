@@ -310,6 +310,8 @@ private slots:
         QCOMPARE(b["best"]["spec"], a["best"]["spec"]);
         QCOMPARE(b["best"]["replicate_wkl"], a["best"]["replicate_wkl"]);
         QCOMPARE(b["plausible"], a["plausible"]);
+        // A race answers the lowest mean over the replicates: the plausible set's reference.
+        QCOMPARE(a["best"]["spec"], a["plausible"]["members"][0]["spec"]);
         QCOMPARE(b["race"], a["race"]);
         // The stored run lists the finalists.
         const auto shown = testing::runCli({"runs", store, "show", "1"});
