@@ -6,6 +6,7 @@
 #include "main_window.h"
 #include "policy/policy_file.h"
 #include "search_controller.h"
+#include "store/run_store.h"
 #include "util/install_paths.h"
 
 #include <cstdio>
@@ -149,8 +150,11 @@ int main(int argc, char** argv)
                               ? QString::fromStdString(example.string())
                               : QString();
     if (!first.isEmpty()) {
-        const bool opened = first.endsWith(".db") ? window.openStore(first, interactive)
-                                                  : window.openExperiment(first, interactive);
+        // A store by its content, so that one with any name opens from the desktop.
+        const bool isStore =
+            first.endsWith(".db") || ltlens::store::isSqliteFile(first.toStdString());
+        const bool opened = isStore ? window.openStore(first, interactive)
+                                    : window.openExperiment(first, interactive);
         if (!opened && shot)
             return fail(window.lastError());
         window.waitUntilIdle(120000);

@@ -1358,9 +1358,9 @@ void MainWindow::rebuildRecentMenu()
 
 void MainWindow::openAny(const QString& path)
 {
-    if (path.endsWith(".db"))
+    if (path.endsWith(".db") || store::isSqliteFile(path.toStdString()))
         openStore(path);
-    else if (path.endsWith(".pt"))
+    else if (path.endsWith(".pt") || path.endsWith(".ltp"))
         openPolicy(path);
     else
         openExperiment(path);

@@ -9,6 +9,8 @@
 #include "store_sql.h"
 #include "util/sha256.h"
 
+#include <cstring>
+#include <fstream>
 #include <limits>
 
 #include <unistd.h>
@@ -596,6 +598,14 @@ std::vector<RunSummary> RunStore::runs() const
         out.push_back(std::move(r));
     }
     return out;
+}
+
+bool isSqliteFile(const std::filesystem::path& file)
+{
+    static constexpr char kHeader[] = "SQLite format 3"; // and its terminating zero: 16 bytes
+    std::ifstream in(file, std::ios::binary);
+    char head[sizeof kHeader] = {};
+    return in.read(head, sizeof head) && std::memcmp(head, kHeader, sizeof kHeader) == 0;
 }
 
 RunResult RunStore::loadRun(std::int64_t id) const

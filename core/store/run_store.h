@@ -45,6 +45,10 @@ std::string runHash(const std::string& command, const Experiment& experiment,
 // that is gone are taken over at once, and `tag` (random) to tell apart runs and pid reuse.
 std::string claimOwner(const std::string& tag);
 
+// Whether `file` starts as an SQLite database does (a run store by any name: the desktop's file
+// type goes by content, so a store need not end in .db). No error: false when unreadable.
+bool isSqliteFile(const std::filesystem::path& file);
+
 enum class RunStatus { Running, Finished, Stopped, Failed, Interrupted };
 const char* toString(RunStatus status);
 

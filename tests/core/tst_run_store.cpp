@@ -263,6 +263,21 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(InputError, sha256OfFile(dir.filePath("missing").toStdString()));
     }
 
+    // The explorer opens a store by its content, whatever its name.
+    void aStoreIsRecognisedByItsContent()
+    {
+        QTemporaryDir dir;
+        const QString renamed = dir.filePath("runs.sqlite");
+        {
+            store::RunStore st(renamed.toStdString());
+        }
+        QVERIFY(store::isSqliteFile(renamed.toStdString()));
+        QVERIFY(!store::isSqliteFile(LTLENS_SOURCE_DIR "/resources/experiments/ctf_paper.json"));
+        QVERIFY(!store::isSqliteFile(dir.filePath("missing.db").toStdString()));
+        writeBytes(dir.filePath("short"), "SQLite");
+        QVERIFY(!store::isSqliteFile(dir.filePath("short").toStdString()));
+    }
+
     void contextChangesWithEveryInputThatMatters()
     {
         const auto base = store::evaluationContext(experiment());

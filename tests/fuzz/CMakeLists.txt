@@ -27,7 +27,7 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/policy/policy_save.cpp ${core}/policy/table_script.cpp
     ${core}/policy/state_table.cpp
     ${core}/util/sha256.cpp ${core}/util/input_file.cpp
-    ${core}/util/memory_limit.cpp)
+    ${core}/util/memory_limit.cpp ${core}/util/install_paths.cpp)
 # clang 14 with libstdc++ 12 cannot compile LibTorch 1.13's IValue in C++20 (it instantiates
 # std::vector<IValue>'s constexpr members before IValue is complete); the policy loader is kept
 # free of C++20 and builds as C++17 here.
