@@ -2,6 +2,7 @@
 
 #include "colormap.h"
 #include "logic/printers.h"
+#include "search/replicate_statistics.h"
 #include "search/search_runner.h"
 #include "util/proportion.h"
 
@@ -37,6 +38,15 @@ void ResultsTableModel::setNearTieTolerance(double tolerance)
     m_plausible.reset();
     if (!m_rows.empty())
         emit dataChanged(index(0, Plausible), index(rowCount() - 1, Plausible));
+}
+
+void ResultsTableModel::setRankByReplicateMean(bool byMean)
+{
+    if (m_rankByMean == byMean)
+        return;
+    m_rankByMean = byMean;
+    if (!m_rows.empty())
+        emit dataChanged(index(0, Rank), index(rowCount() - 1, Rank));
 }
 
 const search::PlausibleSet& ResultsTableModel::plausible() const
@@ -96,9 +106,13 @@ int ResultsTableModel::rankOf(const logic::CanonicalKey& key) const
     const auto& e = m_rows[static_cast<size_t>(*row)];
     if (!e.passedFilter)
         return 0;
+    const auto score = [this](const search::CandidateEvaluation& c) {
+        return m_rankByMean ? -search::replicateSummary(c).mean : c.utility;
+    };
+    const double own = score(e);
     int better = 0;
     for (const auto& o : m_rows)
-        better += (o.passedFilter && o.utility > e.utility) ? 1 : 0;
+        better += (o.passedFilter && score(o) > own) ? 1 : 0;
     return better + 1;
 }
 
@@ -124,8 +138,8 @@ QString ResultsTableModel::replicatesText(const search::CandidateEvaluation& e) 
 QString ResultsTableModel::toolTip(const search::CandidateEvaluation& e, int column,
                                    bool target) const
 {
-    QString text = QString::fromStdString(e.spec) +
-                   (target ? tr("\n(the target's explanation)") : QString());
+    QString text =
+        QString::fromStdString(e.spec) + (target ? tr("\n(the target's explanation)") : QString());
     if (column == Replicates && search::replicateSummary(e).hasSpread())
         text += tr("\nthe mean wKL of %1 replicates ± its standard error; the wKL column is the "
                    "kept replicate's")
@@ -212,7 +226,8 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
         case Fidelity:
             return std::isnan(e.targetSatisfaction)
                        ? QStringLiteral("–")
-                       : QString::number(100.0 * e.targetSatisfaction, 'f', 1) + QStringLiteral("%");
+                       : QString::number(100.0 * e.targetSatisfaction, 'f', 1) +
+                             QStringLiteral("%");
         case Filter:
             return e.passedFilter ? tr("passed") : tr("filtered out");
         case Entropy:

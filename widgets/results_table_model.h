@@ -37,6 +37,9 @@ public:
     // The relative near-tie band of the experiment (evaluation.near_tie_tolerance), which is the
     // plausible set for candidates trained once.
     void setNearTieTolerance(double tolerance);
+    // Ranks by the replicates' mean wKL, as a race's answer is chosen (search::AnswerScore);
+    // otherwise by the wKL each row carries.
+    void setRankByReplicateMean(bool byMean);
     // Adds or updates one candidate (cheap: one row insert or change).
     void upsert(const search::CandidateEvaluation& e);
     void clear();
@@ -62,6 +65,7 @@ private:
     std::vector<std::string> m_names;
     std::optional<logic::CanonicalKey> m_target;
     double m_nearTieTolerance = 0.01;
+    bool m_rankByMean = false;
     mutable std::optional<search::PlausibleSet> m_plausible;
 };
 

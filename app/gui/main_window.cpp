@@ -67,6 +67,15 @@ namespace ltlens::gui {
 
 namespace {
 
+// search.strategy of a run's stored experiment, empty when it has none.
+std::string strategySetting(const nlohmann::json& experiment)
+{
+    const auto search = experiment.find("search");
+    if (search == experiment.end() || !search->is_object())
+        return {};
+    return search->value("strategy", std::string());
+}
+
 // The one-line refusal of a path that is not a regular file (a folder, a FIFO, a device), empty
 // for a regular file. Only stat: the loaders check the size when they read.
 QString notARegularFile(const QString& path)
@@ -870,6 +879,8 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
     if (run.experiment.contains("evaluation"))
         m_results->setNearTieTolerance(
             run.experiment["evaluation"].value("near_tie_tolerance", 0.01));
+    m_results->setRankByReplicateMean(!run.raceRounds.empty() ||
+                                      strategySetting(run.experiment) == "racing");
     for (const auto& e : run.evaluations) {
         m_results->upsert(e);
         m_lattice->setEvaluation(e);
@@ -956,6 +967,7 @@ void MainWindow::onExperimentLoaded()
     m_results->setNames(ex.predicates.names());
     m_results->setTarget(target);
     m_results->setNearTieTolerance(ex.evaluation.nearTieTolerance);
+    m_results->setRankByReplicateMean(ex.search.strategy == SearchStrategy::Racing);
     m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
         return m_controller->evaluation(k);
     });

@@ -961,6 +961,32 @@ private slots:
         QCOMPARE(w.controller()->runStore()->runs().size(), size_t(2));
     }
 
+    // A race's table ranks as its answer is chosen: by the replicates' mean wKL.
+    void aRaceRanksByTheReplicateMean()
+    {
+        const Experiment ex = loadExperiment(kExperiment.toStdString(), {});
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        widgets::ResultsTableModel model;
+        model.setNames(ex.predicates.names());
+        const std::vector<std::vector<double>> replicates{{0.8, 2.6, 2.6}, {1.3, 1.1, 1.2}};
+        for (int k = 0; k < 2; ++k) {
+            search::CandidateEvaluation e;
+            e.canonical = space.classes()[static_cast<size_t>(k)].canonical;
+            e.key = logic::canonicalKey(e.canonical);
+            e.spec = logic::toReference(e.canonical, ex.predicates.names());
+            e.replicateWkl = replicates[static_cast<size_t>(k)];
+            e.replicateEntropy.assign(3, 0.5);
+            e.wkl = e.replicateWkl.front();
+            e.utility = -e.wkl;
+            e.passedFilter = true;
+            model.upsert(e);
+        }
+        QCOMPARE(model.rankOf(model.at(0)->key), 1); // kept wKL 0.8
+        model.setRankByReplicateMean(true);
+        QCOMPARE(model.rankOf(model.at(0)->key), 2); // mean 2.0 against 1.2
+        QCOMPARE(model.rankOf(model.at(1)->key), 1);
+    }
+
     // Two runs of one experiment (search seeds 1 and 2, different wKLs) and one of another
     // target, opened side by side from the store.
     void runsAreComparedSideBySide()
