@@ -51,6 +51,13 @@ find_package(SQLite3 3.31 REQUIRED)
 # only a pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(nettle REQUIRED IMPORTED_TARGET nettle)
+# Python environments embed Debian's python3 (with its python3-numpy), not whichever python3
+# comes first on PATH: the host must import what Debian installed.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 REQUIRED CONFIG)
 
 include(LtlensWarnings)
 include(GNUInstallDirs)

@@ -1,6 +1,7 @@
 # What `cmake --install` and the Debian package put where (docs/install.md). The programs find
 # the bundled data relative to themselves (core/util/install_paths), so every prefix works:
 #   bin/                      ltlens, ltlens-cli
+#   lib/ltlens/ltlens-pyhost  the host process of Python environments
 #   lib/ltlens/plugins/       the example environment plugins (and a user's own)
 #   include/ltlens/, LIBDIR/cmake/ltlens/   the SDK
 #   share/ltlens/             experiments, maps, policies, examples

@@ -31,6 +31,11 @@ add_library(ltlens_core STATIC
     env/finite_mdp/finite_mdp_file.cpp
     env/finite_mdp/finite_mdp_environment.cpp
     env/builtins.cpp
+    env/python/wire.cpp
+    env/python/host_process.cpp
+    env/python/host_pool.cpp
+    env/python/python_simulator.cpp
+    env/python/python_environment.cpp
     env/navigation/navigation.cpp
     env/navigation/navigation_sim.cpp
     env/navigation/navigation_environment.cpp
@@ -96,6 +101,7 @@ add_library(ltlens_core STATIC
     util/install_paths.cpp
     util/memory_limit.cpp
     util/sha256.cpp
+    util/user_code_log.cpp
 )
 target_include_directories(ltlens_core PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}
@@ -107,4 +113,7 @@ set_target_properties(ltlens_core PROPERTIES AUTOMOC OFF POSITION_INDEPENDENT_CO
 # A program run from its build tree finds the bundled data in the sources it was built from.
 set_source_files_properties(util/install_paths.cpp PROPERTIES
     COMPILE_DEFINITIONS "LTLENS_SOURCE_RESOURCES=\"${PROJECT_SOURCE_DIR}/resources\"")
+# ... and the Python host of the build tree (an installed one is found next to the programs).
+set_source_files_properties(env/python/host_process.cpp PROPERTIES
+    COMPILE_DEFINITIONS "LTLENS_BUILD_PYHOST=\"${PROJECT_BINARY_DIR}/app/pyhost/ltlens-pyhost\"")
 ltlens_set_warnings(ltlens_core)

@@ -80,6 +80,11 @@ target_compile_definitions(tst_plugins PRIVATE
 add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other_sdk test_faulty
     test_chain)
 
+# Python environments: duck-typed classes, their hosts, and every way the user's code fails.
+ltlens_add_qtest(tst_python_env SOURCES integration/tst_python_env.cpp LIBS ltlens_core
+    SQLite::SQLite3 LABEL integration)
+add_dependencies(tst_python_env ltlens-cli ltlens-pyhost)
+
 # Finite-MDP files: the format, its malformed files, table policies, the exact path end to end.
 ltlens_add_qtest(tst_finite_mdp SOURCES integration/tst_finite_mdp.cpp LIBS ltlens_core
     LABEL integration)

@@ -170,6 +170,22 @@ void JobsModel::cancelled(int id)
     }
 }
 
+void JobsModel::failUnfinished(const QString& message)
+{
+    const auto unfinished = [&](size_t k) {
+        return !isFinished(m_jobs[k].state) && !m_jobs[k].onDemand;
+    };
+    bool named = false;
+    for (size_t k = 0; k < m_jobs.size(); ++k)
+        named = named || (unfinished(k) && message.contains(m_jobs[k].spec));
+    for (size_t k = 0; k < m_jobs.size(); ++k)
+        if (unfinished(k) && (!named || message.contains(m_jobs[k].spec))) {
+            m_jobs[k].state = State::Failed;
+            m_jobs[k].message = message;
+            changed(m_dropped + static_cast<long>(k));
+        }
+}
+
 void JobsModel::cancelUnfinished()
 {
     for (size_t k = 0; k < m_jobs.size(); ++k)

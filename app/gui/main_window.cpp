@@ -606,9 +606,12 @@ void MainWindow::connectController()
             });
     connect(m_controller, &SearchController::runFinished, this, &MainWindow::onRunFinished);
     connect(m_controller, &SearchController::breakdownReady, this, &MainWindow::onBreakdown);
-    connect(m_controller, &SearchController::failed, this, [this](const QString& message) {
-        showError(tr("Error"), message, property("interactive").toBool());
-    });
+    connect(m_controller, &SearchController::failed, this,
+            [this](const QString& message, const QString& details) {
+                if (!details.isEmpty())
+                    m_jobs->model()->failUnfinished(message + "\n\n" + details);
+                showError(tr("Error"), message, property("interactive").toBool(), details);
+            });
 }
 
 bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::string>& overrides)
@@ -1337,12 +1340,16 @@ void MainWindow::setDarkPalette(bool dark)
     QSettings().setValue("view/dark", dark);
 }
 
-void MainWindow::showError(const QString& title, const QString& message, bool interactive)
+void MainWindow::showError(const QString& title, const QString& message, bool interactive,
+                           const QString& details)
 {
     m_lastError = message;
     statusBar()->showMessage(message);
-    if (interactive)
-        QMessageBox::warning(this, title, message);
+    if (!interactive)
+        return;
+    QMessageBox box(QMessageBox::Warning, title, message, QMessageBox::Ok, this);
+    box.setDetailedText(details);
+    box.exec();
 }
 
 void MainWindow::addRecent(const QString& path)

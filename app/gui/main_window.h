@@ -118,7 +118,8 @@ private:
     void clearStates(const QString& caption);
     void updateStatus();
     void updateSummary();
-    void showError(const QString& title, const QString& message, bool interactive);
+    void showError(const QString& title, const QString& message, bool interactive,
+                   const QString& details = {});
     void addRecent(const QString& path);
     void rebuildRecentMenu();
     void openAny(const QString& path);

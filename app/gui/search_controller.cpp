@@ -1,9 +1,8 @@
 #include "search_controller.h"
 
-#include "run/run_pipeline.h"
-
 #include "logic/printers.h"
 #include "policy/policy_file.h"
+#include "run/run_pipeline.h"
 #include "store/run_recorder.h"
 #include "util/errors.h"
 
@@ -161,23 +160,27 @@ void SearchController::runInDriver(const QString& kind, int total,
         const auto start = std::chrono::steady_clock::now();
         bool cancelled = false;
         QString error;
+        QString details;
         try {
             work(stop);
         } catch (const Cancelled&) {
             cancelled = true;
+        } catch (const UserCodeError& e) {
+            error = QString::fromStdString(e.what());
+            details = QString::fromStdString(e.details());
         } catch (const std::exception& e) {
             error = QString::fromStdString(e.what());
         }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        post([this, cancelled, seconds, error] {
+        post([this, cancelled, seconds, error, details] {
             m_busy = false;
             {
                 std::lock_guard lock(m_resultMutex);
                 m_result.wallSeconds = seconds;
             }
             if (!error.isEmpty())
-                emit failed(error);
+                emit failed(error, details);
             emit runFinished(cancelled || !error.isEmpty(), seconds);
         });
     });
@@ -351,11 +354,14 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
                     emit jobFailed(id, tr("cancelled"), true);
                 });
             } catch (const std::exception& ex) {
-                const QString message = QString::fromStdString(ex.what());
+                QString message = QString::fromStdString(ex.what());
+                // The jobs panel shows a Python environment's traceback under its one line.
+                if (const auto* user = dynamic_cast<const UserCodeError*>(&ex))
+                    message += "\n\n" + QString::fromStdString(user->details());
                 post([this, message, id] {
                     m_jobs.erase(id);
                     emit jobFailed(id, message, false);
-                    emit failed(message);
+                    emit failed(message, {});
                 });
             }
             return 0;
@@ -384,7 +390,7 @@ void SearchController::keepInStore(const std::shared_ptr<store::RunStore>& runSt
     } catch (const std::exception& ex) {
         // What was computed is still shown; only keeping it failed.
         const QString message = tr("Not kept in the run store: %1").arg(ex.what());
-        post([this, message] { emit failed(message); });
+        post([this, message] { emit failed(message, {}); });
     }
 }
 
@@ -431,8 +437,8 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
         std::lock_guard lock(m_resultMutex);
         raced = !m_result.raceRounds.empty();
     }
-    m_breakdownJob = m_pool->submit([this, setup, cache, e, key, runStore, context, names,
-                                     inFlight, raced](const exec::JobContext& ctx) {
+    m_breakdownJob = m_pool->submit([this, setup, cache, e, key, runStore, context, names, inFlight,
+                                     raced](const exec::JobContext& ctx) {
         try {
             std::optional<search::StateBreakdown> stored;
             if (runStore)
@@ -466,7 +472,7 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
             // Superseded by another selection, or the run was cancelled: nothing to report.
         } catch (const std::exception& ex) {
             const QString message = QString::fromStdString(ex.what());
-            post([this, message] { emit failed(message); });
+            post([this, message] { emit failed(message, {}); });
         }
         return 0;
     });

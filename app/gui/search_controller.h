@@ -95,7 +95,8 @@ signals:
     void runFinished(bool cancelled, double seconds);
     void breakdownReady(const ltlens::logic::CanonicalKey& key,
                         std::shared_ptr<const ltlens::search::StateBreakdown> breakdown);
-    void failed(const QString& message);
+    // A run failed: one line, and the details (a Python traceback) when the user's code failed.
+    void failed(const QString& message, const QString& details);
     void jobRunning(int id);
     void jobFinished(int id, const ltlens::search::CandidateEvaluation& e, bool cached);
     void jobFailed(int id, const QString& message, bool cancelled);

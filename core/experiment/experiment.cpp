@@ -1,10 +1,12 @@
 #include "experiment.h"
 
+#include "env/python/python_environment.h"
 #include "env/registry.h"
-#include "search/finite_setup.h"
 #include "exec/seeding.h"
+#include "search/finite_setup.h"
 #include "util/errors.h"
 #include "util/input_file.h"
+#include "util/sha256.h"
 
 #include <algorithm>
 #include <cmath>
@@ -525,11 +527,85 @@ void createEnvironment(ObjectReader& r, const env::EnvironmentType& type,
                "settings");
 }
 
+// A Python class (docs/environments/python.md): its module is imported in a host process now, so
+// that every mistake in it is reported while the experiment is read.
+void readPythonEnvironment(ObjectReader& r, const std::filesystem::path& file,
+                           const std::string& fileName, EnvironmentConfig& e)
+{
+    env::python::PythonConfig config;
+    json fields = json::object();
+    config.module = r.requiredString("module");
+    config.className = r.requiredString("class");
+    fields["module"] = config.module;
+    fields["class"] = config.className;
+    const std::filesystem::path folder =
+        file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
+    if (r.has("path")) {
+        const std::string given = r.string("path", "");
+        const auto path = resolvePath(file, given);
+        std::error_code ec;
+        if (!std::filesystem::is_directory(path, ec))
+            r.fail("no folder " + path.string(), "path");
+        config.pythonPath.push_back(std::filesystem::absolute(path));
+        fields["path"] = given;
+    }
+    if (const json* extra = r.find("python_path")) {
+        if (!extra->is_array())
+            r.fail("expected an array of folders, got " + typeName(*extra), "python_path");
+        for (const auto& p : *extra) {
+            if (!p.is_string())
+                r.fail("expected folder names, got " + typeName(p), "python_path");
+            config.pythonPath.push_back(
+                std::filesystem::absolute(resolvePath(file, p.get<std::string>())));
+        }
+        fields["python_path"] = *extra;
+    }
+    config.pythonPath.push_back(std::filesystem::absolute(folder));
+    if (r.has("features")) {
+        config.features = r.string("features", "");
+        fields["features"] = config.features;
+    }
+    if (r.has("max_steps")) {
+        config.maxSteps = r.smallInteger("max_steps", 0);
+        if (config.maxSteps < 1)
+            r.fail("must be at least 1", "max_steps");
+        fields["max_steps"] = config.maxSteps;
+    }
+    config.settings = readSettings(r, file, nullptr);
+    env::python::PythonEnvironmentInfo info;
+    try {
+        e.simulator = env::python::createPythonEnvironment(config, info);
+    } catch (const UserCodeError& err) {
+        throw UserCodeError(fileName + ": " + r.qualified("module") + ": " + err.what(),
+                            err.details());
+    } catch (const InputError& err) {
+        r.fail(err.what(), "module");
+    }
+    e.settingsJson = e.simulator->settings().dump();
+    e.maxSteps = e.simulator->maxSteps();
+    e.pythonFieldsJson = fields.dump();
+    e.pluginName = info.name;
+    // Keyed by what the code is: a changed module never answers from the old one's evaluations.
+    std::string hashes = config.module + "." + config.className + "\n" + config.features + "\n";
+    for (const auto& source : info.sources) {
+        hashes += sha256OfFile(source) + "\n";
+        if (e.plugin.empty())
+            e.plugin = source;
+    }
+    if (e.plugin.empty())
+        e.plugin = config.module;
+    e.pluginHash = sha256Hex(hashes);
+}
+
 void readEnvironment(ObjectReader& r, const std::filesystem::path& file,
                      const std::string& fileName, EnvironmentConfig& e)
 {
     e.type = r.string("type", env::builtinEnvironments().front().name);
     const env::EnvironmentType* type = nullptr;
+    if (e.type == env::python::kPythonType) {
+        readPythonEnvironment(r, file, fileName, e);
+        return;
+    }
     if (e.type == env::kPluginType) {
         e.pluginGiven = r.requiredString("plugin");
         e.plugin = env::resolvePlugin(e.pluginGiven, file, fileName + ": " + r.qualified("plugin"));
@@ -541,8 +617,8 @@ void readEnvironment(ObjectReader& r, const std::filesystem::path& file,
         e.builtin = builtin;
         type = builtin->type;
     } else {
-        r.fail("unknown environment type '" + e.type + "' (known: " + env::builtinNames() +
-                   ", " + env::kPluginType + ")",
+        r.fail("unknown environment type '" + e.type + "' (known: " + env::builtinNames() + ", " +
+                   env::kPluginType + ", " + env::python::kPythonType + ")",
                "type");
     }
     createEnvironment(r, *type, file, e);
@@ -690,8 +766,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         // An exact product values the environment's end of an episode as the end of the game,
         // not as a reward; an end penalty there would need its Bellman operator changed.
         if (ex.reward.endPenalty != 0.0 && ex.environment.exact())
-            r.fail("simulator environments only, not " + ex.environment.name() +
-                       "'s exact model",
+            r.fail("simulator environments only, not " + ex.environment.name() + "'s exact model",
                    "end_penalty");
         r.rejectUnknown();
     }
@@ -884,6 +959,11 @@ json environmentJson(const Experiment& e)
     json out = {{"type", env.type}};
     if (env.type == env::kPluginType)
         out["plugin"] = env.pluginGiven;
+    if (env.type == env::python::kPythonType) {
+        const json fields = json::parse(env.pythonFieldsJson);
+        for (const auto& item : fields.items())
+            out[item.key()] = item.value();
+    }
     json settings = json::parse(env.settingsJson);
     if (env.builtin)
         for (const auto& name : env.builtin->fileSettings)

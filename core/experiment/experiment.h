@@ -27,8 +27,8 @@ struct ExactHooks;
 }
 
 struct EnvironmentConfig {
-    // A built-in's name (env/builtins.cpp; the first one when the experiment names none) or
-    // "plugin".
+    // A built-in's name (env/builtins.cpp; the first one when the experiment names none),
+    // "plugin" or "python".
     std::string type;
     // The configured environment, made from its settings when the experiment is read. Shared and
     // immutable.
@@ -48,9 +48,14 @@ struct EnvironmentConfig {
     std::filesystem::path plugin;
     std::string pluginHash;
     std::string pluginName;
+    // Python environments: the fields of "environment" that name the code (module, class, path,
+    // features, python_path, max_steps) as given; the plugin fields above hold the class's source
+    // file, the SHA-256 of its sources and its name.
+    std::string pythonFieldsJson;
 
+    bool userCode() const { return type == "plugin" || type == "python"; }
     // The name policy files carry in ltlens_env: the type, or a plugin's own name.
-    const std::string& name() const { return type == "plugin" ? pluginName : type; }
+    const std::string& name() const { return userCode() ? pluginName : type; }
     // The hooks of an environment with an exact model, nullptr for simulator-only ones.
     const search::ExactHooks* exactHooks() const;
     bool exact() const { return exactHooks() != nullptr; }

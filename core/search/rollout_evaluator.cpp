@@ -1,11 +1,11 @@
 #include "rollout_evaluator.h"
 
 #include "categorical.h"
-#include "rollouts.h"
 #include "env/registry.h"
 #include "exec/seeding.h"
 #include "learn/rl/gaussian_kl.h"
 #include "logic/printers.h"
+#include "rollouts.h"
 #include "util/errors.h"
 
 #include <algorithm>
@@ -44,15 +44,20 @@ std::span<const double> rowOf(const Eigen::MatrixXd& m, Eigen::Index r, std::vec
 
 const double kMaxEntropy = 0.5 * (1.0 + std::log(2.0 * std::numbers::pi * 100.0));
 
-// A plugin's own exception (anything but bad input or a stop) becomes one line naming the plugin
-// file and what ltlens was doing, so that a user finds which code and which candidate broke. A
-// built-in's exception stays what it is: an internal error.
+// A plugin's own exception (anything but bad input or a stop), and a Python environment's, becomes
+// one line naming the plugin file and what ltlens was doing, so that a user finds which code and
+// which candidate broke. A built-in's exception stays what it is: an internal error.
 template <class F>
 auto guarded(const EnvironmentConfig& environment, const std::string& doing, F&& work)
     -> decltype(work())
 {
     try {
         return work();
+    } catch (const UserCodeError& e) {
+        // A Python environment's exception: the same line, its traceback kept.
+        throw UserCodeError(environment.plugin.string() + ": environment " + environment.name() +
+                                " failed " + doing + ": " + e.what(),
+                            e.details());
     } catch (const InputError&) {
         throw;
     } catch (const Cancelled&) {
@@ -194,7 +199,8 @@ RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
                          "both-non-trap)");
     if (m_experiment.evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
         throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
-    m_labels = std::make_shared<const learn::ProductTask>(productTaskOf(m_experiment, std::nullopt));
+    m_labels =
+        std::make_shared<const learn::ProductTask>(productTaskOf(m_experiment, std::nullopt));
     const learn::ActionSpace space = m_labels->actionSpace();
     m_discrete = space.discrete();
     m_targetPolicy->requireShape(
@@ -219,7 +225,8 @@ RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
     std::vector<double> buf;
     if (m_targetSpec)
         for (Eigen::Index k = 0; k < m_sample.features.rows(); ++k)
-            m_targetRhoG.push_back(targetTask.partRobustness(rowOf(m_sample.features, k, buf)).second);
+            m_targetRhoG.push_back(
+                targetTask.partRobustness(rowOf(m_sample.features, k, buf)).second);
     if (m_experiment.evaluation.fidelity)
         recordFidelityEpisodes(targetTask, stop);
 }
@@ -310,7 +317,8 @@ RolloutEvaluator::Comparison RolloutEvaluator::compare(const Distributions& cand
     // A tanh-squashing target (SAC) executes tanh(x), never a clipped x: there the pre-squash KL
     // is the exact one (tanh is a bijection), for squashing candidates.
     const bool clipped = m_experiment.evaluation.clippedKl && !m_targetPolicy->info().squash;
-    const double hMax = std::log(static_cast<double>(std::max<Eigen::Index>(2, candidate.logProbs.cols())));
+    const double hMax =
+        std::log(static_cast<double>(std::max<Eigen::Index>(2, candidate.logProbs.cols())));
     std::vector<double> bufA, bufB, bufC, bufD;
     double weightSum = 0.0, entropy = 0.0;
     for (int s : states) {
@@ -386,8 +394,8 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
     std::vector<learn::TrainedPolicy> trained;
     for (int rep = 0; rep < replicates; ++rep)
-        trained.push_back(
-            trainRlPolicy(task, lc, lc.candidateSeed(out.evaluation.spec, std::to_string(rep)), stop));
+        trained.push_back(trainRlPolicy(
+            task, lc, lc.candidateSeed(out.evaluation.spec, std::to_string(rep)), stop));
     out.evaluation.solveSeconds = secondsSince(start);
     judgeInto(out, task, trained, stop);
     out.evaluation.seconds = secondsSince(start);
@@ -461,8 +469,8 @@ void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
             score = -comparison->wkl;
         } else if (!byReturn) {
             for (int s : out.states)
-                score += m_discrete ? entropyOfRow(d.logProbs, s) / hMax
-                                    : meanEntropy(d.gaussian, s);
+                score +=
+                    m_discrete ? entropyOfRow(d.logProbs, s) / hMax : meanEntropy(d.gaussian, s);
             score /= static_cast<double>(std::max<size_t>(1, out.states.size()));
         }
         if (score > best) {
@@ -495,9 +503,9 @@ void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
     const auto returnStart = std::chrono::steady_clock::now();
     if (stop.stop_requested())
         throw Cancelled();
-    const auto episodes =
-        keptEpisodes ? *keptEpisodes
-                     : rollEpisodes(*kept, task, m_experiment.evaluation.episodes, episodeSeed, stop);
+    const auto episodes = keptEpisodes ? *keptEpisodes
+                                       : rollEpisodes(*kept, task, m_experiment.evaluation.episodes,
+                                                      episodeSeed, stop);
     r.expectedReturn = episodes.meanReturn;
     r.goalProbability = episodes.goalProbability;
     r.trapProbability = episodes.trapProbability;
@@ -515,8 +523,7 @@ CandidateEvaluation RolloutEvaluator::evaluate(const logic::Explanation& e,
 
 StateBreakdown RolloutEvaluator::breakdown(const logic::Explanation& e, std::stop_token stop) const
 {
-    Scored s = guarded(m_experiment.environment,
-                       "on candidate " + logic::toReference(e, m_names),
+    Scored s = guarded(m_experiment.environment, "on candidate " + logic::toReference(e, m_names),
                        [&] { return score(e, stop); });
     StateBreakdown b;
     b.evaluation = s.evaluation;

@@ -147,7 +147,13 @@ EvaluationContext evaluationContext(const Experiment& experiment,
     // A plugin is keyed by its content, not by where it lies: a rebuilt plugin never answers
     // from evaluations of the old build.
     if (!experiment.environment.pluginHash.empty())
-        environment["plugin"] = experiment.environment.pluginHash;
+        environment[experiment.environment.type == "python" ? "source" : "plugin"] =
+            experiment.environment.pluginHash;
+    // Nor is a Python module keyed by the folders it was found in.
+    if (experiment.environment.type == "python") {
+        environment.erase("path");
+        environment.erase("python_path");
+    }
     json predicates = json::array();
     for (const auto& p : experiment.predicates.all()) {
         json entry = {p.name, p.feature, p.threshold};

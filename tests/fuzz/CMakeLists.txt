@@ -21,6 +21,9 @@ add_library(ltlens_fuzz_core STATIC
     ${core}/env/navigation/navigation_environment.cpp
     ${core}/env/finite_model_check.cpp ${core}/env/finite_mdp/finite_mdp_file.cpp
     ${core}/env/finite_mdp/finite_mdp_environment.cpp
+    ${core}/env/python/wire.cpp ${core}/env/python/host_process.cpp
+    ${core}/env/python/host_pool.cpp ${core}/env/python/python_simulator.cpp
+    ${core}/env/python/python_environment.cpp ${core}/util/user_code_log.cpp
     ${core}/policy/torchscript_policy.cpp ${core}/policy/pickle_guard.cpp
     ${core}/policy/script_guard.cpp ${core}/policy/script_check.cpp
     ${core}/policy/forward_budget.cpp ${core}/policy/weights_policy.cpp
