@@ -84,6 +84,14 @@ add_dependencies(tst_plugins ltlens-cli test_point_mass test_no_entry test_other
 ltlens_add_qtest(tst_python_env SOURCES integration/tst_python_env.cpp LIBS ltlens_core
     SQLite::SQLite3 LABEL integration)
 add_dependencies(tst_python_env ltlens-cli ltlens-pyhost)
+# ... and the Python point mass scores like the C++ plugin it ports.
+if(TARGET point_mass)
+    ltlens_add_qtest(tst_python_point_mass SOURCES integration/tst_python_point_mass.cpp
+        LIBS Qt6::Core LABEL integration)
+    target_compile_definitions(tst_python_point_mass PRIVATE
+        LTLENS_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:point_mass>")
+    add_dependencies(tst_python_point_mass ltlens-cli ltlens-pyhost point_mass)
+endif()
 
 # Finite-MDP files: the format, its malformed files, table policies, the exact path end to end.
 ltlens_add_qtest(tst_finite_mdp SOURCES integration/tst_finite_mdp.cpp LIBS ltlens_core

@@ -423,7 +423,7 @@ private slots:
         QTest::newRow("env type")
             << R"({"environment": {"type": "mars", "map": "x"}, "predicates": []})"
             << "environment.type: unknown environment type 'mars' (known: ctf, parking, "
-               "navigation, finite-mdp, plugin)";
+               "navigation, finite-mdp, plugin, python)";
         const auto parking = [](const char* settings) {
             return R"({"environment": {"type": "parking", "settings": )" + QString(settings) +
                    R"(}, "predicates": []})";
