@@ -47,6 +47,20 @@ std::string tracebackOf(py::error_already_set& e)
     }
 }
 
+// `module.name`, imported; a failure names the module and what was missing.
+py::object member(const std::string& module, const std::string& name, const char* what)
+{
+    py::module_ m;
+    try {
+        m = py::module_::import(module.c_str());
+    } catch (py::error_already_set& e) {
+        throw Failure{"cannot import module '" + module + "': " + exceptionLine(e), tracebackOf(e)};
+    }
+    if (!py::hasattr(m, name.c_str()))
+        throw Failure{"module '" + module + "' has no " + what + " '" + name + "'", {}};
+    return m.attr(name.c_str());
+}
+
 std::string typeName(py::handle h)
 {
     return py::str(py::type::handle_of(h).attr("__name__"));
@@ -132,16 +146,7 @@ void PythonHost::configure(const std::string& configJson)
     const py::list extra = config["python_path"];
     for (size_t k = extra.size(); k-- > 0;)
         sysPath.insert(0, extra[k]);
-    py::module_ module;
-    try {
-        module = py::module_::import(moduleName.c_str());
-    } catch (py::error_already_set& e) {
-        throw Failure{"cannot import module '" + moduleName + "': " + exceptionLine(e),
-                      tracebackOf(e)};
-    }
-    if (!py::hasattr(module, className.c_str()))
-        throw Failure{"module '" + moduleName + "' has no class '" + className + "'", {}};
-    m_class = module.attr(className.c_str());
+    m_class = member(moduleName, className, "class");
     for (const char* method : {"reset", "step"})
         if (!py::hasattr(m_class, method))
             fail("", std::string("no method ") + method +
@@ -159,16 +164,7 @@ void PythonHost::configure(const std::string& configJson)
         const std::string fnName = colon == std::string::npos ? "" : features.substr(colon + 1);
         if (fnName.empty())
             throw Failure{"features: expected \"module:function\", got \"" + features + "\"", {}};
-        py::module_ m;
-        try {
-            m = py::module_::import(fnModule.c_str());
-        } catch (py::error_already_set& e) {
-            throw Failure{"cannot import module '" + fnModule + "': " + exceptionLine(e),
-                          tracebackOf(e)};
-        }
-        if (!py::hasattr(m, fnName.c_str()))
-            throw Failure{"module '" + fnModule + "' has no function '" + fnName + "'", {}};
-        m_featuresFunction = m.attr(fnName.c_str());
+        m_featuresFunction = member(fnModule, fnName, "function");
         m_featuresLabel = fnModule + "." + fnName;
     }
     m_settings = config["settings"];

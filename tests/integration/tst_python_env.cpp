@@ -159,6 +159,12 @@ private slots:
     {
         json e = walkExperiment("WithoutFeatures");
         QVERIFY(errorOf(e).contains("no method features(obs)"));
+        e["environment"]["features"] = "walk_envs:nope";
+        QVERIFY2(errorOf(e).contains("module 'walk_envs' has no function 'nope'"),
+                 qPrintable(errorOf(e)));
+        e["environment"]["features"] = "walk_envs";
+        QVERIFY2(errorOf(e).contains("features: expected \"module:function\", got \"walk_envs\""),
+                 qPrintable(errorOf(e)));
         e["environment"]["features"] = "walk_envs:walk_features";
         e["environment"]["class"] = "Walk";
         const Experiment ex = parseExperiment(e.dump(), "walk.json");
@@ -295,6 +301,21 @@ private slots:
         const QString error = stepError(cls.toStdString(), 2);
         QVERIFY2(error.contains(expected), qPrintable(error));
         QVERIFY2(!error.contains('\n'), qPrintable(error));
+    }
+
+    // The class's own reward trains a target without a formula (train-target --reward).
+    void theClassesOwnRewardTrainsATarget()
+    {
+        const QString file = m_dir.filePath("reward.json");
+        QFile out(file);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QByteArray::fromStdString(walkExperiment("Walk").dump()));
+        out.close();
+        const auto r = testing::runCli({"train-target", file, "--reward", "step-reward", "--out",
+                                        m_dir.filePath("reward.ltp")});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("trained the reward step-reward with ppo"), qPrintable(r.out));
+        QVERIFY(QFile::exists(m_dir.filePath("reward.ltp")));
     }
 
     // A search whose environment raises mid-run: exit 2, one line with the candidate, the

@@ -17,7 +17,7 @@ version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$build/CPackCon
 deb="$scratch/pkg/ltlens_${version}_$(dpkg --print-architecture).deb"
 [ -f "$deb" ] || { ls "$scratch/pkg"; fail "no package named ltlens_VERSION_ARCH.deb"; }
 depends=$(dpkg-deb --field "$deb" Depends)
-for lib in libqt6widgets6 libtorch libsqlite3 qt6-qpa-plugins; do
+for lib in libqt6widgets6 libtorch libsqlite3 qt6-qpa-plugins libpython3; do
     [[ "$depends" == *"$lib"* ]] || fail "Depends lacks $lib: $depends"
 done
 echo "package: $(basename "$deb"), $(du -h "$deb" | cut -f1); Depends: $depends"
@@ -27,7 +27,8 @@ dpkg -x "$deb" "$root"
 usr="$root/usr"
 for f in bin/ltlens bin/ltlens-cli share/ltlens/experiments/ctf_paper.json \
     share/ltlens/policies/parking_target.pt share/ltlens/examples/environments/key_door/key_door.json \
-    lib/ltlens/plugins/libkey_door.so include/ltlens/environment.h \
+    lib/ltlens/plugins/libkey_door.so lib/ltlens/ltlens-pyhost include/ltlens/environment.h \
+    share/ltlens/examples/python/point_mass.py \
     share/applications/ltlens.desktop share/mime/packages/ltlens.xml \
     share/icons/hicolor/scalable/apps/ltlens.svg share/icons/hicolor/48x48/apps/ltlens.png \
     share/doc/ltlens/copyright; do
@@ -45,6 +46,9 @@ grep -q "wkl" evaluate.txt || { cat evaluate.txt; fail "evaluate printed no wKL"
 # The example plugin from the package's plugin folder, by its bare name.
 "$cli" space "$usr/share/ltlens/examples/environments/key_door/key_door.json" > space.txt
 grep -q "classes:" space.txt || { cat space.txt; fail "the key_door example did not load"; }
+# The Python example, through the package's own host process.
+"$cli" space "$usr/share/ltlens/examples/python/point_mass.json" > space-python.txt
+grep -q "classes:" space-python.txt || { cat space-python.txt; fail "the Python example did not load"; }
 
 QT_QPA_PLATFORM=offscreen "$usr/bin/ltlens" --size 1200x800 --screenshot shot.png 2> gui.txt ||
     { cat gui.txt; fail "the installed ltlens failed"; }

@@ -60,7 +60,7 @@ public:
         return std::make_unique<PythonSimulator>(m_description, m_hosts->acquire());
     }
     std::string summary() const override { return m_description->summary; }
-    std::string rewardName() const override { return "reward"; }
+    std::string rewardName() const override { return "step-reward"; }
 
 private:
     json m_settings;
