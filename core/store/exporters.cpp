@@ -85,6 +85,29 @@ std::vector<SearchRow> searchRows(const RunResult& run, const Index& index)
     return rows;
 }
 
+bool racedRun(const RunResult& run)
+{
+    const auto s = run.experiment.find("search");
+    return s != run.experiment.end() && s->is_object() &&
+           s->value("strategy", std::string()) == "racing";
+}
+
+// The order the tables list a run's candidates in, the order its answer is chosen by: a race's by
+// the replicates' mean wKL (candidates the filter rejected last), any other run's as stored.
+std::vector<const CandidateEvaluation*> rankedEvaluations(const RunResult& run)
+{
+    std::vector<const CandidateEvaluation*> out;
+    for (const auto& e : run.evaluations)
+        out.push_back(&e);
+    if (racedRun(run))
+        std::stable_sort(out.begin(), out.end(), [](const auto* a, const auto* b) {
+            if (a->passedFilter != b->passedFilter)
+                return a->passedFilter;
+            return search::replicateSummary(*a).mean < search::replicateSummary(*b).mean;
+        });
+    return out;
+}
+
 bool replicateRule(const RunResult& run)
 {
     return run.answer.plausible.rule == search::PlausibleRule::Replicates;
@@ -164,14 +187,12 @@ std::string strategySummary(const RunResult& run)
 search::Answer answerOfRead(const RunResult& run)
 {
     double tolerance = 0.01;
-    bool raced = false;
     if (const auto e = run.experiment.find("evaluation");
         e != run.experiment.end() && e->is_object())
         tolerance = e->value("near_tie_tolerance", 0.01);
-    if (const auto s = run.experiment.find("search"); s != run.experiment.end() && s->is_object())
-        raced = s->value("strategy", std::string()) == "racing";
     return search::answerOf(run.evaluations, tolerance,
-                            raced ? search::AnswerScore::ReplicateMean : search::AnswerScore::Kept);
+                            racedRun(run) ? search::AnswerScore::ReplicateMean
+                                          : search::AnswerScore::Kept);
 }
 
 json toResultsJson(const RunResult& run)
@@ -268,7 +289,8 @@ std::string evaluationsCsv(const RunResult& run)
            "passed_filter,evaluated_states,sweeps,seconds,is_target,target_satisfaction,"
            "uniform_satisfaction,fidelity_episodes,replicates,mean_wkl,wkl_se,plausible\n";
     int rank = 0;
-    for (const auto& e : run.evaluations)
+    for (const auto* ranked : rankedEvaluations(run)) {
+        const auto& e = *ranked;
         out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << csvNumber(e.wkl)
             << ',' << csvNumber(e.utility) << ',' << csvNumber(e.expectedReturn) << ','
             << csvNumber(e.goalProbability) << ',' << csvNumber(e.trapProbability) << ','
@@ -278,6 +300,7 @@ std::string evaluationsCsv(const RunResult& run)
             << ',' << csvOptional(e.targetSatisfaction) << ',' << csvOptional(e.uniformSatisfaction)
             << ',' << e.fidelityEpisodes << ',' << replicateColumns(e) << ','
             << (run.answer.plausible.contains(e.key) ? "true" : "false") << '\n';
+    }
     return out.str();
 }
 
@@ -333,7 +356,8 @@ std::string tableMarkdown(const RunResult& run, int topRows)
         << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "")
         << "\n|---:|---|---:|---:|---|" << (extra ? "---:|---|" : "") << "\n";
     int rank = 0;
-    for (const auto& e : run.evaluations) {
+    for (const auto* ranked : rankedEvaluations(run)) {
+        const auto& e = *ranked;
         if (++rank > topRows)
             break;
         const std::string b = isTarget(run, e.key) ? "**" : "";
@@ -397,7 +421,8 @@ std::string tableLatex(const RunResult& run, int topRows)
         << "Rank & Explanations & wKL div. [-] & Return"
         << (extra ? " & Mean $\\pm$ s.e. (replicates) & Plausible" : "") << " \\\\\n\\hline\n";
     int rank = 0;
-    for (const auto& e : run.evaluations) {
+    for (const auto* ranked : rankedEvaluations(run)) {
+        const auto& e = *ranked;
         if (++rank > topRows)
             break;
         const bool t = isTarget(run, e.key);

@@ -336,7 +336,27 @@ private slots:
         QVERIFY2(contains(md[2], "8.00e-08 ± 9.2e-09 (3) | yes |"), md[2].c_str());
         const std::string tex = store::tableLatex(f.run);
         QVERIFY(contains(tex, "\\begin{tabular}{c|lcccc}"));
-        QVERIFY2(contains(tex, "$8.00\\times10^{-8}$ $\\pm$ $9.2\\times10^{-9}$ (3) & yes"), tex.c_str());
+        QVERIFY2(contains(tex, "$8.00\\times10^{-8}$ $\\pm$ $9.2\\times10^{-9}$ (3) & yes"),
+                 tex.c_str());
+
+        // A race lists its candidates as it chooses its answer: by the replicates' mean.
+        Fixture race = makeRun();
+        race.run.searches.clear();
+        race.run.experiment["search"] = {{"strategy", "racing"}};
+        race.run.evaluations[0].replicateWkl = {8.0e-8, 4e-3, 4e-3}; // lowest kept, mean 2.7e-3
+        race.run.evaluations[1].replicateWkl = {3.1e-3, 1e-3, 1e-3}; // mean 1.7e-3
+        race.run.evaluations[0].replicateEntropy =
+            race.run.evaluations[1].replicateEntropy = {0.5, 0.5, 0.5};
+        race.run.answer = answerOf(race.run.evaluations, 0.01, AnswerScore::ReplicateMean);
+        const auto raced = lines(store::evaluationsCsv(race.run));
+        QVERIFY2(contains(raced[1], "1," + race.other.spec), raced[1].c_str());
+        QVERIFY2(contains(raced[2], "2," + race.target.spec), raced[2].c_str());
+        QVERIFY2(contains(lines(store::tableMarkdown(race.run))[2], "| 1 | ") &&
+                     contains(lines(store::tableMarkdown(race.run))[2],
+                              logic::toUnicode(race.other.canonical, kNames)),
+                 store::tableMarkdown(race.run).c_str());
+        QVERIFY(store::tableLatex(race.run).find(logic::toLatex(race.other.canonical, kNames)) <
+                store::tableLatex(race.run).find(logic::toLatex(race.target.canonical, kNames)));
 
         // One training per candidate (as makeRun has): the paper's layout, no extra columns.
         const Fixture plain = makeRun();

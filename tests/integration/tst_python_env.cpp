@@ -314,7 +314,7 @@ private slots:
         const auto r = testing::runCli({"train-target", file, "--reward", "step-reward", "--out",
                                         m_dir.filePath("reward.ltp")});
         QVERIFY2(r.code == 0, qPrintable(r.err));
-        QVERIFY2(r.out.contains("trained the reward step-reward with ppo"), qPrintable(r.out));
+        QVERIFY2(r.out.contains("trained the step-reward reward with ppo"), qPrintable(r.out));
         QVERIFY(QFile::exists(m_dir.filePath("reward.ltp")));
     }
 
