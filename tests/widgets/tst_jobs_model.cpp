@@ -95,6 +95,25 @@ private slots:
         QCOMPARE(m.count(S::Queued), 1);
     }
 
+    // A run failed in the user's code: the job the message names fails with the traceback as its
+    // tooltip; the others are left to be cancelled when the run ends.
+    void aFailedRunFailsTheJobItNames()
+    {
+        JobsModel m;
+        m.searchStarted(0, "F(a) & G(b)");
+        m.searchStarted(1, "F(b) & G(a)");
+        const QString message = "walk.py: environment walk failed on candidate F(b) & G(a): "
+                                "walk.Walk.step raised ValueError: broke\n\nTraceback ...";
+        m.failUnfinished(message);
+        QCOMPARE(m.at(0)->state, S::Failed);
+        QCOMPARE(m.data(m.index(0, 0), Qt::ToolTipRole).toString(), message);
+        QCOMPARE(m.at(1)->state, S::Running);
+        // A message that names no running job fails them all.
+        m.failUnfinished("the Python host exited");
+        QCOMPARE(m.at(1)->state, S::Failed);
+        QCOMPARE(m.count(S::Failed), 2);
+    }
+
     void oldFinishedRowsAreDropped()
     {
         JobsModel m;
