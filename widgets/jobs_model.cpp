@@ -176,8 +176,21 @@ void JobsModel::failUnfinished(const QString& message)
         return !isFinished(m_jobs[k].state) && !m_jobs[k].onDemand;
     };
     bool named = false;
-    for (size_t k = 0; k < m_jobs.size(); ++k)
+    bool any = false;
+    for (size_t k = 0; k < m_jobs.size(); ++k) {
         named = named || (unfinished(k) && message.contains(m_jobs[k].spec));
+        any = any || unfinished(k);
+    }
+    if (!any) {
+        // The work that failed had no row (a breakdown, the run's set-up): it gets one, so that
+        // its traceback is in the panel too.
+        Job job;
+        job.spec = message.section('\n', 0, 0);
+        job.state = State::Failed;
+        job.message = message;
+        append(std::move(job));
+        return;
+    }
     for (size_t k = 0; k < m_jobs.size(); ++k)
         if (unfinished(k) && (!named || message.contains(m_jobs[k].spec))) {
             m_jobs[k].state = State::Failed;

@@ -46,8 +46,9 @@ public:
     void finished(int id, int start, const search::CandidateEvaluation& e, bool cached);
     void failed(int id, const QString& message);
     void cancelled(int id);
-    // The run failed in the user's code: its unfinished rows whose formula the message names (all
-    // of them when it names none) become failed, with the message and traceback as tooltip.
+    // The user's code failed: the run's unfinished rows whose formula the message names (all of
+    // them when it names none) become failed, with the message and traceback as tooltip; with no
+    // unfinished row, a failed row of its own holds them.
     void failUnfinished(const QString& message);
     // Every unfinished row becomes cancelled (the run was cancelled or finished).
     void cancelUnfinished();

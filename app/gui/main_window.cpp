@@ -557,6 +557,7 @@ void MainWindow::connectController()
                 m_runClock.start();
                 m_runTotal = total;
                 m_runDone = 0;
+                m_runError.clear();
                 m_jobs->model()->clear();
                 statusBar()->showMessage(tr("Running %1...").arg(kind));
                 setRunning(true);
@@ -610,6 +611,7 @@ void MainWindow::connectController()
             [this](const QString& message, const QString& details) {
                 if (!details.isEmpty())
                     m_jobs->model()->failUnfinished(message + "\n\n" + details);
+                m_runError = message;
                 showError(tr("Error"), message, property("interactive").toBool(), details);
             });
 }
@@ -1089,11 +1091,14 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
     const auto run = m_controller->result();
     // The search's strategy says whether the answer is the optimum or the best of some starts.
     const QString strategy = QString::fromStdString(run.strategy);
+    // A failed run ends as a cancelled one; its error stays in the status bar.
+    const QString error = std::exchange(m_runError, QString());
     statusBar()->showMessage(
-        cancelled ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
-                  : (strategy.isEmpty()
-                         ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
-                         : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1).arg(strategy)));
+        !error.isEmpty() ? tr("Failed after %1 s: %2").arg(seconds, 0, 'f', 1).arg(error)
+        : cancelled      ? tr("Cancelled after %1 s").arg(seconds, 0, 'f', 1)
+                         : (strategy.isEmpty()
+                                ? tr("Finished in %1 s").arg(seconds, 0, 'f', 1)
+                                : tr("Finished in %1 s; %2").arg(seconds, 0, 'f', 1).arg(strategy)));
     if (!cancelled && !run.raceRounds.empty()) {
         // The table showed every scoring of the race as it came; it ends with the finalists,
         // which the answer and the plausible set are made of.
@@ -1221,7 +1226,15 @@ void MainWindow::showStateRow(int row)
     else
         m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
                                      views.actionNames(), caption);
-    m_scene->setScene(views.sceneOfState(b->states[r]));
+    try {
+        m_scene->setScene(views.sceneOfState(b->states[r]));
+    } catch (const std::exception& e) {
+        // A Python environment that cannot replay the state: no drawing, and why.
+        env::Scene none;
+        none.caption = e.what();
+        m_scene->setScene(none);
+        statusBar()->showMessage(QString::fromStdString(e.what()));
+    }
 }
 
 void MainWindow::updateStatus()

@@ -173,6 +173,7 @@ private:
     bool m_loading = false;
     bool m_dark = false;
     QString m_lastError;
+    QString m_runError; // the running run's failure, kept for the status bar when it ends
     QString m_pendingPolicy;
     std::optional<logic::CanonicalKey> m_selected;
 };

@@ -14,6 +14,17 @@
 
 namespace ltlens::gui {
 
+namespace {
+
+// A Python environment's traceback, which the error box and the jobs panel show under its line.
+QString detailsOf(const std::exception& e)
+{
+    const auto* user = dynamic_cast<const UserCodeError*>(&e);
+    return user ? QString::fromStdString(user->details()) : QString();
+}
+
+} // namespace
+
 // Waits while the window has paused the run; the wait ends on cancel too.
 class SearchController::PausableEvaluator : public search::Evaluator {
 public:
@@ -165,11 +176,9 @@ void SearchController::runInDriver(const QString& kind, int total,
             work(stop);
         } catch (const Cancelled&) {
             cancelled = true;
-        } catch (const UserCodeError& e) {
-            error = QString::fromStdString(e.what());
-            details = QString::fromStdString(e.details());
         } catch (const std::exception& e) {
             error = QString::fromStdString(e.what());
+            details = detailsOf(e);
         }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -356,8 +365,8 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
             } catch (const std::exception& ex) {
                 QString message = QString::fromStdString(ex.what());
                 // The jobs panel shows a Python environment's traceback under its one line.
-                if (const auto* user = dynamic_cast<const UserCodeError*>(&ex))
-                    message += "\n\n" + QString::fromStdString(user->details());
+                if (const QString details = detailsOf(ex); !details.isEmpty())
+                    message += "\n\n" + details;
                 post([this, message, id] {
                     m_jobs.erase(id);
                     emit jobFailed(id, message, false);
@@ -472,7 +481,8 @@ void SearchController::requestBreakdown(const logic::Explanation& e)
             // Superseded by another selection, or the run was cancelled: nothing to report.
         } catch (const std::exception& ex) {
             const QString message = QString::fromStdString(ex.what());
-            post([this, message] { emit failed(message, {}); });
+            const QString details = detailsOf(ex);
+            post([this, message, details] { emit failed(message, details); });
         }
         return 0;
     });

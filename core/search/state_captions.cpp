@@ -12,7 +12,15 @@ StateCaptions stateCaptions(const RunSetup& setup, int predicateCount)
     if (!views)
         throw InputError("the run has no states to describe");
     StateCaptions out;
-    out.describe = [views](int s) { return views->describeState(s); };
+    // A caption is asked for while a table paints: a Python environment that fails to replay the
+    // state says so in the caption instead of taking the window down.
+    out.describe = [views](int s) {
+        try {
+            return views->describeState(s);
+        } catch (const std::exception& e) {
+            return "(no caption: " + std::string(e.what()) + ")";
+        }
+    };
     out.robustness = [views, predicateCount](int s, int i) {
         std::vector<double> rho(static_cast<size_t>(predicateCount));
         views->predicateRobustness(s, rho);

@@ -1065,6 +1065,72 @@ private slots:
 
     // Cancel stops every job of a running exhaustive run (bench/bench_window measures how fast
     // against the 2 s target).
+    // A Python environment that raises mid-search: the run fails with the one line, the error
+    // carries the traceback, and the job the line names shows both in its tooltip.
+    void aPythonTracebackReachesTheJobsPanel()
+    {
+        QTemporaryDir dir;
+        qputenv("LTLENS_LOG_DIR", dir.filePath("log").toUtf8());
+        const QString file = dir.filePath("walk.json");
+        const nlohmann::json experiment = {
+            {"name", "walk"},
+            {"environment",
+             {{"type", "python"},
+              {"module", "walk_envs"},
+              {"class", "Walk"},
+              {"path", LTLENS_SOURCE_DIR "/tests/data/python_envs"},
+              {"max_steps", 30},
+              {"settings", {{"fail_when", dir.filePath("fail").toStdString()}}}}},
+            {"predicates",
+             {{{"name", "psi_right"}, {"feature", "x"}, {"threshold", 1.0}, {"comparison", ">"}},
+              {{"name", "psi_left"}, {"feature", "x"}, {"threshold", -1.0}}}},
+            {"target", {{"spec", "F(psi_right) & G(!psi_left)"}}},
+            {"learner",
+             {{"type", "ppo"},
+              {"ppo",
+               {{"steps", 2048},
+                {"envs", 4},
+                {"rollout_steps", 128},
+                {"minibatch", 256},
+                {"epochs", 2}}}}},
+            {"evaluation", {{"samples", 100}, {"episodes", 4}}},
+            {"search", {{"starts", 4}, {"max_steps", 6}, {"seed", 1}}}};
+        QVERIFY(writeJson(file, experiment));
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        QSignalSpy failed(w.controller(), &gui::SearchController::failed);
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        // From now on every step raises, in the search's hosts and in the one that replays the
+        // shown states for their captions (which then say why they have none).
+        QFile(dir.filePath("fail")).open(QIODevice::WriteOnly);
+        w.controller()->startSearch(4, 1);
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        // The run's failure (a breakdown the window asked for may fail too, on its own).
+        const auto run = std::find_if(failed.begin(), failed.end(), [](const QList<QVariant>& a) {
+            return a.at(0).toString().contains("failed on candidate");
+        });
+        QVERIFY2(run != failed.end(), qPrintable(failed.front().at(0).toString()));
+        const QString line = run->at(0).toString();
+        const QString details = run->at(1).toString();
+        QVERIFY2(line.contains("walk_envs.Walk.step raised ValueError: the step broke at") &&
+                     !line.contains('\n'),
+                 qPrintable(line));
+        QVERIFY2(details.contains("Traceback (most recent call last)"), qPrintable(details));
+        auto* jobs = w.findChild<widgets::JobsPanel*>();
+        QVERIFY(jobs && jobs->model()->count(widgets::JobsModel::State::Failed) >= 1);
+        bool shown = false;
+        for (int r = 0; r < jobs->model()->rowCount(); ++r)
+            shown = shown || jobs->model()
+                                 ->data(jobs->model()->index(r, 0), Qt::ToolTipRole)
+                                 .toString()
+                                 .contains("Traceback (most recent call last)");
+        QVERIFY(shown);
+        QVERIFY2(w.statusBar()->currentMessage().startsWith("Failed after ") &&
+                     w.statusBar()->currentMessage().contains("walk_envs.Walk.step raised"),
+                 qPrintable(w.statusBar()->currentMessage()));
+    }
+
     void cancelStopsAllWork()
     {
         gui::MainWindow w;

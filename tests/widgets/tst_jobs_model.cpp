@@ -112,6 +112,11 @@ private slots:
         m.failUnfinished("the Python host exited");
         QCOMPARE(m.at(1)->state, S::Failed);
         QCOMPARE(m.count(S::Failed), 2);
+        // Nothing unfinished: the failure is a row of its own.
+        m.failUnfinished("walk.Walk.reset raised KeyError\n\nTraceback ...");
+        QCOMPARE(m.rowCount(), 3);
+        QCOMPARE(m.at(0)->state, S::Failed);
+        QCOMPARE(m.at(0)->spec, QString("walk.Walk.reset raised KeyError"));
     }
 
     void oldFinishedRowsAreDropped()

@@ -1,6 +1,7 @@
 """A walk on a line, and ways for a Python environment to go wrong."""
-# Test environments for the `python` type (tests/integration/tst_python_env.cpp). Walk is a good
-# one; each other class breaks one rule of the API, at describe time or after `fail_after` steps.
+# Test environments for the `python` type (tests/integration/tst_python_env.cpp,
+# tests/app/tst_main_window.cpp). Walk is a good one; each other class breaks one rule of the API,
+# at describe time, after `fail_after` steps of its process, or once the file `fail_when` exists.
 
 import math
 import os
@@ -27,11 +28,12 @@ class Walk:
     feature_units = {"x": "m"}
     action_names = ["left", "stay", "right"]
 
-    def __init__(self, fail_after=-1, max_steps=None):
+    def __init__(self, fail_after=-1, max_steps=None, fail_when=None):
         self.action_space = Discrete(3)
         if max_steps is not None:
             self.max_episode_steps = max_steps
         self.fail_after = fail_after
+        self.fail_when = fail_when  # a file: steps fail once it exists
         self.steps = 0
         self.x = 0.0
         self.rng = random.Random(0)
@@ -46,7 +48,8 @@ class Walk:
         global steps_in_process
         steps_in_process += 1
         self.steps += 1
-        if 0 <= self.fail_after < steps_in_process:
+        if 0 <= self.fail_after < steps_in_process or (
+                self.fail_when and os.path.exists(self.fail_when)):
             return self.broken()
         self.x = min(max(self.x + 0.25 * (int(action) - 1), -2.0), 2.0)
         done = abs(self.x) >= 2.0
