@@ -318,6 +318,22 @@ private slots:
         QVERIFY(QFile::exists(m_dir.filePath("reward.ltp")));
     }
 
+    // SAC trains through the product task on a Python class with box actions.
+    void sacTrainsOnABoxClass()
+    {
+        const QString file = m_dir.filePath("sac.json");
+        QFile out(file);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QByteArray::fromStdString(walkExperiment("Continuous").dump()));
+        out.close();
+        const auto r =
+            testing::runCli({"train-target", file, "--spec", "F(psi_right) & G(!psi_far)", "--set",
+                             "learner.type=sac", "--set", "learner.sac.steps=400", "--out",
+                             m_dir.filePath("sac.ltp"), "--quiet"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("with sac (seed 1): 400 environment steps"), qPrintable(r.out));
+    }
+
     // A search whose environment raises mid-run: exit 2, one line with the candidate, the
     // traceback in the log, and every evaluation finished before it kept.
     void aFailingSearchKeepsWhatFinished()
