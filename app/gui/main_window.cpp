@@ -926,7 +926,12 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
     // the run: it shows the run's own settings instead.
     if (m_controller->experimentPath().isEmpty()) {
         try {
-            const Experiment ex = parseExperiment(run.experiment.dump(), "run.json");
+            // Its relative paths (a map, a plugin, a Python module's folder) are relative to the
+            // experiment file it read, when that is known and still there.
+            const bool fileKnown = !run.experimentFile.empty() &&
+                                   QFileInfo::exists(QString::fromStdString(run.experimentFile));
+            const Experiment ex = parseExperiment(
+                run.experiment.dump(), fileKnown ? run.experimentFile : std::string("run.json"));
             m_experimentPanel->setExperiment(
                 ex, tr("settings of %1 (open the experiment file to run it)").arg(source));
             resetDistribution(ex);

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <unordered_map>
 
@@ -158,6 +159,11 @@ RunResult newRunResult(const std::string& command, const Experiment& experiment,
     RunResult run;
     run.command = command;
     run.experiment = toJson(experiment);
+    if (!experiment.file.empty()) {
+        std::error_code ec;
+        const auto absolute = std::filesystem::absolute(experiment.file, ec);
+        run.experimentFile = ec ? experiment.file.string() : absolute.lexically_normal().string();
+    }
     run.predicateNames = experiment.predicates.names();
     run.spaceStrings = space.stringCount();
     run.spaceClasses = space.classCount();
@@ -202,6 +208,8 @@ json toResultsJson(const RunResult& run)
     out["ltlens_results"] = 1;
     out["command"] = run.command;
     out["experiment"] = run.experiment;
+    if (!run.experimentFile.empty())
+        out["experiment_file"] = run.experimentFile;
     out["predicates"] = run.predicateNames;
     out["space"] = {{"strings", run.spaceStrings}, {"classes", run.spaceClasses}};
     out["target"] = run.targetDescription;

@@ -64,6 +64,8 @@ RunResult readResultsJson(const std::filesystem::path& path)
     RunResult run;
     run.command = field<std::string>(j, "command", file + ":");
     run.experiment = j.value("experiment", json::object());
+    if (j.contains("experiment_file"))
+        run.experimentFile = field<std::string>(j, "experiment_file", file + ":");
     run.predicateNames = field<std::vector<std::string>>(j, "predicates", file + ":");
     const logic::PredicateSet predicates = logic::PredicateSet::fromNames(run.predicateNames);
     if (!j.contains("space") || !j.at("space").is_object())

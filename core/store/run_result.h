@@ -18,6 +18,9 @@ namespace ltlens::store {
 struct RunResult {
     std::string command;       // search | exhaustive | evaluate
     nlohmann::json experiment; // resolved experiment
+    // The experiment file the run read, absolute: its relative paths (a map, a plugin, a Python
+    // module's folder) are relative to it. Empty when unknown (results from before it was kept).
+    std::string experimentFile;
     std::vector<std::string> predicateNames;
     std::int64_t spaceStrings = 0;
     int spaceClasses = 0;

@@ -525,6 +525,7 @@ private slots:
         Fixture f = makeRun();
         for (auto& e : f.run.evaluations) // the fixture's CSV-quoting spec is not a formula
             e.spec = logic::toReference(e.canonical, f.run.predicateNames);
+        f.run.experimentFile = "/data/experiments/unit.json";
         QTemporaryDir tmp;
         store::writeRunFiles(f.run, tmp.path().toStdString());
         const QString file = tmp.filePath("results.json");
@@ -537,9 +538,10 @@ private slots:
         }
         const json original = store::toResultsJson(f.run);
         const json again = store::toResultsJson(back);
-        for (const char* part :
-             {"evaluations", "searches", "predicates", "space", "target_spec", "command"})
+        for (const char* part : {"evaluations", "searches", "predicates", "space", "target_spec",
+                                 "command", "experiment_file"})
             QVERIFY2(again.at(part) == original.at(part), part);
+        QCOMPARE(back.experimentFile, std::string("/data/experiments/unit.json"));
 
         auto errorOf = [&](const std::string& text) -> QString {
             const QString bad = tmp.filePath("bad.json");
