@@ -318,6 +318,26 @@ private slots:
         QVERIFY(QFile::exists(m_dir.filePath("reward.ltp")));
     }
 
+    // Every command that evaluates candidates runs on a Python class.
+    void exhaustiveAndLandscapeRun()
+    {
+        json e = walkExperiment("Walk");
+        e["predicates"].erase(1); // two predicates: a handful of classes
+        e["target"] = {{"spec", "F(psi_right) & G(!psi_left)"}};
+        const QString file = m_dir.filePath("two.json");
+        QFile out(file);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QByteArray::fromStdString(e.dump()));
+        out.close();
+        for (const char* command : {"exhaustive", "landscape"}) {
+            const QString dir = m_dir.filePath(QString("two-") + command);
+            const auto r = testing::runCli(
+                {command, file, "--threads", "2", "--no-store", "--out", dir, "--quiet"});
+            QVERIFY2(r.code == 0, qPrintable(r.err));
+            QVERIFY(QFile::exists(dir + "/results.json"));
+        }
+    }
+
     // SAC trains through the product task on a Python class with box actions.
     void sacTrainsOnABoxClass()
     {
