@@ -234,17 +234,7 @@ py::dict PythonHost::describeEnvironment(py::object probe)
     action["names"] = names;
 
     wire::Writer scratch;
-    py::object result;
-    try {
-        result = probe.attr("reset")(py::arg("seed") = 0);
-    } catch (py::error_already_set& e) {
-        failPython("reset", e);
-    }
-    size_t arity = 0;
-    if (!isTuple(result, arity) || arity != 2)
-        fail("reset", "returned " + (arity ? std::to_string(arity) + " values" : typeName(result)) +
-                          ", Gymnasium's API has 2: (obs, info)");
-    const py::object obs = py::reinterpret_borrow<py::sequence>(result)[0];
+    const py::object obs = resetObservation(probe, 0);
     writeObservation(obs, "reset", scratch);
     // The first answer of the features fixes their names and order.
     const py::object values = featureValues(probe, obs);
@@ -398,13 +388,11 @@ void PythonHost::writeFeatures(py::handle values, wire::Writer& out)
     out.doubles(numbers);
 }
 
-void PythonHost::reset(wire::Reader& in, wire::Writer& out)
+py::object PythonHost::resetObservation(py::handle env, std::uint64_t seed)
 {
-    Instance& inst = instance(in.u32());
-    const std::uint64_t seed = in.u64();
     py::object result;
     try {
-        result = inst.env.attr("reset")(py::arg("seed") = seed);
+        result = env.attr("reset")(py::arg("seed") = seed);
     } catch (py::error_already_set& e) {
         failPython("reset", e);
     }
@@ -412,7 +400,13 @@ void PythonHost::reset(wire::Reader& in, wire::Writer& out)
     if (!isTuple(result, arity) || arity != 2)
         fail("reset", "returned " + (arity ? std::to_string(arity) + " values" : typeName(result)) +
                           ", Gymnasium's API has 2: (obs, info)");
-    inst.observation = py::reinterpret_borrow<py::sequence>(result)[0];
+    return py::reinterpret_borrow<py::sequence>(result)[0];
+}
+
+void PythonHost::reset(wire::Reader& in, wire::Writer& out)
+{
+    Instance& inst = instance(in.u32());
+    inst.observation = resetObservation(inst.env, in.u64());
     writeObservation(inst.observation, "reset", out);
     writeFeatures(featureValues(inst.env, inst.observation), out);
 }

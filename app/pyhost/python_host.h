@@ -46,6 +46,8 @@ private:
     py::dict describeEnvironment(py::object probe);
     Instance& instance(std::uint32_t id);
     void writeObservation(py::handle obs, const char* method, env::python::Writer& out);
+    // reset(seed=...) checked for Gymnasium's (obs, info); the observation.
+    py::object resetObservation(py::handle env, std::uint64_t seed);
     py::object featureValues(py::handle env, py::handle obs);
     void writeFeatures(py::handle values, env::python::Writer& out);
     py::object actionObject(const std::vector<float>& action);

@@ -22,6 +22,7 @@
 #include "store/run_store.h"
 #include "support/csv_file.h"
 #include "support/test_timing.h"
+#include "support/walk_experiment.h"
 
 #include <nlohmann/json.hpp>
 
@@ -1072,29 +1073,9 @@ private slots:
         QTemporaryDir dir;
         qputenv("LTLENS_LOG_DIR", dir.filePath("log").toUtf8());
         const QString file = dir.filePath("walk.json");
-        const nlohmann::json experiment = {
-            {"name", "walk"},
-            {"environment",
-             {{"type", "python"},
-              {"module", "walk_envs"},
-              {"class", "Walk"},
-              {"path", LTLENS_SOURCE_DIR "/tests/data/python_envs"},
-              {"max_steps", 30},
-              {"settings", {{"fail_when", dir.filePath("fail").toStdString()}}}}},
-            {"predicates",
-             {{{"name", "psi_right"}, {"feature", "x"}, {"threshold", 1.0}, {"comparison", ">"}},
-              {{"name", "psi_left"}, {"feature", "x"}, {"threshold", -1.0}}}},
-            {"target", {{"spec", "F(psi_right) & G(!psi_left)"}}},
-            {"learner",
-             {{"type", "ppo"},
-              {"ppo",
-               {{"steps", 2048},
-                {"envs", 4},
-                {"rollout_steps", 128},
-                {"minibatch", 256},
-                {"epochs", 2}}}}},
-            {"evaluation", {{"samples", 100}, {"episodes", 4}}},
-            {"search", {{"starts", 4}, {"max_steps", 6}, {"seed", 1}}}};
+        nlohmann::json experiment =
+            testing::walkExperiment("Walk", {{"fail_when", dir.filePath("fail").toStdString()}});
+        experiment["search"] = {{"starts", 4}, {"max_steps", 6}, {"seed", 1}};
         QVERIFY(writeJson(file, experiment));
         gui::MainWindow w;
         QVERIFY(w.openExperiment(file, false));

@@ -5,6 +5,7 @@
 #include "search/run_setup.h"
 #include "store/run_store.h"
 #include "support/run_cli.h"
+#include "support/walk_experiment.h"
 #include "util/errors.h"
 
 #include <filesystem>
@@ -24,37 +25,8 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kEnvs = LTLENS_SOURCE_DIR "/tests/data/python_envs";
-
-json walkExperiment(const std::string& cls, const json& settings = json::object())
-{
-    json e = {
-        {"name", "walk"},
-        {"environment",
-         {{"type", "python"},
-          {"module", "walk_envs"},
-          {"class", cls},
-          {"path", kEnvs},
-          {"max_steps", 30}}},
-        {"predicates",
-         {{{"name", "psi_right"}, {"feature", "x"}, {"threshold", 1.0}, {"comparison", ">"}},
-          {{"name", "psi_far"}, {"feature", "distance"}, {"threshold", 1.8}, {"comparison", ">"}},
-          {{"name", "psi_left"}, {"feature", "x"}, {"threshold", -1.0}}}},
-        {"target", {{"spec", "F(psi_right) & G(!psi_far)"}}},
-        {"learner",
-         {{"type", "ppo"},
-          {"ppo",
-           {{"steps", 2048},
-            {"envs", 4},
-            {"rollout_steps", 128},
-            {"minibatch", 256},
-            {"epochs", 2}}}}},
-        {"evaluation", {{"samples", 100}, {"episodes", 4}, {"states", "candidate-non-trap"}}},
-        {"search", {{"starts", 1}, {"max_steps", 2}, {"seed", 1}}}};
-    if (!settings.empty())
-        e["environment"]["settings"] = settings;
-    return e;
-}
+using testing::kPythonEnvs;
+using testing::walkExperiment;
 
 QString errorOf(const json& experiment)
 {
@@ -197,7 +169,7 @@ private slots:
     {
         const std::filesystem::path copy = m_dir.filePath("code").toStdString();
         std::filesystem::create_directories(copy);
-        std::filesystem::copy_file(kEnvs + "/walk_envs.py", copy / "walk_envs.py",
+        std::filesystem::copy_file(kPythonEnvs + "/walk_envs.py", copy / "walk_envs.py",
                                    std::filesystem::copy_options::overwrite_existing);
         json e = walkExperiment("Walk");
         const auto key = [&] {
