@@ -47,6 +47,8 @@ using ltlens::testing::readJson;
 json comparable(json j)
 {
     j.erase("timing");
+    // A run store keeps the experiment, not the file it was read from.
+    j.erase("experiment_file");
     for (auto& e : j["evaluations"])
         for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
             e.erase(k);
