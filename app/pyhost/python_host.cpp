@@ -112,6 +112,9 @@ std::string PythonHost::handle(const std::string& request)
         case wire::Op::Scene:
             scene(in, body);
             break;
+        case wire::Op::Caption:
+            body.text(caption(instance(in.u32())));
+            break;
         case wire::Op::Close:
             m_instances.erase(in.u32());
             break;
@@ -491,7 +494,6 @@ void PythonHost::scene(wire::Reader& in, wire::Writer& out)
 {
     Instance& inst = instance(in.u32());
     std::string scene;
-    std::string caption;
     if (py::hasattr(inst.env, "render_scene")) {
         try {
             const py::object s = inst.env.attr("render_scene")(inst.observation);
@@ -501,14 +503,18 @@ void PythonHost::scene(wire::Reader& in, wire::Writer& out)
             failPython("render_scene", e);
         }
     }
-    if (py::hasattr(inst.env, "caption")) {
-        try {
-            caption = py::str(inst.env.attr("caption")(inst.observation));
-        } catch (py::error_already_set& e) {
-            failPython("caption", e);
-        }
+    out.text(scene).text(caption(inst));
+}
+
+std::string PythonHost::caption(Instance& inst)
+{
+    if (!py::hasattr(inst.env, "caption"))
+        return {};
+    try {
+        return py::str(inst.env.attr("caption")(inst.observation));
+    } catch (py::error_already_set& e) {
+        failPython("caption", e);
     }
-    out.text(scene).text(caption);
 }
 
 } // namespace ltlens::pyhost

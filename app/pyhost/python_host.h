@@ -40,6 +40,7 @@ private:
     void reset(env::python::Reader& in, env::python::Writer& out);
     void step(env::python::Reader& in, env::python::Writer& out);
     void scene(env::python::Reader& in, env::python::Writer& out);
+    std::string caption(Instance& inst);
 
     void configure(const std::string& configJson);
     py::object construct(const std::string& doing);

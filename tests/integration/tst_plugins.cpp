@@ -9,9 +9,8 @@
 #include "search/run_setup.h"
 #include "store/run_store.h"
 #include "support/run_cli.h"
+#include "support/stored_evaluations.h"
 #include "util/errors.h"
-
-#include <ltlens/environment.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +20,8 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include <ltlens/environment.h>
 
 using namespace ltlens;
 using nlohmann::json;
@@ -46,19 +47,22 @@ json chainExperiment(const json& target)
 
 json pointMassExperiment(const std::string& plugin, const json& settings = json::object())
 {
-    json e = {{"name", "pm"},
-              {"environment", {{"type", "plugin"}, {"plugin", plugin}}},
-              {"predicates",
-               {{{"name", "psi_goal"}, {"feature", "d_goal"}, {"threshold", 0.2}},
-                {{"name", "psi_obs"}, {"feature", "d_obstacle"}, {"threshold", 0.0}}}},
-              {"target", {{"spec", "F(psi_goal) & G(!psi_obs)"}}},
-              {"learner",
-               {{"type", "ppo"},
-                {"ppo",
-                 {{"steps", 2048}, {"envs", 4}, {"rollout_steps", 128}, {"minibatch", 256},
-                  {"epochs", 2}}}}},
-              {"evaluation",
-               {{"samples", 200}, {"episodes", 8}, {"states", "candidate-non-trap"}}}};
+    json e = {
+        {"name", "pm"},
+        {"environment", {{"type", "plugin"}, {"plugin", plugin}}},
+        {"predicates",
+         {{{"name", "psi_goal"}, {"feature", "d_goal"}, {"threshold", 0.2}},
+          {{"name", "psi_obs"}, {"feature", "d_obstacle"}, {"threshold", 0.0}}}},
+        {"target", {{"spec", "F(psi_goal) & G(!psi_obs)"}}},
+        {"learner",
+         {{"type", "ppo"},
+          {"ppo",
+           {{"steps", 2048},
+            {"envs", 4},
+            {"rollout_steps", 128},
+            {"minibatch", 256},
+            {"epochs", 2}}}}},
+        {"evaluation", {{"samples", 200}, {"episodes", 8}, {"states", "candidate-non-trap"}}}};
     if (!settings.empty())
         e["environment"]["settings"] = settings;
     return e;
@@ -113,11 +117,11 @@ private slots:
                                          {"learner", {{"type", "ppo"}}}}))
                     .isEmpty());
         try {
-            search::prepareRun(parseExperiment(
-                chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"},
-                                 {"learner", {{"type", "ppo"}}}})
-                    .dump(),
-                "chain.json"));
+            search::prepareRun(
+                parseExperiment(chainExperiment({{"spec", "F(psi_goal) & G(!psi_pit)"},
+                                                 {"learner", {{"type", "ppo"}}}})
+                                    .dump(),
+                                "chain.json"));
             QFAIL("an RL target was trained on a finite model");
         } catch (const InputError& e) {
             QVERIFY2(QString(e.what()).contains("solved by soft-vi, not ppo"), e.what());
@@ -141,10 +145,9 @@ private slots:
         QVERIFY2(r.out.contains("wkl: 0.000e+00"), qPrintable(r.out));
         // train-target writes a table policy, read back by state index (not through the
         // plugin's observation) and found again by the search.
-        const auto train = testing::runCli({"train-target", file, "--spec",
-                                            "F(psi_goal) & G(!psi_pit)", "--set",
-                                            "learner.temperature=0.01", "--out",
-                                            dir.filePath("t.ltp")});
+        const auto train =
+            testing::runCli({"train-target", file, "--spec", "F(psi_goal) & G(!psi_pit)", "--set",
+                             "learner.temperature=0.01", "--out", dir.filePath("t.ltp")});
         QVERIFY2(train.code == 0, qPrintable(train.err));
         QVERIFY2(train.out.contains("P(goal) "), qPrintable(train.out));
         const auto search = testing::runCli({"exhaustive", file, "--policy", dir.filePath("t.ltp"),
@@ -153,12 +156,13 @@ private slots:
         QVERIFY2(search.code == 0, qPrintable(search.err));
         QVERIFY2(search.out.contains("target: F(psi_goal") && search.out.contains("(found)"),
                  qPrintable(search.out));
-        const auto rl = testing::runCli({"train-target", file, "--spec", "F(psi_goal) & G(!psi_pit)",
-                                         "--set", "learner.type=ppo", "--out",
-                                         dir.filePath("t2.ltp")});
+        const auto rl =
+            testing::runCli({"train-target", file, "--spec", "F(psi_goal) & G(!psi_pit)", "--set",
+                             "learner.type=ppo", "--out", dir.filePath("t2.ltp")});
         QCOMPARE(rl.code, 2);
-        QVERIFY2(rl.err.contains("learner.type: chain's finite model is solved by soft-vi, not ppo"),
-                 qPrintable(rl.err));
+        QVERIFY2(
+            rl.err.contains("learner.type: chain's finite model is solved by soft-vi, not ppo"),
+            qPrintable(rl.err));
     }
 
     void initTestCase() { QVERIFY(m_dir.isValid()); }
@@ -186,7 +190,8 @@ private slots:
 
         // Settings are the plugin's: one obstacle gives a smaller observation.
         const json one = {{"obstacles", {{{"x", 0.0}, {"y", 0.0}, {"radius", 0.3}}}}};
-        const Experiment smaller = parseExperiment(pointMassExperiment(kPointMass, one).dump(), "e");
+        const Experiment smaller =
+            parseExperiment(pointMassExperiment(kPointMass, one).dump(), "e");
         QCOMPARE(smaller.environment.simulator->observationSize(), 8);
     }
 
@@ -201,8 +206,8 @@ private slots:
         Experiment ex = parseExperiment(pointMassExperiment("sub/libpm.so").dump(), file);
         QCOMPARE(ex.environment.plugin, (folder / "sub" / "libpm.so").lexically_normal());
         // A bare name along LTLENS_PLUGIN_PATH.
-        qputenv("LTLENS_PLUGIN_PATH", QByteArray("/nonexistent:") +
-                                          QByteArray::fromStdString((folder / "sub").string()));
+        qputenv("LTLENS_PLUGIN_PATH",
+                QByteArray("/nonexistent:") + QByteArray::fromStdString((folder / "sub").string()));
         ex = parseExperiment(pointMassExperiment("libpm.so").dump(), file);
         QCOMPARE(ex.environment.plugin.filename().string(), std::string("libpm.so"));
         qunsetenv("LTLENS_PLUGIN_PATH");
@@ -220,34 +225,43 @@ private slots:
         QTest::addColumn<QString>("expected");
         const QString pm = QString::fromStdString(kPointMass);
         const QString text = m_dir.filePath("libtext.so");
-        QTest::newRow("not found") << "/nonexistent/libx.so" << "{}" << "d_goal"
+        QTest::newRow("not found") << "/nonexistent/libx.so"
+                                   << "{}"
+                                   << "d_goal"
                                    << "exp.json: environment.plugin: plugin /nonexistent/libx.so "
                                       "not found";
-        QTest::newRow("not a library")
-            << text << "{}" << "d_goal" << text + ": not a loadable shared library (";
+        QTest::newRow("not a library") << text << "{}"
+                                       << "d_goal" << text + ": not a loadable shared library (";
         QTest::newRow("no entry point")
-            << QString::fromStdString(kNoEntry) << "{}" << "d_goal"
+            << QString::fromStdString(kNoEntry) << "{}"
+            << "d_goal"
             << QString::fromStdString(kNoEntry) + ": no entry point ltlens_environment_plugin";
         QTest::newRow("other SDK")
-            << QString::fromStdString(kOtherSdk) << "{}" << "d_goal"
+            << QString::fromStdString(kOtherSdk) << "{}"
+            << "d_goal"
             << QString::fromStdString(kOtherSdk) + ": built for ltlens SDK version 3, this ltlens "
                                                    "has version 2 (rebuild the plugin)";
         QTest::newRow("rejected setting")
-            << pm << R"({"goal": {"radius": -1}})" << "d_goal"
+            << pm << R"({"goal": {"radius": -1}})"
+            << "d_goal"
             << "exp.json: environment.settings: point-mass: goal.radius: must be positive, got "
                "-1.000000";
         QTest::newRow("unknown setting")
-            << pm << R"({"gaol": {}})" << "d_goal"
+            << pm << R"({"gaol": {}})"
+            << "d_goal"
             << "exp.json: environment.settings: point-mass: gaol: unknown setting (known: goal, "
                "obstacles, start, max_steps, dt, acceleration, damping)";
-        QTest::newRow("wrong type") << pm << R"({"max_steps": "many"})" << "d_goal"
+        QTest::newRow("wrong type") << pm << R"({"max_steps": "many"})"
+                                    << "d_goal"
                                     << "exp.json: environment.settings: point-mass: max_steps: "
                                        "expected number, got \"many\"";
         QTest::newRow("settings not an object")
-            << pm << "[1]" << "d_goal"
+            << pm << "[1]"
+            << "d_goal"
             << "exp.json: environment.settings: expected an object, got an array";
         QTest::newRow("unknown feature")
-            << pm << "{}" << "d_nope"
+            << pm << "{}"
+            << "d_nope"
             << "exp.json: predicates[0].feature: unknown feature 'd_nope' for point-mass (known: "
                "d_goal, d_obstacle, speed, d_wall)";
     }
@@ -298,8 +312,8 @@ private slots:
         policy::trustAllPolicyCode(false);
 
         // A point-mass policy for two obstacles does not fit a layout with one.
-        const auto trained = search::trainRlPolicy(search::productTaskOf(ex, std::nullopt),
-                                                   ex.learner, 1);
+        const auto trained =
+            search::trainRlPolicy(search::productTaskOf(ex, std::nullopt), ex.learner, 1);
         const std::string file = m_dir.filePath("pm.ltp").toStdString();
         trained.network->save(file);
         const json one = {{"obstacles", {{{"x", 0.0}, {"y", 0.0}, {"radius", 0.3}}}}};
@@ -368,20 +382,15 @@ private slots:
         out.write(QByteArray::fromStdString(e.dump()));
         out.close();
         const QString store = m_dir.filePath("faulty.db");
-        const auto r = testing::runCli({"search", file, "--threads", "1", "--store", store,
-                                        "--out", m_dir.filePath("faulty-out"), "--quiet"});
+        const auto r = testing::runCli({"search", file, "--threads", "1", "--store", store, "--out",
+                                        m_dir.filePath("faulty-out"), "--quiet"});
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains(QString::fromStdString(kFaulty) +
                                 ": environment faulty failed on candidate F(") &&
                      r.err.contains(": the simulator broke at step 8001"),
                  qPrintable(r.err));
         // Every evaluation finished before the failure is kept.
-        store::StoreOptions ro;
-        ro.readOnly = true;
-        const store::RunStore st(store.toStdString(), ro);
-        int evaluations = 0;
-        for (const auto& run : st.runs())
-            evaluations += run.evaluations;
+        const int evaluations = testing::storedEvaluations(store);
         QVERIFY2(evaluations > 0, qPrintable(QString::number(evaluations)));
     }
 

@@ -5,6 +5,7 @@
 #include "search/run_setup.h"
 #include "store/run_store.h"
 #include "support/run_cli.h"
+#include "support/stored_evaluations.h"
 #include "support/walk_experiment.h"
 #include "util/errors.h"
 
@@ -27,6 +28,13 @@ namespace {
 
 using testing::kPythonEnvs;
 using testing::walkExperiment;
+
+bool writeExperiment(const QString& file, const json& experiment)
+{
+    QFile out(file);
+    return out.open(QIODevice::WriteOnly) &&
+           out.write(QByteArray::fromStdString(experiment.dump())) >= 0;
+}
 
 QString errorOf(const json& experiment)
 {
@@ -279,10 +287,7 @@ private slots:
     void theClassesOwnRewardTrainsATarget()
     {
         const QString file = m_dir.filePath("reward.json");
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(walkExperiment("Walk").dump()));
-        out.close();
+        QVERIFY(writeExperiment(file, walkExperiment("Walk")));
         const auto r = testing::runCli({"train-target", file, "--reward", "step-reward", "--out",
                                         m_dir.filePath("reward.ltp")});
         QVERIFY2(r.code == 0, qPrintable(r.err));
@@ -297,10 +302,7 @@ private slots:
         e["predicates"].erase(1); // two predicates: a handful of classes
         e["target"] = {{"spec", "F(psi_right) & G(!psi_left)"}};
         const QString file = m_dir.filePath("two.json");
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(e.dump()));
-        out.close();
+        QVERIFY(writeExperiment(file, e));
         for (const char* command : {"exhaustive", "landscape"}) {
             const QString dir = m_dir.filePath(QString("two-") + command);
             const auto r = testing::runCli(
@@ -314,10 +316,7 @@ private slots:
     void sacTrainsOnABoxClass()
     {
         const QString file = m_dir.filePath("sac.json");
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(walkExperiment("Continuous").dump()));
-        out.close();
+        QVERIFY(writeExperiment(file, walkExperiment("Continuous")));
         const auto r =
             testing::runCli({"train-target", file, "--spec", "F(psi_right) & G(!psi_far)", "--set",
                              "learner.type=sac", "--set", "learner.sac.steps=400", "--out",
@@ -333,10 +332,7 @@ private slots:
         json e = walkExperiment("Walk", {{"fail_after", 9000}});
         e["search"] = {{"starts", 4}, {"max_steps", 6}, {"seed", 1}};
         const QString file = m_dir.filePath("failing.json");
-        QFile out(file);
-        QVERIFY(out.open(QIODevice::WriteOnly));
-        out.write(QByteArray::fromStdString(e.dump()));
-        out.close();
+        QVERIFY(writeExperiment(file, e));
         const QString store = m_dir.filePath("failing.db");
         const auto r = testing::runCli({"search", file, "--threads", "1", "--store", store, "--out",
                                         m_dir.filePath("failing-out"), "--quiet"});
@@ -354,12 +350,7 @@ private slots:
         QVERIFY2(traceback.contains("Traceback (most recent call last)") &&
                      traceback.contains("in broken") && traceback.contains("ValueError"),
                  qPrintable(traceback));
-        store::StoreOptions ro;
-        ro.readOnly = true;
-        const store::RunStore st(store.toStdString(), ro);
-        int evaluations = 0;
-        for (const auto& run : st.runs())
-            evaluations += run.evaluations;
+        const int evaluations = testing::storedEvaluations(store);
         QVERIFY2(evaluations > 0, qPrintable(QString::number(evaluations)));
     }
 

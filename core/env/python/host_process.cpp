@@ -229,6 +229,16 @@ std::pair<std::string, std::string> HostProcess::scene(std::uint32_t id)
     return {std::move(scene), std::move(caption)};
 }
 
+std::string HostProcess::caption(std::uint32_t id)
+{
+    const std::lock_guard lock(m_mutex);
+    Writer w;
+    w.u8(static_cast<std::uint8_t>(Op::Caption)).u32(id);
+    const std::string reply = call(w.bytes());
+    Reader r(reply);
+    return r.text();
+}
+
 void HostProcess::close(std::uint32_t id) noexcept
 {
     try {

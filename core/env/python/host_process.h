@@ -40,6 +40,8 @@ public:
                    std::vector<double>& features);
     // The scene as JSON text (empty without render_scene), and the caption (empty without one).
     std::pair<std::string, std::string> scene(std::uint32_t id);
+    // The caption alone (empty without one): the states table asks for many, the scene for one.
+    std::string caption(std::uint32_t id);
     // Never throws: called from destructors.
     void close(std::uint32_t id) noexcept;
 

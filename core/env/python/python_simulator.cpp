@@ -159,11 +159,9 @@ Scene PythonSimulator::scene() const
 
 std::string PythonSimulator::caption() const
 {
-    if (m_d->caption) {
-        auto [scene, text] = m_host->scene(m_id);
-        if (!text.empty())
+    if (m_d->caption)
+        if (std::string text = m_host->caption(m_id); !text.empty())
             return text;
-    }
     std::string out;
     char buf[64];
     for (size_t k = 0; k < m_d->features.size(); ++k) {

@@ -22,6 +22,7 @@ enum class Op : std::uint8_t {
     Step = 4,     // u32 instance, f32s action -> u8 flags, f64 reward, f32s obs, f64s features
     Scene = 5,    // u32 instance -> json scene (or ""), caption
     Close = 6,    // u32 instance -> nothing
+    Caption = 7,  // u32 instance -> caption (or ""), without drawing the scene
 };
 
 enum class Status : std::uint8_t { Ok = 0, Error = 1 };
