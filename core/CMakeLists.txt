@@ -65,6 +65,7 @@ add_library(ltlens_core STATIC
     search/rollouts.cpp
     search/recorded_episodes.cpp
     search/exact_evaluator.cpp
+    search/optimality_gap.cpp
     search/finite_setup.cpp
     search/screen.cpp
     search/start_statistics.cpp

@@ -160,23 +160,22 @@ void printAnswer(const store::RunResult& run)
     }
     const auto& b = *run.answer.best;
     char wkl[32];
-    std::snprintf(wkl, sizeof wkl, "%.3e", b.wkl);
     std::cout << "best: " << b.spec << "\n"
               << "      " << logic::toUnicode(b.canonical, run.predicateNames) << "\n"
-              << "wkl: " << wkl << "  return: " << b.expectedReturn << "\n";
+              << scoreText(b) << "  return: " << b.expectedReturn << "\n";
     printFidelity(b);
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)
                   << targetVerdict(run) << "\n";
     if (run.answer.twins.size() > 1) {
-        std::cout << "exact twins (the same wKL to 1e-12; the answer has the fewest literals):\n";
+        std::cout << "exact twins (the same score to 1e-12; the answer has the fewest literals):\n";
         for (const auto& t : run.answer.twins)
             std::cout << "  " << t.spec << "\n";
     }
     if (run.answer.nearTies.size() > 1) {
-        std::cout << "near ties (within tolerance of the best wKL):\n";
+        std::cout << "near ties (within tolerance of the best score):\n";
         for (const auto& t : run.answer.nearTies) {
-            std::snprintf(wkl, sizeof wkl, "%.3e", t.wkl);
+            std::snprintf(wkl, sizeof wkl, "%.3e", t.rankedScore());
             std::cout << "  " << wkl << "  " << t.spec << "\n";
         }
     }
@@ -291,10 +290,8 @@ Command addSearchCommand(CLI::App& app)
                     std::string line = "search " + std::to_string(t.start + 1) + ": ";
                     if (t.best) {
                         const auto e = cache.find(*t.best);
-                        char wkl[32];
-                        std::snprintf(wkl, sizeof wkl, "%.3e", e->wkl);
-                        line += e->spec + " (wkl " + wkl + ", " + std::to_string(t.evaluated) +
-                                " candidates)";
+                        line += e->spec + " (" + scoreText(*e) + ", " +
+                                std::to_string(t.evaluated) + " candidates)";
                     } else {
                         line += "no candidate passed the filter";
                     }
@@ -390,7 +387,7 @@ void printRank(const store::RunResult& run)
     // Exact twins share a rank: one more than the candidates that are better by more than that.
     int better = 0;
     for (const auto& e : run.evaluations)
-        better += e.wkl < target->wkl && !search::isTwin(e, *target) ? 1 : 0;
+        better += e.rankedScore() < target->rankedScore() && !search::isTwin(e, *target) ? 1 : 0;
     std::cout << "target rank: " << better + 1 << " of " << run.evaluations.size() << "\n";
 }
 
@@ -556,24 +553,29 @@ Command addEvaluateCommand(CLI::App& app)
                 r = compute(breakdown);
                 writeStates(breakdown);
             }
-            nlohmann::json j = {{"spec", r.spec},
-                                {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
-                                {"english", logic::toEnglish(r.canonical, ex.predicates)},
-                                {"wkl", r.wkl},
-                                {"utility", r.utility},
-                                {"return", r.expectedReturn},
-                                {"goal_probability", r.goalProbability},
-                                {"trap_probability", r.trapProbability},
-                                {"mean_length", r.meanLength},
-                                {"passed_filter", r.passedFilter},
-                                {"entropy", r.entropy},
-                                {"evaluated_states", r.evaluatedStates},
-                                {"sweeps", r.sweeps},
-                                {"converged", r.converged},
-                                {"seconds", r.seconds},
-                                {"from_store", fromStore},
-                                {"target", setup.targetDescription}};
+            nlohmann::json j = {
+                {"spec", r.spec},
+                {"unicode", logic::toUnicode(r.canonical, ex.predicates.names())},
+                {"english", logic::toEnglish(r.canonical, ex.predicates)},
+                {"wkl", std::isnan(r.wkl) ? nlohmann::json() : nlohmann::json(r.wkl)},
+                {"utility", r.utility},
+                {"return", r.expectedReturn},
+                {"goal_probability", r.goalProbability},
+                {"trap_probability", r.trapProbability},
+                {"mean_length", r.meanLength},
+                {"passed_filter", r.passedFilter},
+                {"entropy", r.entropy},
+                {"evaluated_states", r.evaluatedStates},
+                {"sweeps", r.sweeps},
+                {"converged", r.converged},
+                {"seconds", r.seconds},
+                {"from_store", fromStore},
+                {"target", setup.targetDescription}};
             store::addReplicates(j, r);
+            if (r.rankedByGap) {
+                j["gap"] = r.gap;
+                j["gap_temperature"] = r.gapTemperature;
+            }
             if (!std::isnan(r.targetSatisfaction)) {
                 j["target_satisfaction"] = r.targetSatisfaction;
                 j["uniform_satisfaction"] = r.uniformSatisfaction;

@@ -62,7 +62,7 @@ void show(const store::RunStore& st, std::int64_t id, int top)
     std::cout << "evaluated: " << run.evaluations.size() << " of " << run.spaceClasses
               << " candidates\n";
     if (run.answer.best)
-        std::cout << "best: " << run.answer.best->spec << "  wkl " << sci(run.answer.best->wkl)
+        std::cout << "best: " << run.answer.best->spec << "  " << scoreText(*run.answer.best)
                   << "\n";
     else
         std::cout << "best: none passed the return filter\n";
@@ -70,7 +70,7 @@ void show(const store::RunStore& st, std::int64_t id, int top)
         std::string best = "-";
         for (const auto& e : run.evaluations)
             if (t.best && e.key == *t.best)
-                best = e.spec + " (" + sci(e.wkl) + ")";
+                best = e.spec + " (" + sci(e.rankedScore()) + ")";
         std::cout << "search " << t.start + 1 << ": " << best << ", " << t.evaluated
                   << " candidates, " << t.steps.size() << " steps\n";
     }
@@ -79,8 +79,8 @@ void show(const store::RunStore& st, std::int64_t id, int top)
     for (const auto& e : run.evaluations) {
         if (++rank > top)
             break;
-        std::cout << "  " << rank << "  " << sci(e.wkl) << "  " << (e.passedFilter ? " " : "x")
-                  << "  " << e.spec << "\n";
+        std::cout << "  " << rank << "  " << sci(e.rankedScore()) << "  "
+                  << (e.passedFilter ? " " : "x") << "  " << e.spec << "\n";
     }
 }
 
@@ -115,8 +115,8 @@ void compare(const store::RunStore& st, const std::vector<std::int64_t>& ids, bo
         std::cout << "| " << ids[k] << " | "
                   << (r.answer.best ? logic::toUnicode(r.answer.best->canonical, r.predicateNames)
                                     : std::string("none passed the filter"))
-                  << " | " << (r.answer.best ? sci(r.answer.best->wkl) : "-") << " | " << percent(r)
-                  << " | " << store::plausibleSet(r).size() << " | "
+                  << " | " << (r.answer.best ? sci(r.answer.best->rankedScore()) : "-") << " | "
+                  << percent(r) << " | " << store::plausibleSet(r).size() << " | "
                   << (settings.empty() ? std::string("none") : settings) << " |\n";
     }
     const auto comparison = store::compareRuns(runs);

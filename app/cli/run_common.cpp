@@ -60,6 +60,16 @@ CLI::Validator seedRange()
         "SEED in [0, 9e18]", "seed");
 }
 
+std::string scoreText(const search::CandidateEvaluation& e)
+{
+    char buf[96];
+    if (e.rankedByGap)
+        std::snprintf(buf, sizeof buf, "gap %.3e (temperature %.3g)", e.gap, e.gapTemperature);
+    else
+        std::snprintf(buf, sizeof buf, "wkl %.3e", e.wkl);
+    return buf;
+}
+
 void warnAboutTarget(const search::RunSetup& setup)
 {
     if (setup.uniformTarget)
@@ -195,9 +205,7 @@ void Progress::evaluated(const search::CandidateEvaluation& e, bool cached)
         std::cerr << buf << std::flush;
         m_impl->drawn = true;
     } else if (!cached) {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%.3e", e.wkl);
-        std::cerr << "evaluated " << e.spec << " wkl " << buf
+        std::cerr << "evaluated " << e.spec << " " << scoreText(e)
                   << (e.passedFilter ? "" : " (filtered out)") << "\n";
     }
 }

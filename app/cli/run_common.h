@@ -21,7 +21,7 @@ struct RunOptions {
     int threads = 0; // 0: all cores
     bool quiet = false;
     bool trustPolicyCode = false; // run a TorchScript policy's code outside the allow-list
-    std::string memoryLimit; // --memory-limit, e.g. 8G; empty: LTLENS_MEMORY_LIMIT or 8 GiB
+    std::string memoryLimit;      // --memory-limit, e.g. 8G; empty: LTLENS_MEMORY_LIMIT or 8 GiB
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o);
@@ -29,6 +29,9 @@ void addRunOptions(CLI::App* cmd, RunOptions& o);
 // check prints its bound with all 309 digits of the largest double).
 CLI::Validator seedRange();
 // One line on stderr for a setup whose target cannot rank candidates (RunSetup::uniformTarget).
+// "wkl 1.234e-02", or for a run ranked by the optimality gap "gap 1.234e-02 (temperature 0.01)".
+std::string scoreText(const search::CandidateEvaluation& e);
+
 void warnAboutTarget(const search::RunSetup& setup);
 
 // --store FILE.db / --no-store. Commands with --out default to DIR/store.db.

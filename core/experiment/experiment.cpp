@@ -399,6 +399,11 @@ std::string toString(KlDirection d)
     return d == KlDirection::CandidateTarget ? "candidate||target" : "target||candidate";
 }
 
+std::string toString(ScoreKind s)
+{
+    return s == ScoreKind::Wkl ? "wkl" : "optimality-gap";
+}
+
 std::string toString(EvaluationStates s)
 {
     switch (s) {
@@ -643,6 +648,33 @@ void requireFeatures(const Experiment& ex, ObjectReader& top)
     }
 }
 
+// evaluation.score and evaluation.gap_temperature ("fit" or a temperature).
+void readScore(ObjectReader& r, Experiment& ex)
+{
+    const std::string score = r.string("score", toString(ex.evaluation.score));
+    if (score == "wkl")
+        ex.evaluation.score = ScoreKind::Wkl;
+    else if (score == "optimality-gap")
+        ex.evaluation.score = ScoreKind::OptimalityGap;
+    else
+        r.fail("unknown score '" + score + "' (known: wkl, optimality-gap)", "score");
+    // The gap needs the target's Q-function under each candidate's reward; on a simulator that is
+    // an estimate, which ltlens does not make yet.
+    if (ex.evaluation.score == ScoreKind::OptimalityGap && !ex.environment.exact())
+        r.fail("optimality-gap needs an exact model (capture-the-flag, a finite MDP), not " +
+                   ex.environment.name() + "'s simulator",
+               "score");
+    if (const json* t = r.find("gap_temperature")) {
+        if (t->is_string() && t->get<std::string>() == "fit")
+            ex.evaluation.gapTemperature = 0.0;
+        else if (t->is_number() && t->get<double>() > 0.0 && std::isfinite(t->get<double>()))
+            ex.evaluation.gapTemperature = t->get<double>();
+        else
+            r.fail("expected \"fit\" or a temperature above 0, got " + t->dump(),
+                   "gap_temperature");
+    }
+}
+
 } // namespace
 
 Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
@@ -811,6 +843,7 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             r.number("near_tie_tolerance", ex.evaluation.nearTieTolerance);
         r.requireRange("near_tie_tolerance", ex.evaluation.nearTieTolerance, 0.0, 10.0);
         ex.evaluation.fidelity = r.boolean("fidelity", ex.evaluation.fidelity);
+        readScore(r, ex);
         r.rejectUnknown();
     }
 
@@ -1031,7 +1064,10 @@ json toJson(const Experiment& e)
           {"episodes", e.evaluation.episodes},
           {"return_threshold", e.evaluation.returnThreshold},
           {"near_tie_tolerance", e.evaluation.nearTieTolerance},
-          {"fidelity", e.evaluation.fidelity}}},
+          {"fidelity", e.evaluation.fidelity},
+          {"score", toString(e.evaluation.score)},
+          {"gap_temperature",
+           e.evaluation.gapTemperature > 0.0 ? json(e.evaluation.gapTemperature) : json("fit")}}},
         {"search",
          {{"strategy", toString(e.search.strategy)},
           {"budget_seconds", e.search.budgetSeconds},

@@ -102,6 +102,10 @@ enum class KlDirection { CandidateTarget, TargetCandidate };
 // TargetVisits: the states the target visits, each weighted by its expected visits (the exact
 // counterpart of the paper's states sampled from target rollouts).
 enum class EvaluationStates { All, CandidateNonTrap, BothNonTrap, TargetVisits };
+// What ranks the candidates (docs/method.md): the paper's wKL between a policy trained for the
+// candidate and the target, or the optimality gap of the target itself under the candidate's
+// reward, which trains nothing.
+enum class ScoreKind { Wkl, OptimalityGap };
 
 struct EvaluationConfig {
     KlDirection kl = KlDirection::CandidateTarget;
@@ -117,6 +121,10 @@ struct EvaluationConfig {
     // Exact models: the target's and a uniform policy's satisfaction of each candidate's formula
     // (two more propagations per candidate; CandidateEvaluation::targetSatisfaction).
     bool fidelity = true;
+    ScoreKind score = ScoreKind::Wkl;
+    // Optimality gap: the temperature of the soft improvement step; 0 fits it per candidate by
+    // maximum likelihood ("fit", the default).
+    double gapTemperature = 0.0;
 };
 
 enum class StartDistribution { BitVectors, Classes };
@@ -175,6 +183,7 @@ nlohmann::json toJson(const Experiment& e);
 
 std::string toString(KlDirection d);
 std::string toString(EvaluationStates s);
+std::string toString(ScoreKind s);
 std::string toString(StartDistribution s);
 
 } // namespace ltlens

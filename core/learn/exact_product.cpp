@@ -39,6 +39,18 @@ ArrivalLabels ExactProduct::gameLabels() const
     return out;
 }
 
+void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
+                  const Eigen::VectorXd& cost, Eigen::VectorXd& v)
+{
+    // Column by column: q and the policy are column-major, so this stays vectorised.
+    if (cost.size())
+        v = -cost;
+    else
+        v.setZero(q.rows());
+    for (Eigen::Index a = 0; a < q.cols(); ++a)
+        v.array() += q.col(a).array() * policy.col(a).array();
+}
+
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
                 Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& m, Eigen::ArrayXd& sum)
 {

@@ -54,6 +54,16 @@ public:
     virtual SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
                                  std::stop_token stop = {},
                                  const Eigen::VectorXd* initial = nullptr) const = 0;
+    // Policy evaluation, a linear fixed point: the Q-function of a fixed policy (probabilities,
+    // states x actions) on the product,
+    //   Q(s,a) = sum_s' p(s'|s,a) [r(s') + gamma [s' continues] V(s')],
+    //   V(s)   = sum_a pi(a|s) Q(s,a) - cost(s),
+    // with solve()'s arrival rewards. cost (empty: none) is what a visit of s pays out of its
+    // value: the regulariser's term for the optimality gap.
+    virtual Eigen::MatrixXd
+    evaluatePolicy(const ArrivalLabels& labels, const Eigen::MatrixXd& policy,
+                   const Eigen::VectorXd& cost, double gamma, const FixedPointConfig& solver,
+                   FixedPointStats* stats = nullptr, std::stop_token stop = {}) const = 0;
     // Exact episode statistics of a policy (log-probabilities, states x actions) from the initial
     // distribution over the horizon. visits (optional): the expected visits of each state.
     virtual EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
@@ -63,6 +73,10 @@ public:
 // The soft Bellman backup of Q (states x actions, column-major): V = tau log mean_a exp(Q/tau)
 // and, when asked, log pi = (Q - tau log sum_a exp(Q/tau)) / tau. `maxQ` and `sumExp` are
 // buffers of the caller's (one allocation per solve).
+// V(s) = sum_a pi(a|s) Q(s,a) - cost(s): the backup of policy evaluation (cost may be empty).
+void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
+                  const Eigen::VectorXd& cost, Eigen::VectorXd& v);
+
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
                 Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& maxQ, Eigen::ArrayXd& sumExp);
 

@@ -42,7 +42,8 @@ FiniteProduct::FiniteProduct(std::shared_ptr<const env::FiniteModel> model,
     std::vector<std::int64_t> fill(m_inStart.begin(), m_inStart.end() - 1);
     for (size_t row = 0; row + 1 < m.rowStart.size(); ++row)
         for (auto k = m.rowStart[row]; k < m.rowStart[row + 1]; ++k) {
-            const auto at = static_cast<size_t>(fill[static_cast<size_t>(m_successor[static_cast<size_t>(k)])]++);
+            const auto at = static_cast<size_t>(
+                fill[static_cast<size_t>(m_successor[static_cast<size_t>(k)])]++);
             m_inRow[at] = static_cast<std::int64_t>(row);
             m_inProbability[at] = m.probability[static_cast<size_t>(k)];
         }
@@ -94,6 +95,26 @@ SoftViSolution FiniteProduct::solve(const ArrivalLabels& labels, const SoftViCon
     Eigen::VectorXd unused;
     softBackup(q, config.temperature, unused, &out.logPolicy, maxQ, sumExp);
     return out;
+}
+
+Eigen::MatrixXd FiniteProduct::evaluatePolicy(const ArrivalLabels& labels,
+                                              const Eigen::MatrixXd& policy,
+                                              const Eigen::VectorXd& cost, double gamma,
+                                              const FixedPointConfig& solver,
+                                              FixedPointStats* stats, std::stop_token stop) const
+{
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(stateCount());
+    Eigen::MatrixXd q;
+    Eigen::VectorXd g;
+    const Operator T = [&](const Eigen::VectorXd& x, Eigen::VectorXd& tx) {
+        qValues(labels, gamma, x, g, q);
+        policyBackup(q, policy, cost, tx);
+    };
+    const auto solved = solveFixedPoint(v, T, solver, stop);
+    if (stats)
+        *stats = solved;
+    qValues(labels, gamma, v, g, q);
+    return q;
 }
 
 EpisodeStats FiniteProduct::episodeStats(const ArrivalLabels& labels,

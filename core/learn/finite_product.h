@@ -3,11 +3,11 @@
 #include "exact_product.h"
 #include "logic/predicate.h"
 
-#include <ltlens/finite_model.h>
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <ltlens/finite_model.h>
 
 namespace ltlens::learn {
 
@@ -36,6 +36,10 @@ public:
     SoftViSolution solve(const ArrivalLabels& labels, const SoftViConfig& config,
                          std::stop_token stop = {},
                          const Eigen::VectorXd* initial = nullptr) const override;
+    Eigen::MatrixXd evaluatePolicy(const ArrivalLabels& labels, const Eigen::MatrixXd& policy,
+                                   const Eigen::VectorXd& cost, double gamma,
+                                   const FixedPointConfig& solver, FixedPointStats* stats = nullptr,
+                                   std::stop_token stop = {}) const override;
     EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
                               Eigen::VectorXd* visits = nullptr) const override;
 

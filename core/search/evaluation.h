@@ -38,7 +38,13 @@ struct CandidateEvaluation {
     // Monte Carlo estimates (simulator environments): the episodes behind each of the three
     // satisfaction figures, for their confidence intervals. 0: exact.
     int fidelityEpisodes = 0;
-    double entropy = 0.0;      // candidate's mean normalised entropy over the evaluated states
+    // What ranks the candidate (the run's evaluation.score): the paper's wKL, or the optimality
+    // gap, which leaves the wKL NaN where it trains nothing. utility = -rankedScore().
+    bool rankedByGap = false;
+    double gap = std::numeric_limits<double>::quiet_NaN();
+    double gapTemperature = std::numeric_limits<double>::quiet_NaN(); // the improvement step's
+    double rankedScore() const { return rankedByGap ? gap : wkl; }
+    double entropy = 0.0; // candidate's mean normalised entropy over the evaluated states
     int evaluatedStates = 0;
     int sweeps = 0; // learner iterations (soft VI: Bellman applications)
     bool converged = true;

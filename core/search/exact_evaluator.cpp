@@ -4,6 +4,7 @@
 #include "learner_factory.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
+#include "optimality_gap.h"
 #include "util/errors.h"
 
 #include <chrono>
@@ -12,8 +13,8 @@
 
 namespace ltlens::search {
 
-Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product, const logic::Explanation& spec,
-                                   const LearnerConfig& learner,
+Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product,
+                                   const logic::Explanation& spec, const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats, std::stop_token stop)
 {
@@ -36,6 +37,9 @@ struct ExactEvaluator::Solved {
     learn::TrainStats rlStats;                          // RL learners: the kept replicate's
     std::vector<double> replicateWkl, replicateEntropy; // RL learners with several replicates
     int keptReplicate = 0;
+    // evaluation.score = optimality-gap: logPolicy is the target's improved policy.
+    bool byGap = false;
+    double gap = 0.0;
 };
 
 ExactEvaluator::ExactEvaluator(const Experiment& experiment,
@@ -65,8 +69,8 @@ ExactEvaluator::ExactEvaluator(const Experiment& experiment,
     if (m_evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
         throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
     const double hMax = std::log(static_cast<double>(m_product->actionCount()));
-    m_uniformLogPolicy = Eigen::MatrixXd::Constant(m_product->stateCount(),
-                                                   m_product->actionCount(), -hMax);
+    m_uniformLogPolicy =
+        Eigen::MatrixXd::Constant(m_product->stateCount(), m_product->actionCount(), -hMax);
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
         m_targetEntropy(s) = entropyOfRow(m_targetLogPolicy, s) / hMax;
@@ -103,7 +107,7 @@ double ExactEvaluator::targetMeanEntropy(const std::vector<int>& states) const
 }
 
 double ExactEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
-                                const std::vector<int>& states) const
+                                  const std::vector<int>& states) const
 {
     double weightSum = 0.0, weighted = 0.0;
     for (int s : states) {
@@ -118,7 +122,7 @@ double ExactEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
 }
 
 double ExactEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
-                                          const std::vector<int>& states) const
+                                            const std::vector<int>& states) const
 {
     const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
     const double hMax = std::log(static_cast<double>(m_product->actionCount()));
@@ -156,8 +160,8 @@ std::vector<int> ExactEvaluator::evaluationStates(const logic::Explanation& e) c
 }
 
 ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& e,
-                                                  const std::vector<int>& states,
-                                                  std::stop_token stop) const
+                                                      const std::vector<int>& states,
+                                                      std::stop_token stop) const
 {
     Solved out;
     out.labels = m_product->label(e, m_reward);
@@ -247,17 +251,60 @@ ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& 
     return out;
 }
 
-CandidateEvaluation ExactEvaluator::evaluate(const logic::Explanation& e, std::stop_token stop) const
+CandidateEvaluation ExactEvaluator::evaluate(const logic::Explanation& e,
+                                             std::stop_token stop) const
 {
     const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
     const std::vector<int> states = evaluationStates(c);
+    if (m_evaluation.score == ScoreKind::OptimalityGap)
+        return scored(c, states, gapOfTarget(c, states, stop), start);
     return scored(c, states, solveCandidate(c, states, stop), start);
 }
 
+std::vector<double> ExactEvaluator::normalisedWeights(const std::vector<int>& states) const
+{
+    std::vector<double> w;
+    w.reserve(states.size());
+    double sum = 0.0;
+    for (int s : states) {
+        w.push_back(baseWeight(s));
+        sum += w.back();
+    }
+    for (double& x : w)
+        x = sum > 0.0 ? x / sum : 0.0;
+    return w;
+}
+
+ExactEvaluator::Solved ExactEvaluator::gapOfTarget(const logic::Explanation& e,
+                                                   const std::vector<int>& states,
+                                                   std::stop_token stop) const
+{
+    Solved out;
+    out.byGap = true;
+    out.labels = m_product->label(e, m_reward);
+    const std::vector<double> weights = normalisedWeights(states);
+    const OptimalityGapInputs in{.product = *m_product,
+                                 .labels = out.labels,
+                                 .targetLogPolicy = m_targetLogPolicy,
+                                 .states = states,
+                                 .weights = weights,
+                                 .gamma = m_learner.gamma,
+                                 .temperature = m_evaluation.gapTemperature,
+                                 .startTemperature = m_learner.temperature,
+                                 .solver = m_learner.solver};
+    auto gap = optimalityGap(in, stop);
+    out.logPolicy = std::move(gap.improvedLogPolicy);
+    out.iterations = gap.sweeps;
+    out.converged = gap.converged;
+    out.temperature = gap.temperature;
+    out.gap = gap.gap;
+    return out;
+}
+
 CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
-                                         const std::vector<int>& states, const Solved& solved,
-                                         std::chrono::steady_clock::time_point start) const
+                                           const std::vector<int>& states, const Solved& solved,
+                                           std::chrono::steady_clock::time_point start) const
 {
     CandidateEvaluation r;
     r.canonical = c;
@@ -298,9 +345,18 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
     for (int s : states)
         entropy += entropyOfRow(lc, s) / hMax;
     r.evaluatedStates = static_cast<int>(states.size());
-    r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
     r.passedFilter = r.passedFilter && !states.empty();
-    r.utility = -r.wkl;
+    if (solved.byGap) {
+        // Nothing was trained, so there is no paper's wKL; the temperature is the step's.
+        r.rankedByGap = true;
+        r.wkl = std::numeric_limits<double>::quiet_NaN();
+        r.gap = states.empty() ? kNoStatesWkl : solved.gap;
+        r.gapTemperature = solved.temperature;
+        r.temperature = 0.0;
+    } else {
+        r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
+    }
+    r.utility = -r.rankedScore();
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());
     const auto end = std::chrono::steady_clock::now();
     r.klSeconds = std::chrono::duration<double>(end - returnAt).count();
@@ -313,10 +369,14 @@ StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_
     const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
     const std::vector<int> states = evaluationStates(c);
-    const Solved solved = solveCandidate(c, states, stop);
+    const bool byGap = m_evaluation.score == ScoreKind::OptimalityGap;
+    const Solved solved = byGap ? gapOfTarget(c, states, stop) : solveCandidate(c, states, stop);
     StateBreakdown out;
     // The solve is the expensive part; the score from it comes almost free.
     out.evaluation = scored(c, states, solved, start);
+    if (byGap && !states.empty() && m_learnerConfig.type == "soft-vi")
+        // The inspector shows both scores: the paper's costs one soft value iteration more.
+        out.evaluation->wkl = weightedKl(solveCandidate(c, states, stop).logPolicy, states);
     out.states = states;
     const auto& lc = solved.logPolicy;
     double weightSum = 0.0;
@@ -324,7 +384,8 @@ StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_
         const double w = baseWeight(s);
         out.weight.push_back(w);
         weightSum += w;
-        out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget
+        // Under the gap, the per-state terms are KL(target || improved target).
+        out.kl.push_back(m_evaluation.kl == KlDirection::CandidateTarget && !byGap
                              ? categoricalKl(lc, m_targetLogPolicy, s)
                              : categoricalKl(m_targetLogPolicy, lc, s));
         std::vector<double> pt, pc;

@@ -21,10 +21,9 @@ struct ExactTrained {
     learn::TrainStats stats;
 };
 // Trains a candidate with an RL learner on the environment's exact model (its RL task).
-using ExactRlTrainer = std::function<ExactTrained(const logic::Explanation& spec,
-                                                  const LearnerConfig& learner,
-                                                  const automaton::RewardConfig& reward,
-                                                  std::uint64_t seed, std::stop_token stop)>;
+using ExactRlTrainer = std::function<ExactTrained(
+    const logic::Explanation& spec, const LearnerConfig& learner,
+    const automaton::RewardConfig& reward, std::uint64_t seed, std::stop_token stop)>;
 
 // The experiment's learner (soft value iteration by default, optionally with its temperature
 // calibrated to the target's entropy; or RL replicates, keeping the most entropic) on a
@@ -57,6 +56,11 @@ private:
     // states: the candidate's evaluation states (RL replicates and calibration are judged on them).
     Solved solveCandidate(const logic::Explanation& e, const std::vector<int>& states,
                           std::stop_token stop) const;
+    // evaluation.score = optimality-gap: the target's gap under e, its improved policy as the
+    // candidate's.
+    Solved gapOfTarget(const logic::Explanation& e, const std::vector<int>& states,
+                       std::stop_token stop) const;
+    std::vector<double> normalisedWeights(const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     // The evaluation of the canonical candidate `c` from its solved policy.
     CandidateEvaluation scored(const logic::Explanation& c, const std::vector<int>& states,
@@ -88,8 +92,8 @@ private:
 bool isUniformPolicy(const Eigen::MatrixXd& logPolicy);
 
 // Trains the exact soft-optimal policy for `spec` (a target from a spec, or a candidate).
-Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product, const logic::Explanation& spec,
-                                   const LearnerConfig& learner,
+Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product,
+                                   const logic::Explanation& spec, const LearnerConfig& learner,
                                    const automaton::RewardConfig& reward,
                                    learn::FixedPointStats* stats = nullptr,
                                    std::stop_token stop = {}); // Cancelled when requested

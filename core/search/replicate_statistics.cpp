@@ -57,7 +57,7 @@ ReplicateSummary replicateSummary(const CandidateEvaluation& e)
 {
     ReplicateSummary s;
     if (e.replicateWkl.size() < 2) {
-        s.mean = e.wkl;
+        s.mean = e.rankedScore();
         return s;
     }
     s.count = static_cast<int>(e.replicateWkl.size());
@@ -86,8 +86,7 @@ double welchWorseP(const ReplicateSummary& a, const ReplicateSummary& b)
     if (!(spread > 0.0))
         return b.mean > a.mean ? 0.0 : 1.0;
     const double t = (b.mean - a.mean) / std::sqrt(spread);
-    const double dof =
-        spread * spread / (va * va / (a.count - 1) + vb * vb / (b.count - 1));
+    const double dof = spread * spread / (va * va / (a.count - 1) + vb * vb / (b.count - 1));
     return studentUpperTail(t, dof);
 }
 

@@ -232,7 +232,7 @@ int literalCount(const CandidateEvaluation& e)
 
 bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b)
 {
-    return std::abs(a.wkl - b.wkl) <= kTwinTolerance;
+    return std::abs(a.rankedScore() - b.rankedScore()) <= kTwinTolerance;
 }
 
 namespace {
@@ -286,9 +286,9 @@ Answer answerOf(const std::vector<CandidateEvaluation>& evaluations, double rela
                   return a.spec < b.spec;
               });
     answer.best = answer.twins.front();
-    const double limit = answer.best->wkl * (1.0 + relativeTolerance) + 1e-15;
+    const double limit = answer.best->rankedScore() * (1.0 + relativeTolerance) + 1e-15;
     for (const auto& e : evaluations)
-        if (e.passedFilter && e.wkl <= limit)
+        if (e.passedFilter && e.rankedScore() <= limit)
             answer.nearTies.push_back(e);
     std::sort(answer.nearTies.begin(), answer.nearTies.end(), betterCandidate);
     const auto answerTie = std::find_if(answer.nearTies.begin(), answer.nearTies.end(),
@@ -377,7 +377,7 @@ Landscape analyseLandscape(const logic::ExplanationSpace& space,
             auto& opt = optima[{e.spec, e.key}];
             opt.key = e.key;
             opt.spec = e.spec;
-            opt.wkl = e.wkl;
+            opt.wkl = e.rankedScore();
             (vectors ? opt.vectorStarts : opt.classStarts) += 1;
             if (out.best && isTwin(e, *out.best))
                 hits += 1.0;

@@ -93,6 +93,21 @@ bool racedRun(const RunResult& run)
            s->value("strategy", std::string()) == "racing";
 }
 
+bool rankedByGap(const RunResult& run)
+{
+    const auto e = run.experiment.find("evaluation");
+    return e != run.experiment.end() && e->is_object() &&
+           e->value("score", std::string()) == "optimality-gap";
+}
+
+// The score column's heading in the tables.
+std::string scoreHeading(const RunResult& run, bool latex)
+{
+    if (rankedByGap(run))
+        return latex ? "Opt. gap [-]" : "Opt. gap";
+    return latex ? "wKL div. [-]" : "wKL div.";
+}
+
 // The order the tables list a run's candidates in, the order its answer is chosen by: a race's by
 // the replicates' mean wKL (candidates the filter rejected last), any other run's as stored.
 std::vector<const CandidateEvaluation*> rankedEvaluations(const RunResult& run)
@@ -127,13 +142,22 @@ std::string replicateCell(const CandidateEvaluation& e, bool latex)
            std::to_string(r.count) + ")";
 }
 
+// A candidate's scores in a short record: the wKL (null when not computed) and, for a run ranked
+// by it, the optimality gap.
+json withScores(json record, const CandidateEvaluation& e)
+{
+    record["wkl"] = std::isnan(e.wkl) ? json() : json(e.wkl);
+    if (e.rankedByGap)
+        record["gap"] = e.gap;
+    return record;
+}
+
 json plausibleJson(const search::PlausibleSet& set)
 {
     json members = json::array();
     for (const auto& m : set.members) {
-        json j = {{"spec", m.evaluation.spec},
-                  {"canonical", m.evaluation.key.toHex()},
-                  {"wkl", m.evaluation.wkl}};
+        json j = withScores({{"spec", m.evaluation.spec}, {"canonical", m.evaluation.key.toHex()}},
+                            m.evaluation);
         if (m.replicates.hasSpread()) {
             j["mean_wkl"] = m.replicates.mean;
             j["wkl_se"] = m.replicates.standardError;
@@ -223,11 +247,11 @@ json toResultsJson(const RunResult& run)
     }
     json ties = json::array();
     for (const auto& e : run.answer.nearTies)
-        ties.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
+        ties.push_back(withScores({{"spec", e.spec}, {"canonical", e.key.toHex()}}, e));
     out["near_ties"] = ties;
     json twins = json::array();
     for (const auto& e : run.answer.twins)
-        twins.push_back({{"spec", e.spec}, {"wkl", e.wkl}, {"canonical", e.key.toHex()}});
+        twins.push_back(withScores({{"spec", e.spec}, {"canonical", e.key.toHex()}}, e));
     out["twins"] = twins;
     out["plausible"] = plausibleJson(run.answer.plausible);
     out["strategy"] = strategySummary(run);
@@ -295,19 +319,27 @@ std::string evaluationsCsv(const RunResult& run)
     out << "rank,spec,canonical,wkl,utility,return,goal_probability,trap_probability,mean_length,"
            "entropy,"
            "passed_filter,evaluated_states,sweeps,seconds,is_target,target_satisfaction,"
-           "uniform_satisfaction,fidelity_episodes,replicates,mean_wkl,wkl_se,plausible\n";
+           "uniform_satisfaction,fidelity_episodes,replicates,mean_wkl,wkl_se,plausible";
+    // Columns of the optimality gap only where the run is ranked by it, so that the paper's
+    // files keep their layout.
+    const bool byGap = rankedByGap(run);
+    out << (byGap ? ",gap,gap_temperature\n" : "\n");
     int rank = 0;
     for (const auto* ranked : rankedEvaluations(run)) {
         const auto& e = *ranked;
-        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ',' << csvNumber(e.wkl)
-            << ',' << csvNumber(e.utility) << ',' << csvNumber(e.expectedReturn) << ','
-            << csvNumber(e.goalProbability) << ',' << csvNumber(e.trapProbability) << ','
-            << csvNumber(e.meanLength) << ',' << csvNumber(e.entropy) << ','
-            << (e.passedFilter ? "true" : "false") << ',' << e.evaluatedStates << ',' << e.sweeps
-            << ',' << csvNumber(e.seconds) << ',' << (isTarget(run, e.key) ? "true" : "false")
-            << ',' << csvOptional(e.targetSatisfaction) << ',' << csvOptional(e.uniformSatisfaction)
-            << ',' << e.fidelityEpisodes << ',' << replicateColumns(e) << ','
-            << (run.answer.plausible.contains(e.key) ? "true" : "false") << '\n';
+        out << ++rank << ',' << csvField(e.spec) << ',' << e.key.toHex() << ','
+            << csvOptional(e.wkl) << ',' << csvNumber(e.utility) << ','
+            << csvNumber(e.expectedReturn) << ',' << csvNumber(e.goalProbability) << ','
+            << csvNumber(e.trapProbability) << ',' << csvNumber(e.meanLength) << ','
+            << csvNumber(e.entropy) << ',' << (e.passedFilter ? "true" : "false") << ','
+            << e.evaluatedStates << ',' << e.sweeps << ',' << csvNumber(e.seconds) << ','
+            << (isTarget(run, e.key) ? "true" : "false") << ',' << csvOptional(e.targetSatisfaction)
+            << ',' << csvOptional(e.uniformSatisfaction) << ',' << e.fidelityEpisodes << ','
+            << replicateColumns(e) << ','
+            << (run.answer.plausible.contains(e.key) ? "true" : "false");
+        if (byGap)
+            out << ',' << csvOptional(e.gap) << ',' << csvOptional(e.gapTemperature);
+        out << '\n';
     }
     return out.str();
 }
@@ -316,13 +348,18 @@ std::string searchesCsv(const RunResult& run)
 {
     const Index index = indexOf(run);
     std::ostringstream out;
-    out << "search,start_spec,best,wkl,evaluated,evaluated_percent,iterations,is_target\n";
+    const bool byGap = rankedByGap(run);
+    out << "search,start_spec,best,wkl,evaluated,evaluated_percent,iterations,is_target"
+        << (byGap ? ",gap\n" : "\n");
     for (const auto& t : run.searches) {
         const CandidateEvaluation* b = t.best ? index.at(*t.best) : nullptr;
         out << t.start + 1 << ',' << csvField(logic::toReference(t.startNode, run.predicateNames))
-            << ',' << csvField(b ? b->spec : "") << ',' << (b ? csvNumber(b->wkl) : "") << ','
+            << ',' << csvField(b ? b->spec : "") << ',' << (b ? csvOptional(b->wkl) : "") << ','
             << t.evaluated << ',' << csvNumber(percentOf(t.evaluated, run.spaceClasses)) << ','
-            << t.iterations << ',' << (b && isTarget(run, b->key) ? "true" : "false") << '\n';
+            << t.iterations << ',' << (b && isTarget(run, b->key) ? "true" : "false");
+        if (byGap)
+            out << ',' << (b ? csvOptional(b->gap) : "");
+        out << '\n';
     }
     return out.str();
 }
@@ -333,7 +370,7 @@ std::string tableMarkdown(const RunResult& run, int topRows)
     std::ostringstream out;
     if (!run.searches.empty()) {
         const bool extra = replicateRule(run);
-        out << "| Search | Explanation | wKL div. | Searched specs [%] |"
+        out << "| Search | Explanation | " << scoreHeading(run, false) << " | Searched specs [%] |"
             << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "")
             << "\n|---:|---|---:|---:|" << (extra ? "---:|---|" : "") << "\n";
         int n = 0;
@@ -351,7 +388,7 @@ std::string tableMarkdown(const RunResult& run, int topRows)
             std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
             out << "| " << b << n << b << " | " << b
                 << logic::toUnicode(row.best->canonical, run.predicateNames) << b << " | " << b
-                << scientific(row.best->wkl) << b << " | " << b << pct << b << " |";
+                << scientific(row.best->rankedScore()) << b << " | " << b << pct << b << " |";
             if (extra)
                 out << ' ' << replicateCell(*row.best, false) << " | "
                     << (run.answer.plausible.contains(row.best->key) ? "yes" : "no") << " |";
@@ -360,7 +397,7 @@ std::string tableMarkdown(const RunResult& run, int topRows)
         return out.str();
     }
     const bool extra = replicateRule(run);
-    out << "| Rank | Explanation | wKL div. | Return | Filter |"
+    out << "| Rank | Explanation | " << scoreHeading(run, false) << " | Return | Filter |"
         << (extra ? " Mean wKL ± s.e. (replicates) | Plausible |" : "")
         << "\n|---:|---|---:|---:|---|" << (extra ? "---:|---|" : "") << "\n";
     int rank = 0;
@@ -373,7 +410,7 @@ std::string tableMarkdown(const RunResult& run, int topRows)
         std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
         out << "| " << b << rank << b << " | " << b
             << logic::toUnicode(e.canonical, run.predicateNames) << b << " | " << b
-            << scientific(e.wkl) << b << " | " << ret << " | "
+            << scientific(e.rankedScore()) << b << " | " << ret << " | "
             << (e.passedFilter ? "passed" : "filtered out") << " |";
         if (extra)
             out << ' ' << replicateCell(e, false) << " | "
@@ -396,7 +433,8 @@ std::string tableLatex(const RunResult& run, int topRows)
         const bool extra = replicateRule(run);
         out << "% ltlens: one row per search, sorted by wKL; the target's rows in bold\n"
             << (extra ? "\\begin{tabular}{c|lcccc}\n" : "\\begin{tabular}{c|lcc}\n")
-            << "Search & Explanations & wKL div. [-] & \\begin{tabular}{c} Searched\\\\ specs "
+            << "Search & Explanations & " << scoreHeading(run, true)
+            << " & \\begin{tabular}{c} Searched\\\\ specs "
                "[\\%] \\end{tabular}"
             << (extra ? " & Mean $\\pm$ s.e. (replicates) & Plausible" : "") << " \\\\\n"
             << "\\hline\n";
@@ -410,7 +448,7 @@ std::string tableLatex(const RunResult& run, int topRows)
             const bool t = isTarget(run, row.best->key);
             char pct[32];
             std::snprintf(pct, sizeof pct, "%.2f", percentOf(row.evaluated, run.spaceClasses));
-            const std::string wkl = latexScientific(row.best->wkl);
+            const std::string wkl = latexScientific(row.best->rankedScore());
             out << bold(t, std::to_string(n), false) << " & $"
                 << bold(t, logic::toLatex(row.best->canonical, run.predicateNames), true) << "$ & "
                 << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & "
@@ -426,7 +464,7 @@ std::string tableLatex(const RunResult& run, int topRows)
     const bool extra = replicateRule(run);
     out << "% ltlens: exhaustive evaluation, best first; the target's row in bold\n"
         << (extra ? "\\begin{tabular}{c|lcccc}\n" : "\\begin{tabular}{c|lcc}\n")
-        << "Rank & Explanations & wKL div. [-] & Return"
+        << "Rank & Explanations & " << scoreHeading(run, true) << " & Return"
         << (extra ? " & Mean $\\pm$ s.e. (replicates) & Plausible" : "") << " \\\\\n\\hline\n";
     int rank = 0;
     for (const auto* ranked : rankedEvaluations(run)) {
@@ -436,7 +474,7 @@ std::string tableLatex(const RunResult& run, int topRows)
         const bool t = isTarget(run, e.key);
         char ret[32];
         std::snprintf(ret, sizeof ret, "%.4f", e.expectedReturn);
-        const std::string wkl = latexScientific(e.wkl);
+        const std::string wkl = latexScientific(e.rankedScore());
         out << bold(t, std::to_string(rank), false) << " & $"
             << bold(t, logic::toLatex(e.canonical, run.predicateNames), true) << "$ & "
             << (t ? "$\\mathbf{" + wkl.substr(1, wkl.size() - 2) + "}$" : wkl) << " & " << ret;

@@ -55,7 +55,7 @@ RunPair comparePair(const std::vector<RunResult>& runs, int i, int k)
     const RunResult &a = runs[static_cast<size_t>(i)], &b = runs[static_cast<size_t>(k)];
     std::unordered_map<logic::CanonicalKey, double, logic::CanonicalKeyHash> wklOfB;
     for (const auto& e : b.evaluations)
-        wklOfB.emplace(e.key, e.wkl);
+        wklOfB.emplace(e.key, e.rankedScore());
     RunPair p;
     p.first = i;
     p.second = k;
@@ -65,9 +65,9 @@ RunPair comparePair(const std::vector<RunResult>& runs, int i, int k)
         const auto it = wklOfB.find(e.key);
         if (it == wklOfB.end())
             continue;
-        x.push_back(e.wkl);
+        x.push_back(e.rankedScore());
         y.push_back(it->second);
-        const double d = std::abs(e.wkl - it->second);
+        const double d = std::abs(e.rankedScore() - it->second);
         p.maxDifference = std::max(p.maxDifference, d);
         total += d;
     }
@@ -159,7 +159,7 @@ std::vector<CandidateAcrossRuns> candidatesAcrossRuns(const std::vector<RunResul
                 out.push_back(std::move(c));
             }
             auto& c = out[it->second];
-            c.wkl[r] = e.wkl;
+            c.wkl[r] = e.rankedScore();
             c.plausible[r] = contains(plausible, e.key);
         }
     }

@@ -1,7 +1,5 @@
 #include "run_json.h"
 
-#include <algorithm>
-
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "search/replicate_statistics.h"
@@ -65,7 +63,7 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
     json out = {{"spec", e.spec},
                 {"canonical", e.key.toHex()},
                 {"unicode", logic::toUnicode(e.canonical, names)},
-                {"wkl", e.wkl},
+                {"wkl", numberOrNull(e.wkl)},
                 {"utility", e.utility},
                 {"return", e.expectedReturn},
                 {"goal_probability", e.goalProbability},
@@ -86,6 +84,12 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
                 {"kl_seconds", e.klSeconds}};
     if (e.trainedSteps > 0)
         out["trained_steps"] = e.trainedSteps;
+    // Written only under the optimality gap, so that wKL records keep their shape.
+    if (e.rankedByGap || !std::isnan(e.gap)) {
+        out["score"] = e.rankedByGap ? "optimality-gap" : "wkl";
+        out["gap"] = numberOrNull(e.gap);
+        out["gap_temperature"] = numberOrNull(e.gapTemperature);
+    }
     // Written only for Monte Carlo figures, so that exact records keep their shape.
     if (e.fidelityEpisodes > 0)
         out["fidelity_episodes"] = e.fidelityEpisodes;
@@ -115,7 +119,20 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
         parseSpec(field<std::string>(e, "spec", where), names, where + ".spec"));
     c.key = logic::canonicalKey(c.canonical);
     c.spec = logic::toReference(c.canonical, names);
-    c.wkl = field<double>(e, "wkl", where);
+    // null: not computed (a run ranked by the optimality gap trains nothing).
+    c.wkl = e.contains("wkl") && e.at("wkl").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                       : field<double>(e, "wkl", where);
+    if (e.contains("score")) {
+        const auto score = field<std::string>(e, "score", where);
+        if (score != "wkl" && score != "optimality-gap")
+            throw InputError(where + ".score: unknown score '" + score +
+                             "' (known: wkl, optimality-gap)");
+        c.rankedByGap = score == "optimality-gap";
+        c.gap = numberOrNan(e, "gap");
+        c.gapTemperature = numberOrNan(e, "gap_temperature");
+        if (c.rankedByGap && std::isnan(c.gap))
+            throw InputError(where + ".gap: expected a number for a run ranked by the gap");
+    }
     c.utility = field<double>(e, "utility", where);
     c.expectedReturn = field<double>(e, "return", where);
     c.passedFilter = field<bool>(e, "passed_filter", where);
@@ -169,7 +186,9 @@ json traceJson(const search::SearchTrace& t, const EvaluationLookup& lookup,
         s["best"] = b->spec;
         s["canonical"] = b->key.toHex();
         s["utility"] = b->utility;
-        s["wkl"] = b->wkl;
+        s["wkl"] = numberOrNull(b->wkl);
+        if (b->rankedByGap)
+            s["gap"] = b->gap;
         s["is_target"] = target && *target == b->key;
     } else {
         s["best"] = nullptr;
@@ -190,10 +209,13 @@ json traceJson(const search::SearchTrace& t, const EvaluationLookup& lookup,
         json cands = json::array();
         for (const auto& k : step.candidates) {
             const auto* c = known(k);
-            cands.push_back({{"spec", c->spec},
-                             {"wkl", c->wkl},
-                             {"return", c->expectedReturn},
-                             {"passed_filter", c->passedFilter}});
+            json cand = {{"spec", c->spec},
+                         {"wkl", numberOrNull(c->wkl)},
+                         {"return", c->expectedReturn},
+                         {"passed_filter", c->passedFilter}};
+            if (c->rankedByGap)
+                cand["gap"] = c->gap;
+            cands.push_back(std::move(cand));
         }
         st["candidates"] = cands;
         steps.push_back(st);

@@ -168,6 +168,11 @@ EvaluationContext evaluationContext(const Experiment& experiment,
     // Adds figures beside the wKL without changing it: a stored evaluation without them is
     // re-used, and shows them as not computed.
     evaluation.erase("fidelity");
+    // The paper's score keeps the keys of the stores made before the optimality gap existed.
+    if (experiment.evaluation.score == ScoreKind::Wkl) {
+        evaluation.erase("score");
+        evaluation.erase("gap_temperature");
+    }
     const json context = {{"method", kMethodVersion},
                           {"environment", environment},
                           {"predicates", predicates},
@@ -346,7 +351,7 @@ std::int64_t RunStore::insertEvaluation(const EvaluationContext& context,
         .bindContext(1, context)
         .bind(5, e.key.toHex())
         .bind(6, e.spec)
-        .bind(7, e.wkl)
+        .bind(7, e.rankedScore()) // what the run ranks by: its best is a query
         .bind(8, e.passedFilter ? 1 : 0)
         .bind(9, evaluationJson(e, names).dump())
         .bind(10, nowUtc())

@@ -119,7 +119,6 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
     }
 }
 
-
 SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config,
                                  std::stop_token stop, const Eigen::VectorXd* initial) const
 {
@@ -137,6 +136,26 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
     Eigen::VectorXd unused;
     softBackup(q, config.temperature, unused, &out.logPolicy, work.maxQ, work.sumExp);
     return out;
+}
+
+Eigen::MatrixXd CtfProduct::evaluatePolicy(const ArrivalLabels& labels,
+                                           const Eigen::MatrixXd& policy,
+                                           const Eigen::VectorXd& cost, double gamma,
+                                           const FixedPointConfig& solver, FixedPointStats* stats,
+                                           std::stop_token stop) const
+{
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(stateCount());
+    Eigen::MatrixXd q;
+    Workspace work;
+    const Operator T = [&](const Eigen::VectorXd& x, Eigen::VectorXd& tx) {
+        qValues(labels, gamma, x, q, work);
+        policyBackup(q, policy, cost, tx);
+    };
+    const auto solved = solveFixedPoint(v, T, solver, stop);
+    if (stats)
+        *stats = solved;
+    qValues(labels, gamma, v, q, work);
+    return q;
 }
 
 EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,

@@ -4,9 +4,9 @@
 #include "env/ctf/ctf_model.h"
 #include "learn/exact_product.h"
 #include "learn/fixed_point.h"
+#include "learn/soft_vi.h"
 #include "logic/explanation.h"
 #include "logic/predicate.h"
-#include "learn/soft_vi.h"
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -60,6 +60,10 @@ public:
     // Exact episode statistics of a policy (log-probabilities, states x 5) from the initial
     // distribution, over the model's horizon. Stops early once the remaining mass is negligible.
     // visits (optional): expected number of visits of each state before the episode ends.
+    Eigen::MatrixXd evaluatePolicy(const ArrivalLabels& labels, const Eigen::MatrixXd& policy,
+                                   const Eigen::VectorXd& cost, double gamma,
+                                   const FixedPointConfig& solver, FixedPointStats* stats = nullptr,
+                                   std::stop_token stop = {}) const override;
     EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
                               Eigen::VectorXd* visits = nullptr) const override;
 
