@@ -197,8 +197,15 @@ void WklColourScale::changed()
     m_ticksValid = false;
 }
 
+QString scoreName(const search::CandidateEvaluation& e)
+{
+    return e.rankedByGap ? QStringLiteral("gap") : QStringLiteral("wKL");
+}
+
 QString formatWkl(double wkl, int decimals)
 {
+    if (std::isnan(wkl))
+        return QStringLiteral("–");
     if (wkl == search::kNoStatesWkl)
         return QCoreApplication::translate("ltlens::widgets", "no states");
     return QString::number(wkl, 'e', decimals);

@@ -7,7 +7,15 @@
 
 class QPalette;
 
+namespace ltlens::search {
+struct CandidateEvaluation;
+}
+
 namespace ltlens::widgets {
+
+// The name of the score that ranks a candidate: "wKL", or "gap" (evaluation.score =
+// optimality-gap).
+QString scoreName(const search::CandidateEvaluation& e);
 
 // Viridis (perceptually uniform, readable in grey scale and by most colour-blind readers):
 // t = 0 is dark purple, t = 1 is yellow.
@@ -56,6 +64,9 @@ public:
     const std::vector<Tick>& ticks() const;
     // Bumped on every range change, so views know when cached colours are stale.
     int revision() const { return m_revision; }
+    // What the colours stand for: "wKL", or "gap" for a run ranked by the optimality gap.
+    void setScoreName(const QString& name) { m_scoreName = name; }
+    const QString& scoreName() const { return m_scoreName; }
 
 private:
     void changed();
@@ -67,10 +78,12 @@ private:
     int m_revision = 0;
     mutable bool m_ticksValid = false;
     mutable std::vector<Tick> m_ticks;
+    QString m_scoreName = QStringLiteral("wKL");
 };
 
 // "3.21e-02", the form the views print wKL in (`decimals` after the point), or "no states" for
 // a candidate none of whose evaluation states holds its phi_G (search::kNoStatesWkl).
+// NaN (not computed: a run ranked by the optimality gap trains nothing) is "–".
 QString formatWkl(double wkl, int decimals = 2);
 
 } // namespace ltlens::widgets

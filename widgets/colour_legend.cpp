@@ -97,7 +97,7 @@ double LegendPainter::paint(QPainter& p, const QRectF& column, const WklColourSc
     double y = column.top() + 10.0;
     p.setPen(text);
     p.drawText(QRectF(x, y, column.width() - 20.0, line), Qt::AlignLeft | Qt::AlignVCenter,
-               QStringLiteral("wKL (log scale)"));
+               scale.scoreName() + QStringLiteral(" (log scale)"));
     y += line + 8.0;
 
     // The bar shrinks on short views so the entries below still fit.

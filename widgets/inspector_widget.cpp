@@ -206,6 +206,11 @@ void InspectorWidget::showError(const QString& text, int column)
     m_error->show();
 }
 
+QString InspectorWidget::numbersText() const
+{
+    return m_numbers->text();
+}
+
 QString InspectorWidget::errorText() const
 {
     return m_error->isHidden() ? QString() : m_error->text();
@@ -216,6 +221,7 @@ void InspectorWidget::showCandidate(const logic::Explanation& e, int rank)
     m_current = logic::canonicalize(e);
     const auto names = m_predicates.names();
     m_edit->setText(QString::fromStdString(logic::canonicalString(e, names)));
+    m_edit->setCursorPosition(0); // a long formula shows its start, not its end
     m_unicode->setText(QString::fromStdString(logic::toUnicode(*m_current, names)));
     m_english->setText(QString::fromStdString(logic::toEnglish(*m_current, m_predicates)));
     m_fspa->setAutomaton(*m_current, names);
@@ -237,14 +243,25 @@ QString replicatesRow(const search::CandidateEvaluation& e)
         values << (static_cast<int>(k) == e.keptReplicate ? "<b>" + v + "</b>" : v);
     }
     const auto summary = search::replicateSummary(e);
-    const QString spread =
-        summary.hasSpread()
-            ? InspectorWidget::tr("; mean %1 ± %2 (standard error)")
-                  .arg(QString::number(summary.mean, 'e', 3),
-                       QString::number(summary.standardError, 'e', 1))
-            : QString();
+    const QString spread = summary.hasSpread()
+                               ? InspectorWidget::tr("; mean %1 ± %2 (standard error)")
+                                     .arg(QString::number(summary.mean, 'e', 3),
+                                          QString::number(summary.standardError, 'e', 1))
+                               : QString();
     return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>wKL %1%2</td></tr>")
         .arg(values.join(", "), spread);
+}
+
+// Under the optimality gap: the improvement step's temperature, and the paper's wKL where it was
+// computed too (the states breakdown computes it).
+QString gapRow(const search::CandidateEvaluation& e)
+{
+    if (!e.rankedByGap)
+        return {};
+    return InspectorWidget::tr("<tr><td>temperature</td><td>%1</td><td>&nbsp;&nbsp;paper's "
+                               "wKL</td><td>%2</td></tr>")
+        .arg(QString::number(e.gapTemperature, 'g', 4),
+             std::isnan(e.wkl) ? InspectorWidget::tr("not computed") : formatWkl(e.wkl, 3));
 }
 
 // How often episodes satisfy the formula with the target acting and with a random policy
@@ -259,15 +276,16 @@ QString fidelityRow(const search::CandidateEvaluation& e)
         if (n <= 0)
             return value;
         const auto [lo, hi] = wilsonInterval(p, n);
-        return value + QStringLiteral(" [%1, %2]").arg(QString::number(100.0 * lo, 'f', 1),
-                                                       QString::number(100.0 * hi, 'f', 1));
+        return value +
+               QStringLiteral(" [%1, %2]")
+                   .arg(QString::number(100.0 * lo, 'f', 1), QString::number(100.0 * hi, 'f', 1));
     };
     const QString episodes =
         n > 0 ? InspectorWidget::tr(" (%1 episodes each, 95% intervals)").arg(n) : QString();
     return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1, this "
                                "policy %2, a random policy %3%4</td></tr>")
-        .arg(figure(e.targetSatisfaction), figure(e.goalProbability),
-             figure(e.uniformSatisfaction), episodes);
+        .arg(figure(e.targetSatisfaction), figure(e.goalProbability), figure(e.uniformSatisfaction),
+             episodes);
 }
 
 } // namespace
@@ -279,17 +297,21 @@ void InspectorWidget::refresh(int rank)
     const auto names = m_predicates.names();
     const auto eval = m_lookup ? m_lookup(logic::canonicalKey(*m_current)) : std::nullopt;
     if (eval) {
-        m_numbers->setText(
+        const QString scoreRow =
             tr("<table cellspacing=4>"
-               "<tr><td>wKL</td><td><b>%1</b></td><td>&nbsp;&nbsp;utility</td><td>%2</td></tr>"
-               "<tr><td>return</td><td>%3</td><td>&nbsp;&nbsp;filter</td><td>%4</td></tr>"
+               "<tr><td>%1</td><td><b>%2</b></td><td>&nbsp;&nbsp;utility</td><td>%3</td></tr>")
+                .arg(scoreName(*eval), formatWkl(eval->rankedScore(), 3),
+                     QString::number(eval->utility, 'e', 3)) +
+            gapRow(*eval);
+        m_numbers->setText(
+            scoreRow +
+            tr("<tr><td>return</td><td>%3</td><td>&nbsp;&nbsp;filter</td><td>%4</td></tr>"
                "<tr><td>P(goal)</td><td>%5</td><td>&nbsp;&nbsp;P(trap)</td><td>%6</td></tr>"
                "<tr><td>entropy</td><td>%7</td><td>&nbsp;&nbsp;rank</td><td>%8</td></tr>"
                "<tr><td>learner</td><td>%9</td><td>&nbsp;&nbsp;time</td><td>%10 ms, %11 "
                "sweeps</td></tr>"
                "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13%14</table>")
-                .arg(formatWkl(eval->wkl, 3), QString::number(eval->utility, 'e', 3),
-                     QString::number(eval->expectedReturn, 'f', 4),
+                .arg(QString::number(eval->expectedReturn, 'f', 4),
                      eval->passedFilter ? tr("passed")
                                         : tr("<span style='color:#d93025'>filtered out</span>"),
                      QString::number(eval->goalProbability, 'f', 4),
@@ -311,8 +333,9 @@ void InspectorWidget::refresh(int rank)
     for (size_t k = 0; k < m_neighbourList.size(); ++k) {
         const auto& n = m_neighbourList[k];
         const auto ne = m_lookup ? m_lookup(logic::canonicalKey(n)) : std::nullopt;
-        const QString value = ne ? formatWkl(ne->wkl) + (ne->passedFilter ? "" : tr(" (filtered)"))
-                                 : tr("not evaluated");
+        const QString value =
+            ne ? formatWkl(ne->rankedScore()) + (ne->passedFilter ? "" : tr(" (filtered)"))
+               : tr("not evaluated");
         auto* item = new QListWidgetItem(
             QString::fromStdString(logic::toUnicode(logic::canonicalize(n), names)) + "    " +
                 value,

@@ -52,6 +52,8 @@ public:
     void refresh(int rank);
     FormulaEdit* edit() const { return m_edit; }
     QString errorText() const;
+    // The numbers of the candidate shown, as rich text.
+    QString numbersText() const;
     QListWidget* neighbours() const { return m_neighbours; }
 
 signals:

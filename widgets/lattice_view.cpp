@@ -117,10 +117,11 @@ void LatticeView::setEvaluation(const search::CandidateEvaluation& evaluation)
     }
     node.evaluated = true;
     node.passedFilter = evaluation.passedFilter;
-    node.wkl = evaluation.wkl;
+    node.wkl = evaluation.rankedScore();
     node.expectedReturn = evaluation.expectedReturn;
+    m_scale.setScoreName(scoreName(evaluation));
     // A widened automatic range recolours every node at the next paint; otherwise only this one.
-    if (!m_scale.include(evaluation.wkl) && m_colourRevision == m_scale.revision())
+    if (!m_scale.include(node.wkl) && m_colourRevision == m_scale.revision())
         node.colour = m_scale.colour(node.wkl);
     update();
 }
@@ -332,8 +333,9 @@ QString LatticeView::tooltipFor(int node) const
                       .arg(t.unicode.toHtmlEscaped(), t.reference.toHtmlEscaped());
     if (!n.evaluated)
         return tip + tr("not evaluated");
-    tip += tr("wKL %1 · return %2<br>")
-               .arg(formatWkl(n.wkl), QString::number(n.expectedReturn, 'g', 4));
+    tip +=
+        tr("%1 %2 · return %3<br>")
+            .arg(m_scale.scoreName(), formatWkl(n.wkl), QString::number(n.expectedReturn, 'g', 4));
     return tip + (n.passedFilter ? tr("passed the return filter")
                                  : tr("<b>failed the return filter</b>"));
 }

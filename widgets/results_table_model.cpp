@@ -66,6 +66,10 @@ void ResultsTableModel::upsert(const search::CandidateEvaluation& e)
         return;
     }
     const int row = rowCount();
+    if (row == 0 && e.rankedByGap != m_byGap) {
+        m_byGap = e.rankedByGap;
+        emit headerDataChanged(Qt::Horizontal, Wkl, Wkl);
+    }
     beginInsertRows({}, row, row);
     m_rows.push_back(e);
     m_index.emplace(e.key, row);
@@ -179,12 +183,12 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
         switch (index.column()) {
         case Rank: {
             const int r = rankOf(e.key);
-            return r == 0 ? 1e9 + e.wkl : static_cast<double>(r);
+            return r == 0 ? 1e9 + e.rankedScore() : static_cast<double>(r);
         }
         case Formula:
             return QString::fromStdString(e.spec);
         case Wkl:
-            return e.wkl;
+            return e.rankedScore();
         case Replicates:
             return search::replicateSummary(e).mean;
         case Plausible:
@@ -214,7 +218,7 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
             return QString::fromStdString(m_names.empty() ? e.spec
                                                           : logic::toUnicode(e.canonical, m_names));
         case Wkl:
-            return formatWkl(e.wkl, 3);
+            return formatWkl(e.rankedScore(), 3);
         case Replicates:
             return replicatesText(e);
         case Plausible:
@@ -268,7 +272,7 @@ QVariant ResultsTableModel::headerData(int section, Qt::Orientation orientation,
     case Formula:
         return tr("Explanation");
     case Wkl:
-        return tr("wKL");
+        return m_byGap ? tr("Gap") : tr("wKL");
     case Return:
         return tr("Return");
     case Replicates:

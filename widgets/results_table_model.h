@@ -66,6 +66,7 @@ private:
     std::optional<logic::CanonicalKey> m_target;
     double m_nearTieTolerance = 0.01;
     bool m_rankByMean = false;
+    bool m_byGap = false; // the Wkl column holds the optimality gap (evaluation.score)
     mutable std::optional<search::PlausibleSet> m_plausible;
 };
 

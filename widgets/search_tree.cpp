@@ -52,9 +52,9 @@ void SearchTree::setEvaluation(SearchTreeNode& node, const search::CandidateEval
 {
     node.evaluated = true;
     node.passedFilter = evaluation.passedFilter;
-    node.wkl = evaluation.wkl;
+    node.wkl = evaluation.rankedScore();
     node.expectedReturn = evaluation.expectedReturn;
-    node.detail = QStringLiteral("wKL ") + formatWkl(evaluation.wkl);
+    node.detail = scoreName(evaluation) + QLatin1Char(' ') + formatWkl(node.wkl);
     if (!evaluation.passedFilter)
         node.detail += QObject::tr(" · filtered out");
 }

@@ -132,8 +132,10 @@ void SearchTreeView::addStep(int start, const search::StepRecord& step,
     Tree& tree = treeFor(start);
     const size_t before = tree.tree.nodes().size();
     const int parent = tree.tree.addStep(step, candidates, m_names);
-    for (const auto& candidate : candidates)
-        m_scale.include(candidate.wkl);
+    for (const auto& candidate : candidates) {
+        m_scale.include(candidate.rankedScore());
+        m_scale.setScoreName(scoreName(candidate));
+    }
     measureNodes(tree, before, tree.tree.nodes().size());
     // The parent's own evaluation may have arrived with this step and changed its text.
     if (parent >= 0 && static_cast<size_t>(parent) < before)
@@ -469,8 +471,9 @@ QString SearchTreeView::tooltipFor(const Hit& hit) const
     const auto& node = m_trees.at(hit.start).tree.nodes()[static_cast<size_t>(hit.node)];
     QString tip = QStringLiteral("<b>%1</b><br>").arg(node.formula.toHtmlEscaped());
     if (node.evaluated) {
-        tip += tr("wKL %1 · return %2<br>")
-                   .arg(formatWkl(node.wkl), QString::number(node.expectedReturn, 'g', 4));
+        tip += tr("%1 %2 · return %3<br>")
+                   .arg(m_scale.scoreName(), formatWkl(node.wkl),
+                        QString::number(node.expectedReturn, 'g', 4));
         tip += node.passedFilter ? tr("passed the return filter")
                                  : tr("<b>failed the return filter</b>");
     } else {

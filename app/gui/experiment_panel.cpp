@@ -6,8 +6,6 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
-#include <ltlens/environment.h>
-
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -17,6 +15,8 @@
 #include <QScrollArea>
 #include <QSpinBox>
 #include <QVBoxLayout>
+
+#include <ltlens/environment.h>
 
 namespace ltlens::gui {
 
@@ -66,11 +66,16 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     , m_unused(new QCheckBox(tr("allow unused predicates")))
     , m_weighted(new QCheckBox(tr("weighted KL")))
     , m_kl(new QComboBox)
+    , m_score(new QComboBox)
     , m_states(new QComboBox)
     , m_threshold(doubleBox(-1e6, 1e6, 4, 0.01))
     , m_general(new QLabel)
 {
     m_kl->addItems({"candidate||target", "target||candidate"});
+    m_score->addItems({"wkl", "optimality-gap"});
+    m_score->setToolTip(tr("wkl: the paper's score, a policy trained per candidate; "
+                           "optimality-gap: how far the target is from soft-optimal under each "
+                           "candidate, nothing trained (exact models; docs/method.md)"));
     m_states->addItems({"all", "candidate-non-trap", "both-non-trap", "target-visits"});
     m_learnerType->addItems({"soft-vi", "ppo"});
     m_learnerType->setToolTip(tr("soft-vi: exact, milliseconds per candidate; ppo: the paper's "
@@ -106,6 +111,7 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
 
     auto* evaluation = new QGroupBox(tr("Evaluation"));
     auto* ef = new QFormLayout(evaluation);
+    addField(ef, tr("score"), "evaluation.score", m_score);
     addField(ef, tr("KL direction"), "evaluation.kl", m_kl);
     addField(ef, tr("states"), "evaluation.states", m_states);
     addField(ef, {}, "evaluation.weighted", m_weighted);
@@ -148,6 +154,7 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
 void ExperimentPanel::addField(QFormLayout* form, const QString& label, const std::string& field,
                                QWidget* editor)
 {
+    editor->setObjectName(QString::fromStdString("field." + field));
     auto* box = new QWidget;
     auto* v = new QVBoxLayout(box);
     v->setContentsMargins(0, 0, 0, 0);
@@ -212,6 +219,7 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     m_ppoSteps->setValue(
         static_cast<int>(std::min<std::int64_t>(experiment.learner.ppo.steps, 100000000)));
     m_kl->setCurrentText(QString::fromStdString(toString(experiment.evaluation.kl)));
+    m_score->setCurrentText(QString::fromStdString(toString(experiment.evaluation.score)));
     m_states->setCurrentText(QString::fromStdString(toString(experiment.evaluation.states)));
     m_weighted->setChecked(experiment.evaluation.weighted);
     m_threshold->setValue(experiment.evaluation.returnThreshold);
@@ -254,6 +262,8 @@ std::vector<std::string> ExperimentPanel::overrides() const
         m_calibrate->isChecked() != m_loaded.learner.calibrateTemperature);
     add("learner.ppo.steps", std::to_string(m_ppoSteps->value()),
         m_ppoSteps->value() != m_loaded.learner.ppo.steps);
+    add("evaluation.score", m_score->currentText().toStdString(),
+        m_score->currentText().toStdString() != toString(m_loaded.evaluation.score));
     add("evaluation.kl", m_kl->currentText().toStdString(),
         m_kl->currentText().toStdString() != toString(m_loaded.evaluation.kl));
     add("evaluation.states", m_states->currentText().toStdString(),

@@ -59,6 +59,7 @@ private:
     QCheckBox* m_unused;
     QCheckBox* m_weighted;
     QComboBox* m_kl;
+    QComboBox* m_score;
     QComboBox* m_states;
     QDoubleSpinBox* m_threshold;
     QLabel* m_general;

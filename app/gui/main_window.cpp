@@ -1,5 +1,6 @@
 #include "main_window.h"
 
+#include "colormap.h"
 #include "distribution_view.h"
 #include "env/registry.h"
 #include "event_wait.h"
@@ -1124,11 +1125,12 @@ void MainWindow::updateSummary()
     if (run.answer.best) {
         const bool found =
             run.targetSpec && logic::canonicalKey(*run.targetSpec) == run.answer.best->key;
-        html += tr("<p>Best: <b>%1</b> (wKL %2)%3</p>")
+        html += tr("<p>Best: <b>%1</b> (%2 %3)%4</p>")
                     .arg(QString::fromStdString(
                              logic::toUnicode(run.answer.best->canonical, run.predicateNames))
                              .toHtmlEscaped())
-                    .arg(run.answer.best->wkl, 0, 'e', 3)
+                    .arg(widgets::scoreName(*run.answer.best))
+                    .arg(run.answer.best->rankedScore(), 0, 'e', 3)
                     .arg(run.targetSpec ? (found ? tr(" — the target's explanation")
                                                  : tr(" — not the target's"))
                                         : QString());

@@ -353,6 +353,7 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
         r.gap = states.empty() ? kNoStatesWkl : solved.gap;
         r.gapTemperature = solved.temperature;
         r.temperature = 0.0;
+        r.learner = "policy-evaluation";
     } else {
         r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
     }

@@ -315,6 +315,61 @@ private slots:
         QVERIFY(panel->errorFor("search.starts").isEmpty());
     }
 
+    // A run ranked by the optimality gap says so: the results column, the inspector (with the
+    // step's temperature, and the paper's wKL once the breakdown has computed it), the summary.
+    void aGapRunShowsTheGap()
+    {
+        QTemporaryDir dir;
+        const nlohmann::json j = {
+            {"name", "tiny gap"},
+            {"environment",
+             {{"type", "ctf"}, {"map", LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt"}}},
+            {"predicates",
+             {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
+              {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
+              {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}}}},
+            {"target",
+             {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra | psi_ba_bt)"},
+              {"learner", {{"type", "soft-vi"}, {"temperature", 0.02}}}}},
+            {"evaluation", {{"score", "optimality-gap"}}}};
+        const QString file = dir.filePath("gap.json");
+        QVERIFY(writeJson(file, j));
+        gui::MainWindow w;
+        w.show();
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        auto* panel = w.findChild<gui::ExperimentPanel*>();
+        QVERIFY(panel->overrides().empty());
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.controller()->startExhaustive();
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 60000));
+        const auto ranked = w.controller()->rankedEvaluations();
+        QVERIFY(!ranked.empty());
+        QVERIFY(ranked.front().rankedByGap);
+        QCOMPARE(QString::fromStdString(ranked.front().spec),
+                 QString("F(psi_ba_rf) & G(!psi_ba_ra|psi_ba_bt)"));
+        QVERIFY(ranked.front().gap < 1e-9);
+        auto* results = w.findChild<widgets::ResultsTableModel*>();
+        QCOMPARE(
+            results->headerData(widgets::ResultsTableModel::Wkl, Qt::Horizontal, Qt::DisplayRole)
+                .toString(),
+            QString("Gap"));
+        w.selectCandidate(ranked.front().canonical);
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        const QRegularExpression paperWkl("paper's wKL</td><td>[0-9]");
+        QVERIFY2(waitFor([&] { return inspector->numbersText().contains(paperWkl); }, 30000),
+                 qPrintable(inspector->numbersText()));
+        const QString numbers = inspector->numbersText();
+        QVERIFY2(numbers.contains("<td>gap</td>") && numbers.contains("temperature") &&
+                     numbers.contains("policy-evaluation"),
+                 qPrintable(numbers));
+        // Back to the paper's score from the panel.
+        auto* score = panel->findChild<QComboBox*>("field.evaluation.score");
+        QVERIFY(score);
+        score->setCurrentText("wkl");
+        QCOMPARE(panel->overrides(), std::vector<std::string>{"evaluation.score=wkl"});
+    }
+
     void experimentPanelKeepsTheComparison()
     {
         // Built, not written as a raw string: moc cannot read a raw string with \" in it.
