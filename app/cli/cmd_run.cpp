@@ -152,6 +152,14 @@ void printPlausibleSet(const store::RunResult& run)
     }
 }
 
+// "wkl: 1.234e-02", or "gap: 1.873e-15 (temperature 0.01)".
+std::string answerScoreText(const search::CandidateEvaluation& b)
+{
+    const std::string text = scoreText(b);
+    const auto space = text.find(' ');
+    return text.substr(0, space) + ":" + text.substr(space);
+}
+
 void printAnswer(const store::RunResult& run)
 {
     if (!run.answer.best) {
@@ -162,7 +170,7 @@ void printAnswer(const store::RunResult& run)
     char wkl[32];
     std::cout << "best: " << b.spec << "\n"
               << "      " << logic::toUnicode(b.canonical, run.predicateNames) << "\n"
-              << scoreText(b) << "  return: " << b.expectedReturn << "\n";
+              << answerScoreText(b) << "  return: " << b.expectedReturn << "\n";
     printFidelity(b);
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)

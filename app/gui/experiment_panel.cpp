@@ -154,7 +154,7 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
 void ExperimentPanel::addField(QFormLayout* form, const QString& label, const std::string& field,
                                QWidget* editor)
 {
-    editor->setObjectName(QString::fromStdString("field." + field));
+    editor->setObjectName(QString::fromStdString(field));
     auto* box = new QWidget;
     auto* v = new QVBoxLayout(box);
     v->setContentsMargins(0, 0, 0, 0);

@@ -217,6 +217,36 @@ private slots:
         QTest::newRow("--seed not a number")
             << QStringList{"search", kExperiment, "--out", "o", "--seed", "x"}
             << "--seed: 'x' is not an integer; give a seed from 0 to 9e18";
+        QTest::newRow("unknown score")
+            << QStringList{"search",
+                           kExperiment,
+                           "--out",
+                           "o",
+                           "--no-store",
+                           "--set",
+                           "evaluation.score=regret"}
+            << "evaluation.score: unknown score 'regret' (known: wkl, optimality-gap)";
+        QTest::newRow("gap temperature 0")
+            << QStringList{"exhaustive",
+                           kExperiment,
+                           "--out",
+                           "o",
+                           "--no-store",
+                           "--set",
+                           "evaluation.score=optimality-gap",
+                           "--set",
+                           "evaluation.gap_temperature=0"}
+            << "evaluation.gap_temperature: expected \"fit\" or a temperature above 0, got 0";
+        QTest::newRow("gap on a simulator")
+            << QStringList{"search",
+                           "navigation_ltl",
+                           "--out",
+                           "o",
+                           "--no-store",
+                           "--set",
+                           "evaluation.score=optimality-gap"}
+            << "evaluation.score: optimality-gap needs an exact model (capture-the-flag, a "
+               "finite MDP), not navigation's simulator";
         QTest::newRow("--memory-limit not a size")
             << QStringList{"search", kExperiment, "--out", "o", "--memory-limit", "lots"}
             << "ltlens-cli: --memory-limit: 'lots' is not a size (bytes with an optional K, M, G "

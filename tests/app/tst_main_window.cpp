@@ -364,7 +364,7 @@ private slots:
                      numbers.contains("policy-evaluation"),
                  qPrintable(numbers));
         // Back to the paper's score from the panel.
-        auto* score = panel->findChild<QComboBox*>("field.evaluation.score");
+        auto* score = panel->findChild<QComboBox*>("evaluation.score");
         QVERIFY(score);
         score->setCurrentText("wkl");
         QCOMPARE(panel->overrides(), std::vector<std::string>{"evaluation.score=wkl"});

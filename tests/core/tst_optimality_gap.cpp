@@ -286,6 +286,23 @@ private slots:
         QCOMPARE(back.gapTemperature, e.gapTemperature);
         QVERIFY(std::isnan(back.wkl));
         QCOMPARE(back.rankedScore(), e.gap);
+        // A record that names an unknown score, or a gap run's record without its gap.
+        const auto refusal = [&](nlohmann::json j) {
+            try {
+                store::evaluationFromJson(j, names, "bad.json: evaluations[0]");
+            } catch (const InputError& x) {
+                return QString::fromUtf8(x.what());
+            }
+            return QString();
+        };
+        auto j = store::evaluationJson(e, names);
+        j["score"] = "regret";
+        QCOMPARE(refusal(j), QString("bad.json: evaluations[0].score: unknown score 'regret' "
+                                     "(known: wkl, optimality-gap)"));
+        j = store::evaluationJson(e, names);
+        j["gap"] = nullptr;
+        QCOMPARE(refusal(j), QString("bad.json: evaluations[0].gap: expected a number for a run "
+                                     "ranked by the gap"));
     }
 };
 
