@@ -10,64 +10,64 @@
 namespace ltlens::search {
 namespace {
 
-// The gap at beta = 1/tau and its first two derivatives in beta.
-struct GapAt {
-    double value = 0.0, slope = 0.0, curvature = 0.0;
+// The gap's first two derivatives in beta = 1/tau; the fit needs no more than these.
+struct GapSlope {
+    double slope = 0.0, curvature = 0.0;
 };
 
+// The gap's terms on the evaluation states, gathered once: per state, KL(p || q) with
+// q = softmax(z), z = beta r + k, is sum_a p_a log p_a - sum_a p_a z_a + lse(z); its slope in beta
+// is E_q[r] - E_p[r] and its curvature Var_q[r]. Column by column, so that Eigen vectorises the
+// exponentials.
 class GapFunction {
 public:
     GapFunction(const OptimalityGapInputs& in, const Eigen::MatrixXd& qReward,
                 const Eigen::MatrixXd& qRegulariser)
-        : m_in(in)
-        , m_r(qReward)
-        , m_k(qRegulariser)
-    {}
+    {
+        const auto n = static_cast<Eigen::Index>(in.states.size());
+        const Eigen::Index A = qReward.cols();
+        m_r.resize(n, A);
+        m_k.resize(n, A);
+        m_targetMeanR.setZero(n);
+        m_weight.resize(n);
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const int s = in.states[static_cast<size_t>(i)];
+            m_weight(i) = in.weights[static_cast<size_t>(i)];
+            for (Eigen::Index a = 0; a < A; ++a) {
+                m_r(i, a) = qReward(s, a);
+                m_k(i, a) = qRegulariser(s, a);
+                m_targetMeanR(i) +=
+                    std::exp(std::max(in.targetLogPolicy(s, a), kLogFloor)) * qReward(s, a);
+            }
+        }
+    }
 
-    // Per state: KL(p || q) with q = softmax(z), z = beta r + k, is
-    // sum_a p_a log p_a - sum_a p_a z_a + lse(z); its slope is E_q[r] - E_p[r] and its
-    // curvature Var_q[r].
-    GapAt at(double beta) const
+    GapSlope at(double beta) const
     {
         const Eigen::Index A = m_r.cols();
-        GapAt out;
-        std::vector<double> z(static_cast<size_t>(A));
-        for (size_t k = 0; k < m_in.states.size(); ++k) {
-            const int s = m_in.states[k];
-            double zMax = -std::numeric_limits<double>::infinity();
-            for (Eigen::Index a = 0; a < A; ++a) {
-                z[static_cast<size_t>(a)] = beta * m_r(s, a) + m_k(s, a);
-                zMax = std::max(zMax, z[static_cast<size_t>(a)]);
-            }
-            double sum = 0.0, qr = 0.0, qr2 = 0.0;
-            for (Eigen::Index a = 0; a < A; ++a) {
-                const double e = std::exp(z[static_cast<size_t>(a)] - zMax);
-                sum += e;
-                qr += e * m_r(s, a);
-                qr2 += e * m_r(s, a) * m_r(s, a);
-            }
-            const double lse = zMax + std::log(sum);
-            qr /= sum;
-            qr2 /= sum;
-            double kl = lse, pr = 0.0;
-            for (Eigen::Index a = 0; a < A; ++a) {
-                const double lp = std::max(m_in.targetLogPolicy(s, a), kLogFloor);
-                const double p = std::exp(lp);
-                kl += p * (lp - z[static_cast<size_t>(a)]);
-                pr += p * m_r(s, a);
-            }
-            const double w = m_in.weights[k];
-            out.value += w * std::max(kl, 0.0);
-            out.slope += w * (qr - pr);
-            out.curvature += w * std::max(qr2 - qr * qr, 0.0);
+        const Eigen::ArrayXXd z = beta * m_r + m_k;
+        Eigen::ArrayXd zMax = z.col(0);
+        for (Eigen::Index a = 1; a < A; ++a)
+            zMax = zMax.max(z.col(a));
+        Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(z.rows());
+        Eigen::ArrayXd sumR = sum, sumR2 = sum;
+        for (Eigen::Index a = 0; a < A; ++a) {
+            const Eigen::ArrayXd e = (z.col(a) - zMax).exp();
+            sum += e;
+            sumR += e * m_r.col(a);
+            sumR2 += e * m_r.col(a) * m_r.col(a);
         }
+        const Eigen::ArrayXd meanR = sumR / sum;
+        GapSlope out;
+        out.slope = (m_weight * (meanR - m_targetMeanR)).sum();
+        out.curvature = (m_weight * (sumR2 / sum - meanR * meanR).max(0.0)).sum();
         return out;
     }
 
 private:
-    const OptimalityGapInputs& m_in;
-    const Eigen::MatrixXd& m_r;
-    const Eigen::MatrixXd& m_k;
+    Eigen::ArrayXXd m_r, m_k;     // Q_r and Q_k on the evaluation states
+    Eigen::ArrayXd m_targetMeanR; // E_target[Q_r] per evaluation state
+    Eigen::ArrayXd m_weight;
 };
 
 // The minimiser of the convex gap over beta in [1/kMaxGapTemperature, 1/kMinGapTemperature]:
@@ -77,7 +77,7 @@ double fittedBeta(const GapFunction& f, double start, std::stop_token stop)
 {
     const double betaMin = 1.0 / kMaxGapTemperature, betaMax = 1.0 / kMinGapTemperature;
     double beta = std::clamp(start, betaMin, betaMax);
-    GapAt g = f.at(beta);
+    GapSlope g = f.at(beta);
     if (g.slope == 0.0)
         return beta;
     double lo = beta, hi = beta, slope = g.slope;
