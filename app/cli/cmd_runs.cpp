@@ -33,7 +33,7 @@ void list(const store::RunStore& st)
         return;
     }
     std::printf("%4s  %-10s  %-11s  %-20s  %-18s  %6s  %8s  %s\n", "run", "command", "status",
-                "started (UTC)", "experiment", "evals", "wall [s]", "best (wKL)");
+                "started (UTC)", "experiment", "evals", "wall [s]", "best (wKL or gap)");
     for (const auto& r : runs) {
         const std::string best = r.best.empty() ? "-" : r.best + " (" + sci(r.bestWkl) + ")";
         std::printf("%4lld  %-10s  %-11s  %-20s  %-18s  %6d  %8.1f  %s\n",

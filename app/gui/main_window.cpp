@@ -494,7 +494,7 @@ void MainWindow::createActions()
             if (const auto* e = m_results->at(m_resultsProxy->mapToSource(idx).row()))
                 lines << QString("%1\t%2\t%3")
                              .arg(QString::fromStdString(e->spec))
-                             .arg(e->wkl, 0, 'e', 6)
+                             .arg(e->rankedScore(), 0, 'e', 6)
                              .arg(e->expectedReturn);
         }
         QApplication::clipboard()->setText(lines.join('\n'));

@@ -76,7 +76,7 @@ QString answerWkl(const store::RunResult& run)
         return QStringLiteral("%1 ± %2 (%3)")
             .arg(sci(summary.mean), QString::number(summary.standardError, 'e', 1))
             .arg(summary.count);
-    return sci(run.answer.best->wkl);
+    return sci(run.answer.best->rankedScore());
 }
 
 QString searchedPercent(const store::RunResult& run)
@@ -183,7 +183,7 @@ void RunCompareDialog::fillRuns(const std::vector<std::int64_t>& ids,
         m_runs->setItem(row, 1, new QTableWidgetItem(answerText(run)));
         m_runs->setItem(
             row, 2,
-            new NumberItem(answerWkl(run), run.answer.best ? run.answer.best->wkl : std::nan("")));
+            new NumberItem(answerWkl(run), run.answer.best ? run.answer.best->rankedScore() : std::nan("")));
         m_runs->setItem(
             row, 3,
             new NumberItem(searchedPercent(run), static_cast<double>(run.evaluations.size())));

@@ -20,7 +20,7 @@ RunsDialog::RunsDialog(const QString& storeName, const std::vector<store::RunSum
     setWindowTitle(tr("Runs in %1").arg(storeName));
     m_table->setHorizontalHeaderLabels({tr("Run"), tr("Command"), tr("Status"), tr("Started (UTC)"),
                                         tr("Experiment"), tr("Candidates"), tr("Wall [s]"),
-                                        tr("Best (wKL)")});
+                                        tr("Best (wKL or gap)")});
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
     m_table->setSelectionMode(QAbstractItemView::ExtendedSelection);
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);

@@ -37,9 +37,12 @@ struct ExactEvaluator::Solved {
     learn::TrainStats rlStats;                          // RL learners: the kept replicate's
     std::vector<double> replicateWkl, replicateEntropy; // RL learners with several replicates
     int keptReplicate = 0;
-    // evaluation.score = optimality-gap: logPolicy is the target's improved policy.
+    // evaluation.score = optimality-gap: the gap, its temperature and the target's improved
+    // policy; logPolicy stays the candidate's soft-optimal policy, which the return filter judges.
     bool byGap = false;
     double gap = 0.0;
+    double gapTemperature = 0.0;
+    Eigen::MatrixXd improvedLogPolicy;
 };
 
 ExactEvaluator::ExactEvaluator(const Experiment& experiment,
@@ -294,11 +297,19 @@ ExactEvaluator::Solved ExactEvaluator::gapOfTarget(const logic::Explanation& e,
                                  .startTemperature = m_learner.temperature,
                                  .solver = m_learner.solver};
     auto gap = optimalityGap(in, stop);
-    out.logPolicy = std::move(gap.improvedLogPolicy);
-    out.iterations = gap.sweeps;
-    out.converged = gap.converged;
-    out.temperature = gap.temperature;
+    out.improvedLogPolicy = std::move(gap.improvedLogPolicy);
+    out.gapTemperature = gap.temperature;
     out.gap = gap.gap;
+    // The return filter asks whether the formula's reward can be earned at all, which is a
+    // question about its soft-optimal policy, not about the target: judged by the improved
+    // target instead, a hot target's own formula (reached in 41% of its episodes) fell below the
+    // threshold on a random board. On an exact model that policy is one soft value iteration,
+    // and with it comes the paper's wKL.
+    auto solution = m_product->solve(out.labels, m_learner, stop);
+    out.logPolicy = std::move(solution.logPolicy);
+    out.iterations = gap.sweeps + solution.stats.iterations;
+    out.converged = gap.converged && solution.stats.converged;
+    out.temperature = m_learner.temperature;
     return out;
 }
 
@@ -346,16 +357,12 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
         entropy += entropyOfRow(lc, s) / hMax;
     r.evaluatedStates = static_cast<int>(states.size());
     r.passedFilter = r.passedFilter && !states.empty();
+    r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
     if (solved.byGap) {
-        // Nothing was trained, so there is no paper's wKL; the temperature is the step's.
         r.rankedByGap = true;
-        r.wkl = std::numeric_limits<double>::quiet_NaN();
         r.gap = states.empty() ? kNoStatesWkl : solved.gap;
-        r.gapTemperature = solved.temperature;
-        r.temperature = 0.0;
-        r.learner = "policy-evaluation";
-    } else {
-        r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
+        r.gapTemperature = solved.gapTemperature;
+        r.learner = "soft-vi"; // what the return filter's policy came from
     }
     r.utility = -r.rankedScore();
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());
@@ -375,11 +382,9 @@ StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_
     StateBreakdown out;
     // The solve is the expensive part; the score from it comes almost free.
     out.evaluation = scored(c, states, solved, start);
-    if (byGap && !states.empty() && m_learnerConfig.type == "soft-vi")
-        // The inspector shows both scores: the paper's costs one soft value iteration more.
-        out.evaluation->wkl = weightedKl(solveCandidate(c, states, stop).logPolicy, states);
     out.states = states;
-    const auto& lc = solved.logPolicy;
+    // Under the gap, the terms behind it: the target against its improved policy.
+    const auto& lc = byGap ? solved.improvedLogPolicy : solved.logPolicy;
     double weightSum = 0.0;
     for (int s : out.states) {
         const double w = baseWeight(s);

@@ -45,7 +45,7 @@ struct CandidateAcrossRuns {
     logic::CanonicalKey key;
     logic::Explanation canonical;
     std::string spec;
-    std::vector<double> wkl;     // per run; NaN where the run did not evaluate it
+    std::vector<double> wkl;     // per run, the score it ranks by; NaN where it did not evaluate it
     std::vector<bool> plausible; // per run: in that run's plausible set
     double meanWkl = 0.0;        // over the runs that evaluated it
     double spread = 0.0;         // the largest of those wKLs minus the smallest

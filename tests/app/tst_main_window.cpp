@@ -316,7 +316,7 @@ private slots:
     }
 
     // A run ranked by the optimality gap says so: the results column, the inspector (with the
-    // step's temperature, and the paper's wKL once the breakdown has computed it), the summary.
+    // step's temperature and the paper's wKL beside the gap), the summary.
     void aGapRunShowsTheGap()
     {
         QTemporaryDir dir;
@@ -360,8 +360,7 @@ private slots:
         QVERIFY2(waitFor([&] { return inspector->numbersText().contains(paperWkl); }, 30000),
                  qPrintable(inspector->numbersText()));
         const QString numbers = inspector->numbersText();
-        QVERIFY2(numbers.contains("<td>gap</td>") && numbers.contains("temperature") &&
-                     numbers.contains("policy-evaluation"),
+        QVERIFY2(numbers.contains("<td>gap</td>") && numbers.contains("temperature"),
                  qPrintable(numbers));
         // Back to the paper's score from the panel.
         auto* score = panel->findChild<QComboBox*>("evaluation.score");

@@ -128,7 +128,11 @@ private slots:
         const Tiny t;
         const auto fitted = t.evaluator().evaluate(t.spec(kTargetSpec));
         QVERIFY(fitted.rankedByGap);
-        QVERIFY(std::isnan(fitted.wkl));
+        Experiment paper = t.ex;
+        paper.evaluation.score = ScoreKind::Wkl;
+        const auto byWkl = search::ExactEvaluator(paper, t.product, t.target, std::nullopt)
+                               .evaluate(t.spec(kTargetSpec));
+        QCOMPARE(fitted.wkl, byWkl.wkl); // the paper's score comes with it
         QVERIFY2(fitted.gap < 1e-10, qPrintable(QString::number(fitted.gap)));
         QVERIFY2(std::abs(fitted.gapTemperature / kTargetTemperature - 1.0) < 1e-6,
                  qPrintable(QString::number(fitted.gapTemperature, 'g', 12)));
@@ -172,17 +176,24 @@ private slots:
     }
 
     // Every class of the tiny board ranked by the gap: the target's formula (or an exact twin)
-    // first, far ahead of the typical candidate.
+    // first, far ahead of the typical candidate. The return filter is the paper's: it judges the
+    // formula's soft-optimal policy, not the target.
     void theTargetsFormulaRanksFirst()
     {
         const Tiny t;
         const auto fit = t.evaluator();
+        Experiment paperExperiment = t.ex;
+        paperExperiment.evaluation.score = ScoreKind::Wkl;
+        const search::ExactEvaluator paper(paperExperiment, t.product, t.target, std::nullopt);
         const logic::ExplanationSpace space(t.ex.spaceOptions(), t.ex.predicates.names());
         const auto own = fit.evaluate(t.spec(kTargetSpec));
         int better = 0;
         std::vector<double> passed;
         for (const auto& c : space.classes()) {
             const auto e = fit.evaluate(c.canonical);
+            const auto w = paper.evaluate(c.canonical);
+            QCOMPARE(e.passedFilter, w.passedFilter);
+            QCOMPARE(e.expectedReturn, w.expectedReturn);
             better += e.passedFilter && e.gap < own.gap - 1e-12;
             if (e.passedFilter)
                 passed.push_back(e.gap);
@@ -284,7 +295,7 @@ private slots:
         QVERIFY(back.rankedByGap);
         QCOMPARE(back.gap, e.gap);
         QCOMPARE(back.gapTemperature, e.gapTemperature);
-        QVERIFY(std::isnan(back.wkl));
+        QCOMPARE(back.wkl, e.wkl);
         QCOMPARE(back.rankedScore(), e.gap);
         // A record that names an unknown score, or a gap run's record without its gap.
         const auto refusal = [&](nlohmann::json j) {
