@@ -181,9 +181,10 @@ void RunCompareDialog::fillRuns(const std::vector<std::int64_t>& ids,
                         new NumberItem(QString::number(ids[static_cast<size_t>(row)]),
                                        static_cast<double>(ids[static_cast<size_t>(row)])));
         m_runs->setItem(row, 1, new QTableWidgetItem(answerText(run)));
-        m_runs->setItem(
-            row, 2,
-            new NumberItem(answerWkl(run), run.answer.best ? run.answer.best->rankedScore() : std::nan("")));
+        m_runs->setItem(row, 2,
+                        new NumberItem(answerWkl(run), run.answer.best
+                                                           ? run.answer.best->rankedScore()
+                                                           : std::nan("")));
         m_runs->setItem(
             row, 3,
             new NumberItem(searchedPercent(run), static_cast<double>(run.evaluations.size())));

@@ -77,6 +77,26 @@ public:
 void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
                   const Eigen::VectorXd& cost, Eigen::VectorXd& v);
 
+// Policy evaluation on a product given its backup, backup(v, q): Q (states x actions) from V.
+// Shared by the products, which differ only in the backup.
+template <class Backup>
+Eigen::MatrixXd evaluatePolicyWith(const Backup& backup, int states, const Eigen::MatrixXd& policy,
+                                   const Eigen::VectorXd& cost, const FixedPointConfig& solver,
+                                   FixedPointStats* stats, std::stop_token stop)
+{
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(states);
+    Eigen::MatrixXd q;
+    const Operator T = [&](const Eigen::VectorXd& x, Eigen::VectorXd& tx) {
+        backup(x, q);
+        policyBackup(q, policy, cost, tx);
+    };
+    const auto solved = solveFixedPoint(v, T, solver, stop);
+    if (stats)
+        *stats = solved;
+    backup(v, q);
+    return q;
+}
+
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
                 Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& maxQ, Eigen::ArrayXd& sumExp);
 

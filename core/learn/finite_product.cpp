@@ -103,18 +103,11 @@ Eigen::MatrixXd FiniteProduct::evaluatePolicy(const ArrivalLabels& labels,
                                               const FixedPointConfig& solver,
                                               FixedPointStats* stats, std::stop_token stop) const
 {
-    Eigen::VectorXd v = Eigen::VectorXd::Zero(stateCount());
-    Eigen::MatrixXd q;
     Eigen::VectorXd g;
-    const Operator T = [&](const Eigen::VectorXd& x, Eigen::VectorXd& tx) {
-        qValues(labels, gamma, x, g, q);
-        policyBackup(q, policy, cost, tx);
+    const auto backup = [&](const Eigen::VectorXd& v, Eigen::MatrixXd& q) {
+        qValues(labels, gamma, v, g, q);
     };
-    const auto solved = solveFixedPoint(v, T, solver, stop);
-    if (stats)
-        *stats = solved;
-    qValues(labels, gamma, v, g, q);
-    return q;
+    return evaluatePolicyWith(backup, stateCount(), policy, cost, solver, stats, stop);
 }
 
 EpisodeStats FiniteProduct::episodeStats(const ArrivalLabels& labels,

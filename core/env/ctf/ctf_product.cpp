@@ -144,18 +144,11 @@ Eigen::MatrixXd CtfProduct::evaluatePolicy(const ArrivalLabels& labels,
                                            const FixedPointConfig& solver, FixedPointStats* stats,
                                            std::stop_token stop) const
 {
-    Eigen::VectorXd v = Eigen::VectorXd::Zero(stateCount());
-    Eigen::MatrixXd q;
     Workspace work;
-    const Operator T = [&](const Eigen::VectorXd& x, Eigen::VectorXd& tx) {
-        qValues(labels, gamma, x, q, work);
-        policyBackup(q, policy, cost, tx);
+    const auto backup = [&](const Eigen::VectorXd& v, Eigen::MatrixXd& q) {
+        qValues(labels, gamma, v, q, work);
     };
-    const auto solved = solveFixedPoint(v, T, solver, stop);
-    if (stats)
-        *stats = solved;
-    qValues(labels, gamma, v, q, work);
-    return q;
+    return evaluatePolicyWith(backup, stateCount(), policy, cost, solver, stats, stop);
 }
 
 EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
