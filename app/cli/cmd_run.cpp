@@ -4,6 +4,7 @@
 #include "logic/printers.h"
 #include "run/run_pipeline.h"
 #include "run_common.h"
+#include "search/optimality_gap.h"
 #include "search/search_runner.h"
 #include "search/start_statistics.h"
 #include "stop_signals.h"
@@ -171,6 +172,13 @@ void printAnswer(const store::RunResult& run)
     std::cout << "best: " << b.spec << "\n"
               << "      " << logic::toUnicode(b.canonical, run.predicateNames) << "\n"
               << answerScoreText(b) << "  return: " << b.expectedReturn << "\n";
+    // At the bound the fit found no temperature at which the target's Q-values predict its
+    // actions: the gap then ranks formulas by their termination alone (docs/method.md).
+    if (b.rankedByGap && (b.gapTemperature >= search::kMaxGapTemperature * (1.0 - 1e-9) ||
+                          b.gapTemperature <= search::kMinGapTemperature * (1.0 + 1e-9)))
+        std::cout << "warning: the fitted temperature is at its bound (" << b.gapTemperature
+                  << "): the target's actions do not follow its own Q-values under this "
+                     "formula, so the gap cannot rank it; compare with evaluation.score = wkl\n";
     printFidelity(b);
     if (run.targetSpec)
         std::cout << "target: " << logic::canonicalString(*run.targetSpec, run.predicateNames)

@@ -16,6 +16,7 @@
 #include "run_compare_dialog.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
+#include "search/optimality_gap.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
@@ -1134,6 +1135,13 @@ void MainWindow::updateSummary()
                     .arg(run.targetSpec ? (found ? tr(" — the target's explanation")
                                                  : tr(" — not the target's"))
                                         : QString());
+        const auto& b = *run.answer.best;
+        if (b.rankedByGap && (b.gapTemperature >= search::kMaxGapTemperature * (1.0 - 1e-9) ||
+                              b.gapTemperature <= search::kMinGapTemperature * (1.0 + 1e-9)))
+            html += tr("<p style='color:#d93025'>The fitted temperature is at its bound (%1): "
+                       "the target's actions do not follow its own Q-values under the answer, "
+                       "so the gap cannot rank it. Compare with the wKL score.</p>")
+                        .arg(b.gapTemperature);
     }
     m_summary->setHtml(html);
     QTextCursor cursor(m_summary->document());

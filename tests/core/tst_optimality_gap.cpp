@@ -8,6 +8,7 @@
 #include "logic/space.h"
 #include "search/exact_evaluator.h"
 #include "search/finite_setup.h"
+#include "search/optimality_gap.h"
 #include "store/run_json.h"
 #include "store/run_store.h"
 #include "util/errors.h"
@@ -142,6 +143,23 @@ private slots:
         QCOMPARE(own.gapTemperature, kTargetTemperature);
         const auto colder = t.evaluator(0.005).evaluate(t.spec(kTargetSpec));
         QVERIFY2(colder.gap > 1e-3, qPrintable(QString::number(colder.gap)));
+    }
+
+    // A target that prefers the actions its own Q-values rank lowest: no temperature makes the
+    // reward predict its actions, so the fit runs to its hot bound (the CLI warns of it).
+    void anAntiOptimalTargetRunsTheFitToItsBound()
+    {
+        const Tiny t;
+        Eigen::MatrixXd anti = -t.target;
+        for (Eigen::Index s = 0; s < anti.rows(); ++s) {
+            const double m = anti.row(s).maxCoeff();
+            anti.row(s).array() -= m + std::log((anti.row(s).array() - m).exp().sum());
+        }
+        const search::ExactEvaluator evaluator(t.ex, t.product, anti, std::nullopt);
+        const auto e = evaluator.evaluate(t.spec(kTargetSpec));
+        QVERIFY2(e.gapTemperature >= search::kMaxGapTemperature * (1.0 - 1e-9),
+                 qPrintable(QString::number(e.gapTemperature)));
+        QVERIFY(e.gap > 0.1);
     }
 
     // The fit minimises the gap over the temperature: no temperature on a grid does better, for
