@@ -52,6 +52,7 @@ add_library(ltlens_core STATIC
     learn/rl/gaussian_kl.cpp
     learn/rl/product_task.cpp
     learn/rl/learner.cpp
+    learn/rl/training_report.cpp
     learn/rl/soft_vi_learner.cpp
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp

@@ -211,4 +211,22 @@ QString formatWkl(double wkl, int decimals)
     return QString::number(wkl, 'e', decimals);
 }
 
+QString formatMeasured(double v, char format, int precision)
+{
+    return std::isnan(v) ? QStringLiteral("–") : QString::number(v, format, precision);
+}
+
+QString formatDuration(double seconds)
+{
+    const auto s = static_cast<long long>(std::lround(seconds));
+    if (s < 60)
+        return QStringLiteral("%1 s").arg(s);
+    if (s < 3600)
+        return QStringLiteral("%1:%2").arg(s / 60).arg(s % 60, 2, 10, QChar('0'));
+    return QStringLiteral("%1:%2:%3")
+        .arg(s / 3600)
+        .arg(s / 60 % 60, 2, 10, QChar('0'))
+        .arg(s % 60, 2, 10, QChar('0'));
+}
+
 } // namespace ltlens::widgets

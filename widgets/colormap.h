@@ -86,4 +86,11 @@ private:
 // NaN (not computed: a run ranked by the optimality gap trains nothing) is "–".
 QString formatWkl(double wkl, int decimals = 2);
 
+// A return or a probability in 'format' with `precision`, "–" when NaN (not measured: a race's
+// judgements below the full budget roll nothing out).
+QString formatMeasured(double v, char format, int precision);
+
+// A duration as the status bar and the jobs table show it: "42 s", "3:07", "1:02:05".
+QString formatDuration(double seconds);
+
 } // namespace ltlens::widgets

@@ -1,6 +1,5 @@
 #include "distribution_view.h"
 
-
 #include <algorithm>
 #include <cmath>
 

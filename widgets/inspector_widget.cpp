@@ -311,11 +311,11 @@ void InspectorWidget::refresh(int rank)
                "<tr><td>learner</td><td>%9</td><td>&nbsp;&nbsp;time</td><td>%10 ms, %11 "
                "sweeps</td></tr>"
                "<tr><td>states</td><td>%12</td><td></td><td></td></tr>%13%14</table>")
-                .arg(QString::number(eval->expectedReturn, 'f', 4),
+                .arg(formatMeasured(eval->expectedReturn, 'f', 4),
                      eval->passedFilter ? tr("passed")
                                         : tr("<span style='color:#d93025'>filtered out</span>"),
-                     QString::number(eval->goalProbability, 'f', 4),
-                     QString::number(eval->trapProbability, 'f', 4),
+                     formatMeasured(eval->goalProbability, 'f', 4),
+                     formatMeasured(eval->trapProbability, 'f', 4),
                      QString::number(eval->entropy, 'f', 3),
                      rank > 0 ? QString::number(rank) : tr("–"),
                      QString::fromStdString(eval->learner))

@@ -1,7 +1,13 @@
 #include "jobs_model.h"
 
+#include "colormap.h"
+
+#include <cmath>
+#include <limits>
+
 #include <QBrush>
 #include <QColor>
+#include <QDateTime>
 
 namespace ltlens::widgets {
 
@@ -15,6 +21,32 @@ QString runningKey(int start, const QString& spec)
 bool isFinished(JobsModel::State s)
 {
     return s != JobsModel::State::Queued && s != JobsModel::State::Running;
+}
+
+// "412k", "2M": environment steps as the jobs table shows them.
+QString stepsText(std::int64_t steps)
+{
+    if (steps >= 1'000'000 && steps % 100'000 == 0)
+        return QString::number(static_cast<double>(steps) / 1e6, 'g', 3) + 'M';
+    if (steps >= 10'000)
+        return QString::number(steps / 1000) + 'k';
+    return QString::number(steps);
+}
+
+QString trainingText(const JobsModel::Job& job)
+{
+    const auto& t = *job.training;
+    QString text = stepsText(t.steps) + QStringLiteral(" / ") + stepsText(t.totalSteps) +
+                   QObject::tr(" steps");
+    if (t.episodes > 0)
+        text += QObject::tr(" · return %1").arg(t.meanEpisodeReturn, 0, 'g', 3);
+    text += QObject::tr(" · entropy %1").arg(t.entropy, 0, 'g', 3);
+    if (job.state == JobsModel::State::Running) {
+        const double left = JobsModel::trainingSecondsLeft(job);
+        if (std::isfinite(left))
+            text += QObject::tr(" · ETA %1").arg(formatDuration(left));
+    }
+    return text;
 }
 
 } // namespace
@@ -147,6 +179,53 @@ void JobsModel::finished(int id, int start, const search::CandidateEvaluation& e
     changed(*serial);
 }
 
+void JobsModel::trainingProgress(int start, const QString& spec, const learn::TrainProgress& p)
+{
+    const QString key = runningKey(start, spec);
+    auto it = m_running.find(key);
+    if (it == m_running.end()) {
+        searchStarted(start, spec);
+        it = m_running.find(key);
+    }
+    updateTraining(it->second, p);
+}
+
+void JobsModel::jobTrainingProgress(int id, const learn::TrainProgress& p)
+{
+    if (const auto it = m_byId.find(id); it != m_byId.end())
+        updateTraining(it->second, p);
+}
+
+void JobsModel::updateTraining(long serial, const learn::TrainProgress& p)
+{
+    Job* job = jobOfSerial(serial);
+    if (!job || isFinished(job->state))
+        return;
+    const qint64 now = QDateTime::currentMSecsSinceEpoch();
+    if (!job->training || p.steps < job->training->steps) {
+        // A new training in the row (the next replicate starts from zero steps).
+        job->firstReportedSteps = p.steps;
+        job->firstReportMs = now;
+        job->liveCurve.clear();
+    }
+    job->training = p;
+    job->lastReportMs = now;
+    job->liveCurve.emplace_back(static_cast<double>(p.steps), p.meanEpisodeReturn);
+    changed(serial);
+}
+
+double JobsModel::trainingSecondsLeft(const Job& job)
+{
+    if (!job.training)
+        return std::numeric_limits<double>::quiet_NaN();
+    const double done = static_cast<double>(job.training->steps - job.firstReportedSteps);
+    const double seconds = static_cast<double>(job.lastReportMs - job.firstReportMs) / 1e3;
+    if (done <= 0.0 || seconds <= 0.0)
+        return std::numeric_limits<double>::quiet_NaN();
+    const double left = static_cast<double>(job.training->totalSteps - job.training->steps);
+    return std::max(0.0, left) * seconds / done;
+}
+
 void JobsModel::failed(int id, const QString& message)
 {
     const auto it = m_byId.find(id);
@@ -254,6 +333,8 @@ QVariant JobsModel::data(const QModelIndex& index, int role) const
         case State::Queued:
             return 0;
         case State::Running:
+            if (job->training && job->training->totalSteps > 0)
+                return static_cast<int>(100 * job->training->steps / job->training->totalSteps);
             return -1; // busy
         default:
             return 100;
@@ -286,6 +367,8 @@ QVariant JobsModel::data(const QModelIndex& index, int role) const
         return job->start >= 0 ? QVariant(job->start + 1) : QVariant(QStringLiteral("–"));
     case Candidate:
         return job->spec;
+    case Training:
+        return job->training ? QVariant(trainingText(*job)) : QVariant();
     case Milliseconds:
         return job->state == State::Done ? QVariant(QString::number(job->milliseconds, 'f', 1))
                                          : QVariant();
@@ -310,6 +393,8 @@ QVariant JobsModel::headerData(int section, Qt::Orientation orientation, int rol
         return tr("Start");
     case Candidate:
         return tr("Candidate");
+    case Training:
+        return tr("Training");
     case Milliseconds:
         return tr("ms");
     case Sweeps:

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "learn/rl/rl_config.h"
 #include "search/evaluation.h"
 
 #include <deque>
@@ -20,7 +21,16 @@ class JobsModel : public QAbstractTableModel {
     Q_OBJECT
 public:
     enum class State { Queued, Running, Done, Cached, Failed, Cancelled };
-    enum Column { StateColumn, Kind, Start, Candidate, Milliseconds, Sweeps, ColumnCount };
+    enum Column {
+        StateColumn,
+        Kind,
+        Start,
+        Candidate,
+        Training,
+        Milliseconds,
+        Sweeps,
+        ColumnCount
+    };
     enum Role { ProgressRole = Qt::UserRole + 1, StateRole, CancellableRole };
 
     struct Job {
@@ -32,6 +42,12 @@ public:
         double milliseconds = 0.0;
         QString message; // why it failed
         std::optional<search::CandidateEvaluation> evaluation;
+        // An RL training while it runs: its newest curve point and the curve so far.
+        std::optional<learn::TrainProgress> training;
+        std::vector<std::pair<double, double>> liveCurve; // (steps, mean episode return)
+        std::int64_t firstReportedSteps = 0;
+        qint64 firstReportMs = 0; // QDateTime::currentMSecsSinceEpoch at the first point
+        qint64 lastReportMs = 0;
     };
 
     explicit JobsModel(QObject* parent = nullptr);
@@ -44,6 +60,14 @@ public:
     void searchStarted(int start, const QString& spec);
     // Finishes the matching running row (search) or the on-demand row `id` (-1: none).
     void finished(int id, int start, const search::CandidateEvaluation& e, bool cached);
+    // A point of the learning curve of a running training (`start` -1: a race's or on-demand
+    // training). A training no row was started for gets one.
+    void trainingProgress(int start, const QString& spec, const learn::TrainProgress& p);
+    // The same for the on-demand job `id`.
+    void jobTrainingProgress(int id, const learn::TrainProgress& p);
+    // Seconds until the training in `job` reaches its total steps, from its rate since its first
+    // point; NaN before two points.
+    static double trainingSecondsLeft(const Job& job);
     void failed(int id, const QString& message);
     void cancelled(int id);
     // The user's code failed: the run's unfinished rows whose formula the message names (all of
@@ -71,6 +95,7 @@ private:
     int rowOfSerial(long serial) const;
     Job* jobOfSerial(long serial);
     void changed(long serial);
+    void updateTraining(long serial, const learn::TrainProgress& p);
     long append(Job job);
     void trim();
 

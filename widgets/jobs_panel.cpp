@@ -71,6 +71,10 @@ JobsPanel::JobsPanel(QWidget* parent)
     m_table->setColumnWidth(JobsModel::StateColumn, 90);
     m_table->setColumnWidth(JobsModel::Kind, 80);
     m_table->setColumnWidth(JobsModel::Start, 45);
+    m_table->setColumnWidth(JobsModel::Training,
+                            m_table->fontMetrics().horizontalAdvance(QStringLiteral(
+                                "1.25M / 2M steps · return -12.3 · entropy 0.812 · ETA 12:34")) +
+                                12);
     m_table->setColumnWidth(JobsModel::Milliseconds, 60);
     m_table->setColumnWidth(JobsModel::Sweeps, 60);
     m_table->setWordWrap(false);
@@ -122,10 +126,15 @@ JobsPanel::JobsPanel(QWidget* parent)
             updateSummary();
             updateButtons();
         });
-    connect(m_model, &QAbstractItemModel::dataChanged, this, [this] {
-        updateSummary();
-        updateButtons();
-    });
+    connect(m_model, &QAbstractItemModel::dataChanged, this,
+            [this](const QModelIndex& topLeft, const QModelIndex& bottomRight) {
+                updateSummary();
+                updateButtons();
+                // The selected training's curve grows while it runs.
+                const int current = m_table->currentIndex().row();
+                if (current >= topLeft.row() && current <= bottomRight.row())
+                    showCurveOf(current);
+            });
     connect(m_model, &QAbstractItemModel::modelReset, this, [this] {
         updateSummary();
         updateButtons();
@@ -141,12 +150,19 @@ bool JobsPanel::showCurveOf(int row)
     QVector<double> x, y;
     // Soft VI reports its Bellman residual per sweep (log scale); RL learners their mean
     // episode return against environment steps.
-    const bool rl = job && job->evaluation && !job->evaluation->curveSteps.empty();
-    if (rl) {
+    const bool finishedRl = job && job->evaluation && !job->evaluation->curveSteps.empty();
+    const bool liveRl = !finishedRl && job && !job->liveCurve.empty();
+    const bool rl = finishedRl || liveRl;
+    if (finishedRl) {
         const auto& e = *job->evaluation;
         for (size_t k = 0; k < e.curveSteps.size() && k < e.curveReturns.size(); ++k) {
             x.push_back(static_cast<double>(e.curveSteps[k]));
             y.push_back(static_cast<double>(e.curveReturns[k]));
+        }
+    } else if (liveRl) {
+        for (const auto& [steps, meanReturn] : job->liveCurve) {
+            x.push_back(steps);
+            y.push_back(meanReturn);
         }
     } else if (job && job->evaluation) {
         const auto& r = job->evaluation->residuals;

@@ -335,7 +335,7 @@ QString LatticeView::tooltipFor(int node) const
         return tip + tr("not evaluated");
     tip +=
         tr("%1 %2 · return %3<br>")
-            .arg(m_scale.scoreName(), formatWkl(n.wkl), QString::number(n.expectedReturn, 'g', 4));
+            .arg(m_scale.scoreName(), formatWkl(n.wkl), formatMeasured(n.expectedReturn, 'g', 4));
     return tip + (n.passedFilter ? tr("passed the return filter")
                                  : tr("<b>failed the return filter</b>"));
 }

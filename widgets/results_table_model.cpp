@@ -224,9 +224,9 @@ QVariant ResultsTableModel::data(const QModelIndex& index, int role) const
         case Plausible:
             return plausible().contains(e.key) ? QStringLiteral("●") : QString();
         case Return:
-            return QString::number(e.expectedReturn, 'f', 4);
+            return formatMeasured(e.expectedReturn, 'f', 4);
         case Goal:
-            return QString::number(e.goalProbability, 'f', 3);
+            return formatMeasured(e.goalProbability, 'f', 3);
         case Fidelity:
             return std::isnan(e.targetSatisfaction)
                        ? QStringLiteral("–")

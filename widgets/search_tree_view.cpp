@@ -473,7 +473,7 @@ QString SearchTreeView::tooltipFor(const Hit& hit) const
     if (node.evaluated) {
         tip += tr("%1 %2 · return %3<br>")
                    .arg(m_scale.scoreName(), formatWkl(node.wkl),
-                        QString::number(node.expectedReturn, 'g', 4));
+                        formatMeasured(node.expectedReturn, 'g', 4));
         tip += node.passedFilter ? tr("passed the return filter")
                                  : tr("<b>failed the return filter</b>");
     } else {

@@ -6,8 +6,7 @@ namespace ltlens::widgets {
 
 SpaceTableModel::SpaceTableModel(QObject* parent)
     : QAbstractTableModel(parent)
-{
-}
+{}
 
 void SpaceTableModel::setSpace(std::shared_ptr<const logic::ExplanationSpace> space)
 {

@@ -91,8 +91,11 @@ void printStrategy(const store::RunResult& run)
               << "\n";
     if (!run.raceRounds.empty()) {
         for (const auto& r : run.raceRounds)
-            std::cout << "  " << r.candidates << " candidates trained for " << r.steps << " steps, "
-                      << r.survivors << " went on\n";
+            std::cout << "  " << r.candidates << " candidates trained for " << r.steps << " steps"
+                      << (r.replicates > 1 ? " (" + std::to_string(r.replicates) +
+                                                 " replicates each, ranked by the better)"
+                                           : std::string())
+                      << ", " << r.survivors << " went on\n";
         std::cout << "every class raced: " << run.evaluations.size()
                   << " trained for the full budget, " << run.raceEliminated.size()
                   << " dropped on the way (results.json: race)\n";

@@ -105,7 +105,8 @@ void compare(const store::RunStore& st, const std::vector<std::int64_t>& ids, bo
             throw InputError(st.file().string() + ": runs " + std::to_string(ids[0]) + " and " +
                              std::to_string(ids[k]) + " are not of one experiment: " + diff +
                              " (give --force to compare them anyway)");
-    std::cout << "| Run | Explanation | wKL div. | Searched specs [%] | Plausible | Settings |\n"
+    std::cout << "| Run | Explanation | " << store::scoreHeading(runs)
+              << " | Searched specs [%] | Plausible | Settings |\n"
                  "|---|---|---|---|---|---|\n";
     for (size_t k = 0; k < runs.size(); ++k) {
         const auto& r = runs[k];

@@ -559,6 +559,8 @@ void MainWindow::connectController()
                 m_runClock.start();
                 m_runTotal = total;
                 m_runDone = 0;
+                m_runTraining.clear();
+                m_startsFinished = 0;
                 m_runError.clear();
                 m_jobs->model()->clear();
                 statusBar()->showMessage(tr("Running %1...").arg(kind));
@@ -570,6 +572,17 @@ void MainWindow::connectController()
             [this](int start, const QString& spec) {
                 defer([this, start, spec] { m_jobs->model()->searchStarted(start, spec); });
             });
+    connect(m_controller, &SearchController::trainingProgressed, this,
+            [this](int start, const QString& spec, const learn::TrainProgress& p) {
+                defer([this, start, spec, p] {
+                    m_jobs->model()->trainingProgress(start, spec, p);
+                    m_runTraining[spec] = p.totalSteps > 0 ? static_cast<double>(p.steps) /
+                                                                 static_cast<double>(p.totalSteps)
+                                                           : 0.0;
+                });
+            });
+    connect(m_controller, &SearchController::jobTrainingProgressed, m_jobs->model(),
+            &widgets::JobsModel::jobTrainingProgress);
     connect(m_controller, &SearchController::jobRunning, m_jobs->model(),
             &widgets::JobsModel::markRunning);
     connect(m_controller, &SearchController::jobFinished, this,
@@ -599,6 +612,7 @@ void MainWindow::connectController()
     connect(m_controller, &SearchController::searchFinished, this,
             [this](const search::SearchTrace& t) {
                 flushDeferred();
+                ++m_startsFinished;
                 std::vector<logic::CanonicalKey> path;
                 for (const auto& p : t.path)
                     path.push_back(logic::canonicalKey(p));
@@ -1039,7 +1053,9 @@ void MainWindow::cancelRun()
 void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, bool cached)
 {
     ++m_runDone;
-    if (start >= 0)
+    m_runTraining.erase(QString::fromStdString(e.spec));
+    // A race's judgements (start -1) finish the rows their trainings opened; they add none.
+    if (start >= 0 || !cached)
         m_jobs->model()->finished(-1, start, e, cached);
     showEvaluation(e);
 }
@@ -1261,20 +1277,34 @@ void MainWindow::updateStatus()
         return;
     }
     const double elapsed = m_runClock.elapsed() / 1000.0;
+    // Candidates done, counting the running trainings' fractions: with RL candidates one takes a
+    // minute, and the first ETA should not wait for it.
+    double done = m_runDone;
+    for (const auto& [spec, fraction] : m_runTraining)
+        done += fraction;
+    const auto etaText = [&](double total) {
+        return done > 0.0 ? widgets::formatDuration(elapsed * std::max(0.0, total - done) / done)
+                          : tr("unknown");
+    };
     if (m_runTotal > 0) {
         m_progress->setRange(0, m_runTotal);
         m_progress->setValue(std::min(m_runDone, m_runTotal));
-        const double eta = m_runDone > 0 ? elapsed * (m_runTotal - m_runDone) / m_runDone : 0.0;
-        m_statusLabel->setText(tr("%1 / %2 — elapsed %3 s, ETA %4 s")
+        m_statusLabel->setText(tr("%1 / %2 — elapsed %3, ETA %4")
                                    .arg(m_runDone)
                                    .arg(m_runTotal)
-                                   .arg(elapsed, 0, 'f', 1)
-                                   .arg(eta, 0, 'f', 0));
-    } else {
-        m_progress->setRange(0, 0); // busy indicator: a search's length is not known in advance
-        m_statusLabel->setText(
-            tr("%1 candidates — elapsed %2 s").arg(m_runDone).arg(elapsed, 0, 'f', 1));
+                                   .arg(widgets::formatDuration(elapsed), etaText(m_runTotal)));
+        return;
     }
+    m_progress->setRange(0, 0); // busy indicator: a search's length is not known in advance
+    QString text =
+        tr("%1 candidates — elapsed %2").arg(m_runDone).arg(widgets::formatDuration(elapsed));
+    // A multi-start search: its finished starts' candidates per start for the ones still to end.
+    const int starts = m_controller->experiment().search.starts;
+    if (m_startsFinished > 0 && m_startsFinished < starts &&
+        m_controller->experiment().search.strategy == SearchStrategy::Paper)
+        text += tr(", ETA about %1")
+                    .arg(etaText(static_cast<double>(m_runDone) * starts / m_startsFinished));
+    m_statusLabel->setText(text);
 }
 
 void MainWindow::setRunning(bool running)

@@ -5,6 +5,7 @@
 #include "store/run_result.h"
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -170,6 +171,8 @@ private:
     QElapsedTimer m_runClock;
     int m_runTotal = 0;
     int m_runDone = 0;
+    int m_startsFinished = 0;
+    std::map<QString, double> m_runTraining; // running trainings: spec -> fraction of steps
     bool m_loading = false;
     bool m_dark = false;
     QString m_lastError;

@@ -93,7 +93,8 @@ RunCompareDialog::RunCompareDialog(const QString& storeName, const std::vector<s
                                    QWidget* parent)
     : QDialog(parent)
     , m_runs(makeTable(static_cast<int>(runs.size()),
-                       {tr("Run"), tr("Explanation"), tr("wKL div."), tr("Searched specs [%]"),
+                       {tr("Run"), tr("Explanation"),
+                        QString::fromStdString(store::scoreHeading(runs)), tr("Searched specs [%]"),
                         tr("Plausible"), tr("Strategy"), tr("Settings that differ from the first")},
                        this))
     , m_pairs(makeTable(0,
@@ -275,8 +276,9 @@ void RunCompareDialog::fillCandidates(const std::vector<std::int64_t>& ids,
 
 QString RunCompareDialog::runsMarkdown() const
 {
-    QString out = QStringLiteral("| Run | Explanation | wKL div. | Searched specs [%] | Plausible "
-                                 "| Settings |\n|---|---|---|---|---|---|\n");
+    QString out = QStringLiteral("| Run | Explanation | %1 | Searched specs [%] | Plausible "
+                                 "| Settings |\n|---|---|---|---|---|---|\n")
+                      .arg(m_runs->horizontalHeaderItem(2)->text());
     for (int row = 0; row < m_runs->rowCount(); ++row) {
         QStringList cells;
         for (const int column : {0, 1, 2, 3, 4, 6})

@@ -1,5 +1,6 @@
 #include "search_controller.h"
 
+#include "learn/rl/training_report.h"
 #include "logic/printers.h"
 #include "policy/policy_file.h"
 #include "run/run_pipeline.h"
@@ -8,6 +9,7 @@
 
 #include <chrono>
 #include <thread>
+#include <unordered_map>
 
 #include <QMetaObject>
 #include <QPointer>
@@ -207,6 +209,28 @@ std::vector<search::CandidateEvaluation> lookup(const search::EvaluationCache& c
     return out;
 }
 
+// A PPO training reports after every update, several times a second per job; the jobs panel
+// needs a few, and each one queues a repaint on the GUI thread. The last point of a training
+// always goes through, so a row ends at its total steps. Called from the pool's threads.
+class TrainingThrottle {
+public:
+    bool pass(const std::string& training, const learn::TrainProgress& p)
+    {
+        const auto now = std::chrono::steady_clock::now();
+        std::lock_guard lock(m_mutex);
+        auto& last = m_last[training];
+        if (p.steps < p.totalSteps && now - last < kInterval)
+            return false;
+        last = now;
+        return true;
+    }
+
+private:
+    static constexpr std::chrono::milliseconds kInterval{250};
+    std::mutex m_mutex;
+    std::unordered_map<std::string, std::chrono::steady_clock::time_point> m_last;
+};
+
 } // namespace
 
 void SearchController::startSearch(int starts, std::uint64_t seed)
@@ -288,6 +312,7 @@ void SearchController::runPipeline(const std::string& command, const Experiment&
         m_result.raceRounds.clear();
         m_result.raceEliminated.clear();
     }
+    events.trainingProgress = trainingReporter();
     run::RunPipeline pipeline(command, experiment, *m_setup, *m_space, m_threads, *m_cache);
     // A read-only store is browsed, not written: the run is not recorded.
     if (m_store && m_context && !m_store->readOnly())
@@ -300,6 +325,22 @@ void SearchController::runPipeline(const std::string& command, const Experiment&
     m_result.strategy = pipeline.result().strategy;
     m_result.raceRounds = pipeline.result().raceRounds;
     m_result.raceEliminated = pipeline.result().raceEliminated;
+}
+
+std::function<void(int, const logic::Explanation&, const learn::TrainProgress&)>
+SearchController::trainingReporter()
+{
+    auto throttle = std::make_shared<TrainingThrottle>();
+    const auto names = m_setup->evaluator->predicateNames();
+    return [this, throttle, names](int start, const logic::Explanation& e,
+                                   const learn::TrainProgress& p) {
+        const std::string spec = logic::canonicalString(e, names);
+        if (!throttle->pass(std::to_string(start) + '|' + spec, p))
+            return;
+        post([this, start, spec = QString::fromStdString(spec), p] {
+            emit trainingProgressed(start, spec, p);
+        });
+    };
 }
 
 void SearchController::setPaused(bool paused)
@@ -347,6 +388,12 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
                 auto r = cache->find(key);
                 const bool cached = r.has_value();
                 if (!r) {
+                    auto throttle = std::make_shared<TrainingThrottle>();
+                    const learn::TrainingReportScope report(
+                        [this, throttle, id](const learn::TrainProgress& p) {
+                            if (throttle->pass({}, p))
+                                post([this, id, p] { emit jobTrainingProgressed(id, p); });
+                        });
                     r = setup->evaluator->evaluate(e, ctx.stopToken());
                     cache->insert(*r);
                     keepInStore(runStore, [&] { runStore->keepEvaluation(*context, *r, names); });

@@ -8,6 +8,7 @@
 #include "store/run_store.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <map>
 #include <memory>
@@ -87,6 +88,10 @@ signals:
     void runStarted(const QString& kind, int total);
     void evaluationStarted(int start, const QString& spec);
     void evaluationFinished(int start, const ltlens::search::CandidateEvaluation& e, bool cached);
+    // A running RL training's newest learning-curve point, a few a second per training
+    // (`start` -1: a race's training); for an on-demand evaluation by its job id.
+    void trainingProgressed(int start, const QString& spec, const ltlens::learn::TrainProgress& p);
+    void jobTrainingProgressed(int id, const ltlens::learn::TrainProgress& p);
     // An evaluation made outside a run (evaluateSpec, or the training behind a breakdown).
     void evaluatedOnDemand(const ltlens::search::CandidateEvaluation& e, bool cached);
     void stepFinished(int start, const ltlens::search::StepRecord& step,
@@ -102,6 +107,9 @@ signals:
     void jobFailed(int id, const QString& message, bool cancelled);
 
 private:
+    // SearchEvents::trainingProgress for a run: throttled, then posted to the GUI thread.
+    std::function<void(int, const logic::Explanation&, const learn::TrainProgress&)>
+    trainingReporter();
     class PausableEvaluator;
     void joinDriver();
     void stopWork();

@@ -675,6 +675,22 @@ void readScore(ObjectReader& r, Experiment& ex)
     }
 }
 
+// search.racing_rounds: "auto" (stored as 0) or a number of halving rounds.
+void readRacingRounds(ObjectReader& r, SearchConfig& c)
+{
+    const json* rounds = r.find("racing_rounds");
+    if (rounds && rounds->is_string() && rounds->get<std::string>() == "auto") {
+        c.racingRounds = 0;
+        return;
+    }
+    if (rounds && !rounds->is_number_integer())
+        r.fail("expected \"auto\" or a number of rounds from 1 to 10, got " + rounds->dump(),
+               "racing_rounds");
+    c.racingRounds = r.smallInteger("racing_rounds", c.racingRounds);
+    if (rounds)
+        r.requireRange("racing_rounds", c.racingRounds, 1, 10);
+}
+
 } // namespace
 
 Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
@@ -868,8 +884,9 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
                    "budget_seconds");
         c.confirmations = r.smallInteger("confirmations", c.confirmations);
         r.requireRange("confirmations", c.confirmations, 1, 1000);
-        c.racingRounds = r.smallInteger("racing_rounds", c.racingRounds);
-        r.requireRange("racing_rounds", c.racingRounds, 1, 10);
+        readRacingRounds(r, c);
+        c.semifinalReplicates = r.smallInteger("semifinal_replicates", c.semifinalReplicates);
+        r.requireRange("semifinal_replicates", c.semifinalReplicates, 1, 10);
         c.starts = r.smallInteger("starts", c.starts);
         r.requireRange("starts", c.starts, 1, 100'000);
         c.maxSteps = r.smallInteger("max_steps", c.maxSteps);
@@ -1072,7 +1089,8 @@ json toJson(const Experiment& e)
          {{"strategy", toString(e.search.strategy)},
           {"budget_seconds", e.search.budgetSeconds},
           {"confirmations", e.search.confirmations},
-          {"racing_rounds", e.search.racingRounds},
+          {"racing_rounds", e.search.racingRounds > 0 ? json(e.search.racingRounds) : json("auto")},
+          {"semifinal_replicates", e.search.semifinalReplicates},
           {"starts", e.search.starts},
           {"max_steps", e.search.maxSteps},
           {"extension_steps", e.search.extensionSteps},

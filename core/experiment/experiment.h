@@ -142,7 +142,11 @@ struct SearchConfig {
     SearchStrategy strategy = SearchStrategy::Auto;
     double budgetSeconds = 600.0; // auto: the wall time the search may plan for
     int confirmations = 3;        // auto: starts that must end at the best before it stops
-    int racingRounds = 4;         // racing: halving rounds; the first trains 1/2^(rounds-1)
+    // racing: halving rounds, the first trains 1/2^(rounds-1) of the steps; 0 = chosen from the
+    // number of trainable classes so that about kRaceFinalists reach the full budget
+    int racingRounds = 0;
+    // racing: replicates per candidate in the last halving round, which ranks by the better one
+    int semifinalReplicates = 2;
     int starts = 10;
     int maxSteps = 10;      // N_max
     int extensionSteps = 3; // N_ext

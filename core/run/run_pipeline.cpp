@@ -148,7 +148,11 @@ void RunPipeline::runRacing(const search::Evaluator& evaluator, exec::WorkerPool
             if (events.evaluationFinished)
                 events.evaluationFinished(-1, e, false);
         },
-        phases);
+        phases,
+        [&](const logic::Explanation& candidate, const learn::TrainProgress& p) {
+            if (events.trainingProgress)
+                events.trainingProgress(-1, candidate, p);
+        });
     std::sort(outcome.finalists.begin(), outcome.finalists.end(), search::betterCandidate);
     if (m_recorder && !outcome.rounds.empty())
         m_recorder->linkFinalists(outcome.finalists, outcome.rounds.back().steps);

@@ -1,6 +1,7 @@
 #include "racing.h"
 
 #include "exec/worker_pool.h"
+#include "learn/rl/training_report.h"
 #include "learner_factory.h"
 #include "logic/printers.h"
 #include "plausible_set.h"
@@ -27,10 +28,21 @@ struct Runner {
     bool trainable = true; // false: no evaluation state, scored without training
 };
 
+// A halving round's score: with several replicates the better one, so that a single failed
+// training cannot drop a formula that its other training places well (the finals judge the
+// replicates' mean, so optimism here costs only a finalist's place, never the answer's rule).
+double halvingScore(const CandidateEvaluation& e)
+{
+    if (e.replicateWkl.empty())
+        return e.wkl;
+    return *std::min_element(e.replicateWkl.begin(), e.replicateWkl.end());
+}
+
 bool ranksBefore(const CandidateEvaluation& a, const CandidateEvaluation& b)
 {
-    if (a.wkl != b.wkl)
-        return a.wkl < b.wkl;
+    const double sa = halvingScore(a), sb = halvingScore(b);
+    if (sa != sb)
+        return sa < sb;
     return a.spec < b.spec;
 }
 
@@ -45,7 +57,7 @@ class Race {
 public:
     Race(const RolloutEvaluator& evaluator, const Experiment& experiment, exec::WorkerPool& pool,
          std::stop_token stop, const std::function<void(const CandidateEvaluation&)>& onScored,
-         const RacePhases& phases)
+         const RacePhases& phases, const RaceTrainingReport& onTraining)
         : m_evaluator(evaluator)
         , m_experiment(experiment)
         , m_learner(makeLearner(experiment.learner))
@@ -53,6 +65,7 @@ public:
         , m_stop(std::move(stop))
         , m_onScored(onScored)
         , m_phases(phases)
+        , m_onTraining(onTraining)
     {}
 
     RaceOutcome run(const std::vector<logic::Explanation>& candidates);
@@ -71,6 +84,7 @@ private:
     std::stop_token m_stop;
     const std::function<void(const CandidateEvaluation&)>& m_onScored;
     const RacePhases& m_phases;
+    const RaceTrainingReport& m_onTraining;
     std::atomic<int> m_computed{0};
     std::atomic<int> m_recalled{0};
 };
@@ -88,10 +102,14 @@ CandidateEvaluation Race::trainAndJudge(Runner& r, std::int64_t steps, int repli
         if (rep >= static_cast<int>(r.sessions.size()))
             r.sessions.push_back(
                 m_learner->start(*r.task, lc.candidateSeed(r.spec, std::to_string(rep)), m_stop));
-        r.sessions[static_cast<size_t>(rep)]->trainTo(steps, m_stop);
+        r.sessions[static_cast<size_t>(rep)]->trainTo(steps, m_stop,
+                                                      learn::currentTrainingReport());
         trained.push_back(r.sessions[static_cast<size_t>(rep)]->policy());
     }
-    auto judged = m_evaluator.judge(r.formula, trained, m_stop);
+    const auto estimate = steps < m_learner->configuredSteps()
+                              ? RolloutEvaluator::ReturnEstimate::Skip
+                              : RolloutEvaluator::ReturnEstimate::RollOut;
+    auto judged = m_evaluator.judge(r.formula, trained, m_stop, estimate);
     ++m_computed;
     if (m_phases.keep)
         m_phases.keep(judged, steps, replicates);
@@ -103,6 +121,15 @@ void Race::advance(std::vector<Runner*>& runners, std::int64_t steps, int replic
     auto scored = exec::parallelMap(m_pool, runners, [&](Runner* r, const exec::JobContext&) {
         if (!r->trainable)
             return r->last;
+        learn::ProgressCallback report;
+        if (m_onTraining)
+            report = [&](const learn::TrainProgress& p) {
+                // The round trains to `steps`, not to the learner's full budget.
+                learn::TrainProgress phase = p;
+                phase.totalSteps = steps;
+                m_onTraining(r->formula, phase);
+            };
+        const learn::TrainingReportScope scope(std::move(report));
         return trainAndJudge(*r, steps, replicates);
     });
     for (size_t k = 0; k < runners.size(); ++k) {
@@ -118,7 +145,6 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
     if (full <= 0)
         throw InputError("search.strategy = racing needs an RL learner (ppo or sac), not " +
                          m_experiment.learner.type);
-    const int rounds = m_experiment.search.racingRounds;
     std::vector<Runner> all;
     std::set<logic::CanonicalKey> seen;
     for (const auto& c : candidates) {
@@ -144,10 +170,15 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
         else
             out.eliminated.push_back(r.last);
     }
+    const int rounds = m_experiment.search.racingRounds > 0
+                           ? m_experiment.search.racingRounds
+                           : racingRoundsFor(static_cast<int>(inPlay.size()));
     for (int k = 0; k < rounds && !inPlay.empty(); ++k) {
         const std::int64_t steps = std::max<std::int64_t>(1, full >> (rounds - 1 - k));
-        advance(inPlay, steps, 1);
-        RaceRound round{steps, static_cast<int>(inPlay.size()), static_cast<int>(inPlay.size())};
+        const bool semifinal = k + 2 == rounds;
+        advance(inPlay, steps, semifinal ? m_experiment.search.semifinalReplicates : 1);
+        RaceRound round{steps, static_cast<int>(inPlay.size()), static_cast<int>(inPlay.size()),
+                        semifinal ? m_experiment.search.semifinalReplicates : 1};
         if (k + 1 < rounds) {
             std::stable_sort(inPlay.begin(), inPlay.end(), [](const Runner* a, const Runner* b) {
                 return ranksBefore(a->last, b->last);
@@ -186,7 +217,9 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
     std::string path;
     for (const auto& round : out.rounds)
         path += (path.empty() ? "" : ", ") + std::to_string(round.candidates) + " at " +
-                stepsText(round.steps);
+                stepsText(round.steps) +
+                (round.replicates > 1 ? " (" + std::to_string(round.replicates) + " replicates)"
+                                      : std::string());
     out.summary = "racing: " + path + " steps; up to " + std::to_string(replicates) +
                   " replicates for the candidates in contention";
     out.phasesComputed = m_computed;
@@ -196,13 +229,22 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
 
 } // namespace
 
+int racingRoundsFor(int trainableClasses)
+{
+    int rounds = 1;
+    for (int n = trainableClasses; n > kRaceFinalists && rounds < 10; n = (n + 1) / 2)
+        ++rounds;
+    return rounds;
+}
+
 RaceOutcome race(const RolloutEvaluator& evaluator, const Experiment& experiment,
                  const std::vector<logic::Explanation>& candidates, exec::WorkerPool& pool,
                  std::stop_token stop,
                  const std::function<void(const CandidateEvaluation&)>& onScored,
-                 const RacePhases& phases)
+                 const RacePhases& phases, const RaceTrainingReport& onTraining)
 {
-    return Race(evaluator, experiment, pool, std::move(stop), onScored, phases).run(candidates);
+    return Race(evaluator, experiment, pool, std::move(stop), onScored, phases, onTraining)
+        .run(candidates);
 }
 
 } // namespace ltlens::search

@@ -7,6 +7,7 @@
 // best or they reach learner.max_replicates.
 
 #include "evaluation.h"
+#include "learn/rl/rl_config.h"
 #include "rollout_evaluator.h"
 
 #include <cstdint>
@@ -26,7 +27,14 @@ struct RaceRound {
     std::int64_t steps = 0; // environment steps every candidate of the round was trained for
     int candidates = 0;
     int survivors = 0;
+    int replicates = 1; // trainings per candidate (search.semifinal_replicates in the last halving)
 };
+
+// search.racing_rounds = "auto" aims at this many finalists.
+inline constexpr int kRaceFinalists = 6;
+
+// The halving rounds that bring `trainableClasses` down to at most kRaceFinalists (1-10).
+int racingRoundsFor(int trainableClasses);
 
 struct RaceOutcome {
     // The candidates trained for the full budget, with every replicate they got.
@@ -53,6 +61,10 @@ struct RacePhases {
     std::function<void(const CandidateEvaluation& judged, std::int64_t steps, int replicates)> keep;
 };
 
+// Each learning-curve point of a race's training while it runs, from the worker's thread.
+using RaceTrainingReport =
+    std::function<void(const logic::Explanation& candidate, const learn::TrainProgress&)>;
+
 // `onScored` sees every evaluation as it is made (for progress), from the calling thread.
 // Results do not depend on the pool's thread count: every training has its own seed and the
 // order of the halving is by (wKL, canonical string).
@@ -60,6 +72,6 @@ RaceOutcome race(const RolloutEvaluator& evaluator, const Experiment& experiment
                  const std::vector<logic::Explanation>& candidates, exec::WorkerPool& pool,
                  std::stop_token stop,
                  const std::function<void(const CandidateEvaluation&)>& onScored = {},
-                 const RacePhases& phases = {});
+                 const RacePhases& phases = {}, const RaceTrainingReport& onTraining = {});
 
 } // namespace ltlens::search

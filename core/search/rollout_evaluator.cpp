@@ -1,5 +1,7 @@
 #include "rollout_evaluator.h"
 
+#include "learn/rl/training_report.h"
+
 #include "categorical.h"
 #include "env/registry.h"
 #include "exec/seeding.h"
@@ -394,8 +396,9 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
     const int replicates = lc.type == "sac" ? lc.sac.replicates : lc.ppo.replicates;
     std::vector<learn::TrainedPolicy> trained;
     for (int rep = 0; rep < replicates; ++rep)
-        trained.push_back(trainRlPolicy(
-            task, lc, lc.candidateSeed(out.evaluation.spec, std::to_string(rep)), stop));
+        trained.push_back(trainRlPolicy(task, lc,
+                                        lc.candidateSeed(out.evaluation.spec, std::to_string(rep)),
+                                        stop, learn::currentTrainingReport()));
     out.evaluation.solveSeconds = secondsSince(start);
     judgeInto(out, task, trained, stop);
     out.evaluation.seconds = secondsSince(start);
@@ -404,7 +407,7 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
 
 CandidateEvaluation RolloutEvaluator::judge(const logic::Explanation& e,
                                             const std::vector<learn::TrainedPolicy>& replicates,
-                                            std::stop_token stop) const
+                                            std::stop_token stop, ReturnEstimate estimate) const
 {
     return guarded(m_experiment.environment, "on candidate " + logic::toReference(e, m_names), [&] {
         const auto start = std::chrono::steady_clock::now();
@@ -418,7 +421,7 @@ CandidateEvaluation RolloutEvaluator::judge(const logic::Explanation& e,
             for (const auto& t : replicates)
                 out.evaluation.solveSeconds +=
                     t.stats.envSeconds + t.stats.forwardSeconds + t.stats.updateSeconds;
-            judgeInto(out, task, replicates, stop);
+            judgeInto(out, task, replicates, stop, estimate);
         }
         out.evaluation.seconds = out.evaluation.solveSeconds + secondsSince(start);
         return out.evaluation;
@@ -429,7 +432,7 @@ CandidateEvaluation RolloutEvaluator::judge(const logic::Explanation& e,
 // learner.keep_replicate the one with the highest return or the lowest wKL) and scores it.
 void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
                                  const std::vector<learn::TrainedPolicy>& trainedReplicates,
-                                 std::stop_token stop) const
+                                 std::stop_token stop, ReturnEstimate estimate) const
 {
     CandidateEvaluation& r = out.evaluation;
     const LearnerConfig& lc = m_experiment.learner;
@@ -503,6 +506,12 @@ void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
     const auto returnStart = std::chrono::steady_clock::now();
     if (stop.stop_requested())
         throw Cancelled();
+    if (estimate == ReturnEstimate::Skip && !keptEpisodes) {
+        const double notMeasured = std::numeric_limits<double>::quiet_NaN();
+        r.expectedReturn = r.goalProbability = r.trapProbability = r.meanLength = notMeasured;
+        r.passedFilter = true;
+        return;
+    }
     const auto episodes = keptEpisodes ? *keptEpisodes
                                        : rollEpisodes(*kept, task, m_experiment.evaluation.episodes,
                                                       episodeSeed, stop);

@@ -26,9 +26,9 @@ struct SampledStates {
 
 // The product task of `spec` (none: the automaton stays pending) with the experiment's
 // environment, predicates and reward. InputError for an exact environment.
-learn::ProductTask productTaskOf(const Experiment& experiment,
-                                 const std::optional<logic::Explanation>& spec,
-                                 learn::ProductTask::Reward kind = learn::ProductTask::Reward::Automaton);
+learn::ProductTask
+productTaskOf(const Experiment& experiment, const std::optional<logic::Explanation>& spec,
+              learn::ProductTask::Reward kind = learn::ProductTask::Reward::Automaton);
 
 // wKL of candidates of a simulator environment (docs/method.md): each candidate is trained by
 // the experiment's RL learner (N_rep replicates, the most entropic, the best-returning or the
@@ -51,11 +51,18 @@ public:
     {
         return static_cast<int>(evaluationStates(logic::canonicalize(e)).size());
     }
+    // Whether a judgement rolls the kept policy out for its return, P(goal), P(trap) and
+    // length. Racing skips them below the full budget, where nothing reads them (the return
+    // filter is off while racing) and where on parking they cost more than the training.
+    enum class ReturnEstimate { RollOut, Skip };
     // Scores policies trained elsewhere (racing's sessions) as evaluate scores its own
     // replicates: the kept one's wKL, return and fidelity, every replicate's wKL with several.
+    // With ReturnEstimate::Skip the return figures are NaN and the filter passes, unless
+    // learner.keep_replicate = best-return needs the rollouts to choose the replicate.
     CandidateEvaluation judge(const logic::Explanation& e,
                               const std::vector<learn::TrainedPolicy>& replicates,
-                              std::stop_token stop = {}) const;
+                              std::stop_token stop = {},
+                              ReturnEstimate estimate = ReturnEstimate::RollOut) const;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
 
@@ -86,8 +93,8 @@ private:
     Scored prepare(const logic::Explanation& e, const learn::ProductTask& task) const;
     Scored score(const logic::Explanation& e, std::stop_token stop) const;
     void judgeInto(Scored& out, const learn::ProductTask& task,
-                   const std::vector<learn::TrainedPolicy>& trainedReplicates,
-                   std::stop_token stop) const;
+                   const std::vector<learn::TrainedPolicy>& trainedReplicates, std::stop_token stop,
+                   ReturnEstimate estimate = ReturnEstimate::RollOut) const;
     Comparison compare(const Distributions& candidate, const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double targetNormalisedEntropy(int s) const;
@@ -101,7 +108,7 @@ private:
     bool m_discrete = false;
     SampledStates m_sample;
     policy::GaussianBatch m_targetGaussian;
-    Eigen::MatrixXd m_targetLogProbs;   // discrete actions
+    Eigen::MatrixXd m_targetLogProbs;    // discrete actions
     std::vector<double> m_targetEntropy; // box: mean over the dimensions, nats
     std::vector<double> m_targetRhoG;    // the target spec's rho_G per sampled state
     RecordedEpisodes m_targetEpisodes;

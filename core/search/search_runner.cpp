@@ -1,6 +1,7 @@
 #include "search_runner.h"
 
 #include "exec/seeding.h"
+#include "learn/rl/training_report.h"
 #include "replicate_statistics.h"
 #include "util/errors.h"
 
@@ -86,6 +87,12 @@ SearchRunner::submit(const logic::Explanation& e, int start, bool mayDefer, std:
         const ComputeEvaluation compute = [&](std::stop_token token) {
             if (m_events.evaluationStarted)
                 m_events.evaluationStarted(start, e);
+            learn::ProgressCallback report;
+            if (m_events.trainingProgress)
+                report = [&](const learn::TrainProgress& p) {
+                    m_events.trainingProgress(start, e, p);
+                };
+            const learn::TrainingReportScope scope(std::move(report));
             return m_evaluator.evaluate(e, token);
         };
         std::optional<SourcedEvaluation> r;

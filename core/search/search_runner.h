@@ -3,6 +3,7 @@
 #include "evaluation.h"
 #include "exec/worker_pool.h"
 #include "experiment/experiment.h"
+#include "learn/rl/rl_config.h"
 #include "local_search.h"
 #include "logic/space.h"
 #include "plausible_set.h"
@@ -59,6 +60,10 @@ using EvaluationSource = std::function<std::optional<SourcedEvaluation>(
 struct SearchEvents {
     std::function<void(int start, const logic::Explanation&)> evaluationStarted;
     std::function<void(int start, const CandidateEvaluation&, bool cached)> evaluationFinished;
+    // RL candidates: each learning-curve point of a training while it runs, from the worker's
+    // thread (PPO: after every update).
+    std::function<void(int start, const logic::Explanation&, const learn::TrainProgress&)>
+        trainingProgress;
     std::function<void(const SearchTrace&, const StepRecord&)> stepFinished;
     std::function<void(const SearchTrace&)> searchFinished;
     EvaluationSource source;

@@ -42,6 +42,32 @@ std::string latexScientific(double v, int digits)
     return "$" + mantissa + "\\times10^{" + std::to_string(exponent) + "}$";
 }
 
+bool rankedByGap(const RunResult& run)
+{
+    const auto e = run.experiment.find("evaluation");
+    return e != run.experiment.end() && e->is_object() &&
+           e->value("score", std::string()) == "optimality-gap";
+}
+
+std::string scoreHeading(const RunResult& run, bool latex)
+{
+    if (rankedByGap(run))
+        return latex ? "Opt. gap [-]" : "Opt. gap";
+    return latex ? "wKL div. [-]" : "wKL div.";
+}
+
+std::string scoreHeading(const std::vector<RunResult>& runs)
+{
+    std::string heading;
+    for (const auto& r : runs) {
+        const std::string h = scoreHeading(r, false);
+        if (!heading.empty() && h != heading)
+            return "wKL div. or opt. gap";
+        heading = h;
+    }
+    return heading.empty() ? std::string("wKL div.") : heading;
+}
+
 namespace {
 
 using Index =
@@ -91,21 +117,6 @@ bool racedRun(const RunResult& run)
     const auto s = run.experiment.find("search");
     return s != run.experiment.end() && s->is_object() &&
            s->value("strategy", std::string()) == "racing";
-}
-
-bool rankedByGap(const RunResult& run)
-{
-    const auto e = run.experiment.find("evaluation");
-    return e != run.experiment.end() && e->is_object() &&
-           e->value("score", std::string()) == "optimality-gap";
-}
-
-// The score column's heading in the tables.
-std::string scoreHeading(const RunResult& run, bool latex)
-{
-    if (rankedByGap(run))
-        return latex ? "Opt. gap [-]" : "Opt. gap";
-    return latex ? "wKL div. [-]" : "wKL div.";
 }
 
 // The order the tables list a run's candidates in, the order its answer is chosen by: a race's by
@@ -258,8 +269,10 @@ json toResultsJson(const RunResult& run)
     if (!run.raceRounds.empty()) {
         json rounds = json::array();
         for (const auto& r : run.raceRounds)
-            rounds.push_back(
-                {{"steps", r.steps}, {"candidates", r.candidates}, {"survivors", r.survivors}});
+            rounds.push_back({{"steps", r.steps},
+                              {"candidates", r.candidates},
+                              {"survivors", r.survivors},
+                              {"replicates", r.replicates}});
         json dropped = json::array();
         const auto orNull = [](double v) { return std::isnan(v) ? json() : json(v); };
         for (const auto& e : run.raceEliminated)
@@ -267,6 +280,7 @@ json toResultsJson(const RunResult& run)
                                {"canonical", e.key.toHex()},
                                {"wkl", e.wkl},
                                {"trained_steps", e.trainedSteps},
+                               {"replicate_wkl", e.replicateWkl},
                                {"target_satisfaction", orNull(e.targetSatisfaction)},
                                {"uniform_satisfaction", orNull(e.uniformSatisfaction)}});
         out["race"] = {{"rounds", rounds}, {"eliminated", dropped}};

@@ -56,6 +56,18 @@ double numberOrNan(const json& e, const char* key)
                                             : std::numeric_limits<double>::quiet_NaN();
 }
 
+// A figure that may be null (not measured, NaN in memory) or absent (files from before it,
+// `absent`); InputError when it is neither a number nor null.
+double measuredOrNan(const json& e, const char* key, double absent, const std::string& where)
+{
+    const auto it = e.find(key);
+    if (it == e.end())
+        return absent;
+    if (it->is_null())
+        return std::numeric_limits<double>::quiet_NaN();
+    return field<double>(e, key, where);
+}
+
 } // namespace
 
 json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>& names)
@@ -65,10 +77,10 @@ json evaluationJson(const CandidateEvaluation& e, const std::vector<std::string>
                 {"unicode", logic::toUnicode(e.canonical, names)},
                 {"wkl", numberOrNull(e.wkl)},
                 {"utility", e.utility},
-                {"return", e.expectedReturn},
-                {"goal_probability", e.goalProbability},
-                {"trap_probability", e.trapProbability},
-                {"mean_length", e.meanLength},
+                {"return", numberOrNull(e.expectedReturn)},
+                {"goal_probability", numberOrNull(e.goalProbability)},
+                {"trap_probability", numberOrNull(e.trapProbability)},
+                {"mean_length", numberOrNull(e.meanLength)},
                 {"entropy", e.entropy},
                 {"passed_filter", e.passedFilter},
                 {"target_satisfaction", numberOrNull(e.targetSatisfaction)},
@@ -134,17 +146,20 @@ CandidateEvaluation evaluationFromJson(const json& e, const std::vector<std::str
             throw InputError(where + ".gap: expected a number for a run ranked by the gap");
     }
     c.utility = field<double>(e, "utility", where);
-    c.expectedReturn = field<double>(e, "return", where);
+    // null: not measured (a race's judgements below the full budget roll nothing out).
+    c.expectedReturn = e.contains("return") && e.at("return").is_null()
+                           ? std::numeric_limits<double>::quiet_NaN()
+                           : field<double>(e, "return", where);
+    c.goalProbability = measuredOrNan(e, "goal_probability", 0.0, where);
+    c.trapProbability = measuredOrNan(e, "trap_probability", 0.0, where);
+    c.meanLength = measuredOrNan(e, "mean_length", 0.0, where);
     c.passedFilter = field<bool>(e, "passed_filter", where);
-    c.goalProbability = e.value("goal_probability", 0.0);
     c.targetSatisfaction = numberOrNan(e, "target_satisfaction");
     c.uniformSatisfaction = numberOrNan(e, "uniform_satisfaction");
     if (e.contains("trained_steps"))
         c.trainedSteps = std::max<std::int64_t>(0, field<std::int64_t>(e, "trained_steps", where));
     if (e.contains("fidelity_episodes"))
         c.fidelityEpisodes = std::max(0, field<int>(e, "fidelity_episodes", where));
-    c.trapProbability = e.value("trap_probability", 0.0);
-    c.meanLength = e.value("mean_length", 0.0);
     c.entropy = e.value("entropy", 0.0);
     c.evaluatedStates = e.value("evaluated_states", 0);
     c.sweeps = e.value("sweeps", 0);

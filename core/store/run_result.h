@@ -72,6 +72,13 @@ std::string tableLatex(const RunResult& run, int topRows = 20);
 // needed). InputError when the folder cannot be written.
 void writeRunFiles(const RunResult& run, const std::filesystem::path& dir);
 
+// Whether the run ranks by the optimality gap (evaluation.score), and the score column's
+// heading: "wKL div." or "Opt. gap" ("... [-]" in LaTeX); for runs side by side the one they
+// share, or both names when they differ.
+bool rankedByGap(const RunResult& run);
+std::string scoreHeading(const RunResult& run, bool latex);
+std::string scoreHeading(const std::vector<RunResult>& runs);
+
 // "8.00e-08" style and "$8.00\times10^{-8}$" style numbers.
 std::string scientific(double v, int digits = 2);
 std::string latexScientific(double v, int digits = 2);

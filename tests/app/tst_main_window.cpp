@@ -800,6 +800,51 @@ private slots:
         // Closing the window stops this one as well (the destructor joins).
     }
 
+    // An RL candidate evaluated on demand shows its training in its job row while it runs, and
+    // the row ends at the training's total steps.
+    void aTrainingShowsItsProgressInTheJobsPanel()
+    {
+        QTemporaryDir dir;
+        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        auto j = nlohmann::json::parse(in.readAll().toStdString());
+        j["evaluation"]["samples"] = 200;
+        j["evaluation"]["episodes"] = 8;
+        // 16 PPO updates of 4 x 256 steps: a few seconds, several reports.
+        j["learner"]["ppo"].update({{"steps", 16384},
+                                    {"envs", 4},
+                                    {"rollout_steps", 256},
+                                    {"minibatch", 512},
+                                    {"epochs", 2}});
+        j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
+        const QString file = dir.filePath("navigation.json");
+        QVERIFY(writeJson(file, j));
+
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
+        auto* c = w.controller();
+        QVERIFY2(c->isReady(), qPrintable(w.lastError()));
+        QSignalSpy reports(c, &gui::SearchController::jobTrainingProgressed);
+        auto* jobs = w.findChild<widgets::JobsPanel*>();
+        QVERIFY(jobs);
+        // As the inspector's Evaluate button asks.
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        QVERIFY(inspector);
+        emit inspector->evaluateRequested(
+            logic::parseExplanation("F(psi_gl) & G(!psi_hz)", c->experiment().predicates));
+        QCOMPARE(jobs->model()->rowCount(), 1);
+        const widgets::JobsModel::Job* job = jobs->model()->at(0);
+        QVERIFY(job->onDemand);
+        QVERIFY(waitFor([&] { return job->state == widgets::JobsModel::State::Done; },
+                        ltlens::testing::scaledMs(120000)));
+        QVERIFY(reports.count() >= 1);
+        QVERIFY(job->training);
+        QCOMPARE(job->training->steps, std::int64_t(16384)); // the last point always arrives
+        QCOMPARE(job->training->totalSteps, std::int64_t(16384));
+        QVERIFY(!job->liveCurve.empty());
+    }
+
     // What the explorer refuses, and why, without losing what is open.
     // A target that cannot rank candidates is said so in the status bar; the experiment opens.
     void uniformTargetIsShownInTheStatusBar()

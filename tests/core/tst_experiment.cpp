@@ -6,6 +6,7 @@
 #include "logic/predicate.h"
 #include "logic/space.h"
 #include "search/memory_estimate.h"
+#include "support/special_files.h"
 #include "util/errors.h"
 #include "util/memory_limit.h"
 
@@ -15,8 +16,6 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QtTest>
-
-#include "support/special_files.h"
 
 #include <sys/stat.h>
 
@@ -213,6 +212,8 @@ private slots:
         QVERIFY(e.evaluation.kl == KlDirection::CandidateTarget);
         QCOMPARE(e.search.extensionSteps, 3);
         QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Sparse);
+        QCOMPARE(e.search.racingRounds, 0); // auto: from the number of trainable classes
+        QCOMPARE(e.search.semifinalReplicates, 2);
     }
 
     void toJsonRoundTrips()
@@ -225,6 +226,12 @@ private slots:
         QCOMPARE(again.search.starts, 3);
         QCOMPARE(again.learner.temperature, 0.01);
         QCOMPARE(toJson(again), j);
+        QCOMPARE(j["search"]["racing_rounds"].get<std::string>(), std::string("auto"));
+        const Experiment fixed = parseExperiment(
+            kMinimal, "dir/exp.json", {"search.racing_rounds=3", "search.semifinal_replicates=1"});
+        QCOMPARE(toJson(fixed)["search"]["racing_rounds"].get<int>(), 3);
+        QCOMPARE(parseExperiment(toJson(fixed).dump(), "dir/exp.json").search.semifinalReplicates,
+                 1);
     }
 
     void rlLearnerSettingsRoundTrip()
@@ -409,6 +416,13 @@ private slots:
                                      "exhaustive, auto, racing)";
         QTest::newRow("racing rounds") << with(R"("search": {"racing_rounds": 0})")
                                        << "search.racing_rounds: value 0 is outside [1, 10]";
+        QTest::newRow("racing rounds word")
+            << with(R"("search": {"racing_rounds": "many"})")
+            << "search.racing_rounds: expected \"auto\" or a number of rounds from 1 to 10, got "
+               "\"many\"";
+        QTest::newRow("semifinal replicates")
+            << with(R"("search": {"semifinal_replicates": 0})")
+            << "search.semifinal_replicates: value 0 is outside [1, 10]";
         QTest::newRow("max replicates") << with(R"("learner": {"max_replicates": 0})")
                                         << "learner.max_replicates: value 0 is outside [1, 100]";
         QTest::newRow("budget") << with(R"("search": {"budget_seconds": 0})")
@@ -663,7 +677,8 @@ private slots:
             try {
                 if (ex.environment.exact())
                     search::requireCtfRunMemory(
-                        ex, env::ctf::Map::load(env::ctf::ctfEnvironment(ex.environment).mapFile()));
+                        ex,
+                        env::ctf::Map::load(env::ctf::ctfEnvironment(ex.environment).mapFile()));
                 else
                     search::requireRunMemory(ex);
             } catch (const InputError& e) {

@@ -527,6 +527,18 @@ private slots:
                  qPrintable(refused.err));
         QCOMPARE(testing::runCli({"runs", db, "compare", "1", "3", "--force"}).code, 0);
         QCOMPARE(testing::runCli({"runs", db, "compare", "1"}).code, 2);
+        // The score column is named for the score the runs rank by.
+        QCOMPARE(
+            testing::runCli({"exhaustive", experiment, "--set", "evaluation.score=optimality-gap",
+                             "--store", db, "--out", m_dir.filePath("cmp4"), "--quiet"})
+                .code,
+            0);
+        const auto gap = testing::runCli({"runs", db, "compare", "4", "4"});
+        QVERIFY2(gap.code == 0 && gap.out.contains("| Run | Explanation | Opt. gap | Searched"),
+                 qPrintable(gap.out + gap.err));
+        const auto mixed = testing::runCli({"runs", db, "compare", "1", "4", "--force"});
+        QVERIFY2(mixed.code == 0 && mixed.out.contains("| Explanation | wKL div. or opt. gap |"),
+                 qPrintable(mixed.out + mixed.err));
     }
 
     void aBadModelFileStopsTheCommandWithOneLine()

@@ -5,17 +5,21 @@
 #include "env/navigation/navigation_environment.h"
 #include "exec/worker_pool.h"
 #include "experiment/experiment.h"
+#include "learn/rl/training_report.h"
 #include "logic/parser.h"
+#include "logic/printers.h"
 #include "logic/space.h"
 #include "policy/policy_file.h"
 #include "search/racing.h"
 #include "search/rollout_evaluator.h"
 #include "search/run_setup.h"
+#include "search/search_runner.h"
 #include "support/json_file.h"
 #include "support/run_cli.h"
 #include "support/small_rl_budget.h"
 #include "util/errors.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -198,11 +202,28 @@ private slots:
 
         exec::WorkerPool two(2), one(1);
         int scored = 0;
-        const auto a = search::race(evaluator, ex, candidates, two, {},
-                                    [&](const search::CandidateEvaluation&) { ++scored; });
+        std::map<std::string, double> semifinalBest; // spec -> its better training's wKL
+        const auto a = search::race(
+            evaluator, ex, candidates, two, {}, [&](const search::CandidateEvaluation& e) {
+                ++scored;
+                if (e.trainedSteps == 1024) {
+                    QCOMPARE(int(e.replicateWkl.size()), 2);
+                    semifinalBest[e.spec] =
+                        *std::min_element(e.replicateWkl.begin(), e.replicateWkl.end());
+                }
+            });
         QCOMPARE(int(a.rounds.size()), 2);
         QCOMPARE(a.rounds[0].steps, std::int64_t(1024));
+        QCOMPARE(a.rounds[0].replicates, 2); // the last halving round: search.semifinal_replicates
         QCOMPARE(a.rounds[1].steps, std::int64_t(2048));
+        QCOMPARE(a.rounds[1].replicates, 1);
+        // The cut ranks by the better of the two trainings.
+        double worstKept = -1.0;
+        for (const auto& f : a.finalists)
+            worstKept = std::max(worstKept, semifinalBest.at(f.spec));
+        for (const auto& e : a.eliminated)
+            if (e.evaluatedStates > 0)
+                QVERIFY(semifinalBest.at(e.spec) >= worstKept);
         const int trained = a.rounds[0].candidates;
         QCOMPARE(a.rounds[0].survivors, (trained + 1) / 2);
         QCOMPARE(a.rounds[1].candidates, (trained + 1) / 2);
@@ -216,15 +237,42 @@ private slots:
         for (const auto& e : a.eliminated)
             if (e.evaluatedStates > 0) {
                 QCOMPARE(e.trainedSteps, std::int64_t(1024));
+                // Below the full budget nothing is rolled out: the filter is off while racing.
+                QVERIFY(std::isnan(e.expectedReturn) && std::isnan(e.goalProbability));
+                QVERIFY(e.passedFilter);
                 ++droppedAfterTraining;
             }
+        for (const auto& f : a.finalists)
+            QVERIFY(std::isfinite(f.expectedReturn) && std::isfinite(f.meanLength));
         QCOMPARE(droppedAfterTraining, trained - a.rounds[1].candidates);
         // Trained 1024 steps, then continued to 2048: the paper path's one training of 2048.
         const auto& f = a.finalists.front();
         QCOMPARE(f.replicateWkl[0], evaluator.evaluate(f.canonical).wkl);
         QVERIFY2(a.summary.rfind("racing: ", 0) == 0, a.summary.c_str());
+        QVERIFY2(a.summary.find("at 1024 (2 replicates)") != std::string::npos, a.summary.c_str());
+        // search.racing_rounds = auto aims at six finalists.
+        QCOMPARE(search::racingRoundsFor(1), 1);
+        QCOMPARE(search::racingRoundsFor(6), 1);
+        QCOMPARE(search::racingRoundsFor(7), 2);
+        QCOMPARE(search::racingRoundsFor(48), 4); // navigation: 48 -> 24 -> 12 -> 6
+        QCOMPARE(search::racingRoundsFor(96), 5); // parking
+        QCOMPARE(search::racingRoundsFor(15360), 10);
 
-        const auto b = search::race(evaluator, ex, candidates, one, {});
+        // Every training reports while it runs, with its round's steps as the total.
+        std::mutex reportMutex;
+        std::map<std::int64_t, int> reportsByTotal;
+        std::int64_t beyondTotal = 0;
+        const auto b = search::race(evaluator, ex, candidates, one, {}, {}, {},
+                                    [&](const logic::Explanation&, const learn::TrainProgress& p) {
+                                        std::lock_guard lock(reportMutex);
+                                        ++reportsByTotal[p.totalSteps];
+                                        if (p.steps > p.totalSteps + 1024)
+                                            beyondTotal = p.steps;
+                                    });
+        QCOMPARE(beyondTotal, std::int64_t(0));
+        QVERIFY(reportsByTotal[1024] >= a.rounds[0].candidates);
+        QVERIFY(reportsByTotal[2048] >= a.rounds[1].candidates);
+        QCOMPARE(int(reportsByTotal.size()), 2);
         QCOMPARE(b.finalists.size(), a.finalists.size());
         for (size_t k = 0; k < a.finalists.size(); ++k) {
             QCOMPARE(b.finalists[k].spec, a.finalists[k].spec);
@@ -278,6 +326,38 @@ private slots:
                  qPrintable(ctf.err));
     }
 
+    // A search's RL trainings report their learning curve while they run, through
+    // SearchEvents::trainingProgress, and only inside the evaluation that trains.
+    void trainingsReportWhileTheyRun()
+    {
+        const Experiment ex = loadExperiment(kExperiment, kSmall);
+        const search::RunSetup setup = search::prepareRun(ex);
+        exec::WorkerPool pool(1);
+        search::EvaluationCache cache;
+        std::mutex mutex;
+        std::vector<learn::TrainProgress> points;
+        std::vector<std::string> specs;
+        search::SearchEvents events;
+        events.trainingProgress = [&](int start, const logic::Explanation& e,
+                                      const learn::TrainProgress& p) {
+            std::lock_guard lock(mutex);
+            QCOMPARE(start, 7);
+            specs.push_back(logic::canonicalString(e, ex.predicates.names()));
+            points.push_back(p);
+        };
+        search::SearchRunner runner(*setup.evaluator, pool, cache, events);
+        const auto target = logic::parseExplanation(kTarget, ex.predicates);
+        const auto evaluated = runner.evaluateBatch({target}, 7, {});
+        QCOMPARE(evaluated.size(), size_t(1));
+        QVERIFY(!points.empty());
+        for (size_t k = 1; k < points.size(); ++k)
+            QVERIFY(points[k].steps > points[k - 1].steps);
+        QCOMPARE(points.back().steps, evaluated[0].trainedSteps);
+        QCOMPARE(points.back().totalSteps, points.back().steps);
+        QCOMPARE(specs.front(), logic::canonicalString(target, ex.predicates.names()));
+        QVERIFY(!learn::currentTrainingReport()); // the scope ended with the evaluation
+    }
+
     // A race with a store keeps its phases there, apart from the experiment's evaluations: a
     // second run takes every phase from the store, and an exhaustive run of the same inputs
     // computes every class (no phase at a fraction of the budget passes for an evaluation).
@@ -293,11 +373,9 @@ private slots:
             f.write(QByteArray::fromStdString(ex.dump()));
         }
         const QString store = m_dir.filePath("race.db");
-        QStringList race = {"search",  file,
-                            "--store", store,
-                            "--set",   "search.strategy=\"racing\"",
-                            "--set",   "search.racing_rounds=2"};
-        race << smallSettings();
+        QStringList race = {"search", file,    "--store",
+                            store,    "--set", "search.strategy=\"racing\""};
+        race << smallSettings(); // search.racing_rounds = auto
         auto first = testing::runCli(race + QStringList{"--out", m_dir.filePath("race1")});
         QVERIFY2(first.code == 0, qPrintable(first.err));
         QVERIFY2(first.out.contains(", from the store: 0 ("), qPrintable(first.out));
@@ -313,6 +391,11 @@ private slots:
         // A race answers the lowest mean over the replicates: the plausible set's reference.
         QCOMPARE(a["best"]["spec"], a["plausible"]["members"][0]["spec"]);
         QCOMPARE(b["race"], a["race"]);
+        // auto: the rounds that bring the trainable classes down to six (here one round, so no
+        // halving and no semifinal replicates).
+        const json& rounds = a["race"]["rounds"];
+        QCOMPARE(int(rounds.size()), search::racingRoundsFor(rounds[0]["candidates"].get<int>()));
+        QCOMPARE(rounds.back()["replicates"].get<int>(), 1);
         // The stored run lists the finalists.
         const auto shown = testing::runCli({"runs", store, "show", "1"});
         QVERIFY2(shown.code == 0, qPrintable(shown.err));

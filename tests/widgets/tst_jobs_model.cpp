@@ -195,6 +195,54 @@ private slots:
         QCOMPARE(panel.curvePlot()->yAxis->label(), QString("Bellman residual"));
         QVERIFY(panel.curvePlot()->yAxis->scaleType() == QCPAxis::stLogarithmic);
     }
+
+    // A running RL training: its row shows steps, return, entropy and an ETA while it runs, its
+    // bar the fraction of steps, and the selected row's plot the curve so far, growing.
+    void runningTrainingsShowTheirProgress()
+    {
+        widgets::JobsPanel panel;
+        auto* m = panel.model();
+        m->searchStarted(0, "F(a) & G(b)");
+        QCOMPARE(m->data(m->index(0, 0), JobsModel::ProgressRole).toInt(), -1); // busy
+        learn::TrainProgress p;
+        p.totalSteps = 2'000'000;
+        p.episodes = 10;
+        p.entropy = 0.812;
+        p.steps = 400'000;
+        p.meanEpisodeReturn = -3.25;
+        m->trainingProgress(0, "F(a) & G(b)", p);
+        QCOMPARE(m->rowCount(), 1);
+        QCOMPARE(m->data(m->index(0, 0), JobsModel::ProgressRole).toInt(), 20);
+        QCOMPARE(cell(*m, 0, JobsModel::Training),
+                 QString("400k / 2M steps · return -3.25 · entropy 0.812"));
+        QVERIFY(std::isnan(JobsModel::trainingSecondsLeft(*m->at(0)))); // one point: no rate
+        panel.table()->setCurrentIndex(m->index(0, 0));
+        QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 1);
+        QCOMPARE(panel.curvePlot()->yAxis->label(), QString("mean episode return"));
+
+        QTest::qWait(120);
+        p.steps = 800'000;
+        p.meanEpisodeReturn = -1.5;
+        m->trainingProgress(0, "F(a) & G(b)", p);
+        QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 2);
+        // 400k steps in >= 120 ms, 1.2M to go: at least 360 ms, and far less than a minute here.
+        const double left = JobsModel::trainingSecondsLeft(*m->at(0));
+        QVERIFY2(left >= 0.35 && left < 60.0, qPrintable(QString::number(left)));
+        QVERIFY(cell(*m, 0, JobsModel::Training).contains(" · ETA "));
+
+        // A training no row was opened for (a race's) gets one, matched again when it finishes.
+        p.steps = 250'000;
+        m->trainingProgress(-1, "F(c) & G(d)", p);
+        QCOMPARE(m->rowCount(), 2);
+        QCOMPARE(m->count(S::Running), 2);
+        m->finished(-1, -1, evaluation("F(c) & G(d)", 1.0, 0), false);
+        QCOMPARE(m->count(S::Running), 1);
+        QVERIFY(!cell(*m, 0, JobsModel::Training).contains("ETA")); // done: no ETA
+        // A second replicate in the same row starts its curve again.
+        p.steps = 100'000;
+        m->trainingProgress(0, "F(a) & G(b)", p);
+        QCOMPARE(int(m->at(1)->liveCurve.size()), 1);
+    }
 };
 
 QTEST_MAIN(TestJobsModel)
