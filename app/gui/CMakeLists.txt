@@ -5,6 +5,8 @@ add_library(ltlens_gui STATIC
     experiment_panel.cpp experiment_panel.h
     run_compare_dialog.cpp run_compare_dialog.h
     runs_dialog.cpp runs_dialog.h
+    screen_dialog.cpp screen_dialog.h
+    table_items.cpp table_items.h
     latency_probe.cpp latency_probe.h
     event_wait.cpp event_wait.h)
 target_include_directories(ltlens_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,16 +4,19 @@
 #include <sstream>
 
 #include <QCheckBox>
+#include <QColor>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSpinBox>
+#include <QTreeWidget>
 #include <QVBoxLayout>
 
 #include <ltlens/environment.h>
@@ -69,6 +72,8 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     , m_score(new QComboBox)
     , m_states(new QComboBox)
     , m_threshold(doubleBox(-1e6, 1e6, 4, 0.01))
+    , m_strategy(new QComboBox)
+    , m_otherSettings(new QTreeWidget)
     , m_general(new QLabel)
 {
     m_kl->addItems({"candidate||target", "target||candidate"});
@@ -77,9 +82,14 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
                            "optimality-gap: how far the target is from soft-optimal under each "
                            "candidate, nothing trained (exact models; docs/method.md)"));
     m_states->addItems({"all", "candidate-non-trap", "both-non-trap", "target-visits"});
-    m_learnerType->addItems({"soft-vi", "ppo"});
+    m_learnerType->addItems({"soft-vi", "ppo", "sac"});
     m_learnerType->setToolTip(tr("soft-vi: exact, milliseconds per candidate; ppo: the paper's "
-                                 "pipeline, seconds to minutes per candidate (docs/learners.md)"));
+                                 "pipeline, seconds to minutes per candidate; sac: off-policy, "
+                                 "continuous actions (docs/learners.md)"));
+    m_strategy->addItems({"paper", "exhaustive", "auto", "racing"});
+    m_strategy->setToolTip(tr("paper: the paper's multi-start search; exhaustive: every class; "
+                              "auto: every class when it fits the budget, else adaptive starts; "
+                              "racing: RL candidates by successive halving (docs/method.md)"));
     m_ppoSteps->setSingleStep(10000);
     auto* inner = new QWidget;
     auto* layout = new QVBoxLayout(inner);
@@ -120,6 +130,7 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
 
     auto* search = new QGroupBox(tr("Search"));
     auto* sf = new QFormLayout(search);
+    addField(sf, tr("strategy"), "search.strategy", m_strategy);
     addField(sf, tr("starts"), "search.starts", m_starts);
     addField(sf, tr("seed"), "search.seed", m_seed);
     addField(sf, tr("N_max"), "search.max_steps", m_maxSteps);
@@ -128,6 +139,21 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     addField(sf, {}, "search.clauses", m_clauses);
     addField(sf, {}, "search.unused_predicates", m_unused);
     layout->addWidget(search);
+
+    auto* others = new QGroupBox(tr("Every other setting"));
+    auto* of = new QVBoxLayout(others);
+    m_otherSettings->setObjectName("otherSettings");
+    m_otherSettings->setColumnCount(2);
+    m_otherSettings->setHeaderLabels({tr("Field"), tr("Value")});
+    m_otherSettings->setToolTip(
+        tr("Every field of the experiment file the form above does not show; double-click a "
+           "value to edit it (JSON: numbers, true/false, [lists]; text as it is)"));
+    m_otherSettings->setEditTriggers(QAbstractItemView::DoubleClicked |
+                                     QAbstractItemView::EditKeyPressed);
+    m_otherSettings->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+    m_otherSettings->setMinimumHeight(220);
+    of->addWidget(m_otherSettings);
+    layout->addWidget(others);
 
     m_general->setWordWrap(true);
     m_general->setStyleSheet("color: #d93025");
@@ -230,6 +256,57 @@ void ExperimentPanel::setExperiment(const Experiment& experiment, const QString&
     m_expansion->setChecked(experiment.search.expansion);
     m_clauses->setChecked(experiment.search.clauses);
     m_unused->setChecked(experiment.search.unusedPredicates);
+    m_strategy->setCurrentText(QString::fromStdString(toString(experiment.search.strategy)));
+    fillOtherSettings(experiment);
+}
+
+void ExperimentPanel::fillOtherSettings(const Experiment& experiment)
+{
+    m_otherSettings->clear();
+    m_settingItems.clear();
+    const nlohmann::json all = toCompleteJson(experiment);
+    for (const auto& [key, value] : all.items())
+        if (key != "predicates" && key != "name")
+            addSettingItems(nullptr, key, value);
+    m_otherSettings->expandToDepth(0);
+}
+
+void ExperimentPanel::addSettingItems(QTreeWidgetItem* parent, const std::string& path,
+                                      const nlohmann::json& value)
+{
+    if (m_errors.count(path))
+        return; // edited in the form above
+    const QString name = QString::fromStdString(path.substr(path.rfind('.') + 1));
+    auto* item =
+        parent ? new QTreeWidgetItem(parent, {name}) : new QTreeWidgetItem(m_otherSettings, {name});
+    if (value.is_object()) {
+        for (const auto& [key, child] : value.items())
+            addSettingItems(item, path + "." + key, child);
+        if (item->childCount() == 0)
+            delete item;
+        return;
+    }
+    item->setText(
+        1, QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+    item->setData(1, Qt::UserRole, QString::fromStdString(value.dump()));
+    item->setToolTip(0, QString::fromStdString(path));
+    item->setFlags(item->flags() | Qt::ItemIsEditable);
+    m_settingItems[path] = item;
+}
+
+void ExperimentPanel::otherOverrides(std::vector<std::string>& out) const
+{
+    for (const auto& [path, item] : m_settingItems) {
+        const auto loaded =
+            nlohmann::json::parse(item->data(1, Qt::UserRole).toString().toStdString());
+        const std::string text = item->text(1).toStdString();
+        // A string field takes the text as it is; any other is JSON, and what does not parse is
+        // passed on as written, so the reader names the field and what it expected.
+        const std::string value = loaded.is_string() ? nlohmann::json(text).dump() : text;
+        const auto edited = nlohmann::json::parse(value, nullptr, false);
+        if (edited.is_discarded() || edited != loaded)
+            out.push_back(path + "=" + value);
+    }
 }
 
 std::vector<std::string> ExperimentPanel::overrides() const
@@ -286,6 +363,9 @@ std::vector<std::string> ExperimentPanel::overrides() const
         m_clauses->isChecked() != m_loaded.search.clauses);
     add("search.unused_predicates", m_unused->isChecked() ? "true" : "false",
         m_unused->isChecked() != m_loaded.search.unusedPredicates);
+    add("search.strategy", m_strategy->currentText().toStdString(),
+        m_strategy->currentText().toStdString() != toString(m_loaded.search.strategy));
+    otherOverrides(out);
     return out;
 }
 
@@ -294,6 +374,10 @@ void ExperimentPanel::clearErrors()
     for (auto& [field, label] : m_errors) {
         label->clear();
         label->hide();
+    }
+    for (auto& [path, item] : m_settingItems) {
+        item->setData(1, Qt::ForegroundRole, {});
+        item->setToolTip(1, {});
     }
     m_general->hide();
 }
@@ -311,12 +395,24 @@ void ExperimentPanel::showError(const QString& message)
             return;
         }
     }
+    // A field of the tree: marked there, and the message at the bottom.
+    for (auto& [field, item] : m_settingItems) {
+        const QString needle = ": " + QString::fromStdString(field) + ":";
+        if (message.contains(needle)) {
+            item->setData(1, Qt::ForegroundRole, QColor(0xd9, 0x30, 0x25));
+            item->setToolTip(1, message.mid(message.indexOf(needle) + needle.size()).trimmed());
+            m_otherSettings->scrollToItem(item);
+            break;
+        }
+    }
     m_general->setText(message);
     m_general->show();
 }
 
 QString ExperimentPanel::errorFor(const std::string& field) const
 {
+    if (const auto item = m_settingItems.find(field); item != m_settingItems.end())
+        return item->second->toolTip(1);
     auto it = m_errors.find(field);
     return it == m_errors.end() || it->second->isHidden() ? QString() : it->second->text();
 }

@@ -3,6 +3,7 @@
 #include "experiment/experiment.h"
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,12 +15,15 @@ class QDoubleSpinBox;
 class QFormLayout;
 class QLabel;
 class QSpinBox;
+class QTreeWidget;
+class QTreeWidgetItem;
 
 namespace ltlens::gui {
 
 // Shows and edits the experiment: environment, predicate thresholds, learner and search
-// settings. Edits become "--set" style overrides, so the core validates them exactly as it
-// validates files; its message is shown next to the field it names.
+// settings, and below them every other field of the experiment file (the environment's own
+// settings included) in a tree. Edits become "--set" style overrides, so the core validates
+// them exactly as it validates files; its message is shown next to the field it names.
 class ExperimentPanel : public QWidget {
     Q_OBJECT
 public:
@@ -39,6 +43,12 @@ signals:
 private:
     void addField(QFormLayout* form, const QString& label, const std::string& field,
                   QWidget* editor);
+    // The tree of every field the form above does not edit, from the experiment as it writes
+    // itself (toJson); a leaf's value is edited as JSON (strings as plain text).
+    void fillOtherSettings(const Experiment& experiment);
+    void addSettingItems(QTreeWidgetItem* parent, const std::string& path,
+                         const nlohmann::json& value);
+    void otherOverrides(std::vector<std::string>& out) const;
 
     Experiment m_loaded;
     QLabel* m_file;
@@ -62,6 +72,9 @@ private:
     QComboBox* m_score;
     QComboBox* m_states;
     QDoubleSpinBox* m_threshold;
+    QComboBox* m_strategy;
+    QTreeWidget* m_otherSettings;
+    std::map<std::string, QTreeWidgetItem*> m_settingItems; // leaf path -> its item
     QLabel* m_general;
     std::map<std::string, QLabel*> m_errors;
 };

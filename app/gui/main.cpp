@@ -88,6 +88,11 @@ int main(int argc, char** argv)
     QCommandLineOption select("select", "select the candidate SPEC", "SPEC");
     QCommandLineOption search("search",
                               "run the experiment's search first (with --screenshot: wait for it)");
+    QCommandLineOption screenshotAfter(
+        "screenshot-after",
+        "with --search and --screenshot: take it SECONDS into the run instead of at its end "
+        "(a live view), then cancel the run",
+        "SECONDS");
     QCommandLineOption dark("dark", "use the dark palette");
     QCommandLineOption latency(
         "measure-latency",
@@ -109,8 +114,9 @@ int main(int argc, char** argv)
     QCommandLineOption trustCode("trust-policy-code",
                                  "run a TorchScript policy's code even where it uses operations "
                                  "outside the allow-list, without asking");
-    parser.addOptions({screenshot, open, policy, select, search, dark, size, latency, exhaustive,
-                       traceSlow, raise, storeOption, showRun, compareRuns, trustCode});
+    parser.addOptions({screenshot, screenshotAfter, open, policy, select, search, dark, size,
+                       latency, exhaustive, traceSlow, raise, storeOption, showRun, compareRuns,
+                       trustCode});
     parser.process(app);
     ltlens::policy::trustAllPolicyCode(parser.isSet(trustCode));
     if (parser.isSet(traceSlow))
@@ -187,7 +193,10 @@ int main(int argc, char** argv)
         }
         if (parser.isSet(search)) {
             window.startSearch();
-            if (shot)
+            if (shot && parser.isSet(screenshotAfter))
+                ltlens::gui::runEventsFor(
+                    static_cast<int>(1000 * parser.value(screenshotAfter).toDouble()));
+            else if (shot)
                 window.waitUntilIdle(600000);
         }
     }

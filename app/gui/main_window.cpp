@@ -16,6 +16,7 @@
 #include "run_compare_dialog.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
+#include "screen_dialog.h"
 #include "search/optimality_gap.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
@@ -511,6 +512,9 @@ void MainWindow::createActions()
     m_exhaustiveAction =
         run->addAction(tr("&Exhaustive evaluation"), this, &MainWindow::startExhaustive);
     m_exhaustiveAction->setShortcut(tr("Ctrl+E"));
+    m_screenAction = run->addAction(tr("Sc&reen by fidelity"), this, &MainWindow::startScreen);
+    m_screenAction->setToolTip(tr("Every candidate ranked by how much more often the target's "
+                                  "episodes satisfy it than a random policy's; trains nothing"));
     m_pauseAction = run->addAction(tr("&Pause"));
     m_pauseAction->setCheckable(true);
     m_pauseAction->setShortcut(tr("Ctrl+P"));
@@ -622,6 +626,14 @@ void MainWindow::connectController()
                 updateSummary();
             });
     connect(m_controller, &SearchController::runFinished, this, &MainWindow::onRunFinished);
+    connect(m_controller, &SearchController::screenReady, this,
+            [this](const std::vector<search::ScreenRow>& rows,
+                   const std::vector<logic::Explanation>& formulas, const QString& how) {
+                auto* dialog = new ScreenDialog(rows, formulas, how, this);
+                dialog->setAttribute(Qt::WA_DeleteOnClose);
+                connect(dialog, &ScreenDialog::candidateChosen, this, &MainWindow::selectCandidate);
+                dialog->show();
+            });
     connect(m_controller, &SearchController::breakdownReady, this, &MainWindow::onBreakdown);
     connect(m_controller, &SearchController::failed, this,
             [this](const QString& message, const QString& details) {
@@ -1031,6 +1043,13 @@ void MainWindow::startSearch()
     m_controller->startSearch(s.starts, s.seed);
 }
 
+void MainWindow::startScreen()
+{
+    if (!m_controller->isReady() || m_controller->isBusy())
+        return;
+    m_controller->startScreen();
+}
+
 void MainWindow::startExhaustive()
 {
     if (!m_controller->isReady() || m_controller->isBusy())
@@ -1312,6 +1331,7 @@ void MainWindow::setRunning(bool running)
     const bool ready = m_controller->isReady();
     m_searchAction->setEnabled(ready && !running);
     m_exhaustiveAction->setEnabled(ready && !running);
+    m_screenAction->setEnabled(ready && !running);
     m_pauseAction->setEnabled(running);
     m_cancelAction->setEnabled(running);
 }

@@ -69,6 +69,7 @@ public:
                            bool force = false);
     void startSearch();
     void startExhaustive();
+    void startScreen();
     void cancelRun();
     void selectCandidate(const logic::Explanation& e);
     void selectKey(const logic::CanonicalKey& key);
@@ -158,6 +159,7 @@ private:
     QMenu* m_recentMenu = nullptr;
     QAction* m_searchAction = nullptr;
     QAction* m_exhaustiveAction = nullptr;
+    QAction* m_screenAction = nullptr;
     QAction* m_pauseAction = nullptr;
     QAction* m_cancelAction = nullptr;
     QAction* m_darkAction = nullptr;

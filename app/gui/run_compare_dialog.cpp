@@ -3,6 +3,7 @@
 #include "logic/printers.h"
 #include "search/replicate_statistics.h"
 #include "store/run_compare.h"
+#include "table_items.h"
 
 #include <cmath>
 
@@ -20,38 +21,9 @@ namespace ltlens::gui {
 
 namespace {
 
-// Sorts by the number in Qt::UserRole, not by the text (wKLs are shown in scientific notation).
-class NumberItem : public QTableWidgetItem {
-public:
-    NumberItem(const QString& text, double value)
-        : QTableWidgetItem(text)
-    {
-        setData(Qt::UserRole, value);
-        setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
-    }
-    bool operator<(const QTableWidgetItem& other) const override
-    {
-        const double a = data(Qt::UserRole).toDouble(), b = other.data(Qt::UserRole).toDouble();
-        if (std::isnan(a) || std::isnan(b))
-            return !std::isnan(a) && std::isnan(b); // candidates a run did not evaluate go last
-        return a < b;
-    }
-};
-
 QString sci(double v)
 {
     return std::isnan(v) ? QStringLiteral("-") : QString::number(v, 'e', 3);
-}
-
-QTableWidget* makeTable(int rows, const QStringList& headers, QWidget* parent)
-{
-    auto* t = new QTableWidget(rows, static_cast<int>(headers.size()), parent);
-    t->setHorizontalHeaderLabels(headers);
-    t->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    t->setSelectionBehavior(QAbstractItemView::SelectRows);
-    t->verticalHeader()->hide();
-    t->horizontalHeader()->setStretchLastSection(true);
-    return t;
 }
 
 QString runName(std::int64_t id)

@@ -3,6 +3,7 @@
 #include "experiment/experiment.h"
 #include "logic/space.h"
 #include "search/run_setup.h"
+#include "search/screen.h"
 #include "search/search_runner.h"
 #include "store/run_result.h"
 #include "store/run_store.h"
@@ -48,6 +49,9 @@ public:
 
     void startSearch(int starts, std::uint64_t seed);
     void startExhaustive();
+    // Every class ranked by behavioural fidelity (search/screen.h), on the driver thread;
+    // screenReady when done.
+    void startScreen();
     void setPaused(bool paused);
     bool isPaused() const { return m_paused; }
     void cancel();
@@ -92,6 +96,9 @@ signals:
     // (`start` -1: a race's training); for an on-demand evaluation by its job id.
     void trainingProgressed(int start, const QString& spec, const ltlens::learn::TrainProgress& p);
     void jobTrainingProgressed(int id, const ltlens::learn::TrainProgress& p);
+    // Screen's rows in rank order, each row's formula, and how the figures were made.
+    void screenReady(const std::vector<ltlens::search::ScreenRow>& rows,
+                     const std::vector<ltlens::logic::Explanation>& formulas, const QString& how);
     // An evaluation made outside a run (evaluateSpec, or the training behind a breakdown).
     void evaluatedOnDemand(const ltlens::search::CandidateEvaluation& e, bool cached);
     void stepFinished(int start, const ltlens::search::StepRecord& step,

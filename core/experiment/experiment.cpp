@@ -1046,6 +1046,29 @@ json rewardJson(const automaton::RewardConfig& r)
 
 } // namespace
 
+json toCompleteJson(const Experiment& e)
+{
+    json out = toJson(e);
+    auto& l = out["learner"];
+    l["keep_replicate"] = keepReplicateName(e.learner.keepReplicate);
+    l["candidate_seeds"] = e.learner.candidateSeeds == LearnerConfig::CandidateSeeds::Shared
+                               ? "shared"
+                               : "per-formula";
+    l["max_replicates"] = e.learner.maxReplicates;
+    l["ppo"] = ppoJson(e.learner.ppo);
+    l["sac"] = sacJson(e.learner.sac);
+    out["reward"]["trap_penalty"] = e.reward.trapPenalty;
+    out["reward"]["end_penalty"] = e.reward.endPenalty;
+    const auto& env = e.environment;
+    const bool inlineSettings = env.builtin && !env.builtin->inlineSettings.empty();
+    if (!inlineSettings && !out["environment"].contains("settings")) {
+        const json settings = json::parse(env.settingsJson);
+        if (!settings.empty())
+            out["environment"]["settings"] = settings;
+    }
+    return out;
+}
+
 json toJson(const Experiment& e)
 {
     json preds = json::array();

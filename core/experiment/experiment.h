@@ -182,8 +182,13 @@ Experiment loadExperiment(const std::filesystem::path& file,
 Experiment parseExperiment(const std::string& text, const std::filesystem::path& file,
                            const std::vector<std::string>& overrides = {});
 
-// The experiment with every default filled in, paths as given relative to the file's folder.
+// The experiment with every default filled in, paths as given relative to the file's folder;
+// except some that are written only where they differ from their default, so that stored
+// evaluation contexts stay the same (see toCompleteJson).
 nlohmann::json toJson(const Experiment& e);
+// toJson with those too: every field a file can set (the other learner's settings included),
+// for the explorer's editor. Reading it back gives the same experiment.
+nlohmann::json toCompleteJson(const Experiment& e);
 
 std::string toString(KlDirection d);
 std::string toString(EvaluationStates s);

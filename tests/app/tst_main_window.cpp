@@ -15,6 +15,7 @@
 #include "results_table_model.h"
 #include "run_compare_dialog.h"
 #include "scene_view.h"
+#include "screen_dialog.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
@@ -44,6 +45,7 @@
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTimer>
+#include <QTreeWidget>
 #include <QtTest>
 
 #include <sys/stat.h>
@@ -396,6 +398,51 @@ private slots:
         QVERIFY(edited.predicates[1].comparison == logic::Comparison::Greater);
         QCOMPARE(edited.predicates[1].description, std::string("red is \"far\""));
         QVERIFY(edited.predicates[0].comparison == logic::Comparison::Less);
+    }
+
+    // Every field of the file the form does not show is in the panel's tree, edited as JSON,
+    // validated by the reader with its own message next to the field.
+    void experimentPanelEditsEveryOtherField()
+    {
+        const Experiment loaded = loadExperiment(kExperiment.toStdString(), {});
+        gui::ExperimentPanel panel;
+        panel.setExperiment(loaded, kExperiment);
+        QVERIFY(panel.overrides().empty());
+        auto* tree = panel.findChild<QTreeWidget*>("otherSettings");
+        QVERIFY(tree);
+        const auto item = [&](const QString& path) -> QTreeWidgetItem* {
+            for (auto* i : tree->findItems("*", Qt::MatchWildcard | Qt::MatchRecursive))
+                if (i->toolTip(0) == path)
+                    return i;
+            return nullptr;
+        };
+        // Fields the form edits are not repeated; the others are all there.
+        QVERIFY(!item("learner.gamma") && !item("search.strategy"));
+        for (const char* path :
+             {"evaluation.samples", "learner.max_replicates", "search.racing_rounds",
+              "search.start_distribution", "reward.kind", "learner.ppo.hidden", "environment.type"})
+            QVERIFY2(item(path), path);
+        item("learner.max_replicates")->setText(1, "0");
+        try {
+            (void)loadExperiment(kExperiment.toStdString(), panel.overrides());
+            QFAIL("max_replicates 0 was accepted");
+        } catch (const InputError& e) {
+            panel.showError(QString::fromUtf8(e.what()));
+        }
+        QCOMPARE(panel.errorFor("learner.max_replicates"), QString("value 0 is outside [1, 100]"));
+        item("learner.max_replicates")->setText(1, "5");
+        item("search.start_distribution")->setText(1, "classes"); // a string, typed as text
+        item("learner.ppo.hidden")->setText(1, "[32, 32]");
+        const Experiment edited = loadExperiment(kExperiment.toStdString(), panel.overrides());
+        QCOMPARE(edited.learner.maxReplicates, 5);
+        QVERIFY(edited.search.startDistribution == StartDistribution::Classes);
+        QCOMPARE(edited.learner.ppo.hidden, (std::vector<int>{32, 32}));
+        // The strategy has its own field.
+        auto* strategy = panel.findChild<QComboBox*>("search.strategy");
+        QVERIFY(strategy);
+        strategy->setCurrentText("exhaustive");
+        QVERIFY(loadExperiment(kExperiment.toStdString(), panel.overrides()).search.strategy ==
+                SearchStrategy::Exhaustive);
     }
 
     void layoutRoundTrips()
@@ -843,6 +890,33 @@ private slots:
         QCOMPARE(job->training->steps, std::int64_t(16384)); // the last point always arrives
         QCOMPARE(job->training->totalSteps, std::int64_t(16384));
         QVERIFY(!job->liveCurve.empty());
+    }
+
+    // Run > Screen ranks every class by lift in a dialog, the CLI's order; a row selects its
+    // candidate.
+    void screenRanksEveryClassByFidelity()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        w.startScreen();
+        gui::ScreenDialog* dialog = nullptr;
+        QVERIFY(waitFor([&] { return (dialog = w.findChild<gui::ScreenDialog*>("screen")); },
+                        ltlens::testing::scaledMs(60000)));
+        auto* table = dialog->table();
+        QCOMPARE(table->rowCount(), w.controller()->space()->classCount());
+        for (int r = 1; r < table->rowCount(); ++r)
+            QVERIFY(table->item(r - 1, 1)->data(Qt::UserRole).toDouble() >=
+                    table->item(r, 1)->data(Qt::UserRole).toDouble());
+        std::vector<logic::Explanation> chosen;
+        connect(dialog, &gui::ScreenDialog::candidateChosen, this,
+                [&](const logic::Explanation& e) { chosen.push_back(e); });
+        table->sortItems(4); // by literals: the row keeps its own formula
+        emit table->cellDoubleClicked(0, 1);
+        QCOMPARE(chosen.size(), size_t(1));
+        QCOMPARE(QString::fromStdString(logic::canonicalString(
+                     chosen.front(), w.controller()->experiment().predicates.names())),
+                 table->item(0, 5)->text());
     }
 
     // What the explorer refuses, and why, without losing what is open.

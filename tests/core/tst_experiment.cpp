@@ -234,6 +234,23 @@ private slots:
                  1);
     }
 
+    // Every field, defaults included, for the explorer's editor: it reads back as the same
+    // experiment.
+    void completeJsonHasEveryFieldAndRoundTrips()
+    {
+        for (const char* file : {"ctf_paper.json", "parking_paper.json", "navigation_ltl.json"}) {
+            const Experiment e = loadExperiment(
+                std::filesystem::path(LTLENS_SOURCE_DIR "/resources/experiments") / file);
+            const auto all = toCompleteJson(e);
+            for (const char* field : {"max_replicates", "keep_replicate", "candidate_seeds"})
+                QVERIFY2(all["learner"].contains(field), field);
+            QVERIFY(all["learner"]["ppo"].contains("hidden"));
+            QVERIFY(all["learner"]["sac"].contains("tau"));
+            QVERIFY(all["reward"].contains("trap_penalty"));
+            QCOMPARE(toJson(parseExperiment(all.dump(), e.file)), toJson(e));
+        }
+    }
+
     void rlLearnerSettingsRoundTrip()
     {
         const Experiment e = parseExperiment(
