@@ -210,7 +210,9 @@ void JobsModel::updateTraining(long serial, const learn::TrainProgress& p)
     }
     job->training = p;
     job->lastReportMs = now;
-    job->liveCurve.emplace_back(static_cast<double>(p.steps), p.meanEpisodeReturn);
+    // Before its first finished episode a training has no mean return to plot.
+    if (p.episodes > 0)
+        job->liveCurve.emplace_back(static_cast<double>(p.steps), p.meanEpisodeReturn);
     changed(serial);
 }
 

@@ -44,7 +44,8 @@ public:
         std::optional<search::CandidateEvaluation> evaluation;
         // An RL training while it runs: its newest curve point and the curve so far.
         std::optional<learn::TrainProgress> training;
-        std::vector<std::pair<double, double>> liveCurve; // (steps, mean episode return)
+        // (steps, mean episode return) from the first finished episode on
+        std::vector<std::pair<double, double>> liveCurve;
         std::int64_t firstReportedSteps = 0;
         qint64 firstReportMs = 0; // QDateTime::currentMSecsSinceEpoch at the first point
         qint64 lastReportMs = 0;

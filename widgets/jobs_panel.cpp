@@ -130,10 +130,15 @@ JobsPanel::JobsPanel(QWidget* parent)
             [this](const QModelIndex& topLeft, const QModelIndex& bottomRight) {
                 updateSummary();
                 updateButtons();
-                // The selected training's curve grows while it runs.
+                // The selected training's curve grows while it runs; with none selected, the
+                // plot follows the training that reported last.
                 const int current = m_table->currentIndex().row();
                 if (current >= topLeft.row() && current <= bottomRight.row())
                     showCurveOf(current);
+                else if (current < 0)
+                    if (const auto* job = m_model->at(topLeft.row());
+                        job && job->state == JobsModel::State::Running && !job->liveCurve.empty())
+                        showCurveOf(topLeft.row());
             });
     connect(m_model, &QAbstractItemModel::modelReset, this, [this] {
         updateSummary();
@@ -156,12 +161,12 @@ bool JobsPanel::showCurveOf(int row)
     if (finishedRl) {
         const auto& e = *job->evaluation;
         for (size_t k = 0; k < e.curveSteps.size() && k < e.curveReturns.size(); ++k) {
-            x.push_back(static_cast<double>(e.curveSteps[k]));
+            x.push_back(static_cast<double>(e.curveSteps[k]) / 1e3);
             y.push_back(static_cast<double>(e.curveReturns[k]));
         }
     } else if (liveRl) {
         for (const auto& [steps, meanReturn] : job->liveCurve) {
-            x.push_back(steps);
+            x.push_back(steps / 1e3);
             y.push_back(meanReturn);
         }
     } else if (job && job->evaluation) {
@@ -174,7 +179,8 @@ bool JobsPanel::showCurveOf(int row)
     }
     if (rl != m_curveIsReturn) {
         m_curveIsReturn = rl;
-        m_curve->xAxis->setLabel(rl ? tr("environment steps") : tr("sweep"));
+        // Thousands of steps: a training's millions would crowd the tick labels.
+        m_curve->xAxis->setLabel(rl ? tr("environment steps (thousands)") : tr("sweep"));
         m_curve->yAxis->setLabel(rl ? tr("mean episode return") : tr("Bellman residual"));
         m_curve->yAxis->setScaleType(rl ? QCPAxis::stLinear : QCPAxis::stLogarithmic);
         if (rl) {

@@ -93,6 +93,9 @@ int main(int argc, char** argv)
         "with --search and --screenshot: take it SECONDS into the run instead of at its end "
         "(a live view), then cancel the run",
         "SECONDS");
+    QCommandLineOption screenOption(
+        "screen", "rank every candidate by fidelity (Run > Screen); with --screenshot the "
+                  "image is of that window");
     QCommandLineOption dark("dark", "use the dark palette");
     QCommandLineOption latency(
         "measure-latency",
@@ -114,9 +117,9 @@ int main(int argc, char** argv)
     QCommandLineOption trustCode("trust-policy-code",
                                  "run a TorchScript policy's code even where it uses operations "
                                  "outside the allow-list, without asking");
-    parser.addOptions({screenshot, screenshotAfter, open, policy, select, search, dark, size,
-                       latency, exhaustive, traceSlow, raise, storeOption, showRun, compareRuns,
-                       trustCode});
+    parser.addOptions({screenshot, screenshotAfter, screenOption, open, policy, select, search,
+                       dark, size, latency, exhaustive, traceSlow, raise, storeOption, showRun,
+                       compareRuns, trustCode});
     parser.process(app);
     ltlens::policy::trustAllPolicyCode(parser.isSet(trustCode));
     if (parser.isSet(traceSlow))
@@ -217,6 +220,19 @@ int main(int argc, char** argv)
             QApplication::processEvents();
             if (!dialog || !dialog->grab().save(parser.value(screenshot)))
                 return fail(QString("cannot write %1").arg(parser.value(screenshot)));
+            return 0;
+        }
+    }
+    if (parser.isSet(screenOption)) {
+        window.startScreen();
+        window.waitUntilIdle(600000);
+        if (shot) {
+            ltlens::gui::runEventsFor(500);
+            auto* dialog = window.findChild<QDialog*>("screen");
+            if (!dialog || !dialog->grab().save(parser.value(screenshot)))
+                return fail(window.lastError().isEmpty()
+                                ? QString("cannot write %1").arg(parser.value(screenshot))
+                                : window.lastError());
             return 0;
         }
     }

@@ -216,6 +216,8 @@ private slots:
         QCOMPARE(cell(*m, 0, JobsModel::Training),
                  QString("400k / 2M steps · return -3.25 · entropy 0.812"));
         QVERIFY(std::isnan(JobsModel::trainingSecondsLeft(*m->at(0)))); // one point: no rate
+        // Nothing selected: the plot follows the training that reported.
+        QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 1);
         panel.table()->setCurrentIndex(m->index(0, 0));
         QCOMPARE(panel.curvePlot()->graph(0)->dataCount(), 1);
         QCOMPARE(panel.curvePlot()->yAxis->label(), QString("mean episode return"));
