@@ -132,6 +132,10 @@ JobsPanel::JobsPanel(QWidget* parent)
                 updateButtons();
                 // The selected training's curve grows while it runs; with none selected, the
                 // plot follows the training that reported last.
+                // Only RL trainings fill the Training column; it appears with the first one.
+                if (m_table->isColumnHidden(JobsModel::Training))
+                    if (const auto* job = m_model->at(topLeft.row()); job && job->training)
+                        m_table->showColumn(JobsModel::Training);
                 const int current = m_table->currentIndex().row();
                 if (current >= topLeft.row() && current <= bottomRight.row())
                     showCurveOf(current);
@@ -144,7 +148,9 @@ JobsPanel::JobsPanel(QWidget* parent)
         updateSummary();
         updateButtons();
         showCurveOf(-1);
+        m_table->hideColumn(JobsModel::Training);
     });
+    m_table->hideColumn(JobsModel::Training);
     updateSummary();
     updateButtons();
 }

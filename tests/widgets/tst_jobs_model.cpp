@@ -202,6 +202,7 @@ private slots:
     {
         widgets::JobsPanel panel;
         auto* m = panel.model();
+        QVERIFY(panel.table()->isColumnHidden(JobsModel::Training)); // until a training reports
         m->searchStarted(0, "F(a) & G(b)");
         QCOMPARE(m->data(m->index(0, 0), JobsModel::ProgressRole).toInt(), -1); // busy
         learn::TrainProgress p;
@@ -212,6 +213,7 @@ private slots:
         p.meanEpisodeReturn = -3.25;
         m->trainingProgress(0, "F(a) & G(b)", p);
         QCOMPARE(m->rowCount(), 1);
+        QVERIFY(!panel.table()->isColumnHidden(JobsModel::Training));
         QCOMPARE(m->data(m->index(0, 0), JobsModel::ProgressRole).toInt(), 20);
         QCOMPARE(cell(*m, 0, JobsModel::Training),
                  QString("400k / 2M steps · return -3.25 · entropy 0.812"));
