@@ -70,6 +70,20 @@ bool writeJson(const QString& path, const nlohmann::json& j)
     return out.open(QIODevice::WriteOnly) && out.write(QByteArray::fromStdString(j.dump())) >= 0;
 }
 
+// The shipped navigation experiment with few judged states and episodes, its target given by
+// an absolute path (the copy lives elsewhere); the full PPO budget.
+nlohmann::json smallNavigationExperiment()
+{
+    QFile in(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
+    if (!in.open(QIODevice::ReadOnly))
+        return {};
+    auto j = nlohmann::json::parse(in.readAll().toStdString());
+    j["evaluation"]["samples"] = 200;
+    j["evaluation"]["episodes"] = 8;
+    j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
+    return j;
+}
+
 QString readAll(const QString& path)
 {
     QFile f(path);
@@ -799,16 +813,9 @@ private slots:
     void aNewSelectionCancelsTheRunningBreakdown()
     {
         QTemporaryDir dir;
-        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
-        QVERIFY(in.open(QIODevice::ReadOnly));
-        auto j = nlohmann::json::parse(in.readAll().toStdString());
-        j["evaluation"]["samples"] = 200;
-        j["evaluation"]["episodes"] = 8;
-        // The shipped target (the copy lives elsewhere) and the full training budget, so that
-        // every breakdown runs long enough to be superseded.
-        j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
+        // The full training budget, so that every breakdown runs long enough to be superseded.
         const QString file = dir.filePath("navigation.json");
-        QVERIFY(writeJson(file, j));
+        QVERIFY(writeJson(file, smallNavigationExperiment()));
 
         gui::MainWindow w;
         QVERIFY(w.openExperiment(file, false));
@@ -852,18 +859,13 @@ private slots:
     void aTrainingShowsItsProgressInTheJobsPanel()
     {
         QTemporaryDir dir;
-        QFile in(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
-        QVERIFY(in.open(QIODevice::ReadOnly));
-        auto j = nlohmann::json::parse(in.readAll().toStdString());
-        j["evaluation"]["samples"] = 200;
-        j["evaluation"]["episodes"] = 8;
+        auto j = smallNavigationExperiment();
         // 16 PPO updates of 4 x 256 steps: a few seconds, several reports.
         j["learner"]["ppo"].update({{"steps", 16384},
                                     {"envs", 4},
                                     {"rollout_steps", 256},
                                     {"minibatch", 512},
                                     {"epochs", 2}});
-        j["target"]["policy"] = LTLENS_SOURCE_DIR "/resources/policies/navigation_ltl_target.pt";
         const QString file = dir.filePath("navigation.json");
         QVERIFY(writeJson(file, j));
 
