@@ -300,24 +300,15 @@ void SearchController::startScreen()
     if (!isReady())
         return;
     runInDriver("screen", 0, [this](std::stop_token) {
-        const auto& names = m_experiment.predicates.names();
-        std::vector<search::ScreenRow> rows;
-        QString how = tr("exact");
-        if (const auto* exact =
-                dynamic_cast<const search::ExactEvaluator*>(m_setup->evaluator.get())) {
-            rows = search::screenExact(*exact, *m_space, names, m_experiment.reward, *m_pool);
-        } else {
-            const auto& sampled =
-                dynamic_cast<const search::RolloutEvaluator&>(*m_setup->evaluator);
-            rows = search::screenSampled(sampled, m_experiment, *m_space, *m_pool);
-            how = tr("Monte Carlo, %1 episodes each").arg(sampled.targetEpisodes().size());
-        }
+        auto [rows, how] = search::screen(*m_setup->evaluator, m_experiment, *m_space, *m_pool);
         std::vector<logic::Explanation> formulas;
         for (const auto& row : rows)
             formulas.push_back(
                 m_space->classes()[static_cast<size_t>(m_space->classIndex(row.key).value())]
                     .canonical);
-        post([this, rows, formulas, how] { emit screenReady(rows, formulas, how); });
+        post([this, rows = std::move(rows), formulas, how = QString::fromStdString(how)] {
+            emit screenReady(rows, formulas, how);
+        });
     });
 }
 

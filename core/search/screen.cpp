@@ -74,4 +74,15 @@ std::vector<ScreenRow> screenSampled(const RolloutEvaluator& evaluator,
     return rows;
 }
 
+Screening screen(const Evaluator& evaluator, const Experiment& experiment,
+                 const logic::ExplanationSpace& space, exec::WorkerPool& pool)
+{
+    if (const auto* exact = dynamic_cast<const ExactEvaluator*>(&evaluator))
+        return {screenExact(*exact, space, experiment.predicates.names(), experiment.reward, pool),
+                "exact"};
+    const auto& sampled = dynamic_cast<const RolloutEvaluator&>(evaluator);
+    return {screenSampled(sampled, experiment, space, pool),
+            "Monte Carlo, " + std::to_string(sampled.targetEpisodes().size()) + " episodes each"};
+}
+
 } // namespace ltlens::search

@@ -8,8 +8,8 @@
 
 #include "automaton/reward.h"
 #include "exact_evaluator.h"
-#include "rollout_evaluator.h"
 #include "logic/space.h"
+#include "rollout_evaluator.h"
 
 #include <string>
 #include <vector>
@@ -41,5 +41,15 @@ std::vector<ScreenRow> screenExact(const ExactEvaluator& evaluator,
 std::vector<ScreenRow> screenSampled(const RolloutEvaluator& evaluator,
                                      const Experiment& experiment,
                                      const logic::ExplanationSpace& space, exec::WorkerPool& pool);
+
+struct Screening {
+    std::vector<ScreenRow> rows;
+    std::string how; // "exact" or "Monte Carlo, N episodes each"
+};
+
+// Whichever of the two the run's evaluator allows: exact on an enumerated model, else Monte
+// Carlo on its recorded episodes.
+Screening screen(const Evaluator& evaluator, const Experiment& experiment,
+                 const logic::ExplanationSpace& space, exec::WorkerPool& pool);
 
 } // namespace ltlens::search
