@@ -117,6 +117,14 @@ void CanvasView::ensureVisible(const QPointF& scene)
     update();
 }
 
+void CanvasView::centreView(const QPointF& scene)
+{
+    fitIfFollowing(size());
+    m_userMoved = true;
+    m_view.centreOn(scene, QRectF(rect()).marginsRemoved(QMarginsF(overlayMargins())).center());
+    update();
+}
+
 void CanvasView::fitIfFollowing(const QSize& forSize) const
 {
     if (m_userMoved || m_fittedFor == forSize)

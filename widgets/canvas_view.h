@@ -52,6 +52,8 @@ protected:
     void contentBoundsChanged();
     // Pans (marks the view as moved by the user) so that a scene point is visible.
     void ensureVisible(const QPointF& scene);
+    // Pans (marks the view as moved by the user) so that a scene point is at the visible centre.
+    void centreView(const QPointF& scene);
     bool userMovedView() const { return m_userMoved; }
 
     void paintEvent(QPaintEvent* event) override;

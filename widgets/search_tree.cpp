@@ -179,15 +179,104 @@ void SearchTree::markBest(const logic::CanonicalKey& key)
         node.best = node.key == key;
 }
 
+void SearchTree::resetFolding(bool foldUnchosen)
+{
+    m_foldUnchosen = foldUnchosen;
+    for (auto& node : m_nodes) {
+        node.collapsed = false;
+        node.othersShown = false;
+    }
+}
+
+void SearchTree::setCollapsed(int node, bool collapsed)
+{
+    if (node >= 0 && node < static_cast<int>(m_nodes.size()))
+        m_nodes[static_cast<size_t>(node)].collapsed = collapsed;
+}
+
+void SearchTree::setOthersShown(int node, bool shown)
+{
+    if (node >= 0 && node < static_cast<int>(m_nodes.size()))
+        m_nodes[static_cast<size_t>(node)].othersShown = shown;
+}
+
+int SearchTree::visibleCount() const
+{
+    return static_cast<int>(
+        std::count_if(m_nodes.begin(), m_nodes.end(), [](const auto& n) { return n.visible; }));
+}
+
+bool SearchTree::folds(const SearchTreeNode& parent, const SearchTreeNode& child) const
+{
+    // Only leaves fold: a child with children is where an extension went, part of the shape.
+    return m_foldUnchosen && !parent.othersShown && !child.chosen && !child.best &&
+           child.children.empty() && !(m_keep && m_keep(child));
+}
+
+int SearchTree::countBelow(int node) const
+{
+    int count = 0;
+    for (int child : m_nodes[static_cast<size_t>(node)].children)
+        count += 1 + countBelow(child);
+    return count;
+}
+
 void SearchTree::layout(const Metrics& metrics)
 {
-    std::vector<double> columnWidth;
-    for (const auto& node : m_nodes) {
-        if (static_cast<size_t>(node.depth) >= columnWidth.size())
-            columnWidth.resize(static_cast<size_t>(node.depth) + 1, 0.0);
-        auto& width = columnWidth[static_cast<size_t>(node.depth)];
-        width = std::max(width, node.textWidth + 2.0 * metrics.padding);
+    // Visibility first, so that hidden formulas do not widen their columns.
+    for (auto& node : m_nodes) {
+        node.visible = false;
+        node.hiddenBelow = 0;
+        node.box = QRectF();
     }
+    m_folds.clear();
+    std::vector<std::vector<int>> shown(m_nodes.size());
+    std::vector<int> foldOf(m_nodes.size(), -1);
+    std::function<void(int)> reveal = [&](int index) {
+        auto& node = m_nodes[static_cast<size_t>(index)];
+        node.visible = true;
+        if (node.collapsed) {
+            node.hiddenBelow = countBelow(index);
+            return;
+        }
+        SearchTreeFold fold;
+        fold.parent = index;
+        for (int child : node.children)
+            if (folds(node, m_nodes[static_cast<size_t>(child)]))
+                fold.members.push_back(child);
+        if (fold.members.size() < 2) // a fold of one saves no row
+            fold.members.clear();
+        for (int child : node.children)
+            if (std::find(fold.members.begin(), fold.members.end(), child) == fold.members.end())
+                shown[static_cast<size_t>(index)].push_back(child);
+        if (!fold.members.empty()) {
+            for (int member : fold.members) {
+                const auto& m = m_nodes[static_cast<size_t>(member)];
+                if (m.passedFilter && (!fold.anyPassed || m.wkl < fold.bestScore))
+                    fold.bestScore = m.wkl;
+                fold.anyPassed = fold.anyPassed || m.passedFilter;
+            }
+            foldOf[static_cast<size_t>(index)] = static_cast<int>(m_folds.size());
+            m_folds.push_back(std::move(fold));
+        }
+        for (int child : shown[static_cast<size_t>(index)])
+            reveal(child);
+    };
+    for (int root : m_roots)
+        reveal(root);
+
+    std::vector<double> columnWidth;
+    const auto widen = [&](int depth, double width) {
+        if (static_cast<size_t>(depth) >= columnWidth.size())
+            columnWidth.resize(static_cast<size_t>(depth) + 1, 0.0);
+        auto& w = columnWidth[static_cast<size_t>(depth)];
+        w = std::max(w, width);
+    };
+    for (const auto& node : m_nodes)
+        if (node.visible)
+            widen(node.depth, node.textWidth + 2.0 * metrics.padding);
+    for (const auto& fold : m_folds)
+        widen(m_nodes[static_cast<size_t>(fold.parent)].depth + 1, metrics.foldWidth);
     std::vector<double> columnX(columnWidth.size(), 0.0);
     for (size_t d = 1; d < columnX.size(); ++d)
         columnX[d] = columnX[d - 1] + columnWidth[d - 1] + metrics.columnGap;
@@ -195,21 +284,36 @@ void SearchTree::layout(const Metrics& metrics)
     // Leaves take the next row; a parent takes its first child's row, the chosen child first.
     const double pitch = metrics.boxHeight + metrics.rowGap;
     double nextTop = 0.0;
-    std::vector<int> order;
     std::function<double(int)> place = [&](int index) -> double {
         auto& node = m_nodes[static_cast<size_t>(index)];
-        double top = nextTop;
-        if (node.children.empty()) {
-            nextTop += pitch;
-        } else {
-            std::vector<int> children = node.children;
-            std::stable_partition(children.begin(), children.end(),
-                                  [&](int c) { return m_nodes[static_cast<size_t>(c)].chosen; });
-            top = place(children.front());
-            for (size_t k = 1; k < children.size(); ++k)
-                place(children[k]);
-        }
         const auto d = static_cast<size_t>(node.depth);
+        std::vector<int> children = shown[static_cast<size_t>(index)];
+        std::stable_partition(children.begin(), children.end(),
+                              [&](int c) { return m_nodes[static_cast<size_t>(c)].chosen; });
+        const int fold = foldOf[static_cast<size_t>(index)];
+        const auto placeFold = [&](double foldTop) {
+            m_folds[static_cast<size_t>(fold)].box =
+                QRectF(columnX[d + 1], foldTop, columnWidth[d + 1], metrics.boxHeight);
+            nextTop = std::max(nextTop, foldTop + pitch);
+        };
+        double top = nextTop;
+        for (size_t k = 0; k < children.size(); ++k) {
+            const double childTop = place(children[k]);
+            if (k > 0)
+                continue;
+            top = childTop;
+            // Right below the first child: in that column only the first child itself is in the
+            // rows of its subtree, so the fold stays next to its parent and a straight search
+            // takes two rows.
+            if (fold >= 0)
+                placeFold(childTop + pitch);
+        }
+        if (children.empty()) {
+            if (fold >= 0)
+                placeFold(top);
+            else
+                nextTop += pitch;
+        }
         node.box = QRectF(columnX[d], top, columnWidth[d], metrics.boxHeight);
         return top;
     };
@@ -218,23 +322,35 @@ void SearchTree::layout(const Metrics& metrics)
             nextTop += metrics.rootGap;
         place(m_roots[r]);
     }
+    buildEdges();
+}
 
+void SearchTree::buildEdges()
+{
     m_bounds = QRectF();
     for (auto& path : m_edges)
         path.clear();
     for (auto& path : m_chosenEdges)
         path.clear();
-    for (const auto& node : m_nodes) {
-        m_bounds |= node.box;
-        if (node.parent < 0)
-            continue;
-        const QRectF& from = m_nodes[static_cast<size_t>(node.parent)].box;
+    m_foldEdges.clear();
+    const auto connect = [](QPainterPath& path, const QRectF& from, const QRectF& to) {
         const QPointF a(from.right(), from.center().y());
-        const QPointF b(node.box.left(), node.box.center().y());
+        const QPointF b(to.left(), to.center().y());
         const double bend = (b.x() - a.x()) * 0.5;
-        auto& path = (node.chosen ? m_chosenEdges : m_edges)[static_cast<size_t>(node.via)];
         path.moveTo(a);
         path.cubicTo(a + QPointF(bend, 0), b - QPointF(bend, 0), b);
+    };
+    for (const auto& node : m_nodes) {
+        if (!node.visible)
+            continue;
+        m_bounds |= node.box;
+        if (node.parent >= 0)
+            connect((node.chosen ? m_chosenEdges : m_edges)[static_cast<size_t>(node.via)],
+                    m_nodes[static_cast<size_t>(node.parent)].box, node.box);
+    }
+    for (const auto& fold : m_folds) {
+        m_bounds |= fold.box;
+        connect(m_foldEdges, m_nodes[static_cast<size_t>(fold.parent)].box, fold.box);
     }
 }
 

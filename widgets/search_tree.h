@@ -5,6 +5,7 @@
 #include "search/local_search.h"
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,23 @@ struct SearchTreeNode {
     QString globally;
     QString detail;         // "wKL 3.21e-02", marked when filtered out
     double textWidth = 0.0; // set by the view, which knows the font
-    QRectF box;             // in the tree's own coordinates, set by layout()
+    // Folding state, kept across layouts.
+    bool collapsed = false;   // its descendants are hidden
+    bool othersShown = false; // its unchosen leaf children are shown rather than folded
+    // Set by layout(): hidden nodes (folded or below a collapsed node) have no box.
+    bool visible = true;
+    int hiddenBelow = 0; // descendants hidden by collapsing this node
+    QRectF box;          // in the tree's own coordinates, set by layout()
+};
+
+// Several unchosen leaf children of one parent shown as one box, so that a step's neighbourhood
+// takes one row instead of one per candidate.
+struct SearchTreeFold {
+    int parent = -1;
+    std::vector<int> members;
+    double bestScore = 0.0; // the lowest score among the members that passed the filter
+    bool anyPassed = false;
+    QRectF box;
 };
 
 // The tree of one search start, grown step by step from StepRecords.
@@ -56,6 +73,7 @@ public:
         double columnGap = 44.0;
         double padding = 8.0; // inside a box, left and right of the text
         double rootGap = 24.0;
+        double foldWidth = 150.0; // the least width of a column with a fold
     };
 
     explicit SearchTree(int start = 0)
@@ -77,10 +95,27 @@ public:
     // Flags every node of the class; clears the flag elsewhere.
     void markBest(const logic::CanonicalKey& key);
 
+    // Folding: with foldUnchosen, each parent's leaf children that the search did not move to
+    // (and that are not the best or kept) become one SearchTreeFold, unless the parent shows its
+    // others. A collapsed node hides everything below it.
+    // Starts folding afresh: no node collapsed, no parent showing its others.
+    void resetFolding(bool foldUnchosen);
+    bool foldUnchosen() const { return m_foldUnchosen; }
+    void setCollapsed(int node, bool collapsed);
+    void setOthersShown(int node, bool shown);
+    // Nodes that stay visible although they would be folded, such as the selected class.
+    using KeepVisible = std::function<bool(const SearchTreeNode&)>;
+    void setKeepVisible(KeepVisible keep) { m_keep = std::move(keep); }
+    const std::vector<SearchTreeFold>& folds() const { return m_folds; }
+    int visibleCount() const;
+    // The node the latest step evaluated around: what a view that follows the search shows.
+    int newestParent() const { return m_lastParent; }
+
     // Tidy layout, left to right: depth gives the column, leaves are stacked top to bottom, and a
     // parent shares the row of its first child, the chosen move first. So the path a search took
     // runs along the top row of its subtree and the tree's root sits at the top left, where a
-    // fitted view starts reading. Boxes start at (0, 0).
+    // fitted view starts reading. A fold takes the row below its parent's first child.
+    // Boxes start at (0, 0).
     void layout(const Metrics& metrics);
     QRectF bounds() const { return m_bounds; }
     // Edge curves from the last layout, by the kind of step that added the child and by whether
@@ -89,6 +124,8 @@ public:
     {
         return (chosen ? m_chosenEdges : m_edges)[static_cast<size_t>(kind)];
     }
+    // Edges from parents to their folds.
+    const QPainterPath& foldEdges() const { return m_foldEdges; }
 
 private:
     int findParent(const search::StepRecord& step, const logic::CanonicalKey& key);
@@ -98,15 +135,22 @@ private:
     int addNode(const logic::CanonicalKey& key, int parent, search::StepKind via,
                 const QString& formula);
     static void setEvaluation(SearchTreeNode& node, const search::CandidateEvaluation& evaluation);
+    bool folds(const SearchTreeNode& parent, const SearchTreeNode& child) const;
+    int countBelow(int node) const;
+    void buildEdges();
 
     int m_start = 0;
     std::vector<SearchTreeNode> m_nodes;
     std::vector<int> m_roots;
     int m_lastParent = -1; // the node the previous step evaluated around
     int m_position = -1;   // the node the search stands on (the latest neighbourhood step)
+    bool m_foldUnchosen = false;
+    KeepVisible m_keep;
+    std::vector<SearchTreeFold> m_folds;
     QRectF m_bounds;
     std::array<QPainterPath, 3> m_edges;
     std::array<QPainterPath, 3> m_chosenEdges;
+    QPainterPath m_foldEdges;
 };
 
 } // namespace ltlens::widgets

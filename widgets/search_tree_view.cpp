@@ -3,10 +3,14 @@
 #include <algorithm>
 
 #include <QComboBox>
+#include <QContextMenuEvent>
 #include <QEvent>
 #include <QFontMetricsF>
 #include <QHelpEvent>
+#include <QMenu>
 #include <QPainter>
+#include <QSignalBlocker>
+#include <QToolButton>
 #include <QToolTip>
 
 namespace ltlens::widgets {
@@ -19,8 +23,11 @@ constexpr double kTitlePixels = 15.0;
 constexpr double kTitleHeight = 28.0; // scene space above each tree for its title
 constexpr double kTreeGap = 40.0;
 constexpr double kStarRoom = 16.0;      // detail line space kept free for the best star
-constexpr double kReadableScale = 0.75; // below this, fitting everything makes text too small
+constexpr double kReadablePoints = 9.0; // formula labels in focus stay at least this large
 constexpr double kMinTextPixels = 6.0;
+constexpr double kOverviewWidth = 200.0; // at most, in pixels
+constexpr double kOverviewHeight = 130.0;
+constexpr double kOverviewPadding = 4.0;
 const QColor kExtensionColour(0xe0, 0x82, 0x14);
 
 QColor edgeColour(const QPalette& palette, search::StepKind kind, bool chosen)
@@ -62,7 +69,34 @@ SearchTreeView::SearchTreeView(QWidget* parent)
     m_startChoice->adjustSize();
     connect(m_startChoice, &QComboBox::activated, this,
             [this](int index) { setCurrentStart(m_startChoice->itemData(index).toInt()); });
+    const auto toggle = [this](const QString& text, const QString& tip) {
+        auto* button = new QToolButton(this);
+        button->setText(text);
+        button->setToolTip(tip);
+        button->setCheckable(true);
+        button->setChecked(true);
+        return button;
+    };
+    m_foldButton = toggle(tr("Fold"), tr("Fold each step's unchosen candidates into one box"));
+    m_foldButton->setObjectName(QStringLiteral("foldUnchosen"));
+    m_followButton = toggle(tr("Follow"), tr("Keep the newest step in view at a readable size"));
+    m_followButton->setObjectName(QStringLiteral("followNewest"));
+    connect(m_foldButton, &QToolButton::toggled, this, &SearchTreeView::setFoldUnchosen);
+    connect(m_followButton, &QToolButton::toggled, this, &SearchTreeView::setFollowNewest);
+    placeControls();
     rebuildLegend();
+}
+
+void SearchTreeView::placeControls()
+{
+    m_startChoice->adjustSize();
+    const QRect combo = m_startChoice->geometry();
+    int x = combo.right() + 6;
+    for (QToolButton* button : {m_foldButton, m_followButton}) {
+        button->adjustSize();
+        button->setGeometry(x, combo.top(), button->sizeHint().width(), combo.height());
+        x += button->width() + 4;
+    }
 }
 
 SearchTreeView::~SearchTreeView() = default;
@@ -81,7 +115,8 @@ void SearchTreeView::clear()
     m_startChoice->clear();
     m_startChoice->addItem(tr("All starts"), kAllStarts);
     m_currentStart = kAllStarts;
-    m_startChoice->adjustSize();
+    m_newestStart = -1;
+    placeControls();
     restack();
     resetView();
 }
@@ -93,13 +128,18 @@ SearchTreeView::Tree& SearchTreeView::treeFor(int start)
         return it->second;
     Tree& tree = m_trees[start];
     tree.tree = SearchTree(start);
+    tree.tree.resetFolding(m_foldUnchosen);
+    // The selected class and the plausible ones never hide in a fold.
+    tree.tree.setKeepVisible([this](const SearchTreeNode& node) {
+        return (m_selected && node.key == *m_selected) || m_plausible.contains(node.key);
+    });
     tree.title.setTextFormat(Qt::PlainText);
     // Keep the combo box sorted by start.
     int row = 1;
     while (row < m_startChoice->count() && m_startChoice->itemData(row).toInt() < start)
         ++row;
     m_startChoice->insertItem(row, tr("Start %1").arg(start + 1), start);
-    m_startChoice->adjustSize();
+    placeControls();
     return tree;
 }
 
@@ -140,9 +180,69 @@ void SearchTreeView::addStep(int start, const search::StepRecord& step,
     // The parent's own evaluation may have arrived with this step and changed its text.
     if (parent >= 0 && static_cast<size_t>(parent) < before)
         measureNodes(tree, static_cast<size_t>(parent), static_cast<size_t>(parent) + 1);
-    tree.title.setText(tr("Start %1 · %2 nodes").arg(start + 1).arg(tree.tree.nodes().size()));
-    tree.tree.layout(m_metrics);
+    m_newestStart = start;
+    relayout();
+}
+
+void SearchTreeView::relayout()
+{
+    for (auto& [start, tree] : m_trees) {
+        tree.tree.layout(m_metrics);
+        const auto total = static_cast<int>(tree.tree.nodes().size());
+        const int shown = tree.tree.visibleCount();
+        tree.title.setText(
+            shown == total
+                ? tr("Start %1 · %2 nodes").arg(start + 1).arg(total)
+                : tr("Start %1 · %2 nodes, %3 shown").arg(start + 1).arg(total).arg(shown));
+    }
     restack();
+}
+
+void SearchTreeView::setFoldUnchosen(bool fold)
+{
+    m_foldUnchosen = fold;
+    const QSignalBlocker block(m_foldButton);
+    m_foldButton->setChecked(fold);
+    for (auto& entry : m_trees)
+        entry.second.tree.resetFolding(fold);
+    relayout();
+    resetView();
+}
+
+void SearchTreeView::setCollapsed(int start, int node, bool collapsed)
+{
+    auto it = m_trees.find(start);
+    if (it == m_trees.end())
+        return;
+    it->second.tree.setCollapsed(node, collapsed);
+    relayout();
+}
+
+void SearchTreeView::setOthersShown(int start, int node, bool shown)
+{
+    auto it = m_trees.find(start);
+    if (it == m_trees.end())
+        return;
+    it->second.tree.setOthersShown(node, shown);
+    relayout();
+}
+
+void SearchTreeView::setFollowNewest(bool follow)
+{
+    m_followNewest = follow;
+    const QSignalBlocker block(m_followButton);
+    m_followButton->setChecked(follow);
+    resetView();
+}
+
+double SearchTreeView::formulaPixels() const
+{
+    return kFormulaPixels * view().scale();
+}
+
+double SearchTreeView::readableScale() const
+{
+    return kReadablePoints * logicalDpiY() / 72.0 / kFormulaPixels;
 }
 
 void SearchTreeView::setMove(int start, const logic::CanonicalKey& from,
@@ -151,8 +251,7 @@ void SearchTreeView::setMove(int start, const logic::CanonicalKey& from,
     auto it = m_trees.find(start);
     if (it == m_trees.end() || !it->second.tree.markMove(from, to))
         return;
-    it->second.tree.layout(m_metrics); // chosen edges move to the thick path
-    update();
+    relayout(); // chosen edges move to the thick path, and chosen nodes out of folds
 }
 
 void SearchTreeView::setPlausible(const std::vector<logic::CanonicalKey>& keys)
@@ -161,7 +260,7 @@ void SearchTreeView::setPlausible(const std::vector<logic::CanonicalKey>& keys)
     if (set == m_plausible)
         return;
     m_plausible = std::move(set);
-    update();
+    relayout();
 }
 
 void SearchTreeView::setBest(int start, const logic::CanonicalKey& key)
@@ -170,19 +269,19 @@ void SearchTreeView::setBest(int start, const logic::CanonicalKey& key)
     if (it == m_trees.end())
         return;
     it->second.tree.markBest(key);
-    update();
+    relayout();
 }
 
 void SearchTreeView::select(const logic::CanonicalKey& key)
 {
     m_selected = key;
-    update();
+    relayout(); // a selected class leaves its fold
 }
 
 void SearchTreeView::clearSelection()
 {
     m_selected.reset();
-    update();
+    relayout();
 }
 
 void SearchTreeView::setCurrentStart(int start)
@@ -243,9 +342,40 @@ std::optional<QRectF> SearchTreeView::nodeRect(int start, int node) const
     if (it == m_trees.end() || !it->second.shown || node < 0 ||
         node >= static_cast<int>(it->second.tree.nodes().size()))
         return std::nullopt;
-    const QRectF box =
-        it->second.tree.nodes()[static_cast<size_t>(node)].box.translated(it->second.origin);
-    return view().toWidget(box);
+    const auto& n = it->second.tree.nodes()[static_cast<size_t>(node)];
+    if (!n.visible)
+        return std::nullopt;
+    return view().toWidget(n.box.translated(it->second.origin));
+}
+
+std::optional<QRectF> SearchTreeView::foldRect(int start, int fold) const
+{
+    auto it = m_trees.find(start);
+    if (it == m_trees.end() || !it->second.shown || fold < 0 ||
+        fold >= static_cast<int>(it->second.tree.folds().size()))
+        return std::nullopt;
+    return view().toWidget(
+        it->second.tree.folds()[static_cast<size_t>(fold)].box.translated(it->second.origin));
+}
+
+std::optional<QRectF> SearchTreeView::overviewRect() const
+{
+    const auto o = overview(rect());
+    return o ? std::optional<QRectF>(o->frame) : std::nullopt;
+}
+
+std::optional<QRectF> SearchTreeView::overviewNodeRect(int start, int node) const
+{
+    const auto o = overview(rect());
+    auto it = m_trees.find(start);
+    if (!o || it == m_trees.end() || !it->second.shown || node < 0 ||
+        node >= static_cast<int>(it->second.tree.nodes().size()))
+        return std::nullopt;
+    const auto& n = it->second.tree.nodes()[static_cast<size_t>(node)];
+    if (!n.visible)
+        return std::nullopt;
+    const QRectF box = n.box.translated(it->second.origin);
+    return QRectF(box.topLeft() * o->scale + o->offset, box.size() * o->scale);
 }
 
 bool SearchTreeView::isHighlighted(int start, int node) const
@@ -275,7 +405,10 @@ void SearchTreeView::restack()
 
 QMargins SearchTreeView::overlayMargins() const
 {
-    return {0, m_startChoice->geometry().bottom() + 6, static_cast<int>(LegendPainter::kWidth), 0};
+    const int controls =
+        std::max({m_startChoice->geometry().bottom(), m_foldButton->geometry().bottom(),
+                  m_followButton->geometry().bottom()});
+    return {0, controls + 6, static_cast<int>(LegendPainter::kWidth), 0};
 }
 
 void SearchTreeView::fitContent(ZoomPan& fitted, const QRectF& viewport) const
@@ -287,14 +420,58 @@ void SearchTreeView::fitContent(ZoomPan& fitted, const QRectF& viewport) const
         fitted.fit(b, viewport, 1.25);
         return;
     }
+    const double readable = readableScale();
     const double whole =
         std::min({viewport.width() / b.width(), viewport.height() / b.height(), 1.25});
-    if (whole >= kReadableScale) {
+    if (whole >= readable) {
         fitted.fit(b, viewport, 1.25);
         return;
     }
-    const double scale = std::clamp(viewport.width() / b.width(), kReadableScale, 1.0);
+    // Following: the newest step's node near the top left, its candidates to the right and below,
+    // clear of the overview in the bottom-left corner.
+    if (const auto focus = m_followNewest ? followedPoint() : std::nullopt) {
+        const QPointF at =
+            viewport.topLeft() + QPointF(0.15 * viewport.width(), 0.3 * viewport.height());
+        fitted.set(readable, at - *focus * readable);
+        return;
+    }
+    const double scale =
+        std::clamp(viewport.width() / b.width(), readable, std::max(readable, 1.0));
     fitted.set(scale, viewport.topLeft() - b.topLeft() * scale);
+}
+
+std::optional<QPointF> SearchTreeView::followedPoint() const
+{
+    auto it = m_trees.find(m_newestStart);
+    if (it == m_trees.end() || !it->second.shown)
+        return std::nullopt;
+    const int node = it->second.tree.newestParent();
+    if (node < 0)
+        return std::nullopt;
+    const auto& n = it->second.tree.nodes()[static_cast<size_t>(node)];
+    if (!n.visible)
+        return std::nullopt;
+    return it->second.origin + QPointF(n.box.left(), n.box.center().y());
+}
+
+std::optional<SearchTreeView::Overview> SearchTreeView::overview(const QRect& area) const
+{
+    const QRectF b = m_bounds;
+    if (b.isEmpty())
+        return std::nullopt;
+    const QRectF visible =
+        QRectF(area).adjusted(0, overlayMargins().top(), -LegendPainter::kWidth, 0);
+    if (visible.adjusted(-1, -1, 1, 1).contains(view().toWidget(b)))
+        return std::nullopt; // everything is in view already
+    const double maxWidth = std::min(kOverviewWidth, 0.35 * visible.width());
+    const double maxHeight = std::min(kOverviewHeight, 0.4 * visible.height());
+    const double scale = std::min(maxWidth / b.width(), maxHeight / b.height());
+    const QSizeF size = b.size() * scale + QSizeF(2 * kOverviewPadding, 2 * kOverviewPadding);
+    const QRectF frame(visible.left() + 8.0, visible.bottom() - 8.0 - size.height(), size.width(),
+                       size.height());
+    const QPointF offset =
+        frame.topLeft() + QPointF(kOverviewPadding, kOverviewPadding) - b.topLeft() * scale;
+    return Overview{frame, scale, offset};
 }
 
 void SearchTreeView::rebuildLegend()
@@ -340,8 +517,73 @@ void SearchTreeView::paintContent(QPainter& painter, const QRect& area)
             paintTree(painter, tree, visibleScene.translated(-tree.origin));
             painter.restore();
         }
+        if (const auto o = overview(area))
+            paintOverview(painter, *o, visibleScene);
     }
     LegendPainter::paint(painter, legend, m_scale, m_legend, palette());
+}
+
+void SearchTreeView::paintOverview(QPainter& painter, const Overview& o,
+                                   const QRectF& visibleScene) const
+{
+    const QPalette& pal = palette();
+    painter.save();
+    QColor back = pal.color(QPalette::Window);
+    back.setAlphaF(0.85f);
+    painter.setPen(QPen(pal.color(QPalette::Mid), 1.0));
+    painter.setBrush(back);
+    painter.drawRect(o.frame);
+    painter.setClipRect(o.frame);
+    painter.setPen(Qt::NoPen);
+    const auto toOverview = [&](const QRectF& scene) {
+        QRectF r(scene.topLeft() * o.scale + o.offset, scene.size() * o.scale);
+        r.setWidth(std::max(r.width(), 1.0));
+        r.setHeight(std::max(r.height(), 1.0));
+        return r;
+    };
+    const QColor grey = notEvaluatedColour(pal);
+    for (const auto& [start, tree] : m_trees) {
+        if (!tree.shown)
+            continue;
+        for (const auto& node : tree.tree.nodes())
+            if (node.visible)
+                painter.fillRect(toOverview(node.box.translated(tree.origin)),
+                                 node.evaluated ? m_scale.colour(node.wkl) : grey);
+        for (const auto& fold : tree.tree.folds())
+            painter.fillRect(toOverview(fold.box.translated(tree.origin)), grey);
+    }
+    // The part the main view shows.
+    painter.setBrush(Qt::NoBrush);
+    painter.setPen(QPen(pal.color(QPalette::Highlight), 1.5));
+    painter.drawRect(
+        QRectF(visibleScene.topLeft() * o.scale + o.offset, visibleScene.size() * o.scale)
+            .intersected(o.frame.adjusted(1, 1, -1, -1)));
+    painter.restore();
+}
+
+void SearchTreeView::paintFold(QPainter& painter, const SearchTreeFold& fold, double scale) const
+{
+    const QPalette& pal = palette();
+    const QColor text = canvasTextColour(pal);
+    const QColor fill = fold.anyPassed ? m_scale.colour(fold.bestScore) : notEvaluatedColour(pal);
+    QColor faded = fill;
+    faded.setAlphaF(0.35f);
+    painter.fillRect(fold.box, faded);
+    QPen dashed(text, 1.0, Qt::DotLine);
+    dashed.setCosmetic(true);
+    painter.setPen(dashed);
+    painter.drawRect(fold.box);
+    if (m_metrics.boxHeight * scale < 14.0)
+        return;
+    painter.setPen(text);
+    painter.setFont(pixelFont(font(), kDetailPixels));
+    QString label = tr("+%n folded", nullptr, static_cast<int>(fold.members.size()));
+    if (fold.anyPassed)
+        label += QLatin1Char('\n') +
+                 tr("best %1 %2").arg(m_scale.scoreName(), formatWkl(fold.bestScore));
+    label += QLatin1Char('\n') + tr("click to show");
+    painter.drawText(fold.box.adjusted(m_metrics.padding, 2.0, -2.0, -2.0),
+                     Qt::AlignLeft | Qt::AlignVCenter, label);
 }
 
 void SearchTreeView::paintTree(QPainter& painter, const Tree& tree, const QRectF& visible) const
@@ -380,7 +622,16 @@ void SearchTreeView::paintTree(QPainter& painter, const Tree& tree, const QRectF
             painter.drawPath(path);
         }
     }
+    if (!tree.tree.foldEdges().isEmpty()) {
+        QPen pen(edgeColour(pal, search::StepKind::Neighbourhood, false), 1.2, Qt::DotLine);
+        pen.setCosmetic(true);
+        painter.setPen(pen);
+        painter.drawPath(tree.tree.foldEdges());
+    }
     painter.setRenderHint(QPainter::Antialiasing, false);
+    for (const auto& fold : tree.tree.folds())
+        if (visible.intersects(fold.box))
+            paintFold(painter, fold, scale);
 
     const double boxPixels = m_metrics.boxHeight * scale;
     const bool drawText = boxPixels >= 14.0;
@@ -391,7 +642,7 @@ void SearchTreeView::paintTree(QPainter& painter, const Tree& tree, const QRectF
     border.setCosmetic(true);
     for (size_t k = 0; k < nodes.size(); ++k) {
         const auto& node = nodes[k];
-        if (!visible.intersects(node.box))
+        if (!node.visible || !visible.intersects(node.box))
             continue;
         const bool filled = !node.evaluated || node.passedFilter;
         const QColor colour = node.evaluated ? m_scale.colour(node.wkl) : grey;
@@ -428,6 +679,15 @@ void SearchTreeView::paintTree(QPainter& painter, const Tree& tree, const QRectF
         }
         if (!drawText)
             continue;
+        if (node.hiddenBelow > 0) {
+            // A collapsed subtree: its size in the gap to the right, where its edges would start.
+            painter.setPen(text);
+            painter.setFont(detailFont);
+            painter.drawText(QRectF(node.box.right() + 3.0, node.box.top(),
+                                    m_metrics.columnGap - 4.0, node.box.height()),
+                             Qt::AlignLeft | Qt::AlignVCenter,
+                             QStringLiteral("▸%1").arg(node.hiddenBelow));
+        }
         const QColor ink =
             filled ? (prefersDarkText(colour) ? QColor(Qt::black) : QColor(Qt::white)) : text;
         painter.setPen(ink);
@@ -460,14 +720,26 @@ std::optional<SearchTreeView::Hit> SearchTreeView::nodeAtWidget(const QPointF& w
             continue;
         const auto& nodes = tree.tree.nodes();
         for (size_t k = 0; k < nodes.size(); ++k)
-            if (nodes[k].box.contains(local))
-                return Hit{start, static_cast<int>(k)};
+            if (nodes[k].visible && nodes[k].box.contains(local))
+                return Hit{start, static_cast<int>(k), false};
+        const auto& folds = tree.tree.folds();
+        for (size_t k = 0; k < folds.size(); ++k)
+            if (folds[k].box.contains(local))
+                return Hit{start, static_cast<int>(k), true};
     }
     return std::nullopt;
 }
 
 QString SearchTreeView::tooltipFor(const Hit& hit) const
 {
+    if (hit.fold) {
+        const auto& fold = m_trees.at(hit.start).tree.folds()[static_cast<size_t>(hit.node)];
+        QString tip = tr("%n candidates of this step that the search did not move to", nullptr,
+                         static_cast<int>(fold.members.size()));
+        if (fold.anyPassed)
+            tip += tr("<br>best: %1 %2").arg(m_scale.scoreName(), formatWkl(fold.bestScore));
+        return tip + tr("<br>Click to show them; the context menu folds them again.");
+    }
     const auto& node = m_trees.at(hit.start).tree.nodes()[static_cast<size_t>(hit.node)];
     QString tip = QStringLiteral("<b>%1</b><br>").arg(node.formula.toHtmlEscaped());
     if (node.evaluated) {
@@ -493,14 +765,61 @@ QString SearchTreeView::tooltipFor(const Hit& hit) const
 
 void SearchTreeView::clickedAt(const QPointF& widgetPos)
 {
+    if (const auto o = overview(rect()); o && o->frame.contains(widgetPos)) {
+        centreView((widgetPos - o->offset) / o->scale);
+        return;
+    }
     const auto hit = nodeAtWidget(widgetPos);
     if (!hit)
         return;
+    if (hit->fold) {
+        const int parent =
+            m_trees.at(hit->start).tree.folds()[static_cast<size_t>(hit->node)].parent;
+        setOthersShown(hit->start, parent, true);
+        return;
+    }
     const logic::CanonicalKey key =
         m_trees.at(hit->start).tree.nodes()[static_cast<size_t>(hit->node)].key;
     m_selected = key;
     update();
     emit nodeSelected(key);
+}
+
+void SearchTreeView::contextMenuEvent(QContextMenuEvent* event)
+{
+    QMenu menu(this);
+    const auto hit = nodeAtWidget(event->pos());
+    if (hit) {
+        const SearchTree& tree = m_trees.at(hit->start).tree;
+        const int index =
+            hit->fold ? tree.folds()[static_cast<size_t>(hit->node)].parent : hit->node;
+        const auto& node = tree.nodes()[static_cast<size_t>(index)];
+        const int start = hit->start;
+        if (!node.children.empty()) {
+            if (node.collapsed)
+                menu.addAction(tr("Expand subtree"), this,
+                               [this, start, index] { setCollapsed(start, index, false); });
+            else
+                menu.addAction(tr("Collapse subtree"), this,
+                               [this, start, index] { setCollapsed(start, index, true); });
+            if (m_foldUnchosen && !node.collapsed)
+                menu.addAction(node.othersShown ? tr("Fold this step's unchosen candidates")
+                                                : tr("Show this step's folded candidates"),
+                               this, [this, start, index, shown = !node.othersShown] {
+                                   setOthersShown(start, index, shown);
+                               });
+        }
+        menu.addSeparator();
+    }
+    QAction* fold = menu.addAction(tr("Fold unchosen candidates everywhere"), this,
+                                   &SearchTreeView::setFoldUnchosen);
+    fold->setCheckable(true);
+    fold->setChecked(m_foldUnchosen);
+    QAction* follow =
+        menu.addAction(tr("Follow the newest step"), this, &SearchTreeView::setFollowNewest);
+    follow->setCheckable(true);
+    follow->setChecked(m_followNewest);
+    menu.exec(event->globalPos());
 }
 
 bool SearchTreeView::event(QEvent* event)
@@ -528,11 +847,10 @@ void SearchTreeView::changeEvent(QEvent* event)
         const double formulaHeight = QFontMetricsF(pixelFont(font(), kFormulaPixels)).height();
         const double detailHeight = QFontMetricsF(pixelFont(font(), kDetailPixels)).height();
         m_metrics.boxHeight = 2.0 * formulaHeight + detailHeight + 8.0;
-        for (auto& entry : m_trees) {
+        for (auto& entry : m_trees)
             measureNodes(entry.second, 0, entry.second.tree.nodes().size());
-            entry.second.tree.layout(m_metrics);
-        }
-        restack();
+        relayout();
+        placeControls();
     }
     CanvasView::changeEvent(event);
 }

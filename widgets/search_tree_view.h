@@ -17,6 +17,7 @@
 #include <QStaticText>
 
 class QComboBox;
+class QToolButton;
 
 namespace ltlens::widgets {
 
@@ -24,6 +25,11 @@ namespace ltlens::widgets {
 // it evaluated, laid out left to right (depth = column). Boxes are coloured by wKL like the
 // lattice; chosen moves are thick, expansion children dashed, extension steps orange; the best
 // candidate has a star. A combo box in the top-left corner shows every start stacked or one.
+//
+// Long searches stay readable: by default each step's unchosen leaf candidates fold into one box
+// (a click shows them), subtrees collapse from the context menu, the view follows the newest step
+// at a readable scale, and an overview in the bottom-left corner shows the whole shape with the
+// visible part framed (a click there moves the view).
 //
 // select() and setters never emit; clicks emit nodeSelected.
 class SearchTreeView : public CanvasView {
@@ -55,6 +61,16 @@ public:
     int currentStart() const { return m_currentStart; }
     std::vector<int> starts() const;
 
+    // Folding and following (both on by default); see the class comment.
+    void setFoldUnchosen(bool fold);
+    bool foldUnchosen() const { return m_foldUnchosen; }
+    void setCollapsed(int start, int node, bool collapsed);
+    void setOthersShown(int start, int node, bool shown);
+    void setFollowNewest(bool follow);
+    bool followNewest() const { return m_followNewest; }
+    // The pixel size formula labels are drawn at in the current view.
+    double formulaPixels() const;
+
     // Same meaning as LatticeView's, so both views can share one colour range.
     void setColourRange(double minLogWkl, double maxLogWkl);
     void setAutomaticColourRange();
@@ -65,6 +81,11 @@ public:
     // Widget coordinates of a node, when its tree is shown.
     std::optional<QRectF> nodeRect(int start, int node) const;
     bool isHighlighted(int start, int node) const;
+    std::optional<QRectF> foldRect(int start, int fold) const;
+    // The overview's frame in widget coordinates, when it is shown (the trees do not fit).
+    std::optional<QRectF> overviewRect() const;
+    // Where a node appears in the overview.
+    std::optional<QRectF> overviewNodeRect(int start, int node) const;
 
 signals:
     void nodeSelected(ltlens::logic::CanonicalKey key);
@@ -78,6 +99,7 @@ protected:
     double maxScale() const override { return 8.0; }
     void paintContent(QPainter& painter, const QRect& area) override;
     void clickedAt(const QPointF& widgetPos) override;
+    void contextMenuEvent(QContextMenuEvent* event) override;
     bool event(QEvent* event) override;
     void changeEvent(QEvent* event) override;
 
@@ -94,12 +116,25 @@ private:
     struct Hit {
         int start = 0;
         int node = -1;
+        bool fold = false; // node is then an index into the tree's folds
+    };
+    struct Overview {
+        QRectF frame; // widget coordinates
+        double scale; // overview pixels per scene unit
+        QPointF offset;
     };
 
     Tree& treeFor(int start);
     // Builds the static texts of nodes [first, last) and measures them for the layout.
     void measureNodes(Tree& tree, size_t first, size_t last);
     void restack();
+    void relayout();
+    void placeControls();
+    double readableScale() const;
+    std::optional<QPointF> followedPoint() const;
+    std::optional<Overview> overview(const QRect& area) const;
+    void paintOverview(QPainter& painter, const Overview& o, const QRectF& visibleScene) const;
+    void paintFold(QPainter& painter, const SearchTreeFold& fold, double scale) const;
     std::optional<Hit> nodeAtWidget(const QPointF& widgetPos) const;
     QString tooltipFor(const Hit& hit) const;
     void rebuildLegend();
@@ -115,6 +150,11 @@ private:
     SearchTree::Metrics m_metrics;
     std::vector<LegendEntry> m_legend;
     QComboBox* m_startChoice = nullptr;
+    QToolButton* m_foldButton = nullptr;
+    QToolButton* m_followButton = nullptr;
+    bool m_foldUnchosen = true;
+    bool m_followNewest = true;
+    int m_newestStart = -1; // the start of the latest step
 };
 
 } // namespace ltlens::widgets

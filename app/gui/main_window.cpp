@@ -346,7 +346,7 @@ void MainWindow::createDocks()
     m_defaultSizes = [this, experimentDock, treeDock, inspectorDock, resultsDock] {
         resizeDocks({resultsDock}, {250}, Qt::Vertical);
         resizeDocks({experimentDock, treeDock}, {290, 600}, Qt::Horizontal);
-        resizeDocks({treeDock, inspectorDock}, {270, 300}, Qt::Vertical);
+        resizeDocks({treeDock, inspectorDock}, {330, 240}, Qt::Vertical);
     };
 
     connect(m_lattice, &widgets::LatticeView::nodeSelected, this, &MainWindow::selectKey);

@@ -195,6 +195,26 @@ private slots:
         auto* inspector = w.findChild<widgets::InspectorWidget*>();
         QVERIFY(inspector->current().has_value());
         QCOMPARE(logic::canonicalKey(*inspector->current()), best.key);
+        // In the default window the tree's labels are at least 9 pt and its whole shape is in
+        // view or in the overview; the selected class is never folded away.
+        QCOMPARE(w.size(), QSize(1500, 950));
+        QVERIFY(tree->formulaPixels() * 72.0 / tree->logicalDpiY() >= 9.0 - 1e-9);
+        bool allInView = true;
+        int selectedNodes = 0;
+        for (int start : tree->starts()) {
+            const auto& nodes = tree->tree(start)->nodes();
+            for (int k = 0; k < static_cast<int>(nodes.size()); ++k) {
+                const auto r = tree->nodeRect(start, k);
+                if (r)
+                    allInView = allInView && QRectF(tree->rect()).contains(*r);
+                if (nodes[static_cast<size_t>(k)].key == best.key) {
+                    QVERIFY(r.has_value());
+                    ++selectedNodes;
+                }
+            }
+        }
+        QVERIFY(selectedNodes > 0);
+        QVERIFY(allInView || tree->overviewRect().has_value());
         bool shown = false;
         for (auto* label : inspector->findChildren<QLabel*>())
             shown = shown || label->text().contains(QString::number(best.wkl, 'e', 3));
