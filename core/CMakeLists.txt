@@ -69,6 +69,7 @@ add_library(ltlens_core STATIC
     search/optimality_gap.cpp
     search/finite_setup.cpp
     search/screen.cpp
+    search/train_target.cpp
     search/start_statistics.cpp
     search/replicate_statistics.cpp
     search/plausible_set.cpp

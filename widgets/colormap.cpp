@@ -216,6 +216,15 @@ QString formatMeasured(double v, char format, int precision)
     return std::isnan(v) ? QStringLiteral("–") : QString::number(v, format, precision);
 }
 
+QString formatSteps(std::int64_t steps)
+{
+    if (steps >= 1'000'000 && steps % 100'000 == 0)
+        return QString::number(static_cast<double>(steps) / 1e6, 'g', 3) + 'M';
+    if (steps >= 10'000)
+        return QString::number(steps / 1000) + 'k';
+    return QString::number(steps);
+}
+
 QString formatDuration(double seconds)
 {
     const auto s = static_cast<long long>(std::lround(seconds));

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <QColor>
@@ -92,5 +93,8 @@ QString formatMeasured(double v, char format, int precision);
 
 // A duration as the status bar and the jobs table show it: "42 s", "3:07", "1:02:05".
 QString formatDuration(double seconds);
+
+// Environment steps as the jobs table shows them: "412k", "2M".
+QString formatSteps(std::int64_t steps);
 
 } // namespace ltlens::widgets

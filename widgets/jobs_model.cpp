@@ -23,20 +23,10 @@ bool isFinished(JobsModel::State s)
     return s != JobsModel::State::Queued && s != JobsModel::State::Running;
 }
 
-// "412k", "2M": environment steps as the jobs table shows them.
-QString stepsText(std::int64_t steps)
-{
-    if (steps >= 1'000'000 && steps % 100'000 == 0)
-        return QString::number(static_cast<double>(steps) / 1e6, 'g', 3) + 'M';
-    if (steps >= 10'000)
-        return QString::number(steps / 1000) + 'k';
-    return QString::number(steps);
-}
-
 QString trainingText(const JobsModel::Job& job)
 {
     const auto& t = *job.training;
-    QString text = stepsText(t.steps) + QStringLiteral(" / ") + stepsText(t.totalSteps) +
+    QString text = formatSteps(t.steps) + QStringLiteral(" / ") + formatSteps(t.totalSteps) +
                    QObject::tr(" steps");
     if (t.episodes > 0)
         text += QObject::tr(" · return %1").arg(t.meanEpisodeReturn, 0, 'g', 3);

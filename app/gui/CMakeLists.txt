@@ -6,6 +6,7 @@ add_library(ltlens_gui STATIC
     run_compare_dialog.cpp run_compare_dialog.h
     runs_dialog.cpp runs_dialog.h
     screen_dialog.cpp screen_dialog.h
+    train_target_dialog.cpp train_target_dialog.h
     table_items.cpp table_items.h
     latency_probe.cpp latency_probe.h
     event_wait.cpp event_wait.h)

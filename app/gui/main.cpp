@@ -7,6 +7,7 @@
 #include "policy/policy_file.h"
 #include "search_controller.h"
 #include "store/run_store.h"
+#include "train_target_dialog.h"
 #include "util/install_paths.h"
 
 #include <cstdio>
@@ -114,12 +115,19 @@ int main(int argc, char** argv)
     QCommandLineOption showRun("show-run", "with --store: show run N of the store", "N");
     QCommandLineOption compareRuns(
         "compare", "with --store: show runs side by side (comma-separated numbers)", "RUNS");
+    QCommandLineOption landscapeOption(
+        "landscape", "run Run > Landscape after loading (every class, then every start replayed)");
+    QCommandLineOption trainTarget(
+        "train-target",
+        "open Run > Train target for the --select formula (or the experiment's target) and train "
+        "it, writing FILE (with --screenshot the image is of its window)",
+        "FILE");
     QCommandLineOption trustCode("trust-policy-code",
                                  "run a TorchScript policy's code even where it uses operations "
                                  "outside the allow-list, without asking");
     parser.addOptions({screenshot, screenshotAfter, screenOption, open, policy, select, search,
                        dark, size, latency, exhaustive, traceSlow, raise, storeOption, showRun,
-                       compareRuns, trustCode});
+                       compareRuns, landscapeOption, trainTarget, trustCode});
     parser.process(app);
     ltlens::policy::trustAllPolicyCode(parser.isSet(trustCode));
     if (parser.isSet(traceSlow))
@@ -194,6 +202,11 @@ int main(int argc, char** argv)
                 probe.quantileStallMs(0.99), probe.quantileStallMs(0.5));
             return 0;
         }
+        if (parser.isSet(landscapeOption)) {
+            window.startLandscape();
+            if (shot)
+                window.waitUntilIdle(3600000);
+        }
         if (parser.isSet(search)) {
             window.startSearch();
             if (shot && parser.isSet(screenshotAfter))
@@ -247,6 +260,26 @@ int main(int argc, char** argv)
                 return fail(QString::fromStdString(e.what()));
         }
         window.waitUntilIdle(5000);
+    }
+    if (parser.isSet(trainTarget)) {
+        auto* dialog = window.openTrainTarget();
+        if (!dialog)
+            return fail(window.lastError().isEmpty() ? QString("no experiment to train for")
+                                                     : window.lastError());
+        dialog->setOutput(parser.value(trainTarget));
+        if (!dialog->start() && shot)
+            return fail(dialog->status());
+        if (shot) {
+            if (parser.isSet(screenshotAfter))
+                ltlens::gui::runEventsFor(
+                    static_cast<int>(1000 * parser.value(screenshotAfter).toDouble()));
+            else
+                ltlens::gui::waitForEvents([&] { return !dialog->isTraining(); }, 3600000);
+            ltlens::gui::runEventsFor(500);
+            if (!dialog->grab().save(parser.value(screenshot)))
+                return fail(QString("cannot write %1").arg(parser.value(screenshot)));
+            return 0;
+        }
     }
     if (parser.isSet(raise)) {
         auto* dock = window.findChild<QDockWidget*>("dock." + parser.value(raise));

@@ -24,6 +24,7 @@
 #include "store/results_reader.h"
 #include "store/run_compare.h"
 #include "store/states_csv.h"
+#include "train_target_dialog.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
 #include "util/input_file.h"
@@ -313,6 +314,7 @@ void MainWindow::createDocks()
                                                              QHeaderView::ResizeToContents);
     rb->addWidget(m_resultsTable, 3);
     m_summary = new QTextBrowser(resultsBox);
+    m_summary->setObjectName("summary");
     m_summary->setMinimumHeight(80);
     rb->addWidget(m_summary, 2);
     auto* resultsDock =
@@ -512,9 +514,16 @@ void MainWindow::createActions()
     m_exhaustiveAction =
         run->addAction(tr("&Exhaustive evaluation"), this, &MainWindow::startExhaustive);
     m_exhaustiveAction->setShortcut(tr("Ctrl+E"));
+    m_landscapeAction = run->addAction(tr("&Landscape"), this, &MainWindow::startLandscape);
+    m_landscapeAction->setToolTip(
+        tr("Evaluate every candidate, then replay the greedy search from every start: how often "
+           "one start finds the optimum, and where the others end"));
     m_screenAction = run->addAction(tr("Sc&reen by fidelity"), this, &MainWindow::startScreen);
     m_screenAction->setToolTip(tr("Every candidate ranked by how much more often the target's "
                                   "episodes satisfy it than a random policy's; trains nothing"));
+    m_trainTargetAction = run->addAction(tr("&Train target…"), this, [this] { openTrainTarget(); });
+    m_trainTargetAction->setToolTip(
+        tr("Train a target policy for a formula, watch its learning curve, and open it"));
     m_pauseAction = run->addAction(tr("&Pause"));
     m_pauseAction->setCheckable(true);
     m_pauseAction->setShortcut(tr("Ctrl+P"));
@@ -1050,11 +1059,37 @@ void MainWindow::startScreen()
     m_controller->startScreen();
 }
 
+TrainTargetDialog* MainWindow::openTrainTarget()
+{
+    if (!m_controller->isReady())
+        return nullptr;
+    const Experiment& ex = m_controller->experiment();
+    QString spec;
+    if (m_inspector->current())
+        spec = QString::fromStdString(
+            logic::canonicalString(*m_inspector->current(), ex.predicates.names()));
+    if (spec.isEmpty() && ex.target.spec)
+        spec = QString::fromStdString(*ex.target.spec);
+    auto* dialog = new TrainTargetDialog(ex, spec, this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    connect(dialog, &TrainTargetDialog::openAsTarget, this,
+            [this](const QString& file) { openPolicy(file); });
+    dialog->show();
+    return dialog;
+}
+
 void MainWindow::startExhaustive()
 {
     if (!m_controller->isReady() || m_controller->isBusy())
         return;
     m_controller->startExhaustive();
+}
+
+void MainWindow::startLandscape()
+{
+    if (!m_controller->isReady() || m_controller->isBusy())
+        return;
+    m_controller->startLandscape();
 }
 
 void MainWindow::cancelRun()
@@ -1154,6 +1189,35 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
         selectKey(run.answer.best->key);
 }
 
+namespace {
+
+// The landscape's figures as the CLI's `landscape` prints them, with the ten most frequent ends.
+QString landscapeMarkdown(const search::Landscape& l)
+{
+    QString md = QObject::tr("\n\n**Landscape.** One uniformly drawn start finds the optimum "
+                             "with probability %1 (%2 bit-vector starts) or %3 (%4 class starts); "
+                             "a start evaluates %5 candidates on average.\n\n")
+                     .arg(l.successVectors, 0, 'f', 3)
+                     .arg(l.vectorStarts)
+                     .arg(l.successClasses, 0, 'f', 3)
+                     .arg(l.classStarts)
+                     .arg(l.meanEvaluated, 0, 'f', 1);
+    md += QObject::tr("| Share of starts | wKL | Where single starts end |\n|---:|---:|:---|\n");
+    int shown = 0;
+    for (const auto& optimum : l.optima) {
+        if (++shown > 10)
+            break;
+        md += QStringLiteral("| %1 | %2 | `%3` |\n")
+                  .arg(static_cast<double>(optimum.vectorStarts) / std::max(l.vectorStarts, 1), 0,
+                       'f', 3)
+                  .arg(optimum.wkl, 0, 'e', 3)
+                  .arg(QString::fromStdString(optimum.spec));
+    }
+    return md;
+}
+
+} // namespace
+
 void MainWindow::updateSummary()
 {
     const auto run = m_controller->result();
@@ -1182,6 +1246,8 @@ void MainWindow::updateSummary()
     QTextCursor cursor(m_summary->document());
     cursor.movePosition(QTextCursor::End);
     cursor.insertMarkdown(QString::fromStdString(store::tableMarkdown(run, 10)));
+    if (run.landscape)
+        cursor.insertMarkdown(landscapeMarkdown(*run.landscape));
 }
 
 void MainWindow::selectKey(const logic::CanonicalKey& key)
@@ -1331,7 +1397,9 @@ void MainWindow::setRunning(bool running)
     const bool ready = m_controller->isReady();
     m_searchAction->setEnabled(ready && !running);
     m_exhaustiveAction->setEnabled(ready && !running);
+    m_landscapeAction->setEnabled(ready && !running);
     m_screenAction->setEnabled(ready && !running);
+    m_trainTargetAction->setEnabled(ready);
     m_pauseAction->setEnabled(running);
     m_cancelAction->setEnabled(running);
 }

@@ -41,6 +41,7 @@ class StatesTableModel;
 namespace ltlens::gui {
 
 class ExperimentPanel;
+class TrainTargetDialog;
 class SearchController;
 
 // The explorer's window: docks for the experiment, lattice, search tree, inspector, states and
@@ -69,7 +70,12 @@ public:
                            bool force = false);
     void startSearch();
     void startExhaustive();
+    void startLandscape();
     void startScreen();
+    // Run > Train target: a dialog that trains a target policy for the selected candidate (or the
+    // experiment's target formula) and can open it as the target. Returns the dialog (nullptr
+    // when no experiment is open).
+    TrainTargetDialog* openTrainTarget();
     void cancelRun();
     void selectCandidate(const logic::Explanation& e);
     void selectKey(const logic::CanonicalKey& key);
@@ -159,7 +165,9 @@ private:
     QMenu* m_recentMenu = nullptr;
     QAction* m_searchAction = nullptr;
     QAction* m_exhaustiveAction = nullptr;
+    QAction* m_landscapeAction = nullptr;
     QAction* m_screenAction = nullptr;
+    QAction* m_trainTargetAction = nullptr;
     QAction* m_pauseAction = nullptr;
     QAction* m_cancelAction = nullptr;
     QAction* m_darkAction = nullptr;

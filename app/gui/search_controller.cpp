@@ -277,21 +277,32 @@ void SearchController::startSearch(int starts, std::uint64_t seed)
 
 void SearchController::startExhaustive()
 {
+    startEveryClass("exhaustive");
+}
+
+void SearchController::startLandscape()
+{
+    startEveryClass("landscape");
+}
+
+void SearchController::startEveryClass(const std::string& command)
+{
     if (!isReady())
         return;
     const int classes = m_space->classCount();
     {
         std::lock_guard lock(m_resultMutex);
-        m_result.command = "exhaustive";
+        m_result.command = command;
         m_result.searches.clear();
+        m_result.landscape.reset();
     }
-    runInDriver("exhaustive", classes, [this](std::stop_token stop) {
+    runInDriver(QString::fromStdString(command), classes, [this, command](std::stop_token stop) {
         search::SearchEvents events;
         events.evaluationFinished = [this](int start, const search::CandidateEvaluation& e,
                                            bool cached) {
             post([this, start, e, cached] { emit evaluationFinished(start, e, cached); });
         };
-        runPipeline("exhaustive", m_experiment, std::move(events), stop);
+        runPipeline(command, m_experiment, std::move(events), stop);
     });
 }
 
@@ -342,6 +353,7 @@ void SearchController::runPipeline(const std::string& command, const Experiment&
     m_result.strategy = pipeline.result().strategy;
     m_result.raceRounds = pipeline.result().raceRounds;
     m_result.raceEliminated = pipeline.result().raceEliminated;
+    m_result.landscape = pipeline.result().landscape;
 }
 
 std::function<void(int, const logic::Explanation&, const learn::TrainProgress&)>

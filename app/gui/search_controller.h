@@ -43,12 +43,16 @@ public:
     bool isBusy() const { return m_busy; }
     const Experiment& experiment() const { return m_experiment; }
     QString experimentPath() const { return m_path; }
+    // The policy file that replaces the experiment's target, when one was opened.
+    const std::optional<std::filesystem::path>& policyOverride() const { return m_policy; }
     std::shared_ptr<const logic::ExplanationSpace> space() const { return m_space; }
     std::shared_ptr<const search::RunSetup> setup() const { return m_setup; }
     int threads() const { return m_threads; }
 
     void startSearch(int starts, std::uint64_t seed);
     void startExhaustive();
+    // Every class evaluated, then the greedy search replayed from every start (result().landscape).
+    void startLandscape();
     // Every class ranked by behavioural fidelity (search/screen.h), on the driver thread;
     // screenReady when done.
     void startScreen();
@@ -114,6 +118,7 @@ signals:
     void jobFailed(int id, const QString& message, bool cancelled);
 
 private:
+    void startEveryClass(const std::string& command);
     // SearchEvents::trainingProgress for a run: throttled, then posted to the GUI thread.
     std::function<void(int, const logic::Explanation&, const learn::TrainProgress&)>
     trainingReporter();

@@ -24,6 +24,7 @@
 #include "support/csv_file.h"
 #include "support/test_timing.h"
 #include "support/walk_experiment.h"
+#include "train_target_dialog.h"
 
 #include <nlohmann/json.hpp>
 
@@ -44,6 +45,7 @@
 #include <QTableView>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <QTextBrowser>
 #include <QTimer>
 #include <QTreeWidget>
 #include <QtTest>
@@ -349,6 +351,53 @@ private slots:
         panel->showError("exp.json: learner.gamma: value 1.5 is outside [0, 1)");
         QCOMPARE(panel->errorFor("learner.gamma"), QString("value 1.5 is outside [0, 1)"));
         QVERIFY(panel->errorFor("search.starts").isEmpty());
+    }
+
+    // Run > Landscape evaluates every class and replays the search from every start; the
+    // summary gives the single-start success and where single starts end.
+    void landscapeSummarisesSingleStarts()
+    {
+        QTemporaryDir dir;
+        const nlohmann::json j = {
+            {"name", "tiny landscape"},
+            {"environment",
+             {{"type", "ctf"}, {"map", LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt"}}},
+            {"predicates",
+             {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
+              {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
+              {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}}}},
+            {"target",
+             {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra | psi_ba_bt)"},
+              {"learner", {{"type", "soft-vi"}, {"temperature", 0.02}}}}}};
+        const QString file = dir.filePath("landscape.json");
+        QVERIFY(writeJson(file, j));
+        gui::MainWindow w;
+        w.show();
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.startLandscape();
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, ltlens::testing::scaledMs(120000)));
+        const auto run = w.controller()->result();
+        QCOMPARE(QString::fromStdString(run.command), QString("landscape"));
+        QVERIFY(run.landscape.has_value());
+        const auto& l = *run.landscape;
+        QCOMPARE(w.controller()->rankedEvaluations().size(),
+                 static_cast<size_t>(w.controller()->space()->classCount()));
+        QVERIFY(l.vectorStarts > 0 && l.successVectors >= 0.0 && l.successVectors <= 1.0);
+        int ends = 0;
+        for (const auto& optimum : l.optima)
+            ends += optimum.vectorStarts;
+        QVERIFY(ends > 0 && ends <= l.vectorStarts); // a start whose every candidate failed the
+                                                     // return filter ends nowhere
+        auto* summary = w.findChild<QTextBrowser*>("summary");
+        QVERIFY(summary);
+        const QString text = summary->toPlainText();
+        QVERIFY2(
+            text.contains(
+                QString("finds the optimum with probability %1").arg(l.successVectors, 0, 'f', 3)),
+            qPrintable(text));
+        QVERIFY(text.contains(QString::fromStdString(l.optima.front().spec)));
     }
 
     // A run ranked by the optimality gap says so: the results column, the inspector (with the
@@ -912,6 +961,61 @@ private slots:
         QCOMPARE(job->training->steps, std::int64_t(16384)); // the last point always arrives
         QCOMPARE(job->training->totalSteps, std::int64_t(16384));
         QVERIFY(!job->liveCurve.empty());
+    }
+
+    // Run > Train target: soft value iteration and PPO targets are trained and written, the
+    // curve drawn (PPO's while it trains), and the file opens as the target; bad fields are
+    // refused with the reason and start nothing.
+    void trainTargetTrainsDrawsAndOpens()
+    {
+        gui::MainWindow w;
+        QVERIFY(w.openExperiment(kExperiment, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(60000)));
+        gui::TrainTargetDialog* dialog = w.openTrainTarget();
+        QVERIFY(dialog);
+        QTemporaryDir dir;
+        const QString file = dir.filePath("target.ltp");
+
+        dialog->setSpec("F(psi_nope) & G(psi_ba_ra)");
+        dialog->setOutput(file);
+        QVERIFY(!dialog->start());
+        QVERIFY2(dialog->status().contains("unknown predicate 'psi_nope'"),
+                 qPrintable(dialog->status()));
+        dialog->setSpec("F(psi_ba_rf) & G(!psi_ba_ra)");
+        dialog->setOutput(dir.filePath("missing/target.ltp"));
+        QVERIFY(!dialog->start());
+        QVERIFY2(dialog->status().contains("cannot write"), qPrintable(dialog->status()));
+        QVERIFY(!dialog->isTraining());
+
+        dialog->setOutput(file);
+        dialog->setLearner("soft-vi");
+        QVERIFY(dialog->start());
+        QVERIFY(waitFor([&] { return !dialog->isTraining(); }, ltlens::testing::scaledMs(60000)));
+        QVERIFY2(dialog->status().startsWith("Trained F(psi_ba_rf) & G(!psi_ba_ra)"),
+                 qPrintable(dialog->status()));
+        QVERIFY(dialog->status().contains("(exact)"));
+        QVERIFY(QFileInfo(file).size() > 0);
+        QVERIFY(dialog->curvePoints() > 10); // one point per sweep
+
+        // A short PPO training reports while it runs.
+        const QString ppoFile = dir.filePath("ppo.ltp");
+        dialog->setOutput(ppoFile);
+        dialog->setLearner("ppo");
+        dialog->setSteps(8192);
+        QVERIFY(dialog->start());
+        QVERIFY(dialog->isTraining());
+        QVERIFY(waitFor([&] { return dialog->status().startsWith("Training: "); },
+                        ltlens::testing::scaledMs(60000)));
+        QVERIFY(waitFor([&] { return !dialog->isTraining(); }, ltlens::testing::scaledMs(120000)));
+        QVERIFY2(dialog->status().startsWith("Trained"), qPrintable(dialog->status()));
+        QVERIFY(QFileInfo(ppoFile).size() > 0);
+
+        // Open as target policy: the run's target is now that file.
+        QSignalSpy loaded(w.controller(), &gui::SearchController::experimentLoaded);
+        emit dialog->openAsTarget(dialog->writtenFile());
+        QVERIFY(waitFor([&] { return loaded.count() > 0; }, ltlens::testing::scaledMs(60000)));
+        QVERIFY(w.controller()->policyOverride().has_value());
+        QCOMPARE(QString::fromStdString(w.controller()->policyOverride()->string()), ppoFile);
     }
 
     // Run > Screen ranks every class by lift in a dialog, the CLI's order; a row selects its
