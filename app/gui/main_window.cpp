@@ -923,9 +923,13 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             run.experiment["evaluation"].value("near_tie_tolerance", 0.01));
     m_results->setRankByReplicateMean(!run.raceRounds.empty() ||
                                       strategySetting(run.experiment) == "racing");
+    // The jobs panel lists the run's evaluations as taken from the store, each with the learning
+    // curve it was stored with.
+    m_jobs->model()->clear();
     for (const auto& e : run.evaluations) {
         m_results->upsert(e);
         m_lattice->setEvaluation(e);
+        m_jobs->model()->finished(-1, -1, e, true);
     }
     m_tree->clear();
     m_tree->setNames(run.predicateNames);

@@ -887,6 +887,8 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
         readRacingRounds(r, c);
         c.semifinalReplicates = r.smallInteger("semifinal_replicates", c.semifinalReplicates);
         r.requireRange("semifinal_replicates", c.semifinalReplicates, 1, 10);
+        c.replicatedRounds = r.smallInteger("replicated_rounds", c.replicatedRounds);
+        r.requireRange("replicated_rounds", c.replicatedRounds, 1, 10);
         c.starts = r.smallInteger("starts", c.starts);
         r.requireRange("starts", c.starts, 1, 100'000);
         c.maxSteps = r.smallInteger("max_steps", c.maxSteps);
@@ -1114,6 +1116,7 @@ json toJson(const Experiment& e)
           {"confirmations", e.search.confirmations},
           {"racing_rounds", e.search.racingRounds > 0 ? json(e.search.racingRounds) : json("auto")},
           {"semifinal_replicates", e.search.semifinalReplicates},
+          {"replicated_rounds", e.search.replicatedRounds},
           {"starts", e.search.starts},
           {"max_steps", e.search.maxSteps},
           {"extension_steps", e.search.extensionSteps},

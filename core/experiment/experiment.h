@@ -145,8 +145,10 @@ struct SearchConfig {
     // racing: halving rounds, the first trains 1/2^(rounds-1) of the steps; 0 = chosen from the
     // number of trainable classes so that about kRaceFinalists reach the full budget
     int racingRounds = 0;
-    // racing: replicates per candidate in the last halving round, which ranks by the better one
+    // racing: replicates per candidate in the last `replicatedRounds` halving rounds, which rank
+    // by the better one
     int semifinalReplicates = 2;
+    int replicatedRounds = 1;
     int starts = 10;
     int maxSteps = 10;      // N_max
     int extensionSteps = 3; // N_ext

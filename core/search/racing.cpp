@@ -175,11 +175,15 @@ RaceOutcome Race::run(const std::vector<logic::Explanation>& candidates)
                            : racingRoundsFor(static_cast<int>(inPlay.size()));
     for (int k = 0; k < rounds && !inPlay.empty(); ++k) {
         const std::int64_t steps = std::max<std::int64_t>(1, full >> (rounds - 1 - k));
-        const bool semifinal = k + 2 == rounds;
-        advance(inPlay, steps, semifinal ? m_experiment.search.semifinalReplicates : 1);
+        // The last halving rounds (the semifinal and, with replicated_rounds > 1, those before
+        // it) rank by the better of several trainings; the final is replicated below.
+        const bool halving = k + 1 < rounds;
+        const bool replicated = halving && k + 1 + m_experiment.search.replicatedRounds >= rounds;
+        const int replicates = replicated ? m_experiment.search.semifinalReplicates : 1;
+        advance(inPlay, steps, replicates);
         RaceRound round{steps, static_cast<int>(inPlay.size()), static_cast<int>(inPlay.size()),
-                        semifinal ? m_experiment.search.semifinalReplicates : 1};
-        if (k + 1 < rounds) {
+                        replicates};
+        if (halving) {
             std::stable_sort(inPlay.begin(), inPlay.end(), [](const Runner* a, const Runner* b) {
                 return ranksBefore(a->last, b->last);
             });

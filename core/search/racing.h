@@ -27,7 +27,8 @@ struct RaceRound {
     std::int64_t steps = 0; // environment steps every candidate of the round was trained for
     int candidates = 0;
     int survivors = 0;
-    int replicates = 1; // trainings per candidate (search.semifinal_replicates in the last halving)
+    int replicates = 1; // trainings per candidate (search.semifinal_replicates in the last
+                        // search.replicated_rounds halving rounds)
 };
 
 // search.racing_rounds = "auto" aims at this many finalists.

@@ -1247,6 +1247,12 @@ private slots:
             found = found || (t->model() && t->model()->rowCount() == evaluated);
         QVERIFY(found);
         QVERIFY(w.findChild<widgets::SearchTreeView*>()->nodeCount() > 10);
+        // The jobs panel lists the stored evaluations with the curves they were stored with.
+        auto* jobsPanel = w.findChild<widgets::JobsPanel*>();
+        QCOMPARE(jobsPanel->model()->rowCount(), evaluated);
+        QCOMPARE(jobsPanel->model()->count(widgets::JobsModel::State::Cached), evaluated);
+        QVERIFY(!jobsPanel->model()->at(0)->evaluation->residuals.empty());
+        QVERIFY(jobsPanel->showCurveOf(0));
         QVERIFY(!w.showStoredRun(7, false));
         QVERIFY(w.lastError().contains("no run 7"));
 

@@ -214,6 +214,7 @@ private slots:
         QVERIFY(e.reward.kind == automaton::RewardConfig::Kind::Sparse);
         QCOMPARE(e.search.racingRounds, 0); // auto: from the number of trainable classes
         QCOMPARE(e.search.semifinalReplicates, 2);
+        QCOMPARE(e.search.replicatedRounds, 1);
     }
 
     void toJsonRoundTrips()
@@ -440,6 +441,9 @@ private slots:
         QTest::newRow("semifinal replicates")
             << with(R"("search": {"semifinal_replicates": 0})")
             << "search.semifinal_replicates: value 0 is outside [1, 10]";
+        QTest::newRow("replicated rounds")
+            << with(R"("search": {"replicated_rounds": 11})")
+            << "search.replicated_rounds: value 11 is outside [1, 10]";
         QTest::newRow("max replicates") << with(R"("learner": {"max_replicates": 0})")
                                         << "learner.max_replicates: value 0 is outside [1, 100]";
         QTest::newRow("budget") << with(R"("search": {"budget_seconds": 0})")

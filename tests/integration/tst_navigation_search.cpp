@@ -258,6 +258,22 @@ private slots:
         QCOMPARE(search::racingRoundsFor(96), 5); // parking
         QCOMPARE(search::racingRoundsFor(15360), 10);
 
+        // search.replicated_rounds = 2 of four rounds: the two halving rounds before the final
+        // train every candidate twice, the first round once.
+        auto four = settings;
+        four.insert(four.end(), {"search.racing_rounds=4", "search.replicated_rounds=2"});
+        const Experiment exFour = loadExperiment(kExperiment, four);
+        const search::RunSetup setupFour = search::prepareRun(exFour);
+        const auto c =
+            search::race(dynamic_cast<const search::RolloutEvaluator&>(*setupFour.evaluator),
+                         exFour, candidates, two, {}, {});
+        QCOMPARE(int(c.rounds.size()), 4);
+        QCOMPARE(c.rounds[0].replicates, 1);
+        QCOMPARE(c.rounds[1].replicates, 2);
+        QCOMPARE(c.rounds[2].replicates, 2);
+        QCOMPARE(c.rounds[3].replicates, 1);
+        QCOMPARE(c.rounds[0].steps, std::int64_t(256));
+
         // Every training reports while it runs, with its round's steps as the total.
         std::mutex reportMutex;
         std::map<std::int64_t, int> reportsByTotal;
