@@ -363,6 +363,7 @@ SearchController::trainingReporter()
     const auto names = m_setup->evaluator->predicateNames();
     return [this, throttle, names](int start, const logic::Explanation& e,
                                    const learn::TrainProgress& p) {
+        holdWhilePaused();
         const std::string spec = logic::canonicalString(e, names);
         if (!throttle->pass(std::to_string(start) + '|' + spec, p))
             return;
@@ -370,6 +371,14 @@ SearchController::trainingReporter()
             emit trainingProgressed(start, spec, p);
         });
     };
+}
+
+void SearchController::holdWhilePaused() const
+{
+    // Called from a training's progress report, between two of its updates: a paused run's
+    // trainings stop there (cancel unpauses first), and go on unchanged when resumed.
+    while (m_paused)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
 void SearchController::setPaused(bool paused)
@@ -420,6 +429,7 @@ int SearchController::evaluateSpec(const logic::Explanation& e)
                     auto throttle = std::make_shared<TrainingThrottle>();
                     const learn::TrainingReportScope report(
                         [this, throttle, id](const learn::TrainProgress& p) {
+                            holdWhilePaused();
                             if (throttle->pass({}, p))
                                 post([this, id, p] { emit jobTrainingProgressed(id, p); });
                         });

@@ -56,6 +56,8 @@ public:
     // Every class ranked by behavioural fidelity (search/screen.h), on the driver thread;
     // screenReady when done.
     void startScreen();
+    // Holds the work: workers between candidates, and running trainings at their next
+    // learning-curve point.
     void setPaused(bool paused);
     bool isPaused() const { return m_paused; }
     void cancel();
@@ -119,6 +121,7 @@ signals:
 
 private:
     void startEveryClass(const std::string& command);
+    void holdWhilePaused() const;
     // SearchEvents::trainingProgress for a run: throttled, then posted to the GUI thread.
     std::function<void(int, const logic::Explanation&, const learn::TrainProgress&)>
     trainingReporter();

@@ -954,8 +954,22 @@ private slots:
         QCOMPARE(jobs->model()->rowCount(), 1);
         const widgets::JobsModel::Job* job = jobs->model()->at(0);
         QVERIFY(job->onDemand);
+        // Paused at its first report, the training holds: no step more until resumed, then its
+        // curve grows to the end.
+        QVERIFY(
+            waitFor([&] { return job->training.has_value(); }, ltlens::testing::scaledMs(120000)));
+        c->setPaused(true);
+        QTest::qWait(400); // reports already posted arrive
+        const std::int64_t pausedAt = job->training->steps;
+        const size_t curveAtPause = job->liveCurve.size();
+        QTest::qWait(1000);
+        QCOMPARE(job->training->steps, pausedAt);
+        QCOMPARE(job->state, widgets::JobsModel::State::Running);
+        QVERIFY(pausedAt < 16384);
+        c->setPaused(false);
         QVERIFY(waitFor([&] { return job->state == widgets::JobsModel::State::Done; },
                         ltlens::testing::scaledMs(120000)));
+        QVERIFY(job->liveCurve.size() > curveAtPause);
         QVERIFY(reports.count() >= 1);
         QVERIFY(job->training);
         QCOMPARE(job->training->steps, std::int64_t(16384)); // the last point always arrives
