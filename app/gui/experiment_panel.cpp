@@ -13,9 +13,12 @@
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QLineEdit>
 #include <QPushButton>
+#include <QRegularExpressionValidator>
 #include <QScrollArea>
 #include <QSpinBox>
+#include <QStyledItemDelegate>
 #include <QTreeWidget>
 #include <QVBoxLayout>
 
@@ -48,6 +51,37 @@ std::string number(double v)
     s << v;
     return s.str();
 }
+
+} // namespace
+
+namespace {
+
+// Typed editing of the "every other setting" tree, from the type of the loaded value: numbers
+// take only numbers (integers only integers), true/false fields are check boxes (no editor),
+// text and lists are edited as they are. The file reader still validates every value.
+class SettingDelegate : public QStyledItemDelegate {
+public:
+    using QStyledItemDelegate::QStyledItemDelegate;
+
+    QWidget* createEditor(QWidget* parent, const QStyleOptionViewItem& option,
+                          const QModelIndex& index) const override
+    {
+        QWidget* editor = QStyledItemDelegate::createEditor(parent, option, index);
+        auto* line = qobject_cast<QLineEdit*>(editor);
+        const auto loaded = nlohmann::json::parse(index.data(Qt::UserRole).toString().toStdString(),
+                                                  nullptr, false);
+        if (!line || loaded.is_discarded())
+            return editor;
+        static const QRegularExpression integer(QStringLiteral("-?[0-9]+"));
+        static const QRegularExpression number(
+            QStringLiteral("[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?"));
+        if (loaded.is_number_integer())
+            line->setValidator(new QRegularExpressionValidator(integer, line));
+        else if (loaded.is_number())
+            line->setValidator(new QRegularExpressionValidator(number, line));
+        return editor;
+    }
+};
 
 } // namespace
 
@@ -147,9 +181,11 @@ ExperimentPanel::ExperimentPanel(QWidget* parent)
     m_otherSettings->setHeaderLabels({tr("Field"), tr("Value")});
     m_otherSettings->setToolTip(
         tr("Every field of the experiment file the form above does not show; double-click a "
-           "value to edit it (JSON: numbers, true/false, [lists]; text as it is)"));
+           "value to edit it (numbers, [lists] as JSON, text as it is; tick true/false "
+           "fields)"));
     m_otherSettings->setEditTriggers(QAbstractItemView::DoubleClicked |
                                      QAbstractItemView::EditKeyPressed);
+    m_otherSettings->setItemDelegateForColumn(1, new SettingDelegate(m_otherSettings));
     m_otherSettings->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
     m_otherSettings->setMinimumHeight(220);
     of->addWidget(m_otherSettings);
@@ -286,11 +322,16 @@ void ExperimentPanel::addSettingItems(QTreeWidgetItem* parent, const std::string
             delete item;
         return;
     }
-    item->setText(
-        1, QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
     item->setData(1, Qt::UserRole, QString::fromStdString(value.dump()));
     item->setToolTip(0, QString::fromStdString(path));
-    item->setFlags(item->flags() | Qt::ItemIsEditable);
+    if (value.is_boolean()) {
+        item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+        item->setCheckState(1, value.get<bool>() ? Qt::Checked : Qt::Unchecked);
+    } else {
+        item->setText(
+            1, QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+        item->setFlags(item->flags() | Qt::ItemIsEditable);
+    }
     m_settingItems[path] = item;
 }
 
@@ -299,7 +340,9 @@ void ExperimentPanel::otherOverrides(std::vector<std::string>& out) const
     for (const auto& [path, item] : m_settingItems) {
         const auto loaded =
             nlohmann::json::parse(item->data(1, Qt::UserRole).toString().toStdString());
-        const std::string text = item->text(1).toStdString();
+        const std::string text = loaded.is_boolean()
+                                     ? (item->checkState(1) == Qt::Checked ? "true" : "false")
+                                     : item->text(1).toStdString();
         // A string field takes the text as it is; any other is JSON, and what does not parse is
         // passed on as written, so the reader names the field and what it expected.
         const std::string value = loaded.is_string() ? nlohmann::json(text).dump() : text;

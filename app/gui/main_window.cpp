@@ -561,7 +561,7 @@ void MainWindow::connectController()
     connect(m_controller, &SearchController::loadFailed, this, [this](const QString& message) {
         m_loading = false;
         m_experimentPanel->showError(message);
-        showError(tr("Cannot open"), message, property("interactive").toBool());
+        showError(tr("Cannot open"), message, m_askUser);
     });
     connect(m_controller, &SearchController::untrustedPolicy, this,
             [this](const QString& file, const QString& problem, const QString& message) {
@@ -649,7 +649,7 @@ void MainWindow::connectController()
                 if (!details.isEmpty())
                     m_jobs->model()->failUnfinished(message + "\n\n" + details);
                 m_runError = message;
-                showError(tr("Error"), message, property("interactive").toBool(), details);
+                showError(tr("Error"), message, m_askUser, details);
             });
 }
 
@@ -672,7 +672,7 @@ bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::st
 
 bool MainWindow::openExperiment(const QString& path, bool interactive)
 {
-    setProperty("interactive", interactive);
+    m_askUser = interactive;
     if (!QFileInfo(path).isReadable()) {
         showError(tr("Cannot open experiment"), tr("%1: cannot open the file").arg(path),
                   interactive);
@@ -702,7 +702,7 @@ bool MainWindow::openExperiment(const QString& path, bool interactive)
 void MainWindow::confirmPolicyCode(const QString& file, const QString& problem,
                                    const QString& message)
 {
-    const bool interactive = property("interactive").toBool();
+    const bool interactive = m_askUser;
     if (interactive) {
         QMessageBox box(QMessageBox::Warning, tr("Run the policy's code?"),
                         tr("%1\n\n%2.\n\nA TorchScript file is a program. This one does more "
@@ -729,7 +729,7 @@ void MainWindow::confirmPolicyCode(const QString& file, const QString& problem,
 
 bool MainWindow::openPolicy(const QString& path, bool interactive)
 {
-    setProperty("interactive", interactive);
+    m_askUser = interactive;
     if (m_controller->experimentPath().isEmpty()) {
         showError(tr("Open an experiment first"),
                   tr("A policy is explained within an experiment; open one first."), interactive);
@@ -752,7 +752,7 @@ bool MainWindow::openPolicy(const QString& path, bool interactive)
 
 bool MainWindow::openResults(const QString& path, bool interactive)
 {
-    setProperty("interactive", interactive);
+    m_askUser = interactive;
     try {
         const store::RunResult run = store::readResultsJson(path.toStdString());
         showRun(run, QFileInfo(path).absoluteFilePath() + tr(" (results)"));
@@ -771,7 +771,7 @@ bool MainWindow::openResults(const QString& path, bool interactive)
 
 bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t run, bool create)
 {
-    setProperty("interactive", interactive);
+    m_askUser = interactive;
     if (m_controller->isBusy()) {
         showError(tr("Busy"), tr("A run is in progress; cancel it first."), interactive);
         return false;
@@ -878,7 +878,7 @@ bool MainWindow::compareStoredRuns(const std::vector<std::int64_t>& ids, bool in
 
 bool MainWindow::showStoredRun(std::int64_t id, bool interactive)
 {
-    setProperty("interactive", interactive);
+    m_askUser = interactive;
     const auto st = m_controller->runStore();
     if (!st) {
         showError(tr("No run store"), tr("Open a run store first."), interactive);

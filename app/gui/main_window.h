@@ -184,6 +184,11 @@ private:
     int m_startsFinished = 0;
     std::map<QString, double> m_runTraining; // running trainings: spec -> fraction of steps
     bool m_loading = false;
+    // Whether the latest open came from a user (errors and questions in dialogs) or a script
+    // (--screenshot, tests: errors in lastError() and the status bar, questions refused). The
+    // open* calls set it; the asynchronous answers to them (load failures, a policy's code to
+    // confirm, a run's failure) read it.
+    bool m_askUser = false;
     bool m_dark = false;
     QString m_lastError;
     QString m_runError; // the running run's failure, kept for the status bar when it ends

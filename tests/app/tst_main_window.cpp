@@ -28,6 +28,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <QAbstractItemDelegate>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
@@ -48,6 +49,7 @@
 #include <QTextBrowser>
 #include <QTimer>
 #include <QTreeWidget>
+#include <QValidator>
 #include <QtTest>
 
 #include <sys/stat.h>
@@ -520,6 +522,37 @@ private slots:
         QCOMPARE(edited.learner.maxReplicates, 5);
         QVERIFY(edited.search.startDistribution == StartDistribution::Classes);
         QCOMPARE(edited.learner.ppo.hidden, (std::vector<int>{32, 32}));
+        // Typed editors: true/false fields are check boxes, number fields take only numbers.
+        QTreeWidgetItem* flag = nullptr;
+        for (auto* i : tree->findItems("*", Qt::MatchWildcard | Qt::MatchRecursive))
+            if (!flag && i->data(1, Qt::CheckStateRole).isValid())
+                flag = i;
+        QVERIFY(flag);
+        const bool wasOn = flag->checkState(1) == Qt::Checked;
+        flag->setCheckState(1, wasOn ? Qt::Unchecked : Qt::Checked);
+        const std::string flagSetting =
+            flag->toolTip(0).toStdString() + "=" + (wasOn ? "false" : "true");
+        const auto typed = panel.overrides();
+        QVERIFY2(std::find(typed.begin(), typed.end(), flagSetting) != typed.end(),
+                 flagSetting.c_str());
+        (void)loadExperiment(kExperiment.toStdString(), typed); // the reader takes it
+        auto* delegate = tree->itemDelegateForColumn(1);
+        QVERIFY(delegate);
+        const auto editorFor = [&](const QString& path) {
+            const QModelIndex index = tree->indexFromItem(item(path), 1);
+            auto* editor = qobject_cast<QLineEdit*>(
+                delegate->createEditor(tree->viewport(), QStyleOptionViewItem(), index));
+            return std::unique_ptr<QLineEdit>(editor);
+        };
+        const auto samples = editorFor("evaluation.samples"); // an integer
+        QVERIFY(samples && samples->validator());
+        int at = 0;
+        QString text = "12.5";
+        QVERIFY(samples->validator()->validate(text, at) != QValidator::Acceptable);
+        text = "300";
+        QCOMPARE(samples->validator()->validate(text, at), QValidator::Acceptable);
+        const auto kind = editorFor("reward.kind"); // text
+        QVERIFY(kind && !kind->validator());
         // The strategy has its own field.
         auto* strategy = panel.findChild<QComboBox*>("search.strategy");
         QVERIFY(strategy);
