@@ -88,6 +88,21 @@ nlohmann::json smallNavigationExperiment()
     return j;
 }
 
+// Three predicates on a 4x6 board with a soft value iteration target: every class in seconds.
+nlohmann::json tinyCtfExperiment(const std::string& name)
+{
+    return {{"name", name},
+            {"environment",
+             {{"type", "ctf"}, {"map", LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt"}}},
+            {"predicates",
+             {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
+              {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
+              {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}}}},
+            {"target",
+             {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra | psi_ba_bt)"},
+              {"learner", {{"type", "soft-vi"}, {"temperature", 0.02}}}}}};
+}
+
 QString readAll(const QString& path)
 {
     QFile f(path);
@@ -360,17 +375,7 @@ private slots:
     void landscapeSummarisesSingleStarts()
     {
         QTemporaryDir dir;
-        const nlohmann::json j = {
-            {"name", "tiny landscape"},
-            {"environment",
-             {{"type", "ctf"}, {"map", LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt"}}},
-            {"predicates",
-             {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
-              {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
-              {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}}}},
-            {"target",
-             {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra | psi_ba_bt)"},
-              {"learner", {{"type", "soft-vi"}, {"temperature", 0.02}}}}}};
+        const nlohmann::json j = tinyCtfExperiment("tiny landscape");
         const QString file = dir.filePath("landscape.json");
         QVERIFY(writeJson(file, j));
         gui::MainWindow w;
@@ -407,18 +412,8 @@ private slots:
     void aGapRunShowsTheGap()
     {
         QTemporaryDir dir;
-        const nlohmann::json j = {
-            {"name", "tiny gap"},
-            {"environment",
-             {{"type", "ctf"}, {"map", LTLENS_SOURCE_DIR "/tests/data/ctf/tiny_4x6.txt"}}},
-            {"predicates",
-             {{{"name", "psi_ba_ra"}, {"feature", "d_ba_ra"}, {"threshold", 1.5}},
-              {{"name", "psi_ba_rf"}, {"feature", "d_ba_rf"}, {"threshold", 1.0}},
-              {{"name", "psi_ba_bt"}, {"feature", "d_ba_bt"}, {"threshold", 1.0}}}},
-            {"target",
-             {{"spec", "F(psi_ba_rf) & G(!psi_ba_ra | psi_ba_bt)"},
-              {"learner", {{"type", "soft-vi"}, {"temperature", 0.02}}}}},
-            {"evaluation", {{"score", "optimality-gap"}}}};
+        auto j = tinyCtfExperiment("tiny gap");
+        j["evaluation"] = {{"score", "optimality-gap"}};
         const QString file = dir.filePath("gap.json");
         QVERIFY(writeJson(file, j));
         gui::MainWindow w;
