@@ -659,7 +659,9 @@ bool MainWindow::saveExperimentAs(const QString& file, const std::vector<std::st
         Experiment ex = loadExperiment(m_controller->experimentPath().toStdString(), overrides);
         // Paths stay valid from the new file's folder.
         ex.file = std::filesystem::path(file.toStdString());
-        writeFileAtomically(file.toStdString(), toJson(ex).dump(2) + "\n");
+        // Every field, defaults included: a setting edited in the panel is kept even where the
+        // compact form leaves it out (the PPO settings of a soft-VI experiment, for one).
+        writeFileAtomically(file.toStdString(), toCompleteJson(ex).dump(2) + "\n");
         statusBar()->showMessage(tr("Saved %1").arg(file), 4000);
         m_lastError.clear();
         return true;

@@ -1137,6 +1137,33 @@ private slots:
         QVERIFY2(w.saveExperimentAs(saved, {"learner.temperature=0.01"}),
                  qPrintable(w.lastError()));
         QCOMPARE(loadExperiment(saved.toStdString()).learner.temperature, 0.01);
+        // Every setting of the panel, the tree's included, comes back from the saved file.
+        auto* panel = w.findChild<gui::ExperimentPanel*>();
+        auto* others = panel->findChild<QTreeWidget*>("otherSettings");
+        bool toggled = false;
+        for (auto* i : others->findItems("*", Qt::MatchWildcard | Qt::MatchRecursive)) {
+            if (i->toolTip(0) == "evaluation.samples")
+                i->setText(1, "1234");
+            if (i->toolTip(0) == "learner.max_replicates")
+                i->setText(1, "4");
+            if (!toggled && i->data(1, Qt::CheckStateRole).isValid() &&
+                i->toolTip(0).startsWith("learner.")) {
+                i->setCheckState(1, i->checkState(1) == Qt::Checked ? Qt::Unchecked : Qt::Checked);
+                toggled = true;
+            }
+        }
+        QVERIFY(toggled);
+        const auto edits = panel->overrides();
+        QVERIFY(edits.size() >= 3);
+        const QString savedAll = dir.filePath("saved-all.json");
+        QVERIFY2(w.saveExperimentAs(savedAll, edits), qPrintable(w.lastError()));
+        const auto fromFile = toCompleteJson(loadExperiment(savedAll.toStdString()));
+        const auto fromPanel = toCompleteJson(loadExperiment(kExperiment.toStdString(), edits));
+        for (const char* section : {"learner", "evaluation", "search", "reward"}) {
+            const auto diff = nlohmann::json::diff(fromPanel.at(section), fromFile.at(section));
+            QVERIFY2(diff.empty(), (std::string(section) + ": " + diff.dump()).c_str());
+        }
+        QCOMPARE(fromFile.at("evaluation").at("samples").get<int>(), 1234);
         QVERIFY(!w.exportTable(dir.filePath("missing/table.md")));
         QVERIFY2(w.lastError().startsWith(dir.filePath("missing/table.md") + ": cannot write ("),
                  qPrintable(w.lastError()));
