@@ -41,6 +41,8 @@ public:
     bool isTraining() const { return m_thread.joinable() && !m_done; }
     QString status() const;
     int curvePoints() const;
+    // Learning-curve points shown while the latest training ran.
+    int progressReports() const { return static_cast<int>(m_live.size()); }
     QString writtenFile() const { return m_written; }
 
 signals:
