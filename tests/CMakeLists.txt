@@ -182,6 +182,7 @@ set_tests_properties(environment_names PROPERTIES LABELS core)
 ltlens_add_environment(NAME test_key_door
     SOURCES ${PROJECT_SOURCE_DIR}/examples/environments/key_door/key_door.cpp)
 ltlens_set_warnings(test_key_door)
+ltlens_add_qtest(tst_run_document SOURCES app/tst_run_document.cpp LIBS ltlens_gui LABEL app)
 ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)
 target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FILE:ltlens>"
     LTLENS_TEST_POINT_MASS="$<TARGET_FILE:test_point_mass>"

@@ -4,6 +4,7 @@ add_library(ltlens_gui STATIC
     search_controller.cpp search_controller.h
     experiment_panel.cpp experiment_panel.h
     run_compare_dialog.cpp run_compare_dialog.h
+    run_document.cpp run_document.h
     runs_dialog.cpp runs_dialog.h
     screen_dialog.cpp screen_dialog.h
     train_target_dialog.cpp train_target_dialog.h

@@ -14,6 +14,7 @@
 #include "policy/policy_file.h"
 #include "results_table_model.h"
 #include "run_compare_dialog.h"
+#include "run_document.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
 #include "screen_dialog.h"
@@ -147,6 +148,7 @@ QPalette darkPaletteValues()
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent)
     , m_controller(new SearchController(this))
+    , m_document(new RunDocument(this))
 {
     setWindowTitle(tr("ltlens"));
     setAcceptDrops(true);
@@ -157,6 +159,7 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_flushTimer, &QTimer::timeout, this, &MainWindow::flushDeferred);
     createDocks();
     createActions();
+    connectDocument();
     connectController();
     m_progress = new QProgressBar(this);
     m_progress->setMaximumWidth(240);
@@ -554,6 +557,48 @@ void MainWindow::createActions()
     setRunning(false);
 }
 
+void MainWindow::connectDocument()
+{
+    connect(m_document, &RunDocument::wasReset, this, [this](const RunDocument::Frame& f) {
+        m_lattice->setSpace(f.space);
+        m_lattice->clearEvaluations();
+        m_lattice->clearSearchPaths();
+        m_lattice->setTarget(f.target);
+        m_tree->clear();
+        m_tree->setNames(f.names);
+        m_results->clear();
+        m_results->setNames(f.names);
+        m_results->setTarget(f.target);
+        m_results->setNearTieTolerance(f.nearTieTolerance);
+        m_results->setRankByReplicateMean(f.rankByReplicateMean);
+    });
+    connect(m_document, &RunDocument::evaluationAdded, this,
+            [this](const search::CandidateEvaluation& e) {
+                m_results->upsert(e);
+                m_lattice->setEvaluation(e);
+            });
+    connect(m_document, &RunDocument::stepAdded, m_tree, &widgets::SearchTreeView::addStep);
+    connect(m_document, &RunDocument::searchesCleared, this, [this] {
+        m_tree->clear();
+        m_tree->setNames(m_document->frame().names);
+        m_lattice->clearSearchPaths();
+    });
+    connect(m_document, &RunDocument::selectionChanged, this, [this](const logic::Explanation& e) {
+        const auto key = logic::canonicalKey(e);
+        m_inspector->showCandidate(e, m_results->rankOf(key));
+        m_lattice->select(key);
+        m_tree->select(key);
+        if (auto row = m_results->rowOf(key)) {
+            const QModelIndex idx = m_resultsProxy->mapFromSource(m_results->index(*row, 0));
+            if (idx.isValid()) {
+                QSignalBlocker block(m_resultsTable->selectionModel());
+                m_resultsTable->selectRow(idx.row());
+                m_resultsTable->scrollTo(idx);
+            }
+        }
+    });
+}
+
 void MainWindow::connectController()
 {
     connect(m_controller, &SearchController::experimentLoaded, this,
@@ -910,31 +955,23 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         options.clauses = run.experiment["search"].value("clauses", true);
         options.unusedPredicates = run.experiment["search"].value("unused_predicates", false);
     }
-    auto space = std::make_shared<const logic::ExplanationSpace>(options, run.predicateNames);
-    m_lattice->setSpace(space);
-    m_lattice->clearEvaluations();
-    m_results->clear();
-    m_results->setNames(run.predicateNames);
-    std::optional<logic::CanonicalKey> target;
+    RunDocument::Frame frame;
+    frame.space = std::make_shared<const logic::ExplanationSpace>(options, run.predicateNames);
+    frame.names = run.predicateNames;
     if (run.targetSpec)
-        target = logic::canonicalKey(*run.targetSpec);
-    m_results->setTarget(target);
-    m_lattice->setTarget(target);
+        frame.target = logic::canonicalKey(*run.targetSpec);
     if (run.experiment.contains("evaluation"))
-        m_results->setNearTieTolerance(
-            run.experiment["evaluation"].value("near_tie_tolerance", 0.01));
-    m_results->setRankByReplicateMean(!run.raceRounds.empty() ||
-                                      strategySetting(run.experiment) == "racing");
+        frame.nearTieTolerance = run.experiment["evaluation"].value("near_tie_tolerance", 0.01);
+    frame.rankByReplicateMean =
+        !run.raceRounds.empty() || strategySetting(run.experiment) == "racing";
+    m_document->reset(std::move(frame));
     // The jobs panel lists the run's evaluations as taken from the store, each with the learning
     // curve it was stored with.
     m_jobs->model()->clear();
     for (const auto& e : run.evaluations) {
-        m_results->upsert(e);
-        m_lattice->setEvaluation(e);
+        m_document->addEvaluation(e);
         m_jobs->model()->finished(-1, -1, e, true);
     }
-    m_tree->clear();
-    m_tree->setNames(run.predicateNames);
     std::unordered_map<logic::CanonicalKey, const search::CandidateEvaluation*,
                        logic::CanonicalKeyHash>
         byKey;
@@ -946,7 +983,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
             for (const auto& k : step.candidates)
                 if (auto it = byKey.find(k); it != byKey.end())
                     cands.push_back(*it->second);
-            m_tree->addStep(t.start, step, cands);
+            m_document->addStep(t.start, step, cands);
         }
         if (t.best)
             m_tree->setBest(t.start, *t.best);
@@ -1007,20 +1044,14 @@ void MainWindow::onExperimentLoaded()
     const auto space = m_controller->space();
     const auto setup = m_controller->setup();
     m_experimentPanel->setExperiment(ex, m_controller->experimentPath());
-    m_lattice->setSpace(space);
-    m_lattice->clearEvaluations();
-    m_lattice->clearSearchPaths();
-    std::optional<logic::CanonicalKey> target;
+    RunDocument::Frame frame;
+    frame.space = space;
+    frame.names = ex.predicates.names();
     if (setup->targetSpec)
-        target = logic::canonicalKey(*setup->targetSpec);
-    m_lattice->setTarget(target);
-    m_tree->clear();
-    m_tree->setNames(ex.predicates.names());
-    m_results->clear();
-    m_results->setNames(ex.predicates.names());
-    m_results->setTarget(target);
-    m_results->setNearTieTolerance(ex.evaluation.nearTieTolerance);
-    m_results->setRankByReplicateMean(ex.search.strategy == SearchStrategy::Racing);
+        frame.target = logic::canonicalKey(*setup->targetSpec);
+    frame.nearTieTolerance = ex.evaluation.nearTieTolerance;
+    frame.rankByReplicateMean = ex.search.strategy == SearchStrategy::Racing;
+    m_document->reset(std::move(frame));
     m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
         return m_controller->evaluation(k);
     });
@@ -1051,9 +1082,7 @@ void MainWindow::startSearch()
 {
     if (!m_controller->isReady() || m_controller->isBusy())
         return;
-    m_tree->clear();
-    m_tree->setNames(m_controller->experiment().predicates.names());
-    m_lattice->clearSearchPaths();
+    m_document->clearSearches();
     const auto& s = m_controller->experiment().search;
     m_controller->startSearch(s.starts, s.seed);
 }
@@ -1132,8 +1161,7 @@ void MainWindow::refreshPlausible()
 
 void MainWindow::showEvaluation(const search::CandidateEvaluation& e)
 {
-    m_results->upsert(e);
-    m_lattice->setEvaluation(e);
+    m_document->addEvaluation(e);
     // Once per flush, not per evaluation: the set is recomputed over every row.
     if (!m_plausiblePending) {
         m_plausiblePending = true;
@@ -1146,7 +1174,7 @@ void MainWindow::showEvaluation(const search::CandidateEvaluation& e)
 void MainWindow::onStep(int start, const search::StepRecord& step,
                         const std::vector<search::CandidateEvaluation>& c)
 {
-    m_tree->addStep(start, step, c);
+    m_document->addStep(start, step, c);
 }
 
 void MainWindow::defer(std::function<void()> update)
@@ -1271,17 +1299,7 @@ void MainWindow::selectCandidate(const logic::Explanation& e)
 {
     const auto key = logic::canonicalKey(e);
     m_selected = key;
-    m_inspector->showCandidate(e, m_results->rankOf(key));
-    m_lattice->select(key);
-    m_tree->select(key);
-    if (auto row = m_results->rowOf(key)) {
-        const QModelIndex idx = m_resultsProxy->mapFromSource(m_results->index(*row, 0));
-        if (idx.isValid()) {
-            QSignalBlocker block(m_resultsTable->selectionModel());
-            m_resultsTable->selectRow(idx.row());
-            m_resultsTable->scrollTo(idx);
-        }
-    }
+    m_document->select(e);
     if (!m_controller->isReady() || m_shownBreakdown == key)
         return;
     // The table must never show one candidate's states under another's name.

@@ -41,6 +41,7 @@ class StatesTableModel;
 namespace ltlens::gui {
 
 class ExperimentPanel;
+class RunDocument;
 class TrainTargetDialog;
 class SearchController;
 
@@ -107,6 +108,8 @@ private:
     void showRun(const store::RunResult& run, const QString& source);
     void createActions();
     void connectController();
+    // The views' subscriptions to the document.
+    void connectDocument();
     QDockWidget* addDock(const QString& title, const QString& name, QWidget* widget,
                          Qt::DockWidgetArea area);
     void onExperimentLoaded();
@@ -139,6 +142,8 @@ private:
     void flushDeferred();
 
     SearchController* m_controller;
+    // What the views show; they subscribe to its signals.
+    RunDocument* m_document;
     ExperimentPanel* m_experimentPanel = nullptr;
     widgets::LatticeView* m_lattice = nullptr;
     widgets::SearchTreeView* m_tree = nullptr;
