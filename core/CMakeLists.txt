@@ -67,6 +67,9 @@ add_library(ltlens_core STATIC
     search/recorded_episodes.cpp
     search/exact_evaluator.cpp
     search/optimality_gap.cpp
+    search/gap_problem.cpp
+    search/branch_rollouts.cpp
+    search/rollout_gap.cpp
     search/finite_setup.cpp
     search/screen.cpp
     search/train_target.cpp

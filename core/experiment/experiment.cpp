@@ -658,12 +658,17 @@ void readScore(ObjectReader& r, Experiment& ex)
         ex.evaluation.score = ScoreKind::OptimalityGap;
     else
         r.fail("unknown score '" + score + "' (known: wkl, optimality-gap)", "score");
-    // The gap needs the target's Q-function under each candidate's reward; on a simulator that is
-    // an estimate, which ltlens does not make yet.
-    if (ex.evaluation.score == ScoreKind::OptimalityGap && !ex.environment.exact())
-        r.fail("optimality-gap needs an exact model (capture-the-flag, a finite MDP), not " +
-                   ex.environment.name() + "'s simulator",
-               "score");
+    // On a simulator the target's Q-values are estimated by branching from its sampled states
+    // (docs/method.md): how many states, atoms per state, branches per atom and independent
+    // replicates.
+    ex.evaluation.gapStates = r.smallInteger("gap_states", ex.evaluation.gapStates);
+    r.requireRange("gap_states", ex.evaluation.gapStates, 1, 100'000);
+    ex.evaluation.gapActions = r.smallInteger("gap_actions", ex.evaluation.gapActions);
+    r.requireRange("gap_actions", ex.evaluation.gapActions, 2, 1024);
+    ex.evaluation.gapRollouts = r.smallInteger("gap_rollouts", ex.evaluation.gapRollouts);
+    r.requireRange("gap_rollouts", ex.evaluation.gapRollouts, 1, 1000);
+    ex.evaluation.gapReplicates = r.smallInteger("gap_replicates", ex.evaluation.gapReplicates);
+    r.requireRange("gap_replicates", ex.evaluation.gapReplicates, 1, 100);
     if (const json* t = r.find("gap_temperature")) {
         if (t->is_string() && t->get<std::string>() == "fit")
             ex.evaluation.gapTemperature = 0.0;
@@ -877,6 +882,10 @@ Experiment parseExperiment(const std::string& text, const std::filesystem::path&
             c.strategy = SearchStrategy::Racing;
         else
             r.fail("unknown strategy '" + strategy + "' (known: paper, exhaustive, auto, racing)",
+                   "strategy");
+        if (c.strategy == SearchStrategy::Racing && ex.evaluation.score == ScoreKind::OptimalityGap)
+            r.fail("racing trains candidates, and evaluation.score = optimality-gap trains none "
+                   "(use exhaustive or auto)",
                    "strategy");
         c.budgetSeconds = r.number("budget_seconds", c.budgetSeconds);
         if (!(c.budgetSeconds > 0.0) || !std::isfinite(c.budgetSeconds))
@@ -1109,7 +1118,11 @@ json toJson(const Experiment& e)
           {"fidelity", e.evaluation.fidelity},
           {"score", toString(e.evaluation.score)},
           {"gap_temperature",
-           e.evaluation.gapTemperature > 0.0 ? json(e.evaluation.gapTemperature) : json("fit")}}},
+           e.evaluation.gapTemperature > 0.0 ? json(e.evaluation.gapTemperature) : json("fit")},
+          {"gap_states", e.evaluation.gapStates},
+          {"gap_actions", e.evaluation.gapActions},
+          {"gap_rollouts", e.evaluation.gapRollouts},
+          {"gap_replicates", e.evaluation.gapReplicates}}},
         {"search",
          {{"strategy", toString(e.search.strategy)},
           {"budget_seconds", e.search.budgetSeconds},

@@ -125,6 +125,13 @@ struct EvaluationConfig {
     // Optimality gap: the temperature of the soft improvement step; 0 fits it per candidate by
     // maximum likelihood ("fit", the default).
     double gapTemperature = 0.0;
+    // Optimality gap on simulators: the sampled states branched from, the atoms per state of a
+    // box task (discrete tasks branch on every action), the branches per atom and the
+    // independent replicates.
+    int gapStates = 500;
+    int gapActions = 8;
+    int gapRollouts = 4;
+    int gapReplicates = 3;
 };
 
 enum class StartDistribution { BitVectors, Classes };

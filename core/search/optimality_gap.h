@@ -1,5 +1,6 @@
 #pragma once
 
+#include "gap_problem.h"
 #include "learn/exact_product.h"
 #include "learn/fixed_point.h"
 
@@ -46,10 +47,5 @@ struct OptimalityGap {
 
 // Throws ltlens::Cancelled when `stop` is requested.
 OptimalityGap optimalityGap(const OptimalityGapInputs& in, std::stop_token stop = {});
-
-// The temperatures the fit may return: beyond these the improved policy is uniform or greedy to
-// within double precision on a reward scale of 1.
-inline constexpr double kMinGapTemperature = 1e-6;
-inline constexpr double kMaxGapTemperature = 1e4;
 
 } // namespace ltlens::search

@@ -2,6 +2,7 @@
 
 #include "automaton/fspa.h"
 #include "rollouts.h"
+#include "sampled_evaluator.h"
 
 #include <random>
 
@@ -20,7 +21,7 @@ RecordedEpisodes record(ActionSource& actions, const learn::ProductTask& task, i
     const auto append = [&](int k, const learn::ProductEnv& env) {
         const auto f = env.features();
         pending[static_cast<size_t>(k)].insert(pending[static_cast<size_t>(k)].end(), f.begin(),
-                                                f.end());
+                                               f.end());
     };
     rollOut(
         actions, task, rng,
@@ -40,6 +41,7 @@ RecordedEpisodes record(ActionSource& actions, const learn::ProductTask& task, i
                     for (Eigen::Index c = 0; c < m.cols(); ++c)
                         m(r, c) = rows[static_cast<size_t>(r) * columns + static_cast<size_t>(c)];
                 out.steps.push_back(std::move(m));
+                out.envEnded.push_back(env.lastStep().ended ? 1 : 0);
             }
             rows.clear();
             started[static_cast<size_t>(k)] = false;
@@ -83,6 +85,42 @@ double satisfactionRate(const RecordedEpisodes& recorded, const learn::ProductTa
         satisfied += q == automaton::Fspa::kGoal ? 1 : 0;
     }
     return static_cast<double>(satisfied) / static_cast<double>(recorded.size());
+}
+
+RecordedReturns recordedReturns(const RecordedEpisodes& recorded,
+                                const learn::ProductTask& withSpec)
+{
+    RecordedReturns out;
+    if (recorded.steps.empty())
+        return out;
+    std::vector<double> row;
+    for (size_t e = 0; e < recorded.steps.size(); ++e) {
+        const Eigen::MatrixXd& episode = recorded.steps[e];
+        int q = automaton::Fspa::kPending;
+        bool ended = false;
+        Eigen::Index t = 0;
+        row.resize(static_cast<size_t>(episode.cols()));
+        while (t < episode.rows() && !ended) {
+            for (Eigen::Index c = 0; c < episode.cols(); ++c)
+                row[static_cast<size_t>(c)] = episode(t, c);
+            const bool envEnded = t + 1 == episode.rows() && recorded.envEnded[e] != 0;
+            const auto step = withSpec.transition(q, row, envEnded, 0.0);
+            q = step.q;
+            out.meanReturn += step.step.reward;
+            ended = step.step.terminated;
+            ++t;
+        }
+        const EpisodeEnd end = episodeEnd(q, ended && q == automaton::Fspa::kPending);
+        out.goalProbability += end == EpisodeEnd::Goal ? 1.0 : 0.0;
+        out.trapProbability += end == EpisodeEnd::Trap ? 1.0 : 0.0;
+        out.meanLength += static_cast<double>(t);
+    }
+    const double n = static_cast<double>(recorded.size());
+    out.meanReturn /= n;
+    out.goalProbability /= n;
+    out.trapProbability /= n;
+    out.meanLength /= n;
+    return out;
 }
 
 } // namespace ltlens::search

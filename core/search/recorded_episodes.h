@@ -19,6 +19,7 @@ struct RecordedEpisodes {
     // Per episode: one row per policy step, the features after it (the automaton reads states
     // after steps, never the initial one). Episodes end where `task` ends them.
     std::vector<Eigen::MatrixXd> steps;
+    std::vector<std::uint8_t> envEnded; // per episode: the environment ended its last step
     int size() const { return static_cast<int>(steps.size()); }
 };
 
@@ -34,5 +35,16 @@ RecordedEpisodes recordUniformEpisodes(const learn::ProductTask& task, int episo
 // The fraction of the episodes that satisfy `withSpec`'s formula: its automaton reaches goal
 // (F reached before any G violation) within the episode. 0 for no episodes.
 double satisfactionRate(const RecordedEpisodes& recorded, const learn::ProductTask& withSpec);
+
+// The episodes' statistics on `withSpec`'s product, as if they had been rolled out there: each
+// ends at the formula's verdict (or where it ended), and earns the product's rewards.
+struct RecordedReturns {
+    double meanReturn = 0.0;
+    double goalProbability = 0.0;
+    double trapProbability = 0.0; // the trap, or the environment ended it first
+    double meanLength = 0.0;
+};
+RecordedReturns recordedReturns(const RecordedEpisodes& recorded,
+                                const learn::ProductTask& withSpec);
 
 } // namespace ltlens::search

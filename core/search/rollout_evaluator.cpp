@@ -1,12 +1,13 @@
 #include "rollout_evaluator.h"
 
-#include "learn/rl/training_report.h"
-
+#include "branch_rollouts.h"
 #include "categorical.h"
 #include "env/registry.h"
 #include "exec/seeding.h"
 #include "learn/rl/gaussian_kl.h"
+#include "learn/rl/training_report.h"
 #include "logic/printers.h"
+#include "rollout_support.h"
 #include "rollouts.h"
 #include "util/errors.h"
 
@@ -21,56 +22,9 @@
 
 namespace ltlens::search {
 
+using namespace rollout;
+
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t)
-{
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-double meanEntropy(const policy::GaussianBatch& g, Eigen::Index row)
-{
-    double h = 0.0;
-    for (Eigen::Index d = 0; d < g.logStd.cols(); ++d)
-        h += gaussianEntropy(g.logStd(row, d));
-    return h / static_cast<double>(g.logStd.cols());
-}
-
-std::span<const double> rowOf(const Eigen::MatrixXd& m, Eigen::Index r, std::vector<double>& buf)
-{
-    buf.resize(static_cast<size_t>(m.cols()));
-    for (Eigen::Index c = 0; c < m.cols(); ++c)
-        buf[static_cast<size_t>(c)] = m(r, c);
-    return buf;
-}
-
-const double kMaxEntropy = 0.5 * (1.0 + std::log(2.0 * std::numbers::pi * 100.0));
-
-// A plugin's own exception (anything but bad input or a stop), and a Python environment's, becomes
-// one line naming the plugin file and what ltlens was doing, so that a user finds which code and
-// which candidate broke. A built-in's exception stays what it is: an internal error.
-template <class F>
-auto guarded(const EnvironmentConfig& environment, const std::string& doing, F&& work)
-    -> decltype(work())
-{
-    try {
-        return work();
-    } catch (const UserCodeError& e) {
-        // A Python environment's exception: the same line, its traceback kept.
-        throw UserCodeError(environment.plugin.string() + ": environment " + environment.name() +
-                                " failed " + doing + ": " + e.what(),
-                            e.details());
-    } catch (const InputError&) {
-        throw;
-    } catch (const Cancelled&) {
-        throw;
-    } catch (const std::exception& e) {
-        if (environment.plugin.empty())
-            throw;
-        throw InputError(environment.plugin.string() + ": environment " + environment.name() +
-                         " failed " + doing + ": " + e.what());
-    }
-}
 
 struct Visited {
     std::vector<double> state;
@@ -163,20 +117,6 @@ RolloutEpisodes rollEpisodes(const policy::TorchScriptPolicy& policy,
     return out;
 }
 
-// A policy's action distributions on the sample: Gaussians (box) or log-probabilities.
-struct RolloutEvaluator::Distributions {
-    policy::GaussianBatch gaussian;
-    Eigen::MatrixXd logProbs;
-};
-
-struct RolloutEvaluator::Scored {
-    CandidateEvaluation evaluation;
-    std::vector<int> states;
-    std::vector<double> weight;
-    std::vector<double> kl;
-    Distributions candidate;
-};
-
 // The comparison of one trained candidate with the target on the evaluation states.
 struct RolloutEvaluator::Comparison {
     std::vector<double> kl;
@@ -229,8 +169,12 @@ RolloutEvaluator::RolloutEvaluator(const Experiment& experiment,
         for (Eigen::Index k = 0; k < m_sample.features.rows(); ++k)
             m_targetRhoG.push_back(
                 targetTask.partRobustness(rowOf(m_sample.features, k, buf)).second);
-    if (m_experiment.evaluation.fidelity)
+    // The gap's return filter reads the target's own episodes, so a gap run records them.
+    const bool byGap = m_experiment.evaluation.score == ScoreKind::OptimalityGap;
+    if (m_experiment.evaluation.fidelity || byGap)
         recordFidelityEpisodes(targetTask, stop);
+    if (byGap)
+        recordGapBranches(targetTask, stop);
 }
 
 void RolloutEvaluator::recordFidelityEpisodes(const learn::ProductTask& targetTask,
@@ -294,6 +238,11 @@ double RolloutEvaluator::targetNormalisedEntropy(int s) const
     return m_discrete ? h : h / kMaxEntropy;
 }
 
+double RolloutEvaluator::stateWeight(int s) const
+{
+    return m_experiment.evaluation.weighted ? std::max(0.0, 1.0 - targetNormalisedEntropy(s)) : 1.0;
+}
+
 std::vector<int> RolloutEvaluator::evaluationStates(const logic::Explanation& e) const
 {
     const auto mode = m_experiment.evaluation.states;
@@ -341,9 +290,7 @@ RolloutEvaluator::Comparison RolloutEvaluator::compare(const Distributions& cand
             c.kl.push_back(reverse ? kl(tm, ts, cm, cs) : kl(cm, cs, tm, ts));
             entropy += meanEntropy(g, s) / kMaxEntropy;
         }
-        const double w = m_experiment.evaluation.weighted
-                             ? std::max(0.0, 1.0 - targetNormalisedEntropy(s))
-                             : 1.0;
+        const double w = stateWeight(s);
         c.weight.push_back(w);
         weightSum += w;
     }
@@ -386,6 +333,8 @@ RolloutEvaluator::Scored RolloutEvaluator::score(const logic::Explanation& e,
 {
     const auto start = std::chrono::steady_clock::now();
     const learn::ProductTask task = productTaskOf(m_experiment, logic::canonicalize(e));
+    if (m_branches)
+        return scoreByGap(e, task, stop);
     Scored out = prepare(e, task);
     if (out.states.empty()) {
         out.evaluation.seconds = secondsSince(start);

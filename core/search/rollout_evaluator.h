@@ -12,6 +12,8 @@
 
 namespace ltlens::search {
 
+struct BranchRecording;
+
 // States drawn from rollouts of the target (its mean action, or its most likely one for
 // discrete actions, as the reference code rolls out deterministically), with what every
 // candidate needs at them: the observation (automaton state 0: goal and trap end an episode, so
@@ -98,7 +100,13 @@ private:
     Comparison compare(const Distributions& candidate, const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
     double targetNormalisedEntropy(int s) const;
+    double stateWeight(int s) const; // before normalisation
     void recordFidelityEpisodes(const learn::ProductTask& targetTask, std::stop_token stop);
+    // evaluation.score = optimality-gap (rollout_gap.cpp): the branches from a seeded choice of
+    // evaluation.gap_states sampled states, and a candidate's gap read off them.
+    void recordGapBranches(const learn::ProductTask& continuation, std::stop_token stop);
+    Scored scoreByGap(const logic::Explanation& e, const learn::ProductTask& task,
+                      std::stop_token stop) const;
 
     Experiment m_experiment;
     std::shared_ptr<const policy::TorchScriptPolicy> m_targetPolicy;
@@ -113,6 +121,7 @@ private:
     std::vector<double> m_targetRhoG;    // the target spec's rho_G per sampled state
     RecordedEpisodes m_targetEpisodes;
     RecordedEpisodes m_uniformEpisodes;
+    std::shared_ptr<const BranchRecording> m_branches; // optimality-gap only
 };
 
 // Rolls the target out until 1.5 * count non-terminal states are collected, then keeps a seeded

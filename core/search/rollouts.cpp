@@ -3,6 +3,7 @@
 #include "util/errors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -30,8 +31,12 @@ void PolicyActions::write(int k, std::span<float> action, std::mt19937_64&)
         action[0] = static_cast<float>(best);
         return;
     }
-    for (size_t d = 0; d < action.size(); ++d)
-        action[d] = static_cast<float>(m_gaussian.mean(k, static_cast<Eigen::Index>(d)));
+    // A squashing policy (SAC) executes tanh of its Gaussian's sample, not the clipped sample.
+    const bool squash = m_policy.info().squash;
+    for (size_t d = 0; d < action.size(); ++d) {
+        const double mean = m_gaussian.mean(k, static_cast<Eigen::Index>(d));
+        action[d] = static_cast<float>(squash ? std::tanh(mean) : mean);
+    }
 }
 
 void UniformActions::write(int, std::span<float> action, std::mt19937_64& rng)

@@ -173,6 +173,13 @@ EvaluationContext evaluationContext(const Experiment& experiment,
         evaluation.erase("score");
         evaluation.erase("gap_temperature");
     }
+    // The branching settings estimate the gap on simulators only; exact models compute it.
+    if (experiment.evaluation.score == ScoreKind::Wkl || experiment.environment.exact()) {
+        evaluation.erase("gap_states");
+        evaluation.erase("gap_actions");
+        evaluation.erase("gap_rollouts");
+        evaluation.erase("gap_replicates");
+    }
     const json context = {{"method", kMethodVersion},
                           {"environment", environment},
                           {"predicates", predicates},

@@ -237,16 +237,28 @@ private slots:
                            "--set",
                            "evaluation.gap_temperature=0"}
             << "evaluation.gap_temperature: expected \"fit\" or a temperature above 0, got 0";
-        QTest::newRow("gap on a simulator")
+        QTest::newRow("gap racing")
             << QStringList{"search",
                            "navigation_ltl",
                            "--out",
                            "o",
                            "--no-store",
                            "--set",
-                           "evaluation.score=optimality-gap"}
-            << "evaluation.score: optimality-gap needs an exact model (capture-the-flag, a "
-               "finite MDP), not navigation's simulator";
+                           "evaluation.score=optimality-gap",
+                           "--set",
+                           "search.strategy=racing"}
+            << "search.strategy: racing trains candidates, and evaluation.score = optimality-gap "
+               "trains none (use exhaustive or auto)";
+        QTest::newRow("gap states 0") << QStringList{"search",
+                                                     "navigation_ltl",
+                                                     "--out",
+                                                     "o",
+                                                     "--no-store",
+                                                     "--set",
+                                                     "evaluation.score=optimality-gap",
+                                                     "--set",
+                                                     "evaluation.gap_states=0"}
+                                      << "evaluation.gap_states: value 0 is outside [1, 100000]";
         QTest::newRow("--memory-limit not a size")
             << QStringList{"search", kExperiment, "--out", "o", "--memory-limit", "lots"}
             << "ltlens-cli: --memory-limit: 'lots' is not a size (bytes with an optional K, M, G "

@@ -275,15 +275,10 @@ private slots:
 
         const Experiment nav =
             loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json");
-        try {
-            loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json",
-                           {"evaluation.score=optimality-gap"});
-            QFAIL("a simulator accepted the optimality gap");
-        } catch (const InputError& e) {
-            QVERIFY2(
-                QString(e.what()).contains("evaluation.score: optimality-gap needs an exact model"),
-                e.what());
-        }
+        // A simulator estimates the gap by branching (tst_sampled_gap).
+        QVERIFY(loadExperiment(LTLENS_SOURCE_DIR "/resources/experiments/navigation_ltl.json",
+                               {"evaluation.score=optimality-gap"})
+                    .evaluation.score == ScoreKind::OptimalityGap);
         QVERIFY(nav.evaluation.score == ScoreKind::Wkl);
     }
 

@@ -2,7 +2,8 @@
 // environment registry and the generic product task (measured at commit 722df14, the last one
 // with per-environment tasks and evaluators): the same wKL, return and evaluated states at fixed
 // seeds, on small budgets. Any change to a simulator, to the product task or to the evaluator
-// that moves a figure shows here.
+// that moves a figure shows here. The two SAC returns moved on 2026-12-22, when rollouts began to
+// execute tanh of a squashing policy's mean (SAC's own action) instead of the clipped mean.
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "policy/policy_file.h"
@@ -69,7 +70,7 @@ private slots:
         QTest::newRow("parking, SAC with HER")
             << "parking_paper.json" << "parking_target.pt"
             << (list(kSac) + QStringList{"learner.sac.her=true"})
-            << "F(psi_g) & G(!psi_o & !psi_w)" << 77.56042217292068 << -8.165044458267579 << 200;
+            << "F(psi_g) & G(!psi_o & !psi_w)" << 77.56042217292068 << -8.1634800363393509 << 200;
         QTest::newRow("navigation, policy file")
             << "navigation_ltl.json" << "navigation_ltl_target.pt" << small
             << "F(psi_gl) & G(!psi_hz)" << 1.8375496274073186 << -5.952714643199824 << 300;
@@ -83,7 +84,7 @@ private slots:
             << "F(psi_gl) & G(!psi_hz)" << 0.00025903395732516563 << -5.952714643199824 << 300;
         QTest::newRow("navigation, SAC")
             << "navigation_ltl.json" << "navigation_ltl_target.pt" << list(kSac)
-            << "F(psi_gl) & G(!psi_hz)" << 1.8110119455906186 << -5.350376223025318 << 200;
+            << "F(psi_gl) & G(!psi_hz)" << 1.8110119455906186 << -5.3512304754328426 << 200;
     }
 
     void figuresAreUnchanged()
