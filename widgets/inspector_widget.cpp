@@ -240,7 +240,9 @@ QString replicatesRow(const search::CandidateEvaluation& e)
     QStringList values;
     for (size_t k = 0; k < e.replicateWkl.size(); ++k) {
         const QString v = QString::number(e.replicateWkl[k], 'e', 3);
-        values << (static_cast<int>(k) == e.keptReplicate ? "<b>" + v + "</b>" : v);
+        // The gap's replicates are estimates averaged, not trainings of which one is kept.
+        const bool kept = !e.rankedByGap && static_cast<int>(k) == e.keptReplicate;
+        values << (kept ? "<b>" + v + "</b>" : v);
     }
     const auto summary = search::replicateSummary(e);
     const QString spread = summary.hasSpread()
@@ -248,8 +250,9 @@ QString replicatesRow(const search::CandidateEvaluation& e)
                                      .arg(QString::number(summary.mean, 'e', 3),
                                           QString::number(summary.standardError, 'e', 1))
                                : QString();
-    return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>wKL %1%2</td></tr>")
-        .arg(values.join(", "), spread);
+    return InspectorWidget::tr("<tr><td>replicates</td><td colspan=3>%1 %2%3</td></tr>")
+        .arg(e.rankedByGap ? InspectorWidget::tr("gap") : InspectorWidget::tr("wKL"),
+             values.join(", "), spread);
 }
 
 // Under the optimality gap: the improvement step's temperature, and the paper's wKL where it was

@@ -1338,10 +1338,15 @@ void MainWindow::onBreakdown(const logic::CanonicalKey& key,
     m_states->setBreakdown(b, describe, captions.robustness,
                            m_controller->experiment().predicates.names());
     m_shownBreakdown = key;
-    m_statesCaption->setText(tr("States of %1: %2 evaluated states, sorted by their contribution "
-                                "to wKL.")
-                                 .arg(m_breakdownSpec)
-                                 .arg(b->states.size()));
+    // Under the optimality gap the KL column holds KL(target || improved step), whose weighted
+    // sum is the gap.
+    const bool byGap = m_controller->experiment().evaluation.score == ScoreKind::OptimalityGap;
+    m_statesCaption->setText(
+        (byGap ? tr("States of %1: %2 evaluated states, sorted by their contribution to the "
+                    "optimality gap (KL from the target to its improved step).")
+               : tr("States of %1: %2 evaluated states, sorted by their contribution to wKL."))
+            .arg(m_breakdownSpec)
+            .arg(b->states.size()));
     m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
     m_statesTable->resizeColumnsToContents();
     m_plots->setData(b->weight, b->contribution);

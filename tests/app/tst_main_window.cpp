@@ -451,6 +451,44 @@ private slots:
         QCOMPARE(panel->overrides(), std::vector<std::string>{"evaluation.score=wkl"});
     }
 
+    // On a simulator the gap is estimated: its replicates show as the gap's, not as trainings,
+    // and the states panel says what its KL column holds.
+    void aSimulatorGapRunShowsItsReplicates()
+    {
+        QTemporaryDir dir;
+        auto j = smallNavigationExperiment();
+        j["evaluation"] = {{"score", "optimality-gap"},
+                           {"samples", 40},
+                           {"gap_states", 8},
+                           {"gap_actions", 4},
+                           {"gap_rollouts", 2},
+                           {"gap_replicates", 2},
+                           {"episodes", 8}};
+        const QString file = dir.filePath("gap.json");
+        QVERIFY(writeJson(file, j));
+        gui::MainWindow w;
+        w.show();
+        QVERIFY(w.openExperiment(file, false));
+        QVERIFY(w.waitUntilIdle(ltlens::testing::scaledMs(120000)));
+        QSignalSpy finished(w.controller(), &gui::SearchController::runFinished);
+        w.controller()->startExhaustive();
+        QVERIFY(waitFor([&] { return finished.count() == 1; }, 120000));
+        const auto ranked = w.controller()->rankedEvaluations();
+        QVERIFY(!ranked.empty());
+        QVERIFY(ranked.front().rankedByGap);
+        QCOMPARE(static_cast<int>(ranked.front().replicateWkl.size()), 2);
+        w.selectCandidate(ranked.front().canonical);
+        auto* inspector = w.findChild<widgets::InspectorWidget*>();
+        QVERIFY2(
+            waitFor([&] { return inspector->numbersText().contains("colspan=3>gap "); }, 30000),
+            qPrintable(inspector->numbersText()));
+        // Averaged estimates: none is set in bold as a kept training would be.
+        QVERIFY2(inspector->numbersText().contains(QRegularExpression("colspan=3>gap [^<]*</td>")),
+                 qPrintable(inspector->numbersText()));
+        auto* caption = w.findChild<QLabel*>("statesCaption");
+        QVERIFY(waitFor([&] { return caption->text().contains("optimality gap"); }, 30000));
+    }
+
     void experimentPanelKeepsTheComparison()
     {
         // Built, not written as a raw string: moc cannot read a raw string with \" in it.
