@@ -15,6 +15,7 @@
 #include "results_table_model.h"
 #include "run_compare_dialog.h"
 #include "run_document.h"
+#include "run_summary.h"
 #include "runs_dialog.h"
 #include "scene_view.h"
 #include "screen_dialog.h"
@@ -316,9 +317,7 @@ void MainWindow::createDocks()
     m_resultsTable->horizontalHeader()->setSectionResizeMode(widgets::ResultsTableModel::Replicates,
                                                              QHeaderView::ResizeToContents);
     rb->addWidget(m_resultsTable, 3);
-    m_summary = new QTextBrowser(resultsBox);
-    m_summary->setObjectName("summary");
-    m_summary->setMinimumHeight(80);
+    m_summary = new RunSummaryView(resultsBox);
     rb->addWidget(m_summary, 2);
     auto* resultsDock =
         addDock(tr("Results"), "dock.results", resultsBox, Qt::BottomDockWidgetArea);
@@ -331,7 +330,7 @@ void MainWindow::createDocks()
                 if (!current.isValid())
                     return;
                 if (const auto* e = m_results->at(m_resultsProxy->mapToSource(current).row()))
-                    if (!m_selected || *m_selected != e->key)
+                    if (m_document->selectedKey() != e->key)
                         selectCandidate(e->canonical);
             });
 
@@ -1020,7 +1019,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         }
     }
     setWindowTitle(tr("ltlens — %1").arg(source));
-    m_summary->setMarkdown(QString::fromStdString(store::tableMarkdown(run)));
+    m_summary->showRun(run, false);
     if (run.answer.best)
         selectKey(run.answer.best->key);
 }
@@ -1056,14 +1055,8 @@ void MainWindow::onExperimentLoaded()
         return m_controller->evaluation(k);
     });
     clearStates(tr("Select a candidate to see its states."));
-    m_summary->setHtml(
-        tr("<p><b>%1</b>: %2 predicates, %3 canonical candidates (%4 reference strings).<br>"
-           "Target: %5</p><p>Start a search with <b>Run &gt; Start search</b> (Ctrl+R).</p>")
-            .arg(QString::fromStdString(ex.name))
-            .arg(ex.predicates.size())
-            .arg(space->classCount())
-            .arg(space->stringCount())
-            .arg(QString::fromStdString(setup->targetDescription).toHtmlEscaped()));
+    m_summary->showExperiment(ex, space->classCount(), space->stringCount(),
+                              setup->targetDescription);
     setWindowTitle(tr("ltlens — %1").arg(QString::fromStdString(ex.name)));
     QString opened = tr("Opened %1 (set-up %2 s)")
                          .arg(m_controller->experimentPath())
@@ -1132,7 +1125,7 @@ void MainWindow::cancelRun()
     m_controller->cancel();
     m_pauseAction->setChecked(false);
     // Cancel stops the selected candidate's breakdown too.
-    if (m_selected && !showsSelectedStates() && !m_breakdownSpec.isEmpty())
+    if (m_document->selected() && !showsSelectedStates() && !m_breakdownSpec.isEmpty())
         m_statesCaption->setText(
             tr("States of %1: not computed (cancelled); select the candidate again to compute "
                "them.")
@@ -1167,7 +1160,7 @@ void MainWindow::showEvaluation(const search::CandidateEvaluation& e)
         m_plausiblePending = true;
         defer([this] { refreshPlausible(); });
     }
-    if (m_selected && *m_selected == e.key)
+    if (m_document->selectedKey() == e.key)
         m_inspector->refresh(m_results->rankOf(e.key));
 }
 
@@ -1223,65 +1216,15 @@ void MainWindow::onRunFinished(bool cancelled, double seconds)
         selectKey(run.answer.best->key);
 }
 
-namespace {
-
-// The landscape's figures as the CLI's `landscape` prints them, with the ten most frequent ends.
-QString landscapeMarkdown(const search::Landscape& l)
-{
-    QString md = QObject::tr("\n\n**Landscape.** One uniformly drawn start finds the optimum "
-                             "with probability %1 (%2 bit-vector starts) or %3 (%4 class starts); "
-                             "a start evaluates %5 candidates on average.\n\n")
-                     .arg(l.successVectors, 0, 'f', 3)
-                     .arg(l.vectorStarts)
-                     .arg(l.successClasses, 0, 'f', 3)
-                     .arg(l.classStarts)
-                     .arg(l.meanEvaluated, 0, 'f', 1);
-    md += QObject::tr("| Share of starts | wKL | Where single starts end |\n|---:|---:|:---|\n");
-    int shown = 0;
-    for (const auto& optimum : l.optima) {
-        if (++shown > 10)
-            break;
-        md += QStringLiteral("| %1 | %2 | `%3` |\n")
-                  .arg(static_cast<double>(optimum.vectorStarts) / std::max(l.vectorStarts, 1), 0,
-                       'f', 3)
-                  .arg(optimum.wkl, 0, 'e', 3)
-                  .arg(QString::fromStdString(optimum.spec));
-    }
-    return md;
-}
-
-} // namespace
-
 void MainWindow::updateSummary()
 {
-    const auto run = m_controller->result();
-    QString html;
-    if (run.answer.best) {
-        const bool found =
-            run.targetSpec && logic::canonicalKey(*run.targetSpec) == run.answer.best->key;
-        html += tr("<p>Best: <b>%1</b> (%2 %3)%4</p>")
-                    .arg(QString::fromStdString(
-                             logic::toUnicode(run.answer.best->canonical, run.predicateNames))
-                             .toHtmlEscaped())
-                    .arg(widgets::scoreName(*run.answer.best))
-                    .arg(run.answer.best->rankedScore(), 0, 'e', 3)
-                    .arg(run.targetSpec ? (found ? tr(" — the target's explanation")
-                                                 : tr(" — not the target's"))
-                                        : QString());
-        const auto& b = *run.answer.best;
-        if (b.rankedByGap && (b.gapTemperature >= search::kMaxGapTemperature * (1.0 - 1e-9) ||
-                              b.gapTemperature <= search::kMinGapTemperature * (1.0 + 1e-9)))
-            html += tr("<p style='color:#d93025'>The fitted temperature is at its bound (%1): "
-                       "the target's actions do not follow its own Q-values under the answer, "
-                       "so the gap cannot rank it. Compare with the wKL score.</p>")
-                        .arg(b.gapTemperature);
-    }
-    m_summary->setHtml(html);
-    QTextCursor cursor(m_summary->document());
-    cursor.movePosition(QTextCursor::End);
-    cursor.insertMarkdown(QString::fromStdString(store::tableMarkdown(run, 10)));
-    if (run.landscape)
-        cursor.insertMarkdown(landscapeMarkdown(*run.landscape));
+    m_summary->showRun(m_controller->result());
+}
+
+bool MainWindow::showsSelectedStates() const
+{
+    const auto selected = m_document->selectedKey();
+    return selected && m_shownBreakdown == selected;
 }
 
 void MainWindow::selectKey(const logic::CanonicalKey& key)
@@ -1298,7 +1241,6 @@ void MainWindow::selectKey(const logic::CanonicalKey& key)
 void MainWindow::selectCandidate(const logic::Explanation& e)
 {
     const auto key = logic::canonicalKey(e);
-    m_selected = key;
     m_document->select(e);
     if (!m_controller->isReady() || m_shownBreakdown == key)
         return;
@@ -1326,7 +1268,7 @@ void MainWindow::clearStates(const QString& caption)
 void MainWindow::onBreakdown(const logic::CanonicalKey& key,
                              std::shared_ptr<const search::StateBreakdown> b)
 {
-    if (!m_selected || *m_selected != key)
+    if (m_document->selectedKey() != key)
         return;
     const auto setup = m_controller->setup();
     if (!setup || !setup->views)

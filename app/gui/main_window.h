@@ -23,7 +23,6 @@ class QProgressBar;
 class QSettings;
 class QSortFilterProxyModel;
 class QTableView;
-class QTextBrowser;
 class QTimer;
 
 namespace ltlens::widgets {
@@ -42,6 +41,7 @@ namespace ltlens::gui {
 
 class ExperimentPanel;
 class RunDocument;
+class RunSummaryView;
 class TrainTargetDialog;
 class SearchController;
 
@@ -84,7 +84,7 @@ public:
     bool waitUntilIdle(int timeoutMs);
     QString lastError() const { return m_lastError; }
     // The states table shows the selected candidate's breakdown (not still computing it).
-    bool showsSelectedStates() const { return m_selected && m_shownBreakdown == m_selected; }
+    bool showsSelectedStates() const;
     SearchController* controller() const { return m_controller; }
     void resetLayout();
     void setDarkPalette(bool dark);
@@ -153,7 +153,7 @@ private:
     QTableView* m_resultsTable = nullptr;
     QLineEdit* m_resultsFilter = nullptr;
     QComboBox* m_verdictFilter = nullptr;
-    QTextBrowser* m_summary = nullptr;
+    RunSummaryView* m_summary = nullptr;
     widgets::StatesTableModel* m_states = nullptr;
     QSortFilterProxyModel* m_statesProxy = nullptr;
     QTableView* m_statesTable = nullptr;
@@ -198,7 +198,6 @@ private:
     QString m_lastError;
     QString m_runError; // the running run's failure, kept for the status bar when it ends
     QString m_pendingPolicy;
-    std::optional<logic::CanonicalKey> m_selected;
 };
 
 } // namespace ltlens::gui
