@@ -6,6 +6,7 @@ add_library(ltlens_gui STATIC
     run_compare_dialog.cpp run_compare_dialog.h
     run_document.cpp run_document.h
     run_summary.cpp run_summary.h
+    states_panel.cpp states_panel.h
     runs_dialog.cpp runs_dialog.h
     screen_dialog.cpp screen_dialog.h
     train_target_dialog.cpp train_target_dialog.h

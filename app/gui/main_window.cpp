@@ -22,7 +22,7 @@
 #include "search/optimality_gap.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
-#include "states_table_model.h"
+#include "states_panel.h"
 #include "store/results_reader.h"
 #include "store/run_compare.h"
 #include "store/states_csv.h"
@@ -234,53 +234,11 @@ void MainWindow::createDocks()
         addDock(tr("Experiment"), "dock.experiment", m_experimentPanel, Qt::LeftDockWidgetArea);
 
     // States and distributions.
-    auto* statesBox = new QSplitter(Qt::Horizontal, this);
-    statesBox->setObjectName("split.states");
-    m_states = new widgets::StatesTableModel(this);
-    m_statesProxy = new widgets::StatesSortProxy(this);
-    m_statesProxy->setSourceModel(m_states);
-    m_statesProxy->setSortRole(widgets::StatesTableModel::SortRole);
-    auto* statesLeft = new QWidget(statesBox);
-    auto* sl = new QVBoxLayout(statesLeft);
-    sl->setContentsMargins(0, 0, 0, 0);
-    m_statesCaption = new QLabel(statesLeft);
-    m_statesCaption->setObjectName("statesCaption");
-    m_statesCaption->setWordWrap(true);
-    m_statesTable = new QTableView(statesLeft);
-    sl->addWidget(m_statesCaption);
-    sl->addWidget(m_statesTable, 1);
-    m_statesTable->setModel(m_statesProxy);
-    m_statesTable->setSortingEnabled(true);
-    m_statesTable->setSelectionBehavior(QAbstractItemView::SelectRows);
-    m_statesTable->setSelectionMode(QAbstractItemView::SingleSelection);
-    m_statesTable->verticalHeader()->hide();
-    m_statesTable->setAlternatingRowColors(true);
-    // Column widths from the rows in view: measuring all 18k rows would stall the window.
-    m_statesTable->horizontalHeader()->setResizeContentsPrecision(0);
-    auto* right = new QWidget(statesBox);
-    auto* rl = new QVBoxLayout(right);
-    rl->setContentsMargins(0, 0, 0, 0);
-    // One row, each view the dock's full height: the selected state's distributions and
-    // board, then the weights and contributions over all states.
-    auto* row = new QHBoxLayout;
-    m_distribution = new widgets::DistributionView(right);
-    m_scene = new widgets::SceneView(right);
-    m_plots = new widgets::StatePlots(right);
-    row->addWidget(m_distribution, 3);
-    row->addWidget(m_scene, 2);
-    row->addWidget(m_plots, 5);
-    rl->addLayout(row, 1);
-    statesBox->addWidget(statesLeft);
-    statesBox->addWidget(right);
-    statesBox->setStretchFactor(0, 2);
-    statesBox->setStretchFactor(1, 3);
-    auto* statesDock =
-        addDock(tr("States and distributions"), "dock.states", statesBox, Qt::BottomDockWidgetArea);
-    connect(m_statesTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
-            [this](const QModelIndex& current) {
-                if (current.isValid())
-                    showStateRow(m_statesProxy->mapToSource(current).row());
-            });
+    m_statesPanel = new StatesPanel(m_controller, this);
+    connect(m_statesPanel, &StatesPanel::message, this,
+            [this](const QString& text) { statusBar()->showMessage(text); });
+    auto* statesDock = addDock(tr("States and distributions"), "dock.states", m_statesPanel,
+                               Qt::BottomDockWidgetArea);
 
     // Results.
     auto* resultsBox = new QWidget(this);
@@ -467,9 +425,9 @@ void MainWindow::createActions()
         const QString f = QFileDialog::getSaveFileName(this, tr("Export plot"), "distribution.pdf",
                                                        tr("PDF (*.pdf);;PNG (*.png)"));
         if (f.endsWith(".pdf"))
-            m_distribution->plot()->savePdf(f);
+            m_statesPanel->distribution()->plot()->savePdf(f);
         else if (!f.isEmpty())
-            m_distribution->plot()->savePng(f, 0, 0, 2.0);
+            m_statesPanel->distribution()->plot()->savePng(f, 0, 0, 2.0);
     });
     exportMenu->addAction(tr("Weight and KL plots..."), this, [this] {
         const QString f = QFileDialog::getSaveFileName(this, tr("Export plots"), "weights.pdf",
@@ -478,8 +436,9 @@ void MainWindow::createActions()
             return;
         const QString base = f.left(f.lastIndexOf('.'));
         const QString ext = f.mid(f.lastIndexOf('.'));
-        for (auto [plot, suffix] : {std::pair{m_plots->weightsPlot(), "_weights"},
-                                    {m_plots->contributionsPlot(), "_kl"}}) {
+        const auto* plots = m_statesPanel->plots();
+        for (auto [plot, suffix] :
+             {std::pair{plots->weightsPlot(), "_weights"}, {plots->contributionsPlot(), "_kl"}}) {
             if (ext == ".pdf")
                 plot->savePdf(base + suffix + ext);
             else
@@ -1013,7 +972,7 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
                 run.experiment.dump(), fileKnown ? run.experimentFile : std::string("run.json"));
             m_experimentPanel->setExperiment(
                 ex, tr("settings of %1 (open the experiment file to run it)").arg(source));
-            resetDistribution(ex);
+            m_statesPanel->resetDistribution(ex);
         } catch (const std::exception&) {
             // A run from an older file format: the panel keeps what it shows.
         }
@@ -1022,18 +981,6 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
     m_summary->showRun(run, false);
     if (run.answer.best)
         selectKey(run.answer.best->key);
-}
-
-void MainWindow::resetDistribution(const Experiment& experiment)
-{
-    const env::ActionSpace actions = experiment.environment.simulator->actionSpace();
-    if (!actions.discrete()) {
-        m_distribution->clearGaussians(
-            tr("select a state: target and candidate Gaussians per action dimension"));
-        return;
-    }
-    m_distribution->setActionNames(env::actionLabels(actions));
-    m_distribution->clear();
 }
 
 void MainWindow::onExperimentLoaded()
@@ -1054,7 +1001,7 @@ void MainWindow::onExperimentLoaded()
     m_inspector->setContext(ex.predicates, ex.spaceOptions(), [this](const logic::CanonicalKey& k) {
         return m_controller->evaluation(k);
     });
-    clearStates(tr("Select a candidate to see its states."));
+    m_statesPanel->clear(tr("Select a candidate to see its states."));
     m_summary->showExperiment(ex, space->classCount(), space->stringCount(),
                               setup->targetDescription);
     setWindowTitle(tr("ltlens — %1").arg(QString::fromStdString(ex.name)));
@@ -1125,11 +1072,9 @@ void MainWindow::cancelRun()
     m_controller->cancel();
     m_pauseAction->setChecked(false);
     // Cancel stops the selected candidate's breakdown too.
-    if (m_document->selected() && !showsSelectedStates() && !m_breakdownSpec.isEmpty())
-        m_statesCaption->setText(
-            tr("States of %1: not computed (cancelled); select the candidate again to compute "
-               "them.")
-                .arg(m_breakdownSpec));
+    if (m_document->selected() && !showsSelectedStates() &&
+        !m_statesPanel->expectedSpec().isEmpty())
+        m_statesPanel->showCancelled();
 }
 
 void MainWindow::onEvaluation(int start, const search::CandidateEvaluation& e, bool cached)
@@ -1224,7 +1169,7 @@ void MainWindow::updateSummary()
 bool MainWindow::showsSelectedStates() const
 {
     const auto selected = m_document->selectedKey();
-    return selected && m_shownBreakdown == selected;
+    return selected && m_statesPanel->shownKey() == selected;
 }
 
 void MainWindow::selectKey(const logic::CanonicalKey& key)
@@ -1242,86 +1187,17 @@ void MainWindow::selectCandidate(const logic::Explanation& e)
 {
     const auto key = logic::canonicalKey(e);
     m_document->select(e);
-    if (!m_controller->isReady() || m_shownBreakdown == key)
+    if (!m_controller->isReady() || m_statesPanel->shownKey() == key)
         return;
-    // The table must never show one candidate's states under another's name.
-    m_breakdownSpec = QString::fromStdString(
-        logic::canonicalString(e, m_controller->experiment().predicates.names()));
-    clearStates(m_controller->setup()->sampled
-                    ? tr("States of %1: computing (an RL candidate is trained first, unless the "
-                         "run store keeps its breakdown)…")
-                          .arg(m_breakdownSpec)
-                    : tr("States of %1: computing…").arg(m_breakdownSpec));
+    m_statesPanel->expect(e);
     m_controller->requestBreakdown(e);
-}
-
-void MainWindow::clearStates(const QString& caption)
-{
-    m_shownBreakdown.reset();
-    m_states->clear();
-    resetDistribution(m_controller->experiment());
-    m_scene->clear();
-    m_plots->clear();
-    m_statesCaption->setText(caption);
 }
 
 void MainWindow::onBreakdown(const logic::CanonicalKey& key,
                              std::shared_ptr<const search::StateBreakdown> b)
 {
-    if (m_document->selectedKey() != key)
-        return;
-    const auto setup = m_controller->setup();
-    if (!setup || !setup->views)
-        return;
-    // Captions and robustness are computed for the rows shown, not for all 18k states.
-    const auto captions =
-        search::stateCaptions(*setup, m_controller->experiment().predicates.size());
-    const auto describe = [d = captions.describe](int s) { return QString::fromStdString(d(s)); };
-    m_states->setBreakdown(b, describe, captions.robustness,
-                           m_controller->experiment().predicates.names());
-    m_shownBreakdown = key;
-    // Under the optimality gap the KL column holds KL(target || improved step), whose weighted
-    // sum is the gap.
-    const bool byGap = m_controller->experiment().evaluation.score == ScoreKind::OptimalityGap;
-    m_statesCaption->setText(
-        (byGap ? tr("States of %1: %2 evaluated states, sorted by their contribution to the "
-                    "optimality gap (KL from the target to its improved step).")
-               : tr("States of %1: %2 evaluated states, sorted by their contribution to wKL."))
-            .arg(m_breakdownSpec)
-            .arg(b->states.size()));
-    m_statesTable->horizontalHeader()->setSortIndicator(3, Qt::DescendingOrder);
-    m_statesTable->resizeColumnsToContents();
-    m_plots->setData(b->weight, b->contribution);
-    if (m_statesProxy->rowCount() > 0)
-        m_statesTable->selectRow(0);
-}
-
-void MainWindow::showStateRow(int row)
-{
-    const auto* b = m_states->breakdown();
-    const auto setup = m_controller->setup();
-    if (!b || !setup || row < 0 || row >= static_cast<int>(b->states.size()))
-        return;
-    const auto r = static_cast<size_t>(row);
-    const QString caption =
-        tr("weight %1, KL %2").arg(b->weight[r], 0, 'e', 2).arg(b->kl[r], 0, 'e', 2);
-    // Gaussian policies: the breakdown holds (mean..., log-std...) per state.
-    const auto& views = *setup->views;
-    if (views.discreteActions())
-        m_distribution->setDistributions(b->targetProbabilities[r], b->candidateProbabilities[r],
-                                         caption);
-    else
-        m_distribution->setGaussians(b->targetProbabilities[r], b->candidateProbabilities[r],
-                                     views.actionNames(), caption);
-    try {
-        m_scene->setScene(views.sceneOfState(b->states[r]));
-    } catch (const std::exception& e) {
-        // A Python environment that cannot replay the state: no drawing, and why.
-        env::Scene none;
-        none.caption = e.what();
-        m_scene->setScene(none);
-        statusBar()->showMessage(QString::fromStdString(e.what()));
-    }
+    if (m_document->selectedKey() == key)
+        m_statesPanel->show(key, std::move(b));
 }
 
 void MainWindow::updateStatus()
@@ -1378,15 +1254,11 @@ void MainWindow::setRunning(bool running)
 bool MainWindow::exportStates(const QString& file)
 {
     try {
-        const auto* b = m_states->breakdown();
-        const auto setup = m_controller->setup();
-        if (!b || !setup || !showsSelectedStates())
+        if (!showsSelectedStates())
             throw InputError("no states are shown: select an evaluated candidate first");
-        const auto& names = m_controller->experiment().predicates.names();
-        store::writeStatesCsv(*b, search::stateCaptions(*setup, static_cast<int>(names.size())),
-                              names, file.toStdString());
-        statusBar()->showMessage(tr("Exported the states of %1 to %2").arg(m_breakdownSpec, file),
-                                 4000);
+        m_statesPanel->exportCsv(file);
+        statusBar()->showMessage(
+            tr("Exported the states of %1 to %2").arg(m_statesPanel->expectedSpec(), file), 4000);
         return true;
     } catch (const std::exception& e) {
         m_lastError = QString::fromStdString(e.what());
@@ -1518,7 +1390,7 @@ void MainWindow::saveViewOptions(QSettings& settings) const
     settings.setValue("view/resultsSort",
                       QList<QVariant>{results->sortIndicatorSection(),
                                       static_cast<int>(results->sortIndicatorOrder())});
-    const auto* states = m_statesTable->horizontalHeader();
+    const auto* states = m_statesPanel->table()->horizontalHeader();
     settings.setValue("view/statesSort",
                       QList<QVariant>{states->sortIndicatorSection(),
                                       static_cast<int>(states->sortIndicatorOrder())});
@@ -1537,7 +1409,7 @@ void MainWindow::restoreViewOptions(const QSettings& settings)
             table->sortByColumn(v[0].toInt(), static_cast<Qt::SortOrder>(v[1].toInt()));
     };
     sortOf("view/resultsSort", m_resultsTable);
-    sortOf("view/statesSort", m_statesTable);
+    sortOf("view/statesSort", m_statesPanel->table());
     for (auto* split : findChildren<QSplitter*>())
         if (!split->objectName().isEmpty() && settings.contains("view/" + split->objectName()))
             split->restoreState(settings.value("view/" + split->objectName()).toByteArray());

@@ -26,15 +26,11 @@ class QTableView;
 class QTimer;
 
 namespace ltlens::widgets {
-class DistributionView;
 class InspectorWidget;
 class JobsPanel;
 class LatticeView;
 class ResultsTableModel;
-class SceneView;
 class SearchTreeView;
-class StatePlots;
-class StatesTableModel;
 } // namespace ltlens::widgets
 
 namespace ltlens::gui {
@@ -42,6 +38,7 @@ namespace ltlens::gui {
 class ExperimentPanel;
 class RunDocument;
 class RunSummaryView;
+class StatesPanel;
 class TrainTargetDialog;
 class SearchController;
 
@@ -114,7 +111,6 @@ private:
                          Qt::DockWidgetArea area);
     void onExperimentLoaded();
     // Bars for discrete actions (capture-the-flag), an empty density plot for continuous ones.
-    void resetDistribution(const Experiment& experiment);
     void onEvaluation(int start, const search::CandidateEvaluation& e, bool cached);
     // Results table, lattice and inspector; no run's progress.
     void showEvaluation(const search::CandidateEvaluation& e);
@@ -124,9 +120,7 @@ private:
     void onRunFinished(bool cancelled, double seconds);
     void onBreakdown(const logic::CanonicalKey& key,
                      std::shared_ptr<const search::StateBreakdown> b);
-    void showStateRow(int row);
     // Empties the states table and its views; `caption` says why.
-    void clearStates(const QString& caption);
     void updateStatus();
     void updateSummary();
     void showError(const QString& title, const QString& message, bool interactive,
@@ -154,15 +148,7 @@ private:
     QLineEdit* m_resultsFilter = nullptr;
     QComboBox* m_verdictFilter = nullptr;
     RunSummaryView* m_summary = nullptr;
-    widgets::StatesTableModel* m_states = nullptr;
-    QSortFilterProxyModel* m_statesProxy = nullptr;
-    QTableView* m_statesTable = nullptr;
-    QLabel* m_statesCaption = nullptr; // whose states the table shows, or that they are computed
-    std::optional<logic::CanonicalKey> m_shownBreakdown;
-    QString m_breakdownSpec; // of the candidate whose breakdown was last requested
-    widgets::DistributionView* m_distribution = nullptr;
-    widgets::SceneView* m_scene = nullptr;
-    widgets::StatePlots* m_plots = nullptr;
+    StatesPanel* m_statesPanel = nullptr;
     widgets::JobsPanel* m_jobs = nullptr;
     QProgressBar* m_progress = nullptr;
     QLabel* m_statusLabel = nullptr;
