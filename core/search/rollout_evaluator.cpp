@@ -464,11 +464,7 @@ void RolloutEvaluator::judgeInto(Scored& out, const learn::ProductTask& task,
     const auto episodes = keptEpisodes ? *keptEpisodes
                                        : rollEpisodes(*kept, task, m_experiment.evaluation.episodes,
                                                       episodeSeed, stop);
-    r.expectedReturn = episodes.meanReturn;
-    r.goalProbability = episodes.goalProbability;
-    r.trapProbability = episodes.trapProbability;
-    r.meanLength = episodes.meanLength;
-    r.passedFilter = r.expectedReturn > m_experiment.evaluation.returnThreshold;
+    setEpisodeFigures(r, episodes, m_experiment.evaluation.returnThreshold);
     r.returnSeconds = secondsSince(returnStart);
 }
 

@@ -214,12 +214,8 @@ RolloutEvaluator::Scored RolloutEvaluator::scoreByGap(const logic::Explanation& 
     // Nothing is trained, so the filter asks whether the target, acting as it does, earns the
     // formula's reward: its recorded episodes' return on the candidate's product.
     const auto returnStart = std::chrono::steady_clock::now();
-    const RecordedReturns episodes = recordedReturns(m_targetEpisodes, task);
-    r.expectedReturn = episodes.meanReturn;
-    r.goalProbability = episodes.goalProbability;
-    r.trapProbability = episodes.trapProbability;
-    r.meanLength = episodes.meanLength;
-    r.passedFilter = r.expectedReturn > m_experiment.evaluation.returnThreshold;
+    setEpisodeFigures(r, recordedReturns(m_targetEpisodes, task),
+                      m_experiment.evaluation.returnThreshold);
     r.returnSeconds = secondsSince(returnStart);
     r.seconds = secondsSince(start);
     r.klSeconds = r.seconds - r.returnSeconds;

@@ -69,6 +69,18 @@ auto guarded(const EnvironmentConfig& environment, const std::string& doing, F&&
     }
 }
 
+// The return filter's figures from episode statistics (rolled out, or read off recorded
+// episodes), and the filter's verdict.
+template <class EpisodeFigures>
+void setEpisodeFigures(CandidateEvaluation& r, const EpisodeFigures& episodes, double threshold)
+{
+    r.expectedReturn = episodes.meanReturn;
+    r.goalProbability = episodes.goalProbability;
+    r.trapProbability = episodes.trapProbability;
+    r.meanLength = episodes.meanLength;
+    r.passedFilter = r.expectedReturn > threshold;
+}
+
 } // namespace ltlens::search::rollout
 
 namespace ltlens::search {
