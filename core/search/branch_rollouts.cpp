@@ -143,6 +143,20 @@ double sampleAction(const policy::TorchScriptPolicy& target, bool discrete,
 
 } // namespace
 
+void requireActionDensity(const policy::GaussianBatch& target, const std::string& file)
+{
+    for (Eigen::Index r = 0; r < target.logStd.rows(); ++r)
+        for (Eigen::Index d = 0; d < target.logStd.cols(); ++d) {
+            const double v = target.logStd(r, d);
+            if (std::isfinite(v) && v >= kMinGapLogStd)
+                continue;
+            throw InputError(file +
+                             ": evaluation.score = optimality-gap needs the target's action "
+                             "probabilities, and its log-std is " +
+                             std::to_string(v) + " (a deterministic policy; use wkl)");
+        }
+}
+
 BranchRecording recordBranches(const policy::TorchScriptPolicy& target,
                                const learn::ProductTask& continuation, const SampledStates& sample,
                                const std::vector<int>& states, const BranchSettings& settings,
@@ -164,8 +178,11 @@ BranchRecording recordBranches(const policy::TorchScriptPolicy& target,
         startObs.row(i) = sample.observations.row(states[static_cast<size_t>(i)]);
     if (discrete)
         discreteAtoms(out, target.logProbabilities(startObs));
-    else
-        boxAtoms(out, target.gaussian(startObs), settings.seed);
+    else {
+        const policy::GaussianBatch g = target.gaussian(startObs);
+        requireActionDensity(g, target.info().file);
+        boxAtoms(out, g, settings.seed);
+    }
 
     const std::int64_t total =
         static_cast<std::int64_t>(out.replicates) * out.states * out.atoms * out.rollouts;

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <stop_token>
+#include <string>
 #include <vector>
 
 namespace ltlens::search {
@@ -55,6 +56,12 @@ struct BranchRecording {
     std::int64_t branchCount() const { return static_cast<std::int64_t>(envEnded.size()); }
     std::int64_t rowCount() const { return static_cast<std::int64_t>(regulariser.size()); }
 };
+
+// The gap compares the target's action probabilities with the improvement step's, so a box
+// target must give a density: InputError naming `file` for a log-std below kMinGapLogStd or not
+// finite (a deterministic policy) at any of these rows.
+inline constexpr double kMinGapLogStd = -20.0;
+void requireActionDensity(const policy::GaussianBatch& target, const std::string& file);
 
 // Branches from `states` (indices into `sample`), the target continuing on `continuation` (the
 // task whose ends end a branch: the environment's, the time limit, the target's own formula

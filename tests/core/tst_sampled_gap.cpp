@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -263,6 +264,28 @@ private slots:
         QCOMPARE(b.candidateProbabilities.size(), b.states.size());
         for (const auto& c : b.candidateProbabilities) // means and log-stds of 2 dimensions
             QCOMPARE(static_cast<int>(c.size()), 4);
+    }
+
+    // A deterministic box target has no density to compare: one line naming the file.
+    void aDeterministicTargetIsRefused()
+    {
+        policy::GaussianBatch g;
+        g.mean = Eigen::MatrixXd::Zero(3, 2);
+        g.logStd = Eigen::MatrixXd::Constant(3, 2, -1.0);
+        search::requireActionDensity(g, "target.pt");
+        for (double bad : {-std::numeric_limits<double>::infinity(), -25.0,
+                           std::numeric_limits<double>::quiet_NaN()}) {
+            g.logStd(2, 1) = bad;
+            try {
+                search::requireActionDensity(g, "target.pt");
+                QFAIL("a deterministic target accepted");
+            } catch (const InputError& e) {
+                QVERIFY2(QString(e.what()).startsWith("target.pt: evaluation.score = "
+                                                      "optimality-gap needs the target's action "
+                                                      "probabilities"),
+                         e.what());
+            }
+        }
     }
 
     void settingsAreChecked()
