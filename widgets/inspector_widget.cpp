@@ -116,6 +116,9 @@ InspectorWidget::InspectorWidget(QWidget* parent)
     m_english->setWordWrap(true);
     m_english->setTextInteractionFlags(Qt::TextSelectableByMouse);
     m_numbers->setTextFormat(Qt::RichText);
+    // The long rows (fidelity, replicates) wrap inside the dock rather than widening the table
+    // past it, which pushed the right-hand column out of view.
+    m_numbers->setWordWrap(true);
     m_numbers->setTextInteractionFlags(Qt::TextSelectableByMouse);
     layout->addWidget(m_unicode);
     layout->addWidget(m_english);
@@ -285,6 +288,12 @@ QString fidelityRow(const search::CandidateEvaluation& e)
     };
     const QString episodes =
         n > 0 ? InspectorWidget::tr(" (%1 episodes each, 95% intervals)").arg(n) : QString();
+    // A gap candidate estimated on a simulator has no policy of its own: its P(goal) is the
+    // target's, on the formula's product.
+    if (e.learner == "none")
+        return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1, a "
+                                   "random policy %2%3</td></tr>")
+            .arg(figure(e.targetSatisfaction), figure(e.uniformSatisfaction), episodes);
     return InspectorWidget::tr("<tr><td>satisfied by</td><td colspan=3>the target %1, this "
                                "policy %2, a random policy %3%4</td></tr>")
         .arg(figure(e.targetSatisfaction), figure(e.goalProbability), figure(e.uniformSatisfaction),

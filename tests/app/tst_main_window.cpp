@@ -482,6 +482,8 @@ private slots:
         QVERIFY2(
             waitFor([&] { return inspector->numbersText().contains("colspan=3>gap "); }, 30000),
             qPrintable(inspector->numbersText()));
+        // No policy of its own: the fidelity row names the target and a random policy only.
+        QVERIFY(!inspector->numbersText().contains("this policy"));
         // Averaged estimates: none is set in bold as a kept training would be.
         QVERIFY2(inspector->numbersText().contains(QRegularExpression("colspan=3>gap [^<]*</td>")),
                  qPrintable(inspector->numbersText()));
