@@ -16,6 +16,7 @@
 #include "run_compare_dialog.h"
 #include "scene_view.h"
 #include "screen_dialog.h"
+#include "search/run_setup.h"
 #include "search_controller.h"
 #include "search_tree_view.h"
 #include "states_table_model.h"
@@ -477,6 +478,11 @@ private slots:
         QVERIFY(!ranked.empty());
         QVERIFY(ranked.front().rankedByGap);
         QCOMPARE(static_cast<int>(ranked.front().replicateWkl.size()), 2);
+        // The window's run is the core's, number for number: the same sampled states, branches
+        // and gap as the CLI computes for the file.
+        const auto setup =
+            search::prepareRun(parseExperiment(j.dump(), file.toStdString()), std::nullopt);
+        QCOMPARE(setup.evaluator->evaluate(ranked.front().canonical).gap, ranked.front().gap);
         w.selectCandidate(ranked.front().canonical);
         auto* inspector = w.findChild<widgets::InspectorWidget*>();
         QVERIFY2(
