@@ -165,12 +165,14 @@ RolloutEvaluator::Scored RolloutEvaluator::scoreByGap(const logic::Explanation& 
         *beta = fixedTemperature > 0.0 ? 1.0 / fixedTemperature : fittedGapBeta(p, startBeta, stop);
         return std::pair{p, Eigen::ArrayXd(gapTerms(p, *beta))};
     };
-    Eigen::ArrayXd meanTerms = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows.size()));
-    double sumGap = 0.0, sumLogTemperature = 0.0;
     out.candidate.logProbs = m_targetLogProbs;
     out.candidate.gaussian = m_targetGaussian;
-    Eigen::ArrayXXd firstLogWeights;
-    for (int rep = 0; rep < rec.replicates; ++rep) {
+    const auto R = static_cast<size_t>(rec.replicates);
+    std::vector<double> gaps(R), logTemperatures(R), entropies(R);
+    std::vector<Eigen::ArrayXd> repTerms(R);
+    // Last to first, so that the states view is left with the first replicate's improved policy.
+    for (int rep = rec.replicates - 1; rep >= 0; --rep) {
+        const auto k = static_cast<size_t>(rep);
         double beta = 0.0;
         auto [p, terms] = solve(q, rep, &beta);
         if (half > 0) {
@@ -178,11 +180,10 @@ RolloutEvaluator::Scored RolloutEvaluator::scoreByGap(const logic::Explanation& 
             terms = 2.0 * terms - 0.5 * (solve(*firstHalf, rep, &b1).second +
                                          solve(*secondHalf, rep, &b2).second);
         }
-        const double gap = (p.weight * terms).sum();
-        meanTerms += terms / rec.replicates;
-        sumGap += gap;
-        sumLogTemperature -= std::log(beta);
-        // Each replicate's improved policy, for its entropy; the first one's for the states view.
+        gaps[k] = (p.weight * terms).sum();
+        repTerms[k] = terms;
+        logTemperatures[k] = -std::log(beta);
+        // The improved policy, for its entropy and the states view.
         const Eigen::ArrayXXd logWeights = improvedLogWeights(p, beta);
         double entropy = 0.0;
         for (size_t j = 0; j < rows.size(); ++j) {
@@ -193,17 +194,20 @@ RolloutEvaluator::Scored RolloutEvaluator::scoreByGap(const logic::Explanation& 
                                         std::log(static_cast<double>(rec.atoms))
                                   : meanEntropy(out.candidate.gaussian, s) / kMaxEntropy;
         }
-        if (rep == 0)
-            firstLogWeights = logWeights;
-        if (rec.replicates > 1) {
-            r.replicateWkl.push_back(gap);
-            r.replicateEntropy.push_back(entropy / static_cast<double>(rows.size()));
-        }
-        r.entropy += entropy / static_cast<double>(rows.size()) / rec.replicates;
+        entropies[k] = entropy / static_cast<double>(rows.size());
     }
-    for (size_t j = 0; j < rows.size(); ++j)
-        writeImproved(rec, firstLogWeights, 0, static_cast<Eigen::Index>(j), rows[j], out.states[j],
-                      m_discrete, out.candidate.logProbs, out.candidate.gaussian);
+    Eigen::ArrayXd meanTerms = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows.size()));
+    double sumGap = 0.0, sumLogTemperature = 0.0;
+    for (size_t k = 0; k < R; ++k) {
+        meanTerms += repTerms[k] / rec.replicates;
+        sumGap += gaps[k];
+        sumLogTemperature += logTemperatures[k];
+        r.entropy += entropies[k] / rec.replicates;
+        if (R > 1) {
+            r.replicateWkl.push_back(gaps[k]);
+            r.replicateEntropy.push_back(entropies[k]);
+        }
+    }
     r.gap = sumGap / rec.replicates;
     r.gapTemperature = std::exp(sumLogTemperature / rec.replicates);
     r.utility = -r.gap;
