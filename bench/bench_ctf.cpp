@@ -1,9 +1,9 @@
 // Capture-the-flag hot paths: one soft Bellman backup, one full candidate evaluation.
+#include "env/ctf/ctf_setup.h"
 #include "experiment/experiment.h"
 #include "logic/parser.h"
 #include "logic/space.h"
 #include "search/exact_evaluator.h"
-#include "env/ctf/ctf_setup.h"
 #include "search/learner_factory.h"
 
 #include <benchmark/benchmark.h>
@@ -52,6 +52,29 @@ static void BM_CtfLabel(benchmark::State& state)
         benchmark::DoNotOptimize(s.product->label(e, experiment().reward).reward.data());
 }
 BENCHMARK(BM_CtfLabel)->Unit(benchmark::kMicrosecond);
+
+// The soft backup alone (log-sum-exp over 18,432 x 5 Q values), on both kernel paths:
+// argument 0 vectorised, 1 scalar.
+static void BM_CtfSoftBackup(benchmark::State& state)
+{
+    const auto& s = setup();
+    const auto e = ltlens::logic::parseExplanation(
+        "F(psi_ba_rf & !psi_ra_bf) & G(!psi_ba_ra | psi_ba_bt)", experiment().predicates);
+    const auto labels = s.product->label(e, experiment().reward);
+    const auto config = ltlens::search::softViConfig(experiment().learner);
+    const Eigen::VectorXd v = s.product->solve(labels, config).values;
+    Eigen::MatrixXd q;
+    s.product->qValues(labels, 0.99, v, q);
+    const auto kernels =
+        state.range(0) == 0 ? ltlens::learn::Kernels::Vectorised : ltlens::learn::Kernels::Scalar;
+    Eigen::VectorXd out;
+    Eigen::ArrayXd lse, scratch;
+    for (auto _ : state) {
+        ltlens::learn::softBackup(q, config.temperature, out, nullptr, lse, scratch, kernels);
+        benchmark::DoNotOptimize(out.data());
+    }
+}
+BENCHMARK(BM_CtfSoftBackup)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The paper's target solved from zero: sweeps are reported as a counter.
 static void BM_CtfSolveTarget(benchmark::State& state)

@@ -102,7 +102,7 @@ inline RecordedSearch recordSearches(const logic::ExplanationSpace& space,
     search::LocalSearchOptions options;
     options.space = space.options();
     const search::BatchEvaluator batch = [&](const std::vector<logic::Explanation>& xs,
-                                             std::stop_token) {
+                                             const logic::Explanation&, std::stop_token) {
         std::vector<search::CandidateEvaluation> results;
         for (const auto& x : xs) {
             results.push_back(landscape.evaluate(x));

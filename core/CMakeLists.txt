@@ -22,6 +22,7 @@ add_library(ltlens_core STATIC
     env/ctf/ctf_hooks.cpp
     env/ctf/ctf_learner_bench.cpp
     env/ctf/ctf_product.cpp
+    env/ctf/ctf_episodes.cpp
     env/ctf/ctf_task.cpp
     env/ctf/ctf_setup.cpp
     env/ctf/ctf_training.cpp
@@ -45,6 +46,7 @@ add_library(ltlens_core STATIC
     env/parking/parking_settings.cpp
     learn/fixed_point.cpp
     learn/soft_vi.cpp
+    learn/soft_kernels.cpp
     learn/exact_product.cpp
     learn/finite_product.cpp
     learn/rl/gae.cpp

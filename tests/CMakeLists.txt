@@ -29,7 +29,7 @@ endfunction()
 
 foreach(unit explanation space parser printers fspa worker_pool experiment map ctf_model soft_vi
         ctf_product ctf_evaluator finite_product search exporters learners parking navigation
-        plausible optimality_gap sampled_gap)
+        plausible optimality_gap sampled_gap soft_kernels)
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
 

@@ -2,6 +2,7 @@
 // machine. Benchmarks, not tests: nothing here passes or fails.
 #include "commands.h"
 #include "logic/parser.h"
+#include "logic/space.h"
 #include "run_common.h"
 #include "stop_signals.h"
 #include "util/errors.h"
@@ -28,6 +29,14 @@ double percentile(std::vector<double> v, double q)
     return v[k];
 }
 
+double mean(const std::vector<double>& v)
+{
+    double sum = 0.0;
+    for (double x : v)
+        sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
 double peakRssMb()
 {
     rusage usage{};
@@ -41,6 +50,55 @@ double now()
         .count();
 }
 
+// The sample on three evaluators built in this process, candidate by candidate in turn, so that
+// the ratios compare runs on the same machine at the same time. Twins are not shared: every
+// candidate is solved.
+void compareKernels(const RunOptions& run, const logic::ExplanationSpace& space,
+                    const std::vector<int>& order)
+{
+    const std::vector<std::string> common{"learner.share_twins=false"};
+    const std::vector<std::pair<const char*, std::vector<std::string>>> variants{
+        {"scalar, cold", {"learner.kernels=scalar"}},
+        {"vectorised, cold", {}},
+        {"vectorised, warm from a neighbour", {"learner.warm_start=true"}}};
+    std::vector<search::RunSetup> setups;
+    for (const auto& [name, extra] : variants) {
+        auto settings = common;
+        settings.insert(settings.end(), extra.begin(), extra.end());
+        setups.push_back(
+            search::prepareRun(loadWithSettings(run, settings), policyOverride(run), stopToken()));
+    }
+    std::vector<std::vector<double>> total(variants.size()), sweeps(variants.size());
+    double worstWkl = 0.0;
+    for (int idx : order) {
+        const auto& e = space.classes()[static_cast<size_t>(idx)].canonical;
+        double coldWkl = 0.0;
+        for (size_t v = 0; v < variants.size(); ++v) {
+            search::SolverStatePtr from;
+            if (v == 2) // the neighbour's solve is not timed
+                setups[v].evaluator->evaluateFrom(logic::neighbourhood(e, space.options()).front(),
+                                                  nullptr, &from);
+            const auto r = setups[v].evaluator->evaluateFrom(e, from, nullptr);
+            total[v].push_back(r.seconds * 1e3);
+            sweeps[v].push_back(r.sweeps);
+            if (v == 0)
+                coldWkl = r.wkl;
+            else
+                worstWkl = std::max(worstWkl, std::abs(r.wkl - coldWkl));
+        }
+    }
+    for (size_t v = 0; v < variants.size(); ++v)
+        std::printf("  %-34s median %6.2f ms, p95 %6.1f ms, mean %6.2f ms; sweeps median %.0f, "
+                    "total %.0f\n",
+                    variants[v].first, percentile(total[v], 0.5), percentile(total[v], 0.95),
+                    mean(total[v]), percentile(sweeps[v], 0.5), mean(sweeps[v]) * total[v].size());
+    std::printf("  scalar / vectorised: median %.2fx, p95 %.2fx, mean %.2fx; largest wKL "
+                "difference from the scalar cold solve %.3g\n",
+                percentile(total[0], 0.5) / percentile(total[1], 0.5),
+                percentile(total[0], 0.95) / percentile(total[1], 0.95),
+                mean(total[0]) / mean(total[1]), worstWkl);
+}
+
 } // namespace
 
 Command addBenchCommand(CLI::App& app)
@@ -49,6 +107,7 @@ Command addBenchCommand(CLI::App& app)
         RunOptions run;
         int candidates = 200;
         bool skipExhaustive = false;
+        bool compare = false;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand(
@@ -57,13 +116,17 @@ Command addBenchCommand(CLI::App& app)
     cmd->add_option("--candidates", o->candidates, "single-thread sample size")
         ->check(CLI::Range(1, 100000));
     cmd->add_flag("--skip-exhaustive", o->skipExhaustive, "do not time the exhaustive run");
+    cmd->add_flag("--compare", o->compare,
+                  "time the sample side by side: scalar kernels, vectorised kernels, and "
+                  "vectorised with a warm start from a neighbour (twins not shared)");
     return {
         cmd, [o]() {
             const Experiment ex = loadWithSettings(o->run);
             if (!ex.environment.exact())
-                throw InputError(o->run.experiment + ": environment.type: bench times exact "
-                                 "candidates, and " + ex.environment.name() +
-                                 " has no exact model (see bench-env)");
+                throw InputError(o->run.experiment +
+                                 ": environment.type: bench times exact "
+                                 "candidates, and " +
+                                 ex.environment.name() + " has no exact model (see bench-env)");
             const double t0 = now();
             const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
             const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
@@ -87,6 +150,8 @@ Command addBenchCommand(CLI::App& app)
                 kl.push_back(r.klSeconds * 1e3);
                 sweeps.push_back(r.sweeps);
             }
+            if (o->compare)
+                compareKernels(o->run, space, order);
             std::printf(
                 "one candidate, 1 thread, %zu classes: median %.1f ms, p95 %.1f ms, max %.1f ms\n",
                 total.size(), percentile(total, 0.5), percentile(total, 0.95),
@@ -95,6 +160,8 @@ Command addBenchCommand(CLI::App& app)
                         "sweeps median %.0f, max %.0f\n",
                         percentile(solve, 0.5), percentile(ret, 0.5), percentile(kl, 0.5),
                         percentile(sweeps, 0.5), percentile(sweeps, 1.0));
+            std::printf("  phases (mean): solve %.1f ms, exact return %.1f ms, wKL %.1f ms\n",
+                        mean(solve), mean(ret), mean(kl));
 
             const int threads = threadCount(o->run);
             {

@@ -272,6 +272,16 @@ LearnerConfig readLearner(const json& object, const std::string& path, const std
     if (c.type != "soft-vi" && c.type != "ppo" && c.type != "sac")
         r.fail("unknown learner '" + c.type + "' (known: soft-vi, ppo, sac)", "type");
     c.calibrateTemperature = r.boolean("calibrate_temperature", c.calibrateTemperature);
+    c.warmStart = r.boolean("warm_start", c.warmStart);
+    c.shareTwins = r.boolean("share_twins", c.shareTwins);
+    const std::string kernels =
+        r.string("kernels", c.kernels == learn::Kernels::Scalar ? "scalar" : "vectorised");
+    if (kernels == "vectorised")
+        c.kernels = learn::Kernels::Vectorised;
+    else if (kernels == "scalar")
+        c.kernels = learn::Kernels::Scalar;
+    else
+        r.fail("unknown choice '" + kernels + "' (known: vectorised, scalar)", "kernels");
     const std::string keep = r.string("keep_replicate", keepReplicateName(c.keepReplicate));
     if (keep == "most-entropic")
         c.keepReplicate = LearnerConfig::KeepReplicate::MostEntropic;
@@ -994,6 +1004,12 @@ json learnerJson(const LearnerConfig& l)
         out["candidate_seeds"] = "shared";
     if (l.maxReplicates != 3)
         out["max_replicates"] = l.maxReplicates;
+    if (l.warmStart)
+        out["warm_start"] = true;
+    if (!l.shareTwins)
+        out["share_twins"] = false;
+    if (l.kernels == learn::Kernels::Scalar)
+        out["kernels"] = "scalar";
     // Only the settings of the learner in use, so that results files stay readable.
     if (l.type == "ppo")
         out["ppo"] = ppoJson(l.ppo);

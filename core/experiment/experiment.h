@@ -2,6 +2,7 @@
 
 #include "automaton/reward.h"
 #include "learn/rl/rl_config.h"
+#include "learn/soft_kernels.h"
 #include "logic/explanation.h"
 #include "logic/predicate.h"
 
@@ -71,6 +72,13 @@ struct LearnerConfig {
     // Soft VI for candidates: pick each candidate's temperature so that its mean normalised
     // entropy on the evaluation states matches the target's (docs/learners.md).
     bool calibrateTemperature = false;
+    // Speed switches of exact soft VI, which leave every value within the solver's tolerance
+    // (docs/learners.md): a candidate's values start from an evaluated relative's, the inner
+    // loops run vectorised or scalar, and twins (the same product MDP) share one solve.
+    bool warmStart = false;
+    learn::Kernels kernels = learn::Kernels::Vectorised;
+    bool shareTwins = true; // a candidate whose product equals an evaluated one's copies it
+
     // Which of N_rep RL replicates scores the candidate: the most entropic (the paper's text),
     // the highest return (a training that failed is no optimiser of the formula, and its KL
     // says nothing about it), or the highest utility, i.e. the lowest wKL (Algorithm 2).

@@ -4,12 +4,93 @@
 #include "logic/formula.h"
 
 #include <cmath>
+#include <limits>
 #include <span>
 
 namespace ltlens::learn {
 
+namespace {
+
+// The robustness of one part on every state at once, from the predicates' robustness columns:
+// the same min and max as logic::partRobustness, a column at a time.
+Eigen::ArrayXd partRobustnessColumns(const logic::Explanation& e, logic::Part p,
+                                     const Eigen::ArrayXXd& rho)
+{
+    const bool cnf = e.form(p) == logic::NormalForm::Cnf;
+    Eigen::ArrayXd part, clause;
+    for (int c = 0; c < 2; ++c) {
+        bool present = false;
+        for (int i = 0; i < e.predicateCount(); ++i) {
+            if (e.part(i) != p || e.clause(i) != c)
+                continue;
+            const auto literal = e.negated(i) ? (-rho.col(i)).eval() : rho.col(i).eval();
+            if (!present)
+                clause = literal;
+            else if (cnf)
+                clause = clause.max(literal);
+            else
+                clause = clause.min(literal);
+            present = true;
+        }
+        if (!present)
+            continue;
+        if (part.size() == 0)
+            part = clause;
+        else if (cnf)
+            part = part.min(clause);
+        else
+            part = part.max(clause);
+    }
+    if (part.size() == 0)
+        part = Eigen::ArrayXd::Constant(rho.rows(), cnf ? std::numeric_limits<double>::infinity()
+                                                        : -std::numeric_limits<double>::infinity());
+    return part;
+}
+
+} // namespace
+
+const Eigen::ArrayXXd& ExactProduct::robustnessColumns() const
+{
+    std::call_once(m_columnsOnce, [this] {
+        m_columns.resize(stateCount(), predicateCount());
+        for (int s = 0; s < stateCount(); ++s)
+            for (int i = 0; i < predicateCount(); ++i)
+                m_columns(s, i) = robustnessRow(s)[i];
+    });
+    return m_columns;
+}
+
 ArrivalLabels ExactProduct::label(const logic::Explanation& e,
-                                  const automaton::RewardConfig& reward) const
+                                  const automaton::RewardConfig& reward, Kernels kernels) const
+{
+    if (kernels == Kernels::Scalar)
+        return labelOneByOne(e, reward);
+    const Eigen::ArrayXXd& rho = robustnessColumns();
+    const Eigen::ArrayXd rhoF = partRobustnessColumns(e, logic::Part::F, rho);
+    const Eigen::ArrayXd rhoG = partRobustnessColumns(e, logic::Part::G, rho);
+    const Eigen::ArrayXd both = rhoF.min(rhoG);
+    const int S = stateCount();
+    ArrivalLabels out;
+    out.arrival.resize(static_cast<size_t>(S));
+    out.reward.resize(S);
+    // automaton::Fspa::stepFromParts and automaton::transitionReward from the pending state,
+    // written out so that the loop stays branch-free.
+    const double pending =
+        reward.kind == automaton::RewardConfig::Kind::Dense ? reward.scale * reward.beta : 0.0;
+    for (int s = 0; s < S; ++s) {
+        const bool trap = rhoG(s) <= 0.0;
+        const bool goal = !trap && both(s) > 0.0;
+        out.arrival[static_cast<size_t>(s)] =
+            trap ? Arrival::Trap : (goal ? Arrival::Goal : Arrival::Continue);
+        out.reward(s) = trap   ? reward.scale * (rhoG(s) - reward.trapPenalty)
+                        : goal ? reward.scale * both(s)
+                               : pending * both(s);
+    }
+    return out;
+}
+
+ArrivalLabels ExactProduct::labelOneByOne(const logic::Explanation& e,
+                                          const automaton::RewardConfig& reward) const
 {
     const int S = stateCount();
     const auto n = static_cast<size_t>(predicateCount());
@@ -39,6 +120,18 @@ ArrivalLabels ExactProduct::gameLabels() const
     return out;
 }
 
+std::vector<EpisodeStats>
+ExactProduct::episodeStatsOf(const ArrivalLabels& labels,
+                             std::span<const Eigen::MatrixXd* const> probabilities,
+                             Eigen::VectorXd* visits) const
+{
+    std::vector<EpisodeStats> out;
+    for (size_t k = 0; k < probabilities.size(); ++k)
+        out.push_back(episodeStats(labels, probabilities[k]->array().log().matrix(),
+                                   k == 0 ? visits : nullptr));
+    return out;
+}
+
 void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
                   const Eigen::VectorXd& cost, Eigen::VectorXd& v)
 {
@@ -52,24 +145,20 @@ void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
 }
 
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
-                Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& m, Eigen::ArrayXd& sum)
+                Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& lse, Eigen::ArrayXd& scratch,
+                Kernels kernels)
 {
     const Eigen::Index S = q.rows();
-    // Column-wise max keeps the loop vectorised (q is column-major).
-    m = q.col(0).array();
-    for (Eigen::Index a = 1; a < q.cols(); ++a)
-        m = m.max(q.col(a).array());
-    sum.setZero(S);
-    for (Eigen::Index a = 0; a < q.cols(); ++a)
-        sum += ((q.col(a).array() - m) / tau).exp();
-    // lse = m + tau log(sum), kept in m.
-    m += tau * sum.log();
+    lse.resize(S);
+    scratch.resize(S);
+    logSumExpRows(q.data(), S, static_cast<int>(q.cols()), tau, lse.data(), scratch.data(),
+                  kernels);
     v.resize(S);
-    v.array() = m - tau * std::log(static_cast<double>(q.cols()));
+    v.array() = lse - tau * std::log(static_cast<double>(q.cols()));
     if (logPolicy) {
         logPolicy->resize(S, q.cols());
         for (Eigen::Index a = 0; a < q.cols(); ++a)
-            logPolicy->col(a) = ((q.col(a).array() - m) / tau).matrix();
+            logPolicy->col(a) = ((q.col(a).array() - lse) / tau).matrix();
     }
 }
 

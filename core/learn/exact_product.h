@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <mutex>
+#include <span>
 #include <stop_token>
 #include <vector>
 
@@ -44,8 +46,11 @@ public:
     virtual const double* robustnessRow(int s) const = 0;
     double robustness(int s, int i) const { return robustnessRow(s)[i]; }
 
-    // What arriving in each state does under the candidate's automaton.
-    ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward) const;
+    // What arriving in each state does under the candidate's automaton. Vectorised: the parts'
+    // robustness a predicate column at a time; Scalar: automaton::Fspa's step and
+    // automaton::transitionReward state by state (the reference; both give the same bits).
+    ArrivalLabels label(const logic::Explanation& e, const automaton::RewardConfig& reward,
+                        Kernels kernels = Kernels::Vectorised) const;
     // Labels of the bare environment: no automaton, only the environment or the horizon ends an
     // episode.
     ArrivalLabels gameLabels() const;
@@ -68,10 +73,24 @@ public:
     // distribution over the horizon. visits (optional): the expected visits of each state.
     virtual EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
                                       Eigen::VectorXd* visits = nullptr) const = 0;
+    // The same for several policies given as probabilities (states x actions each); a product
+    // may propagate them side by side. visits (optional): the first policy's.
+    virtual std::vector<EpisodeStats>
+    episodeStatsOf(const ArrivalLabels& labels,
+                   std::span<const Eigen::MatrixXd* const> probabilities,
+                   Eigen::VectorXd* visits = nullptr) const;
+
+private:
+    ArrivalLabels labelOneByOne(const logic::Explanation& e,
+                                const automaton::RewardConfig& reward) const;
+    // Robustness as states x predicates columns, built on first use.
+    const Eigen::ArrayXXd& robustnessColumns() const;
+    mutable std::once_flag m_columnsOnce;
+    mutable Eigen::ArrayXXd m_columns;
 };
 
 // The soft Bellman backup of Q (states x actions, column-major): V = tau log mean_a exp(Q/tau)
-// and, when asked, log pi = (Q - tau log sum_a exp(Q/tau)) / tau. `maxQ` and `sumExp` are
+// and, when asked, log pi = (Q - tau log sum_a exp(Q/tau)) / tau. `lse` and `scratch` are
 // buffers of the caller's (one allocation per solve).
 // V(s) = sum_a pi(a|s) Q(s,a) - cost(s): the backup of policy evaluation (cost may be empty).
 void policyBackup(const Eigen::MatrixXd& q, const Eigen::MatrixXd& policy,
@@ -98,6 +117,7 @@ Eigen::MatrixXd evaluatePolicyWith(const Backup& backup, int states, const Eigen
 }
 
 void softBackup(const Eigen::MatrixXd& q, double tau, Eigen::VectorXd& v,
-                Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& maxQ, Eigen::ArrayXd& sumExp);
+                Eigen::MatrixXd* logPolicy, Eigen::ArrayXd& lse, Eigen::ArrayXd& scratch,
+                Kernels kernels);
 
 } // namespace ltlens::learn

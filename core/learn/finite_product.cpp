@@ -85,15 +85,15 @@ SoftViSolution FiniteProduct::solve(const ArrivalLabels& labels, const SoftViCon
         initial && initial->size() == stateCount() ? *initial : Eigen::VectorXd::Zero(stateCount());
     Eigen::MatrixXd q;
     Eigen::VectorXd g;
-    Eigen::ArrayXd maxQ, sumExp;
+    Eigen::ArrayXd lse, scratch;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
         qValues(labels, config.gamma, v, g, q);
-        softBackup(q, config.temperature, tv, nullptr, maxQ, sumExp);
+        softBackup(q, config.temperature, tv, nullptr, lse, scratch, config.kernels);
     };
     out.stats = solveFixedPoint(out.values, T, config.solver, stop);
     qValues(labels, config.gamma, out.values, g, q);
     Eigen::VectorXd unused;
-    softBackup(q, config.temperature, unused, &out.logPolicy, maxQ, sumExp);
+    softBackup(q, config.temperature, unused, &out.logPolicy, lse, scratch, config.kernels);
     return out;
 }
 

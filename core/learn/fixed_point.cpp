@@ -22,6 +22,9 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
     // Differences of residuals and of images, oldest first, in ring buffers allocated once (a
     // fresh vector per iteration would cost a page fault per 4 KiB).
     Eigen::MatrixXd dF(n, memory), dG(n, memory);
+    // Gram matrix of the dF columns by ring slot: only the newest column's products change from
+    // one iteration to the next, so each iteration computes `history` of them, not all pairs.
+    Eigen::MatrixXd gramBySlot(std::max(memory, 1), std::max(memory, 1));
     int history = 0, newest = -1;
     auto slot = [&](int i) {
         return static_cast<Eigen::Index>((newest - history + 1 + i + memory) % memory);
@@ -42,7 +45,7 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
                 rhs(i) = dF.col(slot(static_cast<int>(i))).dot(f);
                 for (Eigen::Index j = 0; j <= i; ++j)
                     gram(i, j) = gram(j, i) =
-                        dF.col(slot(static_cast<int>(i))).dot(dF.col(slot(static_cast<int>(j))));
+                        gramBySlot(slot(static_cast<int>(i)), slot(static_cast<int>(j)));
             }
             // A little Tikhonov regularisation keeps nearly collinear histories solvable.
             gram.diagonal().array() += 1e-12 * (gram.diagonal().maxCoeff() + 1e-300);
@@ -77,6 +80,15 @@ FixedPointStats solveFixedPoint(Eigen::VectorXd& x, const Operator& T,
             dF.col(newest) = fNext - f;
             dG.col(newest) = gNext - g;
             history = std::min(history + 1, memory);
+            // The products of the newest column with every column still in the history, in the
+            // order a full recomputation would take them (older slot first), so that the Gram
+            // matrix has the same bits either way.
+            for (int i = 0; i < history; ++i) {
+                const Eigen::Index other = slot(i);
+                const double product = other == newest ? dF.col(newest).dot(dF.col(newest))
+                                                       : dF.col(newest).dot(dF.col(other));
+                gramBySlot(newest, other) = gramBySlot(other, newest) = product;
+            }
         }
         x.swap(xNext);
         g.swap(gNext);

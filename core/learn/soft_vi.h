@@ -1,6 +1,7 @@
 #pragma once
 
 #include "fixed_point.h"
+#include "soft_kernels.h"
 
 #include <Eigen/Core>
 #include <stop_token>
@@ -17,6 +18,7 @@ struct SoftViConfig {
     double gamma = 0.99;
     double temperature = 0.003;
     FixedPointConfig solver;
+    Kernels kernels = Kernels::Vectorised;
 };
 
 // A small explicit MDP: for each (state, action) a list of outcomes.

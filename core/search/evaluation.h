@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -86,6 +87,13 @@ struct StateBreakdown {
     std::optional<CandidateEvaluation> evaluation;
 };
 
+// What an evaluator's solver leaves behind after a candidate (exact soft VI: the converged
+// values), from which the evaluation of a relative may start. Opaque to the search.
+struct SolverState {
+    virtual ~SolverState() = default;
+};
+using SolverStatePtr = std::shared_ptr<const SolverState>;
+
 // Scores candidates. Implementations are immutable after construction and safe to call from
 // several threads at once.
 class Evaluator {
@@ -94,6 +102,18 @@ public:
     // `e` need not be canonical; the result carries the canonical form.
     virtual CandidateEvaluation evaluate(const logic::Explanation& e,
                                          std::stop_token stop = {}) const = 0;
+    // As evaluate, with the solver started from `from` (a relative's state; null: from scratch),
+    // and this candidate's own state handed back in *solved (when not null; null when the
+    // evaluator keeps none). Every number lies within the solver's tolerance of evaluate's.
+    virtual CandidateEvaluation evaluateFrom(const logic::Explanation& e,
+                                             const SolverStatePtr& from, SolverStatePtr* solved,
+                                             std::stop_token stop = {}) const
+    {
+        (void)from;
+        if (solved)
+            solved->reset();
+        return evaluate(e, stop);
+    }
     virtual StateBreakdown breakdown(const logic::Explanation& e,
                                      std::stop_token stop = {}) const = 0;
     virtual const std::vector<std::string>& predicateNames() const = 0;

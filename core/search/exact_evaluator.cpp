@@ -1,15 +1,18 @@
 #include "exact_evaluator.h"
 
 #include "categorical.h"
+#include "learn/soft_kernels.h"
 #include "learner_factory.h"
 #include "logic/formula.h"
 #include "logic/printers.h"
 #include "optimality_gap.h"
 #include "util/errors.h"
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace ltlens::search {
 
@@ -27,6 +30,24 @@ Eigen::MatrixXd trainTabularPolicy(const learn::ExactProduct& product,
     return std::move(solution.logPolicy);
 }
 
+PolicyRows policyRows(const Eigen::MatrixXd& logPolicy, learn::Kernels kernels)
+{
+    PolicyRows rows;
+    rows.floored = logPolicy.array().max(kLogFloor);
+    rows.probability.resize(logPolicy.rows(), logPolicy.cols());
+    learn::expArray(rows.floored.data(), rows.probability.data(), rows.floored.size(), kernels);
+    return rows;
+}
+
+namespace {
+
+// Soft VI's converged values, where a relative's solve may start.
+struct SoftViState final : SolverState {
+    Eigen::VectorXd values;
+};
+
+} // namespace
+
 struct ExactEvaluator::Solved {
     Eigen::MatrixXd logPolicy;
     learn::ArrivalLabels labels;
@@ -43,6 +64,7 @@ struct ExactEvaluator::Solved {
     double gap = 0.0;
     double gapTemperature = 0.0;
     Eigen::MatrixXd improvedLogPolicy;
+    Eigen::VectorXd values; // soft VI: the last solve's, for relatives to start from
 };
 
 ExactEvaluator::ExactEvaluator(const Experiment& experiment,
@@ -77,6 +99,10 @@ ExactEvaluator::ExactEvaluator(const Experiment& experiment,
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
         m_targetEntropy(s) = entropyOfRow(m_targetLogPolicy, s) / hMax;
+    auto target = policyRows(m_targetLogPolicy, m_learner.kernels);
+    m_targetFloored = std::move(target.floored);
+    m_targetProbability = std::move(target.probability);
+    m_uniformProbability = m_uniformLogPolicy.array().exp().matrix();
     if (m_evaluation.states == EvaluationStates::TargetVisits) {
         // The target's episodes end where its own spec says (when known), else at blue's death
         // or the horizon.
@@ -112,14 +138,27 @@ double ExactEvaluator::targetMeanEntropy(const std::vector<int>& states) const
 double ExactEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
                                   const std::vector<int>& states) const
 {
+    return weightedKl(policyRows(logPolicy, m_learner.kernels), states);
+}
+
+double ExactEvaluator::weightedKl(const PolicyRows& rows, const std::vector<int>& states) const
+{
+    // Every state's KL a column at a time (categoricalKl's sum, vectorised), then the
+    // evaluation states' weighted mean.
+    Eigen::ArrayXd kl = Eigen::ArrayXd::Zero(rows.floored.rows());
+    const bool candidateFirst = m_evaluation.kl == KlDirection::CandidateTarget;
+    for (Eigen::Index a = 0; a < rows.floored.cols(); ++a) {
+        const auto difference = rows.floored.col(a) - m_targetFloored.col(a);
+        if (candidateFirst)
+            kl += rows.probability.col(a).array() * difference;
+        else
+            kl -= m_targetProbability.col(a).array() * difference;
+    }
     double weightSum = 0.0, weighted = 0.0;
     for (int s : states) {
         const double w = baseWeight(s);
-        const double kl = m_evaluation.kl == KlDirection::CandidateTarget
-                              ? categoricalKl(logPolicy, m_targetLogPolicy, s)
-                              : categoricalKl(m_targetLogPolicy, logPolicy, s);
         weightSum += w;
-        weighted += w * kl;
+        weighted += w * std::max(kl(s), 0.0);
     }
     return weightSum > 0.0 ? weighted / weightSum : 0.0;
 }
@@ -127,12 +166,20 @@ double ExactEvaluator::weightedKl(const Eigen::MatrixXd& logPolicy,
 double ExactEvaluator::candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
                                             const std::vector<int>& states) const
 {
+    return candidateMeanEntropy(policyRows(logPolicy, m_learner.kernels), states);
+}
+
+double ExactEvaluator::candidateMeanEntropy(const PolicyRows& rows,
+                                            const std::vector<int>& states) const
+{
     const bool visits = m_evaluation.states == EvaluationStates::TargetVisits;
     const double hMax = std::log(static_cast<double>(m_product->actionCount()));
+    const Eigen::ArrayXd entropy =
+        -(rows.probability.array() * rows.floored).rowwise().sum() / hMax;
     double sum = 0.0, mass = 0.0;
     for (int s : states) {
         const double m = visits ? m_targetVisits(s) : 1.0;
-        sum += m * entropyOfRow(logPolicy, s) / hMax;
+        sum += m * entropy(s);
         mass += m;
     }
     return mass > 0.0 ? sum / mass : 0.0;
@@ -164,10 +211,12 @@ std::vector<int> ExactEvaluator::evaluationStates(const logic::Explanation& e) c
 
 ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& e,
                                                       const std::vector<int>& states,
+                                                      learn::ArrivalLabels labels,
+                                                      const Eigen::VectorXd* warm,
                                                       std::stop_token stop) const
 {
     Solved out;
-    out.labels = m_product->label(e, m_reward);
+    out.labels = std::move(labels);
     if (m_learnerConfig.type != "soft-vi") {
         // The paper's pipeline: N_rep RL replicates, keep the one with the highest entropy (or
         // the highest expected return, or the lowest wKL: learner.keep_replicate).
@@ -204,12 +253,13 @@ ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& 
         return out;
     }
     if (!m_learnerConfig.calibrateTemperature) {
-        auto solution = m_product->solve(out.labels, m_learner, stop);
+        auto solution = m_product->solve(out.labels, m_learner, stop, warm);
         out.logPolicy = std::move(solution.logPolicy);
         out.iterations = solution.stats.iterations;
         out.converged = solution.stats.converged;
         out.residuals = std::move(solution.stats.residuals);
         out.temperature = m_learner.temperature;
+        out.values = std::move(solution.values);
         return out;
     }
     // Temperature calibration: the candidate's mean normalised entropy on the evaluation states
@@ -217,7 +267,7 @@ ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& 
     // from the configured value, then bisect in log space; each solve starts from the last values.
     const double goal = targetMeanEntropy(states);
     learn::SoftViConfig config = m_learner;
-    Eigen::VectorXd values;
+    Eigen::VectorXd values = warm ? *warm : Eigen::VectorXd();
     auto excess = [&](double tau) {
         config.temperature = tau;
         auto solution =
@@ -251,18 +301,96 @@ ExactEvaluator::Solved ExactEvaluator::solveCandidate(const logic::Explanation& 
         (excess(mid) > 0.0 ? hi : lo) = mid;
     }
     excess(std::sqrt(lo * hi));
+    out.values = std::move(values);
     return out;
 }
 
 CandidateEvaluation ExactEvaluator::evaluate(const logic::Explanation& e,
                                              std::stop_token stop) const
 {
+    return evaluateFrom(e, nullptr, nullptr, stop);
+}
+
+CandidateEvaluation ExactEvaluator::evaluateFrom(const logic::Explanation& e,
+                                                 const SolverStatePtr& from, SolverStatePtr* solved,
+                                                 std::stop_token stop) const
+{
     const auto start = std::chrono::steady_clock::now();
     const logic::Explanation c = logic::canonicalize(e);
     const std::vector<int> states = evaluationStates(c);
-    if (m_evaluation.score == ScoreKind::OptimalityGap)
-        return scored(c, states, gapOfTarget(c, states, stop), start);
-    return scored(c, states, solveCandidate(c, states, stop), start);
+    const auto* relative =
+        m_learnerConfig.warmStart && from ? dynamic_cast<const SoftViState*>(from.get()) : nullptr;
+    const Eigen::VectorXd* warm = relative ? &relative->values : nullptr;
+    auto labels = m_product->label(c, m_reward, m_learner.kernels);
+    // RL candidates derive their seeds from the formula, so only soft VI has twins to copy.
+    const bool memo = m_learnerConfig.type == "soft-vi" && m_learnerConfig.shareTwins;
+    const Digest digest = memo ? digestOf(labels, states) : Digest{};
+    if (memo) {
+        std::lock_guard lock(m_twinMutex);
+        if (const auto it = m_twins.find(digest); it != m_twins.end()) {
+            CandidateEvaluation r = it->second;
+            r.canonical = c;
+            r.key = logic::canonicalKey(c);
+            r.spec = logic::toReference(c, m_names);
+            r.seconds = r.solveSeconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            r.returnSeconds = r.klSeconds = 0.0;
+            if (solved)
+                solved->reset();
+            return r;
+        }
+    }
+    Solved out = m_evaluation.score == ScoreKind::OptimalityGap
+                     ? gapOfTarget(c, states, std::move(labels), warm, stop)
+                     : solveCandidate(c, states, std::move(labels), warm, stop);
+    if (solved) {
+        solved->reset();
+        if (m_learnerConfig.warmStart && out.values.size()) {
+            auto state = std::make_shared<SoftViState>();
+            state->values = std::move(out.values);
+            *solved = std::move(state);
+        }
+    }
+    CandidateEvaluation r = scored(c, states, out, start);
+    if (memo) {
+        std::lock_guard lock(m_twinMutex);
+        if (m_twins.size() < kMaxTwinMemo)
+            m_twins.emplace(digest, r);
+    }
+    return r;
+}
+
+ExactEvaluator::Digest ExactEvaluator::digestOf(const learn::ArrivalLabels& labels,
+                                                const std::vector<int>& states)
+{
+    // Two independent multiply-rotate streams over every 64-bit word, each finished with
+    // MurmurHash3's fmix64.
+    Digest d{0x9e3779b97f4a7c15ULL, 0xc2b2ae3d27d4eb4fULL};
+    const auto mix = [&d](std::uint64_t w) {
+        d.a = std::rotl(d.a ^ (w * 0x87c37b91114253d5ULL), 31) * 0x4cf5ad432745937fULL;
+        d.b = std::rotl(d.b ^ (w * 0x52dce729da3ed4c3ULL), 29) * 0x38495ab5ULL + 0x9e3779b9ULL;
+    };
+    for (Eigen::Index s = 0; s < labels.reward.size(); ++s)
+        mix(std::bit_cast<std::uint64_t>(labels.reward(s)));
+    std::uint64_t word = 0;
+    for (size_t s = 0; s < labels.arrival.size(); ++s) {
+        word = (word << 8) | static_cast<std::uint64_t>(labels.arrival[s]);
+        if (s % 8 == 7)
+            mix(std::exchange(word, 0));
+    }
+    mix(word);
+    mix(labels.arrival.size());
+    for (int s : states)
+        mix(static_cast<std::uint64_t>(s));
+    mix(states.size());
+    const auto fmix = [](std::uint64_t k) {
+        k ^= k >> 33;
+        k *= 0xff51afd7ed558ccdULL;
+        k ^= k >> 33;
+        k *= 0xc4ceb9fe1a85ec53ULL;
+        return k ^ (k >> 33);
+    };
+    return {fmix(d.a), fmix(d.b)};
 }
 
 std::vector<double> ExactEvaluator::normalisedWeights(const std::vector<int>& states) const
@@ -279,13 +407,15 @@ std::vector<double> ExactEvaluator::normalisedWeights(const std::vector<int>& st
     return w;
 }
 
-ExactEvaluator::Solved ExactEvaluator::gapOfTarget(const logic::Explanation& e,
+ExactEvaluator::Solved ExactEvaluator::gapOfTarget(const logic::Explanation&,
                                                    const std::vector<int>& states,
+                                                   learn::ArrivalLabels labels,
+                                                   const Eigen::VectorXd* warm,
                                                    std::stop_token stop) const
 {
     Solved out;
     out.byGap = true;
-    out.labels = m_product->label(e, m_reward);
+    out.labels = std::move(labels);
     const std::vector<double> weights = normalisedWeights(states);
     const OptimalityGapInputs in{.product = *m_product,
                                  .labels = out.labels,
@@ -305,8 +435,9 @@ ExactEvaluator::Solved ExactEvaluator::gapOfTarget(const logic::Explanation& e,
     // target instead, a hot target's own formula (reached in 41% of its episodes) fell below the
     // threshold on a random board. On an exact model that policy is one soft value iteration,
     // and with it comes the paper's wKL.
-    auto solution = m_product->solve(out.labels, m_learner, stop);
+    auto solution = m_product->solve(out.labels, m_learner, stop, warm);
     out.logPolicy = std::move(solution.logPolicy);
+    out.values = std::move(solution.values);
     out.iterations = gap.sweeps + solution.stats.iterations;
     out.converged = gap.converged && solution.stats.converged;
     out.temperature = m_learner.temperature;
@@ -335,29 +466,31 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
         r.curveSteps.push_back(static_cast<float>(p.steps));
         r.curveReturns.push_back(static_cast<float>(p.meanEpisodeReturn));
     }
-    const auto episode = m_product->episodeStats(solved.labels, solved.logPolicy);
+    // The candidate's rows serve its episodes, its KL and its entropy; with fidelity, the target
+    // and a uniform policy share the candidate's propagation.
+    const PolicyRows rows = policyRows(solved.logPolicy, m_learner.kernels);
+    std::vector<const Eigen::MatrixXd*> policies{&rows.probability};
+    if (m_evaluation.fidelity) {
+        policies.push_back(&m_targetProbability);
+        policies.push_back(&m_uniformProbability);
+    }
+    const auto episodes = m_product->episodeStatsOf(solved.labels, policies);
+    const auto& episode = episodes.front();
     r.expectedReturn = episode.expectedReturn;
     r.goalProbability = episode.goalProbability;
     r.trapProbability = episode.trapProbability;
     r.meanLength = episode.meanLength;
     r.passedFilter = r.expectedReturn > m_evaluation.returnThreshold;
     if (m_evaluation.fidelity) {
-        r.targetSatisfaction =
-            m_product->episodeStats(solved.labels, m_targetLogPolicy).goalProbability;
-        r.uniformSatisfaction =
-            m_product->episodeStats(solved.labels, m_uniformLogPolicy).goalProbability;
+        r.targetSatisfaction = episodes[1].goalProbability;
+        r.uniformSatisfaction = episodes[2].goalProbability;
     }
     const auto returnAt = std::chrono::steady_clock::now();
     r.returnSeconds = std::chrono::duration<double>(returnAt - solvedAt).count();
 
-    const auto& lc = solved.logPolicy;
-    const double hMax = std::log(static_cast<double>(m_product->actionCount()));
-    double entropy = 0.0;
-    for (int s : states)
-        entropy += entropyOfRow(lc, s) / hMax;
     r.evaluatedStates = static_cast<int>(states.size());
     r.passedFilter = r.passedFilter && !states.empty();
-    r.wkl = states.empty() ? kNoStatesWkl : weightedKl(lc, states);
+    r.wkl = states.empty() ? kNoStatesWkl : weightedKl(rows, states);
     if (solved.byGap) {
         r.rankedByGap = true;
         r.gap = states.empty() ? kNoStatesWkl : solved.gap;
@@ -365,6 +498,13 @@ CandidateEvaluation ExactEvaluator::scored(const logic::Explanation& c,
         r.learner = "soft-vi"; // what the return filter's policy came from
     }
     r.utility = -r.rankedScore();
+    // The plain mean over the evaluation states, whatever their weights.
+    const double hMax = std::log(static_cast<double>(m_product->actionCount()));
+    const Eigen::ArrayXd stateEntropy =
+        -(rows.probability.array() * rows.floored).rowwise().sum() / hMax;
+    double entropy = 0.0;
+    for (int s : states)
+        entropy += stateEntropy(s);
     r.entropy = states.empty() ? 0.0 : entropy / static_cast<double>(states.size());
     const auto end = std::chrono::steady_clock::now();
     r.klSeconds = std::chrono::duration<double>(end - returnAt).count();
@@ -378,7 +518,9 @@ StateBreakdown ExactEvaluator::breakdown(const logic::Explanation& e, std::stop_
     const logic::Explanation c = logic::canonicalize(e);
     const std::vector<int> states = evaluationStates(c);
     const bool byGap = m_evaluation.score == ScoreKind::OptimalityGap;
-    const Solved solved = byGap ? gapOfTarget(c, states, stop) : solveCandidate(c, states, stop);
+    auto labels = m_product->label(c, m_reward, m_learner.kernels);
+    const Solved solved = byGap ? gapOfTarget(c, states, std::move(labels), nullptr, stop)
+                                : solveCandidate(c, states, std::move(labels), nullptr, stop);
     StateBreakdown out;
     // The solve is the expensive part; the score from it comes almost free.
     out.evaluation = scored(c, states, solved, start);

@@ -10,10 +10,20 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stop_token>
+#include <unordered_map>
 
 namespace ltlens::search {
+
+// A policy's log-probabilities floored at kLogFloor, and their probabilities: computed once per
+// candidate (vectorised) and shared by its KL, entropy and episode statistics.
+struct PolicyRows {
+    Eigen::ArrayXXd floored;     // max(log pi, kLogFloor), states x actions
+    Eigen::MatrixXd probability; // exp(floored)
+};
+PolicyRows policyRows(const Eigen::MatrixXd& logPolicy, learn::Kernels kernels);
 
 // A policy an RL learner trained on an exact product, judged on every state.
 struct ExactTrained {
@@ -41,6 +51,10 @@ public:
 
     CandidateEvaluation evaluate(const logic::Explanation& e,
                                  std::stop_token stop = {}) const override;
+    // Soft VI starts from the relative's converged values (learner.warm_start).
+    CandidateEvaluation evaluateFrom(const logic::Explanation& e, const SolverStatePtr& from,
+                                     SolverStatePtr* solved,
+                                     std::stop_token stop = {}) const override;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
 
@@ -54,11 +68,14 @@ public:
 private:
     struct Solved;
     // states: the candidate's evaluation states (RL replicates and calibration are judged on them).
+    // warm (may be null): the values the first solve starts from.
     Solved solveCandidate(const logic::Explanation& e, const std::vector<int>& states,
+                          learn::ArrivalLabels labels, const Eigen::VectorXd* warm,
                           std::stop_token stop) const;
     // evaluation.score = optimality-gap: the target's gap under e, its improved policy as the
     // candidate's.
     Solved gapOfTarget(const logic::Explanation& e, const std::vector<int>& states,
+                       learn::ArrivalLabels labels, const Eigen::VectorXd* warm,
                        std::stop_token stop) const;
     std::vector<double> normalisedWeights(const std::vector<int>& states) const;
     std::vector<int> evaluationStates(const logic::Explanation& e) const;
@@ -69,9 +86,11 @@ private:
     double baseWeight(int s) const; // before normalisation
     // wKL of a candidate policy on (non-empty) evaluation states.
     double weightedKl(const Eigen::MatrixXd& logPolicy, const std::vector<int>& states) const;
+    double weightedKl(const PolicyRows& rows, const std::vector<int>& states) const;
     double targetMeanEntropy(const std::vector<int>& states) const;
     double candidateMeanEntropy(const Eigen::MatrixXd& logPolicy,
                                 const std::vector<int>& states) const;
+    double candidateMeanEntropy(const PolicyRows& rows, const std::vector<int>& states) const;
 
     EvaluationConfig m_evaluation;
     LearnerConfig m_learnerConfig;
@@ -81,10 +100,27 @@ private:
     ExactRlTrainer m_trainRl;
     Eigen::MatrixXd m_targetLogPolicy;
     Eigen::MatrixXd m_uniformLogPolicy; // every action equally likely, for fidelity
+    // The target's and the uniform policy's rows, computed once (PolicyRows).
+    Eigen::ArrayXXd m_targetFloored;
+    Eigen::MatrixXd m_targetProbability, m_uniformProbability;
     Eigen::VectorXd m_targetEntropy;
     Eigen::VectorXd m_targetVisits; // normalised expected visits (states = target-visits only)
     std::optional<logic::Explanation> m_targetSpec;
     std::vector<std::string> m_names;
+    // Soft VI is a function of the product MDP: candidates with the same arrival labels, rewards
+    // and evaluation states (twins) get the same numbers, so the later ones copy the first's.
+    // Keyed by a 128-bit digest of the three.
+    struct Digest {
+        std::uint64_t a = 0, b = 0;
+        friend bool operator==(const Digest&, const Digest&) = default;
+    };
+    struct DigestHash {
+        size_t operator()(const Digest& d) const { return static_cast<size_t>(d.a); }
+    };
+    static Digest digestOf(const learn::ArrivalLabels& labels, const std::vector<int>& states);
+    static constexpr size_t kMaxTwinMemo = 65536;
+    mutable std::mutex m_twinMutex;
+    mutable std::unordered_map<Digest, CandidateEvaluation, DigestHash> m_twins;
 };
 
 // True when at least 99% of the rows of a log-policy (states x actions) are uniform (every

@@ -12,6 +12,7 @@ learn::SoftViConfig softViConfig(const LearnerConfig& config)
     c.solver.tolerance = config.tolerance;
     c.solver.maxIterations = config.maxSweeps;
     c.solver.andersonMemory = config.andersonMemory;
+    c.kernels = config.kernels;
     return c;
 }
 

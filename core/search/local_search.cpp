@@ -91,7 +91,7 @@ private:
     {
         if (m_stop.stop_requested())
             throw Cancelled();
-        std::vector<CandidateEvaluation> results = m_evaluate(batch, m_stop);
+        std::vector<CandidateEvaluation> results = m_evaluate(batch, node, m_stop);
         StepRecord record;
         record.iteration = iteration;
         record.kind = kind;

@@ -41,9 +41,11 @@ struct LocalSearchOptions {
     bool expansion = true;
 };
 
-// Evaluates a batch (in order); implementations may run it in parallel and cache.
+// Evaluates a batch (in order); implementations may run it in parallel and cache. `node`: the
+// candidate whose neighbourhood the batch is (it may be in the batch), from whose solution the
+// batch's solves may start.
 using BatchEvaluator = std::function<std::vector<CandidateEvaluation>(
-    const std::vector<logic::Explanation>&, std::stop_token)>;
+    const std::vector<logic::Explanation>&, const logic::Explanation& node, std::stop_token)>;
 using StepListener = std::function<void(const SearchTrace&, const StepRecord&)>;
 
 // The paper's Algorithms 1 and 2 for one start: evaluate N(phi) and phi; when phi is best, the

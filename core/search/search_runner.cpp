@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <unordered_map>
@@ -76,40 +77,82 @@ SearchRunner::SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool,
     , m_events(std::move(events))
 {}
 
-exec::JobHandle<std::optional<SourcedEvaluation>>
-SearchRunner::submit(const logic::Explanation& e, int start, bool mayDefer, std::stop_token stop)
+std::optional<SourcedEvaluation> SearchRunner::evaluateOne(const logic::Explanation& e, int start,
+                                                           bool mayDefer, std::stop_token stop,
+                                                           const SolverStatePtr& from)
 {
-    return m_pool.submit([this, e, start, mayDefer, stop](const exec::JobContext& ctx) {
+    SolverStatePtr solved;
+    const ComputeEvaluation compute = [&](std::stop_token token) {
+        if (m_events.evaluationStarted)
+            m_events.evaluationStarted(start, e);
+        learn::ProgressCallback report;
+        if (m_events.trainingProgress)
+            report = [&](const learn::TrainProgress& p) { m_events.trainingProgress(start, e, p); };
+        const learn::TrainingReportScope scope(std::move(report));
+        return m_evaluator.evaluateFrom(e, from, &solved, token);
+    };
+    std::optional<SourcedEvaluation> r;
+    if (m_events.source)
+        r = m_events.source(logic::canonicalKey(e), mayDefer, stop, compute);
+    else
+        r = SourcedEvaluation{compute(stop), true, nullptr};
+    if (r && r->computed)
+        r->state = std::move(solved);
+    if (r && m_events.evaluationFinished)
+        m_events.evaluationFinished(start, r->evaluation, !r->computed);
+    return r;
+}
+
+exec::JobHandle<std::optional<SourcedEvaluation>> SearchRunner::submit(const logic::Explanation& e,
+                                                                       int start, bool mayDefer,
+                                                                       std::stop_token stop,
+                                                                       SolverStatePtr from)
+{
+    return m_pool.submit([this, e, start, mayDefer, stop, from](const exec::JobContext& ctx) {
         // Stop when either the run or this job is cancelled.
         std::stop_source either;
         std::stop_callback onRun(stop, [&] { either.request_stop(); });
         std::stop_callback onJob(ctx.stopToken(), [&] { either.request_stop(); });
-        const ComputeEvaluation compute = [&](std::stop_token token) {
-            if (m_events.evaluationStarted)
-                m_events.evaluationStarted(start, e);
-            learn::ProgressCallback report;
-            if (m_events.trainingProgress)
-                report = [&](const learn::TrainProgress& p) {
-                    m_events.trainingProgress(start, e, p);
-                };
-            const learn::TrainingReportScope scope(std::move(report));
-            return m_evaluator.evaluate(e, token);
-        };
-        std::optional<SourcedEvaluation> r;
-        if (m_events.source)
-            r = m_events.source(logic::canonicalKey(e), mayDefer, either.get_token(), compute);
-        else
-            r = SourcedEvaluation{compute(either.get_token()), true};
-        if (r && m_events.evaluationFinished)
-            m_events.evaluationFinished(start, r->evaluation, !r->computed);
-        return r;
+        return evaluateOne(e, start, mayDefer, either.get_token(), from);
     });
+}
+
+SolverStatePtr SearchRunner::keptState(const logic::CanonicalKey& key) const
+{
+    std::lock_guard lock(m_statesMutex);
+    const auto it = m_states.find(key);
+    return it == m_states.end() ? nullptr : it->second;
+}
+
+void SearchRunner::keepState(const logic::CanonicalKey& key, SolverStatePtr state)
+{
+    if (!state)
+        return;
+    std::lock_guard lock(m_statesMutex);
+    if (!m_states.insert_or_assign(key, std::move(state)).second)
+        return;
+    m_stateOrder.push_back(key);
+    while (m_stateOrder.size() > kKeptStates) {
+        m_states.erase(m_stateOrder.front());
+        m_stateOrder.pop_front();
+    }
 }
 
 std::vector<CandidateEvaluation>
 SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int start,
-                            std::stop_token stop)
+                            std::stop_token stop, const logic::Explanation* node)
 {
+    SolverStatePtr from;
+    if (node) {
+        const auto nodeKey = logic::canonicalKey(*node);
+        const bool inBatch = std::any_of(batch.begin(), batch.end(), [&](const auto& e) {
+            return logic::canonicalKey(e) == nodeKey;
+        });
+        // A start node is evaluated on its own first, so that its neighbours can start from it.
+        if (inBatch && !m_cache.find(nodeKey) && batch.size() > 1)
+            evaluateBatch({*node}, start, stop);
+        from = keptState(nodeKey);
+    }
     std::vector<std::optional<CandidateEvaluation>> cached(batch.size());
     std::vector<std::optional<exec::JobHandle<std::optional<SourcedEvaluation>>>> jobs(
         batch.size());
@@ -122,7 +165,7 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
         if (std::find(submitted.begin(), submitted.end(), key) != submitted.end())
             continue;
         submitted.push_back(key);
-        jobs[k] = submit(batch[k], start, true, stop);
+        jobs[k] = submit(batch[k], start, true, stop, from);
     }
     // Candidates another process was computing come last, when they are likely stored; the
     // result does not depend on who computed what, only the time does.
@@ -133,10 +176,12 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
             if (!jobs[k])
                 continue;
             try {
-                if (auto r = jobs[k]->get())
+                if (auto r = jobs[k]->get()) {
                     m_cache.insert(r->evaluation);
-                else
+                    keepState(r->evaluation.key, std::move(r->state));
+                } else {
                     deferred.push_back(k);
+                }
             } catch (...) {
                 if (!failure)
                     failure = std::current_exception();
@@ -146,7 +191,7 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
         if (failure || !mayDefer)
             break;
         for (size_t k : deferred)
-            jobs[k] = submit(batch[k], start, false, stop);
+            jobs[k] = submit(batch[k], start, false, stop, from);
     }
     if (failure)
         std::rethrow_exception(failure);
@@ -172,8 +217,8 @@ SearchTrace SearchRunner::runStart(int index, const logic::Explanation& startNod
                                    const LocalSearchOptions& options, std::stop_token stop)
 {
     const BatchEvaluator batch = [this, index](const std::vector<logic::Explanation>& b,
-                                               std::stop_token st) {
-        return evaluateBatch(b, index, st);
+                                               const logic::Explanation& node, std::stop_token st) {
+        return evaluateBatch(b, index, st, &node);
     };
     SearchTrace trace =
         runLocalSearch(index, startNode, options, batch, m_events.stepFinished, stop);
@@ -192,14 +237,107 @@ std::vector<SearchTrace> SearchRunner::runSearches(const std::vector<logic::Expl
     return traces;
 }
 
+std::vector<std::vector<logic::Explanation>> exhaustiveChains(const logic::ExplanationSpace& space,
+                                                              size_t length)
+{
+    const auto& classes = space.classes();
+    std::unordered_map<logic::CanonicalKey, size_t, logic::CanonicalKeyHash> indexOf;
+    for (size_t k = 0; k < classes.size(); ++k)
+        indexOf.emplace(logic::canonicalKey(classes[k].canonical), k);
+    std::vector<bool> visited(classes.size(), false);
+    std::vector<size_t> walk;
+    walk.reserve(classes.size());
+    size_t firstUnvisited = 0;
+    while (walk.size() < classes.size()) {
+        while (visited[firstUnvisited])
+            ++firstUnvisited;
+        size_t current = firstUnvisited;
+        for (;;) {
+            visited[current] = true;
+            walk.push_back(current);
+            std::optional<size_t> next;
+            for (const auto& n :
+                 logic::neighbourhood(classes[current].canonical, space.options())) {
+                const auto it = indexOf.find(logic::canonicalKey(n));
+                if (it != indexOf.end() && !visited[it->second]) {
+                    next = it->second;
+                    break;
+                }
+            }
+            if (!next)
+                break;
+            current = *next;
+        }
+    }
+    std::vector<std::vector<logic::Explanation>> chains;
+    for (size_t k = 0; k < walk.size(); ++k) {
+        if (k % length == 0)
+            chains.emplace_back();
+        chains.back().push_back(classes[walk[k]].canonical);
+    }
+    return chains;
+}
+
 std::vector<CandidateEvaluation> SearchRunner::exhaustive(const logic::ExplanationSpace& space,
                                                           std::stop_token stop)
 {
-    std::vector<logic::Explanation> all;
-    all.reserve(space.classes().size());
+    // Chains of 16: short enough that two threads stay busy to the end, long enough that one
+    // start from zero in 16 costs little.
+    const auto chains = exhaustiveChains(space, 16);
+    using ChainResult = std::vector<std::optional<SourcedEvaluation>>;
+    std::vector<exec::JobHandle<ChainResult>> jobs;
+    for (const auto& chain : chains)
+        jobs.push_back(m_pool.submit([this, &chain, stop](const exec::JobContext& ctx) {
+            std::stop_source either;
+            std::stop_callback onRun(stop, [&] { either.request_stop(); });
+            std::stop_callback onJob(ctx.stopToken(), [&] { either.request_stop(); });
+            ChainResult results;
+            SolverStatePtr from;
+            for (const auto& e : chain) {
+                if (const auto hit = m_cache.find(logic::canonicalKey(e))) {
+                    if (m_events.evaluationFinished)
+                        m_events.evaluationFinished(-1, *hit, true);
+                    results.emplace_back();
+                    continue;
+                }
+                auto r = evaluateOne(e, -1, true, either.get_token(), from);
+                if (r && r->state)
+                    from = r->state;
+                if (r)
+                    r->state.reset(); // kept only along the chain
+                results.push_back(std::move(r));
+            }
+            return results;
+        }));
+    std::exception_ptr failure;
+    for (auto& job : jobs) {
+        try {
+            for (auto& r : job.get())
+                if (r)
+                    m_cache.insert(r->evaluation);
+        } catch (...) {
+            if (!failure)
+                failure = std::current_exception();
+        }
+    }
+    if (failure)
+        std::rethrow_exception(failure);
+    // What was deferred because another process was computing it.
+    std::vector<logic::Explanation> missing;
     for (const auto& c : space.classes())
-        all.push_back(c.canonical);
-    return evaluateBatch(all, -1, stop);
+        if (!m_cache.find(logic::canonicalKey(c.canonical)))
+            missing.push_back(c.canonical);
+    if (!missing.empty())
+        evaluateBatch(missing, -1, stop);
+    std::vector<CandidateEvaluation> out;
+    out.reserve(space.classes().size());
+    for (const auto& c : space.classes()) {
+        auto hit = m_cache.find(logic::canonicalKey(c.canonical));
+        if (!hit)
+            throw std::logic_error("evaluation missing from the cache");
+        out.push_back(std::move(*hit));
+    }
+    return out;
 }
 
 LocalSearchOptions localSearchOptions(const Experiment& experiment)
@@ -237,9 +375,16 @@ int literalCount(const CandidateEvaluation& e)
     return e.canonical.countIn(logic::Part::F) + e.canonical.countIn(logic::Part::G);
 }
 
+double twinLimit(double score)
+{
+    return score + kTwinTolerance + kTwinRelativeTolerance * std::abs(score);
+}
+
 bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b)
 {
-    return std::abs(a.rankedScore() - b.rankedScore()) <= kTwinTolerance;
+    const double larger = std::max(std::abs(a.rankedScore()), std::abs(b.rankedScore()));
+    return std::abs(a.rankedScore() - b.rankedScore()) <=
+           kTwinTolerance + kTwinRelativeTolerance * larger;
 }
 
 namespace {
@@ -317,7 +462,7 @@ ReplayOutcome replay(const logic::Explanation& start, const LocalSearchOptions& 
                                               logic::CanonicalKeyHash>& table)
 {
     const BatchEvaluator lookup = [&](const std::vector<logic::Explanation>& batch,
-                                      std::stop_token) {
+                                      const logic::Explanation&, std::stop_token) {
         std::vector<CandidateEvaluation> out;
         out.reserve(batch.size());
         for (const auto& e : batch) {

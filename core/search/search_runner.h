@@ -8,6 +8,7 @@
 #include "logic/space.h"
 #include "plausible_set.h"
 
+#include <deque>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -45,6 +46,7 @@ private:
 struct SourcedEvaluation {
     CandidateEvaluation evaluation;
     bool computed = true;
+    SolverStatePtr state; // what the solver left, when computed here (warm starts)
 };
 using ComputeEvaluation = std::function<CandidateEvaluation(std::stop_token)>;
 // Obtains a candidate the cache does not hold, on a worker thread: the run store uses it to let
@@ -76,25 +78,51 @@ public:
     SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache,
                  SearchEvents events = {});
 
+    // `node` (optional): the candidate whose neighbourhood this is; the batch's solves start from
+    // its solution when the runner still holds it (when the node is in the batch and not yet
+    // evaluated, it is evaluated first, on its own).
     std::vector<CandidateEvaluation> evaluateBatch(const std::vector<logic::Explanation>& batch,
-                                                   int start, std::stop_token stop);
+                                                   int start, std::stop_token stop,
+                                                   const logic::Explanation* node = nullptr);
     SearchTrace runStart(int index, const logic::Explanation& startNode,
                          const LocalSearchOptions& options, std::stop_token stop);
     std::vector<SearchTrace> runSearches(const std::vector<logic::Explanation>& starts,
                                          const LocalSearchOptions& options, std::stop_token stop);
-    // Every class of the space.
+    // Every class of the space, in chains of neighbours (exhaustiveChains), each chain one job
+    // whose candidates start from the previous one's solution.
     std::vector<CandidateEvaluation> exhaustive(const logic::ExplanationSpace& space,
                                                 std::stop_token stop);
 
+    // The most solver states the runner keeps for warm starts (the latest ones).
+    static constexpr size_t kKeptStates = 192;
+
 private:
     exec::JobHandle<std::optional<SourcedEvaluation>> submit(const logic::Explanation& e, int start,
-                                                             bool mayDefer, std::stop_token stop);
+                                                             bool mayDefer, std::stop_token stop,
+                                                             SolverStatePtr from = {});
+    // One candidate on a worker: through the source when there is one, else computed here.
+    std::optional<SourcedEvaluation> evaluateOne(const logic::Explanation& e, int start,
+                                                 bool mayDefer, std::stop_token stop,
+                                                 const SolverStatePtr& from);
+    SolverStatePtr keptState(const logic::CanonicalKey& key) const;
+    // Called in a fixed order (batch order), so that which states are kept never depends on
+    // the scheduling.
+    void keepState(const logic::CanonicalKey& key, SolverStatePtr state);
 
     const Evaluator& m_evaluator;
     exec::WorkerPool& m_pool;
     EvaluationCache& m_cache;
     SearchEvents m_events;
+    mutable std::mutex m_statesMutex;
+    std::unordered_map<logic::CanonicalKey, SolverStatePtr, logic::CanonicalKeyHash> m_states;
+    std::deque<logic::CanonicalKey> m_stateOrder; // oldest first
 };
+
+// The walk of the exhaustive run: every class once, each step to an unvisited neighbour of the
+// last class when there is one (in neighbourhood order), else to the first unvisited class;
+// cut into chains of `length`. Fixed by the space alone.
+std::vector<std::vector<logic::Explanation>> exhaustiveChains(const logic::ExplanationSpace& space,
+                                                              size_t length);
 
 LocalSearchOptions localSearchOptions(const Experiment& experiment);
 
@@ -102,8 +130,13 @@ LocalSearchOptions localSearchOptions(const Experiment& experiment);
 std::vector<logic::Explanation> drawStarts(const logic::ExplanationSpace& space, int count,
                                            std::uint64_t seed, StartDistribution distribution);
 
-// Candidates whose wKL differ by at most this are exact twins: the same answer to the method.
+// Candidates whose scores differ by at most kTwinTolerance + kTwinRelativeTolerance * the larger
+// score are exact twins: the same answer to the method. The relative part covers solver
+// tolerance: a warm-started solve lands within 1e-9 of a cold one, so twins solved from
+// different starting values differ there.
 inline constexpr double kTwinTolerance = 1e-12;
+inline constexpr double kTwinRelativeTolerance = 1e-8;
+double twinLimit(double score); // the largest score that is still a twin of `score`
 // Predicates a candidate's canonical formula uses.
 int literalCount(const CandidateEvaluation& e);
 bool isTwin(const CandidateEvaluation& a, const CandidateEvaluation& b);

@@ -83,7 +83,7 @@ RunRecorder::obtain(const logic::CanonicalKey& key, bool mayDefer, std::stop_tok
         case RunStore::Claim::Claimed:
             try {
                 // Storing it (evaluationFinished) ends the claim.
-                return search::SourcedEvaluation{compute(stop), true};
+                return search::SourcedEvaluation{compute(stop), true, nullptr};
             } catch (...) {
                 try {
                     m_store->releaseClaim(m_context, key, m_owner);
@@ -93,7 +93,7 @@ RunRecorder::obtain(const logic::CanonicalKey& key, bool mayDefer, std::stop_tok
             }
         case RunStore::Claim::Stored:
             if (auto stored = m_store->evaluation(m_context, key, m_names))
-                return search::SourcedEvaluation{*stored, false};
+                return search::SourcedEvaluation{*stored, false, nullptr};
             continue;
         case RunStore::Claim::Busy:
             if (mayDefer)

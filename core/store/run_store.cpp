@@ -553,7 +553,7 @@ std::string simplestTwin(const RunStore::Db& db, std::int64_t run, double wkl,
                     "SELECT e.spec FROM run_evaluations re JOIN evaluations e ON e.id = "
                     "re.evaluation_id WHERE re.run_id = ? AND e.passed_filter = 1 AND e.wkl <= ?",
                     "listing the runs");
-    twins.bind(1, run).bind(2, wkl + search::kTwinTolerance);
+    twins.bind(1, run).bind(2, search::twinLimit(wkl));
     std::string best = fallback;
     int fewest = std::numeric_limits<int>::max();
     const auto set = logic::PredicateSet::fromNames(predicates);

@@ -2,12 +2,13 @@
 // labels.
 #include "automaton/reward.h"
 #include "env/ctf/ctf_model.h"
-#include "experiment/experiment.h"
 #include "env/ctf/ctf_product.h"
 #include "env/ctf/ctf_task.h"
+#include "experiment/experiment.h"
 #include "learn/rl/distributions.h"
 #include "learn/soft_vi.h"
 #include "logic/parser.h"
+#include "logic/space.h"
 #include "util/errors.h"
 
 #include <array>
@@ -316,6 +317,51 @@ private slots:
         }
     }
 
+    // The vectorised labels are the automaton's step and transitionReward, state by state.
+    void vectorisedLabelsEqualTheOneByOneLabels()
+    {
+        const CtfProduct product(paperModel(), paperPredicates());
+        const logic::ExplanationSpace space(loadExperiment(kPaperExperiment).spaceOptions(),
+                                            paperPredicates().names());
+        automaton::RewardConfig dense;
+        dense.kind = automaton::RewardConfig::Kind::Dense;
+        dense.trapPenalty = 0.5;
+        for (size_t k = 0; k < space.classes().size(); k += 7)
+            for (const auto& reward : {automaton::RewardConfig{}, dense}) {
+                const auto& e = space.classes()[k].canonical;
+                const auto fast = product.label(e, reward, Kernels::Vectorised);
+                const auto slow = product.label(e, reward, Kernels::Scalar);
+                QVERIFY(fast.arrival == slow.arrival);
+                QVERIFY(fast.reward == slow.reward);
+            }
+    }
+
+    // Several policies at once are each policy on its own.
+    void episodeStatsOfSeveralPoliciesAreEachOnItsOwn()
+    {
+        const CtfModel& model = paperModel();
+        const CtfProduct product(model, paperPredicates());
+        const ArrivalLabels labels = product.label(spec(kTargetSpec), {});
+        SoftViConfig config;
+        const Eigen::MatrixXd trained = product.solve(labels, config).logPolicy;
+        const Eigen::MatrixXd uniform = Eigen::MatrixXd::Constant(model.stateCount(), kActionCount,
+                                                                  -std::log(double(kActionCount)));
+        const Eigen::MatrixXd pTrained = trained.array().exp().matrix();
+        const Eigen::MatrixXd pUniform = uniform.array().exp().matrix();
+        const Eigen::MatrixXd* both[] = {&pTrained, &pUniform};
+        Eigen::VectorXd visits, alone;
+        const auto together = product.episodeStatsOf(labels, both, &visits);
+        QCOMPARE(int(together.size()), 2);
+        const auto first = product.episodeStats(labels, trained, &alone);
+        const auto second = product.episodeStats(labels, uniform);
+        QVERIFY(std::abs(together[0].expectedReturn - first.expectedReturn) < 1e-12);
+        QVERIFY(std::abs(together[0].goalProbability - first.goalProbability) < 1e-12);
+        QVERIFY(std::abs(together[1].goalProbability - second.goalProbability) < 1e-12);
+        QVERIFY(std::abs(together[1].meanLength - second.meanLength) < 1e-9);
+        QVERIFY((visits - alone).cwiseAbs().maxCoeff() < 1e-12);
+        QVERIFY(first.goalProbability > 0.9); // the trained policy does reach its goal
+    }
+
     void episodeStatsMatchExpectedReturn()
     {
         const CtfModel& model = tinyModel();
@@ -339,8 +385,7 @@ private slots:
                         QString("%1: %2 vs %3").arg(text).arg(stats.expectedReturn).arg(exact)));
                 QVERIFY(stats.goalProbability >= 0.0 && stats.trapProbability >= 0.0);
                 QVERIFY(stats.endedProbability >= 0.0);
-                QVERIFY(stats.goalProbability + stats.trapProbability +
-                            stats.endedProbability <=
+                QVERIFY(stats.goalProbability + stats.trapProbability + stats.endedProbability <=
                         1.0 + 1e-12);
                 QVERIFY(stats.meanLength >= 1.0 && stats.meanLength <= horizon);
 

@@ -501,6 +501,11 @@ private slots:
         QTest::newRow("candidate seeds")
             << with(R"("learner": {"type": "ppo", "candidate_seeds": "same"})")
             << "learner.candidate_seeds: unknown choice 'same' (known: per-formula, shared)";
+        QTest::newRow("kernels") << with(R"("learner": {"kernels": "avx512"})")
+                                 << "learner.kernels: unknown choice 'avx512' (known: vectorised, "
+                                    "scalar)";
+        QTest::newRow("warm start")
+            << with(R"("learner": {"warm_start": "yes"})") << "learner.warm_start:";
         QTest::newRow("samples range")
             << with(R"("evaluation": {"samples": 0})") << "evaluation.samples: value 0 is outside";
         QTest::newRow("both targets")

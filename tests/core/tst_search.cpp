@@ -99,7 +99,8 @@ Table twoOptimaTable()
 
 BatchEvaluator lookup(const Table& table, int* calls = nullptr)
 {
-    return [&table, calls](const std::vector<Explanation>& batch, std::stop_token) {
+    return [&table, calls](const std::vector<Explanation>& batch, const Explanation&,
+                           std::stop_token) {
         std::vector<CandidateEvaluation> out;
         for (const auto& e : batch) {
             out.push_back(table.at(canonicalKey(e)));
@@ -458,6 +459,38 @@ private slots:
         QCOMPARE(evaluator.total(), space().classCount());
     }
 
+    // The exhaustive walk: every class exactly once, in chains of the given length, and a step
+    // to a neighbour wherever the last class has an unvisited one.
+    void exhaustiveChainsCoverTheSpaceOnce()
+    {
+        const auto chains = exhaustiveChains(space(), 16);
+        std::unordered_set<CanonicalKey, CanonicalKeyHash> seen;
+        size_t total = 0, neighbourSteps = 0, steps = 0;
+        for (size_t c = 0; c < chains.size(); ++c) {
+            QVERIFY(!chains[c].empty() && chains[c].size() <= 16);
+            if (c + 1 < chains.size())
+                QCOMPARE(chains[c].size(), size_t(16));
+            for (size_t k = 0; k < chains[c].size(); ++k) {
+                QVERIFY(seen.insert(canonicalKey(chains[c][k])).second);
+                ++total;
+                if (k == 0)
+                    continue;
+                ++steps;
+                for (const auto& n : neighbourhood(chains[c][k - 1], space().options()))
+                    if (canonicalKey(n) == canonicalKey(chains[c][k])) {
+                        ++neighbourSteps;
+                        break;
+                    }
+            }
+        }
+        QCOMPARE(int(total), space().classCount());
+        QVERIFY(neighbourSteps * 10 >= steps * 9); // almost every step is to a neighbour
+        const auto again = exhaustiveChains(space(), 16);
+        QCOMPARE(again.size(), chains.size());
+        for (size_t c = 0; c < chains.size(); ++c)
+            QVERIFY(again[c] == chains[c]);
+    }
+
     void drawStartsIsSeeded()
     {
         for (auto dist : {StartDistribution::BitVectors, StartDistribution::Classes}) {
@@ -519,10 +552,11 @@ private slots:
 
     void exactTwinsAnswerWithTheFewestLiterals()
     {
-        // The three-literal formula is better by less than the twin tolerance: the same answer.
+        // The three-literal formula is better by less than the twin tolerance (relative 1e-8,
+        // the reach of the solver's tolerance): the same answer.
         const auto longer = makeEvaluation(parse("F(a & b) & G(!c)"), 0.1);
-        const auto shorter = makeEvaluation(parse("F(a) & G(!c)"), 0.1 + 5e-13);
-        const auto apart = makeEvaluation(parse("F(b) & G(!c)"), 0.1 + 1e-9);
+        const auto shorter = makeEvaluation(parse("F(a) & G(!c)"), 0.1 + 5e-10);
+        const auto apart = makeEvaluation(parse("F(b) & G(!c)"), 0.1 + 1e-7);
         const Answer answer = answerOf({apart, longer, shorter}, 0.0);
         QVERIFY(answer.best.has_value());
         QCOMPARE(answer.best->spec, shorter.spec);

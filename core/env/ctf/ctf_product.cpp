@@ -58,6 +58,42 @@ CtfProduct::CtfProduct(const env::ctf::CtfModel& model, const logic::PredicateSe
     m_blueWin.resize(static_cast<size_t>(F));
     for (int b = 0; b < F; ++b)
         m_blueWin[static_cast<size_t>(b)] = model.blueWinProbability(b);
+    buildPropagationTables();
+}
+
+void CtfProduct::buildPropagationTables()
+{
+    const int F = m_cells;
+    // The red kernel by destination, for a gather.
+    std::vector<std::vector<std::pair<int, double>>> into(static_cast<size_t>(F));
+    for (int r = 0; r < F; ++r)
+        for (int k = m_redStart[static_cast<size_t>(r)]; k < m_redStart[static_cast<size_t>(r) + 1];
+             ++k)
+            into[static_cast<size_t>(m_redTo[static_cast<size_t>(k)])].emplace_back(
+                r, m_redP[static_cast<size_t>(k)]);
+    m_redInStart.assign(1, 0);
+    for (const auto& moves : into) {
+        for (const auto& [from, p] : moves) {
+            m_redInFrom.push_back(from);
+            m_redInP.push_back(p);
+        }
+        m_redInStart.push_back(static_cast<int>(m_redInFrom.size()));
+    }
+    // Where the mass arriving in cell (b, r) with red alive goes: it stays, or a battle sends
+    // it to red-dead (blue won) or out of the game (blue died).
+    // Indexed red's cell first (r * F + b), the order the propagation works in.
+    m_redAliveT = Eigen::VectorXd::Ones(F * F);
+    m_redCaughtT = Eigen::VectorXd::Zero(F * F);
+    m_blueCaughtT = Eigen::VectorXd::Zero(F * F);
+    for (int b = 0; b < F; ++b)
+        for (int r = 0; r < F; ++r) {
+            if (!m_battle[static_cast<size_t>(b * F + r)])
+                continue;
+            const double win = m_blueWin[static_cast<size_t>(b)];
+            m_redAliveT(r * F + b) = 0.0;
+            m_redCaughtT(r * F + b) = win;
+            m_blueCaughtT(r * F + b) = 1.0 - win;
+        }
 }
 
 void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
@@ -129,12 +165,13 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
     Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
         qValues(labels, config.gamma, v, q, work);
-        softBackup(q, config.temperature, tv, nullptr, work.maxQ, work.sumExp);
+        softBackup(q, config.temperature, tv, nullptr, work.lse, work.scratch, config.kernels);
     };
     out.stats = solveFixedPoint(out.values, T, config.solver, stop);
     qValues(labels, config.gamma, out.values, q, work);
     Eigen::VectorXd unused;
-    softBackup(q, config.temperature, unused, &out.logPolicy, work.maxQ, work.sumExp);
+    softBackup(q, config.temperature, unused, &out.logPolicy, work.lse, work.scratch,
+               config.kernels);
     return out;
 }
 
@@ -149,82 +186,6 @@ Eigen::MatrixXd CtfProduct::evaluatePolicy(const ArrivalLabels& labels,
         qValues(labels, gamma, v, q, work);
     };
     return evaluatePolicyWith(backup, stateCount(), policy, cost, solver, stats, stop);
-}
-
-EpisodeStats CtfProduct::episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
-                                      Eigen::VectorXd* visits) const
-{
-    const int F = m_cells;
-    const int FF = F * F;
-    const int S = stateCount();
-    const Eigen::MatrixXd policy = logPolicy.array().exp().matrix();
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(S);
-    for (const auto& [s, p] : m_model.initialDistribution())
-        d(s) += p;
-    EpisodeStats stats;
-    Eigen::VectorXd moved(S), arrived(S);
-    const int horizon = m_model.rules().maxSteps;
-    if (visits)
-        visits->setZero(S);
-    for (int t = 0; t < horizon; ++t) {
-        const double alive = d.sum();
-        if (alive < 1e-13)
-            break;
-        if (visits)
-            *visits += d;
-        stats.meanLength += alive;
-        // Blue moves (scatter); red stays put in this intermediate array.
-        moved.setZero();
-        for (int a = 0; a < kActionCount; ++a) {
-            const double* pa = policy.col(a).data();
-            for (int b = 0; b < F; ++b) {
-                const int nb = m_blueMove[static_cast<size_t>(b * kActionCount + a)];
-                for (int half = 0; half < 2; ++half) {
-                    const int from = half * FF + b * F;
-                    const int to = half * FF + nb * F;
-                    for (int r = 0; r < F; ++r)
-                        moved(to + r) += d(from + r) * pa[from + r];
-                }
-            }
-        }
-        // Red moves when alive, then battles.
-        arrived.setZero();
-        arrived.tail(FF) = moved.tail(FF);
-        for (int b = 0; b < F; ++b) {
-            for (int r = 0; r < F; ++r) {
-                const double mass = moved(b * F + r);
-                if (mass == 0.0)
-                    continue;
-                for (int k = m_redStart[static_cast<size_t>(r)];
-                     k < m_redStart[static_cast<size_t>(r) + 1]; ++k) {
-                    const int nr = m_redTo[static_cast<size_t>(k)];
-                    const double m = mass * m_redP[static_cast<size_t>(k)];
-                    const int cell = b * F + nr;
-                    if (m_battle[static_cast<size_t>(cell)]) {
-                        const double win = m_blueWin[static_cast<size_t>(b)];
-                        arrived(FF + cell) += m * win;
-                        stats.endedProbability += m * (1.0 - win);
-                    } else {
-                        arrived(cell) += m;
-                    }
-                }
-            }
-        }
-        for (int s = 0; s < S; ++s) {
-            const double m = arrived(s);
-            if (m == 0.0)
-                continue;
-            stats.expectedReturn += m * labels.reward(s);
-            const Arrival kind = labels.arrival[static_cast<size_t>(s)];
-            if (kind == Arrival::Goal)
-                stats.goalProbability += m;
-            else if (kind == Arrival::Trap)
-                stats.trapProbability += m;
-        }
-        for (int s = 0; s < S; ++s)
-            d(s) = labels.arrival[static_cast<size_t>(s)] == Arrival::Continue ? arrived(s) : 0.0;
-    }
-    return stats;
 }
 
 TabularMdp CtfProduct::toTabular(const ArrivalLabels& labels) const

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <stop_token>
 #include <vector>
 
@@ -42,7 +43,7 @@ public:
         Eigen::VectorXd arrivalValue;  // g(s'), states
         Eigen::VectorXd afterBattle;   // h(b', r'), cells^2
         Eigen::VectorXd afterRedMoves; // H(b', r), cells^2
-        Eigen::ArrayXd maxQ, sumExp;   // states
+        Eigen::ArrayXd lse, scratch;   // states
     };
 
     // One soft Bellman backup: Q (states x 5, column per action) from V.
@@ -66,11 +67,19 @@ public:
                                    std::stop_token stop = {}) const override;
     EpisodeStats episodeStats(const ArrivalLabels& labels, const Eigen::MatrixXd& logPolicy,
                               Eigen::VectorXd* visits = nullptr) const override;
+    // Several policies, one after another (ctf_episodes.cpp).
+    std::vector<EpisodeStats> episodeStatsOf(const ArrivalLabels& labels,
+                                             std::span<const Eigen::MatrixXd* const> probabilities,
+                                             Eigen::VectorXd* visits = nullptr) const override;
 
     // The same product as an explicit TabularMdp (for tests and cross-checks; slow).
     TabularMdp toTabular(const ArrivalLabels& labels) const;
 
 private:
+    void buildPropagationTables();
+    void propagate(const ArrivalLabels& labels, const Eigen::MatrixXd& probability,
+                   Eigen::VectorXd* visits, EpisodeStats& stats) const;
+
     const env::ctf::CtfModel& m_model;
     int m_cells = 0;
     int m_predicateCount = 0;
@@ -82,6 +91,13 @@ private:
     std::vector<int> m_blueMove;        // cell * 5 + a
     std::vector<std::uint8_t> m_battle; // blueCell * F + redCell
     std::vector<double> m_blueWin;      // per blue cell
+    // The red kernel by destination cell (CSR), and per cell (b, r), stored at r * F + b, the
+    // share of arriving mass that stays, that a battle moves to red-dead, and that a battle ends
+    // (blue dies).
+    std::vector<int> m_redInStart;
+    std::vector<int> m_redInFrom;
+    std::vector<double> m_redInP;
+    Eigen::VectorXd m_redAliveT, m_redCaughtT, m_blueCaughtT;
 };
 
 } // namespace ltlens::learn
