@@ -69,7 +69,7 @@ void compareKernels(const RunOptions& run, const logic::ExplanationSpace& space,
             search::prepareRun(loadWithSettings(run, settings), policyOverride(run), stopToken()));
     }
     std::vector<std::vector<double>> total(variants.size()), sweeps(variants.size());
-    double worstWkl = 0.0;
+    std::vector<double> worstWkl(variants.size(), 0.0);
     for (int idx : order) {
         const auto& e = space.classes()[static_cast<size_t>(idx)].canonical;
         double coldWkl = 0.0;
@@ -83,20 +83,19 @@ void compareKernels(const RunOptions& run, const logic::ExplanationSpace& space,
             sweeps[v].push_back(r.sweeps);
             if (v == 0)
                 coldWkl = r.wkl;
-            else
-                worstWkl = std::max(worstWkl, std::abs(r.wkl - coldWkl));
+            worstWkl[v] = std::max(worstWkl[v], std::abs(r.wkl - coldWkl));
         }
     }
     for (size_t v = 0; v < variants.size(); ++v)
         std::printf("  %-34s median %6.2f ms, p95 %6.1f ms, mean %6.2f ms; sweeps median %.0f, "
-                    "total %.0f\n",
+                    "total %.0f; wKL at most %.2g from the first\n",
                     variants[v].first, percentile(total[v], 0.5), percentile(total[v], 0.95),
-                    mean(total[v]), percentile(sweeps[v], 0.5), mean(sweeps[v]) * total[v].size());
-    std::printf("  scalar / vectorised: median %.2fx, p95 %.2fx, mean %.2fx; largest wKL "
-                "difference from the scalar cold solve %.3g\n",
+                    mean(total[v]), percentile(sweeps[v], 0.5),
+                    mean(sweeps[v]) * static_cast<double>(total[v].size()), worstWkl[v]);
+    std::printf("  scalar / vectorised: median %.2fx, p95 %.2fx, mean %.2fx\n",
                 percentile(total[0], 0.5) / percentile(total[1], 0.5),
                 percentile(total[0], 0.95) / percentile(total[1], 0.95),
-                mean(total[0]) / mean(total[1]), worstWkl);
+                mean(total[0]) / mean(total[1]));
 }
 
 } // namespace
@@ -128,7 +127,10 @@ Command addBenchCommand(CLI::App& app)
                                  "candidates, and " +
                                  ex.environment.name() + " has no exact model (see bench-env)");
             const double t0 = now();
-            const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
+            // The sample times solves: no twin copies another's numbers there.
+            const auto setup =
+                search::prepareRun(loadWithSettings(o->run, {"learner.share_twins=false"}),
+                                   policyOverride(o->run), stopToken());
             const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
             std::printf("setup (model, product arrays, target on %d states): %.3f s\n",
                         setup.stateCount, now() - t0);
@@ -164,10 +166,15 @@ Command addBenchCommand(CLI::App& app)
                         mean(solve), mean(ret), mean(kl));
 
             const int threads = threadCount(o->run);
+            // A fresh evaluator for each timing, so that no twin solved before is copied.
+            const auto fresh = [&] {
+                return search::prepareRun(ex, policyOverride(o->run), stopToken());
+            };
             {
+                const auto searchSetup = fresh();
                 exec::WorkerPool pool(threads);
                 search::EvaluationCache cache;
-                search::SearchRunner runner(*setup.evaluator, pool, cache);
+                search::SearchRunner runner(*searchSetup.evaluator, pool, cache);
                 const auto starts = search::drawStarts(space, ex.search.starts, ex.search.seed,
                                                        ex.search.startDistribution);
                 const double s0 = now();
@@ -176,9 +183,10 @@ Command addBenchCommand(CLI::App& app)
                             ex.search.starts, threads, now() - s0, cache.size());
             }
             if (!o->skipExhaustive) {
+                const auto exhaustiveSetup = fresh();
                 exec::WorkerPool pool(threads);
                 search::EvaluationCache cache;
-                search::SearchRunner runner(*setup.evaluator, pool, cache);
+                search::SearchRunner runner(*exhaustiveSetup.evaluator, pool, cache);
                 const double e0 = now();
                 runner.exhaustive(space, {});
                 std::printf("exhaustive, %d candidates, %d threads: %.2f s wall\n",

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define LTLENS_X86_KERNELS 1
@@ -14,29 +15,30 @@ namespace ltlens::learn {
 namespace {
 
 // The portable vectorised path: Eigen's packet math at whatever width the build targets.
-void logSumExpRowsEigen(const double* q, std::ptrdiff_t rows, int columns, double tau, double* lse,
-                        double* scratch)
+void logSumExpColumnsEigen(const double* const* q, std::ptrdiff_t rows, int columns, double tau,
+                           double* lse, double* scratch)
 {
-    Eigen::Map<const Eigen::ArrayXXd> Q(q, rows, columns);
+    using Column = Eigen::Map<const Eigen::ArrayXd>;
     Eigen::Map<Eigen::ArrayXd> m(lse, rows), sum(scratch, rows);
-    m = Q.col(0);
+    m = Column(q[0], rows);
     for (int a = 1; a < columns; ++a)
-        m = m.max(Q.col(a));
+        m = m.max(Column(q[a], rows));
     sum.setZero();
     for (int a = 0; a < columns; ++a)
-        sum += ((Q.col(a) - m) / tau).exp();
+        sum += ((Column(q[a], rows) - m) / tau).exp();
     m += tau * sum.log();
 }
 
-void logSumExpRowsScalar(const double* q, std::ptrdiff_t rows, int columns, double tau, double* lse)
+void logSumExpColumnsScalar(const double* const* q, std::ptrdiff_t rows, int columns, double tau,
+                            double* lse)
 {
     for (std::ptrdiff_t s = 0; s < rows; ++s) {
-        double m = q[s];
+        double m = q[0][s];
         for (int a = 1; a < columns; ++a)
-            m = std::max(m, q[a * rows + s]);
+            m = std::max(m, q[a][s]);
         double sum = 0.0;
         for (int a = 0; a < columns; ++a)
-            sum += std::exp((q[a * rows + s] - m) / tau);
+            sum += std::exp((q[a][s] - m) / tau);
         lse[s] = m + tau * std::log(sum);
     }
 }
@@ -135,8 +137,9 @@ __attribute__((target("avx2,fma"))) inline __m256d loadRows(const double* p, __m
     return valid == 4 ? _mm256_loadu_pd(p) : _mm256_maskload_pd(p, mask);
 }
 
-__attribute__((target("avx2,fma"))) void logSumExpRowsAvx2(const double* q, std::ptrdiff_t rows,
-                                                           int columns, double tau, double* lse)
+__attribute__((target("avx2,fma"))) void logSumExpColumnsAvx2(const double* const* q,
+                                                              std::ptrdiff_t rows, int columns,
+                                                              double tau, double* lse)
 {
     const __m256d invTau = _mm256_set1_pd(1.0 / tau);
     const __m256d tauV = _mm256_set1_pd(tau);
@@ -144,9 +147,9 @@ __attribute__((target("avx2,fma"))) void logSumExpRowsAvx2(const double* q, std:
         const int valid = static_cast<int>(std::min<std::ptrdiff_t>(4, rows - s));
         const __m256i mask = _mm256_setr_epi64x(valid > 0 ? -1 : 0, valid > 1 ? -1 : 0,
                                                 valid > 2 ? -1 : 0, valid > 3 ? -1 : 0);
-        __m256d m = loadRows(q + s, mask, valid);
+        __m256d m = loadRows(q[0] + s, mask, valid);
         for (int a = 1; a < columns; ++a)
-            m = _mm256_max_pd(m, loadRows(q + a * rows + s, mask, valid));
+            m = _mm256_max_pd(m, loadRows(q[a] + s, mask, valid));
         // Where every entry is the row's maximum or lies over 40 temperatures below it, the sum is
         // the count of maxima: exp(0) is exactly 1 here, and a term below e^-40 does not change a
         // sum of at least 1 in double precision. Rows of equal Q values are common (states from
@@ -155,7 +158,7 @@ __attribute__((target("avx2,fma"))) void logSumExpRowsAvx2(const double* q, std:
         __m256d count = _mm256_setzero_pd();
         for (int a = 0; a < columns && trivial == 0xF; ++a) {
             const __m256d z =
-                _mm256_mul_pd(_mm256_sub_pd(loadRows(q + a * rows + s, mask, valid), m), invTau);
+                _mm256_mul_pd(_mm256_sub_pd(loadRows(q[a] + s, mask, valid), m), invTau);
             const __m256d isMax = _mm256_cmp_pd(z, _mm256_setzero_pd(), _CMP_EQ_OQ);
             const __m256d isTiny = _mm256_cmp_pd(z, _mm256_set1_pd(-40.0), _CMP_LT_OQ);
             trivial &= _mm256_movemask_pd(_mm256_or_pd(isMax, isTiny));
@@ -165,8 +168,8 @@ __attribute__((target("avx2,fma"))) void logSumExpRowsAvx2(const double* q, std:
         if (trivial != 0xF) {
             sum = _mm256_setzero_pd();
             for (int a = 0; a < columns; ++a) {
-                const __m256d z = _mm256_mul_pd(
-                    _mm256_sub_pd(loadRows(q + a * rows + s, mask, valid), m), invTau);
+                const __m256d z =
+                    _mm256_mul_pd(_mm256_sub_pd(loadRows(q[a] + s, mask, valid), m), invTau);
                 sum = _mm256_add_pd(sum, exp4(z));
             }
         }
@@ -206,16 +209,25 @@ const char* vectorisedKernelName()
     return "eigen";
 }
 
+void logSumExpColumns(const double* const* columns, int count, std::ptrdiff_t rows, double tau,
+                      double* lse, double* scratch, Kernels kernels)
+{
+    if (kernels == Kernels::Scalar)
+        return logSumExpColumnsScalar(columns, rows, count, tau, lse);
+#ifdef LTLENS_X86_KERNELS
+    if (cpuHasAvx2())
+        return logSumExpColumnsAvx2(columns, rows, count, tau, lse);
+#endif
+    logSumExpColumnsEigen(columns, rows, count, tau, lse, scratch);
+}
+
 void logSumExpRows(const double* q, std::ptrdiff_t rows, int columns, double tau, double* lse,
                    double* scratch, Kernels kernels)
 {
-    if (kernels == Kernels::Scalar)
-        return logSumExpRowsScalar(q, rows, columns, tau, lse);
-#ifdef LTLENS_X86_KERNELS
-    if (cpuHasAvx2())
-        return logSumExpRowsAvx2(q, rows, columns, tau, lse);
-#endif
-    logSumExpRowsEigen(q, rows, columns, tau, lse, scratch);
+    std::vector<const double*> pointers(static_cast<size_t>(columns));
+    for (int a = 0; a < columns; ++a)
+        pointers[static_cast<size_t>(a)] = q + a * rows;
+    logSumExpColumns(pointers.data(), columns, rows, tau, lse, scratch, kernels);
 }
 
 void expArray(const double* x, double* out, std::ptrdiff_t n, Kernels kernels)

@@ -21,6 +21,11 @@ const char* vectorisedKernelName();
 void logSumExpRows(const double* q, std::ptrdiff_t rows, int columns, double tau, double* lse,
                    double* scratch, Kernels kernels);
 
+// The same with each column at its own address: column a is columns[a][0..rows). A product can
+// then point into its own arrays instead of assembling Q.
+void logSumExpColumns(const double* const* columns, int count, std::ptrdiff_t rows, double tau,
+                      double* lse, double* scratch, Kernels kernels);
+
 // out[i] = exp(x[i]) for n values (out may equal x). Arguments below -708 give exp(-708)
 // (about 3e-308) instead of a subnormal or zero on the vectorised path.
 void expArray(const double* x, double* out, std::ptrdiff_t n, Kernels kernels);

@@ -114,6 +114,9 @@ public:
             solved->reset();
         return evaluate(e, stop);
     }
+    // Whether evaluateFrom uses its `from`: a search then orders its work so that a relative
+    // is solved first.
+    virtual bool warmStarts() const { return false; }
     virtual StateBreakdown breakdown(const logic::Explanation& e,
                                      std::stop_token stop = {}) const = 0;
     virtual const std::vector<std::string>& predicateNames() const = 0;

@@ -51,6 +51,7 @@ public:
 
     CandidateEvaluation evaluate(const logic::Explanation& e,
                                  std::stop_token stop = {}) const override;
+    bool warmStarts() const override { return m_learnerConfig.warmStart; }
     // Soft VI starts from the relative's converged values (learner.warm_start).
     CandidateEvaluation evaluateFrom(const logic::Explanation& e, const SolverStatePtr& from,
                                      SolverStatePtr* solved,

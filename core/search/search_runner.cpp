@@ -143,7 +143,7 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
                             std::stop_token stop, const logic::Explanation* node)
 {
     SolverStatePtr from;
-    if (node) {
+    if (node && m_evaluator.warmStarts()) {
         const auto nodeKey = logic::canonicalKey(*node);
         const bool inBatch = std::any_of(batch.begin(), batch.end(), [&](const auto& e) {
             return logic::canonicalKey(e) == nodeKey;

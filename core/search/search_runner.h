@@ -78,9 +78,9 @@ public:
     SearchRunner(const Evaluator& evaluator, exec::WorkerPool& pool, EvaluationCache& cache,
                  SearchEvents events = {});
 
-    // `node` (optional): the candidate whose neighbourhood this is; the batch's solves start from
-    // its solution when the runner still holds it (when the node is in the batch and not yet
-    // evaluated, it is evaluated first, on its own).
+    // `node` (optional): the candidate whose neighbourhood this is. With an evaluator that
+    // warm-starts, the batch's solves start from the node's solution when the runner still holds
+    // it (a node in the batch and not yet evaluated is evaluated first, on its own).
     std::vector<CandidateEvaluation> evaluateBatch(const std::vector<logic::Explanation>& batch,
                                                    int start, std::stop_token stop,
                                                    const logic::Explanation* node = nullptr);

@@ -4,6 +4,7 @@
 #include "logic/formula.h"
 #include "util/errors.h"
 
+#include <array>
 #include <cmath>
 
 namespace ltlens::learn {
@@ -103,8 +104,8 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
     qValues(labels, gamma, v, q, work);
 }
 
-void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
-                         Eigen::MatrixXd& q, Workspace& work) const
+void CtfProduct::afterRedMoves(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                               Workspace& work) const
 {
     const int F = m_cells;
     const int FF = F * F;
@@ -138,6 +139,17 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
             H(b * F + r) = sum;
         }
     }
+}
+
+void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                         Eigen::MatrixXd& q, Workspace& work) const
+{
+    afterRedMoves(labels, gamma, v, work);
+    const int F = m_cells;
+    const int FF = F * F;
+    const int S = stateCount();
+    const Eigen::VectorXd& g = work.arrivalValue;
+    const Eigen::VectorXd& H = work.afterRedMoves;
     q.resize(S, kActionCount);
     for (int a = 0; a < kActionCount; ++a) {
         double* qa = q.col(a).data();
@@ -155,6 +167,32 @@ void CtfProduct::qValues(const ArrivalLabels& labels, double gamma, const Eigen:
     }
 }
 
+void CtfProduct::softBackupInPlace(const ArrivalLabels& labels, const SoftViConfig& config,
+                                   const Eigen::VectorXd& v, Eigen::VectorXd& tv,
+                                   Workspace& work) const
+{
+    // Q(s, a) is a row of H (red alive) or of g (red dead) at blue's next cell, so the
+    // log-sum-exp reads those rows where they are instead of a Q assembled from them.
+    afterRedMoves(labels, config.gamma, v, work);
+    const int F = m_cells;
+    const int FF = F * F;
+    tv.resize(stateCount());
+    work.scratch.resize(F);
+    std::array<const double*, kActionCount> columns{};
+    for (int half = 0; half < 2; ++half) {
+        const double* source =
+            half == 0 ? work.afterRedMoves.data() : work.arrivalValue.data() + FF;
+        for (int b = 0; b < F; ++b) {
+            for (int a = 0; a < kActionCount; ++a)
+                columns[static_cast<size_t>(a)] =
+                    source + m_blueMove[static_cast<size_t>(b * kActionCount + a)] * F;
+            logSumExpColumns(columns.data(), kActionCount, F, config.temperature,
+                             tv.data() + half * FF + b * F, work.scratch.data(), config.kernels);
+        }
+    }
+    tv.array() -= config.temperature * std::log(static_cast<double>(kActionCount));
+}
+
 SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig& config,
                                  std::stop_token stop, const Eigen::VectorXd* initial) const
 {
@@ -164,8 +202,7 @@ SoftViSolution CtfProduct::solve(const ArrivalLabels& labels, const SoftViConfig
     Eigen::MatrixXd q;
     Workspace work;
     const Operator T = [&](const Eigen::VectorXd& v, Eigen::VectorXd& tv) {
-        qValues(labels, config.gamma, v, q, work);
-        softBackup(q, config.temperature, tv, nullptr, work.lse, work.scratch, config.kernels);
+        softBackupInPlace(labels, config, v, tv, work);
     };
     out.stats = solveFixedPoint(out.values, T, config.solver, stop);
     qValues(labels, config.gamma, out.values, q, work);

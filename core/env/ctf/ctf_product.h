@@ -51,6 +51,9 @@ public:
                  Eigen::MatrixXd& q) const;
     void qValues(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
                  Eigen::MatrixXd& q, Workspace& work) const;
+    // The soft backup V -> T(V) of solve(), without assembling Q.
+    void softBackupInPlace(const ArrivalLabels& labels, const SoftViConfig& config,
+                           const Eigen::VectorXd& v, Eigen::VectorXd& tv, Workspace& work) const;
 
     // Soft value iteration on the product; returns V and log pi.
     // `initial` (optional) warm-starts the values.
@@ -76,6 +79,10 @@ public:
     TabularMdp toTabular(const ArrivalLabels& labels) const;
 
 private:
+    // g (arrival values), h and H (after battles and red's moves) into work: everything of the
+    // backup but the assembly of Q.
+    void afterRedMoves(const ArrivalLabels& labels, double gamma, const Eigen::VectorXd& v,
+                       Workspace& work) const;
     void buildPropagationTables();
     void propagate(const ArrivalLabels& labels, const Eigen::MatrixXd& probability,
                    Eigen::VectorXd* visits, EpisodeStats& stats) const;
