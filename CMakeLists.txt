@@ -51,6 +51,14 @@ find_package(SQLite3 3.31 REQUIRED)
 # only a pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(nettle REQUIRED IMPORTED_TARGET nettle)
+# Candidate evaluations over MPI (docs/cluster.md): with OpenMPI installed, ltlens-cli runs as a
+# job of several ranks under mpirun or srun; without it, a job of one, as before. The C API only:
+# the C++ bindings are deprecated.
+option(LTLENS_MPI "Evaluate candidates over MPI when an MPI library is installed" ON)
+if(LTLENS_MPI)
+    set(MPI_CXX_SKIP_MPICXX ON)
+    find_package(MPI COMPONENTS CXX)
+endif()
 # Python environments embed Debian's python3 (with its python3-numpy), not whichever python3
 # comes first on PATH: the host must import what Debian installed.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)

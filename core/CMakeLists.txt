@@ -125,3 +125,20 @@ set_source_files_properties(util/install_paths.cpp PROPERTIES
 set_source_files_properties(env/python/host_process.cpp PROPERTIES
     COMPILE_DEFINITIONS "LTLENS_BUILD_PYHOST=\"${PROJECT_BINARY_DIR}/app/pyhost/ltlens-pyhost\"")
 ltlens_set_warnings(ltlens_core)
+
+# ltlens_cluster: a job of several ranks for the CLI (rank 0 hands candidates to the workers);
+# MPI only in session_mpi.cpp, so everything else is built and tested without it too.
+add_library(ltlens_cluster STATIC
+    cluster/channel.cpp
+    cluster/protocol.cpp
+    cluster/input_bundle.cpp
+    cluster/coordinator.cpp
+    cluster/worker.cpp)
+target_link_libraries(ltlens_cluster PUBLIC ltlens_core)
+if(MPI_CXX_FOUND)
+    target_sources(ltlens_cluster PRIVATE cluster/session_mpi.cpp)
+    target_link_libraries(ltlens_cluster PRIVATE MPI::MPI_CXX)
+else()
+    target_sources(ltlens_cluster PRIVATE cluster/session_none.cpp)
+endif()
+ltlens_set_warnings(ltlens_cluster)

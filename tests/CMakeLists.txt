@@ -33,6 +33,9 @@ foreach(unit explanation space parser printers fspa worker_pool experiment map c
     ltlens_add_qtest(tst_${unit} SOURCES core/tst_${unit}.cpp LIBS ltlens_core LABEL core)
 endforeach()
 
+# A job of several ranks in one process: the protocol of ltlens_cluster over in-memory channels.
+ltlens_add_qtest(tst_cluster SOURCES core/tst_cluster.cpp LIBS ltlens_cluster LABEL core)
+
 ltlens_add_qtest(tst_run_store SOURCES core/tst_run_store.cpp LIBS ltlens_core SQLite::SQLite3
     LABEL core)
 
@@ -140,6 +143,16 @@ add_dependencies(tst_store_faults ltlens-cli)
 # About 45 s in the dev build; the sanitizer builds run each search some 20 times slower.
 set_tests_properties(tst_store_faults PROPERTIES TIMEOUT 3600)
 
+# ltlens-cli under mpirun: three ranks against one, a killed worker, bad input on any rank. Not in
+# the sanitizer builds: OpenMPI's own allocations and threads would be reported as ours.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+    ltlens_add_qtest(tst_mpi SOURCES integration/tst_mpi.cpp LIBS ltlens_core SQLite::SQLite3
+        LABEL integration)
+    target_compile_definitions(tst_mpi PRIVATE LTLENS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    add_dependencies(tst_mpi ltlens-cli)
+    set_tests_properties(tst_mpi PROPERTIES TIMEOUT 1800 PROCESSORS 2)
+endif()
+
 ltlens_add_qtest(tst_cli SOURCES app/tst_cli.cpp LIBS ltlens_core LABEL app)
 add_dependencies(tst_cli ltlens-cli)
 ltlens_add_qtest(tst_space_table_model SOURCES widgets/tst_space_table_model.cpp
@@ -183,6 +196,7 @@ ltlens_add_environment(NAME test_key_door
     SOURCES ${PROJECT_SOURCE_DIR}/examples/environments/key_door/key_door.cpp)
 ltlens_set_warnings(test_key_door)
 ltlens_add_qtest(tst_run_document SOURCES app/tst_run_document.cpp LIBS ltlens_gui LABEL app)
+ltlens_add_qtest(tst_store_follower SOURCES app/tst_store_follower.cpp LIBS ltlens_gui LABEL app)
 ltlens_add_qtest(tst_main_window SOURCES app/tst_main_window.cpp LIBS ltlens_gui LABEL app)
 target_compile_definitions(tst_main_window PRIVATE LTLENS_GUI_PATH="$<TARGET_FILE:ltlens>"
     LTLENS_TEST_POINT_MASS="$<TARGET_FILE:test_point_mass>"

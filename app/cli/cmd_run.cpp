@@ -1,5 +1,6 @@
 // search, exhaustive, landscape and evaluate: the commands that run the method.
 #include "commands.h"
+#include "distributed.h"
 #include "logic/parser.h"
 #include "logic/printers.h"
 #include "run/run_pipeline.h"
@@ -231,16 +232,32 @@ void writeFilesAndFinish(run::RunPipeline& pipeline, const std::string& out)
 
 // The exit status after SIGINT/SIGTERM (the pipeline has recorded the run as stopped), with a
 // line saying what was kept.
-int stopped(const run::RunPipeline& pipeline)
+int stopped(const run::RunPipeline& pipeline, const Distribution& job)
 {
     std::cerr << "ltlens-cli: stopped after " << pipeline.secondsSoFar() << " s; ";
     if (const auto* r = pipeline.recorder())
         std::cerr << r->computed() << " new evaluations are in " << r->store().file().string()
-                  << "; the same command continues the run\n";
+                  << "; the same command continues the run";
     else
-        std::cerr << "nothing was kept (no run store)\n";
+        std::cerr << "nothing was kept (no run store)";
+    std::cerr << job.unansweredText() << "\n";
     const int sig = stopSignal();
     return sig ? 128 + sig : 130;
+}
+
+// "2 threads", or in a job of several ranks "2 worker threads on 2 ranks".
+std::string threadsText(const Distribution& job, int threads)
+{
+    if (!job.active())
+        return std::to_string(threads) + " threads";
+    return std::to_string(threads) + " worker threads on " + std::to_string(job.workers()) +
+           " ranks";
+}
+
+void printOverhead(const Distribution& job)
+{
+    if (const auto text = job.overheadText(); !text.empty())
+        std::cout << text << "\n";
 }
 
 void printCounts(const run::RunPipeline& pipeline, int total)
@@ -291,14 +308,18 @@ Command addSearchCommand(CLI::App& app)
                     extra.push_back("search.extension_steps=0");
                 if (o->unweighted)
                     extra.push_back("evaluation.weighted=false");
+                if (isWorkerRank())
+                    return serveAsWorker(o->run, extra);
                 // Before the search, not after it: its result must have somewhere to go.
                 requireOutputFolder(o->out);
                 const Experiment ex = loadWithSettings(o->run, extra);
                 const auto started = std::chrono::steady_clock::now();
+                Distribution job(ex, o->run);
                 const auto setup = search::prepareRun(ex, policyOverride(o->run), stopToken());
                 warnAboutTarget(setup);
+                job.start(setup);
                 const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-                const int threads = threadCount(o->run);
+                const int threads = job.threads(threadCount(o->run));
                 exec::WorkerPool pool(threads);
                 search::EvaluationCache cache;
                 Progress progress(o->run.quiet);
@@ -317,11 +338,12 @@ Command addSearchCommand(CLI::App& app)
                     progress.line(line);
                 };
                 run::RunPipeline pipeline("search", ex, setup, space, threads, cache, started);
+                pipeline.runStartsSideBySide(job.active());
                 keepInStore(pipeline, storeFile(o->store, o->out), ex, o->run, progress);
                 try {
-                    pipeline.execute(*setup.evaluator, pool, events, stopToken());
+                    pipeline.execute(job.evaluator(*setup.evaluator), pool, events, stopToken());
                 } catch (const Cancelled&) {
-                    return stopped(pipeline);
+                    return stopped(pipeline, job);
                 }
                 writeFilesAndFinish(pipeline, o->out);
                 const store::RunResult& run = pipeline.result();
@@ -334,8 +356,9 @@ Command addSearchCommand(CLI::App& app)
                         std::cout << "race phases computed: " << run.racePhasesComputed
                                   << ", from the store: " << run.racePhasesRecalled << " ("
                                   << r->store().file().string() << ", run " << r->runId() << ")\n";
-                    std::cout << "wall: " << run.wallSeconds << " s on " << threads
-                              << " threads; results in " << o->out << "\n";
+                    std::cout << "wall: " << run.wallSeconds << " s on "
+                              << threadsText(job, threads) << "; results in " << o->out << "\n";
+                    printOverhead(job);
                     return 0;
                 }
                 std::cout << "evaluated: " << cache.size() << " of " << space.classCount()
@@ -345,8 +368,9 @@ Command addSearchCommand(CLI::App& app)
                     std::cout << "starts ending at the target or an exact twin of it: " << hits
                               << " of " << run.searches.size() << "\n";
                 printStrategy(run);
-                std::cout << "wall: " << run.wallSeconds << " s on " << threads
-                          << " threads; results in " << o->out << "\n";
+                std::cout << "wall: " << run.wallSeconds << " s on " << threadsText(job, threads)
+                          << "; results in " << o->out << "\n";
+                printOverhead(job);
                 return 0;
             }};
 }
@@ -358,16 +382,25 @@ struct StopRequested {
     int exitStatus;
 };
 
-store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& storeChoice,
-                               const std::string& command, const std::string& out)
+// An exhaustive run's record, and how its wall line names the threads it ran on.
+struct ExhaustiveRun {
+    store::RunResult run;
+    std::string threads;  // "2 threads", "2 worker threads on 2 ranks"
+    std::string overhead; // Distribution::overheadText
+};
+
+ExhaustiveRun runExhaustive(const RunOptions& options, const StoreChoice& storeChoice,
+                            const std::string& command, const std::string& out)
 {
     requireOutputFolder(out);
     const Experiment ex = loadWithSettings(options);
     const auto started = std::chrono::steady_clock::now();
+    Distribution job(ex, options);
     const auto setup = search::prepareRun(ex, policyOverride(options), stopToken());
     warnAboutTarget(setup);
+    job.start(setup);
     const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
-    const int threads = threadCount(options);
+    const int threads = job.threads(threadCount(options));
     exec::WorkerPool pool(threads);
     search::EvaluationCache cache;
     Progress progress(options.quiet);
@@ -379,14 +412,14 @@ store::RunResult runExhaustive(const RunOptions& options, const StoreChoice& sto
     run::RunPipeline pipeline(command, ex, setup, space, threads, cache, started);
     keepInStore(pipeline, storeFile(storeChoice, out), ex, options, progress);
     try {
-        pipeline.execute(*setup.evaluator, pool, events, stopToken(),
+        pipeline.execute(job.evaluator(*setup.evaluator), pool, events, stopToken(),
                          [&](const std::string& text) { progress.line(text); });
     } catch (const Cancelled&) {
-        throw StopRequested{stopped(pipeline)};
+        throw StopRequested{stopped(pipeline, job)};
     }
     writeFilesAndFinish(pipeline, out);
     printCounts(pipeline, cache.size());
-    return pipeline.result();
+    return {pipeline.result(), threadsText(job, threads), job.overheadText()};
 }
 
 void printRank(const store::RunResult& run)
@@ -426,16 +459,21 @@ Command addExhaustiveCommand(CLI::App& app)
     addStoreOptions(cmd, o->store, true);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-                store::RunResult run;
+                if (isWorkerRank())
+                    return serveAsWorker(o->run, {});
+                ExhaustiveRun done;
                 try {
-                    run = runExhaustive(o->run, o->store, "exhaustive", o->out);
+                    done = runExhaustive(o->run, o->store, "exhaustive", o->out);
                 } catch (const StopRequested& s) {
                     return s.exitStatus;
                 }
+                const store::RunResult& run = done.run;
                 printAnswer(run);
                 printRank(run);
-                std::cout << "wall: " << run.wallSeconds << " s on " << run.threads
-                          << " threads; results in " << o->out << "\n";
+                std::cout << "wall: " << run.wallSeconds << " s on " << done.threads
+                          << "; results in " << o->out << "\n";
+                if (!done.overhead.empty())
+                    std::cout << done.overhead << "\n";
                 return 0;
             }};
 }
@@ -454,12 +492,15 @@ Command addLandscapeCommand(CLI::App& app)
     addStoreOptions(cmd, o->store, true);
     cmd->add_option("--out", o->out, "output folder")->required();
     return {cmd, [o]() {
-                store::RunResult run;
+                if (isWorkerRank())
+                    return serveAsWorker(o->run, {});
+                ExhaustiveRun done;
                 try {
-                    run = runExhaustive(o->run, o->store, "landscape", o->out);
+                    done = runExhaustive(o->run, o->store, "landscape", o->out);
                 } catch (const StopRequested& s) {
                     return s.exitStatus;
                 }
+                const store::RunResult& run = done.run;
                 printAnswer(run);
                 printRank(run);
                 const auto& l = *run.landscape;
@@ -478,8 +519,10 @@ Command addLandscapeCommand(CLI::App& app)
                     std::cout << "  " << double(opt.vectorStarts) / l.vectorStarts << "  " << wkl
                               << "  " << opt.spec << "\n";
                 }
-                std::cout << "wall: " << run.wallSeconds << " s on " << run.threads
-                          << " threads; results in " << o->out << "\n";
+                std::cout << "wall: " << run.wallSeconds << " s on " << done.threads
+                          << "; results in " << o->out << "\n";
+                if (!done.overhead.empty())
+                    std::cout << done.overhead << "\n";
                 return 0;
             }};
 }

@@ -19,6 +19,7 @@ std::stop_source& source()
 }
 
 std::atomic<int> g_signal{0};
+std::atomic<bool> g_quiet{false};
 
 // How long a stop request may go unanswered before the process ends without finishing: the
 // phases check the stop token within a second or two (docs/cli.md), and this bounds the few
@@ -45,7 +46,9 @@ void watch(sigset_t set)
             _exit(128 + sig); // the second signal: the user does not want to wait
         static const char message[] =
             "ltlens-cli: stopping (running jobs are cancelled; again to quit at once)\n";
-        [[maybe_unused]] const auto n = write(STDERR_FILENO, message, sizeof message - 1);
+        if (!g_quiet.load()) {
+            [[maybe_unused]] const auto n = write(STDERR_FILENO, message, sizeof message - 1);
+        }
         source().request_stop();
     }
 }
@@ -61,6 +64,11 @@ void installStopSignals()
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
     // Detached: it only waits, and the process may end at any time.
     std::thread(watch, set).detach();
+}
+
+void quietStopMessages()
+{
+    g_quiet.store(true);
 }
 
 std::stop_token stopToken()

@@ -10,6 +10,9 @@ namespace ltlens::cli {
 // blocked in every thread and received by one watcher thread.
 void installStopSignals();
 std::stop_token stopToken();
+// No "stopping" line from now on: a worker rank of an MPI job (rank 0 speaks for the job), or a
+// rank 0 that has said its last line and only waits for the launcher to end the job.
+void quietStopMessages();
 // The signal that asked to stop, 0 when none did.
 int stopSignal();
 

@@ -8,6 +8,7 @@ add_library(ltlens_gui STATIC
     run_summary.cpp run_summary.h
     states_panel.cpp states_panel.h
     runs_dialog.cpp runs_dialog.h
+    store_follower.cpp store_follower.h
     screen_dialog.cpp screen_dialog.h
     train_target_dialog.cpp train_target_dialog.h
     table_items.cpp table_items.h

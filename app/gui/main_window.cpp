@@ -26,6 +26,7 @@
 #include "store/results_reader.h"
 #include "store/run_compare.h"
 #include "store/states_csv.h"
+#include "store_follower.h"
 #include "train_target_dialog.h"
 #include "util/atomic_file.h"
 #include "util/errors.h"
@@ -158,6 +159,8 @@ MainWindow::MainWindow(QWidget* parent)
     m_flushTimer->setSingleShot(true);
     m_flushTimer->setInterval(100);
     connect(m_flushTimer, &QTimer::timeout, this, &MainWindow::flushDeferred);
+    m_follower = new StoreFollower(this);
+    connectFollower();
     createDocks();
     createActions();
     connectDocument();
@@ -785,6 +788,7 @@ bool MainWindow::openStore(const QString& path, bool interactive, std::int64_t r
         showError(tr("Cannot open run store"), tr("%1: no such run store").arg(path), interactive);
         return false;
     }
+    m_follower->stop();
     std::shared_ptr<store::RunStore> opened;
     std::vector<store::RunSummary> runs;
     try {
@@ -891,12 +895,21 @@ bool MainWindow::showStoredRun(std::int64_t id, bool interactive)
     }
     try {
         const store::RunResult run = st->loadRun(id);
-        showRun(run, tr("%1, run %2").arg(QString::fromStdString(st->file().string())).arg(id));
+        m_followedSource =
+            tr("%1, run %2").arg(QString::fromStdString(st->file().string())).arg(id);
+        showRun(run, m_followedSource);
         statusBar()->showMessage(tr("Run %1 of %2: %3 candidates, %4 searches")
                                      .arg(id)
                                      .arg(QString::fromStdString(st->file().filename().string()))
                                      .arg(run.evaluations.size())
                                      .arg(run.searches.size()));
+        // A run another process is still writing (a cluster job) grows in view.
+        if (m_follower->follow(st, id))
+            statusBar()->showMessage(
+                tr("Run %1 of %2 is still running: the view follows it (every %3 s)")
+                    .arg(id)
+                    .arg(QString::fromStdString(st->file().filename().string()))
+                    .arg(m_follower->intervalMs() / 1000));
         m_lastError.clear();
         return true;
     } catch (const std::exception& e) {
@@ -983,9 +996,31 @@ void MainWindow::showRun(const store::RunResult& run, const QString& source)
         selectKey(run.answer.best->key);
 }
 
+void MainWindow::connectFollower()
+{
+    connect(m_follower, &StoreFollower::changed, this, [this](const store::RunResult& run) {
+        // The user's selection survives the refresh.
+        const auto selected = m_document->selectedKey();
+        showRun(run, m_followedSource);
+        if (selected)
+            selectKey(*selected);
+        statusBar()->showMessage(tr("Following run %1: %2 candidates, %3 searches so far")
+                                     .arg(m_follower->run())
+                                     .arg(run.evaluations.size())
+                                     .arg(run.searches.size()));
+    });
+    connect(m_follower, &StoreFollower::ended, this, [this](const QString& status) {
+        statusBar()->showMessage(tr("The followed run has ended (%1)").arg(status));
+    });
+    connect(m_follower, &StoreFollower::failed, this, [this](const QString& message) {
+        statusBar()->showMessage(tr("Stopped following the run: %1").arg(message));
+    });
+}
+
 void MainWindow::onExperimentLoaded()
 {
     m_loading = false;
+    m_follower->stop();
     const Experiment& ex = m_controller->experiment();
     const auto space = m_controller->space();
     const auto setup = m_controller->setup();

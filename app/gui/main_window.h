@@ -38,6 +38,7 @@ namespace ltlens::gui {
 class ExperimentPanel;
 class RunDocument;
 class RunSummaryView;
+class StoreFollower;
 class StatesPanel;
 class TrainTargetDialog;
 class SearchController;
@@ -62,6 +63,7 @@ public:
                    bool create = false);
     // Shows a run of the open store.
     bool showStoredRun(std::int64_t run, bool interactive = true);
+    StoreFollower* follower() const { return m_follower; }
     // Opens runs of the open store side by side (RunCompareDialog). Runs of different
     // experiments are refused unless `force`, or, interactively, the user agrees.
     bool compareStoredRuns(const std::vector<std::int64_t>& runs, bool interactive = true,
@@ -103,6 +105,7 @@ private:
     void createDocks();
     // Puts a finished (or partial) run into every view without recomputing anything.
     void showRun(const store::RunResult& run, const QString& source);
+    void connectFollower();
     void createActions();
     void connectController();
     // The views' subscriptions to the document.
@@ -163,6 +166,9 @@ private:
     QAction* m_cancelAction = nullptr;
     QAction* m_darkAction = nullptr;
     QTimer* m_flushTimer = nullptr;
+    // A stored run another process is still writing, kept in view (showStoredRun).
+    StoreFollower* m_follower = nullptr;
+    QString m_followedSource;
     std::vector<std::function<void()>> m_deferred;
     bool m_plausiblePending = false;
     QByteArray m_defaultState;

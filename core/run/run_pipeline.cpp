@@ -170,6 +170,7 @@ void RunPipeline::runCommand(const search::Evaluator& evaluator, exec::WorkerPoo
                              const std::function<void(const std::string&)>& note)
 {
     search::SearchRunner runner(evaluator, pool, m_cache, events);
+    runner.setStartsSideBySide(m_startsSideBySide);
     if (m_result.command == "search") {
         const auto& c = m_experiment.search;
         if (c.strategy == SearchStrategy::Auto)

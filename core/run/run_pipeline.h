@@ -40,6 +40,9 @@ public:
     // up, stored evaluations are re-used and new ones committed as they finish. Before execute.
     void recordIn(std::shared_ptr<store::RunStore> store, const store::EvaluationContext& context);
     const store::RunRecorder* recorder() const { return m_recorder.get(); }
+    // The paper's multi-start search with every start at once (SearchRunner::setStartsSideBySide):
+    // for an evaluator with many workers behind it. Before execute.
+    void runStartsSideBySide(bool on) { m_startsSideBySide = on; }
 
     // Runs the command with `evaluator` (the setup's, or a wrapper of it) on `pool`; `events`
     // gain storing. Afterwards result() holds the evaluations, the answer, the searches or the
@@ -80,6 +83,7 @@ private:
     // is given may wrap it (the explorer's pausable one).
     std::shared_ptr<const search::SampledEvaluator> m_sampled;
     bool m_raced = false; // racing's evaluations are the finalists, not the cache's
+    bool m_startsSideBySide = false;
 };
 
 } // namespace ltlens::run

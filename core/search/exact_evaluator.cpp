@@ -94,7 +94,8 @@ ExactEvaluator::ExactEvaluator(const Experiment& experiment,
     if (m_evaluation.states == EvaluationStates::BothNonTrap && !m_targetSpec)
         throw InputError("evaluation.states = both-non-trap needs the target's spec (target.spec)");
     const double hMax = std::log(static_cast<double>(m_product->actionCount()));
-    m_uniformLogPolicy =
+    // Every action equally likely, for fidelity.
+    const Eigen::MatrixXd uniformLogPolicy =
         Eigen::MatrixXd::Constant(m_product->stateCount(), m_product->actionCount(), -hMax);
     m_targetEntropy.resize(m_targetLogPolicy.rows());
     for (Eigen::Index s = 0; s < m_targetLogPolicy.rows(); ++s)
@@ -102,7 +103,7 @@ ExactEvaluator::ExactEvaluator(const Experiment& experiment,
     auto target = policyRows(m_targetLogPolicy, m_learner.kernels);
     m_targetFloored = std::move(target.floored);
     m_targetProbability = std::move(target.probability);
-    m_uniformProbability = m_uniformLogPolicy.array().exp().matrix();
+    m_uniformProbability = uniformLogPolicy.array().exp().matrix();
     if (m_evaluation.states == EvaluationStates::TargetVisits) {
         // The target's episodes end where its own spec says (when known), else at blue's death
         // or the horizon.

@@ -100,7 +100,6 @@ private:
     std::shared_ptr<const learn::ExactProduct> m_product;
     ExactRlTrainer m_trainRl;
     Eigen::MatrixXd m_targetLogPolicy;
-    Eigen::MatrixXd m_uniformLogPolicy; // every action equally likely, for fidelity
     // The target's and the uniform policy's rows, computed once (PolicyRows).
     Eigen::ArrayXXd m_targetFloored;
     Eigen::MatrixXd m_targetProbability, m_uniformProbability;

@@ -11,6 +11,7 @@
 #include <optional>
 #include <random>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 namespace ltlens::search {
@@ -154,18 +155,19 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
         from = keptState(nodeKey);
     }
     std::vector<std::optional<CandidateEvaluation>> cached(batch.size());
-    std::vector<std::optional<exec::JobHandle<std::optional<SourcedEvaluation>>>> jobs(
-        batch.size());
+    std::vector<std::optional<Job>> jobs(batch.size());
+    std::vector<bool> owned(batch.size(), false);
     std::vector<logic::CanonicalKey> submitted;
     for (size_t k = 0; k < batch.size(); ++k) {
         const auto key = logic::canonicalKey(batch[k]);
-        if ((cached[k] = m_cache.find(key)))
-            continue;
         // The same class twice in one batch is evaluated once.
         if (std::find(submitted.begin(), submitted.end(), key) != submitted.end())
             continue;
-        submitted.push_back(key);
-        jobs[k] = submit(batch[k], start, true, stop, from);
+        bool owner = false;
+        jobs[k] = jobFor(batch[k], key, start, stop, from, cached[k], owner);
+        owned[k] = owner;
+        if (jobs[k])
+            submitted.push_back(key);
     }
     // Candidates another process was computing come last, when they are likely stored; the
     // result does not depend on who computed what, only the time does.
@@ -175,10 +177,12 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
         for (size_t k = 0; k < jobs.size(); ++k) {
             if (!jobs[k])
                 continue;
+            const auto key = logic::canonicalKey(batch[k]);
             try {
                 if (auto r = jobs[k]->get()) {
                     m_cache.insert(r->evaluation);
-                    keepState(r->evaluation.key, std::move(r->state));
+                    if (owned[k])
+                        keepState(r->evaluation.key, std::move(r->state));
                 } else {
                     deferred.push_back(k);
                 }
@@ -186,12 +190,16 @@ SearchRunner::evaluateBatch(const std::vector<logic::Explanation>& batch, int st
                 if (!failure)
                     failure = std::current_exception();
             }
+            if (owned[k])
+                landed(key);
             jobs[k].reset();
         }
         if (failure || !mayDefer)
             break;
-        for (size_t k : deferred)
+        for (size_t k : deferred) {
             jobs[k] = submit(batch[k], start, false, stop, from);
+            owned[k] = false; // not shared with other batches
+        }
     }
     if (failure)
         std::rethrow_exception(failure);
@@ -227,13 +235,55 @@ SearchTrace SearchRunner::runStart(int index, const logic::Explanation& startNod
     return trace;
 }
 
+std::optional<SearchRunner::Job>
+SearchRunner::jobFor(const logic::Explanation& e, const logic::CanonicalKey& key, int start,
+                     std::stop_token stop, const SolverStatePtr& from,
+                     std::optional<CandidateEvaluation>& cached, bool& owner)
+{
+    std::lock_guard lock(m_flightMutex);
+    if ((cached = m_cache.find(key)))
+        return std::nullopt;
+    if (const auto it = m_inFlight.find(key); it != m_inFlight.end())
+        return it->second;
+    owner = true;
+    return m_inFlight.emplace(key, submit(e, start, true, stop, from)).first->second;
+}
+
+void SearchRunner::landed(const logic::CanonicalKey& key)
+{
+    std::lock_guard lock(m_flightMutex);
+    m_inFlight.erase(key);
+}
+
 std::vector<SearchTrace> SearchRunner::runSearches(const std::vector<logic::Explanation>& starts,
                                                    const LocalSearchOptions& options,
                                                    std::stop_token stop)
 {
     std::vector<SearchTrace> traces;
-    for (size_t k = 0; k < starts.size(); ++k)
-        traces.push_back(runStart(static_cast<int>(k), starts[k], options, stop));
+    if (!m_startsSideBySide || starts.size() < 2) {
+        for (size_t k = 0; k < starts.size(); ++k)
+            traces.push_back(runStart(static_cast<int>(k), starts[k], options, stop));
+        return traces;
+    }
+    std::vector<std::optional<SearchTrace>> done(starts.size());
+    std::vector<std::exception_ptr> failures(starts.size());
+    {
+        std::vector<std::jthread> drivers;
+        for (size_t k = 0; k < starts.size(); ++k)
+            drivers.emplace_back([&, k] {
+                try {
+                    done[k] = runStart(static_cast<int>(k), starts[k], options, stop);
+                } catch (...) {
+                    failures[k] = std::current_exception();
+                }
+            });
+    }
+    // The first start's error, as the starts one after another would have met it.
+    for (const auto& f : failures)
+        if (f)
+            std::rethrow_exception(f);
+    for (auto& t : done)
+        traces.push_back(std::move(*t));
     return traces;
 }
 

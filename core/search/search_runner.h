@@ -86,6 +86,12 @@ public:
                                                    const logic::Explanation* node = nullptr);
     SearchTrace runStart(int index, const logic::Explanation& startNode,
                          const LocalSearchOptions& options, std::stop_token stop);
+    // With starts side by side, runSearches runs every start at once, each on a thread of its
+    // own that hands its batches to the pool: enough work in flight for many workers (a job of
+    // several MPI ranks). The traces are the same either way, since a candidate's evaluation
+    // depends on nothing but the candidate; a candidate that two starts want at once is
+    // evaluated once. Events then come from several threads.
+    void setStartsSideBySide(bool on) { m_startsSideBySide = on; }
     std::vector<SearchTrace> runSearches(const std::vector<logic::Explanation>& starts,
                                          const LocalSearchOptions& options, std::stop_token stop);
     // Every class of the space, in chains of neighbours (exhaustiveChains), each chain one job
@@ -109,10 +115,21 @@ private:
     // the scheduling.
     void keepState(const logic::CanonicalKey& key, SolverStatePtr state);
 
+    using Job = exec::JobHandle<std::optional<SourcedEvaluation>>;
+    // A job evaluating `key` for any batch, or a new one submitted; nullopt when the cache holds
+    // it (`cached` then has it). `owner`: whether this batch submitted the job.
+    std::optional<Job> jobFor(const logic::Explanation& e, const logic::CanonicalKey& key,
+                              int start, std::stop_token stop, const SolverStatePtr& from,
+                              std::optional<CandidateEvaluation>& cached, bool& owner);
+    void landed(const logic::CanonicalKey& key); // the cache has it: no job is in flight
+
     const Evaluator& m_evaluator;
     exec::WorkerPool& m_pool;
     EvaluationCache& m_cache;
     SearchEvents m_events;
+    bool m_startsSideBySide = false;
+    std::mutex m_flightMutex;
+    std::unordered_map<logic::CanonicalKey, Job, logic::CanonicalKeyHash> m_inFlight;
     mutable std::mutex m_statesMutex;
     std::unordered_map<logic::CanonicalKey, SolverStatePtr, logic::CanonicalKeyHash> m_states;
     std::deque<logic::CanonicalKey> m_stateOrder; // oldest first
