@@ -59,6 +59,7 @@ add_library(ltlens_core STATIC
     learn/rl/torch_nets.cpp
     learn/rl/ppo.cpp
     learn/rl/sac.cpp
+    search/evaluation.cpp
     search/categorical.cpp
     search/local_search.cpp
     search/search_runner.cpp
@@ -133,7 +134,8 @@ add_library(ltlens_cluster STATIC
     cluster/protocol.cpp
     cluster/input_bundle.cpp
     cluster/coordinator.cpp
-    cluster/worker.cpp)
+    cluster/worker.cpp
+    cluster/remote_evaluator.cpp)
 target_link_libraries(ltlens_cluster PUBLIC ltlens_core)
 if(MPI_CXX_FOUND)
     target_sources(ltlens_cluster PRIVATE cluster/session_mpi.cpp)

@@ -24,26 +24,26 @@ Command addBenchLearnersCommand(CLI::App& app)
         "bench-learners",
         "Measure PPO steps per second (per phase) and policy-file evaluation time");
     addRunOptions(cmd, o->run);
-    cmd->add_option("--spec", o->spec, "formula PPO is trained for (default: the environment's benchmark formula)");
+    cmd->add_option("--spec", o->spec,
+                    "formula PPO is trained for (default: the environment's benchmark formula)");
     cmd->add_option("--steps", o->steps, "environment steps of the PPO run")
         ->check(CLI::Range(1000LL, 100000000LL));
     cmd->add_flag("--paper", o->paper,
                   "the paper's PPO settings (25 envs, one batch of 50,000, 10 epochs)");
-    return {
-        cmd, [o]() {
-            const Experiment ex = loadWithSettings(o->run);
-            const search::ExactHooks* exact = ex.environment.exactHooks();
-            if (!exact || !exact->benchLearners)
-                throw InputError(o->run.experiment + ": environment.type: " +
-                                 ex.environment.name() +
-                                 " has no learner benchmark (it needs an exact model)");
-            search::LearnerBenchOptions options;
-            options.spec = o->spec;
-            options.steps = o->steps;
-            options.paperSettings = o->paper;
-            exact->benchLearners(ex, options, std::cout, stopToken());
-            return 0;
-        }};
+    return {cmd, [o]() {
+                const Experiment ex = loadWithSettings(o->run);
+                const search::ExactHooks* exact = ex.environment.exactHooks();
+                if (!exact || !exact->benchLearners)
+                    throw InputError(o->run.experiment +
+                                     ": environment.type: " + ex.environment.name() +
+                                     " has no learner benchmark (it needs an exact model)");
+                search::LearnerBenchOptions options;
+                options.spec = o->spec;
+                options.steps = o->steps;
+                options.paperSettings = o->paper;
+                exact->benchLearners(ex, options, std::cout, stopToken());
+                return 0;
+            }};
 }
 
 } // namespace ltlens::cli

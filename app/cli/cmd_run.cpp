@@ -320,7 +320,7 @@ Command addSearchCommand(CLI::App& app)
                 job.start(setup);
                 const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
                 const int threads = job.threads(threadCount(o->run));
-                exec::WorkerPool pool(threads);
+                exec::WorkerPool pool(job.poolThreads(threads));
                 search::EvaluationCache cache;
                 Progress progress(o->run.quiet);
                 search::SearchEvents events;
@@ -401,7 +401,7 @@ ExhaustiveRun runExhaustive(const RunOptions& options, const StoreChoice& storeC
     job.start(setup);
     const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
     const int threads = job.threads(threadCount(options));
-    exec::WorkerPool pool(threads);
+    exec::WorkerPool pool(job.poolThreads(threads));
     search::EvaluationCache cache;
     Progress progress(options.quiet);
     progress.setTotal(space.classCount());

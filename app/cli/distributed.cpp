@@ -140,6 +140,11 @@ int Distribution::threads(int local) const
     return m_coordinator ? m_coordinator->workerThreads() : local;
 }
 
+int Distribution::poolThreads(int local) const
+{
+    return m_coordinator ? m_coordinator->capacity() : local;
+}
+
 int Distribution::workers() const
 {
     return m_coordinator ? m_coordinator->workers() : 0;
@@ -149,10 +154,12 @@ std::string Distribution::overheadText() const
 {
     if (!m_coordinator)
         return {};
-    char text[160];
+    char text[200];
     std::snprintf(text, sizeof text,
-                  "between ranks: %d candidates, %.2f ms each (round trip less the evaluation)",
-                  m_coordinator->answered(), 1000.0 * m_coordinator->overheadSeconds());
+                  "between ranks: %d candidates, %.2f ms each (round trip less the evaluation); "
+                  "%d exact twins copied on rank 0",
+                  m_coordinator->answered(), 1000.0 * m_coordinator->overheadSeconds(),
+                  m_remote ? m_remote->twinsCopied() : 0);
     return text;
 }
 

@@ -39,11 +39,14 @@ public:
     void start(const search::RunSetup& setup);
     // What the run evaluates with: the workers, or `local`.
     const search::Evaluator& evaluator(const search::Evaluator& local) const;
-    // The threads the run's pool has: the workers' threads, or `local`.
+    // The threads the run works with: the workers' threads, or `local`.
     int threads(int local) const;
+    // The threads of rank 0's pool: enough waiting calls to keep every worker thread busy
+    // (Coordinator::capacity), or `local`.
+    int poolThreads(int local) const;
     int workers() const;
-    // "between ranks: 1408 candidates, 0.31 ms each (round trip less the evaluation)", or empty
-    // in a job of one.
+    // "between ranks: 877 candidates, 0.31 ms each (round trip less the evaluation); 531 exact
+    // twins copied on rank 0", or empty in a job of one.
     std::string overheadText() const;
     // " (unanswered: rank 1: F(psi_g) & G(!psi_o))": what a worker that died or was stopped was
     // evaluating; empty when nothing is unanswered.

@@ -16,7 +16,7 @@ Message waitFor(Channel& channel, int from, std::stop_token stop)
             return std::move(*m);
         if (stop.stop_requested())
             throw Cancelled();
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::this_thread::sleep_for(kPollInterval);
     }
 }
 

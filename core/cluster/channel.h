@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <stop_token>
@@ -30,6 +31,11 @@ public:
 // The next message from `from`, polling every millisecond: MPI's blocking receive spins a core,
 // which an oversubscribed machine cannot spare. Cancelled when `stop` is requested.
 Message waitFor(Channel& channel, int from, std::stop_token stop = {});
+
+// How long a polling loop sleeps when nothing happened. Workers hold a few candidates per thread
+// (Coordinator::queuedPerThread), so a reply that waits for the next poll leaves no thread idle;
+// polling every 50 or 250 µs measured the same on a full machine.
+inline constexpr std::chrono::milliseconds kPollInterval{1};
 
 // Channels for `size` ranks of one process, which pass messages through memory (tests).
 std::vector<std::shared_ptr<Channel>> localChannels(int size);

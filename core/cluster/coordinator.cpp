@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <tuple>
 
@@ -18,7 +19,8 @@ Coordinator::Coordinator(std::shared_ptr<Channel> channel, const InputBundle& bu
                          std::vector<std::string> names)
     : m_channel(std::move(channel))
     , m_names(std::move(names))
-    , m_free(static_cast<size_t>(m_channel->size()), 0)
+    , m_threads(static_cast<size_t>(m_channel->size()), 0)
+    , m_sent(static_cast<size_t>(m_channel->size()), 0)
 {
     const std::string bytes = encode(toJson(bundle));
     for (int r = 1; r < m_channel->size(); ++r)
@@ -49,7 +51,7 @@ void Coordinator::awaitWorkers(std::stop_token stop)
             throw std::runtime_error(who + "answered out of turn (message " +
                                      std::to_string(m.tag) + ")");
         const int threads = std::max(1, j.value("threads", 1));
-        m_free[static_cast<size_t>(m.from)] = threads;
+        m_threads[static_cast<size_t>(m.from)] = threads;
         m_slots += threads;
     }
     m_talker = std::jthread([this](std::stop_token st) { talk(st); });
@@ -103,6 +105,18 @@ std::vector<std::string> Coordinator::inFlight() const
     return out;
 }
 
+int Coordinator::queuedPerThread() const
+{
+    if (m_answered == 0 || m_evaluationSeconds <= 0.0)
+        return 2;
+    // Round trips per evaluation: a training of minutes needs nothing queued behind it, exact
+    // candidates of milliseconds need twice their round trips queued (their times vary).
+    const double trips = m_overhead / m_evaluationSeconds;
+    if (trips < 0.01)
+        return 1;
+    return std::clamp(1 + static_cast<int>(std::ceil(2.0 * trips)), 1, kMaxQueuedPerThread);
+}
+
 double Coordinator::overheadSeconds() const
 {
     std::lock_guard lock(m_mutex);
@@ -125,7 +139,7 @@ void Coordinator::talk(std::stop_token stop)
         }
         if (!busy) {
             std::unique_lock lock(m_mutex);
-            m_wake.wait_for(lock, 1ms);
+            m_wake.wait_for(lock, kPollInterval);
         }
     }
 }
@@ -139,13 +153,19 @@ bool Coordinator::sendQueued()
             if (const auto it = m_pending.find(id); it != m_pending.end())
                 out.emplace_back(it->second.rank, kCancel, encode(json{{"id", id}}));
         m_cancel.clear();
+        const int depth = queuedPerThread();
         while (!m_queue.empty()) {
-            // The rank with the most free threads, the lowest of equals.
-            const auto freest = std::max_element(m_free.begin(), m_free.end());
-            if (*freest == 0)
+            // The rank with the most room for another candidate, the lowest of equals.
+            int rank = 0;
+            int room = 0;
+            for (size_t r = 1; r < m_threads.size(); ++r)
+                if (const int free = m_threads[r] * depth - m_sent[r]; free > room) {
+                    room = free;
+                    rank = static_cast<int>(r);
+                }
+            if (room == 0)
                 break;
-            const int rank = static_cast<int>(freest - m_free.begin());
-            --*freest;
+            ++m_sent[static_cast<size_t>(rank)];
             const auto id = m_queue.front();
             m_queue.pop_front();
             auto& p = m_pending.at(id);
@@ -168,7 +188,7 @@ void Coordinator::receive(const Message& m)
     const auto it = m_pending.find(j.at("id").get<std::uint64_t>());
     if (it == m_pending.end())
         return;
-    ++m_free[static_cast<size_t>(m.from)];
+    --m_sent[static_cast<size_t>(m.from)];
     Pending& p = it->second;
     if (!p.abandoned) {
         if (m.tag == kFailed) {
@@ -178,7 +198,9 @@ void Coordinator::receive(const Message& m)
                 auto e = evaluationFromWire(j.at("evaluation"), m_names);
                 const std::chrono::duration<double> trip =
                     std::chrono::steady_clock::now() - p.sent;
-                m_overhead += std::max(0.0, trip.count() - e.seconds);
+                m_overhead +=
+                    std::max(0.0, trip.count() - e.seconds - j.value("queued_seconds", 0.0));
+                m_evaluationSeconds += e.seconds;
                 ++m_answered;
                 p.promise.set_value(std::move(e));
             } catch (const std::exception& e) {

@@ -38,6 +38,12 @@ public:
     void awaitWorkers(std::stop_token stop);
     // Worker threads in all (what the workers reported ready with).
     int workerThreads() const { return m_slots; }
+    // Candidates a worker holds per thread: enough that the next one is there when a thread
+    // finishes, so that no thread waits a round trip between two candidates (queuedPerThread);
+    // no more, so that a batch's last long trainings do not wait behind one busy worker.
+    static constexpr int kMaxQueuedPerThread = 3;
+    // How many evaluate() calls can keep every worker busy: rank 0's pool threads.
+    int capacity() const { return m_slots * kMaxQueuedPerThread; }
     int workers() const { return m_channel->size() - 1; }
 
     // Evaluates `e` on a worker, waiting for the result. A candidate that fails there throws
@@ -46,8 +52,9 @@ public:
     // What the workers were sent and have not answered, "rank 2: F(psi_a) & G(!psi_b)", lowest
     // rank first: what they evaluate now, or were evaluating when they died or were stopped.
     std::vector<std::string> inFlight() const;
-    // The mean time a candidate spent between the ranks (its round trip less the time the worker
-    // spent evaluating it), over the candidates answered so far; 0 before any.
+    // The mean time a candidate spent between the ranks (its round trip less the time it waited
+    // for a worker's thread and the time it was evaluated), over the candidates answered so far;
+    // 0 before any.
     double overheadSeconds() const;
     int answered() const;
 
@@ -67,7 +74,14 @@ private:
     std::shared_ptr<Channel> m_channel;
     std::vector<std::string> m_names;
     int m_slots = 0;
-    std::vector<int> m_free; // free threads by rank
+    // What each worker thread holds: 1 for candidates that take far longer than a round trip,
+    // else 1 + twice the round trips an evaluation lasts, up to kMaxQueuedPerThread; 2 before any
+    // is measured. The caller holds the mutex.
+    int queuedPerThread() const;
+
+    std::vector<int> m_threads;       // by rank
+    std::vector<int> m_sent;          // sent and not yet answered, by rank
+    double m_evaluationSeconds = 0.0; // summed over the answered candidates
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
     std::map<std::uint64_t, Pending> m_pending;

@@ -70,7 +70,7 @@ public:
             }
             busy = answerFinished() || busy;
             if (!busy)
-                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                std::this_thread::sleep_for(kPollInterval);
         }
     }
 
@@ -87,9 +87,12 @@ private:
         if (m.tag != kRequest)
             return;
         const std::string spec = j.at("spec").get<std::string>();
-        m_jobs[id] = m_pool.submit([this, id, spec](const exec::JobContext& ctx) {
+        const auto taken = std::chrono::steady_clock::now();
+        m_jobs[id] = m_pool.submit([this, id, spec, taken](const exec::JobContext& ctx) {
+            const std::chrono::duration<double> queued = std::chrono::steady_clock::now() - taken;
             auto [tag, answer] = answerFor(m_setup, spec, ctx.stopToken());
             answer["id"] = id;
+            answer["queued_seconds"] = queued.count(); // waited for a thread: not the trip's cost
             std::lock_guard lock(m_mutex);
             m_finished.emplace_back(tag, encode(answer), id);
         });

@@ -120,6 +120,20 @@ public:
     virtual StateBreakdown breakdown(const logic::Explanation& e,
                                      std::stop_token stop = {}) const = 0;
     virtual const std::vector<std::string>& predicateNames() const = 0;
+    // Equal for two candidates whose evaluations are the same numbers (exact twins: the same
+    // product MDP), cheap next to an evaluation; nullopt when the evaluator shares no twins. A job
+    // of several ranks evaluates one candidate of each key and copies it (twinCopy) to the rest,
+    // as the evaluator does in one process.
+    virtual std::optional<std::string> twinKey(const logic::Explanation& e) const
+    {
+        (void)e;
+        return std::nullopt;
+    }
 };
+
+// `twin`'s evaluation as `e`'s: the same numbers under e's canonical form, key and spec; the times
+// are the copy's own (`seconds`), none of it spent on a return or a KL.
+CandidateEvaluation twinCopy(const CandidateEvaluation& twin, const logic::Explanation& e,
+                             const std::vector<std::string>& names, double seconds);
 
 } // namespace ltlens::search

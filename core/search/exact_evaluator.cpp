@@ -11,6 +11,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
@@ -323,22 +324,16 @@ CandidateEvaluation ExactEvaluator::evaluateFrom(const logic::Explanation& e,
         m_learnerConfig.warmStart && from ? dynamic_cast<const SoftViState*>(from.get()) : nullptr;
     const Eigen::VectorXd* warm = relative ? &relative->values : nullptr;
     auto labels = m_product->label(c, m_reward, m_learner.kernels);
-    // RL candidates derive their seeds from the formula, so only soft VI has twins to copy.
-    const bool memo = m_learnerConfig.type == "soft-vi" && m_learnerConfig.shareTwins;
+    const bool memo = sharesTwins();
     const Digest digest = memo ? digestOf(labels, states) : Digest{};
     if (memo) {
         std::lock_guard lock(m_twinMutex);
         if (const auto it = m_twins.find(digest); it != m_twins.end()) {
-            CandidateEvaluation r = it->second;
-            r.canonical = c;
-            r.key = logic::canonicalKey(c);
-            r.spec = logic::toReference(c, m_names);
-            r.seconds = r.solveSeconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            r.returnSeconds = r.klSeconds = 0.0;
             if (solved)
                 solved->reset();
-            return r;
+            return twinCopy(
+                it->second, c, m_names,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         }
     }
     Solved out = m_evaluation.score == ScoreKind::OptimalityGap
@@ -359,6 +354,25 @@ CandidateEvaluation ExactEvaluator::evaluateFrom(const logic::Explanation& e,
             m_twins.emplace(digest, r);
     }
     return r;
+}
+
+bool ExactEvaluator::sharesTwins() const
+{
+    // RL candidates derive their seeds from the formula, so only soft VI has twins to copy.
+    return m_learnerConfig.type == "soft-vi" && m_learnerConfig.shareTwins;
+}
+
+std::optional<std::string> ExactEvaluator::twinKey(const logic::Explanation& e) const
+{
+    if (!sharesTwins())
+        return std::nullopt;
+    const logic::Explanation c = logic::canonicalize(e);
+    const Digest d =
+        digestOf(m_product->label(c, m_reward, m_learner.kernels), evaluationStates(c));
+    char text[40];
+    std::snprintf(text, sizeof text, "%016llx%016llx", static_cast<unsigned long long>(d.a),
+                  static_cast<unsigned long long>(d.b));
+    return std::string(text);
 }
 
 ExactEvaluator::Digest ExactEvaluator::digestOf(const learn::ArrivalLabels& labels,

@@ -58,6 +58,9 @@ public:
                                      std::stop_token stop = {}) const override;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
+    // The digest of the candidate's product MDP (its arrivals, rewards and evaluation states),
+    // when soft VI shares twins.
+    std::optional<std::string> twinKey(const logic::Explanation& e) const override;
 
     const learn::ExactProduct& product() const { return *m_product; }
     const Eigen::MatrixXd& targetLogPolicy() const { return m_targetLogPolicy; }
@@ -118,6 +121,7 @@ private:
         size_t operator()(const Digest& d) const { return static_cast<size_t>(d.a); }
     };
     static Digest digestOf(const learn::ArrivalLabels& labels, const std::vector<int>& states);
+    bool sharesTwins() const;
     static constexpr size_t kMaxTwinMemo = 65536;
     mutable std::mutex m_twinMutex;
     mutable std::unordered_map<Digest, CandidateEvaluation, DigestHash> m_twins;

@@ -18,6 +18,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <optional>
 #include <thread>
 
 #include <QTemporaryDir>
@@ -221,6 +223,36 @@ private slots:
         for (size_t k = 0; k < a.size(); ++k)
             requireSame(a[k], b[k]);
         QCOMPARE(job.end(0), (std::vector<int>{0, 0}));
+    }
+
+    // Of two exact twins only the first goes to a worker; the second is its copy, and equals the
+    // twin evaluated on its own.
+    void twinsAreCopiedOnRankZero()
+    {
+        const Experiment ex = loadExperiment(kCtf);
+        const auto setup = search::prepareRun(ex);
+        const logic::ExplanationSpace space(ex.spaceOptions(), ex.predicates.names());
+        std::map<std::string, logic::Explanation> seen;
+        std::optional<std::pair<logic::Explanation, logic::Explanation>> twins;
+        for (const auto& c : space.classes()) {
+            const auto key = setup.evaluator->twinKey(c.canonical);
+            QVERIFY(key);
+            if (const auto it = seen.find(*key); it != seen.end()) {
+                twins.emplace(it->second, c.canonical);
+                break;
+            }
+            seen.emplace(*key, c.canonical);
+        }
+        QVERIFY(twins);
+        Job job(2, setup.evaluator, ex.predicates, 1);
+        job.coordinator().awaitWorkers({});
+        const RemoteEvaluator remote(*setup.evaluator, job.coordinator());
+        const auto first = remote.evaluate(twins->first);
+        const auto second = remote.evaluate(twins->second);
+        QCOMPARE(remote.twinsCopied(), 1);
+        QCOMPARE(job.coordinator().answered(), 1);
+        requireSame(second, setup.evaluator->evaluate(twins->second));
+        QCOMPARE(second.wkl, first.wkl);
     }
 
     void aFailingCandidateNamesTheRankAndTheCandidate()

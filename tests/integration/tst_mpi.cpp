@@ -138,6 +138,10 @@ private slots:
             ranks(3, args + QStringList{"--threads", "1", "--out", m_dir.filePath("s3")});
         QVERIFY2(three.code == 0, qPrintable(three.err));
         QVERIFY2(three.out.contains("s on 2 worker threads on 2 ranks"), qPrintable(three.out));
+        QVERIFY2(three.out.contains(QRegularExpression(
+                     "between ranks: [0-9]+ candidates, [0-9.]+ ms each \\(round trip less the "
+                     "evaluation\\); [0-9]+ exact twins copied on rank 0")),
+                 qPrintable(three.out));
         const auto a = comparable(readJson(m_dir.filePath("s1/results.json")));
         const auto b = comparable(readJson(m_dir.filePath("s3/results.json")));
         QVERIFY(a.contains("evaluations") && a["searches"].size() == 3);
