@@ -3,6 +3,9 @@
 #include "store/run_json.h"
 #include "util/errors.h"
 
+#include <utility>
+#include <vector>
+
 namespace ltlens::cluster {
 
 using nlohmann::json;
@@ -22,43 +25,51 @@ json decode(const std::string& bytes, const std::string& what)
     }
 }
 
-json evaluationToWire(const search::CandidateEvaluation& e, const std::vector<std::string>& names)
+namespace {
+
+using Evaluation = search::CandidateEvaluation;
+
+// The numbers results.json writes as null when they were not measured, or leaves out: here as
+// they are, NaN included.
+constexpr std::pair<const char*, double Evaluation::*> kNumbers[] = {
+    {"wkl", &Evaluation::wkl},
+    {"return", &Evaluation::expectedReturn},
+    {"goal_probability", &Evaluation::goalProbability},
+    {"trap_probability", &Evaluation::trapProbability},
+    {"mean_length", &Evaluation::meanLength},
+    {"target_satisfaction", &Evaluation::targetSatisfaction},
+    {"uniform_satisfaction", &Evaluation::uniformSatisfaction},
+    {"gap_value", &Evaluation::gap},
+    {"gap_temperature_value", &Evaluation::gapTemperature},
+};
+// The learning curves, which results.json does not carry.
+constexpr std::pair<const char*, std::vector<float> Evaluation::*> kCurves[] = {
+    {"residuals", &Evaluation::residuals},
+    {"curve_steps", &Evaluation::curveSteps},
+    {"curve_returns", &Evaluation::curveReturns},
+};
+
+} // namespace
+
+json evaluationToWire(const Evaluation& e, const std::vector<std::string>& names)
 {
     json out = store::evaluationJson(e, names);
-    // Fields results.json leaves out, or writes as null.
-    out["wkl"] = e.wkl;
-    out["return"] = e.expectedReturn;
-    out["goal_probability"] = e.goalProbability;
-    out["trap_probability"] = e.trapProbability;
-    out["mean_length"] = e.meanLength;
-    out["target_satisfaction"] = e.targetSatisfaction;
-    out["uniform_satisfaction"] = e.uniformSatisfaction;
-    out["gap_value"] = e.gap;
-    out["gap_temperature_value"] = e.gapTemperature;
+    for (const auto& [key, member] : kNumbers)
+        out[key] = e.*member;
+    for (const auto& [key, member] : kCurves)
+        out[key] = e.*member;
     out["ranked_by_gap"] = e.rankedByGap;
-    out["residuals"] = e.residuals;
-    out["curve_steps"] = e.curveSteps;
-    out["curve_returns"] = e.curveReturns;
     return out;
 }
 
-search::CandidateEvaluation evaluationFromWire(const json& j, const std::vector<std::string>& names)
+Evaluation evaluationFromWire(const json& j, const std::vector<std::string>& names)
 {
     auto e = store::evaluationFromJson(j, names, "evaluation");
-    const auto number = [&](const char* key) { return j.at(key).get<double>(); };
-    e.wkl = number("wkl");
-    e.expectedReturn = number("return");
-    e.goalProbability = number("goal_probability");
-    e.trapProbability = number("trap_probability");
-    e.meanLength = number("mean_length");
-    e.targetSatisfaction = number("target_satisfaction");
-    e.uniformSatisfaction = number("uniform_satisfaction");
-    e.gap = number("gap_value");
-    e.gapTemperature = number("gap_temperature_value");
+    for (const auto& [key, member] : kNumbers)
+        e.*member = j.at(key).get<double>();
+    for (const auto& [key, member] : kCurves)
+        e.*member = j.at(key).get<std::vector<float>>();
     e.rankedByGap = j.at("ranked_by_gap").get<bool>();
-    e.residuals = j.at("residuals").get<std::vector<float>>();
-    e.curveSteps = j.at("curve_steps").get<std::vector<float>>();
-    e.curveReturns = j.at("curve_returns").get<std::vector<float>>();
     return e;
 }
 

@@ -1,9 +1,9 @@
 // ltlens-cli as a job of several ranks under OpenMPI's mpirun (oversubscribed on this machine):
 // the same results as one process, a killed worker resumed from rank 0's store, and bad input on
 // any rank ending the whole job with one line.
-#include "store/run_store.h"
 #include "support/json_file.h"
 #include "support/small_rl_budget.h"
+#include "support/stored_evaluations.h"
 #include "support/test_timing.h"
 
 #include <csignal>
@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 using ltlens::testing::readJson;
+using ltlens::testing::storedEvaluations;
 using nlohmann::json;
 
 namespace {
@@ -107,17 +108,6 @@ pid_t rankPid(int rank, const QString& marker)
             return pid;
     }
     return 0;
-}
-
-int storedEvaluations(const QString& store)
-{
-    ltlens::store::StoreOptions ro;
-    ro.readOnly = true;
-    const ltlens::store::RunStore st(store.toStdString(), ro);
-    int n = 0;
-    for (const auto& r : st.runs())
-        n += r.evaluations;
-    return n;
 }
 
 } // namespace
