@@ -338,7 +338,9 @@ Command addSearchCommand(CLI::App& app)
                     progress.line(line);
                 };
                 run::RunPipeline pipeline("search", ex, setup, space, threads, cache, started);
-                pipeline.runStartsSideBySide(job.active());
+                // The traces are those of one start after another; a neighbourhood's slowest
+                // candidate no longer leaves the other threads idle (docs/performance.md, "MPI").
+                pipeline.runStartsSideBySide(true);
                 keepInStore(pipeline, storeFile(o->store, o->out), ex, o->run, progress);
                 try {
                     pipeline.execute(job.evaluator(*setup.evaluator), pool, events, stopToken());
