@@ -58,8 +58,8 @@ public:
                                      std::stop_token stop = {}) const override;
     StateBreakdown breakdown(const logic::Explanation& e, std::stop_token stop = {}) const override;
     const std::vector<std::string>& predicateNames() const override { return m_names; }
-    // The digest of the candidate's product MDP (its arrivals, rewards and evaluation states),
-    // when soft VI shares twins.
+    // A 128-bit hash of the candidate's product MDP (its arrivals, rewards and evaluation
+    // states), when soft VI shares twins.
     std::optional<std::string> twinKey(const logic::Explanation& e) const override;
 
     const learn::ExactProduct& product() const { return *m_product; }

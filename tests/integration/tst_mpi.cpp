@@ -1,6 +1,7 @@
 // ltlens-cli as a job of several ranks under OpenMPI's mpirun (oversubscribed on this machine):
 // the same results as one process, a killed worker resumed from rank 0's store, and bad input on
 // any rank ending the whole job with one line.
+#include "support/comparable_results.h"
 #include "support/json_file.h"
 #include "support/small_rl_budget.h"
 #include "support/stored_evaluations.h"
@@ -21,6 +22,7 @@
 
 using ltlens::testing::readJson;
 using ltlens::testing::storedEvaluations;
+using ltlens::testing::withoutTimes;
 using nlohmann::json;
 
 namespace {
@@ -62,20 +64,6 @@ Result mpirun(const QStringList& launch, int timeoutMs = kTimeoutMs)
 Result ranks(int count, const QStringList& cli, int timeoutMs = kTimeoutMs)
 {
     return mpirun(mpirunArgs(count) + QStringList{LTLENS_CLI_PATH} + cli, timeoutMs);
-}
-
-// results.json without what differs between processes: wall time and the time each evaluation
-// took where it was computed.
-json comparable(json j)
-{
-    j.erase("timing");
-    for (auto& e : j["evaluations"])
-        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
-            e.erase(k);
-    if (j["best"].is_object())
-        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
-            j["best"].erase(k);
-    return j;
 }
 
 // Lines ltlens-cli wrote (mpirun adds its own banner about the job's end).
@@ -132,8 +120,8 @@ private slots:
                      "between ranks: [0-9]+ candidates, [0-9.]+ ms each \\(round trip less the "
                      "evaluation\\); [0-9]+ exact twins copied on rank 0")),
                  qPrintable(three.out));
-        const auto a = comparable(readJson(m_dir.filePath("s1/results.json")));
-        const auto b = comparable(readJson(m_dir.filePath("s3/results.json")));
+        const auto a = withoutTimes(readJson(m_dir.filePath("s1/results.json")));
+        const auto b = withoutTimes(readJson(m_dir.filePath("s3/results.json")));
         QVERIFY(a.contains("evaluations") && a["searches"].size() == 3);
         QVERIFY2(a == b, qPrintable(QString::fromStdString(json::diff(a, b).dump())));
         // The answer lines are the same too.
@@ -156,8 +144,8 @@ private slots:
         const auto three =
             ranks(3, args + QStringList{"--threads", "1", "--out", m_dir.filePath("r3")});
         QVERIFY2(three.code == 0, qPrintable(three.err));
-        const auto a = comparable(readJson(m_dir.filePath("r1/results.json")));
-        const auto b = comparable(readJson(m_dir.filePath("r3/results.json")));
+        const auto a = withoutTimes(readJson(m_dir.filePath("r1/results.json")));
+        const auto b = withoutTimes(readJson(m_dir.filePath("r3/results.json")));
         QVERIFY(a["evaluations"].size() > 3);
         QCOMPARE(a["evaluations"][0]["learner"].get<std::string>(), std::string("ppo"));
         QVERIFY2(a == b, qPrintable(QString::fromStdString(json::diff(a, b).dump())));
@@ -207,8 +195,8 @@ private slots:
         const auto reference = ranks(1, QStringList{"exhaustive", kCtf, "--threads", "2",
                                                     "--no-store", "--out", m_dir.filePath("ref")});
         QVERIFY2(reference.code == 0, qPrintable(reference.err));
-        auto a = comparable(readJson(m_dir.filePath("ref/results.json")));
-        auto b = comparable(readJson(m_dir.filePath("kill/results.json")));
+        auto a = withoutTimes(readJson(m_dir.filePath("ref/results.json")));
+        auto b = withoutTimes(readJson(m_dir.filePath("kill/results.json")));
         // A resumed run says so, and a stored run keeps its experiment, not its file.
         for (auto* j : {&a, &b})
             for (const char* k : {"experiment_file", "threads"})

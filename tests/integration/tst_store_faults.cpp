@@ -1,5 +1,6 @@
 // The run store through ltlens-cli: killed, interrupted and concurrent runs, bad store files.
 #include "store/run_store.h"
+#include "support/comparable_results.h"
 #include "support/json_file.h"
 #include "support/run_cli.h"
 #include "support/test_timing.h"
@@ -42,19 +43,12 @@ ltlens::testing::CliResult run(const QStringList& args)
 
 using ltlens::testing::readJson;
 
-// results.json without what legitimately differs between processes: wall time and the time each
-// evaluation took in the process that computed it.
+// results.json without the times (support/comparable_results.h), and without the experiment's
+// file: a run store keeps the experiment, not the file it was read from.
 json comparable(json j)
 {
-    j.erase("timing");
-    // A run store keeps the experiment, not the file it was read from.
+    j = ltlens::testing::withoutTimes(std::move(j));
     j.erase("experiment_file");
-    for (auto& e : j["evaluations"])
-        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
-            e.erase(k);
-    if (j["best"].is_object())
-        for (const char* k : {"seconds", "solve_seconds", "return_seconds", "kl_seconds"})
-            j["best"].erase(k);
     return j;
 }
 
